@@ -1,0 +1,1 @@
+"""Simulation layer: hybrid integration of a model, results, period detection."""

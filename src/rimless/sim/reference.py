@@ -1,0 +1,196 @@
+"""The reference hybrid simulator on scipy's ``solve_ivp`` (RK45 by default).
+
+Generic over ``HybridModel``: flow until a terminal event (the heel-strike guard, a failure,
+a restart), apply the reset, start the next step with a fresh integrator (a new initial
+step after every impact, as restarting ode45 / solve_ivp does). Events are located by
+scipy on the dense-output interpolant, never on a sampling grid.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from ..model.base import EventKind, HybridModel
+from ..status import Status
+from .options import PeriodOptions, SolverOptions
+from .period import detect_period
+from .result import GENERIC_RECORDS, SimResult, StepRecords, Trajectory
+
+__all__ = ["run_reference"]
+
+
+class _IvpEvent:
+    """Adapter: scipy reads ``terminal`` and ``direction`` off the callable."""
+
+    def __init__(self, fn, direction: float, terminal: bool):
+        self.fn, self.direction, self.terminal = fn, direction, terminal
+
+    def __call__(self, t, y):
+        return self.fn(t, y)
+
+
+@dataclass
+class _StepOutcome:
+    kind: str                 # "impact" | "failure" | "end"
+    t: float
+    y: np.ndarray
+    ts: np.ndarray            # accepted points of the step, start and end included
+    ys: np.ndarray
+    markers: dict = field(default_factory=dict)
+    status: Status | None = None
+    reason: str = ""
+    samples: list = field(default_factory=list)
+
+
+def _integrate_step(model: HybridModel, t0: float, y0: np.ndarray, t_stop: float,
+                    solver: SolverOptions, dense_dt: float | None) -> _StepOutcome:
+    events = [(None, EventKind.FAILURE)] + [(e, e.kind) for e in model.events]
+    ivp_events = [_IvpEvent(model.guard, -1, True)] + [
+        _IvpEvent(e.fn, e.direction, e.kind is not EventKind.MARKER) for e in model.events]
+    ts, ys, samples = [], [], []
+    markers: dict[str, tuple[list, list]] = {
+        e.name: ([], []) for e in model.events if e.kind is EventKind.MARKER}
+
+    def finish(kind, t, y, status=None, reason=""):
+        mk = {k: (np.asarray(v[0], float), np.asarray(v[1], float).reshape(-1, y.size))
+              for k, v in markers.items()}
+        return _StepOutcome(kind, t, y, np.concatenate(ts), np.vstack(ys), mk, status,
+                            reason, samples)
+
+    while True:
+        sol = solve_ivp(model.flow, (t0, t_stop), y0, method="RK45", rtol=solver.rtol,
+                        atol=solver.atol, max_step=solver.max_step, events=ivp_events,
+                        dense_output=dense_dt is not None)
+        ts.append(sol.t)
+        ys.append(sol.y.T)
+        if dense_dt is not None and sol.sol is not None:
+            grid = np.arange(math.ceil(t0 / dense_dt) * dense_dt, sol.t[-1], dense_dt)
+            samples.append((np.append(grid, sol.t[-1]),
+                            np.vstack((sol.sol(grid).T, sol.y[:, -1]))))
+        for (ev, kind), te, ye in zip(events, sol.t_events, sol.y_events):
+            if ev is not None and kind is EventKind.MARKER and len(te):
+                markers[ev.name][0].extend(te)
+                markers[ev.name][1].extend(ye)
+        t_last, y_last = float(sol.t[-1]), sol.y[:, -1].copy()
+        if not np.all(np.isfinite(y_last)):
+            return finish("failure", t_last, y_last, Status.NON_FINITE,
+                          f"non-finite state at t = {t_last:.6g} s")
+        if sol.status == -1:
+            return finish("failure", t_last, y_last, Status.SOLVER_FAILED, sol.message)
+        if sol.status == 0:
+            return finish("end", t_last, y_last)
+        # A terminal event ended this solve: the earliest terminal one at t_last.
+        fired = [i for i, (te, ivp) in enumerate(zip(sol.t_events, ivp_events))
+                 if ivp.terminal and len(te) and te[-1] == sol.t[-1]]
+        i = fired[0]
+        y_ev = sol.y_events[i][-1].copy()
+        ev, kind = events[i]
+        if ev is None:
+            return finish("impact", t_last, y_ev)
+        if kind is EventKind.FAILURE:
+            return finish("failure", t_last, y_ev, ev.status,
+                          f"{ev.reason} at t = {t_last:.6g} s")
+        # RESTART: continue from the located point with a fresh integrator.
+        t0, y0 = t_last, y_ev
+
+
+def run_reference(model: HybridModel, y0: np.ndarray, t_end: float,
+                  solver: SolverOptions = SolverOptions(),
+                  period: PeriodOptions = PeriodOptions(),
+                  dense_dt: float | None = None) -> SimResult:
+    """Simulate ``model`` from ``y0`` until ``t_end`` [s] (or a failure, or the step budget).
+
+    When ``t_end`` is past the transient but fewer than ``period.steps_needed`` steps follow
+    it, the run goes on (at most ``period.max_extension`` s more) to get them.
+    """
+    wall0 = time.perf_counter()
+    recs: dict[str, list] = {k: [] for k in GENERIC_RECORDS + ("y_minus", "y_plus", "section")}
+    recs.update({k: [] for k in model.record_names})
+    traj_t, traj_y = [], []
+    status, reason = Status.OK, f"walked until t_end = {t_end:g} s"
+    t, y = 0.0, np.asarray(y0, dtype=float).copy()
+    t_hard = t_end + (period.max_extension if t_end > period.transient else 0.0)
+    n_after = 0
+
+    if not np.all(np.isfinite(y)):
+        status, reason = Status.NON_FINITE, "non-finite initial state"
+    elif model.guard(t, y) <= 0.0:
+        status, reason = Status.BAD_START, (
+            f"guard not positive at the start ({model.guard(t, y):.3g} m): the next foot "
+            "is already on or below the ground")
+    while status is Status.OK:
+        if len(recs["t"]) >= solver.max_steps:
+            reason = f"step budget of {solver.max_steps} steps reached at t = {t:.6g} s"
+            break
+        # Past t_end only while the period detection still lacks post-transient steps.
+        extend = t_end > period.transient and n_after < period.steps_needed
+        t_goal = t_hard if extend else t_end
+        if t >= t_goal:
+            break
+        t_stop = min(t_goal, t + solver.max_step_time)
+        out = _integrate_step(model, t, y, t_stop, solver, dense_dt)
+        for st, sy in out.samples:
+            traj_t.append(st)
+            traj_y.append(sy)
+        if out.kind == "failure":
+            status, reason = out.status, out.reason
+            break
+        if out.kind == "end":
+            t, y = out.t, out.y
+            if t < t_goal:
+                status, reason = Status.NO_IMPACT, (
+                    f"no heel strike within {solver.max_step_time:g} s after "
+                    f"t = {recs['t'][-1] if recs['t'] else 0.0:.6g} s")
+            elif t > t_end:
+                reason = f"walked until t = {t:g} s (past t_end, to detect the period)"
+            break
+        y_minus = out.y
+        y_plus = model.reset(y_minus)
+        if dense_dt is not None:
+            traj_t.append(np.array([out.t]))
+            traj_y.append(y_plus[None, :])
+        x0 = model.progress(y)
+        recs["t"].append(out.t)
+        recs["t_start"].append(t)
+        recs["step_period"].append(out.t - t)
+        recs["step_length"].append(model.progress(y_minus) - x0)
+        recs["step_speed"].append((model.progress(y_minus) - x0) / (out.t - t))
+        recs["y_minus"].append(y_minus)
+        recs["y_plus"].append(y_plus)
+        recs["section"].append(model.section(y_plus))
+        for k, v in model.summarize_step(out.ts, out.ys, out.markers, y_minus, y_plus).items():
+            recs[k].append(v)
+        if out.t >= period.transient:
+            n_after += 1
+        t, y = out.t, y_plus
+        if not np.all(np.isfinite(y_plus)):
+            status, reason = Status.NON_FINITE, f"non-finite state after the impact at t = {t:.6g} s"
+        elif model.guard(t, y_plus) <= 0.0:
+            status, reason = Status.BAD_START, (
+                f"guard not positive after the impact at t = {t:.6g} s")
+
+    n = len(recs["t"])
+    data = {k: np.asarray(v, dtype=float) for k, v in recs.items()}
+    for k in ("off_linear", "t2_boundary"):
+        if k in data:
+            data[k] = data[k].astype(bool)
+    data["y_minus"] = data["y_minus"].reshape(n, model.state_dim)
+    data["y_plus"] = data["y_plus"].reshape(n, model.state_dim)
+    data["section"] = data["section"].reshape(n, len(model.section_names))
+    steps = StepRecords(data)
+    if status is Status.OK:
+        p, p_reason = detect_period(data["t"], steps.section, period)
+    else:
+        p, p_reason = None, f"no period: {status.value}"
+    traj = None
+    if dense_dt is not None and traj_t:
+        traj = Trajectory(np.concatenate(traj_t), np.vstack(traj_y))
+    return SimResult(status=status, reason=reason, period=p, period_reason=p_reason,
+                     params=model.params, steps=steps, y0=np.asarray(y0, dtype=float),
+                     t_final=t, engine="scipy", solver=solver, trajectory=traj,
+                     wall_time=time.perf_counter() - wall0)
