@@ -9,6 +9,7 @@ import math
 from typing import Mapping
 
 import numpy as np
+from scipy.linalg.lapack import dgesv as _dgesv
 
 from ..params import Params
 from ..status import Status
@@ -81,13 +82,20 @@ class CompliantWheel:
     def __init__(self, params: Params):
         self.params = params
         self.pvec = param_vector(params)
+        self._ptuple = tuple(self.pvec.tolist())
         self.locked = params.ankle == "locked"
         self.nc = 3 if self.locked else 2
         # Work arrays (the reference path is single-threaded per model instance).
         self._M = np.zeros((4, 4))
         self._h = np.zeros(4)
-        self._J = np.zeros((2, 4))
         self._Jdq = np.zeros(2)
+        n = 4 + self.nc
+        self._K = np.zeros((n, n))
+        self._rhs = np.zeros(n)
+        self._KM = self._K[:4, :4]
+        self._KJ = self._K[4:6, :4]
+        if self.locked:  # the ankle-lock row S^T and its column -S
+            self._K[2, 6], self._K[3, 6], self._K[6, 2], self._K[6, 3] = -1.0, 1.0, 1.0, -1.0
         self.events = self._make_events()
 
     # ---- geometry and energy ------------------------------------------------------------
@@ -133,37 +141,39 @@ class CompliantWheel:
         (rolling without slip) plus the row S^T = [0, 0, 1, -1] when the ankle is locked.
         """
         p = self.params
-        q, qd = y[:4], y[4:]
-        th, thd, r, b = self.ankle(y)
-        gen.stance_terms(q, qd, r, b, self.pvec, self._M, self._h, self._J, self._Jdq)
-        n = 4 + self.nc
-        K = np.zeros((n, n))
-        rhs = np.zeros(n)
-        K[:4, :4] = self._M
-        K[:4, 4:6] = -self._J.T
-        K[4:6, :4] = self._J
+        yl = y.tolist()  # Python floats: scalar math on them is ~3x faster than on numpy's
+        q, qd = yl[:4], yl[4:]
+        th = yl[2] - yl[3] - _HALF_PI
+        thd = yl[6] - yl[7]
+        r, b = radius(th, p.r1, p.r2)
+        K, rhs = self._K, self._rhs
+        # M and J are written straight into their blocks of the KKT matrix.
+        gen.stance_terms(q, qd, r, b, self._ptuple, self._KM, self._h, self._KJ, self._Jdq)
+        K[:4, 4:6] = -self._KJ.T
         rhs[:4] = -self._h
         rhs[4:6] = -self._Jdq
-        if self.locked:
-            K[2, 6], K[3, 6], K[6, 2], K[6, 3] = -1.0, 1.0, 1.0, -1.0
-        else:
+        if not self.locked:
             u = self.torque(r, b, thd)
             rhs[2] += u
             rhs[3] -= u
         if p.stabilisation == "baumgarte":
             beta = p.baumgarte_rate
-            vel = self._J @ qd
+            vel = self._KJ @ y[4:]
             gap = q[1] - p.l * math.cos(q[2]) - r * math.cos(q[3]) - r  # holonomic normal row
             rhs[4] -= beta * vel[0]  # tangential row is velocity-level only (rolling)
             rhs[5] -= 2.0 * beta * vel[1] + beta * beta * gap
             if self.locked:
                 rhs[6] -= 2.0 * beta * thd + beta * beta * (th - p.th_d)
-        sol = np.linalg.solve(K, rhs)
+        _, _, sol, info = _dgesv(K, rhs)
+        if info != 0:
+            sol = np.full(K.shape[0], np.nan)  # singular KKT: surfaces as non-finite state
         return sol[:4], sol[4:6]
 
     def flow(self, t: float, y: np.ndarray) -> np.ndarray:
-        qdd, _ = self.stance(y)
-        return np.concatenate((y[4:], qdd))
+        out = np.empty(8)
+        out[:4] = y[4:]
+        out[4:] = self.stance(y)[0]
+        return out
 
     # ---- heel strike (Eqs. 15-19) -------------------------------------------------------
     def guard(self, t: float, y: np.ndarray) -> float:
