@@ -111,7 +111,7 @@ def run_reference(model: HybridModel, y0: np.ndarray, t_end: float,
     wall0 = time.perf_counter()
     recs: dict[str, list] = {k: [] for k in GENERIC_RECORDS + ("y_minus", "y_plus", "section")}
     recs.update({k: [] for k in model.record_names})
-    traj_t, traj_y = [], []
+    traj_t, traj_y, traj_k = [], [], []
     status, reason = Status.OK, f"walked until t_end = {t_end:g} s"
     t, y = 0.0, np.asarray(y0, dtype=float).copy()
     t_hard = t_end + (period.max_extension if t_end > period.transient else 0.0)
@@ -137,6 +137,7 @@ def run_reference(model: HybridModel, y0: np.ndarray, t_end: float,
         for st, sy in out.samples:
             traj_t.append(st)
             traj_y.append(sy)
+            traj_k.append(np.full(st.shape, len(recs["t"])))
         if out.kind == "failure":
             status, reason = out.status, out.reason
             break
@@ -154,6 +155,7 @@ def run_reference(model: HybridModel, y0: np.ndarray, t_end: float,
         if dense_dt is not None:
             traj_t.append(np.array([out.t]))
             traj_y.append(y_plus[None, :])
+            traj_k.append(np.array([len(recs["t"]) + 1]))
         x0 = model.progress(y)
         recs["t"].append(out.t)
         recs["t_start"].append(t)
@@ -189,7 +191,7 @@ def run_reference(model: HybridModel, y0: np.ndarray, t_end: float,
         p, p_reason = None, f"no period: {status.value}"
     traj = None
     if dense_dt is not None and traj_t:
-        traj = Trajectory(np.concatenate(traj_t), np.vstack(traj_y))
+        traj = Trajectory(np.concatenate(traj_t), np.vstack(traj_y), np.concatenate(traj_k))
     return SimResult(status=status, reason=reason, period=p, period_reason=p_reason,
                      params=model.params, steps=steps, y0=np.asarray(y0, dtype=float),
                      t_final=t, engine="scipy", solver=solver, trajectory=traj,

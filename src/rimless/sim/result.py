@@ -70,11 +70,14 @@ class StepRecords(Mapping[str, np.ndarray]):
 
 @dataclass(frozen=True)
 class Trajectory:
-    """Sampled trajectory: times ``t`` [s] and states ``y`` (n x 8). Impacts appear as two
-    samples at the same time (pre- and post-impact)."""
+    """Sampled trajectory: times ``t`` [s], states ``y`` (n x 8) and ``step``, the index of
+    the step each sample belongs to (the step ending at impact k has index k). An impact
+    appears as two samples at the same time: the pre-impact state closes step k, the
+    post-impact state opens step k + 1."""
 
     t: np.ndarray
     y: np.ndarray
+    step: np.ndarray
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,133 @@
+"""Energy: conservation without damping, the damping loss, the per-step budget, drift."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import simpson
+
+import rimless
+from rimless import Params, SolverOptions
+from rimless.model import _generated as gen
+from rimless.model.compliant import CompliantWheel, radius
+from conftest import step_samples
+
+TIGHT = SolverOptions(rtol=1e-11, atol=1e-11)
+
+
+def _stance_energy(model, ys):
+    return np.array([sum(model.energy(y)) for y in ys])
+
+
+def _kinetic_swing(model, ys):
+    """Energy exchanged in a step: the range of the kinetic energy over the stance [J]."""
+    T = np.array([model.energy(y)[0] for y in ys])
+    return T.max() - T.min()
+
+
+def test_energy_conserved_without_damping():
+    """c = 0: T + V_g + V_s is constant along a stance. Error relative to the energy the
+    step exchanges (kinetic swing ~0.8 J), not to the total (the gravity datum drifts)."""
+    p = Params(c=0.0)
+    # Undamped, the new stance foot compresses so fast that the hub sinks and the trailing
+    # foot scuffs at the start of the third step; two complete stances are checked.
+    res = rimless.simulate(p, t_end=0.8, solver=TIGHT, dense=2e-4)
+    model = CompliantWheel(p)
+    assert res.steps.n >= 2
+    for k in range(2):
+        _, ys = step_samples(res, k)
+        E = _stance_energy(model, ys)
+        assert np.abs(E - E[0]).max() / _kinetic_swing(model, ys) < 1e-8
+
+
+def test_damping_loss_equals_integrated_dissipation():
+    """c > 0: E(start) - E(end) of each stance equals the integral of c |b| thdot^2.
+    Simpson on a 0.1 ms grid: quadrature error ~ h^4 |D''''| ~ 1e-13 J, integration 1e-11."""
+    p = Params(c=5.0)
+    res = rimless.simulate(p, t_end=0.8, solver=TIGHT, dense=1e-4)
+    model = CompliantWheel(p)
+    for k in range(3):
+        ts, ys = step_samples(res, k)
+        E = _stance_energy(model, ys)
+        D = np.array([model.dissipation_rate(y) for y in ys])
+        loss = simpson(D, x=ts)
+        assert loss > 1e-3
+        assert (E[0] - E[-1]) - loss == pytest.approx(0.0, abs=1e-8 * _kinetic_swing(model, ys))
+
+
+def _kinetic(M, qd):
+    return 0.5 * qd @ M @ qd
+
+
+@pytest.mark.parametrize("impact_mass,impact_velocity", [
+    ("pre", "old"), ("post", "rigid"), ("post", "old"), ("pre", "rigid")])
+def test_step_energy_budget_closes(impact_mass, impact_velocity):
+    """E(y+_k) - E(y+_{k-1}) = -D_k + dT_in - L_k + dT_out + dV_rel - V_s(y-_k), with
+    D_k the quadrature of the damper power over the stance, L_k = 1/2 dv^T M dv (Carnot's
+    loss of a plastic impact, dv = qd_in - qd+), dT_in the change of kinetic energy when the
+    impact sees its own M and pre-velocity, dT_out the relabel's kinetic change, dV_rel its
+    gravity change, and V_s(y-) the spring energy of the old foot that is discarded."""
+    p = Params(impact_mass=impact_mass, impact_velocity=impact_velocity)
+    res = rimless.simulate(p, t_end=1.0, solver=TIGHT, dense=1e-4)
+    model = CompliantWheel(p)
+    s = res.steps
+    assert s.n >= 4
+    for k in range(1, 4):
+        ts, ys = step_samples(res, k)
+        D = simpson([model.dissipation_rate(y) for y in ys], x=ts)
+        y_prev, ym, yp = s.y_plus[k - 1], s.y_minus[k], s.y_plus[k]
+        M_imp, J_I, q_new = model.impact_matrices(ym)
+        qd_in = model.impact_velocity_in(ym)
+        dv = qd_in - yp[4:]
+        L = _kinetic(M_imp, dv)
+        assert L >= 0 and L == pytest.approx(s.impact_loss[k], rel=1e-9)
+        T_m, Vg_m, Vs_m = model.energy(ym)
+        T_p, Vg_p, Vs_p = model.energy(yp)
+        assert Vs_p == pytest.approx(0.0, abs=1e-20)  # the new foot starts at rd
+        dT_in = _kinetic(M_imp, qd_in) - T_m
+        dT_out = T_p - _kinetic(M_imp, yp[4:])
+        dV_rel = Vg_p - Vg_m
+        lhs = sum(model.energy(yp)) - sum(model.energy(y_prev))
+        rhs = -D + dT_in - L + dT_out + dV_rel - Vs_m
+        assert lhs == pytest.approx(rhs, abs=1e-8 * _kinetic_swing(model, ys))
+
+
+def _constraint_residuals(model, ys):
+    p = model.params
+    J = np.zeros((2, 4))
+    gap, vel = [], []
+    for y in ys:
+        th = y[2] - y[3] - math.pi / 2
+        r, b = radius(th, p.r1, p.r2)
+        gap.append(y[1] - p.l * math.cos(y[2]) - r * math.cos(y[3]) - r)
+        gen.contact_jacobian(y[:4], r, b, model.pvec, J)
+        vel.append(np.abs(J @ y[4:]).max())
+    return np.abs(gap), np.array(vel)
+
+
+def test_constraint_drift_bounded_over_30s(run_018):
+    """The contact is enforced at acceleration level, so the residuals are integration
+    error. Each impact re-zeroes them (the new contact is located by the guard), so they
+    cannot accumulate across steps: within one step of ~205 accepted RK45 steps of 1 ms the
+    local error (O(h^5) ~ 1e-13 here, far below the tolerance because max_step binds) sums
+    to ~2e-11. Bounds with margin 500: gap 1e-8 m (4e-8 l), rate 1e-7 m/s (1e-7 of |v|)."""
+    model = CompliantWheel(run_018.params)
+    traj = run_018.trajectory
+    gap, vel = _constraint_residuals(model, traj.y)
+    assert traj.t[-1] > 29.9
+    assert gap.max() < 1e-8
+    assert vel.max() < 1e-7
+    # No secular growth: the last third of the run drifts no more than the first third.
+    first, last = traj.t < 10.0, traj.t > 20.0
+    assert gap[last].max() <= 2 * gap[first].max() + 1e-14
+
+
+def test_contact_velocity_zero_after_every_impact(run_018):
+    """J(q+) qd+ = 0 to rounding after every impact (the impulse enforces it)."""
+    model = CompliantWheel(run_018.params)
+    p = run_018.params
+    J = np.zeros((2, 4))
+    for yp in run_018.steps.y_plus:
+        gen.contact_jacobian(yp[:4], p.rd, p.b, model.pvec, J)
+        assert np.abs(J @ yp[4:]).max() < 1e-13
+        assert model.ankle(yp)[2] == pytest.approx(p.rd, rel=1e-14)

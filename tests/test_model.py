@@ -1,0 +1,124 @@
+"""Stance dynamics: the generated terms against independent checks."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from rimless import Params
+from rimless.model import _generated as gen
+from rimless.model.compliant import CompliantWheel, initial_state, radius
+
+
+def _terms(model, y):
+    th, thd, r, b = model.ankle(y)
+    M, h, J, Jdq = np.zeros((4, 4)), np.zeros(4), np.zeros((2, 4)), np.zeros(2)
+    gen.stance_terms(y[:4], y[4:], r, b, model.pvec, M, h, J, Jdq)
+    return M, h, J, Jdq, r, b
+
+
+def _jacobian_fd(model, y, eps=1e-6):
+    """d/dt J along qd by central differences of the generated J (same piece of Eq. 4)."""
+    out = []
+    for sgn in (1.0, -1.0):
+        q = y[:4] + sgn * eps * y[4:]
+        th = q[2] - q[3] - math.pi / 2
+        r, b = radius(th, model.params.r1, model.params.r2)
+        J = np.zeros((2, 4))
+        gen.contact_jacobian(q, r, b, model.pvec, J)
+        out.append(J)
+    return (out[0] - out[1]) / (2 * eps)
+
+
+def test_mass_matrix_spd_and_jdot_along_trajectory(run_018):
+    model = CompliantWheel(run_018.params)
+    ys = run_018.trajectory.y[::7]
+    assert len(ys) > 3000
+    for y in ys:
+        M, _, J, Jdq, _, _ = _terms(model, y)
+        assert np.array_equal(M, M.T)
+        assert np.linalg.eigvalsh(M).min() > 1e-6  # mf s^2 (r^2 + b^2) ~ 5e-4 is the smallest scale
+        # Central difference: truncation ~ eps^2 |J'''| ~ 1e-12, rounding ~ 1e-16/eps = 1e-10.
+        np.testing.assert_allclose(Jdq, _jacobian_fd(model, y) @ y[4:], rtol=0, atol=1e-8)
+
+
+@st.composite
+def stance_states(draw):
+    """Random states with the ankle inside the linear piece and qd satisfying J qd = 0."""
+    p = Params(slope=draw(st.floats(-0.3, 0.5)), c=draw(st.floats(0, 10)),
+               k=draw(st.floats(0, 2000)), foot_position=draw(st.floats(0.1, 1.0)),
+               wheel_inertia=draw(st.floats(0, 0.05)))
+    th1 = draw(st.floats(-0.6, 0.6))
+    th = draw(st.floats(0.05, math.pi - 0.05))
+    th2 = th1 - th - math.pi / 2
+    r, b = radius(th, p.r1, p.r2)
+    z = p.l * math.cos(th1) + r * math.cos(th2) + r
+    w1, w2 = draw(st.floats(-8, 8)), draw(st.floats(-8, 8))
+    model = CompliantWheel(p)
+    J = np.zeros((2, 4))
+    gen.contact_jacobian(np.array([0.0, z, th1, th2]), r, b, model.pvec, J)
+    xd, zd = -(J[:, 2:] @ np.array([w1, w2]))
+    return model, np.array([0.3, z, th1, th2, xd, zd, w1, w2])
+
+
+@settings(max_examples=150, deadline=None)
+@given(stance_states())
+def test_kkt_solution_satisfies_equations_of_motion(case):
+    """M qdd + h = J^T lam + S u and J qdd + Jdq = 0 (Eqs. 1, 10, 12, 14)."""
+    model, y = case
+    M, h, J, Jdq, r, b = _terms(model, y)
+    qdd, lam = model.stance(y)
+    u = model.params.k * (r - model.params.rd) + model.params.c * b * (y[6] - y[7])
+    S = np.array([0.0, 0.0, 1.0, -1.0])
+    scale = 1.0 + np.abs(h).max() + abs(u) + np.abs(lam).max()
+    np.testing.assert_allclose(M @ qdd + h, J.T @ lam + S * u, atol=1e-10 * scale)
+    np.testing.assert_allclose(J @ qdd + Jdq, 0.0, atol=1e-10 * (1 + np.abs(Jdq).max()))
+    assert np.linalg.eigvalsh(M).min() > 0
+
+
+@settings(max_examples=100, deadline=None)
+@given(stance_states())
+def test_energy_rate_equals_minus_damping(case):
+    """dE/dt along the flow = -c |b| thdot^2 (an invariant of the constrained flow)."""
+    model, y = case
+    f = model.flow(0.0, y)
+    eps = 1e-6
+    dE = (sum(model.energy(y + eps * f)) - sum(model.energy(y - eps * f))) / (2 * eps)
+    scale = 1.0 + np.abs(f).max() ** 2
+    assert dE == pytest.approx(-model.dissipation_rate(y), abs=1e-6 * scale)
+
+
+def test_initial_state_is_double_support():
+    p = Params()
+    y = initial_state(p, 5.0)
+    assert y[2] == pytest.approx(-0.2135, abs=5e-5)
+    model = CompliantWheel(p)
+    from rimless.model.compliant import foot_height
+    assert foot_height(y[1], y[2], p) == pytest.approx(0.0, abs=1e-15)
+    assert foot_height(y[1], y[2] + p.alpha, p) == pytest.approx(0.0, abs=1e-15)
+    assert model.guard(0.0, y) > 0.05
+    _, _, J, _, r, _ = _terms(model, y)
+    assert r == pytest.approx(p.rd)
+    np.testing.assert_allclose(J @ y[4:], 0.0, atol=1e-15)
+    assert y[6] == y[7] == 5.0
+
+
+def test_radius_map_pieces():
+    p = Params()
+    assert radius(-0.1, p.r1, p.r2) == (p.r1, 0.0)
+    assert radius(math.pi + 0.1, p.r1, p.r2) == (p.r2, 0.0)
+    r, b = radius(p.th_d, p.r1, p.r2)
+    assert r == pytest.approx(p.rd) and b == pytest.approx((p.r2 - p.r1) / math.pi)
+    assert radius(math.pi, p.r1, p.r2)[0] == pytest.approx(p.r2)
+
+
+def test_generated_module_is_reproducible():
+    """Regenerating from the symbolic derivation gives the committed file, byte for byte."""
+    from pathlib import Path
+
+    from rimless.model import _derive
+
+    committed = Path(gen.__file__).read_text()
+    assert _derive.generate_source() == committed
