@@ -15,7 +15,7 @@ from rimless.model.compliant import CompliantWheel, initial_state, radius
 def _terms(model, y):
     th, thd, r, b = model.ankle(y)
     M, h, J, Jdq = np.zeros((4, 4)), np.zeros(4), np.zeros((2, 4)), np.zeros(2)
-    gen.stance_terms(y[:4], y[4:], r, b, model.pvec, M, h, J, Jdq)
+    gen.stance_terms(y, r, b, model.pvec, M, h, J, Jdq)
     return M, h, J, Jdq, r, b
 
 

@@ -135,8 +135,8 @@ def cli() -> None:
 @click.option("--atol", type=float, default=1e-6, show_default=True, help="absolute tolerance")
 @click.option("--max-step", type=float, default=1e-3, show_default=True,
               help="largest integration step [s]")
-@click.option("--engine", type=click.Choice(["scipy"]), default="scipy", show_default=True,
-              help="integrator: scipy (reference path)")
+@click.option("--engine", type=click.Choice(["fast", "scipy"]), default="fast",
+              show_default=True, help="integrator: fast (compiled) or scipy (reference path)")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
 def simulate(**kw: Any) -> None:
     """Simulate from the paper's double-support start and summarise the gait."""

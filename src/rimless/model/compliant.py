@@ -38,7 +38,8 @@ def radius(th: float, r1: float, r2: float) -> tuple[float, float]:
 def param_vector(p: Params) -> np.ndarray:
     """Runtime parameter vector in the order of ``_generated.PARAM_NAMES``."""
     values = {"m": p.m, "mf": p.mf, "s": p.foot_position, "Iw": p.wheel_inertia,
-              "If": p.foot_inertia, "l": p.l, "g": p.g, "phi": p.slope}
+              "If": p.foot_inertia, "l": p.l, "gx": p.g * math.sin(p.slope),
+              "gz": p.g * math.cos(p.slope)}
     return np.array([values[n] for n in gen.PARAM_NAMES], dtype=np.float64)
 
 
@@ -142,13 +143,13 @@ class CompliantWheel:
         """
         p = self.params
         yl = y.tolist()  # Python floats: scalar math on them is ~3x faster than on numpy's
-        q, qd = yl[:4], yl[4:]
+        q = yl[:4]
         th = yl[2] - yl[3] - _HALF_PI
         thd = yl[6] - yl[7]
         r, b = radius(th, p.r1, p.r2)
         K, rhs = self._K, self._rhs
         # M and J are written straight into their blocks of the KKT matrix.
-        gen.stance_terms(q, qd, r, b, self._ptuple, self._KM, self._h, self._KJ, self._Jdq)
+        gen.stance_terms(yl, r, b, self._ptuple, self._KM, self._h, self._KJ, self._Jdq)
         K[:4, 4:6] = -self._KJ.T
         rhs[:4] = -self._h
         rhs[4:6] = -self._Jdq

@@ -14,7 +14,7 @@ from .result import SimResult
 
 __all__ = ["simulate", "ENGINES"]
 
-ENGINES = ("scipy",)
+ENGINES = ("fast", "scipy")
 
 
 def _check_time(name: str, v, unit: str = " [s]") -> None:
@@ -22,14 +22,15 @@ def _check_time(name: str, v, unit: str = " [s]") -> None:
         raise ParameterError(f"{name}: expected a finite number > 0{unit}, received {v!r}")
 
 
-def simulate(params: Params | None = None, t_end: float = 30.0, *, engine: str = "scipy",
+def simulate(params: Params | None = None, t_end: float = 30.0, *, engine: str = "fast",
              solver: SolverOptions | None = None, period: PeriodOptions | None = None,
              y0: np.ndarray | None = None, initial_rate: float = 5.0,
              dense: float | None = None) -> SimResult:
     """Simulate the compliant-foot rimless wheel for ``t_end`` seconds.
 
-    ``params``: model parameters (Table I, slope 0.18 by default). ``engine``: ``"scipy"``
-    (the reference path). ``solver``/``period``: integrator and period-detection settings.
+    ``params``: model parameters (Table I, slope 0.18 by default). ``engine``: ``"fast"``
+    (compiled, the default) or ``"scipy"`` (the reference path, ``solve_ivp``); both give
+    the same result object and agree to ~1e-12. ``solver``/``period``: integrator and period-detection settings.
     ``y0``: initial state [x, z, th1, th2, xd, zd, th1d, th2d]; by default the paper's double
     support with th1dot = ``initial_rate`` [rad/s]. ``dense``: sample the trajectory every
     ``dense`` seconds (off by default). Failures are returned as a status, not raised;
@@ -57,4 +58,7 @@ def simulate(params: Params | None = None, t_end: float = 30.0, *, engine: str =
         if y0.shape != (model.state_dim,):
             raise ParameterError(f"y0: expected shape ({model.state_dim},), received "
                                  f"{y0.shape}")
+    if engine == "fast":
+        from .fast import run_fast  # imports numba and loads (or compiles) the kernel
+        return run_fast(params, y0, float(t_end), solver, period, dense)
     return run_reference(model, y0, float(t_end), solver, period, dense)

@@ -1,0 +1,123 @@
+"""The fast engine: pack the inputs, call the compiled kernel, build the same result."""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from ..model.compliant import param_vector
+from ..params import Params
+from ..status import Status
+from .options import PeriodOptions, SolverOptions
+from .period import detect_period
+from .result import SimResult, StepRecords, Trajectory
+
+__all__ = ["run_fast", "pack_params", "pack_solver", "kernel"]
+
+_STATUS = (Status.OK, Status.FELL_BACK, Status.NO_IMPACT, Status.BAD_START, Status.SCUFFING,
+           Status.NON_FINITE, Status.LIFT_OFF, Status.SOLVER_FAILED)
+
+
+def kernel():
+    """The compiled kernel module (imported, and compiled or loaded from cache, lazily)."""
+    from . import _kernel
+    return _kernel
+
+
+def pack_params(p: Params) -> np.ndarray:
+    """Runtime parameter vector of the kernel (layout ``_kernel.P_*``)."""
+    k = kernel()
+    P = np.zeros(k.NP)
+    P[:8] = param_vector(p)
+    P[k.P_R1], P[k.P_R2], P[k.P_RD], P[k.P_K], P[k.P_C] = p.r1, p.r2, p.rd, p.k, p.c
+    P[k.P_ALPHA], P[k.P_B], P[k.P_THD], P[k.P_LEGS] = p.alpha, p.b, p.th_d, p.legs
+    P[k.P_LOCKED] = p.ankle == "locked"
+    P[k.P_POST] = p.impact_mass == "post"
+    P[k.P_RIGID] = p.impact_velocity == "rigid"
+    P[k.P_UNILATERAL] = p.contact == "unilateral"
+    P[k.P_KINKS] = p.kink_events
+    P[k.P_BAUMGARTE] = p.stabilisation == "baumgarte"
+    P[k.P_BETA] = p.baumgarte_rate
+    P[k.P_CA], P[k.P_SA] = math.cos(p.alpha), math.sin(p.alpha)
+    return P
+
+
+def pack_solver(solver: SolverOptions, period: PeriodOptions, t_end: float,
+                dense_dt: float | None) -> np.ndarray:
+    k = kernel()
+    S = np.zeros(k.NS)
+    S[k.S_RTOL], S[k.S_ATOL], S[k.S_MAX_STEP] = solver.rtol, solver.atol, solver.max_step
+    S[k.S_MAX_STEP_TIME], S[k.S_MAX_STEPS] = solver.max_step_time, solver.max_steps
+    S[k.S_T_END], S[k.S_TRANSIENT] = t_end, period.transient
+    S[k.S_STEPS_NEEDED], S[k.S_MAX_EXTENSION] = period.steps_needed, period.max_extension
+    S[k.S_DENSE_DT] = 0.0 if dense_dt is None else dense_dt
+    return S
+
+
+def reason_for(status: Status, end: int, fail_event: int, t_final: float, fail_t: float,
+               t_end: float, solver: SolverOptions, guard0: float | None = None) -> str:
+    """The reference path's reason strings, rebuilt from the kernel's codes."""
+    k = kernel()
+    if status is Status.OK:
+        if end == k.END_BUDGET:
+            return f"step budget of {solver.max_steps} steps reached at t = {t_final:.6g} s"
+        if end == k.END_EXTENDED:
+            return f"walked until t = {t_final:g} s (past t_end, to detect the period)"
+        return f"walked until t_end = {t_end:g} s"
+    if status is Status.NON_FINITE:
+        if end == k.END_FAILED_START_NONFINITE:
+            return "non-finite initial state"
+        return f"non-finite state at t = {fail_t:.6g} s"
+    if status is Status.BAD_START:
+        if fail_t == 0.0 and guard0 is not None:
+            return (f"guard not positive at the start ({guard0:.3g} m): the next foot "
+                    "is already on or below the ground")
+        return f"guard not positive after the impact at t = {fail_t:.6g} s"
+    if status is Status.NO_IMPACT:
+        return f"no heel strike within {solver.max_step_time:g} s after t = {fail_t:.6g} s"
+    if status is Status.SOLVER_FAILED:
+        return f"required step size below the spacing of numbers at t = {fail_t:.6g} s"
+    texts = {Status.FELL_BACK: "th1dot reached 0: the wheel rolls back",
+             Status.SCUFFING: "another foot touched the ground before the next foot",
+             Status.LIFT_OFF: "the normal ground force became negative (unilateral contact)"}
+    return f"{texts[status]} at t = {fail_t:.6g} s"
+
+
+def records_from(rec: np.ndarray) -> StepRecords:
+    k = kernel()
+    data = {name: rec[:, col].copy() for name, col in k.RECORD_COLUMNS.items()}
+    for name in ("off_linear", "t2_boundary"):
+        data[name] = data[name].astype(bool)
+    data["y_minus"] = rec[:, k.R_YM:k.R_YM + 8].copy()
+    data["y_plus"] = rec[:, k.R_YP:k.R_YP + 8].copy()
+    data["section"] = data["y_plus"][:, [2, 6, 7]]
+    return StepRecords(data)
+
+
+def run_fast(params: Params, y0: np.ndarray, t_end: float, solver: SolverOptions,
+             period: PeriodOptions, dense_dt: float | None) -> SimResult:
+    """One simulation on the compiled engine; same result object as the reference path."""
+    k = kernel()
+    wall0 = time.perf_counter()
+    P = pack_params(params)
+    S = pack_solver(solver, period, t_end, dense_dt)
+    y0 = np.ascontiguousarray(y0, dtype=float)
+    st, end, fe, t_final, n, rec, ns, s_t, s_y, s_k, fail_t = k.run(P, S, y0)
+    status = _STATUS[st]
+    guard0 = (k.event_value(k.EV_GUARD, y0, P, np.zeros(4)) if status is Status.BAD_START
+              else None)
+    steps = records_from(rec)
+    if status is Status.OK:
+        p, p_reason = detect_period(steps.t, steps.section, period)
+    else:
+        p, p_reason = None, f"no period: {status.value}"
+    traj = None
+    if dense_dt is not None and ns:
+        traj = Trajectory(s_t.copy(), s_y.copy(), s_k.astype(np.int64))
+    return SimResult(status=status,
+                     reason=reason_for(status, end, fe, t_final, fail_t, t_end, solver, guard0),
+                     period=p, period_reason=p_reason, params=params, steps=steps,
+                     y0=y0, t_final=float(t_final), engine="fast", solver=solver,
+                     trajectory=traj, wall_time=time.perf_counter() - wall0)
