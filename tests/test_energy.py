@@ -25,13 +25,14 @@ def _kinetic_swing(model, ys):
     return T.max() - T.min()
 
 
-def test_energy_conserved_without_damping():
+@pytest.mark.parametrize("engine", ["fast", "scipy"])
+def test_energy_conserved_without_damping(engine):
     """c = 0: T + V_g + V_s is constant along a stance. Error relative to the energy the
     step exchanges (kinetic swing ~0.8 J), not to the total (the gravity datum drifts)."""
     p = Params(c=0.0)
     # Undamped, the new stance foot compresses so fast that the hub sinks and the trailing
     # foot scuffs at the start of the third step; two complete stances are checked.
-    res = rimless.simulate(p, t_end=0.8, solver=TIGHT, dense=2e-4)
+    res = rimless.simulate(p, t_end=0.8, solver=TIGHT, dense=2e-4, engine=engine)
     model = CompliantWheel(p)
     assert res.steps.n >= 2
     for k in range(2):
@@ -40,11 +41,12 @@ def test_energy_conserved_without_damping():
         assert np.abs(E - E[0]).max() / _kinetic_swing(model, ys) < 1e-8
 
 
-def test_damping_loss_equals_integrated_dissipation():
+@pytest.mark.parametrize("engine", ["fast", "scipy"])
+def test_damping_loss_equals_integrated_dissipation(engine):
     """c > 0: E(start) - E(end) of each stance equals the integral of c |b| thdot^2.
     Simpson on a 0.1 ms grid: quadrature error ~ h^4 |D''''| ~ 1e-13 J, integration 1e-11."""
     p = Params(c=5.0)
-    res = rimless.simulate(p, t_end=0.8, solver=TIGHT, dense=1e-4)
+    res = rimless.simulate(p, t_end=0.8, solver=TIGHT, dense=1e-4, engine=engine)
     model = CompliantWheel(p)
     for k in range(3):
         ts, ys = step_samples(res, k)

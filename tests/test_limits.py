@@ -51,12 +51,14 @@ def _arc_ratio(p, y_minus):
     return num / den
 
 
+@pytest.mark.parametrize("engine", ["fast", "scipy"])
 @pytest.mark.parametrize("impact_mass,impact_velocity", [("pre", "old"), ("post", "rigid")])
 @pytest.mark.parametrize("rd,slope", [(0.045, 0.18), (0.025, 0.1)])
-def test_rigid_arc_foot(impact_mass, impact_velocity, rd, slope):
+def test_rigid_arc_foot(impact_mass, impact_velocity, rd, slope, engine):
     p = Params(ankle="locked", rd=rd, slope=slope, impact_mass=impact_mass,
                impact_velocity=impact_velocity, wheel_inertia=0.002, foot_position=0.7)
-    res = rimless.simulate(p, t_end=3.0, solver=SolverOptions(rtol=1e-10, atol=1e-10))
+    res = rimless.simulate(p, t_end=3.0, solver=SolverOptions(rtol=1e-10, atol=1e-10),
+                           engine=engine)
     s = res.steps
     assert res.ok and s.n >= 8
     R, a = p.rd, p.alpha
@@ -73,12 +75,14 @@ def test_rigid_arc_foot(impact_mass, impact_velocity, rd, slope):
     assert abs(_arc_ratio(other, s.y_minus[-1]) - expected[-1]) > 1e-3
 
 
-def test_point_foot_limit_is_the_classic_rimless_wheel():
+@pytest.mark.parametrize("engine", ["fast", "scipy"])
+def test_point_foot_limit_is_the_classic_rimless_wheel(engine):
     l, m, rg2 = 0.25, 2.0, 0.2 * 0.25 ** 2
     phi = 0.18
     p = Params(ankle="locked", slope=phi, r1=1e-6, r2=1e-8, rd=5e-7, foot_mass=0.0,
                wheel_inertia=m * rg2, l=l, m=m)
-    res = rimless.simulate(p, t_end=8.0, solver=SolverOptions(rtol=1e-11, atol=1e-11))
+    res = rimless.simulate(p, t_end=8.0, solver=SolverOptions(rtol=1e-11, atol=1e-11),
+                           engine=engine)
     s = res.steps
     assert res.ok and s.n > 20
     a = p.alpha

@@ -57,6 +57,10 @@ class HybridModel(Protocol):
     def section(self, y: np.ndarray) -> np.ndarray: ...
     def progress(self, y: np.ndarray) -> float: ...
 
+    def on_solve_start(self, y: np.ndarray, restart: bool) -> None:
+        """Called before every integration; ``restart`` after a RESTART event. Optional."""
+        ...
+
     def summarize_step(self, t: np.ndarray, y: np.ndarray,
                        markers: Mapping[str, tuple[np.ndarray, np.ndarray]],
                        y_minus: np.ndarray, y_plus: np.ndarray) -> dict[str, float]:

@@ -19,7 +19,7 @@ from .base import Event, EventKind
 __all__ = ["CompliantWheel", "radius", "initial_state"]
 
 _HALF_PI = 0.5 * math.pi
-_KINK_EPS = 1e-10  # [rad] dead band that keeps a restarted kink event from firing again
+_KINK_EPS = 1e-10  # [rad] a restarted kink event re-arms once the ankle is this far away
 
 
 def radius(th: float, r1: float, r2: float) -> tuple[float, float]:
@@ -97,6 +97,7 @@ class CompliantWheel:
         self._KJ = self._K[4:6, :4]
         if self.locked:  # the ankle-lock row S^T and its column -S
             self._K[2, 6], self._K[3, 6], self._K[6, 2], self._K[6, 3] = -1.0, 1.0, 1.0, -1.0
+        self._kinks: dict[float, dict] = {}
         self.events = self._make_events()
 
     # ---- geometry and energy ------------------------------------------------------------
@@ -281,13 +282,31 @@ class CompliantWheel:
                             "the normal ground force became negative (unilateral contact)"))
         if p.kink_events and not self.locked:
             for name, at in (("kink_0", 0.0), ("kink_pi", math.pi)):
-                def kink(t, y, at=at):
-                    g = y[2] - y[3] - _HALF_PI - at
-                    if abs(g) < _KINK_EPS:  # just restarted here: report the side it moves to
-                        return math.copysign(_KINK_EPS, y[6] - y[7])
-                    return g
-                ev.append(Event(name, kink, 0, EventKind.RESTART))
+                ev.append(Event(name, self._kink_function(at), 0, EventKind.RESTART))
         return ev
+
+    def _kink_function(self, at: float):
+        """g = th - at. Right after a restart at this kink the located root may sit a
+        rounding error on the old side; until the ankle has moved more than _KINK_EPS away
+        the function reports the side it is moving to, so the kink is not found again."""
+        state = self._kinks.setdefault(at, {"armed": True, "side": 1.0})
+
+        def kink(t, y):
+            g = y[2] - y[3] - _HALF_PI - at
+            if not state["armed"]:
+                if abs(g) > _KINK_EPS:
+                    state["armed"] = True
+                    return g
+                return state["side"] * _KINK_EPS
+            return g
+        return kink
+
+    def on_solve_start(self, y: np.ndarray, restart: bool) -> None:
+        """Hook of the simulator before each integration: disarm the kink events after a
+        restart at a kink (side = sign of thdot), arm them otherwise."""
+        for state in self._kinks.values():
+            state["armed"] = not restart
+            state["side"] = math.copysign(1.0, y[6] - y[7])
 
     # ---- per-step records ---------------------------------------------------------------
     def summarize_step(self, t: np.ndarray, y: np.ndarray,

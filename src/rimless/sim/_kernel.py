@@ -304,10 +304,7 @@ try:
             potential_gradient(y, r, b, P, tmp4)
             return tmp4[0] * y[4] + tmp4[1] * y[5] + tmp4[2] * y[6] + tmp4[3] * y[7]
         at = 0.0 if i == EV_KINK0 else math.pi
-        g = y[2] - y[3] - _HALF_PI - at
-        if abs(g) < _KINK_EPS:
-            return math.copysign(_KINK_EPS, y[6] - y[7])
-        return g
+        return y[2] - y[3] - _HALF_PI - at
 
     @_jit
     def lift_value(y, P, M, h, J, Jdq, F1, lam):
@@ -522,6 +519,7 @@ try:
         enabled[EV_LIFT] = P[P_UNILATERAL] != 0.0
         enabled[EV_KINK0] = P[P_KINKS] != 0.0 and P[P_LOCKED] == 0.0
         enabled[EV_KINKPI] = enabled[EV_KINK0]
+        armed = np.ones(NEV, dtype=np.bool_)
         roots = np.zeros(NEV)
         order = np.zeros(NEV, dtype=np.int64)
         active = np.zeros(NEV, dtype=np.int64)
@@ -568,6 +566,7 @@ try:
             best_v_t = t
             kind = 0  # 0 running, 1 impact, 2 failure, 3 end (t_stop)
             tg, ig, hs, t_old = 0.0, 0, 0.0, t
+            restarted = False
             while True:
                 # fresh integrator from (t, y)
                 rhs(y, P, M, hh, J, Jdq, lam, KS, 0)
@@ -585,9 +584,18 @@ try:
                     ig = 0
                 h_abs = select_initial_step(t, y, KS, t_stop, max_step, rtol, atol, P, M, hh,
                                             J, Jdq, lam_new, y_new, F1, tmp8)
+                # kink events: disarmed right after a restart (see CompliantWheel)
+                armed[EV_KINK0] = not restarted
+                armed[EV_KINKPI] = not restarted
+                kink_side = math.copysign(1.0, y[6] - y[7])
                 for e in range(NEV):
                     if enabled[e]:
                         g[e] = any_event(e, y, P, M, hh, J, Jdq, F1, lam_new, tmp4)
+                        if not armed[e]:
+                            if abs(g[e]) > _KINK_EPS:
+                                armed[e] = True
+                            else:
+                                g[e] = kink_side * _KINK_EPS
                 solve_done = False
                 while not solve_done:
                     if t == t_stop:
@@ -666,6 +674,11 @@ try:
                             g_new[e] = lam_new[1]
                         else:
                             g_new[e] = event_value(e, y_new, P, tmp4)
+                            if not armed[e]:
+                                if abs(g_new[e]) > _KINK_EPS:
+                                    armed[e] = True
+                                else:
+                                    g_new[e] = kink_side * _KINK_EPS
                         up = g[e] <= 0 and g_new[e] >= 0
                         down = g[e] >= 0 and g_new[e] <= 0
                         d = _EV_DIR[e]
@@ -769,7 +782,8 @@ try:
                         elif _EV_KIND[term_e] == 2:
                             kind = 2
                             status, fail_event, fail_t = _EV_STATUS[term_e], term_e, t
-                        # kind 3 (restart): loop to a fresh solve from (t, y)
+                        else:  # restart: a fresh solve from (t, y)
+                            restarted = True
                     else:
                         t = t_new
                         for i in range(8):
@@ -912,7 +926,8 @@ try:
             v = time.perf_counter()
         return v
 
-    @numba.njit(cache=True, error_model="numpy", parallel=True)
+    # nogil: the per-point timer (objmode) in the worker threads needs the GIL free.
+    @numba.njit(cache=True, error_model="numpy", parallel=True, nogil=True)
     def run_batch(PP, S, Y0, n_last, p_max, tol, out_scalar, out_last):
         """Simulate every row of PP (in parallel over points) and keep only a summary.
 

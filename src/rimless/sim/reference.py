@@ -62,7 +62,11 @@ def _integrate_step(model: HybridModel, t0: float, y0: np.ndarray, t_stop: float
         return _StepOutcome(kind, t, y, np.concatenate(ts), np.vstack(ys), mk, status,
                             reason, samples)
 
+    hook = getattr(model, "on_solve_start", None)
+    restart = False
     while True:
+        if hook is not None:
+            hook(y0, restart)
         sol = solve_ivp(model.flow, (t0, t_stop), y0, method="RK45", rtol=solver.rtol,
                         atol=solver.atol, max_step=solver.max_step, events=ivp_events,
                         dense_output=dense_dt is not None)
@@ -70,8 +74,8 @@ def _integrate_step(model: HybridModel, t0: float, y0: np.ndarray, t_stop: float
         ys.append(sol.y.T)
         if dense_dt is not None and sol.sol is not None:
             grid = np.arange(math.ceil(t0 / dense_dt) * dense_dt, sol.t[-1], dense_dt)
-            samples.append((np.append(grid, sol.t[-1]),
-                            np.vstack((sol.sol(grid).T, sol.y[:, -1]))))
+            inner = sol.sol(grid).T if grid.size else np.empty((0, y0.size))
+            samples.append((np.append(grid, sol.t[-1]), np.vstack((inner, sol.y[:, -1]))))
         for (ev, kind), te, ye in zip(events, sol.t_events, sol.y_events):
             if ev is not None and kind is EventKind.MARKER and len(te):
                 markers[ev.name][0].extend(te)
@@ -96,7 +100,7 @@ def _integrate_step(model: HybridModel, t0: float, y0: np.ndarray, t_stop: float
             return finish("failure", t_last, y_ev, ev.status,
                           f"{ev.reason} at t = {t_last:.6g} s")
         # RESTART: continue from the located point with a fresh integrator.
-        t0, y0 = t_last, y_ev
+        t0, y0, restart = t_last, y_ev, True
 
 
 def run_reference(model: HybridModel, y0: np.ndarray, t_end: float,
@@ -139,7 +143,7 @@ def run_reference(model: HybridModel, y0: np.ndarray, t_end: float,
             traj_y.append(sy)
             traj_k.append(np.full(st.shape, len(recs["t"])))
         if out.kind == "failure":
-            status, reason = out.status, out.reason
+            status, reason, t = out.status, out.reason, out.t
             break
         if out.kind == "end":
             t, y = out.t, out.y

@@ -1,0 +1,170 @@
+"""The compiled engine against the scipy reference path, and its batch function."""
+
+import math
+
+import numpy as np
+import pytest
+
+import rimless
+from rimless import Params, PeriodOptions, SolverOptions, Status
+from rimless.model.compliant import initial_state
+from rimless.sim import _kernel
+from rimless.sim.batch import grid_points, simulate_batch
+
+CASES = [dict(slope=0.18), dict(slope=0.13), dict(slope=0.13, k=800.0),
+         dict(slope=0.20, rd=0.025), dict(slope=0.13, c=2.5),
+         dict(slope=0.25, k=300.0, rd=0.035)]
+
+
+@pytest.mark.parametrize("kw", CASES, ids=lambda kw: ",".join(f"{k}={v}" for k, v in kw.items()))
+def test_fast_matches_scipy_over_30s(kw, request):
+    """Default settings, 30 s: impact times within 1e-9 s, post-impact states within 1e-8.
+    Both engines take the same steps (same controller), so the difference is rounding."""
+    p = Params(**kw)
+    ref = rimless.simulate(p, 30.0, engine="scipy")
+    fast = rimless.simulate(p, 30.0, engine="fast")
+    assert fast.engine == "fast" and ref.engine == "scipy"
+    assert ref.status is fast.status is Status.OK
+    assert ref.steps.n == fast.steps.n > 100
+    assert ref.period == fast.period and ref.reason == fast.reason
+    np.testing.assert_allclose(fast.steps.t, ref.steps.t, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(fast.steps.y_plus, ref.steps.y_plus, rtol=0, atol=1e-8)
+    np.testing.assert_allclose(fast.steps.y_minus, ref.steps.y_minus, rtol=0, atol=1e-8)
+    for name in ("t1", "t2", "t_pe_peak"):
+        np.testing.assert_allclose(fast.steps[name], ref.steps[name], rtol=0, atol=1e-9)
+    for name in ("r_min", "r_max", "normal_force_min", "impact_loss", "step_speed"):
+        np.testing.assert_allclose(fast.steps[name], ref.steps[name], rtol=1e-8, atol=1e-10)
+    np.testing.assert_array_equal(fast.steps.t2_boundary, ref.steps.t2_boundary)
+    np.testing.assert_array_equal(fast.steps.off_linear, ref.steps.off_linear)
+
+
+OPTION_CASES = [
+    dict(ankle="locked"), dict(impact_mass="post", impact_velocity="rigid"),
+    dict(impact_velocity="rigid"), dict(wheel_inertia=0.003, foot_position=0.5,
+                                        foot_inertia=1e-5),
+    dict(stabilisation="baumgarte"), dict(c=0.5, k=100.0, kink_events=True),
+    dict(c=0.5, k=100.0), dict(legs=6, slope=0.25), dict(legs=12, slope=0.1),
+]
+
+
+@pytest.mark.parametrize("kw", OPTION_CASES, ids=lambda kw: ",".join(f"{k}={v}" for k, v in kw.items()))
+def test_fast_matches_scipy_for_every_option(kw):
+    p = Params(**kw)
+    ref = rimless.simulate(p, 4.0, engine="scipy", dense=5e-3)
+    fast = rimless.simulate(p, 4.0, engine="fast", dense=5e-3)
+    assert ref.status is fast.status and ref.reason == fast.reason
+    assert ref.steps.n == fast.steps.n > 5
+    np.testing.assert_allclose(fast.steps.t, ref.steps.t, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(fast.steps.y_plus, ref.steps.y_plus, rtol=0, atol=1e-8)
+    # sampled dense output: same grid, same interpolant
+    assert fast.trajectory.t.shape == ref.trajectory.t.shape
+    np.testing.assert_allclose(fast.trajectory.t, ref.trajectory.t, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(fast.trajectory.y, ref.trajectory.y, rtol=0, atol=1e-8)
+    np.testing.assert_array_equal(fast.trajectory.step, ref.trajectory.step)
+
+
+@pytest.mark.parametrize("make", [
+    lambda: (Params(slope=0.02), None, SolverOptions(), 0.8),            # fell back
+    lambda: (Params(contact="unilateral"), None, SolverOptions(), 5.0),  # lift-off
+    lambda: (Params(), None, SolverOptions(max_step_time=0.05), 5.0),    # no impact
+    lambda: (Params(), None, SolverOptions(max_steps=5), 5.0),           # budget
+    lambda: (Params(c=0.0), None, SolverOptions(), 5.0),                 # scuffing
+])
+def test_fast_statuses_match_scipy(make):
+    p, y0, solver, rate = make()
+    a = rimless.simulate(p, 30.0, engine="scipy", solver=solver, initial_rate=rate)
+    b = rimless.simulate(p, 30.0, engine="fast", solver=solver, initial_rate=rate)
+    assert a.status is b.status and a.reason == b.reason
+    assert a.steps.n == b.steps.n
+    assert a.t_final == pytest.approx(b.t_final, abs=1e-9)
+
+
+def test_fast_bad_start_and_nonfinite():
+    y0 = initial_state(Params())
+    y0[2] += 0.8
+    for engine in ("scipy", "fast"):
+        r = rimless.simulate(Params(), 5.0, y0=y0, engine=engine)
+        assert r.status is Status.BAD_START and "guard not positive at the start" in r.reason
+    y0 = initial_state(Params())
+    y0[4] = math.nan
+    a = rimless.simulate(Params(), 5.0, y0=y0, engine="scipy")
+    b = rimless.simulate(Params(), 5.0, y0=y0, engine="fast")
+    assert a.status is b.status is Status.NON_FINITE and a.reason == b.reason
+
+
+def test_fast_tight_tolerance_agrees():
+    p = Params(slope=0.13)
+    s = SolverOptions(rtol=1e-10, atol=1e-10)
+    a = rimless.simulate(p, 3.0, engine="scipy", solver=s)
+    b = rimless.simulate(p, 3.0, engine="fast", solver=s)
+    np.testing.assert_allclose(b.steps.y_plus, a.steps.y_plus, rtol=0, atol=1e-10)
+
+
+# ---- the on-disk cache ----------------------------------------------------------------------
+def test_cache_key_covers_every_source(tmp_path, monkeypatch):
+    """A change in any source the kernel depends on (the generated terms included, which
+    numba's own cache would not notice) gives a new cache directory."""
+    copies = []
+    for src in _kernel._SOURCES:
+        dst = tmp_path / src.name
+        dst.write_bytes(src.read_bytes())
+        copies.append(dst)
+    monkeypatch.setattr(_kernel, "_SOURCES", tuple(copies))
+    key = _kernel.source_key()
+    assert key == _kernel.CACHE_DIR.name  # same bytes, same key
+    for c in copies:
+        original = c.read_bytes()
+        c.write_bytes(original + b"\n# changed\n")
+        assert _kernel.source_key() != key
+        c.write_bytes(original)
+    assert _kernel.source_key() == key
+
+
+def test_cache_is_written_under_the_keyed_directory():
+    rimless.simulate(Params(), 1.0, engine="fast")
+    files = list(_kernel.CACHE_DIR.rglob("*.nbi"))
+    assert files, "numba wrote no cache index under the hash-keyed directory"
+
+
+# ---- batch ----------------------------------------------------------------------------------
+def test_batch_rows_equal_single_runs():
+    pts = [Params(slope=0.18), Params(slope=0.13, c=2.5), Params(slope=0.02),
+           Params(slope=0.2, k=800.0)]
+    df = simulate_batch(pts, 30.0, n_last=4)
+    assert len(df) == 4 and list(df.slope) == [0.18, 0.13, 0.02, 0.2]
+    for i, p in enumerate(pts):
+        r = rimless.simulate(p, 30.0)
+        assert df.status[i] == r.status.value and df.reason[i] == r.reason
+        assert (None if df.period.isna()[i] else int(df.period[i])) == r.period
+        assert df.n_steps[i] == r.steps.n
+        if r.steps.n >= 4:
+            np.testing.assert_array_equal([df[f"th1dot_plus_{j}"][i] for j in range(4)],
+                                          r.steps.th1dot_plus[-4:])
+            np.testing.assert_array_equal([df[f"step_period_{j}"][i] for j in range(4)],
+                                          r.steps.step_period[-4:])
+            assert df.normal_force_min[i] == r.steps.normal_force_min[-4:].min()
+            assert df.step_speed_mean[i] == pytest.approx(r.last_period_mean("step_speed"))
+    assert df.status[2] == "fell_back"
+    assert df.wall_time.gt(0).all()
+
+
+def test_batch_grid_and_threads_agree():
+    grid = {"slope": [0.12, 0.18], "k": [300.0, 800.0]}
+    one = simulate_batch(grid, 25.0, workers=1)
+    two = simulate_batch(grid, 25.0, workers=2)
+    assert len(one) == 4
+    assert list(zip(one.slope, one.k)) == [(0.12, 300.0), (0.12, 800.0), (0.18, 300.0),
+                                           (0.18, 800.0)]
+    cols = [c for c in one.columns if c != "wall_time"]
+    assert one[cols].equals(two[cols])
+
+
+def test_batch_rejects_bad_input():
+    with pytest.raises(rimless.ParameterError, match="expected parameter names"):
+        grid_points({"slop": [0.1]})
+    with pytest.raises(rimless.ParameterError, match="at least one value"):
+        grid_points({"slope": []})
+    with pytest.raises(rimless.ParameterError, match="rd: expected"):
+        grid_points({"rd": [0.2]})
+    with pytest.raises(rimless.ParameterError, match="n_last"):
+        simulate_batch([Params()], 5.0, n_last=0)
