@@ -168,3 +168,41 @@ def test_batch_rejects_bad_input():
         grid_points({"rd": [0.2]})
     with pytest.raises(rimless.ParameterError, match="n_last"):
         simulate_batch([Params()], 5.0, n_last=0)
+
+
+@pytest.mark.slow
+def test_changed_callee_source_recompiles(tmp_path):
+    """End to end, in fresh processes: edit the generated stance terms (a module the kernel
+    only calls into) in a copy of the package; the fast engine must pick the edit up (a new
+    cache key, and the same answer as the reference path of the edited model), not load the
+    stale compiled code."""
+    import shutil
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    src = Path(rimless.__file__).parent
+    pkg = tmp_path / "site" / "rimless"
+    shutil.copytree(src, pkg, ignore=shutil.ignore_patterns("__pycache__"))
+    code = ("import rimless; from rimless.sim import _kernel as k; "
+            "f = rimless.simulate(rimless.Params(), 1.0, engine='fast'); "
+            "s = rimless.simulate(rimless.Params(), 1.0, engine='scipy'); "
+            "print(k.CACHE_DIR.name, repr(float(f.steps.t[-1])), repr(float(s.steps.t[-1])))")
+    env = {"PYTHONPATH": str(tmp_path / "site"), "RIMLESS_CACHE_DIR": str(tmp_path / "cache"),
+           "PATH": "/usr/bin:/bin", "HOME": str(tmp_path)}
+
+    def run():
+        out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                             text=True, check=True, cwd=tmp_path).stdout.split()
+        return out[0], float(out[1]), float(out[2])
+
+    key1, fast1, ref1 = run()
+    gen = pkg / "model" / "_generated.py"
+    text = gen.read_text()
+    assert text.count("    M[0, 0] = t0\n") >= 1  # the first one is in stance_terms
+    gen.write_text(text.replace("    M[0, 0] = t0\n", "    M[0, 0] = 1.5*t0\n", 1))
+    key2, fast2, ref2 = run()
+    assert key2 != key1
+    assert abs(ref2 - ref1) > 1e-6          # the edit changes the physics ...
+    assert fast2 == pytest.approx(ref2, abs=1e-9)  # ... and the fast engine follows it
+    assert fast1 == pytest.approx(ref1, abs=1e-9)

@@ -1,0 +1,183 @@
+"""Fast path against the scipy path, measured in one run (not a timed test).
+
+    .venv/bin/python benchmarks/bench_fast.py [--quick] [--json FILE]
+
+Measures, after warm-up: wall time per 30 s of walking at Table I, slope 0.18, for both
+engines and their ratio; right-hand-side evaluations per second (the compiled stance solve
+in a loop, and the effective rate inside a full simulation); batch throughput on 1 thread,
+on all threads, and on processes (one single-threaded batch per core) for comparison; the
+peak memory of a 10,000-point batch; and the cold start (compile into an empty cache) and
+warm start (load from the cache) of a fresh process.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+
+import rimless
+from rimless import Params
+from rimless.sim.batch import simulate_batch
+
+T_END = 30.0
+
+
+def _best(f, repeat):
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - t0)
+    return min(times), statistics.median(times)
+
+
+def _count_scipy_rhs(p):
+    """Right-hand-side evaluations of one 30 s scipy run (the same steps as the fast one)."""
+    from rimless.model.compliant import CompliantWheel
+    from rimless.sim import reference
+
+    model = CompliantWheel(p)
+    calls = [0]
+    flow = model.flow
+
+    def counted(t, y):
+        calls[0] += 1
+        return flow(t, y)
+
+    model.flow = counted
+    reference.run_reference(model, model.initial_state(), T_END)
+    return calls[0]
+
+
+def _rhs_loop_rate(n=2_000_000):
+    import numba
+
+    from rimless.sim import _kernel as k
+    from rimless.sim.fast import pack_params
+    from rimless.model.compliant import initial_state
+
+    @numba.njit
+    def loop(y, P, n):
+        M = np.zeros((4, 4))
+        h = np.zeros(4)
+        J = np.zeros((2, 4))
+        Jdq = np.zeros(2)
+        lam = np.zeros(2)
+        F = np.zeros((7, 8))
+        s = 0.0
+        for i in range(n):
+            y[6] += 1e-9  # a new state every call
+            k.rhs(y, P, M, h, J, Jdq, lam, F, i % 7)
+            s += F[i % 7, 6]
+        return s
+
+    p = Params()
+    y, P = initial_state(p), pack_params(p)
+    loop(y.copy(), P, 10)
+    t0 = time.perf_counter()
+    loop(y.copy(), P, n)
+    return n / (time.perf_counter() - t0)
+
+
+def _batch_worker(slopes):
+    pts = [Params(slope=s) for s in slopes]
+    return simulate_batch(pts, T_END, workers=1)
+
+
+def _peak_rss_mb():
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def _fresh_process(cache_dir):
+    code = ("import time; t0 = time.perf_counter(); import rimless; "
+            "r = rimless.simulate(rimless.Params(), 30.0); "
+            "print(time.perf_counter() - t0, r.steps.th1dot_plus[-1])")
+    env = dict(os.environ, RIMLESS_CACHE_DIR=cache_dir)
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         check=True).stdout.split()
+    return float(out[0])
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="fewer repeats, 2,000-point memory batch")
+    ap.add_argument("--json", help="write the figures to this file")
+    args = ap.parse_args(argv)
+    rep = 3 if args.quick else 7
+    out = {"machine": f"{os.cpu_count()} cores", "t_end": T_END}
+    p = Params(slope=0.18)
+
+    rimless.simulate(p, T_END, engine="fast")  # warm-up (loads or compiles the kernel)
+    fast_best, fast_med = _best(lambda: rimless.simulate(p, T_END, engine="fast"), 20)
+    scipy_best, scipy_med = _best(lambda: rimless.simulate(p, T_END, engine="scipy"),
+                                  2 if args.quick else 3)
+    out.update(fast_ms=fast_best * 1e3, fast_median_ms=fast_med * 1e3, scipy_s=scipy_best,
+               scipy_median_s=scipy_med, ratio=scipy_best / fast_best)
+    n_rhs = _count_scipy_rhs(p)
+    out.update(rhs_per_run=n_rhs, ns_per_rhs_in_run=fast_best / n_rhs * 1e9,
+               rhs_loop_per_s=_rhs_loop_rate())
+    print(f"30 s of walking, Table I, slope 0.18 (best of runs):")
+    print(f"  fast   {out['fast_ms']:8.2f} ms   (median {out['fast_median_ms']:.2f} ms)")
+    print(f"  scipy  {out['scipy_s'] * 1e3:8.0f} ms   (median {out['scipy_median_s'] * 1e3:.0f} ms)")
+    print(f"  ratio  {out['ratio']:8.0f}x")
+    print(f"  {n_rhs} right-hand sides per run: {out['ns_per_rhs_in_run']:.0f} ns each inside "
+          f"the fast run (everything included); {out['rhs_loop_per_s'] / 1e6:.2f} M/s "
+          f"({1e9 / out['rhs_loop_per_s']:.0f} ns) for the bare compiled right-hand side")
+
+    slopes = np.linspace(0.1, 0.3, 200 if args.quick else 400)
+    pts = [Params(slope=s) for s in slopes]
+    simulate_batch(pts[:4], T_END)  # compile the batch kernel
+    t1 = _best(lambda: simulate_batch(pts, T_END, workers=1), 1)[0]
+    tall = _best(lambda: simulate_batch(pts, T_END), rep // 2 or 1)[0]
+    ncores = os.cpu_count() or 1
+    # spawn: forking a process whose numba thread pool is running is not safe
+    with ProcessPoolExecutor(ncores, mp_context=multiprocessing.get_context("spawn")) as ex:
+        list(ex.map(_batch_worker, np.array_split(slopes[:8], ncores)))  # warm the workers
+        t0 = time.perf_counter()
+        list(ex.map(_batch_worker, np.array_split(slopes, ncores)))
+        tproc = time.perf_counter() - t0
+    out.update(batch_points=len(pts), batch_1_thread_per_s=len(pts) / t1,
+               batch_threads_per_s=len(pts) / tall, batch_processes_per_s=len(pts) / tproc,
+               threads=ncores)
+    print(f"batch of {len(pts)} points x 30 s (slope 0.1..0.3):")
+    print(f"  1 thread      {out['batch_1_thread_per_s']:7.1f} sims/s")
+    print(f"  {ncores} threads     {out['batch_threads_per_s']:7.1f} sims/s  "
+          f"(x{out['batch_threads_per_s'] / out['batch_1_thread_per_s']:.2f})")
+    print(f"  {ncores} processes   {out['batch_processes_per_s']:7.1f} sims/s  (for comparison)")
+
+    n_mem = 2000 if args.quick else 10_000
+    rss0 = _peak_rss_mb()
+    big = [Params(slope=s, k=k) for s in np.linspace(0.05, 0.35, n_mem // 4)
+           for k in (300.0, 500.0, 800.0, 1200.0)]
+    t0 = time.perf_counter()
+    df = simulate_batch(big, T_END, n_last=8)
+    tbig = time.perf_counter() - t0
+    out.update(memory_points=len(big), memory_batch_s=tbig, peak_rss_mb=_peak_rss_mb(),
+               peak_rss_before_mb=rss0, table_mb=df.memory_usage(deep=True).sum() / 2 ** 20)
+    print(f"{len(big)}-point batch: {tbig:.1f} s, peak RSS {out['peak_rss_mb']:.0f} MB "
+          f"(before: {rss0:.0f} MB; the result table {out['table_mb']:.1f} MB)")
+
+    with tempfile.TemporaryDirectory() as d:
+        cold = _fresh_process(d)
+        warm = _fresh_process(d)
+    out.update(cold_start_s=cold, warm_start_s=warm)
+    print(f"fresh process, first 30 s simulation: cold cache {cold:.1f} s, warm cache {warm:.2f} s")
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(out, fh, indent=2)
+    return out
+
+
+if __name__ == "__main__":
+    main()
