@@ -1,5 +1,8 @@
 """rimless: passive dynamic walking of a rimless wheel with compliant feet."""
 
+from .gait import (Branch, CompliantStepMap, Orbit, RigidStepMap, bifurcation_diagram,
+                   continue_orbit, find_orbit, floquet, lyapunov_exponent, phase_analysis)
+from .model.rigid import RigidParams
 from .params import ParameterError, Params
 from .sim.api import simulate
 from .sim.batch import grid_points, simulate_batch
@@ -11,4 +14,7 @@ from .status import Status
 __version__ = "0.1.0"
 
 __all__ = ["Params", "ParameterError", "simulate", "simulate_batch", "grid_points", "SolverOptions", "PeriodOptions",
-           "detect_period", "SimResult", "StepRecords", "Trajectory", "Status", "__version__"]
+           "detect_period", "SimResult", "StepRecords", "Trajectory", "Status", "RigidParams",
+           "CompliantStepMap", "RigidStepMap", "Orbit", "find_orbit", "floquet",
+           "lyapunov_exponent", "continue_orbit", "Branch", "bifurcation_diagram",
+           "phase_analysis", "__version__"]

@@ -154,6 +154,158 @@ def simulate(**kw: Any) -> None:
         click.echo(_summary(res))
 
 
+def _complex_list(mu) -> list[list[float]]:
+    return [[float(np.real(m)), float(np.imag(m))] for m in mu]
+
+
+@cli.command()
+@model_options
+@click.option("--period", type=int, default=None,
+              help="period p of the orbit (default: the period a 30 s simulation detects, or 1)")
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object")
+def orbit(**kw: Any) -> None:
+    """Periodic orbit by Newton shooting, its Floquet multipliers and stability."""
+    from .gait import CompliantStepMap, find_orbit
+    from .gait.stepmap import MapFailure
+
+    params = params_from(kw)
+    m = CompliantStepMap(params)
+    try:
+        guess, detected = m.guess(kw["period"])
+    except MapFailure as exc:
+        out = {"status": "no_start", "reason": exc.reason, "period": kw["period"],
+               "fixed_point": None, "multipliers": [], "stable": False}
+    else:
+        p = kw["period"] or detected or 1
+        o = find_orbit(m, guess, p)
+        out = {"status": o.status, "reason": o.reason, "period": p,
+               "coords": list(m.coords), "fixed_point": o.fixed_point.tolist(),
+               "multipliers": _complex_list(o.multipliers), "stable": o.stable,
+               "spectral_radius": o.spectral_radius, "newton_residuals": list(o.residuals),
+               "orbit": None if o.orbit is None else o.orbit.tolist(),
+               "params": params.to_dict()}
+    if kw["as_json"]:
+        click.echo(json.dumps(_jsonable(out)))
+        return
+    click.echo(f"status        {out['status']}  ({out['reason']})")
+    if out.get("fixed_point") is not None:
+        click.echo(f"period        {out['period']}")
+        click.echo("fixed point   " + ", ".join(f"{c} = {v:.8f}" for c, v in
+                                                zip(out["coords"], out["fixed_point"])))
+        click.echo("multipliers   " + ", ".join(
+            f"{re:.6f}{im:+.6f}j" if abs(im) > 0 else f"{re:.6f}" for re, im in out["multipliers"]))
+        click.echo(f"stable        {'yes' if out['stable'] else 'no'} (spectral radius "
+                   f"{out['spectral_radius']:.6f})")
+
+
+@cli.command(name="continue")
+@model_options
+@click.option("--param", required=True, help="parameter to continue in (slope, k, c, rd, ...)")
+@click.option("--from", "start", type=float, required=True, help="first value")
+@click.option("--to", "stop", type=float, required=True, help="last value")
+@click.option("--period", type=int, default=1, show_default=True, help="period of the orbit")
+@click.option("--max-points", type=int, default=200, show_default=True,
+              help="most points per branch")
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object")
+@click.option("--plot", type=click.Path(dir_okay=False), help="write the branch figure here")
+def continue_(**kw: Any) -> None:
+    """Pseudo-arclength continuation of a periodic orbit, with its bifurcation points."""
+    from .gait import CompliantStepMap, continue_orbit
+
+    params = params_from(kw)
+    if kw["param"] not in Params.field_names():
+        raise ParameterError(f"param: expected one of {', '.join(Params.field_names())}, "
+                             f"received {kw['param']!r}")
+    params.replace(**{kw["param"]: kw["start"]})  # validates both ends before any work
+    params.replace(**{kw["param"]: kw["stop"]})
+    br = continue_orbit(CompliantStepMap(params), kw["param"], kw["start"], kw["stop"],
+                        period=kw["period"], max_points=kw["max_points"])
+    if kw["plot"]:
+        from .plots import plot_branch
+        plot_branch(br, kw["plot"])
+    points, bifs = [], []
+    for bi, b in enumerate(br.all_branches()):
+        for pt in b.points:
+            points.append({"branch": bi, "period": pt.period, "value": pt.value,
+                           kw["param"]: pt.value, "state": pt.state.tolist(),
+                           "multipliers": _complex_list(pt.multipliers), "stable": pt.stable})
+        for x in b.bifurcations:
+            bifs.append({"branch": bi, "type": x.type, "value": x.value, "period": x.period,
+                         "state": x.state.tolist(), "multipliers": _complex_list(x.multipliers)})
+    out = {"param": kw["param"], "status": br.status, "reason": br.reason, "points": points,
+           "bifurcations": bifs, "params": params.to_dict()}
+    if kw["as_json"]:
+        click.echo(json.dumps(_jsonable(out)))
+        return
+    click.echo(f"{'branch':>6} {'period':>6} {kw['param']:>12} {'th1dot+':>12} "
+               f"{'|mu|max':>10} stable")
+    for pt in points:
+        rho = max(np.hypot(*m) for m in pt["multipliers"])
+        click.echo(f"{pt['branch']:>6} {pt['period']:>6} {pt['value']:>12.6f} "
+                   f"{pt['state'][1]:>12.6f} {rho:>10.6f} {'yes' if pt['stable'] else 'no'}")
+    for b in bifs:
+        click.echo(f"{b['type']} of the period-{b['period']} branch at "
+                   f"{kw['param']} = {b['value']:.8g}")
+
+
+@cli.command()
+@model_options
+@click.option("--param", required=True, help="parameter to sweep (slope, k, c, rd, ...)")
+@click.option("--from", "start", type=float, required=True, help="first value")
+@click.option("--to", "stop", type=float, required=True, help="last value")
+@click.option("--num", type=int, default=101, show_default=True, help="number of values")
+@click.option("--t-end", type=float, default=30.0, show_default=True, help="simulated time [s]")
+@click.option("--n-last", type=int, default=16, show_default=True,
+              help="post-impact values kept per value")
+@click.option("--mode", type=click.Choice(["restart", "carry"]), default="restart",
+              show_default=True, help="restart from the paper's start, or carry the last state")
+@click.option("--direction", type=click.Choice(["forward", "backward", "both"]),
+              default="forward", show_default=True, help="sweep direction(s) with --mode carry")
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object")
+@click.option("--plot", type=click.Path(dir_okay=False), help="write the diagram here")
+@click.option("--csv", "csv_path", type=click.Path(dir_okay=False), help="write the table here")
+def bifurcation(**kw: Any) -> None:
+    """Brute-force bifurcation diagram, as in the paper."""
+    from .gait import bifurcation_diagram
+
+    params = params_from(kw)
+    if kw["num"] < 1:
+        raise ParameterError(f"num: expected an integer >= 1, received {kw['num']!r}")
+    values = np.linspace(kw["start"], kw["stop"], kw["num"])
+    if kw["param"] not in Params.field_names():
+        raise ParameterError(f"param: expected one of {', '.join(Params.field_names())}, "
+                             f"received {kw['param']!r}")
+    for v in (values[0], values[-1]):
+        params.replace(**{kw["param"]: float(v)})
+    df = bifurcation_diagram(kw["param"], values, base=params, t_end=kw["t_end"],
+                             n_last=kw["n_last"], mode=kw["mode"], direction=kw["direction"],
+                             progress=not kw["as_json"])
+    if kw["plot"]:
+        from .plots import plot_bifurcation
+        plot_bifurcation(df, kw["param"], kw["plot"])
+    if kw["csv_path"]:
+        df.to_csv(kw["csv_path"], index=False)
+    n = kw["n_last"]
+    rows = [{"value": float(r[kw["param"]]), "sweep": r["sweep"], "class": r["class"],
+             "status": r["status"],
+             "period": None if r["class"] in ("none",) or not r["class"].startswith("period")
+             else int(r["period"]),
+             "th1dot_plus": [r[f"th1dot_plus_{j}"] for j in range(n)],
+             "step_period": [r[f"step_period_{j}"] for j in range(n)],
+             "t1_minus_t2": [r[f"t1_minus_t2_{j}"] for j in range(n)]}
+            for _, r in df.iterrows()]
+    if kw["as_json"]:
+        click.echo(json.dumps(_jsonable({"param": kw["param"], "values": rows,
+                                         "params": params.to_dict()})))
+        return
+    counts = df["class"].value_counts()
+    click.echo(f"{len(df)} values of {kw['param']} in [{kw['start']:g}, {kw['stop']:g}]: "
+               + ", ".join(f"{k} {v}" for k, v in counts.items()))
+    for r in rows:
+        click.echo(f"{r['value']:>10.5f} {r['sweep']:>8} {r['class']:>10}  th1dot+ "
+                   + " ".join(f"{v:.4f}" for v in r["th1dot_plus"][-4:]))
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point: bad input gives one line on stderr and exit code 2, no traceback."""
     try:

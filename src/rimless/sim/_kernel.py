@@ -934,8 +934,8 @@ try:
         out_scalar[i] = status, end, period (-1 too few steps, 0 none), t_final, n_steps,
         mean step period and speed over the last max(period, 1) steps, min normal force
         and max friction ratio over the last n_last steps, wall time [s], fail time.
-        out_last[i, j, :] = (th1+, th1dot+, th2dot+, step period, step speed) of the last
-        n_last steps, oldest first, NaN-padded."""
+        out_last[i, j, :] = (th1+, th1dot+, th2dot+, step period, step speed, t1 - t2,
+        t_pe_peak - t2, t2_boundary) of the last n_last steps, oldest first, NaN-padded."""
         npts = PP.shape[0]
         for i in numba.prange(npts):
             w0 = _now()
@@ -958,7 +958,7 @@ try:
             for j in range(n_last):
                 k = n - n_last + j
                 if k < 0:
-                    for c in range(5):
+                    for c in range(out_last.shape[2]):
                         out_last[i, j, c] = np.nan
                     continue
                 out_last[i, j, 0] = rec[k, R_YP + 2]
@@ -966,6 +966,9 @@ try:
                 out_last[i, j, 2] = rec[k, R_YP + 7]
                 out_last[i, j, 3] = rec[k, R_PERIOD]
                 out_last[i, j, 4] = rec[k, R_SPEED]
+                out_last[i, j, 5] = rec[k, R_T1] - rec[k, R_T2]
+                out_last[i, j, 6] = rec[k, R_TPE] - rec[k, R_T2]
+                out_last[i, j, 7] = rec[k, R_T2B]
                 nm = min(nm, rec[k, R_NMIN])
                 fm = max(fm, rec[k, R_FRIC])
             out_scalar[i, 7] = nm if n > 0 else np.nan

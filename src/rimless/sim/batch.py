@@ -24,7 +24,8 @@ from .options import PeriodOptions, SolverOptions
 
 __all__ = ["simulate_batch", "grid_points"]
 
-LAST_FIELDS = ("th1_plus", "th1dot_plus", "th2dot_plus", "step_period", "step_speed")
+LAST_FIELDS = ("th1_plus", "th1dot_plus", "th2dot_plus", "step_period", "step_speed",
+               "t1_minus_t2", "tpe_minus_t2", "t2_boundary")
 
 
 def grid_points(grid: Mapping[str, Iterable[Any]], base: Params | None = None) -> list[Params]:
@@ -55,7 +56,8 @@ def _threads(workers: int | None) -> int:
 def simulate_batch(points: Sequence[Params] | Mapping[str, Iterable[Any]], t_end: float = 30.0,
                    *, base: Params | None = None, solver: SolverOptions | None = None,
                    period: PeriodOptions | None = None, n_last: int = 8,
-                   initial_rate: float = 5.0, workers: int | None = None,
+                   initial_rate: float = 5.0, y0: np.ndarray | None = None,
+                   workers: int | None = None,
                    chunk_size: int = 64, progress: bool = False):
     """Simulate every point (in parallel threads, ``workers`` = all cores by default).
 
@@ -66,8 +68,10 @@ def simulate_batch(points: Sequence[Params] | Mapping[str, Iterable[Any]], t_end
     steps, ``normal_force_min`` [N] and ``friction_ratio_max`` over the last ``n_last``
     steps, ``wall_time`` [s], and for j = 0 .. n_last-1 (oldest first) the post-impact
     section ``th1_plus_j`` [rad], ``th1dot_plus_j``, ``th2dot_plus_j`` [rad/s] and
-    ``step_period_j`` [s], ``step_speed_j`` [m/s] of the last steps (NaN where a run had
-    fewer steps).
+    ``step_period_j`` [s], ``step_speed_j`` [m/s], the phase differences
+    ``t1_minus_t2_j`` and ``tpe_minus_t2_j`` [s] and ``t2_boundary_j`` (1 when r was
+    monotone in the step) of the last steps (NaN where a run had fewer steps).
+    ``y0``: initial states (n x 8) instead of the paper's start from ``initial_rate``.
     """
     import numba
     import pandas as pd
@@ -86,7 +90,12 @@ def simulate_batch(points: Sequence[Params] | Mapping[str, Iterable[Any]], t_end
     k = kernel()
     n = len(points)
     PP = np.array([pack_params(p) for p in points]).reshape(n, k.NP)
-    Y0 = np.array([initial_state(p, initial_rate) for p in points]).reshape(n, 8)
+    if y0 is None:
+        Y0 = np.array([initial_state(p, initial_rate) for p in points]).reshape(n, 8)
+    else:
+        Y0 = np.ascontiguousarray(y0, dtype=float)
+        if Y0.shape != (n, 8):
+            raise ParameterError(f"y0: expected shape ({n}, 8), received {Y0.shape}")
     S = pack_solver(solver, period, float(t_end), None)
     scal = np.full((n, 11), np.nan)
     last = np.full((n, n_last, len(LAST_FIELDS)), np.nan)

@@ -1,0 +1,339 @@
+"""Pseudo-arclength continuation of periodic orbits in any model parameter.
+
+Unknowns u = (s, lam): a point s of a period-p orbit on the section and the parameter.
+F(u) = P^p(s; lam) - s = 0 defines a curve; each new point solves F = 0 together with
+t . (u - u_pred) = 0 (t the unit tangent, u_pred = u + ds t) by Newton with a
+central-difference Jacobian G = [DP^p - I, dF/dlam]. The branch is followed through folds
+and through loss of stability.
+
+Bifurcations are sign changes of test functions along the branch:
+  fold (a real multiplier through +1):        psi_f = det(DP^p - I)
+  period doubling (a real multiplier through -1): psi_pd = det(DP^p + I)
+A complex pair contributes |mu - 1|^2 > 0 (resp. |mu + 1|^2) to these products, so a pair
+that turns real (or a Neimark-Sacker crossing) changes neither sign and is never flagged.
+Each sign change is located by regula falsi on the arclength. At a period-doubling point
+the doubled branch (a fixed point of P^2p) leaves with tangent (v, 0), v the eigenvector of
+the multiplier -1; it is computed by a corrector with the constraint v . (s - s*) = delta
+and then continued like any branch.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..params import ParameterError
+from .orbits import FD_STEP, find_orbit
+from .stepmap import MapFailure, StepMap
+
+__all__ = ["BranchPoint", "Bifurcation", "Branch", "continue_orbit"]
+
+
+@dataclass(frozen=True)
+class BranchPoint:
+    """``state``: a point of the orbit on the section; ``orbit``: all p points (p x d)."""
+
+    value: float
+    state: np.ndarray
+    multipliers: np.ndarray
+    period: int
+    orbit: np.ndarray | None = None
+
+    @property
+    def stable(self) -> bool:
+        return bool(np.all(np.abs(self.multipliers) < 1.0))
+
+
+@dataclass(frozen=True)
+class Bifurcation:
+    type: str  # "fold" | "period-doubling"
+    value: float
+    state: np.ndarray
+    multipliers: np.ndarray
+    period: int
+
+
+@dataclass
+class Branch:
+    """A continued branch: points in order, the bifurcations found on it, and the branches
+    that were switched onto at its period-doubling points (``children``)."""
+
+    param: str
+    period: int
+    points: list[BranchPoint] = field(default_factory=list)
+    bifurcations: list[Bifurcation] = field(default_factory=list)
+    children: list["Branch"] = field(default_factory=list)
+    status: str = "ok"
+    reason: str = ""
+
+    def all_branches(self) -> list["Branch"]:
+        out = [self]
+        for c in self.children:
+            out += c.all_branches()
+        return out
+
+    def to_pandas(self):
+        """One row per point of this branch and of every child branch."""
+        import pandas as pd
+
+        rows = []
+        for bi, br in enumerate(self.all_branches()):
+            for pt in br.points:
+                row = {"branch": bi, "period": pt.period, br.param: pt.value,
+                       "stable": pt.stable,
+                       "spectral_radius": float(np.max(np.abs(pt.multipliers)))}
+                for j, v in enumerate(pt.state):
+                    row[f"s{j}"] = v
+                for j, m in enumerate(pt.multipliers):
+                    row[f"mu{j}_re"], row[f"mu{j}_im"] = m.real, m.imag
+                rows.append(row)
+        return pd.DataFrame(rows)
+
+
+class _Problem:
+    """F(u) = P^p(s; lam) - s and its finite-difference Jacobian."""
+
+    def __init__(self, stepmap: StepMap, param: str, period: int, h: float):
+        self.map, self.param, self.p, self.h = stepmap, param, period, h
+        self.d = stepmap.dim
+        self._cache: dict[float, StepMap] = {}
+
+    def at(self, lam: float) -> StepMap:
+        m = self._cache.get(lam)
+        if m is None:
+            if len(self._cache) > 64:
+                self._cache.clear()
+            m = self._cache[lam] = self.map.with_param(self.param, float(lam))
+        return m
+
+    def F(self, u: np.ndarray) -> np.ndarray:
+        s, lam = u[:-1], u[-1]
+        return self.at(lam)(s, self.p) - s
+
+    def G(self, u: np.ndarray) -> np.ndarray:
+        cols = []
+        for i in range(u.size):
+            hi = self.h * (1.0 + abs(u[i]))
+            e = np.zeros_like(u)
+            e[i] = hi
+            cols.append((self.F(u + e) - self.F(u - e)) / (2 * hi))
+        return np.column_stack(cols)
+
+    def tangent(self, G: np.ndarray, prev: np.ndarray) -> np.ndarray:
+        t = np.linalg.svd(G)[2][-1]
+        return t if t @ prev >= 0 else -t
+
+    def orbit(self, u: np.ndarray) -> np.ndarray:
+        s = u[:-1]
+        if self.p == 1:
+            return s[None, :].copy()
+        r = self.at(u[-1]).iterate(s, self.p - 1)
+        return np.vstack((s[None, :], r.states))
+
+    def point(self, u: np.ndarray, mu: np.ndarray) -> "BranchPoint":
+        return BranchPoint(float(u[-1]), u[:-1].copy(), mu, self.p, self.orbit(u))
+
+    def multipliers(self, G: np.ndarray) -> np.ndarray:
+        mu = np.linalg.eigvals(G[:, :self.d] + np.eye(self.d))
+        return mu[np.argsort(-np.abs(mu), kind="stable")]
+
+
+def _tests(mu: np.ndarray) -> tuple[float, float]:
+    return float(np.prod(mu - 1).real), float(np.prod(mu + 1).real)
+
+
+class _NoConvergence(Exception):
+    pass
+
+
+def _correct(prob: _Problem, u_pred: np.ndarray, t: np.ndarray, tol: float,
+             max_iter: int = 8, normal: np.ndarray | None = None, offset: float = 0.0,
+             anchor: np.ndarray | None = None):
+    """Newton on [F(u); n . (u - anchor) - offset] (n = t, anchor = u_pred by default)."""
+    n = t if normal is None else normal
+    a = u_pred if anchor is None else anchor
+    u = u_pred.copy()
+    for it in range(1, max_iter + 1):
+        F = prob.F(u)
+        G = prob.G(u)
+        A = np.vstack((G, n[None, :]))
+        b = -np.concatenate((F, [n @ (u - a) - offset]))
+        du = np.linalg.solve(A, b)
+        u = u + du
+        if np.max(np.abs(du)) <= tol * (1 + np.max(np.abs(u))):
+            F = prob.F(u)
+            if np.max(np.abs(F)) <= 1e2 * tol * (1 + np.max(np.abs(u))):
+                return u, it
+    raise _NoConvergence()
+
+
+def _locate(prob, u_a, t_a, psi_a, sigma_b, which, tol):
+    """Regula falsi (Illinois) on the arclength sigma in (0, sigma_b) for psi[which] = 0."""
+    lo, hi = 0.0, sigma_b
+    f_lo = psi_a[which]
+    # the far end again, from the same corrector as the trial points
+    u, _ = _correct(prob, u_a + hi * t_a, t_a, tol)
+    G = prob.G(u)
+    mu = prob.multipliers(G)
+    f_hi = _tests(mu)[which]
+    side = 0
+    for _ in range(40):
+        if f_hi == f_lo:
+            break
+        sig = hi - f_hi * (hi - lo) / (f_hi - f_lo)
+        u, _ = _correct(prob, u_a + sig * t_a, t_a, tol)
+        G = prob.G(u)
+        mu = prob.multipliers(G)
+        f = _tests(mu)[which]
+        if abs(hi - lo) < 1e-10 * (1 + abs(sig)) or f == 0.0:
+            break
+        if (f > 0) == (f_hi > 0):
+            hi, f_hi = sig, f
+            if side == -1:
+                f_lo /= 2
+            side = -1
+        else:
+            lo, f_lo = sig, f
+            if side == 1:
+                f_hi /= 2
+            side = 1
+    return u, mu, G
+
+
+def continue_orbit(stepmap: StepMap, param: str, start: float, stop: float, *,
+                   period: int = 1, guess: np.ndarray | None = None,
+                   ds: float | None = None, ds_min: float | None = None,
+                   ds_max: float | None = None, max_points: int = 200, tol: float = 1e-9,
+                   h: float = FD_STEP, switch: bool = True, depth: int = 1,
+                   progress=None) -> Branch:
+    """Follow the period-``period`` orbit from ``param = start`` towards ``stop``.
+
+    ``guess``: a section point near the orbit at ``start`` (default: brute force).
+    ``ds``: initial arclength step (default |stop - start| / 50); steps adapt between
+    ``ds_min`` and ``ds_max`` (default 1e-7 max(span, 1) and span / 25).
+    At every period-doubling point the doubled branch is continued too (``switch``), to
+    ``depth`` levels. ``progress``: optional callable(n_points) for progress bars.
+    """
+    if not isinstance(param, str) or param not in type(stepmap.params).field_names():
+        raise ParameterError(f"param: expected one of "
+                             f"{', '.join(type(stepmap.params).field_names())}, received {param!r}")
+    if not (math.isfinite(start) and math.isfinite(stop)) or start == stop:
+        raise ParameterError(f"range: expected two different finite values, received "
+                             f"{start!r}, {stop!r}")
+    span = abs(stop - start)
+    ds = span / 50 if ds is None else ds
+    ds_max = span / 25 if ds_max is None else ds_max
+    ds_min = 1e-7 * max(span, 1.0) if ds_min is None else ds_min
+    prob = _Problem(stepmap, param, period, h)
+    m0 = prob.at(start)
+    if guess is None:
+        guess, _ = m0.guess(period)
+    orb = find_orbit(m0, guess, period, tol=1e-11, multipliers=False)
+    branch = Branch(param, period)
+    if not orb.converged:
+        branch.status, branch.reason = "no_start", f"no period-{period} orbit at {param} = {start}: {orb.reason}"
+        return branch
+    u = np.concatenate((orb.fixed_point, [start]))
+    G = prob.G(u)
+    e = np.zeros(u.size)
+    e[-1] = math.copysign(1.0, stop - start)
+    t = prob.tangent(G, e)
+    return _follow(prob, branch, u, t, G, ds, ds_min, ds_max, max_points, tol, start, stop,
+                   switch, depth, progress)
+
+
+def _follow(prob, branch, u, t, G, ds, ds_min, ds_max, max_points, tol, start, stop, switch,
+            depth, progress):
+    lo, hi = min(start, stop), max(start, stop)
+    mu = prob.multipliers(G)
+    branch.points.append(prob.point(u, mu))
+    psi = _tests(mu)
+    while len(branch.points) < max_points:
+        try:
+            u_new, its = _correct(prob, u + ds * t, t, tol)
+            G_new = prob.G(u_new)
+        except (_NoConvergence, MapFailure, np.linalg.LinAlgError, ParameterError) as exc:
+            # ParameterError: the corrector wandered outside the admissible parameters
+            ds /= 2
+            if ds < ds_min:
+                branch.status = "stopped"
+                branch.reason = (f"step size below {ds_min:g} at {branch.param} = {u[-1]:.6g}"
+                                 + (f" ({exc})" if str(exc) else ""))
+                break
+            continue
+        lam = u_new[-1]
+        if not lo - 1e-12 <= lam <= hi + 1e-12:
+            # finish exactly on the end of the range
+            target = stop if abs(lam - stop) <= abs(lam - start) else start
+            m_end = prob.at(target)
+            orb = find_orbit(m_end, u_new[:-1], prob.p, tol=1e-11, multipliers=False)
+            if orb.converged and abs(t[-1]) > 1e-3:
+                uu = np.concatenate((orb.fixed_point, [target]))
+                Gt = prob.G(uu)
+                branch.points.append(prob.point(uu, prob.multipliers(Gt)))
+            branch.reason = f"reached {branch.param} = {target:g}"
+            break
+        mu_new = prob.multipliers(G_new)
+        psi_new = _tests(mu_new)
+        sigma = t @ (u_new - u)
+        located = []
+        for which, kind in ((0, "fold"), (1, "period-doubling")):
+            if psi[which] * psi_new[which] < 0:
+                try:
+                    ub, mub, Gb = _locate(prob, u, t, psi, sigma, which, tol)
+                except (_NoConvergence, MapFailure, np.linalg.LinAlgError, ParameterError):
+                    ub, mub, Gb = u_new, mu_new, G_new
+                bif = Bifurcation(kind, float(ub[-1]), ub[:-1].copy(), mub, prob.p)
+                branch.bifurcations.append(bif)
+                located.append((float(t @ (ub - u)), prob.point(ub, mub)))
+                if kind == "period-doubling" and switch and depth > 0:
+                    child = _switch(prob, bif, Gb, ds, ds_min, ds_max, max_points, tol,
+                                    start, stop, depth, progress)
+                    if child is not None:
+                        branch.children.append(child)
+        # the bifurcation points are points of the branch too, in arclength order
+        branch.points.extend(pt for _, pt in sorted(located, key=lambda a: a[0]))
+        u, G, mu, psi = u_new, G_new, mu_new, psi_new
+        t = prob.tangent(G, t)
+        branch.points.append(prob.point(u, mu))
+        if progress is not None:
+            progress(1)
+        if its <= 3:
+            ds = min(ds * 1.5, ds_max)
+        elif its >= 6:
+            ds = max(ds / 2, ds_min)
+    else:
+        branch.reason = f"{max_points} points"
+    if not branch.reason:
+        branch.reason = "done"
+    return branch
+
+
+def _switch(prob, bif, G, ds, ds_min, ds_max, max_points, tol, start, stop, depth, progress):
+    """Start the doubled branch at a period-doubling point: predictor s* + delta v."""
+    d = prob.d
+    DP = G[:, :d] + np.eye(d)
+    w, V = np.linalg.eig(DP)
+    i = int(np.argmin(np.abs(w + 1)))
+    v = np.real(V[:, i])
+    v /= np.linalg.norm(v)
+    prob2 = _Problem(prob.map, prob.param, 2 * prob.p, prob.h)
+    u_star = np.concatenate((bif.state, [bif.value]))
+    normal = np.concatenate((v, [0.0]))
+    child = Branch(prob.param, 2 * prob.p)
+    for delta in (1e-3, 3e-3, 1e-2):
+        try:
+            u2, _ = _correct(prob2, u_star + delta * normal, normal, tol, normal=normal,
+                             offset=delta, anchor=u_star)
+        except (_NoConvergence, MapFailure, np.linalg.LinAlgError, ParameterError):
+            continue
+        # a genuine doubled orbit: P^p(s) differs from s
+        if np.max(np.abs(prob.F(u2))) > 10 * tol * (1 + np.max(np.abs(u2))):
+            G2 = prob2.G(u2)
+            t2 = prob2.tangent(G2, normal)
+            return _follow(prob2, child, u2, t2, G2, ds, ds_min, ds_max, max_points, tol,
+                           start, stop, True, depth - 1, progress)
+    child.status, child.reason = "no_switch", f"no doubled branch found at {bif.value:.6g}"
+    return child

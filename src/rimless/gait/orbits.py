@@ -1,0 +1,142 @@
+"""Periodic orbits of a step map: Newton shooting, Floquet multipliers, Lyapunov exponent."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..params import ParameterError
+from .stepmap import MapFailure, StepMap
+
+__all__ = ["Orbit", "find_orbit", "floquet", "map_jacobian", "lyapunov_exponent",
+           "FD_STEP"]
+
+# Finite-difference step, relative to (1 + |s_i|). The map is integrated to ~1e-10, so a
+# central difference has error ~1e-10/h + h^2 |P'''|: h = 1e-4 balances the two (~1e-6),
+# and the fourth-order stencil used for the multipliers brings the truncation to ~h^4.
+FD_STEP = 1e-4
+
+
+def map_jacobian(f, x: np.ndarray, h: float = FD_STEP, order: int = 2) -> np.ndarray:
+    """d f / d x by central differences, step h (1 + |x_i|); ``order`` 2 or 4."""
+    x = np.asarray(x, dtype=float)
+    cols = []
+    for i in range(x.size):
+        hi = h * (1.0 + abs(x[i]))
+        e = np.zeros_like(x)
+        e[i] = hi
+        if order == 2:
+            cols.append((f(x + e) - f(x - e)) / (2 * hi))
+        elif order == 4:
+            cols.append((8 * (f(x + e) - f(x - e)) - (f(x + 2 * e) - f(x - 2 * e))) / (12 * hi))
+        else:
+            raise ParameterError(f"order: expected 2 or 4, received {order!r}")
+    return np.column_stack(cols)
+
+
+@dataclass(frozen=True)
+class Orbit:
+    """A period-p orbit of the step map: ``fixed_point`` (a point of the orbit on the
+    section), its Floquet ``multipliers`` (eigenvalues of DP^p, sorted by modulus, largest
+    first) and ``stable`` (all |mu| < 1). ``status``: ``converged`` or why not."""
+
+    status: str
+    reason: str
+    period: int
+    fixed_point: np.ndarray
+    multipliers: np.ndarray = field(default_factory=lambda: np.empty(0, complex))
+    monodromy: np.ndarray | None = None
+    residuals: tuple[float, ...] = ()
+    orbit: np.ndarray | None = None
+
+    @property
+    def converged(self) -> bool:
+        return self.status == "converged"
+
+    @property
+    def stable(self) -> bool:
+        return self.converged and bool(np.all(np.abs(self.multipliers) < 1.0))
+
+    @property
+    def spectral_radius(self) -> float:
+        return float(np.max(np.abs(self.multipliers))) if self.multipliers.size else math.nan
+
+
+def floquet(stepmap: StepMap, s: np.ndarray, period: int = 1, h: float = FD_STEP,
+            order: int = 4) -> tuple[np.ndarray, np.ndarray]:
+    """(multipliers sorted by decreasing modulus, DP^p) at s."""
+    D = map_jacobian(lambda x: stepmap(x, period), s, h, order)
+    mu = np.linalg.eigvals(D)
+    return mu[np.argsort(-np.abs(mu), kind="stable")], D
+
+
+def find_orbit(stepmap: StepMap, guess: np.ndarray, period: int = 1, *, tol: float = 1e-10,
+               max_iter: int = 20, h: float = FD_STEP, multipliers: bool = True) -> Orbit:
+    """Newton shooting on F(s) = P^p(s) - s with a central-difference Jacobian.
+
+    Converged when the residual |F|_inf and the last Newton step are below ``tol`` (1 +
+    |s|), or when the residual stops decreasing below 100 tol (the integration floor).
+    """
+    if isinstance(period, bool) or not isinstance(period, int) or period < 1:
+        raise ParameterError(f"period: expected an integer >= 1, received {period!r}")
+    s = np.asarray(guess, dtype=float).copy()
+    if s.shape != (stepmap.dim,):
+        raise ParameterError(f"guess: expected {stepmap.dim} section coordinates "
+                             f"{stepmap.coords}, received shape {s.shape}")
+    residuals: list[float] = []
+    try:
+        for _ in range(max_iter):
+            F = stepmap(s, period) - s
+            r = float(np.max(np.abs(F)))
+            residuals.append(r)
+            scale = 1.0 + float(np.max(np.abs(s)))
+            if not np.isfinite(r):
+                return Orbit("failed", "non-finite residual", period, s, residuals=tuple(residuals))
+            if r <= tol * scale:
+                break
+            if len(residuals) > 2 and r >= residuals[-2] and r <= 100 * tol * scale:
+                break  # at the floor of the integration error
+            D = map_jacobian(lambda x: stepmap(x, period), s, h, 2)
+            ds = np.linalg.solve(D - np.eye(s.size), -F)
+            s = s + ds
+        else:
+            return Orbit("not_converged", f"no convergence in {max_iter} Newton iterations "
+                         f"(residual {residuals[-1]:.3g})", period, s,
+                         residuals=tuple(residuals))
+        res = stepmap.iterate(s, period)
+        orbit = np.vstack((s[None, :], res.states[:-1])) if period > 1 else s[None, :]
+        mu, D = (floquet(stepmap, s, period, h) if multipliers else (np.empty(0, complex), None))
+    except MapFailure as exc:
+        return Orbit("map_failed", exc.reason, period, s, residuals=tuple(residuals))
+    except np.linalg.LinAlgError as exc:
+        return Orbit("failed", f"singular Newton system: {exc}", period, s,
+                     residuals=tuple(residuals))
+    # A period-p search may land on an orbit of a smaller period that divides p.
+    for q in range(1, period):
+        if period % q == 0 and np.max(np.abs(stepmap(s, q) - s)) <= 1e3 * tol * (1 + np.max(np.abs(s))):
+            return Orbit("converged", f"converged, but the orbit has period {q}", period, s,
+                         np.asarray(mu), D, tuple(residuals), orbit)
+    return Orbit("converged", f"converged in {len(residuals) - 1} Newton iterations", period,
+                 s, np.asarray(mu), D, tuple(residuals), orbit)
+
+
+def lyapunov_exponent(stepmap: StepMap, s0: np.ndarray, n: int = 1000, transient: int = 100,
+                      d0: float = 1e-6, seed: int = 0) -> float:
+    """Largest Lyapunov exponent of the step map [per step] (two nearby trajectories,
+    renormalised every step; Benettin et al.). Raises MapFailure if the walker falls."""
+    rng = np.random.default_rng(seed)
+    s = np.asarray(s0, dtype=float).copy()
+    v = rng.standard_normal(s.size)
+    v /= np.linalg.norm(v)
+    total = 0.0
+    for k in range(transient + n):
+        s_next = stepmap(s)
+        w = (stepmap(s + d0 * v) - s_next) / d0
+        g = float(np.linalg.norm(w))
+        v = w / g
+        if k >= transient:
+            total += math.log(g)
+        s = s_next
+    return total / n

@@ -1,0 +1,108 @@
+"""Figures (matplotlib, imported lazily, non-interactive backend)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["plot_branch", "plot_bifurcation", "save"]
+
+_LABELS = {"slope": "slope $\\phi$ [rad]", "k": "$k$ [N/m]", "c": "$c$ [N s/m]",
+           "rd": "$r_d$ [m]", "m": "$m$ [kg]", "l": "$l$ [m]", "r1": "$r_1$ [m]",
+           "r2": "$r_2$ [m]", "g": "$g$ [m/s$^2$]", "wheel_inertia": "$I_w$ [kg m$^2$]"}
+_COORDS = {"th1": "$\\theta_1^+$ [rad]", "th1d": "$\\dot\\theta_1^+$ [rad/s]",
+           "th2d": "$\\dot\\theta_2^+$ [rad/s]", "thd": "$\\dot\\theta^+$ [rad/s]"}
+
+
+def label(name: str) -> str:
+    return _LABELS.get(name, name)
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def save(fig, path: str | Path, dpi: int = 200) -> None:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi, bbox_inches="tight")
+
+
+def plot_branch(branch, path=None, coord: int = 1, coord_name: str = "th1d", ax=None):
+    """Continuation branches: section coordinate ``coord`` against the parameter, stable
+    solid, unstable dashed, folds (triangles) and period doublings (circles) marked."""
+    plt = _plt()
+    own = ax is None
+    if own:
+        fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for bi, br in enumerate(branch.all_branches()):
+        if not br.points:
+            continue
+        x = np.array([p.value for p in br.points])
+        st = np.array([p.stable for p in br.points])
+        col = colors[bi % len(colors)]
+        seen = set()
+        for j in range(br.period):  # every point of the orbit on the section
+            y = np.array([(p.orbit[j] if p.orbit is not None else p.state)[coord]
+                          for p in br.points])
+            start = 0
+            for i in range(1, len(st) + 1):  # runs of equal stability, sharing their ends
+                if i == len(st) or st[i] != st[start]:
+                    stable = bool(st[start])
+                    lab = f"period {br.period}, {'stable' if stable else 'unstable'}"
+                    ax.plot(x[start:i + 1], y[start:i + 1], "-" if stable else "--",
+                            color=col, lw=1.6, label=None if lab in seen else lab)
+                    seen.add(lab)
+                    start = i
+        for b in br.bifurcations:
+            ax.plot(b.value, b.state[coord], "o" if b.type == "period-doubling" else "^",
+                    color="k", ms=6, mfc="white" if b.type == "fold" else "k")
+            ax.annotate(f"{'PD' if b.type == 'period-doubling' else 'fold'} {b.value:.4g}",
+                        (b.value, b.state[coord]), textcoords="offset points",
+                        xytext=(4, 6), fontsize=7)
+    ax.set_xlabel(label(branch.param))
+    ax.set_ylabel(_COORDS.get(coord_name, coord_name))
+    ax.legend(fontsize=7, frameon=False)
+    ax.grid(alpha=0.3)
+    if own:
+        if path is not None:
+            save(fig, path)
+        return fig
+    return ax
+
+
+def plot_bifurcation(df, param: str, path=None, n_last: int | None = None):
+    """Brute-force diagram: the last post-impact th1dot values and step periods against
+    the parameter, periodic gaits by colour of their period, aperiodic grey, failed
+    values as red crosses on the axis."""
+    plt = _plt()
+    cols = [c for c in df.columns if c.startswith("th1dot_plus_")]
+    n_last = len(cols) if n_last is None else n_last
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(6.4, 6.0), sharex=True)
+    for ax, field, ylab in ((a1, "th1dot_plus", "$\\dot\\theta_1^+$ [rad/s]"),
+                            (a2, "step_period", "step period [s]")):
+        for cls, grp in df.groupby("class"):
+            x = np.repeat(grp[param].to_numpy(), n_last)
+            y = np.concatenate([grp[[f"{field}_{j}" for j in range(n_last)]].to_numpy()]).ravel()
+            if cls.startswith("period-"):
+                ax.plot(x, y, ".", ms=2.5, label=cls)
+            elif cls == "none":
+                ax.plot(x, y, ".", ms=1.5, color="0.5", label="aperiodic")
+            else:
+                ax.plot(grp[param], np.full(len(grp), np.nanmin(
+                    df[[f"{field}_{j}" for j in range(n_last)]].to_numpy())), "x",
+                    color="tab:red", ms=4, label=cls)
+        ax.set_ylabel(ylab)
+        ax.grid(alpha=0.3)
+    a1.legend(fontsize=7, frameon=False, markerscale=3, ncol=3)
+    a2.set_xlabel(label(param))
+    if path is not None:
+        save(fig, path)
+    return fig

@@ -1,0 +1,298 @@
+"""Gait analysis: step maps, Newton shooting, Floquet multipliers, Lyapunov exponents,
+continuation and brute-force diagrams."""
+
+import dataclasses
+import json
+import math
+
+import numpy as np
+import pytest
+
+import rimless
+from rimless import Params, RigidParams, SolverOptions
+from rimless.cli import main
+from rimless.gait import (CompliantStepMap, MapResult, RigidStepMap, StepMap,
+                          bifurcation_diagram, continue_orbit, find_orbit, floquet,
+                          lyapunov_exponent, phase_analysis)
+from rimless.status import Status
+
+
+# ---- the rigid rimless wheel through the generic simulator -------------------------------
+@pytest.mark.parametrize("kw", [dict(slope=0.18, rg=0.1), dict(slope=0.3, rg=0.0, legs=6),
+                                dict(slope=0.25, rg=0.15, legs=10)])
+def test_rigid_wheel_fixed_point_and_multiplier_match_closed_form(kw):
+    """Stride map w -> eta sqrt(w^2 + K) (see rimless.model.rigid): fixed point
+    w* = sqrt(eta^2 K / (1 - eta^2)) and multiplier dP/dw = eta^2 at w*."""
+    p = RigidParams(**kw)
+    m = RigidStepMap(p)
+    g, _ = m.guess()
+    o = find_orbit(m, g + 0.2, 1)
+    assert o.converged and o.stable
+    w_star = math.sqrt(p.eta ** 2 * p.K / (1 - p.eta ** 2))
+    assert o.fixed_point[0] == pytest.approx(w_star, abs=1e-8)
+    assert o.multipliers[0].real == pytest.approx(p.eta ** 2, abs=1e-8)
+    assert abs(o.multipliers[0].imag) == 0
+
+
+def test_rigid_step_map_is_the_closed_form():
+    p = RigidParams(slope=0.2, rg=0.05)
+    m = RigidStepMap(p)
+    for w in (2.0, 3.0, 5.0):
+        assert m(np.array([w]))[0] == pytest.approx(p.eta * math.sqrt(w * w + p.K), abs=1e-10)
+
+
+# ---- Table I, slope 0.13 ------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def map013():
+    return CompliantStepMap(Params(slope=0.13))
+
+
+@pytest.fixture(scope="module")
+def orbit013(map013):
+    g, per = map013.guess()
+    assert per == 1
+    return find_orbit(map013, g, 1)
+
+
+def test_period_one_orbit_at_013(orbit013, run_013):
+    o = orbit013
+    assert o.converged and o.stable
+    # the orbit is the gait the 30 s simulation settles on (paper tolerances: 1e-6)
+    np.testing.assert_allclose(o.fixed_point, run_013.steps.section[-1], atol=2e-6)
+    assert o.fixed_point[1] == pytest.approx(4.420549, abs=2e-6)
+    # three real multipliers, the largest 0.5523 (recorded in the closing note)
+    np.testing.assert_allclose(o.multipliers.real, [0.552306, -0.294086, -0.141142], atol=5e-6)
+    np.testing.assert_allclose(o.multipliers.imag, 0.0, atol=1e-12)
+
+
+def test_newton_converges_quadratically(map013, orbit013):
+    o = find_orbit(map013, orbit013.fixed_point + np.array([0.01, 0.05, 0.3]), 1)
+    r = np.array(o.residuals)
+    assert o.converged and len(r) >= 4
+    above = r[r > 1e-8]  # above the integration floor (tolerance 1e-10)
+    assert len(above) >= 3
+    for a, b in zip(above[:-1], above[1:]):
+        assert b <= 5.0 * a * a
+    # the order: log r_{k+1} / log r_k approaches 2
+    assert math.log(above[-1]) / math.log(above[-2]) > 1.7
+    np.testing.assert_allclose(o.fixed_point, orbit013.fixed_point, atol=1e-9)
+
+
+def test_multipliers_do_not_depend_on_the_difference_step(map013, orbit013):
+    a, _ = floquet(map013, orbit013.fixed_point, 1, h=1e-4)
+    b, _ = floquet(map013, orbit013.fixed_point, 1, h=3e-5)
+    np.testing.assert_allclose(a, b, atol=1e-6)
+
+
+def test_dominant_multiplier_is_the_convergence_rate_of_a_simulation(map013, orbit013):
+    """Independent of finite differences: a direct simulation (the fast engine at the
+    analysis tolerance) approaches the orbit with ratio |mu_1| per step."""
+    res = rimless.simulate(Params(slope=0.13), 12.0, solver=SolverOptions(rtol=1e-10, atol=1e-10))
+    d = np.max(np.abs(res.steps.section - orbit013.fixed_point), axis=1)
+    # steps 14-24: the second multiplier (0.29) has died out by (0.29/0.55)^14 ~ 1e-4, and
+    # the distance (1e-4 .. 1e-6) is still far above the integration error (~1e-10)
+    ratios = d[15:25] / d[14:24]
+    assert np.all(d[14:25] > 1e-7)
+    np.testing.assert_allclose(ratios, abs(orbit013.multipliers[0]), atol=1e-3)
+
+
+def test_lyapunov_exponent_of_stable_orbit(map013, orbit013):
+    lam = lyapunov_exponent(map013, orbit013.fixed_point + 1e-3, n=300, transient=50)
+    assert lam == pytest.approx(math.log(orbit013.spectral_radius), abs=1e-3)
+
+
+def test_lyapunov_exponent_positive_in_chaotic_window():
+    m = CompliantStepMap(Params(rd=0.045, k=800.0, c=2.5, slope=0.075))
+    g, per = m.guess()
+    assert per is None
+    lam = lyapunov_exponent(m, g, n=800, transient=50)
+    assert lam > 0.1
+
+
+# ---- continuation ---------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def branch_c(map013):
+    return continue_orbit(map013, "c", 5.0, 1.0)
+
+
+def test_continuation_in_c_locates_period_doubling(branch_c):
+    pds = [b for b in branch_c.bifurcations if b.type == "period-doubling"]
+    assert len(pds) == 1
+    pd = pds[0]
+    assert 2.6 < pd.value < 2.8
+    assert np.min(np.abs(pd.multipliers + 1)) < 1e-6  # a multiplier at -1 to the FD accuracy
+    # stable above, unstable below
+    above = [p for p in branch_c.points if p.period == 1 and p.value > pd.value + 0.05]
+    below = [p for p in branch_c.points if p.period == 1 and p.value < pd.value - 0.05]
+    assert above and below and all(p.stable for p in above) and not any(p.stable for p in below)
+    assert branch_c.points[0].value == 5.0 and branch_c.points[-1].value == 1.0
+
+
+def test_continuation_switches_onto_the_period_two_branch(branch_c, map013):
+    assert len(branch_c.children) == 1
+    ch = branch_c.children[0]
+    assert ch.period == 2 and len(ch.points) > 10
+    pd = [b for b in branch_c.bifurcations if b.type == "period-doubling"][0]
+    assert ch.points[0].value == pytest.approx(pd.value, abs=1e-2)
+    for pt in ch.points[3:]:
+        m = map013.with_param("c", pt.value)
+        s = pt.state
+        assert np.max(np.abs(m(s, 2) - s)) < 1e-8          # a period-2 orbit ...
+        assert np.max(np.abs(m(s, 1) - s)) > 1e-4          # ... that is not period 1
+    # just below the period doubling the doubled branch is the stable one
+    near = [p for p in ch.points if pd.value - 0.2 < p.value < pd.value - 0.02]
+    assert near and all(p.stable for p in near)
+
+
+def _polish(m, branch_points, value, period):
+    """The branch's orbit at exactly ``value``: Newton from the nearest branch point."""
+    near = min(branch_points, key=lambda p: abs(p.value - value))
+    return find_orbit(m.with_param("c", value), near.state, period)
+
+
+def test_brute_force_agrees_with_continuation(branch_c, map013):
+    """Where both apply: restart-mode brute force on the period-1 branch, and carry-mode
+    brute force (which follows the branch down from c = 5) on the period-2 branch. From
+    the paper's start, c = 2.0 lands on a different, coexisting stable period-2 gait."""
+    vals = [4.5, 3.5]
+    df = bifurcation_diagram("c", vals, base=Params(slope=0.13), n_last=4)
+    for v in vals:
+        o = _polish(map013, [p for p in branch_c.points if p.period == 1], v, 1)
+        assert df[df.c == v]["class"].item() == "period-1"
+        assert df[df.c == v]["th1dot_plus_3"].item() == pytest.approx(o.fixed_point[1], abs=1e-5)
+    carry = bifurcation_diagram("c", np.round(np.arange(5.0, 1.95, -0.1), 3),
+                                base=Params(slope=0.13), n_last=4, mode="carry")
+    last = carry.iloc[-1]
+    assert last.c == 2.0 and last["class"] == "period-2"
+    o = _polish(map013, branch_c.children[0].points, 2.0, 2)
+    assert o.converged and o.stable
+    np.testing.assert_allclose(sorted([last.th1dot_plus_2, last.th1dot_plus_3]),
+                               sorted(o.orbit[:, 1]), atol=1e-5)
+    restart = bifurcation_diagram("c", [2.0], base=Params(slope=0.13), n_last=4)
+    assert restart["class"][0] == "period-2"
+    assert abs(restart.th1dot_plus_3[0] - last.th1dot_plus_3) > 0.05  # coexisting gaits
+
+
+# ---- continuation on maps with known answers --------------------------------------------------
+@dataclasses.dataclass(frozen=True)
+class _P:
+    lam: float = 0.0
+
+    def replace(self, **kw):
+        return dataclasses.replace(self, **kw)
+
+    @classmethod
+    def field_names(cls):
+        return ("lam",)
+
+
+class _Toy(StepMap):
+    def __init__(self, f, dim, params=_P()):
+        self.f, self.dim, self.params = f, dim, params
+        self.coords = tuple(f"s{i}" for i in range(dim))
+
+    def with_params(self, params):
+        return _Toy(self.f, self.dim, params)
+
+    def iterate(self, s, n=1):
+        out = []
+        s = np.asarray(s, float)
+        for _ in range(n):
+            s = self.f(s, self.params.lam)
+            out.append(s)
+        return MapResult(np.array(out), Status.OK, "", np.ones(n))
+
+    def guess(self, period=None):
+        return np.zeros(self.dim), 1
+
+
+def test_logistic_map_period_doubling_and_switch():
+    """x -> lam x (1 - x): the fixed point 1 - 1/lam has multiplier 2 - lam, so it doubles
+    at lam = 3; the 2-cycle is x = ((lam+1) +- sqrt((lam+1)(lam-3))) / (2 lam)."""
+    toy = _Toy(lambda s, lam: lam * s * (1 - s), 1, _P(2.5))
+    br = continue_orbit(toy, "lam", 2.5, 3.3, guess=np.array([0.6]))
+    pd = [b for b in br.bifurcations if b.type == "period-doubling"]
+    assert len(pd) == 1 and pd[0].value == pytest.approx(3.0, abs=1e-6)
+    assert not [b for b in br.bifurcations if b.type == "fold"]
+    ch = br.children[0]
+    assert ch.period == 2
+    for pt in ch.points[2:]:
+        lam = pt.value
+        root = math.sqrt((lam + 1) * (lam - 3))
+        expected = sorted([(lam + 1 - root) / (2 * lam), (lam + 1 + root) / (2 * lam)])
+        np.testing.assert_allclose(sorted(pt.orbit[:, 0]), expected, atol=1e-7)
+
+
+def test_fold_is_located_and_followed_around():
+    """x -> x + lam - x^2: fixed points x = +-sqrt(lam), multiplier 1 - 2x: +1 at the fold
+    lam = 0, where the branch turns back."""
+    toy = _Toy(lambda s, lam: s + lam - s * s, 1, _P(0.25))
+    # heading for lam = -0.5, the branch meets the fold at 0 and comes back up to 0.25
+    br = continue_orbit(toy, "lam", 0.25, -0.5, guess=np.array([0.5]))
+    folds = [b for b in br.bifurcations if b.type == "fold"]
+    assert len(folds) == 1 and folds[0].value == pytest.approx(0.0, abs=1e-7)
+    xs = [p.state[0] for p in br.points]
+    assert min(xs) < -0.3  # it came back on the other side of the fold
+
+
+def test_complex_pair_turning_real_is_not_a_bifurcation():
+    """s -> A(lam) s with eigenvalues 0.3 +- sqrt(lam): a complex pair for lam < 0 turns
+    into two real multipliers at lam = 0, all inside the unit circle."""
+    toy = _Toy(lambda s, lam: np.array([0.3 * s[0] + s[1], lam * s[0] + 0.3 * s[1]]), 2,
+               _P(-0.2))
+    br = continue_orbit(toy, "lam", -0.2, 0.2, guess=np.array([0.01, 0.0]))
+    assert br.points[-1].value == pytest.approx(0.2)
+    assert np.iscomplex(br.points[0].multipliers).any()
+    assert not np.iscomplex(br.points[-1].multipliers).any()
+    assert br.bifurcations == []
+
+
+# ---- phase analysis and the CLI ---------------------------------------------------------------
+def test_phase_analysis_along_a_sweep():
+    df = bifurcation_diagram("slope", [0.13, 0.18], n_last=4)
+    ph = phase_analysis(df, "slope")
+    assert len(ph) == 8 and {"t1_minus_t2", "tpe_minus_t2", "t2_boundary"} <= set(ph.columns)
+    one = ph[ph.slope == 0.18]
+    ref = rimless.simulate(Params(slope=0.18), 30.0)
+    np.testing.assert_allclose(one.t1_minus_t2, (ref.steps.t1 - ref.steps.t2)[-4:], atol=1e-12)
+
+
+def test_cli_orbit_json(capsys):
+    assert main(["orbit", "--slope", "0.13", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert {"period", "fixed_point", "multipliers", "stable", "status"} <= set(d)
+    assert d["status"] == "converged" and d["period"] == 1 and d["stable"] is True
+    assert len(d["multipliers"]) == 3 and all(len(m) == 2 for m in d["multipliers"])
+
+
+def test_cli_continue_json_and_plot(tmp_path, capsys):
+    plot = tmp_path / "branch.png"
+    assert main(["continue", "--slope", "0.13", "--param", "c", "--from", "3.2", "--to", "2.2",
+                 "--json", "--plot", str(plot)]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert {"points", "bifurcations"} <= set(d)
+    assert all({"value", "state", "multipliers", "stable"} <= set(p) for p in d["points"])
+    assert [b["type"] for b in d["bifurcations"]][:1] == ["period-doubling"]
+    assert plot.stat().st_size > 10_000
+
+
+def test_cli_bifurcation_json(capsys, tmp_path):
+    assert main(["bifurcation", "--slope", "0.13", "--param", "c", "--from", "2", "--to", "4",
+                 "--num", "3", "--json", "--plot", str(tmp_path / "b.png")]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert [v["value"] for v in d["values"]] == [2.0, 3.0, 4.0]
+    assert all(len(v["th1dot_plus"]) == 16 and len(v["step_period"]) == 16 for v in d["values"])
+    assert d["values"][2]["class"] == "period-1" and d["values"][2]["period"] == 1
+    assert (tmp_path / "b.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("args,msg", [
+    (["continue", "--param", "bogus", "--from", "1", "--to", "2"], "param: expected one of"),
+    (["continue", "--param", "c", "--from", "1", "--to", "-2"], "c: expected c >= 0"),
+    (["bifurcation", "--param", "rd", "--from", "0.01", "--to", "0.2"], "rd: expected"),
+    (["orbit", "--k", "-5"], "k: expected k >= 0"),
+])
+def test_cli_gait_bad_input(args, msg, capsys):
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and msg in err and err.count("\n") == 1
