@@ -306,6 +306,37 @@ def bifurcation(**kw: Any) -> None:
                    + " ".join(f"{v:.4f}" for v in r["th1dot_plus"][-4:]))
 
 
+@cli.command()
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="paper",
+              show_default=True, help="output folder (figures, data, report)")
+@click.option("--quick", is_flag=True, help="slope step 0.01 instead of 0.001 (for tests)")
+def paper(out_dir: str, quick: bool) -> None:
+    """Regenerate every figure of the paper, the analyses beyond it and the claims report."""
+    from .experiments.paper import run_paper
+
+    o = run_paper(out_dir, quick=quick, progress=True)
+    click.echo(f"wrote {len(o.files)} files to {out_dir}/ in {o.timings['total']:.1f} s; "
+               f"open {out_dir}/report.html")
+
+
+@cli.command()
+@model_options
+@click.option("--out", type=click.Path(dir_okay=False), default="walk.gif", show_default=True,
+              help="output file: .gif (Pillow) or .mp4 (ffmpeg from imageio-ffmpeg)")
+@click.option("--seconds", type=float, default=4.0, show_default=True,
+              help="length of the animation [s] (played in real time)")
+@click.option("--fps", type=int, default=25, show_default=True, help="frames per second")
+@click.option("--start", type=float, default=0.0, show_default=True,
+              help="simulated time of the first frame [s]")
+def animate(**kw: Any) -> None:
+    """Animate the walker (all legs and feet, the slope, the contact point, the time)."""
+    from .animation import animate as run
+
+    params = params_from(kw)
+    path = run(params, kw["out"], seconds=kw["seconds"], fps=kw["fps"], start=kw["start"])
+    click.echo(f"wrote {path}")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point: bad input gives one line on stderr and exit code 2, no traceback."""
     try:

@@ -93,11 +93,19 @@ class Branch:
 
 
 class _Problem:
-    """F(u) = P^p(s; lam) - s and its finite-difference Jacobian."""
+    """F(u) = P^p(s; lam) - s in scaled coordinates v = u / scale.
 
-    def __init__(self, stepmap: StepMap, param: str, period: int, h: float):
+    Scaling each section coordinate by (1 + |s_i|) and the parameter by the span of the
+    continuation makes arclength steps comparable in every direction (th2dot+ moves some
+    50 times faster than the slope along a branch; unscaled, the steps in the parameter
+    would shrink accordingly). The scaling is a similarity transform of DP, so multipliers
+    and test functions are unchanged."""
+
+    def __init__(self, stepmap: StepMap, param: str, period: int, h: float,
+                 scale: np.ndarray):
         self.map, self.param, self.p, self.h = stepmap, param, period, h
         self.d = stepmap.dim
+        self.scale = np.asarray(scale, dtype=float)
         self._cache: dict[float, StepMap] = {}
 
     def at(self, lam: float) -> StepMap:
@@ -108,32 +116,38 @@ class _Problem:
             m = self._cache[lam] = self.map.with_param(self.param, float(lam))
         return m
 
-    def F(self, u: np.ndarray) -> np.ndarray:
+    def F(self, v: np.ndarray) -> np.ndarray:
+        u = v * self.scale
         s, lam = u[:-1], u[-1]
-        return self.at(lam)(s, self.p) - s
+        return (self.at(lam)(s, self.p) - s) / self.scale[:-1]
 
-    def G(self, u: np.ndarray) -> np.ndarray:
+    def G(self, v: np.ndarray) -> np.ndarray:
         cols = []
-        for i in range(u.size):
-            hi = self.h * (1.0 + abs(u[i]))
-            e = np.zeros_like(u)
+        for i in range(v.size):
+            hi = self.h * (1.0 + abs(v[i]))
+            e = np.zeros_like(v)
             e[i] = hi
-            cols.append((self.F(u + e) - self.F(u - e)) / (2 * hi))
+            cols.append((self.F(v + e) - self.F(v - e)) / (2 * hi))
         return np.column_stack(cols)
 
     def tangent(self, G: np.ndarray, prev: np.ndarray) -> np.ndarray:
         t = np.linalg.svd(G)[2][-1]
         return t if t @ prev >= 0 else -t
 
-    def orbit(self, u: np.ndarray) -> np.ndarray:
+    def orbit(self, v: np.ndarray) -> np.ndarray:
+        u = v * self.scale
         s = u[:-1]
         if self.p == 1:
             return s[None, :].copy()
         r = self.at(u[-1]).iterate(s, self.p - 1)
         return np.vstack((s[None, :], r.states))
 
-    def point(self, u: np.ndarray, mu: np.ndarray) -> "BranchPoint":
-        return BranchPoint(float(u[-1]), u[:-1].copy(), mu, self.p, self.orbit(u))
+    def point(self, v: np.ndarray, mu: np.ndarray) -> "BranchPoint":
+        u = v * self.scale
+        return BranchPoint(float(u[-1]), u[:-1].copy(), mu, self.p, self.orbit(v))
+
+    def value(self, v: np.ndarray) -> float:
+        return float(v[-1] * self.scale[-1])
 
     def multipliers(self, G: np.ndarray) -> np.ndarray:
         mu = np.linalg.eigvals(G[:, :self.d] + np.eye(self.d))
@@ -211,8 +225,9 @@ def continue_orbit(stepmap: StepMap, param: str, start: float, stop: float, *,
     """Follow the period-``period`` orbit from ``param = start`` towards ``stop``.
 
     ``guess``: a section point near the orbit at ``start`` (default: brute force).
-    ``ds``: initial arclength step (default |stop - start| / 50); steps adapt between
-    ``ds_min`` and ``ds_max`` (default 1e-7 max(span, 1) and span / 25).
+    ``ds``: initial arclength step in scaled coordinates (section coordinates over
+    1 + |s_i|, the parameter over |stop - start|; default 1/50); steps adapt between
+    ``ds_min`` and ``ds_max`` (default 1e-7 and 1/25).
     At every period-doubling point the doubled branch is continued too (``switch``), to
     ``depth`` levels. ``progress``: optional callable(n_points) for progress bars.
     """
@@ -223,11 +238,11 @@ def continue_orbit(stepmap: StepMap, param: str, start: float, stop: float, *,
         raise ParameterError(f"range: expected two different finite values, received "
                              f"{start!r}, {stop!r}")
     span = abs(stop - start)
-    ds = span / 50 if ds is None else ds
-    ds_max = span / 25 if ds_max is None else ds_max
-    ds_min = 1e-7 * max(span, 1.0) if ds_min is None else ds_min
-    prob = _Problem(stepmap, param, period, h)
-    m0 = prob.at(start)
+    # arclength in scaled coordinates: the parameter's span counts 1
+    ds = 1 / 50 if ds is None else ds
+    ds_max = 1 / 25 if ds_max is None else ds_max
+    ds_min = 1e-7 if ds_min is None else ds_min
+    m0 = stepmap.with_param(param, start)
     if guess is None:
         guess, _ = m0.guess(period)
     orb = find_orbit(m0, guess, period, tol=1e-11, multipliers=False)
@@ -235,12 +250,14 @@ def continue_orbit(stepmap: StepMap, param: str, start: float, stop: float, *,
     if not orb.converged:
         branch.status, branch.reason = "no_start", f"no period-{period} orbit at {param} = {start}: {orb.reason}"
         return branch
-    u = np.concatenate((orb.fixed_point, [start]))
-    G = prob.G(u)
-    e = np.zeros(u.size)
+    scale = np.concatenate((1.0 + np.abs(orb.fixed_point), [span]))
+    prob = _Problem(stepmap, param, period, h, scale)
+    v = np.concatenate((orb.fixed_point, [start])) / scale
+    G = prob.G(v)
+    e = np.zeros(v.size)
     e[-1] = math.copysign(1.0, stop - start)
     t = prob.tangent(G, e)
-    return _follow(prob, branch, u, t, G, ds, ds_min, ds_max, max_points, tol, start, stop,
+    return _follow(prob, branch, v, t, G, ds, ds_min, ds_max, max_points, tol, start, stop,
                    switch, depth, progress)
 
 
@@ -250,6 +267,8 @@ def _follow(prob, branch, u, t, G, ds, ds_min, ds_max, max_points, tol, start, s
     mu = prob.multipliers(G)
     branch.points.append(prob.point(u, mu))
     psi = _tests(mu)
+    prev_secant = None
+    visited: list[np.ndarray] = []
     while len(branch.points) < max_points:
         try:
             u_new, its = _correct(prob, u + ds * t, t, tol)
@@ -259,21 +278,41 @@ def _follow(prob, branch, u, t, G, ds, ds_min, ds_max, max_points, tol, start, s
             ds /= 2
             if ds < ds_min:
                 branch.status = "stopped"
-                branch.reason = (f"step size below {ds_min:g} at {branch.param} = {u[-1]:.6g}"
+                branch.reason = (f"step size below {ds_min:g} at {branch.param} = "
+                                 f"{prob.value(u):.6g}"
                                  + (f" ({exc})" if str(exc) else ""))
                 break
             continue
-        lam = u_new[-1]
+        lam = prob.value(u_new)
         if not lo - 1e-12 <= lam <= hi + 1e-12:
             # finish exactly on the end of the range
             target = stop if abs(lam - stop) <= abs(lam - start) else start
             m_end = prob.at(target)
-            orb = find_orbit(m_end, u_new[:-1], prob.p, tol=1e-11, multipliers=False)
+            orb = find_orbit(m_end, u_new[:-1] * prob.scale[:-1], prob.p, tol=1e-11,
+                             multipliers=False)
             if orb.converged and abs(t[-1]) > 1e-3:
-                uu = np.concatenate((orb.fixed_point, [target]))
+                uu = np.concatenate((orb.fixed_point, [target])) / prob.scale
                 Gt = prob.G(uu)
                 branch.points.append(prob.point(uu, prob.multipliers(Gt)))
             branch.reason = f"reached {branch.param} = {target:g}"
+            break
+        t_new = prob.tangent(G_new, t)
+        if t_new @ t < 0.9 and ds > 4 * ds_min:
+            # the direction turned by more than ~25 degrees in one step: the corrector may
+            # have jumped to another part of the curve; retry with half the step
+            ds /= 2
+            continue
+        secant = u_new - u
+        visited.append(u)
+        old = np.array(visited[:-3]) if len(visited) > 3 else None
+        if (prev_secant is not None and secant @ prev_secant < 0) or (
+                old is not None and np.min(np.linalg.norm(old - u_new, axis=1)) < 0.3 * abs(ds)):
+            # Back over the last step, or onto points already visited: a fold turns only the
+            # parameter, never the whole (s, lam) direction, so this is a cusp or a point
+            # where the map is not smooth (the ankle reaching a kink, a scuff boundary).
+            branch.status = "reversed"
+            branch.reason = (f"the branch came back onto itself at {branch.param} = "
+                             f"{prob.value(u):.6g} (cusp or non-smooth map)")
             break
         mu_new = prob.multipliers(G_new)
         psi_new = _tests(mu_new)
@@ -285,7 +324,8 @@ def _follow(prob, branch, u, t, G, ds, ds_min, ds_max, max_points, tol, start, s
                     ub, mub, Gb = _locate(prob, u, t, psi, sigma, which, tol)
                 except (_NoConvergence, MapFailure, np.linalg.LinAlgError, ParameterError):
                     ub, mub, Gb = u_new, mu_new, G_new
-                bif = Bifurcation(kind, float(ub[-1]), ub[:-1].copy(), mub, prob.p)
+                uub = ub * prob.scale
+                bif = Bifurcation(kind, float(uub[-1]), uub[:-1].copy(), mub, prob.p)
                 branch.bifurcations.append(bif)
                 located.append((float(t @ (ub - u)), prob.point(ub, mub)))
                 if kind == "period-doubling" and switch and depth > 0:
@@ -296,7 +336,8 @@ def _follow(prob, branch, u, t, G, ds, ds_min, ds_max, max_points, tol, start, s
         # the bifurcation points are points of the branch too, in arclength order
         branch.points.extend(pt for _, pt in sorted(located, key=lambda a: a[0]))
         u, G, mu, psi = u_new, G_new, mu_new, psi_new
-        t = prob.tangent(G, t)
+        prev_secant = secant
+        t = t_new
         branch.points.append(prob.point(u, mu))
         if progress is not None:
             progress(1)
@@ -312,28 +353,29 @@ def _follow(prob, branch, u, t, G, ds, ds_min, ds_max, max_points, tol, start, s
 
 
 def _switch(prob, bif, G, ds, ds_min, ds_max, max_points, tol, start, stop, depth, progress):
-    """Start the doubled branch at a period-doubling point: predictor s* + delta v."""
+    """Start the doubled branch at a period-doubling point: predictor v* + delta n, n the
+    (scaled) eigenvector of the multiplier -1, corrector with n . (v - v*) = delta."""
     d = prob.d
-    DP = G[:, :d] + np.eye(d)
+    DP = G[:, :d] + np.eye(d)  # scaled coordinates: eigenvectors are scaled too
     w, V = np.linalg.eig(DP)
     i = int(np.argmin(np.abs(w + 1)))
-    v = np.real(V[:, i])
-    v /= np.linalg.norm(v)
-    prob2 = _Problem(prob.map, prob.param, 2 * prob.p, prob.h)
-    u_star = np.concatenate((bif.state, [bif.value]))
-    normal = np.concatenate((v, [0.0]))
+    vec = np.real(V[:, i])
+    vec /= np.linalg.norm(vec)
+    prob2 = _Problem(prob.map, prob.param, 2 * prob.p, prob.h, prob.scale)
+    v_star = np.concatenate((bif.state, [bif.value])) / prob.scale
+    normal = np.concatenate((vec, [0.0]))
     child = Branch(prob.param, 2 * prob.p)
     for delta in (1e-3, 3e-3, 1e-2):
         try:
-            u2, _ = _correct(prob2, u_star + delta * normal, normal, tol, normal=normal,
-                             offset=delta, anchor=u_star)
+            v2, _ = _correct(prob2, v_star + delta * normal, normal, tol, normal=normal,
+                             offset=delta, anchor=v_star)
         except (_NoConvergence, MapFailure, np.linalg.LinAlgError, ParameterError):
             continue
         # a genuine doubled orbit: P^p(s) differs from s
-        if np.max(np.abs(prob.F(u2))) > 10 * tol * (1 + np.max(np.abs(u2))):
-            G2 = prob2.G(u2)
+        if np.max(np.abs(prob.F(v2))) > 10 * tol * (1 + np.max(np.abs(v2))):
+            G2 = prob2.G(v2)
             t2 = prob2.tangent(G2, normal)
-            return _follow(prob2, child, u2, t2, G2, ds, ds_min, ds_max, max_points, tol,
+            return _follow(prob2, child, v2, t2, G2, ds, ds_min, ds_max, max_points, tol,
                            start, stop, True, depth - 1, progress)
     child.status, child.reason = "no_switch", f"no doubled branch found at {bif.value:.6g}"
     return child
