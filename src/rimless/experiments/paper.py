@@ -307,8 +307,22 @@ def feasibility(cfg: PaperConfig, df, progress: bool):
     unilateral contact (no pulling ground) does to the same gaits."""
     base = Params(rd=cfg.fig6_rd, k=cfg.fig6_k)
     pts = [base.replace(slope=float(s), contact="unilateral") for s in cfg.slopes()]
-    uni = simulate_batch(pts, cfg.t_end, n_last=cfg.n_last, progress=progress)
-    return uni
+    from_start = simulate_batch(pts, cfg.t_end, n_last=cfg.n_last, progress=progress)
+    # the same, started on the converged bilateral gait: can the steady gait do without a
+    # pulling ground? (points that did not walk start from the paper's start)
+    n = cfg.n_last - 1
+    y0 = []
+    for p, row in zip(pts, df.itertuples()):
+        sec = np.array([getattr(row, f"th1_plus_{n}"), getattr(row, f"th1dot_plus_{n}"),
+                        getattr(row, f"th2dot_plus_{n}")])
+        if row.status == "ok" and np.all(np.isfinite(sec)):
+            y0.append(CompliantStepMap(p).full_state(sec))
+        else:
+            from ..model.compliant import initial_state
+            y0.append(initial_state(p))
+    on_gait = simulate_batch(pts, cfg.t_end, n_last=cfg.n_last, y0=np.array(y0),
+                             progress=progress)
+    return from_start, on_gait
 
 
 def fig_feasibility(df6, uni, cfg: PaperConfig):
@@ -319,12 +333,17 @@ def fig_feasibility(df6, uni, cfg: PaperConfig):
     walk = df6[df6.status == "ok"]
     ax[0].plot(walk.slope, walk.normal_force_min, ".", ms=2.5, label="bilateral (paper)")
     ax[0].axhline(0.0, color="k", lw=0.7)
-    lifted = uni[uni.status == "lift_off"]
-    ax[0].plot(lifted.slope, np.zeros(len(lifted)), "|", color="tab:red", ms=8,
-               label="unilateral contact: lifts off")
-    ok_uni = uni[uni.status == "ok"]
-    ax[0].plot(ok_uni.slope, ok_uni.normal_force_min, ".", ms=2.5, color="tab:green",
-               label="unilateral contact: walks")
+    from_start, on_gait = uni
+    for d, y, lab in ((from_start, 1.5, "from the paper's start"),
+                      (on_gait, -1.5, "started on the bilateral gait")):
+        lifted = d[d.status == "lift_off"]
+        ax[0].plot(lifted.slope, np.full(len(lifted), y), "|", ms=7,
+                   color="tab:red" if y > 0 else "tab:orange",
+                   label=f"unilateral, {lab}: lifts off")
+        ok_uni = d[d.status == "ok"]
+        ax[0].plot(ok_uni.slope, ok_uni.normal_force_min, ".", ms=3,
+                   color="tab:green" if y > 0 else "tab:olive",
+                   label=f"unilateral, {lab}: walks")
     ax[0].set_ylabel("min normal force [N]")
     ax[0].legend(fontsize=7, frameon=False)
     ax[0].set_title(f"(a) does the gait need a pulling ground? ($r_d$ = {cfg.fig6_rd} m, "
@@ -433,7 +452,8 @@ def run_paper(out_dir: str | Path = "paper", quick: bool = False, progress: bool
 
     uni = stage("feasibility (unilateral contact)", lambda: feasibility(cfg, df6, progress))
     feas = df6[["slope", "status", "class", "normal_force_min", "friction_ratio_max"]].copy()
-    feas["unilateral_status"] = uni.status.to_numpy()
+    feas["unilateral_status"] = uni[0].status.to_numpy()
+    feas["unilateral_on_gait_status"] = uni[1].status.to_numpy()
     feas.to_csv(o.path("fig9_feasibility.csv"), index=False)
     _save_fig(fig_feasibility(df6, uni, cfg), o, "fig9_feasibility")
 

@@ -30,14 +30,15 @@ class Claim:
 def _speed_jumps(sub, n_last):
     """Slopes where the mean step speed jumps: a change between neighbouring slopes larger
     than 5 times the median change (a 'discontinuity' of Fig. 5)."""
-    sub = sub.sort_values("slope")
+    sub = sub[sub["class"].str.startswith("period-") | (sub["class"] == "none")]
+    sub = sub[np.isfinite(sub.step_speed_mean)].sort_values("slope")
     v = sub.step_speed_mean.to_numpy()
-    d = np.abs(np.diff(v))
-    ok = np.isfinite(d)
-    if ok.sum() < 3:
+    x = sub.slope.to_numpy()
+    d = np.abs(np.diff(v))  # between neighbouring walking gaits (failures skipped)
+    if d.size < 3:
         return []
-    thr = 5 * np.median(d[ok])
-    return [float(s) for s, dd in zip(sub.slope.to_numpy()[1:], d) if np.isfinite(dd) and dd > thr]
+    thr = 5 * np.median(d)
+    return [float(0.5 * (a + b)) for a, b, dd in zip(x[:-1], x[1:], d) if dd > thr]
 
 
 def _classes(df):
@@ -110,19 +111,26 @@ def build_claims(cfg, gaits, orbits, sweep, df6, cont, brc, uni):
     piv = rd25.pivot_table(index="slope", columns="k", values="step_period_mean")
     allper = rd25.groupby("slope")["class"].apply(lambda c: (c == "period-1").all())
     piv = piv[allper.reindex(piv.index).fillna(False).to_numpy()]
-    spread = float(np.nanmax((piv.max(axis=1) - piv.min(axis=1)) / piv.mean(axis=1))) \
-        if len(piv) else math.nan
+    rel = ((piv.max(axis=1) - piv.min(axis=1)) / piv.mean(axis=1)).to_numpy()
+    spread_med = float(np.nanmedian(rel)) if len(piv) else math.nan
+    spread_max = float(np.nanmax(rel)) if len(piv) else math.nan
+    worst = float(piv.index[int(np.nanargmax(rel))]) if len(piv) else math.nan
     c25 = _classes(rd25)
     claims.append(Claim(
         "III-B", "r_d = 0.025 m: as the slope increases the gait tends to stability, and the "
         "stiffness k has almost no effect (Fig. 5a, b).",
         f"{_fmt_classes(c25)} over all k; where all four k walk period-1 the step periods "
-        f"differ by at most {spread * 100:.2f} % between k",
-        "reproduced" if spread < 0.05 else "partly", "fig5_slope_sweep"))
+        f"differ between k by {spread_med * 100:.2f} % (median over slopes), at most "
+        f"{spread_max * 100:.1f} % (at slope {worst:g}, the slowest gaits)",
+        "reproduced" if spread_max < 0.05 else ("partly" if spread_med < 0.05 else
+                                                "not reproduced"), "fig5_slope_sweep"))
     for rd, letters in ((0.035, "c, d"), (0.045, "e, f")):
         sub = sweep[sweep.rd == rd]
         jumps = {k: _speed_jumps(sub[sub.k == k], cfg.n_last) for k in cfg.ks}
-        high = {k: [j for j in v if j > 0.25] for k, v in jumps.items()}
+        # r_d 0.035: the paper says "greater than 0.25 rad"; r_d 0.045: "high slopes",
+        # read here as slopes >= 0.2
+        lim = 0.25 if rd == 0.035 else 0.2
+        high = {k: [j for j in v if j >= lim] for k, v in jumps.items()}
         first = {k: (min(v) if v else None) for k, v in high.items()}
         txt = "; ".join(f"k {k:g}: " + (", ".join(f"{j:.3f}" for j in v[:4]) if v else "none")
                         for k, v in high.items())
@@ -135,8 +143,11 @@ def build_claims(cfg, gaits, orbits, sweep, df6, cont, brc, uni):
                  "higher speeds; at low slopes nonlinear phenomena and bifurcations are "
                  "stronger")
         cls = _classes(sub[sub.slope < 0.15])
-        model = (f"speed jumps above slope 0.25 (a change > 5x the median between neighbouring "
-                 f"slopes): {txt}. Low slopes (< 0.15): {_fmt_classes(cls)}")
+        every = "; ".join(f"k {k:g}: " + (", ".join(f"{j:.3f}" for j in v[:5]) or "none")
+                          for k, v in jumps.items())
+        model = (f"jumps of the speed (a change > 5x the median change between neighbouring "
+                 f"walking gaits) at slopes >= {lim:g}: {txt}. All jumps: {every}. "
+                 f"Low slopes (< 0.15): {_fmt_classes(cls)}")
         verdict = ("reproduced" if len(have) == len(cfg.ks) and ordered else
                    "partly" if have else "not reproduced")
         claims.append(Claim("III-B", claim + f" (Fig. 5{letters}).", model, verdict,
@@ -226,8 +237,12 @@ def _blocks(o, cfg, claims, gaits, orbits, cont, brc, uni, sens, df6):
     pull = int((walk.normal_force_min < 0).sum())
     B.append(("p", f"Along the Fig. 6 sweep {pull} of {len(walk)} walking gaits need the ground "
                    "to pull on the foot (negative normal force) for part of the stance. With a "
-                   "unilateral contact (`--contact unilateral`) the same sweep gives: "
-                   + ", ".join(f"{k} {v}" for k, v in uni.status.value_counts().items()) + "."))
+                   "unilateral contact (`--contact unilateral`) the same sweep gives, from the "
+                   "paper's start: "
+                   + ", ".join(f"{k} {v}" for k, v in uni[0].status.value_counts().items())
+                   + "; started on the converged bilateral gait: "
+                   + ", ".join(f"{k} {v}" for k, v in uni[1].status.value_counts().items())
+                   + "."))
     B.append(("h2", "Sensitivity to the open modelling choices"))
     B.append(("table", ["slope", "variant", "status", "period", "th1dot+ [rad/s]",
                         "step period [s]", "speed [m/s]", "min normal force [N]"],
