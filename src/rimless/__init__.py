@@ -10,6 +10,7 @@ from .sim.options import PeriodOptions, SolverOptions
 from .sim.period import detect_period
 from .sim.result import SimResult, StepRecords, Trajectory
 from .status import Status
+from .sweeps import load_sweep, run_sweep, sweep_status
 
 __version__ = "0.1.0"
 
@@ -17,4 +18,4 @@ __all__ = ["Params", "ParameterError", "simulate", "simulate_batch", "grid_point
            "detect_period", "SimResult", "StepRecords", "Trajectory", "Status", "RigidParams",
            "CompliantStepMap", "RigidStepMap", "Orbit", "find_orbit", "floquet",
            "lyapunov_exponent", "continue_orbit", "Branch", "bifurcation_diagram",
-           "phase_analysis", "__version__"]
+           "phase_analysis", "run_sweep", "load_sweep", "sweep_status", "__version__"]

@@ -6,6 +6,7 @@ import dataclasses
 import json
 import math
 import sys
+import time
 from typing import Any, Callable
 
 import click
@@ -335,6 +336,134 @@ def animate(**kw: Any) -> None:
     params = params_from(kw)
     path = run(params, kw["out"], seconds=kw["seconds"], fps=kw["fps"], start=kw["start"])
     click.echo(f"wrote {path}")
+
+
+def _sweep_options(f: Callable) -> Callable:
+    """Every model parameter as a grid specification: a value, v1,v2,... or a:b:step."""
+    for name in reversed(Params.field_names()):
+        f = click.option(f"--{name.replace('_', '-')}", name, default=None, metavar="SPEC",
+                         help=f"{name}: a value, a list v1,v2 or start:stop:step")(f)
+    return f
+
+
+@cli.command()
+@_sweep_options
+@click.option("--grid", "grid_file", type=click.Path(dir_okay=False),
+              help="TOML file with [grid] (name = spec) and optional [settings]")
+@click.option("--t-end", type=float, default=None, help="simulated time per point [s] (30)")
+@click.option("--transient", type=float, default=None, help="transient [s] (20)")
+@click.option("--n-last", type=int, default=None, help="last steps kept per point (8)")
+@click.option("--rtol", type=float, default=None, help="relative tolerance (1e-6)")
+@click.option("--atol", type=float, default=None, help="absolute tolerance (1e-6)")
+@click.option("--max-step", type=float, default=None, help="largest step [s] (1e-3)")
+@click.option("--store", type=click.Path(file_okay=False), help="Zarr store (resumable)")
+@click.option("--chunk-points", type=int, default=256, show_default=True,
+              help="points per task (and per Zarr chunk)")
+@click.option("--workers", type=int, default=None, help="threads of the local backend (all)")
+@click.option("--scheduler", default=None, help="address of an existing Dask scheduler")
+@click.option("--dask-workers", type=int, default=None,
+              help="start a local Dask cluster with this many worker processes")
+@click.option("--status", "status_store", type=click.Path(file_okay=False), default=None,
+              help="only print how many points of STORE are done")
+@click.option("--json", "as_json", is_flag=True, help="print the summary as JSON")
+def sweep(**kw: Any) -> None:
+    """Sweep any parameters over a grid, on all cores or on Dask, into a Zarr store."""
+    from .sweeps import load_grid_file, parse_grid, run_sweep, sweep_status
+
+    if kw["status_store"]:
+        st = sweep_status(kw["status_store"])
+        if kw["as_json"]:
+            click.echo(json.dumps(st))
+        else:
+            click.echo(f"{st['done']} of {st['total']} points done "
+                       f"({100 * st['done'] / max(st['total'], 1):.1f} %); status: "
+                       + (", ".join(f"{k} {v}" for k, v in st["status"].items()) or "-"))
+        return
+    specs = {n: kw[n] for n in Params.field_names() if kw[n] is not None}
+    settings: dict[str, Any] = {}
+    if kw["grid_file"]:
+        data = load_grid_file(kw["grid_file"])
+        for n, v in data["grid"].items():
+            specs.setdefault(n, v)
+        settings = dict(data.get("settings", {}))
+        allowed = {"t_end", "transient", "n_last", "rtol", "atol", "max_step"}
+        if set(settings) - allowed:
+            raise ParameterError(f"grid file [settings]: expected keys among "
+                                 f"{', '.join(sorted(allowed))}, received "
+                                 f"{sorted(set(settings) - allowed)}")
+    for k in ("t_end", "transient", "n_last", "rtol", "atol", "max_step"):
+        if kw[k] is not None:
+            settings[k] = kw[k]
+    from .sim.options import PeriodOptions, SolverOptions
+
+    dims, fixed = parse_grid(specs)
+    solver = SolverOptions(rtol=settings.get("rtol", 1e-6), atol=settings.get("atol", 1e-6),
+                           max_step=settings.get("max_step", 1e-3))
+    period = PeriodOptions(transient=settings.get("transient", 20.0))
+    if kw["scheduler"] and kw["dask_workers"]:
+        raise ParameterError("--scheduler and --dask-workers: expected one of them, received both")
+    backend = "dask" if (kw["scheduler"] or kw["dask_workers"]) else "local"
+    t0 = time.perf_counter()
+    try:
+        ds = run_sweep(dims, fixed=fixed, t_end=settings.get("t_end", 30.0),
+                       n_last=int(settings.get("n_last", 8)), solver=solver, period=period,
+                       store=kw["store"], backend=backend, scheduler=kw["scheduler"],
+                       dask_workers=kw["dask_workers"], chunk_points=kw["chunk_points"],
+                       workers=kw["workers"], progress=not kw["as_json"])
+    except KeyboardInterrupt:
+        click.echo("interrupted; run the same command again to resume"
+                   + ("" if kw["store"] else " (with --store to keep the results)"), err=True)
+        raise SystemExit(130)
+    codes = json.loads(ds.attrs["status_codes"])
+    st = ds["status"].values.ravel()
+    per = ds["period"].values.ravel()
+    summary = {"points": int(st.size), "blocks_computed": int(ds.attrs["blocks_computed"]),
+               "seconds": time.perf_counter() - t0, "dims": {d: len(v) for d, v in dims.items()},
+               "status": {codes[c]: int((st == c).sum()) for c in np.unique(st)},
+               "period": {("none" if p <= 0 else str(int(p))): int(((per == p) & (st == 0)).sum())
+                          for p in np.unique(per[st == 0])}, "store": kw["store"]}
+    if kw["as_json"]:
+        click.echo(json.dumps(summary))
+        return
+    click.echo(f"{summary['points']} points ({' x '.join(f'{d} {n}' for d, n in summary['dims'].items())}), "
+               f"{summary['blocks_computed']} blocks computed in {summary['seconds']:.1f} s")
+    click.echo("status: " + ", ".join(f"{k} {v}" for k, v in summary["status"].items()))
+    click.echo("period (walking points): " + ", ".join(f"{k} {v}" for k, v in summary["period"].items()))
+    if kw["store"]:
+        click.echo(f"store: {kw['store']} (open with rimless.load_sweep or xarray.open_zarr)")
+
+
+@cli.command(name="plot-sweep")
+@click.argument("store", type=click.Path(file_okay=False, exists=True))
+@click.option("--x", "xdim", required=True, help="dimension on the x axis")
+@click.option("--y", "ydim", required=True, help="dimension on the y axis")
+@click.option("--sel", multiple=True, help="DIM=VALUE for the other dimensions (nearest)")
+@click.option("--out", default="sweep.png", show_default=True, type=click.Path(dir_okay=False))
+def plot_sweep(store: str, xdim: str, ydim: str, sel: tuple[str, ...], out: str) -> None:
+    """Heat maps of the period class and the speed over two dimensions of a sweep."""
+    from .plots import plot_sweep_maps
+    from .sweeps import load_sweep
+
+    ds = load_sweep(store)
+    picks = {}
+    for item in sel:
+        if "=" not in item:
+            raise ParameterError(f"--sel: expected DIM=VALUE, received {item!r}")
+        d, v = item.split("=", 1)
+        if d not in ds.dims or d == "last":
+            raise ParameterError(f"--sel: expected a grid dimension, received {d!r}")
+        picks[d] = float(v)
+    for d in (xdim, ydim):
+        if d not in ds.dims or d == "last":
+            raise ParameterError(f"--x/--y: expected grid dimensions among "
+                                 f"{[k for k in ds.dims if k != 'last']}, received {d!r}")
+    rest = [d for d in ds.dims if d not in (xdim, ydim, "last") and d not in picks]
+    rest = [d for d in rest if ds.sizes[d] > 1]
+    if rest:
+        raise ParameterError(f"--sel: expected a value for every other dimension, missing "
+                             f"{rest}")
+    plot_sweep_maps(ds, xdim, ydim, picks, out)
+    click.echo(f"wrote {out}")
 
 
 def main(argv: list[str] | None = None) -> int:

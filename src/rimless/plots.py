@@ -106,3 +106,56 @@ def plot_bifurcation(df, param: str, path=None, n_last: int | None = None):
     if path is not None:
         save(fig, path)
     return fig
+
+
+def plot_sweep_maps(ds, xdim: str, ydim: str, sel: dict | None = None, path=None):
+    """Two heat maps over (xdim, ydim): the period class (each failure status its own
+    colour, aperiodic grey) and the mean step speed (blank where the walker failed)."""
+    import json
+
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+
+    plt = _plt()
+    sel = sel or {}
+    sub = ds.sel({d: v for d, v in sel.items()}, method="nearest") if sel else ds
+    other = [d for d in sub["status"].dims if d not in (xdim, ydim)]
+    if other:
+        sub = sub.isel({d: 0 for d in other})
+    st = sub["status"].transpose(ydim, xdim).values
+    per = sub["period"].transpose(ydim, xdim).values
+    spd = sub["step_speed_mean"].transpose(ydim, xdim).values.astype(float)
+    codes = json.loads(ds.attrs["status_codes"])
+    # classes: 0 not computed, 1..8 period p, 9 aperiodic, 10+ failure statuses
+    cls = np.zeros(st.shape, dtype=int)
+    walk = st == 0
+    cls[walk & (per > 0)] = np.clip(per[walk & (per > 0)], 1, 8)
+    cls[walk & (per <= 0)] = 9
+    for i, name in enumerate(codes[1:], start=1):
+        cls[st == i] = 9 + i
+    names = ["not computed"] + [f"period {p}" for p in range(1, 9)] + ["aperiodic"] + \
+        [c.replace("_", " ") for c in codes[1:]]
+    base = plt.get_cmap("viridis", 8)
+    colors = ["white"] + [base(i) for i in range(8)] + ["0.6"] + \
+        ["#d62728", "#ff7f0e", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"][:len(codes) - 1]
+    cmap = ListedColormap(colors)
+    norm = BoundaryNorm(np.arange(len(colors) + 1) - 0.5, len(colors))
+    x, y = sub[xdim].values, sub[ydim].values
+    spd[~walk] = np.nan
+    fig, ax = plt.subplots(1, 2, figsize=(12.0, 4.6))
+    im = ax[0].pcolormesh(x, y, cls, cmap=cmap, norm=norm, shading="nearest")
+    present = sorted(set(np.unique(cls)))
+    cb = fig.colorbar(im, ax=ax[0], ticks=present)
+    cb.ax.set_yticklabels([names[i] for i in present], fontsize=7)
+    ax[0].set_title("gait class", fontsize=10)
+    im2 = ax[1].pcolormesh(x, y, spd, cmap="magma", shading="nearest")
+    fig.colorbar(im2, ax=ax[1], label="mean step speed [m/s]")
+    ax[1].set_title("step speed (blank: fell or failed)", fontsize=10)
+    for a in ax:
+        a.set_xlabel(label(xdim))
+        a.set_ylabel(label(ydim))
+    if sel:
+        fig.suptitle(", ".join(f"{k} = {v:g}" for k, v in sel.items()), fontsize=10)
+    fig.tight_layout()
+    if path is not None:
+        save(fig, path)
+    return fig

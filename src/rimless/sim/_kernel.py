@@ -22,11 +22,13 @@ import hashlib
 import math
 import os
 import tempfile
-import time
 from pathlib import Path
 
 import numba
 import numpy as np
+from llvmlite import ir
+from numba.core import cgutils, types
+from numba.extending import intrinsic
 
 from ..model import _generated as _gen
 
@@ -920,13 +922,27 @@ try:
                 return p
         return 0
 
+    @intrinsic
+    def _monotonic_ns(typingctx):
+        """clock_gettime(CLOCK_MONOTONIC) called from compiled code. (An object-mode
+        timer would take the GIL in every thread and turn a Ctrl-C into a SystemError;
+        a symbol resolved by name, unlike a ctypes pointer, keeps the function cacheable.)"""
+        def codegen(context, builder, signature, args):
+            i64, i32 = ir.IntType(64), ir.IntType(32)
+            ts_t = ir.LiteralStructType([i64, i64])  # struct timespec on 64-bit Linux
+            ts = cgutils.alloca_once(builder, ts_t)
+            fn = cgutils.get_or_insert_function(
+                builder.module, ir.FunctionType(i32, [i32, ts_t.as_pointer()]), "clock_gettime")
+            builder.call(fn, [ir.Constant(i32, 1), ts])
+            sec = builder.load(cgutils.gep_inbounds(builder, ts, 0, 0))
+            nsec = builder.load(cgutils.gep_inbounds(builder, ts, 0, 1))
+            return builder.add(builder.mul(sec, ir.Constant(i64, 1_000_000_000)), nsec)
+        return types.int64(), codegen
+
     @_jit
     def _now():
-        with numba.objmode(v="float64"):
-            v = time.perf_counter()
-        return v
+        return _monotonic_ns() * 1e-9
 
-    # nogil: the per-point timer (objmode) in the worker threads needs the GIL free.
     @numba.njit(cache=True, error_model="numpy", parallel=True, nogil=True)
     def run_batch(PP, S, Y0, n_last, p_max, tol, out_scalar, out_last):
         """Simulate every row of PP (in parallel over points) and keep only a summary.

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import itertools
 import math
-import warnings
 from typing import Any, Iterable, Mapping, Sequence
 
 import numpy as np
@@ -107,15 +106,10 @@ def simulate_batch(points: Sequence[Params] | Mapping[str, Iterable[Any]], t_end
     prev = numba.get_num_threads()
     numba.set_num_threads(_threads(workers))
     try:
-        with warnings.catch_warnings():
-            # The per-point timer is a tiny object-mode block; numba warns about it once
-            # when it compiles the batch kernel.
-            warnings.filterwarnings("ignore", message="Code running in object mode",
-                                    category=numba.NumbaWarning)
-            for a in range(0, n, chunk_size):
-                b = min(a + chunk_size, n)
-                k.run_batch(PP[a:b], S, Y0[a:b], n_last, period.p_max, period.tol,
-                            scal[a:b], last[a:b])
+        for a in range(0, n, chunk_size):
+            b = min(a + chunk_size, n)
+            k.run_batch(PP[a:b], S, Y0[a:b], n_last, period.p_max, period.tol, scal[a:b],
+                        last[a:b])
             if bar is not None:
                 bar.update(b - a)
     finally:

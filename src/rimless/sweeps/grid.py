@@ -1,0 +1,118 @@
+"""Grid specifications: ``start:stop:step`` (stop included within half a step), comma
+lists, or TOML files; validated completely before any work starts."""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+from pathlib import Path
+from typing import Any, Mapping
+
+from ..params import ParameterError, Params
+
+__all__ = ["parse_values", "parse_grid", "load_grid_file", "grid_params"]
+
+_FIELDS = {f.name: f for f in dataclasses.fields(Params)}
+
+
+def _convert(name: str, text: str) -> Any:
+    """A single value of parameter ``name`` from text (its type from ``Params``)."""
+    default = getattr(Params(), name)
+    t = text.strip()
+    try:
+        if isinstance(default, bool):
+            if t.lower() in ("true", "1", "yes"):
+                return True
+            if t.lower() in ("false", "0", "no"):
+                return False
+            raise ValueError
+        if isinstance(default, int):
+            return int(t)
+        if isinstance(default, str):
+            return t
+        return float(t)
+    except ValueError:
+        raise ParameterError(f"{name}: expected a {type(default).__name__} value, received "
+                             f"{text!r}") from None
+
+
+def parse_values(name: str, spec: Any) -> list:
+    """Values of one grid dimension: ``"a:b:s"`` (inclusive of b within s/2), ``"v1,v2"``,
+    a single value, or a list (TOML)."""
+    if name not in _FIELDS:
+        raise ParameterError(f"grid: expected a parameter among {', '.join(_FIELDS)}, "
+                             f"received {name!r}")
+    if isinstance(spec, (list, tuple)):
+        vals = [_convert(name, str(v)) for v in spec]
+    elif isinstance(spec, (int, float)) and not isinstance(spec, bool):
+        vals = [_convert(name, repr(spec))]
+    elif isinstance(spec, str) and ":" in spec:
+        parts = spec.split(":")
+        if len(parts) != 3:
+            raise ParameterError(f"{name}: expected start:stop:step, received {spec!r}")
+        a, b, s = (_convert(name, x) for x in parts)
+        if isinstance(a, str) or isinstance(a, bool):
+            raise ParameterError(f"{name}: a range needs numbers, received {spec!r}")
+        if not (s > 0):
+            raise ParameterError(f"{name}: expected a step > 0, received {spec!r}")
+        if b < a:
+            raise ParameterError(f"{name}: empty range, expected stop >= start, received "
+                                 f"{spec!r}")
+        n = int(math.floor((b - a) / s + 0.5)) + 1
+        vals = [round(a + i * s, 12) for i in range(n)]
+        if isinstance(getattr(Params(), name), int):
+            vals = [int(round(v)) for v in vals]
+    else:
+        vals = [_convert(name, v) for v in str(spec).split(",") if v.strip() != ""]
+    if not vals:
+        raise ParameterError(f"{name}: empty list of values, received {spec!r}")
+    if len(set(vals)) != len(vals):
+        raise ParameterError(f"{name}: expected distinct values, received {spec!r}")
+    return vals
+
+
+def parse_grid(specs: Mapping[str, Any]) -> tuple[dict[str, list], dict[str, Any]]:
+    """Split ``{name: spec}`` into grid dimensions (several values) and fixed values."""
+    dims, fixed = {}, {}
+    for name, spec in specs.items():
+        vals = parse_values(name, spec)
+        if len(vals) > 1:
+            dims[name] = vals
+        else:
+            fixed[name] = vals[0]
+    return dims, fixed
+
+
+def load_grid_file(path: str | Path) -> dict[str, Any]:
+    """A TOML file with a ``[grid]`` table (name = spec) and optional ``[settings]``
+    (t_end, n_last, transient, rtol, atol, max_step)."""
+    import tomllib
+
+    try:
+        data = tomllib.loads(Path(path).read_text())
+    except FileNotFoundError:
+        raise ParameterError(f"grid file: expected an existing TOML file, received "
+                             f"{str(path)!r}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"grid file {str(path)!r}: not valid TOML ({exc})") from None
+    unknown = set(data) - {"grid", "settings"}
+    if unknown or "grid" not in data:
+        raise ParameterError(f"grid file: expected tables [grid] and optionally [settings], "
+                             f"received {sorted(data)}")
+    return data
+
+
+def grid_params(dims: Mapping[str, list], fixed: Mapping[str, Any]) -> list[Params]:
+    """Every point of the grid (last dimension fastest), each validated; the first bad
+    point raises ParameterError naming its coordinates."""
+    base = Params(**fixed)
+    names = list(dims)
+    out = []
+    for combo in itertools.product(*(dims[n] for n in names)):
+        try:
+            out.append(base.replace(**dict(zip(names, combo))))
+        except ParameterError as exc:
+            where = ", ".join(f"{n}={v}" for n, v in zip(names, combo))
+            raise ParameterError(f"grid point {where}: {exc}") from None
+    return out
