@@ -31,9 +31,10 @@ from numba.core import cgutils, types
 from numba.extending import intrinsic
 
 from ..model import _generated as _gen
+from ..model import compliant as _compliant
 
 # ---- hash-keyed cache directory ---------------------------------------------------------
-_SOURCES = (Path(__file__), Path(_gen.__file__))
+_SOURCES = (Path(__file__), Path(_gen.__file__), Path(_compliant.__file__))
 
 
 def source_key() -> str:
@@ -144,15 +145,7 @@ try:
     potential = _jit(_gen.potential)
     potential_gradient = _jit(_gen.potential_gradient)
 
-    @_jit_inline
-    def radius(th, r1, r2):
-        """Eq. 4: (r, dr/dth) on the current piece."""
-        if th <= 0.0:
-            return r1, 0.0
-        if th > math.pi:
-            return r2, 0.0
-        b = (r2 - r1) / math.pi
-        return r1 + b * th, b
+    radius = _jit_inline(_compliant.radius)  # Eq. 4, the reference path's own function
 
     @_jit_inline
     def foot_height(z, th_leg, P):
@@ -481,6 +474,42 @@ try:
         out[:n_used] = a[:n_used]
         return out
 
+    # accumulators of a step's diagnostics: r_min, r_max, th_min, th_max, n_min, fric_max
+    A_RMIN, A_RMAX, A_THMIN, A_THMAX, A_NMIN, A_FRIC = range(6)
+
+    @_jit_inline
+    def note_shape(y, P, dg):
+        """Fold the ankle angle and radius at y into the step's extremes."""
+        th = y[2] - y[3] - _HALF_PI
+        rr = radius(th, P[P_R1], P[P_R2])[0]
+        dg[A_RMIN] = min(dg[A_RMIN], rr)
+        dg[A_RMAX] = max(dg[A_RMAX], rr)
+        dg[A_THMIN] = min(dg[A_THMIN], th)
+        dg[A_THMAX] = max(dg[A_THMAX], th)
+        return rr
+
+    @_jit_inline
+    def note_point(y, lam, P, dg):
+        """An accepted point: its shape and its ground force (min normal, max ratio)."""
+        note_shape(y, P, dg)
+        dg[A_NMIN] = min(dg[A_NMIN], lam[1])
+        fr = abs(lam[0] / lam[1])
+        if fr > dg[A_FRIC]:
+            dg[A_FRIC] = fr
+
+    @_jit
+    def push_sample(s_t, s_y, s_k, ns, t, y, k):
+        """Append a dense sample, growing the buffers by doubling when full."""
+        if ns >= s_t.shape[0]:
+            s_y = _grow(s_y, ns)
+            s_t = _grow1(s_t, ns)
+            s_k = _grow1(s_k, ns)
+        s_t[ns] = t
+        for i in range(8):
+            s_y[ns, i] = y[i]
+        s_k[ns] = k
+        return s_t, s_y, s_k, ns + 1
+
     @_jit
     def run(P, S, y_start):
         """Simulate one parameter set. Returns (status, end, fail_event, t_final,
@@ -522,6 +551,7 @@ try:
         enabled[EV_KINK0] = P[P_KINKS] != 0.0 and P[P_LOCKED] == 0.0
         enabled[EV_KINKPI] = enabled[EV_KINK0]
         armed = np.ones(NEV, dtype=np.bool_)
+        dg = np.zeros(6)
         roots = np.zeros(NEV)
         order = np.zeros(NEV, dtype=np.int64)
         active = np.zeros(NEV, dtype=np.int64)
@@ -557,9 +587,8 @@ try:
             # ---- one step: solves until a terminal event (restarts at kinks) ----------
             t_step0 = t
             x_step0 = y[0]
-            r_min, r_max = np.inf, -np.inf
-            th_min, th_max = np.inf, -np.inf
-            n_min, fric_max = np.inf, -np.inf
+            dg[A_RMIN] = dg[A_THMIN] = dg[A_NMIN] = np.inf
+            dg[A_RMAX] = dg[A_THMAX] = dg[A_FRIC] = -np.inf
             t1 = np.nan
             th0 = y[2] - y[3] - _HALF_PI
             r0 = radius(th0, P[P_R1], P[P_R2])[0]
@@ -572,15 +601,7 @@ try:
             while True:
                 # fresh integrator from (t, y)
                 rhs(y, P, M, hh, J, Jdq, lam, KS, 0)
-                # accepted point: the start of this solve
-                th = y[2] - y[3] - _HALF_PI
-                rr = radius(th, P[P_R1], P[P_R2])[0]
-                r_min, r_max = min(r_min, rr), max(r_max, rr)
-                th_min, th_max = min(th_min, th), max(th_max, th)
-                n_min = min(n_min, lam[1])
-                fr = abs(lam[0] / lam[1])
-                if fr > fric_max:
-                    fric_max = fr
+                note_point(y, lam, P, dg)  # accepted point: the start of this solve
                 if want_dense:
                     tg = math.ceil(t / dense_dt) * dense_dt
                     ig = 0
@@ -720,10 +741,7 @@ try:
                                     if t1 != t1:
                                         t1 = te
                                 elif e == EV_ANKLE:
-                                    th = ybuf[2] - ybuf[3] - _HALF_PI
-                                    rr = radius(th, P[P_R1], P[P_R2])[0]
-                                    r_min, r_max = min(r_min, rr), max(r_max, rr)
-                                    th_min, th_max = min(th_min, th), max(th_max, th)
+                                    rr = note_shape(ybuf, P, dg)
                                     if rr > best_r:
                                         best_r, best_r_t, best_r_idx = rr, te, 1
                                 else:  # EV_PE
@@ -753,31 +771,16 @@ try:
                                             acc += KS[s, i] * _P[s, c]
                                         Q[i, c] = acc
                                 q_ready = True
-                            if ns >= s_t.shape[0]:
-                                s_y = _grow(s_y, ns)
-                                s_t = _grow1(s_t, ns)
-                                s_k = _grow1(s_k, ns)
                             dense_eval(ts_, t_old, hs, y_old, Q, ybuf)
-                            s_t[ns] = ts_
-                            for i in range(8):
-                                s_y[ns, i] = ybuf[i]
-                            s_k[ns] = n
-                            ns += 1
+                            s_t, s_y, s_k, ns = push_sample(s_t, s_y, s_k, ns, ts_, ybuf, n)
                             ig += 1
                     if term_e >= 0:
                         # the located point is an accepted point of the solve
                         for i in range(8):
                             y[i] = y_ev[i]
                         t = term_t
-                        th = y[2] - y[3] - _HALF_PI
-                        rr = radius(th, P[P_R1], P[P_R2])[0]
-                        r_min, r_max = min(r_min, rr), max(r_max, rr)
-                        th_min, th_max = min(th_min, th), max(th_max, th)
                         stance(y, P, M, hh, J, Jdq, F1, 0, lam)
-                        n_min = min(n_min, lam[1])
-                        fr = abs(lam[0] / lam[1])
-                        if fr > fric_max:
-                            fric_max = fr
+                        note_point(y, lam, P, dg)
                         solve_done = True
                         if _EV_KIND[term_e] == 1:
                             kind = 1
@@ -793,15 +796,8 @@ try:
                             KS[0, i] = KS[6, i]  # FSAL
                         for e in range(NEV):
                             g[e] = g_new[e]
-                        th = y[2] - y[3] - _HALF_PI
-                        rr = radius(th, P[P_R1], P[P_R2])[0]
-                        r_min, r_max = min(r_min, rr), max(r_max, rr)
-                        th_min, th_max = min(th_min, th), max(th_max, th)
                         # ground force at the accepted point: from the last (FSAL) stage
-                        n_min = min(n_min, lam_new[1])
-                        fr = abs(lam_new[0] / lam_new[1])
-                        if fr > fric_max:
-                            fric_max = fr
+                        note_point(y, lam_new, P, dg)
                         bad = False
                         for i in range(8):
                             if not math.isfinite(y[i]):
@@ -813,15 +809,7 @@ try:
                     if solve_done:
                         break
                 if want_dense:  # every solve closes with its last point, as in the reference
-                    if ns >= s_t.shape[0]:
-                        s_y = _grow(s_y, ns)
-                        s_t = _grow1(s_t, ns)
-                        s_k = _grow1(s_k, ns)
-                    s_t[ns] = t
-                    for i in range(8):
-                        s_y[ns, i] = y[i]
-                    s_k[ns] = n
-                    ns += 1
+                    s_t, s_y, s_k, ns = push_sample(s_t, s_y, s_k, ns, t, y, n)
                 if kind == 1 or kind == 2 or kind == 3:
                     break
                 if status != ST_OK:
@@ -841,15 +829,7 @@ try:
                 ym[i] = y[i]
             loss = impact(ym, P, M, J, K, xk, yp)
             if want_dense:
-                if ns >= s_t.shape[0]:
-                    s_y = _grow(s_y, ns)
-                    s_t = _grow1(s_t, ns)
-                    s_k = _grow1(s_k, ns)
-                s_t[ns] = t
-                for i in range(8):
-                    s_y[ns, i] = yp[i]
-                s_k[ns] = n + 1
-                ns += 1
+                s_t, s_y, s_k, ns = push_sample(s_t, s_y, s_k, ns, t, yp, n + 1)
             if n >= rec.shape[0]:
                 rec = _grow(rec, n)
             rec[n, R_T] = t
@@ -868,13 +848,13 @@ try:
             vv = potential(ym, rr, P)
             if vv > best_v:
                 best_v, best_v_t = vv, t
-            rec[n, R_RMIN] = r_min
-            rec[n, R_RMAX] = r_max
-            rec[n, R_THMIN] = th_min
-            rec[n, R_THMAX] = th_max
-            rec[n, R_OFF] = 1.0 if (th_min <= 0.0 or th_max > math.pi) else 0.0
-            rec[n, R_NMIN] = n_min
-            rec[n, R_FRIC] = fric_max
+            rec[n, R_RMIN] = dg[A_RMIN]
+            rec[n, R_RMAX] = dg[A_RMAX]
+            rec[n, R_THMIN] = dg[A_THMIN]
+            rec[n, R_THMAX] = dg[A_THMAX]
+            rec[n, R_OFF] = 1.0 if (dg[A_THMIN] <= 0.0 or dg[A_THMAX] > math.pi) else 0.0
+            rec[n, R_NMIN] = dg[A_NMIN]
+            rec[n, R_FRIC] = dg[A_FRIC]
             rec[n, R_T1] = t1
             rec[n, R_T2] = best_r_t
             rec[n, R_T2B] = 1.0 if best_r_idx != 1 else 0.0
