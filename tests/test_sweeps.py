@@ -197,3 +197,20 @@ def test_status_and_plot(tmp_path, capsys):
     assert main(["plot-sweep", str(store), "--x", "slope", "--y", "k", "--out", str(png)]) == 0
     assert png.stat().st_size > 20_000
     assert main(["plot-sweep", str(store), "--x", "slope", "--y", "bogus"]) == 2
+
+
+def test_grid_file(tmp_path, capsys):
+    f = tmp_path / "g.toml"
+    f.write_text('[grid]\nslope = "0.12:0.18:0.03"\nk = [300, 800]\nc = 3.0\n\n'
+                 '[settings]\nt_end = 21.0\nn_last = 3\n')
+    store = tmp_path / "g.zarr"
+    assert main(["sweep", "--grid", str(f), "--store", str(store), "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["points"] == 6 and d["dims"] == {"slope": 3, "k": 2}
+    ds = load_sweep(store)
+    spec = json.loads(ds.attrs["spec"])
+    assert spec["t_end"] == 21.0 and spec["n_last"] == 3 and spec["fixed"]["c"] == 3.0
+    assert ds.sizes["last"] == 3
+    f.write_text('[grid]\nslope = "0.12:0.18:0.03"\n[settings]\ntend = 3\n')
+    assert main(["sweep", "--grid", str(f)]) == 2
+    assert "[settings]: expected keys among" in capsys.readouterr().err

@@ -61,9 +61,16 @@ def plot_branch(branch, path=None, coord: int = 1, coord_name: str = "th1d", ax=
                             color=col, lw=1.6, label=None if lab in seen else lab)
                     seen.add(lab)
                     start = i
+        labelled: list[tuple[float, float]] = []
+        span_x = max(x.max() - x.min(), 1e-12)
         for b in br.bifurcations:
             ax.plot(b.value, b.state[coord], "o" if b.type == "period-doubling" else "^",
                     color="k", ms=6, mfc="white" if b.type == "fold" else "k")
+            # one label for points closer than 2 % of the range (e.g. a narrow fold pair)
+            if any(abs(b.value - lx) < 0.02 * span_x and abs(b.state[coord] - ly) <
+                   0.02 * (abs(ly) + 1e-12) for lx, ly in labelled):
+                continue
+            labelled.append((b.value, b.state[coord]))
             ax.annotate(f"{'PD' if b.type == 'period-doubling' else 'fold'} {b.value:.4g}",
                         (b.value, b.state[coord]), textcoords="offset points",
                         xytext=(4, 6), fontsize=7)
