@@ -291,6 +291,11 @@ def test_cli_bifurcation_json(capsys, tmp_path):
     (["continue", "--param", "c", "--from", "1", "--to", "-2"], "c: expected c >= 0"),
     (["bifurcation", "--param", "rd", "--from", "0.01", "--to", "0.2"], "rd: expected"),
     (["orbit", "--k", "-5"], "k: expected k >= 0"),
+    (["orbit", "--period", "0"], "period: expected an integer >= 1"),
+    (["continue", "--param", "c", "--from", "5", "--to", "4", "--max-points", "0"],
+     "max_points: expected an integer >= 2"),
+    (["bifurcation", "--param", "c", "--from", "2", "--to", "2", "--num", "3"],
+     "expected two different values"),
 ])
 def test_cli_gait_bad_input(args, msg, capsys):
     assert main(args) == 2

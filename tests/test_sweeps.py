@@ -214,3 +214,32 @@ def test_grid_file(tmp_path, capsys):
     f.write_text('[grid]\nslope = "0.12:0.18:0.03"\n[settings]\ntend = 3\n')
     assert main(["sweep", "--grid", str(f)]) == 2
     assert "[settings]: expected keys among" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("args,msg", [
+    (["sweep", "--slope", "0.1:nan:0.05"], "expected finite start, stop and step"),
+    (["sweep", "--slope", "0.1:0.2:1e-14"], "expected at most"),
+    (["sweep", "--slope", "0.1,0.2", "--workers", "0"], "workers: expected an integer >= 1"),
+    (["plot-sweep", ".", "--x", "slope", "--y", "slope"], "two different dimensions"),
+    (["plot-sweep", ".", "--x", "slope", "--y", "k", "--out", "m.txt"], "expected a .png"),
+])
+def test_sweep_cli_bad_input(args, msg, capsys, tmp_path):
+    args = [str(tmp_path) if a == "." else a for a in args]
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and msg in err and err.count("\n") == 1
+
+
+def test_not_a_store_and_incomplete_store(tmp_path, capsys):
+    assert main(["sweep", "--status", str(tmp_path)]) == 2
+    assert "not a readable sweep store" in capsys.readouterr().err
+    store = tmp_path / "s.zarr"
+    args = ["sweep", "--slope", "0.15,0.2", "--t-end", "5", "--store", str(store), "--json"]
+    assert main(args) == 0
+    capsys.readouterr()
+    import shutil
+    shutil.rmtree(store / "th2dot_plus")
+    before = _tree_hash(store)
+    assert main(args) == 2
+    assert "is incomplete" in capsys.readouterr().err
+    assert _tree_hash(store) == before

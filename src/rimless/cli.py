@@ -7,6 +7,7 @@ import json
 import math
 import sys
 import time
+from pathlib import Path
 from typing import Any, Callable
 
 import click
@@ -170,6 +171,8 @@ def orbit(**kw: Any) -> None:
     from .gait.stepmap import MapFailure
 
     params = params_from(kw)
+    if kw["period"] is not None and kw["period"] < 1:
+        raise ParameterError(f"period: expected an integer >= 1, received {kw['period']!r}")
     m = CompliantStepMap(params)
     try:
         guess, detected = m.guess(kw["period"])
@@ -272,6 +275,9 @@ def bifurcation(**kw: Any) -> None:
     params = params_from(kw)
     if kw["num"] < 1:
         raise ParameterError(f"num: expected an integer >= 1, received {kw['num']!r}")
+    if kw["num"] > 1 and kw["start"] == kw["stop"]:
+        raise ParameterError(f"--from/--to: expected two different values for --num "
+                             f"{kw['num']}, received {kw['start']!r} twice")
     values = np.linspace(kw["start"], kw["stop"], kw["num"])
     if kw["param"] not in Params.field_names():
         raise ParameterError(f"param: expected one of {', '.join(Params.field_names())}, "
@@ -394,6 +400,11 @@ def sweep(**kw: Any) -> None:
     for k in ("t_end", "transient", "n_last", "rtol", "atol", "max_step"):
         if kw[k] is not None:
             settings[k] = kw[k]
+    for k, v in settings.items():
+        want_int = k == "n_last"
+        if isinstance(v, bool) or not isinstance(v, int if want_int else (int, float)):
+            raise ParameterError(f"{k}: expected {'an integer' if want_int else 'a number'}, "
+                                 f"received {v!r}")
     from .sim.options import PeriodOptions, SolverOptions
 
     dims, fixed = parse_grid(specs)
@@ -444,6 +455,11 @@ def plot_sweep(store: str, xdim: str, ydim: str, sel: tuple[str, ...], out: str)
     from .plots import plot_sweep_maps
     from .sweeps import load_sweep
 
+    if Path(out).suffix.lower() not in (".png", ".pdf", ".svg"):
+        raise ParameterError(f"--out: expected a .png, .pdf or .svg file, received {out!r}")
+    if xdim == ydim:
+        raise ParameterError(f"--x and --y: expected two different dimensions, received "
+                             f"{xdim!r} twice")
     ds = load_sweep(store)
     picks = {}
     for item in sel:
@@ -452,7 +468,13 @@ def plot_sweep(store: str, xdim: str, ydim: str, sel: tuple[str, ...], out: str)
         d, v = item.split("=", 1)
         if d not in ds.dims or d == "last":
             raise ParameterError(f"--sel: expected a grid dimension, received {d!r}")
-        picks[d] = float(v)
+        if d in (xdim, ydim):
+            raise ParameterError(f"--sel: {d!r} is an axis of the plot; select other "
+                                 "dimensions only")
+        try:
+            picks[d] = float(v)
+        except ValueError:
+            raise ParameterError(f"--sel: expected a number for {d}, received {v!r}") from None
     for d in (xdim, ydim):
         if d not in ds.dims or d == "last":
             raise ParameterError(f"--x/--y: expected grid dimensions among "

@@ -34,10 +34,11 @@ def _speed_jumps(sub, n_last):
     sub = sub[np.isfinite(sub.step_speed_mean)].sort_values("slope")
     v = sub.step_speed_mean.to_numpy()
     x = sub.slope.to_numpy()
-    d = np.abs(np.diff(v))  # between neighbouring walking gaits (failures skipped)
+    d = np.diff(v)  # between neighbouring walking gaits (failures skipped)
     if d.size < 3:
         return []
-    thr = 5 * np.median(d)
+    thr = 5 * np.median(np.abs(d))
+    # upward jumps only: the paper's discontinuities are where "the speed increases"
     return [float(0.5 * (a + b)) for a, b, dd in zip(x[:-1], x[1:], d) if dd > thr]
 
 
@@ -69,9 +70,10 @@ def build_claims(cfg, gaits, orbits, sweep, df6, cont, brc, uni):
     claims.append(Claim(
         "III-A", "The actual radius-ankle-angle mapping strictly follows the designed one "
         "(Fig. 3a).",
-        "true by construction: the radius is the function of the ankle angle (Eq. 4); the "
-        f"ankle stays on the linear piece ({'yes' if not s18.off_linear.any() else 'no'})",
-        "reproduced", "fig3_gait_slope018"))
+        "true by construction: the radius is the function of the ankle angle (Eq. 4); "
+        + ("the ankle stays on the linear piece" if not s18.off_linear.any() else
+           "but the ankle leaves the linear piece in some steps (the clamped radius)"),
+        "reproduced" if not s18.off_linear.any() else "partly", "fig3_gait_slope018"))
     r_lo, r_hi = float(s18.r_min[-1]), float(s18.r_max[-1])
     above = r_hi > p.rd
     claims.append(Claim(
@@ -79,21 +81,28 @@ def build_claims(cfg, gaits, orbits, sweep, df6, cont, brc, uni):
         "r_d, because the ground pushes the foot up.",
         f"r in [{r_lo * 1e3:.3f}, {r_hi * 1e3:.3f}] mm against r_d = {p.rd * 1e3:g} mm: it "
         "oscillates and is mostly below r_d" + (", but exceeds it briefly" if above else "")
-        + f"; the normal force reaches {s18.normal_force_min[-1]:.3f} N, i.e. the ground "
-        "pulls on the foot for part of the stance",
+        + f"; the normal force reaches {s18.normal_force_min[-1]:.3f} N"
+        + (", i.e. the ground pulls on the foot for part of the stance"
+           if s18.normal_force_min[-1] < 0 else " (the ground only pushes)"),
         "partly" if above or s18.normal_force_min[-1] < 0 else "reproduced",
         "fig3_gait_slope018"))
     o13 = orbits[0.13]
     pds = [b for b in brc.bifurcations if b.type == "period-doubling"]
     pd_txt = f"c = {pds[0].value:.4f} N s/m" if pds else "not found in c in [1, 5]"
+    mu = o13.multipliers
+    real = bool(np.all(np.abs(mu.imag) < 1e-9))
+    dist = float(np.min(np.abs(mu + 1))) if mu.size else math.nan
+    mu_txt = ", ".join(f"{m.real:.4f}" if abs(m.imag) < 1e-9 else f"{m.real:.4f}{m.imag:+.4f}j"
+                       for m in mu)
     claims.append(Claim(
         "III-A", "At slope 0.13 rad a period-2 gait emerges (Fig. 4).",
         f"period {g13.period} (th1dot+ = {s13.th1dot_plus[-1]:.6f} rad/s, step period "
         f"{g13.last_period_mean('step_period'):.6f} s, speed "
-        f"{g13.last_period_mean('step_speed'):.6f} m/s); the orbit is stable with real "
-        "multipliers " + ", ".join(f"{m.real:.4f}" for m in o13.multipliers)
-        + f", far from -1. Continuing in the damping c, the period-1 orbit doubles at {pd_txt} "
-        "(Fig. 8): with Table I's c = 5 the model is period-1",
+        f"{g13.last_period_mean('step_speed'):.6f} m/s); the period-{o13.period} orbit is "
+        f"{'stable' if o13.stable else 'unstable'} with {'real ' if real else ''}multipliers "
+        f"{mu_txt} (nearest to -1 at distance {dist:.3f}). Continuing in the damping c, the "
+        f"period-1 orbit doubles at {pd_txt} (Fig. 8); with Table I's c = 5 the model is "
+        + (f"period-{g13.period}" if g13.period else "aperiodic"),
         "reproduced" if g13.period == 2 else "not reproduced", "fig4_gait_slope013"))
     t1 = sweep[(sweep.rd == 0.045) & (sweep.k == 500.0)]
     lo = _classes(t1[t1.slope < 0.18])
@@ -124,6 +133,7 @@ def build_claims(cfg, gaits, orbits, sweep, df6, cont, brc, uni):
         f"{spread_max * 100:.1f} % (at slope {worst:g}, the slowest gaits)",
         "reproduced" if spread_max < 0.05 else ("partly" if spread_med < 0.05 else
                                                 "not reproduced"), "fig5_slope_sweep"))
+    n_have_035 = 0
     for rd, letters in ((0.035, "c, d"), (0.045, "e, f")):
         sub = sweep[sweep.rd == rd]
         jumps = {k: _speed_jumps(sub[sub.k == k], cfg.n_last) for k in cfg.ks}
@@ -145,11 +155,24 @@ def build_claims(cfg, gaits, orbits, sweep, df6, cont, brc, uni):
         cls = _classes(sub[sub.slope < 0.15])
         every = "; ".join(f"k {k:g}: " + (", ".join(f"{j:.3f}" for j in v[:5]) or "none")
                           for k, v in jumps.items())
-        model = (f"jumps of the speed (a change > 5x the median change between neighbouring "
+        model = (f"upward jumps of the speed (> 5x the median change between neighbouring "
                  f"walking gaits) at slopes >= {lim:g}: {txt}. All jumps: {every}. "
                  f"Low slopes (< 0.15): {_fmt_classes(cls)}")
-        verdict = ("reproduced" if len(have) == len(cfg.ks) and ordered else
-                   "partly" if have else "not reproduced")
+        if rd == 0.035:  # jumps above 0.25 for every k, earlier for smaller k
+            verdict = ("reproduced" if len(have) == len(cfg.ks) and ordered else
+                       "partly" if have else "not reproduced")
+            n_have_035 = len(have)
+        else:  # more k with high-slope jumps than at r_d 0.035, and more non-period-1
+            # gaits at low slopes than r_d 0.025 has
+            low25 = _classes(sweep[(sweep.rd == 0.025) & (sweep.slope < 0.15)])
+            richer = (cls["period>1"] + cls["aperiodic"]) > (low25["period>1"]
+                                                             + low25["aperiodic"])
+            # "more pronounced": at least half of the k show them, and more than at 0.035
+            more_jumps = len(have) >= max(1, len(cfg.ks) // 2) and len(have) > n_have_035
+            verdict = ("reproduced" if richer and more_jumps else
+                       "partly" if richer or more_jumps else "not reproduced")
+            model += (f"; r_d 0.025 at low slopes: {_fmt_classes(low25)}; k with high-slope "
+                      f"jumps: {len(have)} here, {n_have_035} at r_d 0.035")
         claims.append(Claim("III-B", claim + f" (Fig. 5{letters}).", model, verdict,
                             "fig5_slope_sweep"))
     # III-C
@@ -184,9 +207,11 @@ def build_claims(cfg, gaits, orbits, sweep, df6, cont, brc, uni):
     tpe = df6[f"tpe_minus_t2_{n - 1}"] - df6[f"t1_minus_t2_{n - 1}"]
     claims.append(Claim(
         "III-C", "The potential-energy barrier of the rimless wheel peaks at th1 = 0.",
-        f"on the slope the true peak of the gravity potential comes {np.nanmedian(tpe) * 1e3:+.1f} ms "
-        "(median) after th1 = 0: the foot centre is off the leg axis, the foot rolls and "
-        "gravity is tilted, so t1 is a proxy for the barrier, not its maximum",
+        f"on the slope the true peak of the gravity potential comes "
+        f"{abs(np.nanmedian(tpe)) * 1e3:.1f} ms (median) "
+        f"{'after' if np.nanmedian(tpe) > 0 else 'before'} th1 = 0: the foot centre is off "
+        "the leg axis, the foot rolls and gravity is tilted, so t1 is a proxy for the "
+        "barrier, not its maximum",
         "partly", "fig6_bifurcation"))
     return claims
 

@@ -234,6 +234,8 @@ def continue_orbit(stepmap: StepMap, param: str, start: float, stop: float, *,
     if not isinstance(param, str) or param not in type(stepmap.params).field_names():
         raise ParameterError(f"param: expected one of "
                              f"{', '.join(type(stepmap.params).field_names())}, received {param!r}")
+    if isinstance(max_points, bool) or not isinstance(max_points, int) or max_points < 2:
+        raise ParameterError(f"max_points: expected an integer >= 2, received {max_points!r}")
     if not (math.isfinite(start) and math.isfinite(stop)) or start == stop:
         raise ParameterError(f"range: expected two different finite values, received "
                              f"{start!r}, {stop!r}")

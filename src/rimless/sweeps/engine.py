@@ -15,11 +15,13 @@ import datetime as _dt
 import itertools
 import json
 import math
+import os
+import shutil
 import subprocess
 import warnings
 from dataclasses import asdict
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any, Mapping
 
 import numpy as np
 
@@ -209,11 +211,23 @@ def _prepare_store(path, spec: SweepSpec) -> np.ndarray:
                 f"store {str(path)!r} holds a sweep with other settings (differs in: "
                 f"{', '.join(diff)}); nothing was overwritten. Use a new --store, or the "
                 "same arguments to resume")
+        tmpl, _ = _template(spec)
+        missing = [v for v in tmpl.data_vars if v not in ds.data_vars]
+        if missing:
+            raise ParameterError(f"store {str(path)!r} is incomplete (no {', '.join(missing)}); "
+                                 "it was not made by this version of rimless sweep; nothing "
+                                 "was overwritten, choose another --store")
         return ds["done"].values.astype(bool)
     tmpl, enc = _template(spec)
+    # Build the empty store beside its final place and rename it in: a sweep killed while
+    # the store is being created leaves no half-made store behind.
+    partial = path.with_name(path.name + ".creating")
+    if partial.exists():
+        shutil.rmtree(partial)
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message=".*[Cc]onsolidated metadata.*")
-        tmpl.to_zarr(path, mode="w-", encoding=enc, consolidated=False, zarr_format=2)
+        tmpl.to_zarr(partial, mode="w-", encoding=enc, consolidated=False, zarr_format=2)
+    os.replace(partial, path)
     return np.zeros(spec.shape, dtype=bool)
 
 
@@ -222,8 +236,7 @@ def run_sweep(grid: Mapping[str, list], *, fixed: Mapping[str, Any] | None = Non
               period: PeriodOptions | None = None, store: str | Path | None = None,
               backend: str = "local", scheduler: str | None = None,
               dask_workers: int | None = None, chunk_points: int = 256,
-              workers: int | None = None, progress: bool = False,
-              on_block: Callable[[int, int], None] | None = None):
+              workers: int | None = None, progress: bool = False):
     """Simulate every point of ``grid`` (``{name: values}``) over the ``fixed`` parameters.
 
     ``backend``: ``"local"`` (numba threads on all cores, or ``workers``) or ``"dask"``
@@ -235,6 +248,9 @@ def run_sweep(grid: Mapping[str, list], *, fixed: Mapping[str, Any] | None = Non
     """
     if backend not in ("local", "dask"):
         raise ParameterError(f"backend: expected local|dask, received {backend!r}")
+    for name, v in (("workers", workers), ("dask_workers", dask_workers)):
+        if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < 1):
+            raise ParameterError(f"{name}: expected an integer >= 1, received {v!r}")
     spec = SweepSpec(grid, fixed or {}, t_end, n_last, solver or SolverOptions(),
                      period or PeriodOptions(), chunk_points)
     blocks = spec.blocks()
@@ -260,8 +276,6 @@ def run_sweep(grid: Mapping[str, list], *, fixed: Mapping[str, Any] | None = Non
         _write_block(path, spec, block, res)
         if bar is not None:
             bar.update(int(np.prod([s.stop - s.start for s in block])))
-        if on_block is not None:
-            on_block(blocks.index(block), len(todo))
 
     try:
         if backend == "local":
@@ -273,7 +287,7 @@ def run_sweep(grid: Mapping[str, list], *, fixed: Mapping[str, Any] | None = Non
     finally:
         if bar is not None:
             bar.close()
-    ds = _open(path)
+    ds = load_sweep(path)
     if tmpdir is not None:
         ds = ds.load()
         tmpdir.cleanup()
@@ -313,7 +327,14 @@ def load_sweep(path: str | Path):
     path = Path(path)
     if not path.exists():
         raise ParameterError(f"store: expected an existing sweep store, received {str(path)!r}")
-    return _open(path)
+    try:
+        ds = _open(path)
+    except Exception as exc:  # noqa: BLE001 - any unreadable folder
+        raise ParameterError(f"store {str(path)!r}: not a readable sweep store "
+                             f"({type(exc).__name__})") from None
+    if "spec" not in ds.attrs or "done" not in ds.data_vars:
+        raise ParameterError(f"store {str(path)!r}: not a rimless sweep store")
+    return ds
 
 
 def sweep_status(path: str | Path) -> dict[str, Any]:

@@ -14,6 +14,7 @@ from ..params import ParameterError, Params
 __all__ = ["parse_values", "parse_grid", "load_grid_file", "grid_params"]
 
 _FIELDS = {f.name: f for f in dataclasses.fields(Params)}
+MAX_VALUES = 1_000_000
 
 
 def _convert(name: str, text: str) -> Any:
@@ -54,12 +55,18 @@ def parse_values(name: str, spec: Any) -> list:
         a, b, s = (_convert(name, x) for x in parts)
         if isinstance(a, str) or isinstance(a, bool):
             raise ParameterError(f"{name}: a range needs numbers, received {spec!r}")
+        if not all(math.isfinite(v) for v in (a, b, s)):
+            raise ParameterError(f"{name}: expected finite start, stop and step, received "
+                                 f"{spec!r}")
         if not (s > 0):
             raise ParameterError(f"{name}: expected a step > 0, received {spec!r}")
         if b < a:
             raise ParameterError(f"{name}: empty range, expected stop >= start, received "
                                  f"{spec!r}")
         n = int(math.floor((b - a) / s + 0.5)) + 1
+        if n > MAX_VALUES:
+            raise ParameterError(f"{name}: {n} values, expected at most {MAX_VALUES} per "
+                                 f"dimension, received {spec!r}")
         vals = [round(a + i * s, 12) for i in range(n)]
         if isinstance(getattr(Params(), name), int):
             vals = [int(round(v)) for v in vals]
