@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, Literal
 
-__all__ = ["Params", "ParameterError", "IMPACT_MASS", "IMPACT_VELOCITY", "ANKLE", "CONTACT",
+__all__ = ["Params", "ParamsBase", "ParameterError", "IMPACT_MASS", "IMPACT_VELOCITY", "ANKLE", "CONTACT",
            "STABILISATION"]
 
 IMPACT_MASS = ("pre", "post")
@@ -30,8 +30,24 @@ def _expect(ok: bool, name: str, expected: str, received: Any) -> None:
         raise ParameterError(f"{name}: expected {expected}, received {received!r}")
 
 
+class ParamsBase:
+    """What the analysis needs of any frozen parameter dataclass: copies with changes,
+    the field names, and a plain dict."""
+
+    def replace(self, **changes: Any):
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+    @classmethod
+    def field_names(cls) -> tuple[str, ...]:
+        return tuple(f.name for f in dataclasses.fields(cls))
+
+
 @dataclass(frozen=True)
-class Params:
+class Params(ParamsBase):
     """Physical parameters and modelling options of the compliant-foot rimless wheel.
 
     Physical parameters (SI units):
@@ -154,16 +170,8 @@ class Params:
         """Designed ankle angle (rd - r1)/b [rad] (0.3206 at Table I)."""
         return (self.rd - self.r1) / self.b
 
-    def replace(self, **changes: Any) -> "Params":
-        """A copy with some fields changed (validated again)."""
-        return dataclasses.replace(self, **changes)
-
     def to_dict(self) -> dict[str, Any]:
         """All values used, ``foot_mass`` resolved to its number."""
-        d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) }
+        d = super().to_dict()
         d["foot_mass"] = self.mf
         return d
-
-    @classmethod
-    def field_names(cls) -> tuple[str, ...]:
-        return tuple(f.name for f in dataclasses.fields(cls))

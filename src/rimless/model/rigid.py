@@ -22,7 +22,7 @@ from typing import Mapping
 
 import numpy as np
 
-from ..params import ParameterError
+from ..params import ParameterError, ParamsBase
 from ..status import Status
 from .base import Event, EventKind
 
@@ -30,7 +30,7 @@ __all__ = ["RigidParams", "RigidRimlessWheel"]
 
 
 @dataclass(frozen=True)
-class RigidParams:
+class RigidParams(ParamsBase):
     """Rigid rimless wheel: ``slope`` [rad], ``m`` [kg], ``l`` [m], ``legs`` N,
     ``rg`` radius of gyration of the wheel about the hub [m], ``g`` [m/s^2]."""
 
@@ -70,19 +70,6 @@ class RigidParams:
         """Stance energy gain in w^2 [rad^2/s^2]."""
         return (4 * self.g * self.l * math.sin(self.slope) * math.sin(self.alpha / 2)
                 / (self.l ** 2 + self.rg ** 2))
-
-    def replace(self, **changes) -> "RigidParams":
-        import dataclasses
-        return dataclasses.replace(self, **changes)
-
-    def to_dict(self) -> dict:
-        import dataclasses
-        return dataclasses.asdict(self)
-
-    @classmethod
-    def field_names(cls) -> tuple[str, ...]:
-        import dataclasses
-        return tuple(f.name for f in dataclasses.fields(cls))
 
 
 class RigidRimlessWheel:
