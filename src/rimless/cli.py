@@ -156,6 +156,15 @@ def simulate(**kw: Any) -> None:
         click.echo(_summary(res))
 
 
+def _check_range(params: Params, name: str, start: float, stop: float) -> None:
+    """A known parameter whose both ends are valid: checked before any work starts."""
+    if name not in Params.field_names():
+        raise ParameterError(f"param: expected one of {', '.join(Params.field_names())}, "
+                             f"received {name!r}")
+    params.replace(**{name: start})
+    params.replace(**{name: stop})
+
+
 def _complex_list(mu) -> list[list[float]]:
     return [[float(np.real(m)), float(np.imag(m))] for m in mu]
 
@@ -217,11 +226,7 @@ def continue_(**kw: Any) -> None:
     from .gait import CompliantStepMap, continue_orbit
 
     params = params_from(kw)
-    if kw["param"] not in Params.field_names():
-        raise ParameterError(f"param: expected one of {', '.join(Params.field_names())}, "
-                             f"received {kw['param']!r}")
-    params.replace(**{kw["param"]: kw["start"]})  # validates both ends before any work
-    params.replace(**{kw["param"]: kw["stop"]})
+    _check_range(params, kw["param"], kw["start"], kw["stop"])
     br = continue_orbit(CompliantStepMap(params), kw["param"], kw["start"], kw["stop"],
                         period=kw["period"], max_points=kw["max_points"])
     if kw["plot"]:
@@ -278,12 +283,8 @@ def bifurcation(**kw: Any) -> None:
     if kw["num"] > 1 and kw["start"] == kw["stop"]:
         raise ParameterError(f"--from/--to: expected two different values for --num "
                              f"{kw['num']}, received {kw['start']!r} twice")
+    _check_range(params, kw["param"], kw["start"], kw["stop"])
     values = np.linspace(kw["start"], kw["stop"], kw["num"])
-    if kw["param"] not in Params.field_names():
-        raise ParameterError(f"param: expected one of {', '.join(Params.field_names())}, "
-                             f"received {kw['param']!r}")
-    for v in (values[0], values[-1]):
-        params.replace(**{kw["param"]: float(v)})
     df = bifurcation_diagram(kw["param"], values, base=params, t_end=kw["t_end"],
                              n_last=kw["n_last"], mode=kw["mode"], direction=kw["direction"],
                              progress=not kw["as_json"])

@@ -85,34 +85,43 @@ def plot_branch(branch, path=None, coord: int = 1, coord_name: str = "th1d", ax=
     return ax
 
 
-def plot_bifurcation(df, param: str, path=None, n_last: int | None = None):
-    """Brute-force diagram: the last post-impact th1dot values and step periods against
-    the parameter, periodic gaits by colour of their period, aperiodic grey, failed
-    values as red crosses on the axis."""
+_BIF_FIELDS = {"th1dot_plus": "$\\dot\\theta_1^+$ [rad/s]", "step_period": "step period [s]",
+               "t1_minus_t2": "$t_1 - t_2$ [s]", "step_speed": "step speed [m/s]"}
+
+
+def plot_bifurcation(df, param: str, path=None, n_last: int | None = None,
+                     fields: tuple[str, ...] = ("th1dot_plus", "step_period"),
+                     figsize: tuple[float, float] | None = None):
+    """Brute-force diagram: the last ``n_last`` values of each of ``fields`` against the
+    parameter, one panel each; periodic gaits by colour of their period, aperiodic grey,
+    failed values as red crosses on the bottom of the panel. Returns (figure, axes)."""
     plt = _plt()
     cols = [c for c in df.columns if c.startswith("th1dot_plus_")]
     n_last = len(cols) if n_last is None else n_last
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(6.4, 6.0), sharex=True)
-    for ax, field, ylab in ((a1, "th1dot_plus", "$\\dot\\theta_1^+$ [rad/s]"),
-                            (a2, "step_period", "step period [s]")):
-        for cls, grp in df.groupby("class"):
+    fig, axes = plt.subplots(len(fields), 1, sharex=True, squeeze=False,
+                             figsize=figsize or (6.4, 3.0 * len(fields)))
+    axes = axes[:, 0]
+    classes = sorted(df["class"].unique(), key=lambda c: (not c.startswith("period-"), len(c), c))
+    for ax, field in zip(axes, fields):
+        cols = [f"{field}_{j}" for j in range(n_last)]
+        for cls in classes:
+            grp = df[df["class"] == cls]
             x = np.repeat(grp[param].to_numpy(), n_last)
-            y = np.concatenate([grp[[f"{field}_{j}" for j in range(n_last)]].to_numpy()]).ravel()
+            y = grp[cols].to_numpy().ravel()
             if cls.startswith("period-"):
-                ax.plot(x, y, ".", ms=2.5, label=cls)
+                ax.plot(x, y, ".", ms=2.0, label=cls)
             elif cls == "none":
-                ax.plot(x, y, ".", ms=1.5, color="0.5", label="aperiodic")
+                ax.plot(x, y, ".", ms=1.2, color="0.45", label="aperiodic")
             else:
-                ax.plot(grp[param], np.full(len(grp), np.nanmin(
-                    df[[f"{field}_{j}" for j in range(n_last)]].to_numpy())), "x",
-                    color="tab:red", ms=4, label=cls)
-        ax.set_ylabel(ylab)
+                ax.plot(grp[param], np.full(len(grp), np.nanmin(df[cols].to_numpy())), "x",
+                        color="tab:red", ms=3, label=cls)
+        ax.set_ylabel(_BIF_FIELDS.get(field, field))
         ax.grid(alpha=0.3)
-    a1.legend(fontsize=7, frameon=False, markerscale=3, ncol=3)
-    a2.set_xlabel(label(param))
+    axes[0].legend(fontsize=7, frameon=False, markerscale=3, ncol=4)
+    axes[-1].set_xlabel(label(param))
     if path is not None:
         save(fig, path)
-    return fig
+    return fig, axes
 
 
 def plot_sweep_maps(ds, xdim: str, ydim: str, sel: dict | None = None, path=None):

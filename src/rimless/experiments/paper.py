@@ -223,37 +223,15 @@ def fig5(df, cfg: PaperConfig):
 
 
 def fig6(df6, cfg: PaperConfig):
-    from ..plots import _plt
+    from ..plots import plot_bifurcation
 
-    plt = _plt()
-    n = cfg.n_last
-    fig, ax = plt.subplots(3, 1, figsize=(8.0, 9.0), sharex=True)
-    classes = sorted(df6["class"].unique(), key=lambda c: (not c.startswith("period-"),
-                                                            len(c), c))
-    for field, a, ylab in (("step_period", ax[0], "step period [s]"),
-                           ("th1dot_plus", ax[1], "$\\dot\\theta_1^+$ [rad/s]"),
-                           ("t1_minus_t2", ax[2], "$t_1 - t_2$ [s]")):
-        cols = [f"{field}_{q}" for q in range(n)]
-        for cls in classes:
-            sub = df6[df6["class"] == cls]
-            x = np.repeat(sub.slope.to_numpy(), n)
-            y = sub[cols].to_numpy().ravel()
-            if cls.startswith("period-"):
-                a.plot(x, y, ".", ms=2.0, label=cls)
-            elif cls == "none":
-                a.plot(x, y, ".", ms=1.2, color="0.45", label="aperiodic")
-            else:
-                a.plot(sub.slope, np.full(len(sub), np.nanmin(df6[cols].to_numpy())), "x",
-                       color="tab:red", ms=3, label=cls)
-        a.set_ylabel(ylab)
-        a.grid(alpha=0.3)
+    fig, ax = plot_bifurcation(df6, "slope", n_last=cfg.n_last, figsize=(8.0, 9.0),
+                               fields=("step_period", "th1dot_plus", "t1_minus_t2"))
     ax[2].axhline(0.0, color="k", lw=0.6)
     ax[0].set_title(f"(a) bifurcation diagram, $r_d$ = {cfg.fig6_rd} m, k = {cfg.fig6_k:g} N/m "
-                    f"(last {n} steps)", fontsize=10)
+                    f"(last {cfg.n_last} steps)", fontsize=10)
     ax[2].set_title("(b) $t_1 - t_2$: $\\theta_1 = 0$ minus the time of the largest radius",
                     fontsize=10)
-    ax[0].legend(fontsize=7, frameon=False, markerscale=3, ncol=4)
-    ax[2].set_xlabel("slope $\\phi$ [rad]")
     fig.suptitle("Fig. 6: bifurcation diagram and phase difference against slope", fontsize=11)
     fig.tight_layout()
     return fig
@@ -444,11 +422,10 @@ def run_paper(out_dir: str | Path = "paper", quick: bool = False, progress: bool
     branches_frame([brc], "c").to_csv(o.path("fig8_continuation_c.csv"), index=False)
     _save_fig(fig_branches([brc], "continuation in the damping c at slope 0.13 (Table I)", "c"),
               o, "fig8_continuation_c")
-    orbits = {}
-    for slope in cfg.gait_slopes:
-        m = CompliantStepMap(Params(slope=slope))
-        g, per = m.guess()
-        orbits[slope] = find_orbit(m, g, per or 1)
+    orbits = {}  # Newton from the gaits of Figs. 3 and 4 (the step map's own guess would
+    for slope, res in gaits.items():  # simulate them again)
+        orbits[slope] = find_orbit(CompliantStepMap(res.params), res.steps.section[-1],
+                                   res.period or 1)
 
     uni = stage("feasibility (unilateral contact)", lambda: feasibility(cfg, df6, progress))
     feas = df6[["slope", "status", "class", "normal_force_min", "friction_ratio_max"]].copy()

@@ -27,7 +27,7 @@ class Claim:
     figure: str
 
 
-def _speed_jumps(sub, n_last):
+def _speed_jumps(sub):
     """Slopes where the mean step speed jumps: a change between neighbouring slopes larger
     than 5 times the median change (a 'discontinuity' of Fig. 5)."""
     sub = sub[sub["class"].str.startswith("period-") | (sub["class"] == "none")]
@@ -55,7 +55,7 @@ def _fmt_classes(d):
             f"{d['aperiodic']} aperiodic, {d['failed']} fell or failed")
 
 
-def build_claims(cfg, gaits, orbits, sweep, df6, cont, brc, uni):
+def build_claims(cfg, gaits, orbits, sweep, df6, cont, brc):
     claims: list[Claim] = []
     g18, g13 = gaits[0.18], gaits[0.13]
     s18, s13 = g18.steps, g13.steps
@@ -136,7 +136,7 @@ def build_claims(cfg, gaits, orbits, sweep, df6, cont, brc, uni):
     n_have_035 = 0
     for rd, letters in ((0.035, "c, d"), (0.045, "e, f")):
         sub = sweep[sweep.rd == rd]
-        jumps = {k: _speed_jumps(sub[sub.k == k], cfg.n_last) for k in cfg.ks}
+        jumps = {k: _speed_jumps(sub[sub.k == k]) for k in cfg.ks}
         # r_d 0.035: the paper says "greater than 0.25 rad"; r_d 0.045: "high slopes",
         # read here as slopes >= 0.2
         lim = 0.25 if rd == 0.035 else 0.2
@@ -216,7 +216,7 @@ def build_claims(cfg, gaits, orbits, sweep, df6, cont, brc, uni):
     return claims
 
 
-def _blocks(o, cfg, claims, gaits, orbits, cont, brc, uni, sens, df6):
+def _blocks(o, cfg, claims, orbits, cont, brc, uni, sens, df6):
     start, up, down = cont
     B = []
     B.append(("h1", "rimless: reproducing Zheng et al., Passive Rimless Wheel with Compliant Feet"))
@@ -338,8 +338,8 @@ def _html(blocks, out_dir):
 
 
 def write_report(o, cfg, gaits, orbits, sweep, df6, cont, brc, uni, sens):
-    claims = build_claims(cfg, gaits, orbits, sweep, df6, cont, brc, uni)
-    blocks = _blocks(o, cfg, claims, gaits, orbits, cont, brc, uni, sens, df6)
+    claims = build_claims(cfg, gaits, orbits, sweep, df6, cont, brc)
+    blocks = _blocks(o, cfg, claims, orbits, cont, brc, uni, sens, df6)
     o.path("report.md").write_text(_md(blocks))
     o.path("report.html").write_text(_html(blocks, o.out))
     numbers = {}

@@ -14,7 +14,6 @@ coexisting gaits (hysteresis).
 
 from __future__ import annotations
 
-import math
 from typing import Iterable
 
 import numpy as np
@@ -33,16 +32,12 @@ DIRECTIONS = ("forward", "backward", "both")
 def classify(status: str, period) -> str:
     """``period-p`` for a periodic gait, ``none`` for a walking aperiodic one, else the
     failure status."""
+    import pandas as pd
+
     if status != "ok":
         return status
-    if period is None or (isinstance(period, float) and math.isnan(period)):
+    if period is None or pd.isna(period):
         return "none"
-    try:
-        import pandas as pd
-        if period is pd.NA:
-            return "none"
-    except ImportError:  # pragma: no cover
-        pass
     return f"period-{int(period)}"
 
 

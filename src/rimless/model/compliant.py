@@ -19,6 +19,12 @@ from .base import Event, EventKind
 __all__ = ["CompliantWheel", "radius", "initial_state"]
 
 _HALF_PI = 0.5 * math.pi
+# What each terminal failure event says (the fast engine reports the same texts).
+FAILURE_TEXT = {
+    Status.FELL_BACK: "th1dot reached 0: the wheel rolls back",
+    Status.SCUFFING: "another foot touched the ground before the next foot",
+    Status.LIFT_OFF: "the normal ground force became negative (unilateral contact)",
+}
 _KINK_EPS = 1e-10  # [rad] a restarted kink event re-arms once the ankle is this far away
 
 
@@ -268,9 +274,9 @@ class CompliantWheel:
 
         ev = [
             Event("fell_back", fell_back, -1, EventKind.FAILURE, Status.FELL_BACK,
-                  "th1dot reached 0: the wheel rolls back"),
+                  FAILURE_TEXT[Status.FELL_BACK]),
             Event("scuff", scuff, -1, EventKind.FAILURE, Status.SCUFFING,
-                  "another foot touched the ground before the next foot"),
+                  FAILURE_TEXT[Status.SCUFFING]),
             Event("th1_zero", th1_zero, 1, EventKind.MARKER),
             Event("ankle_rate", ankle_rate, 0, EventKind.MARKER),
             Event("pe_rate", pe_rate, -1, EventKind.MARKER),
@@ -279,7 +285,7 @@ class CompliantWheel:
             def normal_force(t, y):
                 return self.stance(y)[1][1]
             ev.append(Event("lift_off", normal_force, -1, EventKind.FAILURE, Status.LIFT_OFF,
-                            "the normal ground force became negative (unilateral contact)"))
+                            FAILURE_TEXT[Status.LIFT_OFF]))
         if p.kink_events and not self.locked:
             for name, at in (("kink_0", 0.0), ("kink_pi", math.pi)):
                 ev.append(Event(name, self._kink_function(at), 0, EventKind.RESTART))

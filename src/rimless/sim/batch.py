@@ -118,8 +118,9 @@ def simulate_batch(points: Sequence[Params] | Mapping[str, Iterable[Any]], t_end
             bar.close()
 
     rows: dict[str, Any] = {}
+    dicts = [p.to_dict() for p in points]
     for f in Params.field_names():
-        rows[f] = [p.to_dict()[f] for p in points]
+        rows[f] = [d[f] for d in dicts]
     statuses = [_STATUS[int(s)] for s in scal[:, 0]]
     rows["status"] = [s.value for s in statuses]
     reasons = []

@@ -7,10 +7,11 @@ import time
 
 import numpy as np
 
-from ..model.compliant import param_vector
+from ..model.compliant import FAILURE_TEXT, param_vector
 from ..params import Params
 from ..status import Status
 from .options import PeriodOptions, SolverOptions
+from . import reasons
 from .period import detect_period
 from .result import SimResult, StepRecords, Trajectory
 
@@ -58,31 +59,27 @@ def pack_solver(solver: SolverOptions, period: PeriodOptions, t_end: float,
 
 def reason_for(status: Status, end: int, fail_event: int, t_final: float, fail_t: float,
                t_end: float, solver: SolverOptions, guard0: float | None = None) -> str:
-    """The reference path's reason strings, rebuilt from the kernel's codes."""
+    """The reference path's reason texts (``reasons``), from the kernel's codes."""
     k = kernel()
     if status is Status.OK:
         if end == k.END_BUDGET:
-            return f"step budget of {solver.max_steps} steps reached at t = {t_final:.6g} s"
+            return reasons.budget(solver.max_steps, t_final)
         if end == k.END_EXTENDED:
-            return f"walked until t = {t_final:g} s (past t_end, to detect the period)"
-        return f"walked until t_end = {t_end:g} s"
+            return reasons.extended(t_final)
+        return reasons.walked(t_end)
     if status is Status.NON_FINITE:
         if end == k.END_FAILED_START_NONFINITE:
-            return "non-finite initial state"
-        return f"non-finite state at t = {fail_t:.6g} s"
+            return reasons.non_finite_start()
+        return reasons.non_finite(fail_t)
     if status is Status.BAD_START:
         if fail_t == 0.0 and guard0 is not None:
-            return (f"guard not positive at the start ({guard0:.3g} m): the next foot "
-                    "is already on or below the ground")
-        return f"guard not positive after the impact at t = {fail_t:.6g} s"
+            return reasons.bad_start(guard0)
+        return reasons.bad_after_impact(fail_t)
     if status is Status.NO_IMPACT:
-        return f"no heel strike within {solver.max_step_time:g} s after t = {fail_t:.6g} s"
+        return reasons.no_impact(solver.max_step_time, fail_t)
     if status is Status.SOLVER_FAILED:
         return f"required step size below the spacing of numbers at t = {fail_t:.6g} s"
-    texts = {Status.FELL_BACK: "th1dot reached 0: the wheel rolls back",
-             Status.SCUFFING: "another foot touched the ground before the next foot",
-             Status.LIFT_OFF: "the normal ground force became negative (unilateral contact)"}
-    return f"{texts[status]} at t = {fail_t:.6g} s"
+    return reasons.failure(FAILURE_TEXT[status], fail_t)
 
 
 def records_from(rec: np.ndarray) -> StepRecords:

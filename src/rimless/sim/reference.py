@@ -18,6 +18,7 @@ from scipy.integrate import solve_ivp
 from ..model.base import EventKind, HybridModel
 from ..status import Status
 from .options import PeriodOptions, SolverOptions
+from . import reasons
 from .period import detect_period
 from .result import GENERIC_RECORDS, SimResult, StepRecords, Trajectory
 
@@ -83,7 +84,7 @@ def _integrate_step(model: HybridModel, t0: float, y0: np.ndarray, t_stop: float
         t_last, y_last = float(sol.t[-1]), sol.y[:, -1].copy()
         if not np.all(np.isfinite(y_last)):
             return finish("failure", t_last, y_last, Status.NON_FINITE,
-                          f"non-finite state at t = {t_last:.6g} s")
+                          reasons.non_finite(t_last))
         if sol.status == -1:
             return finish("failure", t_last, y_last, Status.SOLVER_FAILED, sol.message)
         if sol.status == 0:
@@ -97,8 +98,7 @@ def _integrate_step(model: HybridModel, t0: float, y0: np.ndarray, t_stop: float
         if ev is None:
             return finish("impact", t_last, y_ev)
         if kind is EventKind.FAILURE:
-            return finish("failure", t_last, y_ev, ev.status,
-                          f"{ev.reason} at t = {t_last:.6g} s")
+            return finish("failure", t_last, y_ev, ev.status, reasons.failure(ev.reason, t_last))
         # RESTART: continue from the located point with a fresh integrator.
         t0, y0, restart = t_last, y_ev, True
 
@@ -116,20 +116,18 @@ def run_reference(model: HybridModel, y0: np.ndarray, t_end: float,
     recs: dict[str, list] = {k: [] for k in GENERIC_RECORDS + ("y_minus", "y_plus", "section")}
     recs.update({k: [] for k in model.record_names})
     traj_t, traj_y, traj_k = [], [], []
-    status, reason = Status.OK, f"walked until t_end = {t_end:g} s"
+    status, reason = Status.OK, reasons.walked(t_end)
     t, y = 0.0, np.asarray(y0, dtype=float).copy()
     t_hard = t_end + (period.max_extension if t_end > period.transient else 0.0)
     n_after = 0
 
     if not np.all(np.isfinite(y)):
-        status, reason = Status.NON_FINITE, "non-finite initial state"
+        status, reason = Status.NON_FINITE, reasons.non_finite_start()
     elif model.guard(t, y) <= 0.0:
-        status, reason = Status.BAD_START, (
-            f"guard not positive at the start ({model.guard(t, y):.3g} m): the next foot "
-            "is already on or below the ground")
+        status, reason = Status.BAD_START, reasons.bad_start(model.guard(t, y))
     while status is Status.OK:
         if len(recs["t"]) >= solver.max_steps:
-            reason = f"step budget of {solver.max_steps} steps reached at t = {t:.6g} s"
+            reason = reasons.budget(solver.max_steps, t)
             break
         # Past t_end only while the period detection still lacks post-transient steps.
         extend = t_end > period.transient and n_after < period.steps_needed
@@ -148,11 +146,10 @@ def run_reference(model: HybridModel, y0: np.ndarray, t_end: float,
         if out.kind == "end":
             t, y = out.t, out.y
             if t < t_goal:
-                status, reason = Status.NO_IMPACT, (
-                    f"no heel strike within {solver.max_step_time:g} s after "
-                    f"t = {recs['t'][-1] if recs['t'] else 0.0:.6g} s")
+                status, reason = Status.NO_IMPACT, reasons.no_impact(
+                    solver.max_step_time, recs["t"][-1] if recs["t"] else 0.0)
             elif t > t_end:
-                reason = f"walked until t = {t:g} s (past t_end, to detect the period)"
+                reason = reasons.extended(t)
             break
         y_minus = out.y
         y_plus = model.reset(y_minus)
@@ -175,10 +172,9 @@ def run_reference(model: HybridModel, y0: np.ndarray, t_end: float,
             n_after += 1
         t, y = out.t, y_plus
         if not np.all(np.isfinite(y_plus)):
-            status, reason = Status.NON_FINITE, f"non-finite state after the impact at t = {t:.6g} s"
+            status, reason = Status.NON_FINITE, reasons.non_finite_after_impact(t)
         elif model.guard(t, y_plus) <= 0.0:
-            status, reason = Status.BAD_START, (
-                f"guard not positive after the impact at t = {t:.6g} s")
+            status, reason = Status.BAD_START, reasons.bad_after_impact(t)
 
     n = len(recs["t"])
     data = {k: np.asarray(v, dtype=float) for k, v in recs.items()}

@@ -39,6 +39,7 @@ SCALARS = {"period": np.int16, "step_period_mean": np.float64, "step_speed_mean"
            "wall_time": np.float64, "t_final": np.float64, "n_steps": np.int32}
 LAST = ("th1_plus", "th1dot_plus", "th2dot_plus", "step_period", "step_speed")
 REASON_WIDTH = 96
+VARIABLES = ("status", "reason", "done", *SCALARS, *LAST)  # every variable of a store
 
 
 class SweepSpec:
@@ -211,8 +212,7 @@ def _prepare_store(path, spec: SweepSpec) -> np.ndarray:
                 f"store {str(path)!r} holds a sweep with other settings (differs in: "
                 f"{', '.join(diff)}); nothing was overwritten. Use a new --store, or the "
                 "same arguments to resume")
-        tmpl, _ = _template(spec)
-        missing = [v for v in tmpl.data_vars if v not in ds.data_vars]
+        missing = [v for v in VARIABLES if v not in ds.data_vars]
         if missing:
             raise ParameterError(f"store {str(path)!r} is incomplete (no {', '.join(missing)}); "
                                  "it was not made by this version of rimless sweep; nothing "

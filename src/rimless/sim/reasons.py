@@ -1,0 +1,48 @@
+"""The reason texts of a run's end, shared by both engines so that they say the same."""
+
+from __future__ import annotations
+
+__all__ = ["walked", "extended", "budget", "no_impact", "non_finite_start", "non_finite",
+           "non_finite_after_impact", "bad_start", "bad_after_impact", "failure"]
+
+
+def walked(t_end: float) -> str:
+    return f"walked until t_end = {t_end:g} s"
+
+
+def extended(t: float) -> str:
+    return f"walked until t = {t:g} s (past t_end, to detect the period)"
+
+
+def budget(max_steps: int, t: float) -> str:
+    return f"step budget of {max_steps} steps reached at t = {t:.6g} s"
+
+
+def no_impact(max_step_time: float, t_last_impact: float) -> str:
+    return f"no heel strike within {max_step_time:g} s after t = {t_last_impact:.6g} s"
+
+
+def non_finite_start() -> str:
+    return "non-finite initial state"
+
+
+def non_finite(t: float) -> str:
+    return f"non-finite state at t = {t:.6g} s"
+
+
+def non_finite_after_impact(t: float) -> str:
+    return f"non-finite state after the impact at t = {t:.6g} s"
+
+
+def bad_start(guard: float) -> str:
+    return (f"guard not positive at the start ({guard:.3g} m): the next foot is already on "
+            "or below the ground")
+
+
+def bad_after_impact(t: float) -> str:
+    return f"guard not positive after the impact at t = {t:.6g} s"
+
+
+def failure(text: str, t: float) -> str:
+    """A terminal failure event: its text and the time it fired."""
+    return f"{text} at t = {t:.6g} s"
