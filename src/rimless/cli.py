@@ -1,11 +1,18 @@
-"""Command line: ``rimless simulate`` (more commands build on the same option groups)."""
+"""Command line: ``rimless simulate``, ``orbit``, ``continue``, ``bifurcation``, ``sweep``,
+``plot-sweep``, ``paper`` and ``animate``, on shared option groups.
+
+Everything the user typed is checked while the command line is parsed (output paths
+included), so bad input fails in about a second, before any import of the engines and
+before any computation."""
 
 from __future__ import annotations
 
 import dataclasses
 import json
 import math
+import os
 import sys
+import tempfile
 import time
 from pathlib import Path
 from typing import Any, Callable
@@ -15,7 +22,122 @@ import numpy as np
 
 from .params import ANKLE, CONTACT, IMPACT_MASS, IMPACT_VELOCITY, STABILISATION, ParameterError, Params
 
-__all__ = ["main", "cli"]
+__all__ = ["main", "cli", "EXIT_OK", "EXIT_FAILED", "EXIT_BAD_INPUT"]
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+# The post-impact section, one name everywhere (JSON keys, CSV columns).
+SECTION = ("th1_plus", "th1dot_plus", "th2dot_plus")
+# Post-impact values kept per parameter value: two periods of the longest period looked
+# for (p_max = 8), on every command that keeps them.
+N_LAST = 16
+# n_last values are kept per point and per field: more than 10^4 is far beyond any
+# period and only costs memory (16 fields x 8 B x n_last per point).
+MAX_N_LAST = 10_000
+# An orbit of period p costs p steps per map evaluation (some 10 evaluations per Newton
+# iteration); 10^4 steps is already over half an hour of walking per evaluation.
+MAX_PERIOD = 10_000
+# The animation simulates start + seconds and keeps one frame every 1/fps s: 10^5 frames
+# (over an hour at 25 fps) are some 2 GB of frames for the encoder.
+MAX_FRAMES = 100_000
+MAX_ANIMATION_TIME = 3600.0  # [s] simulated before and during the animation
+PLOT_SUFFIXES = (".png", ".pdf", ".svg")
+PAPER_MARKER = "run.json"  # written last by ``rimless paper`` into its output folder
+
+
+class AnalysisFailed(click.ClickException):
+    """The analysis ran but gave no answer (Newton did not converge, a continuation
+    stopped at its first point): one line on stderr, exit code 1."""
+
+    exit_code = EXIT_FAILED
+
+
+def _first_existing(path: Path) -> Path:
+    while not path.exists() and path != path.parent:
+        path = path.parent
+    return path
+
+
+def _check_writable_folder(folder: Path) -> str | None:
+    """Why files cannot be created in ``folder`` (None if they can); creates nothing that
+    stays (an anonymous temporary file)."""
+    if not folder.exists():
+        above = _first_existing(folder)
+        if above.exists() and not above.is_dir():
+            return f"{str(above)!r} is a file, not a folder"
+        return f"the folder {str(folder)!r} does not exist (rimless creates no folders)"
+    if not folder.is_dir():
+        return f"{str(folder)!r} is a file, not a folder"
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as exc:
+        return f"cannot write into {str(folder)!r} ({exc.strerror or type(exc).__name__})"
+    return None
+
+
+class OutputPath(click.ParamType):
+    """An output path, checked when the command line is parsed.
+
+    ``kind="file"``: a file with one of ``suffixes`` in an existing, writable folder; an
+    existing file is replaced only with ``--force``. ``kind="store"``: a sweep store (a
+    folder), resumed when it exists. ``kind="folder"``: the paper's output folder; an
+    existing one is refreshed when it holds an earlier ``rimless paper`` output (its
+    ``run.json``) or is empty, otherwise only with ``--force``.
+    """
+
+    name = "path"
+
+    def __init__(self, kind: str = "file", suffixes: tuple[str, ...] = ()):
+        self.kind, self.suffixes = kind, suffixes
+
+    def convert(self, value: Any, param, ctx) -> str:
+        path = Path(os.fspath(value))
+        force = bool(ctx and ctx.params.get("force"))
+        if str(value) == "":
+            self.fail("expected a path, received ''", param, ctx)
+        if self.suffixes and path.suffix.lower() not in self.suffixes:
+            names = ", ".join(self.suffixes[:-1]) + " or " if len(self.suffixes) > 1 else ""
+            self.fail(f"expected a {names}{self.suffixes[-1]} file, received {str(value)!r}",
+                      param, ctx)
+        why = _check_writable_folder(path.absolute().parent)
+        if why:
+            self.fail(f"{str(value)!r}: {why}", param, ctx)
+        if path.exists() or path.is_symlink():
+            if self.kind == "file":
+                if path.is_dir():
+                    self.fail(f"{str(value)!r} is a folder, expected a file name", param, ctx)
+                if not force:
+                    self.fail(f"{str(value)!r} exists; pass --force to overwrite it",
+                              param, ctx)
+            elif not path.is_dir():
+                self.fail(f"{str(value)!r} is a file, expected a folder", param, ctx)
+            elif (self.kind == "folder" and not force and any(path.iterdir())
+                  and not (path / PAPER_MARKER).is_file()):
+                self.fail(f"{str(value)!r} is a folder with other files (no {PAPER_MARKER} "
+                          "of an earlier rimless paper); pass --force to write into it",
+                          param, ctx)
+        return str(value)
+
+
+def force_option(f: Callable) -> Callable:
+    """``--force``, parsed before the output paths that consult it."""
+    return click.option("--force", is_flag=True, is_eager=True,
+                        help="overwrite existing output files")(f)
+
+
+def plot_option(f: Callable, help: str = "write the figure here (.png, .pdf or .svg)") -> Callable:
+    return click.option("--plot", type=OutputPath("file", PLOT_SUFFIXES), help=help)(f)
+
+
+def csv_option(f: Callable) -> Callable:
+    return click.option("--csv", "csv_path", type=OutputPath("file", (".csv",)),
+                        help="write the table here (.csv)")(f)
+
+
+def json_option(f: Callable) -> Callable:
+    return click.option("--json", "as_json", is_flag=True, help="print one JSON object")(f)
+
 
 _DEFAULTS = Params()
 
@@ -81,21 +203,46 @@ def _jsonable(v: Any) -> Any:
     return v
 
 
-_STEP_KEYS = ("t", "th1dot_plus", "step_period", "step_length", "step_speed", "r_min", "r_max",
+_STEP_KEYS = ("t", *SECTION, "step_period", "step_length", "step_speed", "r_min", "r_max",
               "normal_force_min", "friction_ratio_max", "off_linear", "t1", "t2",
               "t2_boundary", "t_pe_peak", "impact_loss")
 
 
 def result_to_dict(res) -> dict[str, Any]:
-    """The JSON form of a simulation result (NaN becomes null)."""
+    """The JSON form of a simulation result (NaN becomes null); each step carries the
+    post-impact section (``th1_plus`` [rad], ``th1dot_plus``, ``th2dot_plus`` [rad/s])."""
     s = res.steps
-    cols = {k: (s.th1dot_plus if k == "th1dot_plus" else s[k]) for k in _STEP_KEYS}
+    cols = {k: s[k] for k in _STEP_KEYS if k not in SECTION}
+    cols.update({k: s.section[:, j] for j, k in enumerate(SECTION)})
     steps = [{k: cols[k][i] for k in _STEP_KEYS} for i in range(s.n)]
     return _jsonable({
         "status": res.status.value, "reason": res.reason, "period": res.period,
         "period_reason": res.period_reason, "engine": res.engine, "t_final": res.t_final,
         "params": res.params.to_dict(), "solver": dataclasses.asdict(res.solver), "steps": steps,
     })
+
+
+def _section(state) -> dict[str, float]:
+    """A post-impact section point as {th1_plus, th1dot_plus, th2dot_plus}."""
+    return {k: float(v) for k, v in zip(SECTION, state)}
+
+
+def _multipliers(mu) -> dict[str, float]:
+    """Floquet multipliers as columns mu1_re, mu1_im, mu1_abs, ... (mu1 the largest in
+    modulus, the order the analyses give)."""
+    out = {}
+    for j, m in enumerate(np.asarray(mu, dtype=complex), start=1):
+        out.update({f"mu{j}_re": m.real, f"mu{j}_im": m.imag, f"mu{j}_abs": abs(m)})
+    return out
+
+
+def _write_csv(path: str | None, rows: list[dict[str, Any]]) -> None:
+    """The rows as a CSV table (columns in first-seen order; blank where a row has none)."""
+    if not path:
+        return
+    import pandas as pd
+
+    pd.DataFrame(rows).to_csv(path, index=False)
 
 
 def _summary(res) -> str:
@@ -121,7 +268,19 @@ def _summary(res) -> str:
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(package_name="rimless")
 def cli() -> None:
-    """Passive dynamic walking of a rimless wheel with compliant feet."""
+    """Passive dynamic walking of a rimless wheel with compliant feet.
+
+    \b
+    Exit codes:
+      0    done; a walker that falls or scuffs is a result, printed with its status
+      1    the analysis failed (Newton did not converge, a continuation stopped at
+           its first point) or an unexpected error; one line on stderr
+      2    bad input; one line on stderr, before any computation
+      130  interrupted
+    Output paths are checked before any computation; an existing output file is
+    replaced only with --force; no folder is created but the one named by sweep
+    --store or paper --out.
+    """
 
 
 @cli.command()
@@ -169,19 +328,27 @@ def _complex_list(mu) -> list[list[float]]:
     return [[float(np.real(m)), float(np.imag(m))] for m in mu]
 
 
+def _check_period(ctx, param, value: int | None) -> int | None:
+    """The period of an orbit: 1 .. MAX_PERIOD (each map evaluation integrates p steps)."""
+    if value is not None and not 1 <= value <= MAX_PERIOD:
+        raise ParameterError(f"period: expected an integer >= 1 and <= {MAX_PERIOD}, "
+                             f"received {value!r}")
+    return value
+
+
 @cli.command()
 @model_options
-@click.option("--period", type=int, default=None,
+@click.option("--period", type=int, default=None, callback=_check_period,
               help="period p of the orbit (default: the period a 30 s simulation detects, or 1)")
-@click.option("--json", "as_json", is_flag=True, help="print one JSON object")
+@json_option
+@csv_option
+@force_option
 def orbit(**kw: Any) -> None:
     """Periodic orbit by Newton shooting, its Floquet multipliers and stability."""
     from .gait import CompliantStepMap, find_orbit
     from .gait.stepmap import MapFailure
 
     params = params_from(kw)
-    if kw["period"] is not None and kw["period"] < 1:
-        raise ParameterError(f"period: expected an integer >= 1, received {kw['period']!r}")
     m = CompliantStepMap(params)
     try:
         guess, detected = m.guess(kw["period"])
@@ -192,14 +359,26 @@ def orbit(**kw: Any) -> None:
         p = kw["period"] or detected or 1
         o = find_orbit(m, guess, p)
         out = {"status": o.status, "reason": o.reason, "period": p,
-               "coords": list(m.coords), "fixed_point": o.fixed_point.tolist(),
+               "coords": list(SECTION),
+               "fixed_point": o.fixed_point.tolist() if o.converged else None,
                "multipliers": _complex_list(o.multipliers), "stable": o.stable,
                "spectral_radius": o.spectral_radius, "newton_residuals": list(o.residuals),
                "orbit": None if o.orbit is None else o.orbit.tolist(),
                "params": params.to_dict()}
+        points = o.orbit if o.orbit is not None else o.fixed_point[None, :]
+        _write_csv(kw["csv_path"] if o.converged else None, [
+            {"period": p, "orbit_point": j, **_section(pt), "status": o.status,
+             "stable": o.stable, "spectral_radius": o.spectral_radius,
+             **_multipliers(o.multipliers)} for j, pt in enumerate(points)])
     if kw["as_json"]:
         click.echo(json.dumps(_jsonable(out)))
-        return
+    else:
+        _print_orbit(out)
+    if out["status"] != "converged":
+        raise AnalysisFailed(f"no periodic orbit: {out['status']} ({out['reason']})")
+
+
+def _print_orbit(out: dict[str, Any]) -> None:
     click.echo(f"status        {out['status']}  ({out['reason']})")
     if out.get("fixed_point") is not None:
         click.echo(f"period        {out['period']}")
@@ -211,114 +390,204 @@ def orbit(**kw: Any) -> None:
                    f"{out['spectral_radius']:.6f})")
 
 
+def _progress_bar(enabled: bool, desc: str, unit: str = "pt"):
+    """A tqdm bar on stderr, or None."""
+    if not enabled:
+        return None
+    from tqdm.auto import tqdm
+
+    return tqdm(desc=desc, unit=unit)
+
+
 @cli.command(name="continue")
 @model_options
 @click.option("--param", required=True, help="parameter to continue in (slope, k, c, rd, ...)")
 @click.option("--from", "start", type=float, required=True, help="first value")
 @click.option("--to", "stop", type=float, required=True, help="last value")
-@click.option("--period", type=int, default=1, show_default=True, help="period of the orbit")
+@click.option("--period", type=int, default=1, show_default=True, callback=_check_period,
+              help="period of the orbit")
 @click.option("--max-points", type=int, default=200, show_default=True,
               help="most points per branch")
-@click.option("--json", "as_json", is_flag=True, help="print one JSON object")
-@click.option("--plot", type=click.Path(dir_okay=False), help="write the branch figure here")
+@json_option
+@csv_option
+@plot_option
+@force_option
 def continue_(**kw: Any) -> None:
-    """Pseudo-arclength continuation of a periodic orbit, with its bifurcation points."""
+    """Pseudo-arclength continuation of a periodic orbit, with its bifurcation points.
+
+    The table (--csv) has one row per point of every orbit on the branch (orbit_point
+    0 .. p-1) and one per bifurcation point (kind fold or period-doubling), with the
+    section th1_plus, th1dot_plus, th2dot_plus and the multipliers mu1 (largest) ...
+    as _re, _im and _abs columns. Exit code 1 when the branch stops at its first point.
+    """
     from .gait import CompliantStepMap, continue_orbit
 
     params = params_from(kw)
-    _check_range(params, kw["param"], kw["start"], kw["stop"])
-    br = continue_orbit(CompliantStepMap(params), kw["param"], kw["start"], kw["stop"],
-                        period=kw["period"], max_points=kw["max_points"])
-    if kw["plot"]:
-        from .plots import plot_branch
-        plot_branch(br, kw["plot"])
-    points, bifs = [], []
+    param = kw["param"]
+    _check_range(params, param, kw["start"], kw["stop"])
+    bar = _progress_bar(not kw["as_json"], f"continuation in {param}")
+    try:
+        br = continue_orbit(CompliantStepMap(params), param, kw["start"], kw["stop"],
+                            period=kw["period"], max_points=kw["max_points"],
+                            progress=None if bar is None else bar.update)
+    finally:
+        if bar is not None:
+            bar.close()
+    points, bifs, rows = [], [], []
     for bi, b in enumerate(br.all_branches()):
         for pt in b.points:
+            orbit_pts = pt.orbit if pt.orbit is not None else pt.state[None, :]
             points.append({"branch": bi, "period": pt.period, "value": pt.value,
-                           kw["param"]: pt.value, "state": pt.state.tolist(),
+                           param: pt.value, **_section(pt.state), "state": pt.state.tolist(),
+                           "orbit": [_section(o) for o in orbit_pts],
                            "multipliers": _complex_list(pt.multipliers), "stable": pt.stable})
+            rows += [{"branch": bi, "kind": "point", "period": pt.period, param: pt.value,
+                      "orbit_point": j, **_section(o), "stable": pt.stable,
+                      "spectral_radius": float(np.max(np.abs(pt.multipliers))),
+                      **_multipliers(pt.multipliers)} for j, o in enumerate(orbit_pts)]
         for x in b.bifurcations:
             bifs.append({"branch": bi, "type": x.type, "value": x.value, "period": x.period,
-                         "state": x.state.tolist(), "multipliers": _complex_list(x.multipliers)})
-    out = {"param": kw["param"], "status": br.status, "reason": br.reason, "points": points,
+                         **_section(x.state), "state": x.state.tolist(),
+                         "multipliers": _complex_list(x.multipliers)})
+            rows.append({"branch": bi, "kind": x.type, "period": x.period, param: x.value,
+                         "orbit_point": 0, **_section(x.state),
+                         "spectral_radius": float(np.max(np.abs(x.multipliers))),
+                         **_multipliers(x.multipliers)})
+    _write_csv(kw["csv_path"], rows)
+    out = {"param": param, "status": br.status, "reason": br.reason, "points": points,
            "bifurcations": bifs, "params": params.to_dict()}
     if kw["as_json"]:
         click.echo(json.dumps(_jsonable(out)))
-        return
-    click.echo(f"{'branch':>6} {'period':>6} {kw['param']:>12} {'th1dot+':>12} "
-               f"{'|mu|max':>10} stable")
-    for pt in points:
-        rho = max(np.hypot(*m) for m in pt["multipliers"])
-        click.echo(f"{pt['branch']:>6} {pt['period']:>6} {pt['value']:>12.6f} "
-                   f"{pt['state'][1]:>12.6f} {rho:>10.6f} {'yes' if pt['stable'] else 'no'}")
-    for b in bifs:
-        click.echo(f"{b['type']} of the period-{b['period']} branch at "
-                   f"{kw['param']} = {b['value']:.8g}")
+    else:
+        click.echo(f"{'branch':>6} {'period':>6} {param:>12} {'th1dot_plus':>12} "
+                   f"{'|mu1|':>10} stable")
+        for pt in points:
+            rho = max(np.hypot(*m) for m in pt["multipliers"])
+            click.echo(f"{pt['branch']:>6} {pt['period']:>6} {pt['value']:>12.6f} "
+                       f"{pt['th1dot_plus']:>12.6f} {rho:>10.6f} "
+                       f"{'yes' if pt['stable'] else 'no'}")
+        for b in bifs:
+            click.echo(f"{b['type']} of the period-{b['period']} branch at "
+                       f"{param} = {b['value']:.8g}")
+        click.echo(f"stopped: {br.status} ({br.reason})")
+    if kw["plot"] and points:
+        from .plots import plot_branch
+        plot_branch(br, kw["plot"])
+    if br.status == "no_start" or len(br.points) < 2:
+        raise AnalysisFailed(f"the continuation stopped at its first point: {br.reason}")
+
+
+def _check_n_last(ctx, param, value: int | None) -> int | None:
+    """Post-impact values kept per point: 1 .. MAX_N_LAST."""
+    if value is not None and (isinstance(value, bool) or not isinstance(value, int)
+                              or not 1 <= value <= MAX_N_LAST):
+        raise ParameterError(f"n_last: expected an integer >= 1 and <= {MAX_N_LAST}, "
+                             f"received {value!r}")
+    return value
+
+
+def n_last_option(f: Callable) -> Callable:
+    return click.option("--n-last", type=int, default=N_LAST, show_default=True,
+                        callback=_check_n_last,
+                        help=f"post-impact values kept per point (at most {MAX_N_LAST})")(f)
+
+
+def _diagram_values(param: str, spec: str | None, start: float | None, stop: float | None,
+                    num: int) -> list:
+    """The values of a one-parameter diagram: ``--values SPEC`` (the grid syntax of
+    ``sweep``) or ``--from``/``--to``/``--num`` (evenly spaced, both ends included)."""
+    from .sweeps.grid import MAX_VALUES, parse_values
+
+    if spec is not None:
+        if start is not None or stop is not None:
+            raise ParameterError("--values and --from/--to: expected one of them, "
+                                 "received both")
+        return sorted(parse_values(param, spec))
+    if start is None or stop is None:
+        raise ParameterError("values: expected --values SPEC or both --from and --to, "
+                             "received neither")
+    if not 1 <= num <= MAX_VALUES:
+        raise ParameterError(f"num: expected an integer >= 1 and <= {MAX_VALUES}, "
+                             f"received {num!r}")
+    if num > 1 and start == stop:
+        raise ParameterError(f"--from/--to: expected two different values for --num "
+                             f"{num}, received {start!r} twice")
+    return np.linspace(start, stop, num).tolist()
 
 
 @cli.command()
 @model_options
 @click.option("--param", required=True, help="parameter to sweep (slope, k, c, rd, ...)")
-@click.option("--from", "start", type=float, required=True, help="first value")
-@click.option("--to", "stop", type=float, required=True, help="last value")
-@click.option("--num", type=int, default=101, show_default=True, help="number of values")
+@click.option("--values", "spec", metavar="SPEC", default=None,
+              help="values: start:stop:step (stop included within round-off) or v1,v2,...")
+@click.option("--from", "start", type=float, default=None, help="first value (with --to)")
+@click.option("--to", "stop", type=float, default=None, help="last value (with --from)")
+@click.option("--num", type=int, default=101, show_default=True,
+              help="number of values from --from to --to")
 @click.option("--t-end", type=float, default=30.0, show_default=True, help="simulated time [s]")
-@click.option("--n-last", type=int, default=16, show_default=True,
-              help="post-impact values kept per value")
+@n_last_option
 @click.option("--mode", type=click.Choice(["restart", "carry"]), default="restart",
               show_default=True, help="restart from the paper's start, or carry the last state")
 @click.option("--direction", type=click.Choice(["forward", "backward", "both"]),
               default="forward", show_default=True, help="sweep direction(s) with --mode carry")
-@click.option("--json", "as_json", is_flag=True, help="print one JSON object")
-@click.option("--plot", type=click.Path(dir_okay=False), help="write the diagram here")
-@click.option("--csv", "csv_path", type=click.Path(dir_okay=False), help="write the table here")
+@json_option
+@csv_option
+@plot_option
+@force_option
 def bifurcation(**kw: Any) -> None:
-    """Brute-force bifurcation diagram, as in the paper."""
+    """Brute-force bifurcation diagram, as in the paper.
+
+    The values are --values SPEC (as in sweep: start:stop:step or v1,v2,...) or
+    --from/--to/--num; at most 10^6. The table (--csv) has one row per value and sweep
+    direction: the parameters, status, class, and the last n_last post-impact values
+    th1_plus_j, th1dot_plus_j, th2dot_plus_j (j = 0 oldest) and the step times.
+    """
     from .gait import bifurcation_diagram
 
     params = params_from(kw)
-    if kw["num"] < 1:
-        raise ParameterError(f"num: expected an integer >= 1, received {kw['num']!r}")
-    if kw["num"] > 1 and kw["start"] == kw["stop"]:
-        raise ParameterError(f"--from/--to: expected two different values for --num "
-                             f"{kw['num']}, received {kw['start']!r} twice")
-    _check_range(params, kw["param"], kw["start"], kw["stop"])
-    values = np.linspace(kw["start"], kw["stop"], kw["num"])
-    df = bifurcation_diagram(kw["param"], values, base=params, t_end=kw["t_end"],
+    param = kw["param"]
+    if param not in Params.field_names():
+        raise ParameterError(f"param: expected one of {', '.join(Params.field_names())}, "
+                             f"received {param!r}")
+    values = _diagram_values(param, kw["spec"], kw["start"], kw["stop"], kw["num"])
+    _check_range(params, param, min(values), max(values))
+    df = bifurcation_diagram(param, values, base=params, t_end=kw["t_end"],
                              n_last=kw["n_last"], mode=kw["mode"], direction=kw["direction"],
                              progress=not kw["as_json"])
-    if kw["plot"]:
-        from .plots import plot_bifurcation
-        plot_bifurcation(df, kw["param"], kw["plot"])
     if kw["csv_path"]:
         df.to_csv(kw["csv_path"], index=False)
     n = kw["n_last"]
-    rows = [{"value": float(r[kw["param"]]), "sweep": r["sweep"], "class": r["class"],
+    rows = [{"value": float(r[param]), "sweep": r["sweep"], "class": r["class"],
              "status": r["status"],
-             "period": None if r["class"] in ("none",) or not r["class"].startswith("period")
-             else int(r["period"]),
-             "th1dot_plus": [r[f"th1dot_plus_{j}"] for j in range(n)],
+             "period": int(r["period"]) if str(r["class"]).startswith("period-") else None,
+             **{k: [r[f"{k}_{j}"] for j in range(n)] for k in SECTION},
              "step_period": [r[f"step_period_{j}"] for j in range(n)],
              "t1_minus_t2": [r[f"t1_minus_t2_{j}"] for j in range(n)]}
             for _, r in df.iterrows()]
     if kw["as_json"]:
-        click.echo(json.dumps(_jsonable({"param": kw["param"], "values": rows,
+        click.echo(json.dumps(_jsonable({"param": param, "values": rows,
                                          "params": params.to_dict()})))
-        return
-    counts = df["class"].value_counts()
-    click.echo(f"{len(df)} values of {kw['param']} in [{kw['start']:g}, {kw['stop']:g}]: "
-               + ", ".join(f"{k} {v}" for k, v in counts.items()))
-    for r in rows:
-        click.echo(f"{r['value']:>10.5f} {r['sweep']:>8} {r['class']:>10}  th1dot+ "
-                   + " ".join(f"{v:.4f}" for v in r["th1dot_plus"][-4:]))
+    else:
+        counts = df["class"].value_counts()
+        click.echo(f"{len(df)} values of {param} in [{min(values):g}, {max(values):g}]: "
+                   + ", ".join(f"{k} {v}" for k, v in counts.items()))
+        for r in rows:
+            click.echo(f"{r['value']:>10.5f} {r['sweep']:>8} {r['class']:>13}  th1dot_plus "
+                       + " ".join(f"{v:.4f}" for v in r["th1dot_plus"][-4:]))
+    if kw["plot"]:
+        from .plots import plot_bifurcation
+        plot_bifurcation(df, param, kw["plot"])
 
 
 @cli.command()
-@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="paper",
-              show_default=True, help="output folder (figures, data, report)")
+@click.option("--out", "out_dir", type=OutputPath("folder"), default="paper",
+              show_default=True,
+              help="output folder (figures, data, report); an existing one is refreshed "
+                   f"when it is empty or holds an earlier paper's {PAPER_MARKER}, otherwise "
+                   "only with --force")
 @click.option("--quick", is_flag=True, help="slope step 0.01 instead of 0.001 (for tests)")
-def paper(out_dir: str, quick: bool) -> None:
+@force_option
+def paper(out_dir: str, quick: bool, force: bool) -> None:
     """Regenerate every figure of the paper, the analyses beyond it and the claims report."""
     from .experiments.paper import run_paper
 
@@ -327,22 +596,71 @@ def paper(out_dir: str, quick: bool) -> None:
                f"open {out_dir}/report.html")
 
 
+def _check_animation(kw: dict[str, Any]) -> None:
+    """Sizes of an animation, before it simulates anything (bounds: MAX_FRAMES,
+    MAX_ANIMATION_TIME)."""
+    sec, fps, start = kw["seconds"], kw["fps"], kw["start"]
+    if not (math.isfinite(sec) and sec > 0) or not (math.isfinite(start) and start >= 0):
+        return  # animate() states the expected ranges
+    if sec * fps > MAX_FRAMES:
+        raise ParameterError(f"seconds: {sec:g} s at {fps} fps is {sec * fps:.3g} frames, "
+                             f"expected at most {MAX_FRAMES}")
+    if start + sec > MAX_ANIMATION_TIME:
+        raise ParameterError(f"start + seconds: expected at most {MAX_ANIMATION_TIME:g} s of "
+                             f"simulated time, received {start + sec:g} s")
+
+
 @cli.command()
 @model_options
-@click.option("--out", type=click.Path(dir_okay=False), default="walk.gif", show_default=True,
+@click.option("--out", type=OutputPath("file", (".gif", ".mp4")), default="walk.gif",
+              show_default=True,
               help="output file: .gif (Pillow) or .mp4 (ffmpeg from imageio-ffmpeg)")
 @click.option("--seconds", type=float, default=4.0, show_default=True,
-              help="length of the animation [s] (played in real time)")
+              help=f"length of the animation [s] (played in real time; at most "
+                   f"{MAX_FRAMES} frames)")
 @click.option("--fps", type=int, default=25, show_default=True, help="frames per second")
 @click.option("--start", type=float, default=0.0, show_default=True,
-              help="simulated time of the first frame [s]")
+              help=f"simulated time of the first frame [s] (start + seconds at most "
+                   f"{MAX_ANIMATION_TIME:g} s)")
+@force_option
 def animate(**kw: Any) -> None:
     """Animate the walker (all legs and feet, the slope, the contact point, the time)."""
     from .animation import animate as run
 
     params = params_from(kw)
+    _check_animation(kw)
     path = run(params, kw["out"], seconds=kw["seconds"], fps=kw["fps"], start=kw["start"])
     click.echo(f"wrote {path}")
+
+
+SCHEDULER_SCHEMES = ("tcp", "tls", "ws", "wss")
+SCHEDULER_TIMEOUT = 5.0  # [s] to reach the scheduler before anything is computed
+
+
+def _check_scheduler(ctx, param, value: str | None) -> str | None:
+    """A Dask scheduler address (tcp://HOST:PORT) that accepts a connection within
+    SCHEDULER_TIMEOUT."""
+    if value is None:
+        return None
+    import socket
+    from urllib.parse import urlsplit
+
+    u = urlsplit(value if "://" in value else f"tcp://{value}")
+    try:
+        port = u.port
+    except ValueError:
+        port = None
+    if u.scheme not in SCHEDULER_SCHEMES or not u.hostname or port is None:
+        raise ParameterError(f"scheduler: expected an address like tcp://HOST:PORT "
+                             f"(schemes {', '.join(SCHEDULER_SCHEMES)}), received {value!r}")
+    try:
+        socket.create_connection((u.hostname, port), timeout=SCHEDULER_TIMEOUT).close()
+    except OSError as exc:
+        why = exc.strerror or type(exc).__name__
+        raise ParameterError(f"scheduler {value!r}: no Dask scheduler reachable at "
+                             f"{u.hostname}:{port} within {SCHEDULER_TIMEOUT:g} s "
+                             f"({why})") from None
+    return value
 
 
 def _sweep_options(f: Callable) -> Callable:
@@ -359,22 +677,30 @@ def _sweep_options(f: Callable) -> Callable:
               help="TOML file with [grid] (name = spec) and optional [settings]")
 @click.option("--t-end", type=float, default=None, help="simulated time per point [s] (30)")
 @click.option("--transient", type=float, default=None, help="transient [s] (20)")
-@click.option("--n-last", type=int, default=None, help="last steps kept per point (8)")
+@click.option("--n-last", type=int, default=None, callback=_check_n_last,
+              help=f"last steps kept per point ({N_LAST}; at most {MAX_N_LAST})")
 @click.option("--rtol", type=float, default=None, help="relative tolerance (1e-6)")
 @click.option("--atol", type=float, default=None, help="absolute tolerance (1e-6)")
 @click.option("--max-step", type=float, default=None, help="largest step [s] (1e-3)")
-@click.option("--store", type=click.Path(file_okay=False), help="Zarr store (resumable)")
+@click.option("--store", type=OutputPath("store"),
+              help="Zarr store (a folder): created, or resumed when it exists with the same "
+                   "settings")
 @click.option("--chunk-points", type=int, default=256, show_default=True,
               help="points per task (and per Zarr chunk)")
 @click.option("--workers", type=int, default=None, help="threads of the local backend (all)")
-@click.option("--scheduler", default=None, help="address of an existing Dask scheduler")
+@click.option("--scheduler", default=None, callback=_check_scheduler,
+              help="address tcp://HOST:PORT of an existing Dask scheduler")
 @click.option("--dask-workers", type=int, default=None,
               help="start a local Dask cluster with this many worker processes")
 @click.option("--status", "status_store", type=click.Path(file_okay=False), default=None,
               help="only print how many points of STORE are done")
 @click.option("--json", "as_json", is_flag=True, help="print the summary as JSON")
 def sweep(**kw: Any) -> None:
-    """Sweep any parameters over a grid, on all cores or on Dask, into a Zarr store."""
+    """Sweep any parameters over a grid, on all cores or on Dask, into a Zarr store.
+
+    Each parameter is a value, a list v1,v2,... or start:stop:step (stop included within
+    round-off); at most 10^6 values per dimension and 10^6 points in all.
+    """
     from .sweeps import load_grid_file, parse_grid, run_sweep, sweep_status
 
     if kw["status_store"]:
@@ -406,6 +732,7 @@ def sweep(**kw: Any) -> None:
         if isinstance(v, bool) or not isinstance(v, int if want_int else (int, float)):
             raise ParameterError(f"{k}: expected {'an integer' if want_int else 'a number'}, "
                                  f"received {v!r}")
+    _check_n_last(None, None, settings.get("n_last"))
     from .sim.options import PeriodOptions, SolverOptions
 
     dims, fixed = parse_grid(specs)
@@ -418,7 +745,7 @@ def sweep(**kw: Any) -> None:
     t0 = time.perf_counter()
     try:
         ds = run_sweep(dims, fixed=fixed, t_end=settings.get("t_end", 30.0),
-                       n_last=int(settings.get("n_last", 8)), solver=solver, period=period,
+                       n_last=int(settings.get("n_last", N_LAST)), solver=solver, period=period,
                        store=kw["store"], backend=backend, scheduler=kw["scheduler"],
                        dask_workers=kw["dask_workers"], chunk_points=kw["chunk_points"],
                        workers=kw["workers"], progress=not kw["as_json"])
@@ -445,19 +772,43 @@ def sweep(**kw: Any) -> None:
         click.echo(f"store: {kw['store']} (open with rimless.load_sweep or xarray.open_zarr)")
 
 
+def _exact_value(ds, dim: str, text: str):
+    """The stored coordinate of ``dim`` equal to ``text`` (numbers within 1e-9 relative,
+    the round-off of a value written in decimal); none refuses with the values there."""
+    vals = ds[dim].values
+    if vals.dtype.kind in "iuf":
+        try:
+            v = float(text)
+        except ValueError:
+            raise ParameterError(f"--sel: expected a number for {dim}, received "
+                                 f"{text!r}") from None
+        hit = np.flatnonzero(np.isclose(vals.astype(float), v, rtol=1e-9, atol=0.0))
+    else:
+        hit = np.flatnonzero(vals.astype(str) == text)
+    if hit.size == 0:
+        shown = [f"{x:g}" if vals.dtype.kind in "iuf" else str(x) for x in vals]
+        if len(shown) > 12:
+            shown = shown[:5] + [f"... ({len(shown)} values) ..."] + shown[-5:]
+        raise ParameterError(f"--sel {dim}={text}: not a value of the sweep; {dim} takes "
+                             + ", ".join(shown))
+    return vals[hit[0]].item()
+
+
 @cli.command(name="plot-sweep")
 @click.argument("store", type=click.Path(file_okay=False, exists=True))
 @click.option("--x", "xdim", required=True, help="dimension on the x axis")
 @click.option("--y", "ydim", required=True, help="dimension on the y axis")
-@click.option("--sel", multiple=True, help="DIM=VALUE for the other dimensions (nearest)")
-@click.option("--out", default="sweep.png", show_default=True, type=click.Path(dir_okay=False))
-def plot_sweep(store: str, xdim: str, ydim: str, sel: tuple[str, ...], out: str) -> None:
+@click.option("--sel", multiple=True,
+              help="DIM=VALUE for each other dimension; VALUE must be one of the sweep's")
+@click.option("--out", default="sweep.png", show_default=True,
+              type=OutputPath("file", PLOT_SUFFIXES), help="figure (.png, .pdf or .svg)")
+@force_option
+def plot_sweep(store: str, xdim: str, ydim: str, sel: tuple[str, ...], out: str,
+               force: bool) -> None:
     """Heat maps of the period class and the speed over two dimensions of a sweep."""
     from .plots import plot_sweep_maps
     from .sweeps import load_sweep
 
-    if Path(out).suffix.lower() not in (".png", ".pdf", ".svg"):
-        raise ParameterError(f"--out: expected a .png, .pdf or .svg file, received {out!r}")
     if xdim == ydim:
         raise ParameterError(f"--x and --y: expected two different dimensions, received "
                              f"{xdim!r} twice")
@@ -472,10 +823,7 @@ def plot_sweep(store: str, xdim: str, ydim: str, sel: tuple[str, ...], out: str)
         if d in (xdim, ydim):
             raise ParameterError(f"--sel: {d!r} is an axis of the plot; select other "
                                  "dimensions only")
-        try:
-            picks[d] = float(v)
-        except ValueError:
-            raise ParameterError(f"--sel: expected a number for {d}, received {v!r}") from None
+        picks[d] = _exact_value(ds, d, v)
     for d in (xdim, ydim):
         if d not in ds.dims or d == "last":
             raise ParameterError(f"--x/--y: expected grid dimensions among "
@@ -489,23 +837,35 @@ def plot_sweep(store: str, xdim: str, ydim: str, sel: tuple[str, ...], out: str)
     click.echo(f"wrote {out}")
 
 
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Entry point: bad input gives one line on stderr and exit code 2, no traceback."""
+    """Entry point. Exit codes: 0 done, 1 the analysis failed or an unexpected error, 2 bad
+    input, 130 interrupted; every error is one line on stderr, never a traceback (set
+    RIMLESS_TRACEBACK=1 to see one for an unexpected error)."""
     try:
         cli.main(args=argv, prog_name="rimless", standalone_mode=False)
     except (ParameterError, click.UsageError) as exc:
         msg = exc.format_message() if isinstance(exc, click.ClickException) else str(exc)
-        click.echo(f"error: {' '.join(msg.split())}", err=True)
-        return 2
-    except click.exceptions.Abort:
+        click.echo(f"error: {_one_line(msg)}", err=True)
+        return EXIT_BAD_INPUT
+    except (click.exceptions.Abort, KeyboardInterrupt):
         click.echo("aborted", err=True)
-        return 130
+        return EXIT_INTERRUPTED
     except click.exceptions.Exit as exc:
         return exc.exit_code
     except click.ClickException as exc:
-        click.echo(f"error: {' '.join(exc.format_message().split())}", err=True)
+        click.echo(f"error: {_one_line(exc.format_message())}", err=True)
         return exc.exit_code
-    return 0
+    except Exception as exc:  # noqa: BLE001 - reported in one line, exit 1
+        if os.environ.get("RIMLESS_TRACEBACK"):
+            raise
+        click.echo(f"error: unexpected {type(exc).__name__}: {_one_line(exc) or '-'} "
+                   "(a bug: please report it; RIMLESS_TRACEBACK=1 shows where)", err=True)
+        return EXIT_FAILED
+    return EXIT_OK
 
 
 if __name__ == "__main__":

@@ -15,6 +15,9 @@ from .result import SimResult
 __all__ = ["simulate", "ENGINES"]
 
 ENGINES = ("fast", "scipy")
+# Dense samples are held in memory (9 floats each: t and the state): 10^7 samples are
+# 0.7 GB. Beyond that, sample more coarsely or simulate in pieces from ``y0``.
+MAX_DENSE_SAMPLES = 10_000_000
 
 
 def _check_time(name: str, v, unit: str = " [s]") -> None:
@@ -33,8 +36,9 @@ def simulate(params: Params | None = None, t_end: float = 30.0, *, engine: str =
     the same result object and agree to ~1e-12. ``solver``/``period``: integrator and period-detection settings.
     ``y0``: initial state [x, z, th1, th2, xd, zd, th1d, th2d]; by default the paper's double
     support with th1dot = ``initial_rate`` [rad/s]. ``dense``: sample the trajectory every
-    ``dense`` seconds (off by default). Failures are returned as a status, not raised;
-    bad input raises ``ParameterError``.
+    ``dense`` seconds (off by default; at most ``MAX_DENSE_SAMPLES`` samples over t_end
+    and the period detection's largest extension). Failures are returned as a status, not
+    raised; bad input raises ``ParameterError``.
     """
     params = Params() if params is None else params
     if not isinstance(params, Params):
@@ -47,6 +51,10 @@ def simulate(params: Params | None = None, t_end: float = 30.0, *, engine: str =
         raise ParameterError(f"engine: expected one of {'|'.join(ENGINES)}, received {engine!r}")
     solver = SolverOptions() if solver is None else solver
     period = PeriodOptions() if period is None else period
+    if dense is not None and (t_end + period.max_extension) / dense > MAX_DENSE_SAMPLES:
+        raise ParameterError(f"dense: (t_end + max_extension) / dense = "
+                             f"{(t_end + period.max_extension) / dense:.3g} samples, expected at "
+                             f"most {MAX_DENSE_SAMPLES}; received dense={dense!r} s")
     model = CompliantWheel(params)
     if y0 is None:
         if not math.isfinite(initial_rate):

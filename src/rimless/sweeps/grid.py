@@ -1,5 +1,5 @@
-"""Grid specifications: ``start:stop:step`` (stop included within half a step), comma
-lists, or TOML files; validated completely before any work starts."""
+"""Grid specifications: ``start:stop:step`` (stop included within round-off), comma lists,
+or TOML files; validated completely, sizes included, before any work starts."""
 
 from __future__ import annotations
 
@@ -11,10 +11,18 @@ from typing import Any, Mapping
 
 from ..params import ParameterError, Params
 
-__all__ = ["parse_values", "parse_grid", "load_grid_file", "grid_params"]
+__all__ = ["parse_values", "parse_grid", "load_grid_file", "grid_params", "MAX_VALUES",
+           "MAX_POINTS"]
 
 _FIELDS = {f.name: f for f in dataclasses.fields(Params)}
-MAX_VALUES = 1_000_000
+# Every point is validated (and held as a Params, ~0.3 kB) before the first simulation, at
+# ~0.1 ms a point: 10^6 points take ~2 min and ~0.3 GB before any work. Larger studies are
+# split into several sweeps (or several stores), which also keeps each resumable.
+MAX_VALUES = 1_000_000  # per dimension
+MAX_POINTS = 1_000_000  # the whole grid
+# ``start:stop:step`` includes ``stop`` when it lies on the grid within this fraction of a
+# step (the round-off of (stop - start) / step, ~1e-16 per step counted, stays far below it).
+_ON_GRID = 1e-9
 
 
 def _convert(name: str, text: str) -> Any:
@@ -39,8 +47,9 @@ def _convert(name: str, text: str) -> Any:
 
 
 def parse_values(name: str, spec: Any) -> list:
-    """Values of one grid dimension: ``"a:b:s"`` (inclusive of b within s/2), ``"v1,v2"``,
-    a single value, or a list (TOML)."""
+    """Values of one grid dimension: ``"a:b:s"`` (a, a + s, ... up to b, b included when it
+    is on the grid within round-off), ``"v1,v2"``, a single value, or a list (TOML); at most
+    ``MAX_VALUES`` values."""
     if name not in _FIELDS:
         raise ParameterError(f"grid: expected a parameter among {', '.join(_FIELDS)}, "
                              f"received {name!r}")
@@ -63,7 +72,7 @@ def parse_values(name: str, spec: Any) -> list:
         if b < a:
             raise ParameterError(f"{name}: empty range, expected stop >= start, received "
                                  f"{spec!r}")
-        n = int(math.floor((b - a) / s + 0.5)) + 1
+        n = int(math.floor((b - a) / s + _ON_GRID)) + 1
         if n > MAX_VALUES:
             raise ParameterError(f"{name}: {n} values, expected at most {MAX_VALUES} per "
                                  f"dimension, received {spec!r}")
@@ -74,13 +83,17 @@ def parse_values(name: str, spec: Any) -> list:
         vals = [_convert(name, v) for v in str(spec).split(",") if v.strip() != ""]
     if not vals:
         raise ParameterError(f"{name}: empty list of values, received {spec!r}")
+    if len(vals) > MAX_VALUES:
+        raise ParameterError(f"{name}: {len(vals)} values, expected at most {MAX_VALUES} per "
+                             f"dimension")
     if len(set(vals)) != len(vals):
         raise ParameterError(f"{name}: expected distinct values, received {spec!r}")
     return vals
 
 
 def parse_grid(specs: Mapping[str, Any]) -> tuple[dict[str, list], dict[str, Any]]:
-    """Split ``{name: spec}`` into grid dimensions (several values) and fixed values."""
+    """Split ``{name: spec}`` into grid dimensions (several values) and fixed values; at
+    most ``MAX_POINTS`` points in all."""
     dims, fixed = {}, {}
     for name, spec in specs.items():
         vals = parse_values(name, spec)
@@ -88,6 +101,10 @@ def parse_grid(specs: Mapping[str, Any]) -> tuple[dict[str, list], dict[str, Any
             dims[name] = vals
         else:
             fixed[name] = vals[0]
+    n = math.prod(len(v) for v in dims.values())
+    if n > MAX_POINTS:
+        raise ParameterError(f"grid: {n:.3g} points ({' x '.join(str(len(v)) for v in dims.values())}), "
+                             f"expected at most {MAX_POINTS}; split the sweep")
     return dims, fixed
 
 
@@ -97,10 +114,16 @@ def load_grid_file(path: str | Path) -> dict[str, Any]:
     import tomllib
 
     try:
-        data = tomllib.loads(Path(path).read_text())
+        data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise ParameterError(f"grid file: expected an existing TOML file, received "
                              f"{str(path)!r}") from None
+    except UnicodeDecodeError:
+        raise ParameterError(f"grid file {str(path)!r}: expected a UTF-8 TOML text file, "
+                             f"received binary data") from None
+    except OSError as exc:
+        raise ParameterError(f"grid file {str(path)!r}: cannot be read "
+                             f"({exc.strerror or type(exc).__name__})") from None
     except tomllib.TOMLDecodeError as exc:
         raise ParameterError(f"grid file {str(path)!r}: not valid TOML ({exc})") from None
     unknown = set(data) - {"grid", "settings"}
