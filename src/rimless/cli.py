@@ -390,13 +390,23 @@ def _print_orbit(out: dict[str, Any]) -> None:
                    f"{out['spectral_radius']:.6f})")
 
 
-def _progress_bar(enabled: bool, desc: str, unit: str = "pt"):
-    """A tqdm bar on stderr, or None."""
-    if not enabled:
-        return None
-    from tqdm.auto import tqdm
+class _Progress:
+    """A tqdm bar on stderr, opened at the first update: a command refused by the
+    analysis's own checks prints its one error line and nothing else."""
 
-    return tqdm(desc=desc, unit=unit)
+    def __init__(self, desc: str, unit: str = "pt"):
+        self.desc, self.unit, self.bar = desc, unit, None
+
+    def update(self, n: int = 1) -> None:
+        if self.bar is None:
+            from tqdm.auto import tqdm
+
+            self.bar = tqdm(desc=self.desc, unit=self.unit)
+        self.bar.update(n)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
 
 
 @cli.command(name="continue")
@@ -425,7 +435,7 @@ def continue_(**kw: Any) -> None:
     params = params_from(kw)
     param = kw["param"]
     _check_range(params, param, kw["start"], kw["stop"])
-    bar = _progress_bar(not kw["as_json"], f"continuation in {param}")
+    bar = None if kw["as_json"] else _Progress(f"continuation in {param}")
     try:
         br = continue_orbit(CompliantStepMap(params), param, kw["start"], kw["stop"],
                             period=kw["period"], max_points=kw["max_points"],
@@ -459,8 +469,9 @@ def continue_(**kw: Any) -> None:
     if kw["as_json"]:
         click.echo(json.dumps(_jsonable(out)))
     else:
-        click.echo(f"{'branch':>6} {'period':>6} {param:>12} {'th1dot_plus':>12} "
-                   f"{'|mu1|':>10} stable")
+        if points:
+            click.echo(f"{'branch':>6} {'period':>6} {param:>12} {'th1dot_plus':>12} "
+                       f"{'|mu1|':>10} stable")
         for pt in points:
             rho = max(np.hypot(*m) for m in pt["multipliers"])
             click.echo(f"{pt['branch']:>6} {pt['period']:>6} {pt['value']:>12.6f} "
@@ -859,6 +870,10 @@ def main(argv: list[str] | None = None) -> int:
     except click.ClickException as exc:
         click.echo(f"error: {_one_line(exc.format_message())}", err=True)
         return exc.exit_code
+    except MemoryError:
+        click.echo("error: out of memory: a size beyond this machine that no check refused "
+                   "(please report it)", err=True)
+        return EXIT_FAILED
     except Exception as exc:  # noqa: BLE001 - reported in one line, exit 1
         if os.environ.get("RIMLESS_TRACEBACK"):
             raise

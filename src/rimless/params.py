@@ -21,6 +21,12 @@ CONTACT = ("bilateral", "unilateral")
 STABILISATION = ("none", "baumgarte")
 
 
+# The model holds and checks every leg (memory and work per right-hand side grow with N);
+# at 10^4 legs the inter-leg angle (6e-4 rad) is far below any foot's angular size r1/l:
+# the wheel is then a rolling disc, not a rimless wheel.
+MAX_LEGS = 10_000
+
+
 class ParameterError(ValueError):
     """Bad input: the message says what was expected and what was received."""
 
@@ -60,7 +66,8 @@ class Params(ParamsBase):
     - ``rd`` [m]: designed radius r_d, spring rest point; r2 < rd < r1. Default 0.045.
     - ``k`` [N/m]: stiffness of the compliance law u = k (r - rd) + c rdot (Eq. 14). Default 500.
     - ``c`` [N s/m]: viscosity of the same law. Default 5.
-    - ``legs`` [-]: number of legs N >= 3; inter-leg angle alpha = 2 pi / N. Default 8.
+    - ``legs`` [-]: number of legs N, 3 <= N <= 10^4 (``MAX_LEGS``); inter-leg angle
+      alpha = 2 pi / N. Default 8.
     - ``g`` [m/s^2]: gravitational acceleration. Default 9.81.
 
     Open choices of the paper (each a documented option, defaults = "paper" reading):
@@ -120,6 +127,7 @@ class Params(ParamsBase):
         _expect(isinstance(self.legs, int) and not isinstance(self.legs, bool),
                 "legs", "an integer", self.legs)
         _expect(self.legs >= 3, "legs", "legs >= 3", self.legs)
+        _expect(self.legs <= MAX_LEGS, "legs", f"legs <= {MAX_LEGS}", self.legs)
         _expect(self.m > 0, "m", "m > 0 [kg]", self.m)
         _expect(self.l > 0, "l", "l > 0 [m]", self.l)
         _expect(self.g > 0, "g", "g > 0 [m/s^2]", self.g)

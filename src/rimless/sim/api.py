@@ -1,4 +1,7 @@
-"""``simulate``: the one verb of the simulation layer."""
+"""``simulate``: the one verb of the simulation layer.
+
+``dense`` sampling is bounded: at most ``MAX_DENSE_SAMPLES`` samples over ``t_end`` and the
+period detection's largest extension, refused up front (``ParameterError``)."""
 
 from __future__ import annotations
 
@@ -36,9 +39,8 @@ def simulate(params: Params | None = None, t_end: float = 30.0, *, engine: str =
     the same result object and agree to ~1e-12. ``solver``/``period``: integrator and period-detection settings.
     ``y0``: initial state [x, z, th1, th2, xd, zd, th1d, th2d]; by default the paper's double
     support with th1dot = ``initial_rate`` [rad/s]. ``dense``: sample the trajectory every
-    ``dense`` seconds (off by default; at most ``MAX_DENSE_SAMPLES`` samples over t_end
-    and the period detection's largest extension). Failures are returned as a status, not
-    raised; bad input raises ``ParameterError``.
+    ``dense`` seconds (off by default). Failures are returned as a status, not raised;
+    bad input raises ``ParameterError``.
     """
     params = Params() if params is None else params
     if not isinstance(params, Params):

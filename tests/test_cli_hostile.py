@@ -1,0 +1,409 @@
+"""Hostile command lines (issue 13: the review's 24 invocations, in
+``shared/reviews/cli-hostile-inputs.md``; issue 9 sections 3 and 4): bad input gives exit 2
+and one line before any computation, a failed analysis exit 1, nothing is overwritten
+without ``--force`` and no folder is created.
+
+"Before any computation" is tested by making the compiled engine impossible to load
+(``no_engine``): a command that starts simulating before it checks its input then fails
+with exit 1 instead of 2. The few checks that need a fresh process (import cost, memory
+bound) run in a subprocess.
+"""
+
+import json
+import os
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import rimless
+from rimless.cli import main
+from rimless.params import ParameterError
+
+SRC = str(Path(rimless.__file__).resolve().parents[1])
+BIF2 = ["bifurcation", "--param", "slope", "--from", "0.1", "--to", "0.2", "--num", "2",
+        "--t-end", "0.5"]
+SWEEP2 = ["sweep", "--slope", "0.1,0.2", "--t-end", "0.5"]
+CONT = ["continue", "--param", "c", "--from", "5", "--to", "4.99", "--max-points", "3"]
+
+
+@pytest.fixture
+def scratch(tmp_path, monkeypatch):
+    """The review's scratch folder: a regular file ``afile``, outputs that already exist,
+    and a grid file of bytes that are not UTF-8."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "afile").write_text("x\n")
+    for name in ("existing.gif", "existing.png", "existing.csv"):
+        (tmp_path / name).write_bytes(b"the user's data")
+    (tmp_path / "binary.toml").write_bytes(bytes(range(255, -1, -1)) * 4)
+    return tmp_path
+
+
+@pytest.fixture
+def no_engine(monkeypatch):
+    """Loading the compiled engine raises ImportError from here on (every simulation,
+    step map and batch goes through it)."""
+    import rimless.sim
+
+    monkeypatch.delattr(rimless.sim, "_kernel", raising=False)
+    monkeypatch.setitem(sys.modules, "rimless.sim._kernel", None)
+
+
+@pytest.fixture
+def bounded_memory():
+    """At most 4 GiB more address space for the test: a missing size check (the review's
+    7.45 GiB ``--num 1e9``) fails at once with MemoryError instead of exhausting a shared
+    machine."""
+    status = Path("/proc/self/status")
+    if not status.is_file():
+        yield
+        return
+    size = next(int(line.split()[1]) * 1024 for line in status.read_text().splitlines()
+                if line.startswith("VmSize:"))
+    soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+    resource.setrlimit(resource.RLIMIT_AS, (size + (4 << 30), hard))
+    try:
+        yield
+    finally:
+        resource.setrlimit(resource.RLIMIT_AS, (soft, hard))
+
+
+def _snapshot(folder: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(folder)): (p.read_bytes() if p.is_file() else b"<dir>")
+            for p in sorted(folder.rglob("*"))}
+
+
+def _one_error_line(capsys, msg: str) -> str:
+    cap = capsys.readouterr()
+    assert cap.err.startswith("error: ") and cap.err.count("\n") == 1, cap.err
+    assert msg in cap.err, cap.err
+    return cap.err
+
+
+# ---- the review's invocations (and a few neighbours): exit 2, one line, nothing touched --
+HOSTILE = [
+    (["orbit", "--period", "100000000000000000000"], "period: expected an integer >= 1 and <="),
+    (["continue", "--param", "c", "--from", "5", "--to", "4", "--period", str(10 ** 20)],
+     "period: expected an integer >= 1 and <="),
+    (CONT + ["--plot", "afile/x.png"], "afile' is a file, not a folder"),
+    (CONT + ["--plot", "branch.txt"], "expected a .png, .pdf or .svg file"),
+    (CONT + ["--csv", "branch.txt"], "expected a .csv file"),
+    (CONT + ["--plot", "existing.png"], "exists; pass --force"),
+    (["bifurcation", "--param", "slope", "--from", "0.1", "--to", "0.2", "--num",
+      "1000000000", "--t-end", "0.1"], "num: expected an integer >= 1 and <= 1000000"),
+    (["bifurcation", "--param", "slope", "--values", "0:1:1e-9"], "expected at most"),
+    (BIF2 + ["--csv", "afile/x.csv"], "afile' is a file, not a folder"),
+    (BIF2 + ["--csv", "nodir/sub/x.csv"], "does not exist (rimless creates no folders)"),
+    (BIF2 + ["--csv", "afile"], "expected a .csv file"),
+    (BIF2 + ["--csv", "existing.csv"], "exists; pass --force"),
+    (BIF2 + ["--plot", "x.jpgg"], "expected a .png, .pdf or .svg file"),
+    (BIF2 + ["--n-last", "100000000"], "n_last: expected an integer >= 1 and <= 10000"),
+    (["paper", "--quick", "--out", "afile/p"], "afile' is a file, not a folder"),
+    (["paper", "--quick", "--out", "afile"], "is a file, expected a folder"),
+    (["paper", "--quick", "--out", "/proc/rimless_out"], "cannot write into '/proc'"),
+    (["animate", "--seconds", "0.2", "--out", "afile/w.gif"], "afile' is a file, not a folder"),
+    (["animate", "--seconds", "1e9", "--out", "w.gif"], "expected at most 100000"),
+    (["animate", "--start", "1e300", "--out", "w.gif"], "start + seconds: expected at most"),
+    (["animate", "--seconds", "0.2", "--out", "existing.gif"], "exists; pass --force"),
+    (["sweep", "--grid", "binary.toml"], "expected a UTF-8 TOML text file"),
+    (SWEEP2 + ["--n-last", "100000000"], "n_last: expected an integer >= 1 and <= 10000"),
+    (SWEEP2 + ["--scheduler", "notaurl"], "expected an address like tcp://HOST:PORT"),
+    (SWEEP2 + ["--scheduler", "tcp://127.0.0.1:notaport"], "expected an address like"),
+    (SWEEP2 + ["--store", "afile/s.zarr"], "afile' is a file, not a folder"),
+    (SWEEP2 + ["--store", "afile"], "is a file, expected a folder"),
+    (SWEEP2 + ["--store", "nodir/s.zarr"], "does not exist"),
+    (["plot-sweep", ".", "--x", "slope", "--y", "k", "--out", "afile/m.png"],
+     "afile' is a file, not a folder"),
+    (["plot-sweep", ".", "--x", "slope", "--y", "k", "--out", "existing.png"],
+     "exists; pass --force"),
+]
+
+
+@pytest.mark.parametrize("args,msg", HOSTILE, ids=[" ".join(a)[:60] for a, _ in HOSTILE])
+def test_bad_input_exits_2_before_computing(args, msg, scratch, no_engine, bounded_memory,
+                                            capsys):
+    if "/proc/rimless_out" in args and not Path("/proc").is_dir():
+        pytest.skip("no /proc on this system")
+    before = _snapshot(scratch)
+    assert main(args) == 2
+    _one_error_line(capsys, msg)
+    assert _snapshot(scratch) == before  # nothing created, nothing overwritten
+
+
+def test_unreachable_scheduler_fails_within_10_s_naming_it(scratch, no_engine,
+                                                           bounded_memory, capsys):
+    t0 = time.perf_counter()
+    assert main(SWEEP2 + ["--scheduler", "tcp://127.0.0.1:1"]) == 2
+    assert time.perf_counter() - t0 < 10.0  # the review measured 32.7 s
+    _one_error_line(capsys, "127.0.0.1:1")
+
+
+def test_no_folder_is_created(tmp_path, no_engine, bounded_memory, capsys):
+    """The review's ``--plot /nonexistent/x.png`` created /nonexistent/ (after computing)."""
+    for args in (CONT + ["--plot", str(tmp_path / "nonexistent" / "x.png")],
+                 BIF2 + ["--csv", str(tmp_path / "a" / "b" / "x.csv")],
+                 ["animate", "--out", str(tmp_path / "nonexistent" / "w.gif")],
+                 ["paper", "--out", str(tmp_path / "nonexistent" / "paper")]):
+        assert main(args) == 2
+        _one_error_line(capsys, "does not exist")
+    assert list(tmp_path.iterdir()) == []
+
+
+def _run(code: str, timeout: float = 60.0, memory: int = 2 << 30):
+    """``code`` in a fresh interpreter with an address-space limit (so that a missing size
+    check fails at once with MemoryError instead of swapping); returns (rc, stdout, stderr,
+    CPU seconds of the child)."""
+    def limit():
+        resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
+
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       timeout=timeout, preexec_fn=limit,
+                       env={**os.environ, "PYTHONPATH": SRC})
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return p.returncode, p.stdout, p.stderr, cpu
+
+
+def test_unknown_plot_suffix_exits_2_in_under_3_s(tmp_path):
+    """``--plot x.jpgg`` exits 2 without importing the engines (numba) or computing. The
+    bound is on the child's CPU time, which the load of other processes does not inflate
+    (wall time on an idle machine is about the same, ~1 s; the review measured a traceback
+    after the whole computation)."""
+    code = ("import sys; from rimless.cli import main; "
+            f"rc = main(['continue', '--param', 'c', '--from', '5', '--to', '4', '--plot', "
+            f"{str(tmp_path / 'x.jpgg')!r}]); "
+            "print(rc, 'numba' in sys.modules, 'matplotlib' in sys.modules)")
+    rc, out, err, cpu = _run(code)
+    assert (rc, out.split()) == (0, ["2", "False", "False"]), err
+    assert err.count("\n") == 1 and "expected a .png, .pdf or .svg file" in err
+    assert cpu < 3.0
+
+
+@pytest.mark.parametrize("argv,msg", [
+    (["simulate", "--legs", "100000000000000000000000000", "--t-end", "1"], "legs"),
+    (["simulate", "--legs", "1000000000", "--t-end", "1"], "legs"),
+    (["sweep", "--slope", "0.0:0.999:0.001", "--k", "1:1000:1", "--c", "0.001:1:0.001",
+      "--t-end", "0.1"], "grid: 1e+09 points"),
+])
+def test_sizes_are_refused_up_front(argv, msg):
+    """Sizes that used to end in MemoryError after 15-90 s: one line and exit 2 at once,
+    under a 2 GiB address-space limit."""
+    rc, out, err, cpu = _run(f"import sys; from rimless.cli import main; "
+                             f"sys.exit(main({argv!r}))", timeout=60)
+    assert rc == 2, err[-500:]
+    assert err.startswith("error: ") and err.count("\n") == 1 and msg in err, err[-500:]
+    assert cpu < 10.0
+
+
+def test_dense_sampling_is_bounded(bounded_memory):
+    t0 = time.perf_counter()
+    with pytest.raises(ParameterError, match="dense: .* samples, expected at most"):
+        rimless.simulate(rimless.Params(), 1e4, dense=1e-7)
+    assert time.perf_counter() - t0 < 1.0  # refused before the simulation
+
+
+# ---- overwriting: only with --force, and the paper's own folder by its rule -------------
+def test_force_overwrites_and_paper_refreshes_its_own_folder(scratch, monkeypatch, capsys):
+    import rimless.experiments.paper as paper_mod
+
+    calls = []
+
+    class _Out:
+        files, timings = ["run.json"], {"total": 0.0}
+
+    monkeypatch.setattr(paper_mod, "run_paper", lambda out, **kw: calls.append(out) or _Out)
+    mine = scratch / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("keep")
+    assert main(["paper", "--out", "mine"]) == 2  # a folder of the user's
+    _one_error_line(capsys, "pass --force to write into it")
+    assert main(["paper", "--out", "mine", "--force"]) == 0
+    old = scratch / "old"
+    old.mkdir()
+    (old / "run.json").write_text("{}")  # an earlier paper: refreshed without --force
+    assert main(["paper", "--out", "old"]) == 0
+    assert main(["paper", "--out", "new"]) == 0  # a new folder (created by run_paper)
+    assert calls == ["mine", "old", "new"]
+    capsys.readouterr()
+
+    import rimless.gait as gait
+
+    monkeypatch.setattr(gait, "bifurcation_diagram",
+                        lambda param, values, **kw: _diagram(param, values, kw["n_last"]))
+    assert main(BIF2 + ["--csv", "existing.csv", "--force"]) == 0
+    assert pd.read_csv("existing.csv").shape[0] == 2
+    assert main(["--help"]) == 0 and "--force" in capsys.readouterr().out
+
+
+def _diagram(param, values, n_last):
+    """A bifurcation table of the real layout (simulate_batch's columns) without simulating."""
+    rows = []
+    for v in values:
+        row = {param: v, "sweep": "forward", "status": "ok", "class": "period-2", "period": 2}
+        for k in ("th1_plus", "th1dot_plus", "th2dot_plus", "step_period", "t1_minus_t2"):
+            row.update({f"{k}_{j}": float(j % 2) for j in range(n_last)})
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+# ---- exit codes: 1 when the analysis fails, nothing finished is lost ----------------------
+def test_failed_orbit_and_stalled_continuation_exit_1_with_the_reason(capsys):
+    """``orbit --slope 0.05``: the wheel rolls back, there is no orbit; ``continue`` from
+    there stops at its first point and says why without --json."""
+    assert main(["orbit", "--slope", "0.05"]) == 1
+    cap = capsys.readouterr()
+    assert cap.err.startswith("error: no periodic orbit") and cap.err.count("\n") == 1
+    assert "fixed point" not in cap.out  # never print a fixed point that is not one
+    assert main(["continue", "--slope", "0.05", "--param", "c", "--from", "5", "--to",
+                 "4"]) == 1
+    cap = capsys.readouterr()
+    assert "stopped at its first point" in cap.err and "rolls back" in cap.err
+    assert cap.err.count("\n") == 1 and "no_start" in cap.out
+
+
+def test_unexpected_error_is_one_line_and_keeps_finished_output(scratch, monkeypatch,
+                                                                capsys):
+    import rimless.gait as gait
+    import rimless.plots as plots
+
+    monkeypatch.setattr(gait, "bifurcation_diagram",
+                        lambda param, values, **kw: _diagram(param, values, kw["n_last"]))
+
+    def broken(*a, **k):
+        raise RuntimeError("disk on fire")
+
+    monkeypatch.setattr(plots, "plot_bifurcation", broken)
+    assert main(BIF2 + ["--csv", "t.csv", "--plot", "t.png", "--json"]) == 1
+    cap = capsys.readouterr()
+    assert cap.err == ("error: unexpected RuntimeError: disk on fire (a bug: please report "
+                       "it; RIMLESS_TRACEBACK=1 shows where)\n")
+    assert len(json.loads(cap.out)["values"]) == 2  # the table was printed and written
+    assert pd.read_csv("t.csv").shape[0] == 2
+
+
+# ---- plot-sweep --sel selects exactly or refuses -----------------------------------------
+def test_plot_sweep_selects_exactly_or_lists_the_values(tmp_path, monkeypatch, capsys):
+    from rimless.sweeps import run_sweep
+    import rimless.plots as plots
+
+    store = tmp_path / "s.zarr"
+    run_sweep({"slope": [0.15, 0.2], "k": [300, 800], "c": [3.0, 4.0]}, t_end=0.3,
+              n_last=2, store=store)
+    picked = []
+    monkeypatch.setattr(plots, "plot_sweep_maps",
+                        lambda ds, x, y, sel, out: picked.append(dict(sel)))
+    base = ["plot-sweep", str(store), "--x", "slope", "--y", "k"]
+    assert main(base + ["--sel", "c=3.5", "--out", str(tmp_path / "m.png")]) == 2
+    _one_error_line(capsys, "--sel c=3.5: not a value of the sweep; c takes 3, 4")
+    assert main(base + ["--sel", "c=4", "--out", str(tmp_path / "m.png")]) == 0
+    assert picked == [{"c": 4.0}]
+
+
+# ---- one range syntax, one n_last default, one section vocabulary ------------------------
+def test_range_syntax_includes_stop_only_within_round_off():
+    from rimless.sweeps.grid import parse_values
+
+    assert parse_values("slope", "0.1:0.3:0.1") == [0.1, 0.2, 0.3]  # 1.9999999999999998 steps
+    assert parse_values("slope", "0:1:0.4") == [0.0, 0.4, 0.8]  # 1.2 was included before
+    assert parse_values("k", "300:800:250") == [300.0, 550.0, 800.0]
+    assert parse_values("legs", "4:9:2") == [4, 6, 8]
+
+
+def test_bifurcation_values_and_n_last_default(monkeypatch, capsys):
+    import rimless.cli as cli
+    import rimless.gait as gait
+    import rimless.sweeps as sweeps
+
+    got = {}
+
+    def fake_diagram(param, values, **kw):
+        got["values"], got["bif_n_last"] = list(values), kw["n_last"]
+        return _diagram(param, values, kw["n_last"])
+
+    monkeypatch.setattr(gait, "bifurcation_diagram", fake_diagram)
+    assert main(["bifurcation", "--param", "c", "--values", "2:4:0.5", "--json"]) == 0
+    assert got["values"] == [2.0, 2.5, 3.0, 3.5, 4.0]
+    d = json.loads(capsys.readouterr().out)
+    assert [v["value"] for v in d["values"]] == got["values"]
+    assert {"th1_plus", "th1dot_plus", "th2dot_plus"} <= set(d["values"][0])
+    assert d["values"][0]["period"] == 2
+    assert main(["bifurcation", "--param", "c", "--values", "4,2,3"]) == 0
+    assert got["values"] == [2.0, 3.0, 4.0]
+    capsys.readouterr()
+    assert main(["bifurcation", "--param", "c", "--values", "2,3", "--from", "1"]) == 2
+    _one_error_line(capsys, "expected one of them, received both")
+    assert main(["bifurcation", "--param", "c"]) == 2
+    _one_error_line(capsys, "expected --values SPEC or both --from and --to")
+
+    def fake_sweep(dims, **kw):
+        got["sweep_n_last"] = kw["n_last"]
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(sweeps, "run_sweep", fake_sweep)
+    with pytest.raises(SystemExit):
+        main(["sweep", "--slope", "0.1,0.2"])
+    assert got["sweep_n_last"] == got["bif_n_last"] == cli.N_LAST
+
+
+def _toy_branch():
+    """A period-1 branch with a period-doubling point and its period-2 child."""
+    from rimless.gait.continuation import Bifurcation, Branch, BranchPoint
+
+    mu = np.array([-0.5 + 0.1j, -0.5 - 0.1j, 0.01])
+    s = np.array([0.1, 4.7, -9.0])
+    root = Branch("c", 1, points=[BranchPoint(v, s + v, mu, 1, (s + v)[None, :])
+                                  for v in (3.0, 2.9)])
+    root.bifurcations = [Bifurcation("period-doubling", 2.95, s, np.array([-1.0, 0.2, 0.0]), 1)]
+    child = Branch("c", 2, points=[BranchPoint(2.9, s, mu, 2, np.stack([s, s + 1]))])
+    root.children = [child]
+    root.status, root.reason = "ok", "reached c = 2.9"
+    return root
+
+
+def test_continue_and_orbit_tables_name_the_section_and_multipliers(tmp_path, monkeypatch,
+                                                                    capsys):
+    import rimless.gait as gait
+    from rimless.gait.orbits import Orbit
+
+    monkeypatch.setattr(gait, "continue_orbit", lambda *a, **k: _toy_branch())
+    csv = tmp_path / "b.csv"
+    assert main(["continue", "--param", "c", "--from", "3", "--to", "2.9", "--json",
+                 "--csv", str(csv)]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert [len(p["orbit"]) for p in d["points"]] == [1, 1, 2]  # every point of the orbit
+    assert set(d["points"][2]["orbit"][1]) == {"th1_plus", "th1dot_plus", "th2dot_plus"}
+    assert d["points"][0]["th1dot_plus"] == pytest.approx(7.7)
+    df = pd.read_csv(csv)
+    assert list(df.kind) == ["point", "point", "period-doubling", "point", "point"]
+    assert list(df.orbit_point) == [0, 0, 0, 0, 1]
+    assert {"th1_plus", "th1dot_plus", "th2dot_plus", "mu1_re", "mu1_im", "mu1_abs",
+            "mu3_abs", "spectral_radius"} <= set(df.columns)
+    np.testing.assert_allclose(df.mu1_abs[0], abs(-0.5 + 0.1j), rtol=1e-15)
+    np.testing.assert_allclose(df.th2dot_plus[4], -8.0, rtol=1e-15)
+
+    s = np.array([0.1, 4.6, -9.0])
+    orb = Orbit("converged", "residual 1e-12", 2, s, np.array([0.9, -0.3, 0.0]),
+                orbit=np.stack([s, s + 0.1]))
+    monkeypatch.setattr(gait, "find_orbit", lambda m, g, p, **k: orb)
+    monkeypatch.setattr(gait.CompliantStepMap, "guess", lambda self, p=None: (s, 2))
+    assert main(["orbit", "--json", "--csv", str(tmp_path / "o.csv")]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["coords"] == ["th1_plus", "th1dot_plus", "th2dot_plus"] and d["period"] == 2
+    o = pd.read_csv(tmp_path / "o.csv")
+    assert list(o.orbit_point) == [0, 1] and list(o.mu1_re) == [0.9, 0.9]
+    np.testing.assert_allclose(o.th1dot_plus, [4.6, 4.7], rtol=1e-15)
+
+
+def test_simulate_json_has_the_section_coordinates(capsys):
+    assert main(["simulate", "--t-end", "2", "--json"]) == 0
+    steps = json.loads(capsys.readouterr().out)["steps"]
+    res = rimless.simulate(rimless.Params(), 2.0)
+    assert len(steps) == res.steps.n > 3
+    for j, name in enumerate(("th1_plus", "th1dot_plus", "th2dot_plus")):
+        assert [st[name] for st in steps] == res.steps.section[:, j].tolist()
