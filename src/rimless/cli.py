@@ -2,7 +2,7 @@
 ``plot-sweep``, ``paper`` and ``animate``, on shared option groups.
 
 Everything the user typed is checked while the command line is parsed (output paths
-included), so bad input fails in about a second, before any import of the engines and
+included), so bad input fails in about a second, before the compiled engine is loaded and
 before any computation."""
 
 from __future__ import annotations
@@ -31,14 +31,14 @@ SECTION = ("th1_plus", "th1dot_plus", "th2dot_plus")
 # Post-impact values kept per parameter value: two periods of the longest period looked
 # for (p_max = 8), on every command that keeps them.
 N_LAST = 16
-# n_last values are kept per point and per field: more than 10^4 is far beyond any
-# period and only costs memory (16 fields x 8 B x n_last per point).
+# n_last values are kept per point in some 8 columns of 8 B each: more than 10^4 steps is
+# far beyond any period (p_max 8) and only costs memory (0.6 MB per point).
 MAX_N_LAST = 10_000
 # An orbit of period p costs p steps per map evaluation (some 10 evaluations per Newton
 # iteration); 10^4 steps is already over half an hour of walking per evaluation.
 MAX_PERIOD = 10_000
-# The animation simulates start + seconds and keeps one frame every 1/fps s: 10^5 frames
-# (over an hour at 25 fps) are some 2 GB of frames for the encoder.
+# The animation simulates start + seconds and draws one frame every 1/fps s: 10^5 frames
+# are over an hour of animation at 25 fps and hours of drawing.
 MAX_FRAMES = 100_000
 MAX_ANIMATION_TIME = 3600.0  # [s] simulated before and during the animation
 PLOT_SUFFIXES = (".png", ".pdf", ".svg")
@@ -126,8 +126,9 @@ def force_option(f: Callable) -> Callable:
                         help="overwrite existing output files")(f)
 
 
-def plot_option(f: Callable, help: str = "write the figure here (.png, .pdf or .svg)") -> Callable:
-    return click.option("--plot", type=OutputPath("file", PLOT_SUFFIXES), help=help)(f)
+def plot_option(f: Callable) -> Callable:
+    return click.option("--plot", type=OutputPath("file", PLOT_SUFFIXES),
+                        help="write the figure here (.png, .pdf or .svg)")(f)
 
 
 def csv_option(f: Callable) -> Callable:
@@ -339,7 +340,8 @@ def _check_period(ctx, param, value: int | None) -> int | None:
 @cli.command()
 @model_options
 @click.option("--period", type=int, default=None, callback=_check_period,
-              help="period p of the orbit (default: the period a 30 s simulation detects, or 1)")
+              help="period p of the orbit, at most 10^4 (default: the period a 30 s "
+                   "simulation detects, or 1)")
 @json_option
 @csv_option
 @force_option
@@ -674,6 +676,16 @@ def _check_scheduler(ctx, param, value: str | None) -> str | None:
     return value
 
 
+def _check_dask_workers(ctx, param, value: int | None) -> int | None:
+    """A local cluster's processes: beyond 4 per core they add memory (~0.2 GB each) and
+    no speed to a CPU-bound sweep (``--dask-workers 100000`` would start 10^5 processes)."""
+    most = 4 * (os.cpu_count() or 1)
+    if value is not None and not 1 <= value <= most:
+        raise ParameterError(f"dask_workers: expected an integer >= 1 and <= {most} (4 per "
+                             f"core), received {value!r}")
+    return value
+
+
 def _sweep_options(f: Callable) -> Callable:
     """Every model parameter as a grid specification: a value, v1,v2,... or a:b:step."""
     for name in reversed(Params.field_names()):
@@ -701,8 +713,9 @@ def _sweep_options(f: Callable) -> Callable:
 @click.option("--workers", type=int, default=None, help="threads of the local backend (all)")
 @click.option("--scheduler", default=None, callback=_check_scheduler,
               help="address tcp://HOST:PORT of an existing Dask scheduler")
-@click.option("--dask-workers", type=int, default=None,
-              help="start a local Dask cluster with this many worker processes")
+@click.option("--dask-workers", type=int, default=None, callback=_check_dask_workers,
+              help="start a local Dask cluster with this many worker processes (at most "
+                   "4 per core)")
 @click.option("--status", "status_store", type=click.Path(file_okay=False), default=None,
               help="only print how many points of STORE are done")
 @click.option("--json", "as_json", is_flag=True, help="print the summary as JSON")
