@@ -209,6 +209,18 @@ def test_dense_sampling_is_bounded(bounded_memory):
     assert time.perf_counter() - t0 < 1.0  # refused before the simulation
 
 
+@pytest.mark.parametrize("kw,field", [
+    (dict(t_end=10 ** 400), "t_end"), (dict(dense=10 ** 400), "dense"),
+    (dict(initial_rate=10 ** 400), "initial_rate"), (dict(initial_rate="5"), "initial_rate"),
+    (dict(initial_rate=None), "initial_rate"), (dict(y0="abc"), "y0"),
+    (dict(y0=[10 ** 400] * 8), "y0"), (dict(solver=3), "solver"), (dict(period=3), "period"),
+])
+def test_simulate_api_bad_input_names_the_field(kw, field, no_engine):
+    """These raised OverflowError, TypeError or AttributeError (issue 13's API fuzz)."""
+    with pytest.raises(ParameterError, match=f"^{field}: expected"):
+        rimless.simulate(rimless.Params(), **{"t_end": 1.0, **kw})
+
+
 # ---- overwriting: only with --force, and the paper's own folder by its rule -------------
 def test_force_overwrites_and_paper_refreshes_its_own_folder(scratch, monkeypatch, capsys):
     import rimless.experiments.paper as paper_mod

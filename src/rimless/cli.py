@@ -351,6 +351,8 @@ def orbit(**kw: Any) -> None:
     from .gait.stepmap import MapFailure
 
     params = params_from(kw)
+    if kw["period"] is not None and kw["period"] < 1:
+        raise ParameterError(f"period: expected an integer >= 1, received {kw['period']!r}")
     m = CompliantStepMap(params)
     try:
         guess, detected = m.guess(kw["period"])
@@ -367,29 +369,34 @@ def orbit(**kw: Any) -> None:
                "spectral_radius": o.spectral_radius, "newton_residuals": list(o.residuals),
                "orbit": None if o.orbit is None else o.orbit.tolist(),
                "params": params.to_dict()}
-        points = o.orbit if o.orbit is not None else o.fixed_point[None, :]
-        _write_csv(kw["csv_path"] if o.converged else None, [
-            {"period": p, "orbit_point": j, **_section(pt), "status": o.status,
-             "stable": o.stable, "spectral_radius": o.spectral_radius,
-             **_multipliers(o.multipliers)} for j, pt in enumerate(points)])
+    _orbit_csv(kw["csv_path"], out)
     if kw["as_json"]:
         click.echo(json.dumps(_jsonable(out)))
     else:
-        _print_orbit(out)
+        click.echo(f"status        {out['status']}  ({out['reason']})")
+        if out["fixed_point"] is not None:
+            click.echo(f"period        {out['period']}")
+            click.echo("fixed point   " + ", ".join(f"{c} = {v:.8f}" for c, v in
+                                                    zip(out["coords"], out["fixed_point"])))
+            click.echo("multipliers   " + ", ".join(
+                f"{re:.6f}{im:+.6f}j" if abs(im) > 0 else f"{re:.6f}"
+                for re, im in out["multipliers"]))
+            click.echo(f"stable        {'yes' if out['stable'] else 'no'} (spectral radius "
+                       f"{out['spectral_radius']:.6f})")
     if out["status"] != "converged":
         raise AnalysisFailed(f"no periodic orbit: {out['status']} ({out['reason']})")
 
 
-def _print_orbit(out: dict[str, Any]) -> None:
-    click.echo(f"status        {out['status']}  ({out['reason']})")
-    if out.get("fixed_point") is not None:
-        click.echo(f"period        {out['period']}")
-        click.echo("fixed point   " + ", ".join(f"{c} = {v:.8f}" for c, v in
-                                                zip(out["coords"], out["fixed_point"])))
-        click.echo("multipliers   " + ", ".join(
-            f"{re:.6f}{im:+.6f}j" if abs(im) > 0 else f"{re:.6f}" for re, im in out["multipliers"]))
-        click.echo(f"stable        {'yes' if out['stable'] else 'no'} (spectral radius "
-                   f"{out['spectral_radius']:.6f})")
+def _orbit_csv(path: str | None, out: dict[str, Any]) -> None:
+    """``orbit --csv``: one row per point of a converged orbit (orbit_point 0 .. p-1), with
+    the section and the multipliers as mu<j>_re, _im, _abs; no file when there is no orbit."""
+    if not path or out["status"] != "converged":
+        return
+    mu = [complex(re, im) for re, im in out["multipliers"]]
+    _write_csv(path, [{"period": out["period"], "orbit_point": j, **_section(pt),
+                       "stable": out["stable"], "spectral_radius": out["spectral_radius"],
+                       **_multipliers(mu)}
+                      for j, pt in enumerate(out.get("orbit") or [out["fixed_point"]])])
 
 
 class _Progress:

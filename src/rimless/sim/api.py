@@ -23,8 +23,18 @@ ENGINES = ("fast", "scipy")
 MAX_DENSE_SAMPLES = 10_000_000
 
 
+def _finite(v) -> bool:
+    """A real number (not a bool) that is finite as a float (an int beyond 1.8e308 is not)."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return False
+    try:
+        return math.isfinite(float(v))
+    except OverflowError:
+        return False
+
+
 def _check_time(name: str, v, unit: str = " [s]") -> None:
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+    if not _finite(v) or v <= 0:
         raise ParameterError(f"{name}: expected a finite number > 0{unit}, received {v!r}")
 
 
@@ -53,18 +63,26 @@ def simulate(params: Params | None = None, t_end: float = 30.0, *, engine: str =
         raise ParameterError(f"engine: expected one of {'|'.join(ENGINES)}, received {engine!r}")
     solver = SolverOptions() if solver is None else solver
     period = PeriodOptions() if period is None else period
+    for name, v, cls in (("solver", solver, SolverOptions), ("period", period, PeriodOptions)):
+        if not isinstance(v, cls):
+            raise ParameterError(f"{name}: expected a rimless {cls.__name__} or None, received "
+                                 f"{type(v).__name__}")
     if dense is not None and (t_end + period.max_extension) / dense > MAX_DENSE_SAMPLES:
         raise ParameterError(f"dense: (t_end + max_extension) / dense = "
                              f"{(t_end + period.max_extension) / dense:.3g} samples, expected at "
                              f"most {MAX_DENSE_SAMPLES}; received dense={dense!r} s")
     model = CompliantWheel(params)
     if y0 is None:
-        if not math.isfinite(initial_rate):
+        if not _finite(initial_rate):
             raise ParameterError(f"initial_rate: expected a finite number [rad/s], received "
                                  f"{initial_rate!r}")
         y0 = model.initial_state(initial_rate)
     else:
-        y0 = np.asarray(y0, dtype=float)
+        try:
+            y0 = np.asarray(y0, dtype=float)
+        except (TypeError, ValueError, OverflowError):
+            raise ParameterError(f"y0: expected {model.state_dim} numbers, received "
+                                 f"{y0!r}") from None
         if y0.shape != (model.state_dim,):
             raise ParameterError(f"y0: expected shape ({model.state_dim},), received "
                                  f"{y0.shape}")
