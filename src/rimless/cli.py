@@ -340,8 +340,8 @@ def _check_period(ctx, param, value: int | None) -> int | None:
 @cli.command()
 @model_options
 @click.option("--period", type=int, default=None, callback=_check_period,
-              help="period p of the orbit, at most 10^4 (default: the period a 30 s "
-                   "simulation detects, or 1)")
+              help="period p of the orbit, at most 10^4, p steps per map evaluation "
+                   "(default: the period a 30 s simulation detects, or 1)")
 @json_option
 @csv_option
 @force_option
@@ -424,7 +424,7 @@ class _Progress:
 @click.option("--from", "start", type=float, required=True, help="first value")
 @click.option("--to", "stop", type=float, required=True, help="last value")
 @click.option("--period", type=int, default=1, show_default=True, callback=_check_period,
-              help="period of the orbit")
+              help="period of the orbit (at most 10^4)")
 @click.option("--max-points", type=int, default=200, show_default=True,
               help="most points per branch")
 @json_option
@@ -509,7 +509,8 @@ def _check_n_last(ctx, param, value: int | None) -> int | None:
 def n_last_option(f: Callable) -> Callable:
     return click.option("--n-last", type=int, default=N_LAST, show_default=True,
                         callback=_check_n_last,
-                        help=f"post-impact values kept per point (at most {MAX_N_LAST})")(f)
+                        help=f"post-impact values kept per point (at most {MAX_N_LAST}, "
+                             "far beyond any period)")(f)
 
 
 def _diagram_values(param: str, spec: str | None, start: float | None, stop: float | None,
@@ -637,7 +638,7 @@ def _check_animation(kw: dict[str, Any]) -> None:
               help="output file: .gif (Pillow) or .mp4 (ffmpeg from imageio-ffmpeg)")
 @click.option("--seconds", type=float, default=4.0, show_default=True,
               help=f"length of the animation [s] (played in real time; at most "
-                   f"{MAX_FRAMES} frames)")
+                   f"{MAX_FRAMES} frames, hours of drawing)")
 @click.option("--fps", type=int, default=25, show_default=True, help="frames per second")
 @click.option("--start", type=float, default=0.0, show_default=True,
               help=f"simulated time of the first frame [s] (start + seconds at most "
@@ -708,7 +709,8 @@ def _sweep_options(f: Callable) -> Callable:
 @click.option("--t-end", type=float, default=None, help="simulated time per point [s] (30)")
 @click.option("--transient", type=float, default=None, help="transient [s] (20)")
 @click.option("--n-last", type=int, default=None, callback=_check_n_last,
-              help=f"last steps kept per point ({N_LAST}; at most {MAX_N_LAST})")
+              help=f"last steps kept per point ({N_LAST}; at most {MAX_N_LAST}, far "
+                   "beyond any period)")
 @click.option("--rtol", type=float, default=None, help="relative tolerance (1e-6)")
 @click.option("--atol", type=float, default=None, help="absolute tolerance (1e-6)")
 @click.option("--max-step", type=float, default=None, help="largest step [s] (1e-3)")
@@ -730,7 +732,8 @@ def sweep(**kw: Any) -> None:
     """Sweep any parameters over a grid, on all cores or on Dask, into a Zarr store.
 
     Each parameter is a value, a list v1,v2,... or start:stop:step (stop included within
-    round-off); at most 10^6 values per dimension and 10^6 points in all.
+    round-off); at most 10^6 values per dimension and 10^6 points in all (every point is
+    validated and held before the first simulation: split larger studies).
     """
     from .sweeps import load_grid_file, parse_grid, run_sweep, sweep_status
 

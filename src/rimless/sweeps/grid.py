@@ -103,8 +103,9 @@ def parse_grid(specs: Mapping[str, Any]) -> tuple[dict[str, list], dict[str, Any
             fixed[name] = vals[0]
     n = math.prod(len(v) for v in dims.values())
     if n > MAX_POINTS:
-        raise ParameterError(f"grid: {n:.3g} points ({' x '.join(str(len(v)) for v in dims.values())}), "
-                             f"expected at most {MAX_POINTS}; split the sweep")
+        shape = " x ".join(str(len(v)) for v in dims.values())
+        raise ParameterError(f"grid: {n:.3g} points ({shape}), expected at most {MAX_POINTS}; "
+                             "split the sweep")
     return dims, fixed
 
 
