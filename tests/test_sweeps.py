@@ -24,11 +24,11 @@ DATA_VARS_EXCEPT_TIME = ("status", "reason", "period", "step_period_mean", "step
                          "step_speed", "done")
 
 
-def test_range_includes_stop_within_half_a_step():
+def test_range_includes_stop_within_round_off():
     v = parse_values("slope", "0.05:0.35:0.001")
     assert len(v) == 301 and v[0] == 0.05 and v[-1] == 0.35
     assert parse_values("slope", "0.1:0.21:0.05") == [0.1, 0.15, 0.2]
-    assert parse_values("slope", "0.1:0.23:0.05") == [0.1, 0.15, 0.2, 0.25]
+    assert parse_values("slope", "0.1:0.23:0.05") == [0.1, 0.15, 0.2]  # never beyond stop
     assert parse_values("k", "300,500,800") == [300.0, 500.0, 800.0]
     assert parse_values("legs", "6:10:2") == [6, 8, 10]
     assert parse_values("impact_mass", "pre,post") == ["pre", "post"]
