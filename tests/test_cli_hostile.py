@@ -97,6 +97,8 @@ HOSTILE = [
     (["bifurcation", "--param", "slope", "--from", "0.1", "--to", "0.2", "--num",
       "1000000000", "--t-end", "0.1"], "num: expected an integer >= 1 and <= 1000000"),
     (["bifurcation", "--param", "slope", "--values", "0:1:1e-9"], "expected at most"),
+    (["bifurcation", "--param", "impact_mass", "--values", "pre,post"],
+     "expected a numeric parameter"),
     (BIF2 + ["--csv", "afile/x.csv"], "afile' is a file, not a folder"),
     (BIF2 + ["--csv", "nodir/sub/x.csv"], "does not exist (rimless creates no folders)"),
     (BIF2 + ["--csv", "afile"], "expected a .csv file"),

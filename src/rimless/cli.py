@@ -523,7 +523,11 @@ def _diagram_values(param: str, spec: str | None, start: float | None, stop: flo
         if start is not None or stop is not None:
             raise ParameterError("--values and --from/--to: expected one of them, "
                                  "received both")
-        return sorted(parse_values(param, spec))
+        values = parse_values(param, spec)
+        if any(isinstance(v, (str, bool)) for v in values):
+            raise ParameterError(f"param: expected a numeric parameter for a diagram, received "
+                                 f"{param!r} with values {values!r}")
+        return sorted(values)
     if start is None or stop is None:
         raise ParameterError("values: expected --values SPEC or both --from and --to, "
                              "received neither")
