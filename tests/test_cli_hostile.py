@@ -157,7 +157,7 @@ def test_no_folder_is_created(tmp_path, no_engine, bounded_memory, capsys):
     assert list(tmp_path.iterdir()) == []
 
 
-def _run(code: str, timeout: float = 60.0, memory: int = 2 << 30):
+def _run(code: str, timeout: float = 60.0, memory: int = 4 << 30):
     """``code`` in a fresh interpreter with an address-space limit (so that a missing size
     check fails at once with MemoryError instead of swapping); returns (rc, stdout, stderr,
     CPU seconds of the child)."""
@@ -167,7 +167,8 @@ def _run(code: str, timeout: float = 60.0, memory: int = 2 << 30):
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                        timeout=timeout, preexec_fn=limit,
-                       env={**os.environ, "PYTHONPATH": SRC})
+                       env={**os.environ, "PYTHONPATH": SRC, "OPENBLAS_NUM_THREADS": "1",
+                            "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"})  # BLAS buffers
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     return p.returncode, p.stdout, p.stderr, cpu
@@ -196,7 +197,7 @@ def test_unknown_plot_suffix_exits_2_in_under_3_s(tmp_path):
 ])
 def test_sizes_are_refused_up_front(argv, msg):
     """Sizes that used to end in MemoryError after 15-90 s: one line and exit 2 at once,
-    under a 2 GiB address-space limit."""
+    under a 4 GiB address-space limit."""
     rc, out, err, cpu = _run(f"import sys; from rimless.cli import main; "
                              f"sys.exit(main({argv!r}))", timeout=60)
     assert rc == 2, err[-500:]
