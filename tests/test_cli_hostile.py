@@ -385,7 +385,6 @@ def _toy_branch():
 def test_continue_and_orbit_tables_name_the_section_and_multipliers(tmp_path, monkeypatch,
                                                                     capsys):
     import rimless.gait as gait
-    from rimless.gait.orbits import Orbit
 
     monkeypatch.setattr(gait, "continue_orbit", lambda *a, **k: _toy_branch())
     csv = tmp_path / "b.csv"
@@ -403,17 +402,20 @@ def test_continue_and_orbit_tables_name_the_section_and_multipliers(tmp_path, mo
     np.testing.assert_allclose(df.mu1_abs[0], abs(-0.5 + 0.1j), rtol=1e-15)
     np.testing.assert_allclose(df.th2dot_plus[4], -8.0, rtol=1e-15)
 
-    s = np.array([0.1, 4.6, -9.0])
-    orb = Orbit("converged", "residual 1e-12", 2, s, np.array([0.9, -0.3, 0.0]),
-                orbit=np.stack([s, s + 0.1]))
-    monkeypatch.setattr(gait, "find_orbit", lambda m, g, p, **k: orb)
-    monkeypatch.setattr(gait.CompliantStepMap, "guess", lambda self, p=None: (s, 2))
-    assert main(["orbit", "--json", "--csv", str(tmp_path / "o.csv")]) == 0
+    # a real period-2 orbit (slope 0.13, c 2.5: issue 9's example)
+    assert main(["orbit", "--slope", "0.13", "--c", "2.5", "--period", "2", "--json",
+                 "--csv", str(tmp_path / "o.csv")]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["coords"] == ["th1_plus", "th1dot_plus", "th2dot_plus"] and d["period"] == 2
     o = pd.read_csv(tmp_path / "o.csv")
-    assert list(o.orbit_point) == [0, 1] and list(o.mu1_re) == [0.9, 0.9]
-    np.testing.assert_allclose(o.th1dot_plus, [4.6, 4.7], rtol=1e-15)
+    assert list(o.orbit_point) == [0, 1] and (o.period == 2).all()
+    np.testing.assert_array_equal(o[["th1_plus", "th1dot_plus", "th2dot_plus"]].to_numpy(),
+                                  np.array(d["orbit"]))
+    assert abs(o.th1dot_plus[0] - o.th1dot_plus[1]) > 0.05  # two distinct points
+    mu = [complex(*m) for m in d["multipliers"]]
+    for j, m in enumerate(mu, start=1):
+        assert (o[f"mu{j}_re"][0], o[f"mu{j}_im"][0]) == (m.real, m.imag)
+        np.testing.assert_allclose(o[f"mu{j}_abs"][0], abs(m), rtol=1e-15)
 
 
 def test_simulate_json_has_the_section_coordinates(capsys):
