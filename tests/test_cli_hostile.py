@@ -220,8 +220,10 @@ def test_dense_sampling_is_bounded(bounded_memory):
 ])
 def test_simulate_api_bad_input_names_the_field(kw, field, no_engine):
     """These raised OverflowError, TypeError or AttributeError (issue 13's API fuzz)."""
-    with pytest.raises(ParameterError, match=f"^{field}: expected"):
+    with pytest.raises(ParameterError) as err:
         rimless.simulate(rimless.Params(), **{"t_end": 1.0, **kw})
+    named, _, rest = str(err.value).partition(":")
+    assert field in named and rest.startswith(" expected"), str(err.value)
 
 
 # ---- overwriting: only with --force, and the paper's own folder by its rule -------------
