@@ -116,7 +116,9 @@ HOSTILE = [
     (SWEEP2 + ["--n-last", "100000000"], "n_last: expected an integer >= 1 and <= 10000"),
     (SWEEP2 + ["--scheduler", "notaurl"], "expected an address like tcp://HOST:PORT"),
     (SWEEP2 + ["--scheduler", "tcp://127.0.0.1:notaport"], "expected an address like"),
-    (SWEEP2 + ["--dask-workers", "100000"], "dask_workers: expected an integer >= 1 and <="),
+    # one above the bound (not 10^5: run against old code, that would start 10^5 processes)
+    (SWEEP2 + ["--dask-workers", str(4 * (os.cpu_count() or 1) + 1)],
+     "dask_workers: expected an integer >= 1 and <="),
     (SWEEP2 + ["--store", "afile/s.zarr"], "afile' is a file, not a folder"),
     (SWEEP2 + ["--store", "afile"], "is a file, expected a folder"),
     (SWEEP2 + ["--store", "nodir/s.zarr"], "does not exist"),
