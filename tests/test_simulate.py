@@ -209,5 +209,6 @@ def test_detect_period_ignores_the_transient():
     s = _seq([[0.1, 5.0, 4.0]], n=60)
     s[:30, 1] += np.linspace(1, 0, 30)  # a converging transient
     t = np.arange(60.0)
-    assert detect_period(t, s, PeriodOptions(transient=0.0))[0] is None
+    # the trailing window (here 40 steps) reaches into the transient: no period
+    assert detect_period(t, s, PeriodOptions(transient=0.0, min_steps=40))[0] is None
     assert detect_period(t, s, PeriodOptions(transient=30.0))[0] == 1

@@ -2,10 +2,11 @@
 
 from .bifurcation import bifurcation_diagram, classify, long_format, phase_analysis
 from .continuation import Bifurcation, Branch, BranchPoint, continue_orbit
-from .orbits import Orbit, find_orbit, floquet, lyapunov_exponent, map_jacobian
+from .orbits import (Orbit, confirm_gait, confirm_gaits, find_orbit, floquet, lyapunov_exponent,
+                     map_jacobian, minimal_period)
 from .stepmap import CompliantStepMap, MapFailure, MapResult, RigidStepMap, StepMap
 
 __all__ = ["StepMap", "CompliantStepMap", "RigidStepMap", "MapResult", "MapFailure", "Orbit",
-           "find_orbit", "floquet", "map_jacobian", "lyapunov_exponent", "continue_orbit",
+           "find_orbit", "floquet", "confirm_gait", "confirm_gaits", "minimal_period", "map_jacobian", "lyapunov_exponent", "continue_orbit",
            "Branch", "BranchPoint", "Bifurcation", "bifurcation_diagram", "classify",
            "long_format", "phase_analysis"]

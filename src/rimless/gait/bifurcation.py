@@ -2,8 +2,11 @@
 
 Each parameter value is simulated on the fast batch function; after the transient the
 last ``n_last`` post-impact states, step periods and phase times are kept and the value is
-classified: ``period-p``, ``none`` (no period <= p_max: quasi-periodic, chaotic or slow),
-or the failure status (``fell_back``, ``scuffing``, ...).
+classified (``rimless.sim.period.classify_gait``, on the trailing window): ``period-p``,
+``aperiodic`` (settled, no period <= p_max: quasi-periodic or chaotic), ``not_converged``
+(the tail still contracts at the extension bound), ``too_short``, or the failure status
+(``fell_back``, ``scuffing``, ...). With ``PeriodOptions(confirm=True)`` the periods are
+confirmed by shooting (columns ``confirmed`` and ``multiplier_*``).
 
 ``mode="restart"`` (the paper's, default) starts every value from the paper's initial
 condition, in parallel. ``mode="carry"`` starts each value from the last state of the
@@ -29,16 +32,17 @@ MODES = ("restart", "carry")
 DIRECTIONS = ("forward", "backward", "both")
 
 
-def classify(status: str, period) -> str:
-    """``period-p`` for a periodic gait, ``none`` for a walking aperiodic one, else the
-    failure status."""
+def classify(status: str, period, gait_class: str | None = None) -> str:
+    """The ``class`` column: ``period-p`` for a periodic gait, else the gait class
+    (``aperiodic``, ``not_converged``, ``too_short``) of a walking one, else the failure
+    status. Without ``gait_class`` a walking gait with no period is ``aperiodic``."""
     import pandas as pd
 
     if status != "ok":
         return status
-    if period is None or pd.isna(period):
-        return "none"
-    return f"period-{int(period)}"
+    if period is not None and not pd.isna(period):
+        return f"period-{int(period)}"
+    return "aperiodic" if gait_class is None or gait_class == "periodic" else gait_class
 
 
 def _carry(points, t_end, solver, period, n_last, workers):
@@ -97,7 +101,7 @@ def bifurcation_diagram(param: str, values: Iterable[float], *, base: Params | N
             b["sweep"] = "backward"
             parts.append(b)
         df = pd.concat(parts, ignore_index=True)
-    df["class"] = [classify(s, p) for s, p in zip(df.status, df.period)]
+    df["class"] = [classify(s, p, g) for s, p, g in zip(df.status, df.period, df.gait_class)]
     return df
 
 

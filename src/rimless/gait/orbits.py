@@ -11,7 +11,7 @@ from ..params import ParameterError
 from .stepmap import MapFailure, StepMap
 
 __all__ = ["Orbit", "find_orbit", "floquet", "map_jacobian", "lyapunov_exponent",
-           "FD_STEP"]
+           "minimal_period", "confirm_gait", "confirm_gaits", "FD_STEP"]
 
 # Finite-difference step, relative to (1 + |s_i|). The map is integrated to ~1e-10, so a
 # central difference has error ~1e-10/h + h^2 |P'''|: h = 1e-4 balances the two (~1e-6),
@@ -40,7 +40,8 @@ def map_jacobian(f, x: np.ndarray, h: float = FD_STEP, order: int = 2) -> np.nda
 class Orbit:
     """A period-p orbit of the step map: ``fixed_point`` (a point of the orbit on the
     section), its Floquet ``multipliers`` (eigenvalues of DP^p, sorted by modulus, largest
-    first) and ``stable`` (all |mu| < 1). ``status``: ``converged`` or why not."""
+    first) and ``stable`` (all |mu| < 1). ``status``: ``converged`` or why not.
+    ``minimal_period``: of a converged orbit, the smallest q | p with P^q(s) = s."""
 
     status: str
     reason: str
@@ -50,6 +51,7 @@ class Orbit:
     monodromy: np.ndarray | None = None
     residuals: tuple[float, ...] = ()
     orbit: np.ndarray | None = None
+    minimal_period: int | None = None
 
     @property
     def converged(self) -> bool:
@@ -81,6 +83,11 @@ def find_orbit(stepmap: StepMap, guess: np.ndarray, period: int = 1, *, tol: flo
     """
     if isinstance(period, bool) or not isinstance(period, int) or period < 1:
         raise ParameterError(f"period: expected an integer >= 1, received {period!r}")
+    if isinstance(max_iter, bool) or not isinstance(max_iter, int) or max_iter < 1:
+        raise ParameterError(f"max_iter: expected an integer >= 1, received {max_iter!r}")
+    if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not math.isfinite(tol) \
+            or tol <= 0:
+        raise ParameterError(f"tol: expected a finite number > 0, received {tol!r}")
     s = np.asarray(guess, dtype=float).copy()
     if s.shape != (stepmap.dim,):
         raise ParameterError(f"guess: expected {stepmap.dim} section coordinates "
@@ -113,13 +120,85 @@ def find_orbit(stepmap: StepMap, guess: np.ndarray, period: int = 1, *, tol: flo
     except np.linalg.LinAlgError as exc:
         return Orbit("failed", f"singular Newton system: {exc}", period, s,
                      residuals=tuple(residuals))
-    # A period-p search may land on an orbit of a smaller period that divides p.
+    try:
+        q = minimal_period(stepmap, s, period, tol)
+    except MapFailure as exc:
+        return Orbit("map_failed", exc.reason, period, s, residuals=tuple(residuals))
+    why = (f"converged, but the orbit has period {q}" if q < period
+           else f"converged in {len(residuals) - 1} Newton iterations")
+    return Orbit("converged", why, period, s, np.asarray(mu), D, tuple(residuals), orbit, q)
+
+
+def minimal_period(stepmap: StepMap, s: np.ndarray, period: int, tol: float = 1e-10) -> int:
+    """The smallest divisor q of ``period`` with |P^q(s) - s| <= 1e3 tol (1 + |s|): a
+    period-p search may land on an orbit of a smaller period (Newton on P^2 onto the
+    period-1 fixed point). 1e3 tol: the residual floor of the integration, with margin."""
     for q in range(1, period):
-        if period % q == 0 and np.max(np.abs(stepmap(s, q) - s)) <= 1e3 * tol * (1 + np.max(np.abs(s))):
-            return Orbit("converged", f"converged, but the orbit has period {q}", period, s,
-                         np.asarray(mu), D, tuple(residuals), orbit)
-    return Orbit("converged", f"converged in {len(residuals) - 1} Newton iterations", period,
-                 s, np.asarray(mu), D, tuple(residuals), orbit)
+        if period % q == 0 and np.max(np.abs(stepmap(s, q) - s)) \
+                <= 1e3 * tol * (1 + np.max(np.abs(s))):
+            return q
+    return period
+
+
+def confirm_gait(stepmap: StepMap, gait, sections: np.ndarray, *, tol: float = 1e-10,
+                 max_iter: int = 20):
+    """Confirm a brute-force ``GaitClass`` by shooting from the last of its ``sections``.
+
+    The candidate p (the period, or the period a not-converged tail tends to) is accepted
+    when Newton on P^p (``find_orbit``, on ``stepmap`` at its analysis tolerances)
+    converges to an orbit whose minimal period is p and whose multipliers are all inside
+    the unit circle; an orbit of a smaller period q | p (a slow alternation near a flip
+    passing the period-2p test) makes the gait period q, if stable. Either way the class
+    becomes ``periodic`` with ``confirmed`` True and the slowest (largest-modulus)
+    multiplier of P^q. Otherwise ``confirmed`` is False and the brute-force class stays.
+    Aperiodic, too-short and failed gaits are returned unchanged (``confirmed`` None).
+    """
+    if gait is None or gait.kind not in ("periodic", "not_converged") or not gait.candidate:
+        return gait
+    p = gait.candidate
+    guess = np.asarray(sections, dtype=float)[-1]
+    orb = find_orbit(stepmap, guess, p, tol=tol, max_iter=max_iter)
+    if not orb.converged:
+        return gait.with_(confirmed=False,
+                          reason=f"{gait.reason}; shooting for period {p}: {orb.reason}")
+    q = orb.minimal_period
+    try:
+        mu = orb.multipliers if q == p else floquet(stepmap, orb.fixed_point, q)[0]
+    except MapFailure as exc:
+        return gait.with_(confirmed=False,
+                          reason=f"{gait.reason}; shooting for period {p}: {exc.reason}")
+    slow = complex(mu[0])
+    if not np.all(np.abs(mu) < 1.0):
+        return gait.with_(confirmed=False, multiplier=slow,
+                          reason=f"{gait.reason}; shooting: the period-{q} orbit is unstable "
+                                 f"(multiplier modulus {abs(slow):.4g})")
+    how = f"period {q} confirmed by shooting (slowest multiplier modulus {abs(slow):.4g})"
+    if gait.kind != "periodic" or gait.period != q:
+        how += f"; brute force: {gait.reason}"
+    return gait.with_(kind="periodic", period=q, candidate=q, confirmed=True,
+                      multiplier=slow, reason=how)
+
+
+def confirm_gaits(points, gaits, tails: np.ndarray, workers: int | None = None):
+    """``confirm_gait`` for each of ``points`` (``Params``) with its gait and its last
+    sections ``tails[i]`` (NaN-padded at the front), in ``workers`` threads (the compiled
+    step map releases the GIL)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    import numba
+
+    from .stepmap import CompliantStepMap
+
+    def one(i):
+        g = gaits[i]
+        if g is None or g.kind not in ("periodic", "not_converged"):
+            return g
+        tail = tails[i][np.all(np.isfinite(tails[i]), axis=1)]
+        return confirm_gait(CompliantStepMap(points[i]), g, tail)
+
+    n = numba.config.NUMBA_NUM_THREADS if workers is None else int(workers)
+    with ThreadPoolExecutor(max_workers=max(1, min(n, len(gaits) or 1))) as ex:
+        return list(ex.map(one, range(len(gaits))))
 
 
 def lyapunov_exponent(stepmap: StepMap, s0: np.ndarray, n: int = 1000, transient: int = 100,

@@ -137,12 +137,15 @@ class CompliantStepMap(StepMap):
         return MapResult(states, status, reason, rec[:, k.R_PERIOD].copy(), rec)
 
     def guess(self, period: int | None = None) -> tuple[np.ndarray, int | None]:
+        """The last section of a 30 s brute-force run (extended while its tail contracts)
+        and the period its tail has or converges to (``GaitClass.candidate``; None for an
+        aperiodic or failed run)."""
         from ..sim.api import simulate
 
-        r = simulate(self.params, 30.0)
+        r = simulate(self.params, 30.0, period=PeriodOptions(confirm=False))
         if r.steps.n == 0:
             raise MapFailure(r.status, r.reason)
-        return r.steps.section[-1].copy(), r.period
+        return r.steps.section[-1].copy(), (r.gait.candidate if r.gait is not None else None)
 
 
 class RigidStepMap(StepMap):

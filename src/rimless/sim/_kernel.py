@@ -876,32 +876,6 @@ try:
         return (status, end_reason, fail_event, t, n, rec[:n], ns, s_t[:ns], s_y[:ns],
                 s_k[:ns], fail_t)
 
-    @_jit
-    def detect_period(rec, n, transient, steps_needed, p_max, tol):
-        """Same rule as rimless.sim.period.detect_period on the section (th1, th1d, th2d)."""
-        first = n
-        for k in range(n):
-            if rec[k, R_T] >= transient:
-                first = k
-                break
-        m = n - first
-        if m < steps_needed:
-            return -1
-        cols = (R_YP + 2, R_YP + 6, R_YP + 7)
-        for p in range(1, p_max + 1):
-            ok = True
-            for k in range(first, n - p):
-                for c in cols:
-                    a = rec[k, c]
-                    if not abs(rec[k + p, c] - a) <= tol * (1.0 + abs(a)):
-                        ok = False
-                        break
-                if not ok:
-                    break
-            if ok:
-                return p
-        return 0
-
     @intrinsic
     def _monotonic_ns(typingctx):
         """clock_gettime(CLOCK_MONOTONIC) called from compiled code. (An object-mode
@@ -924,35 +898,26 @@ try:
         return _monotonic_ns() * 1e-9
 
     @numba.njit(cache=True, error_model="numpy", parallel=True, nogil=True)
-    def run_batch(PP, S, Y0, n_last, p_max, tol, out_scalar, out_last):
-        """Simulate every row of PP (in parallel over points) and keep only a summary.
+    def run_batch(PP, S, Y0, n_last, out_scalar, out_last):
+        """Simulate every row of PP (in parallel over points) and keep only a summary; the
+        gait is classified from out_last by rimless.sim.period.classify_gait.
 
-        out_scalar[i] = status, end, period (-1 too few steps, 0 none), t_final, n_steps,
-        mean step period and speed over the last max(period, 1) steps, min normal force
-        and max friction ratio over the last n_last steps, wall time [s], fail time.
+        out_scalar[i] = status, end, t_final, n_steps, min normal force and max friction
+        ratio over the last n_last steps, wall time [s], fail time.
         out_last[i, j, :] = (th1+, th1dot+, th2dot+, step period, step speed, t1 - t2,
-        t_pe_peak - t2, t2_boundary) of the last n_last steps, oldest first, NaN-padded."""
+        t_pe_peak - t2, t2_boundary, impact time) of the last out_last.shape[1] steps,
+        oldest first, NaN-padded."""
         npts = PP.shape[0]
+        n_keep = out_last.shape[1]
         for i in numba.prange(npts):
             w0 = _now()
             st, end, fe, tf, n, rec, _, _, _, _, ft = run(PP[i], S, Y0[i])
-            per = detect_period(rec, n, S[S_TRANSIENT], int(S[S_STEPS_NEEDED]), p_max, tol) \
-                if st == ST_OK else 0
             out_scalar[i, 0] = st
             out_scalar[i, 1] = end
-            out_scalar[i, 2] = per
-            out_scalar[i, 3] = tf
-            out_scalar[i, 4] = n
-            q = per if per > 0 else 1
-            sp, ss = 0.0, 0.0
-            for k in range(max(n - q, 0), n):
-                sp += rec[k, R_PERIOD]
-                ss += rec[k, R_SPEED]
-            out_scalar[i, 5] = sp / q if n > 0 else np.nan
-            out_scalar[i, 6] = ss / q if n > 0 else np.nan
-            nm, fm = np.inf, -np.inf
-            for j in range(n_last):
-                k = n - n_last + j
+            out_scalar[i, 2] = tf
+            out_scalar[i, 3] = n
+            for j in range(n_keep):
+                k = n - n_keep + j
                 if k < 0:
                     for c in range(out_last.shape[2]):
                         out_last[i, j, c] = np.nan
@@ -965,11 +930,14 @@ try:
                 out_last[i, j, 5] = rec[k, R_T1] - rec[k, R_T2]
                 out_last[i, j, 6] = rec[k, R_TPE] - rec[k, R_T2]
                 out_last[i, j, 7] = rec[k, R_T2B]
+                out_last[i, j, 8] = rec[k, R_T]
+            nm, fm = np.inf, -np.inf
+            for k in range(max(n - n_last, 0), n):
                 nm = min(nm, rec[k, R_NMIN])
                 fm = max(fm, rec[k, R_FRIC])
-            out_scalar[i, 7] = nm if n > 0 else np.nan
-            out_scalar[i, 8] = fm if n > 0 else np.nan
-            out_scalar[i, 10] = ft
-            out_scalar[i, 9] = _now() - w0
+            out_scalar[i, 4] = nm if n > 0 else np.nan
+            out_scalar[i, 5] = fm if n > 0 else np.nan
+            out_scalar[i, 7] = ft
+            out_scalar[i, 6] = _now() - w0
 finally:
     numba.config.CACHE_DIR = _prev_cache_dir

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 
 from ..model.compliant import CompliantWheel
 from ..params import ParameterError, Params
+from . import reasons
 from .options import PeriodOptions, SolverOptions
 from .reference import run_reference
 from .result import SimResult
@@ -35,6 +37,12 @@ def simulate(params: Params | None = None, t_end: float = 30.0, *, engine: str =
     support with th1dot = ``initial_rate`` [rad/s]. ``dense``: sample the trajectory every
     ``dense`` seconds (off by default). Failures are returned as a status, not raised;
     bad input raises ``ParameterError``.
+
+    The gait is classified on the trailing window (``classify_gait``); a tail that still
+    contracts at ``t_end`` (``not_converged``) is run once more, from the start, to
+    ``t_end + period.max_extension``. Unless ``period.confirm`` is False, a periodic or
+    not-converged gait is then confirmed by shooting (``rimless.gait.confirm_gait``), which
+    sets ``gait.confirmed`` and the slowest Floquet multiplier.
     """
     params = Params() if params is None else params
     if not isinstance(params, Params):
@@ -60,5 +68,25 @@ def simulate(params: Params | None = None, t_end: float = 30.0, *, engine: str =
                                  f"{y0.shape}")
     if engine == "fast":
         from .fast import run_fast  # imports numba and loads (or compiles) the kernel
-        return run_fast(params, y0, float(t_end), solver, period, dense)
-    return run_reference(model, y0, float(t_end), solver, period, dense)
+
+        def run(t: float, opts: PeriodOptions) -> SimResult:
+            return run_fast(params, y0, t, solver, opts, dense)
+    else:
+        def run(t: float, opts: PeriodOptions) -> SimResult:
+            return run_reference(model, y0, t, solver, opts, dense)
+    res = run(float(t_end), period)
+    t_ext = float(t_end) + period.max_extension
+    if res.gait is not None and res.gait.kind == "not_converged" and res.t_final < t_ext:
+        # the tail still contracts: once more, from t = 0 (one run's records), to the bound
+        wall = res.wall_time
+        res = run(t_ext, dataclasses.replace(period, max_extension=0.0))
+        reason = reasons.extended(res.t_final) if res.reason == reasons.walked(t_ext) \
+            else res.reason
+        res = dataclasses.replace(res, reason=reason, wall_time=wall + res.wall_time)
+    if (period.confirm is None or period.confirm) and res.gait is not None:
+        from ..gait.orbits import confirm_gait
+        from ..gait.stepmap import CompliantStepMap
+
+        gait = confirm_gait(CompliantStepMap(params), res.gait, res.steps.section)
+        res = dataclasses.replace(res, gait=gait, period=gait.period, period_reason=gait.reason)
+    return res

@@ -12,7 +12,7 @@ from ..params import Params
 from ..status import Status
 from .options import PeriodOptions, SolverOptions
 from . import reasons
-from .period import detect_period
+from .period import classify_gait
 from .result import SimResult, StepRecords, Trajectory
 
 __all__ = ["run_fast", "pack_params", "pack_solver", "kernel"]
@@ -106,10 +106,8 @@ def run_fast(params: Params, y0: np.ndarray, t_end: float, solver: SolverOptions
     guard0 = (k.event_value(k.EV_GUARD, y0, P, np.zeros(4)) if status is Status.BAD_START
               else None)
     steps = records_from(rec)
-    if status is Status.OK:
-        p, p_reason = detect_period(steps.t, steps.section, period)
-    else:
-        p, p_reason = None, f"no period: {status.value}"
+    gait = classify_gait(steps.t, steps.section, period) if status is Status.OK else None
+    p, p_reason = (gait.period, gait.reason) if gait else (None, f"no period: {status.value}")
     traj = None
     if dense_dt is not None and ns:
         traj = Trajectory(s_t.copy(), s_y.copy(), s_k.astype(np.int64))
@@ -117,4 +115,4 @@ def run_fast(params: Params, y0: np.ndarray, t_end: float, solver: SolverOptions
                      reason=reason_for(status, end, fe, t_final, fail_t, t_end, solver, guard0),
                      period=p, period_reason=p_reason, params=params, steps=steps,
                      y0=y0, t_final=float(t_final), engine="fast", solver=solver,
-                     trajectory=traj, wall_time=time.perf_counter() - wall0)
+                     trajectory=traj, wall_time=time.perf_counter() - wall0, gait=gait)

@@ -45,13 +45,19 @@ class SolverOptions:
 
 @dataclass(frozen=True)
 class PeriodOptions:
-    """Period detection on the post-impact section (``docs/model.md``).
+    """Gait classification on the post-impact section (``docs/model.md``, "Gait classes").
 
-    Steps whose impact time is before ``transient`` [s] are discarded; at least
-    ``min_steps`` (default 3 ``p_max``) further steps are required, and when ``t_end`` is
-    past the transient the run is extended by up to ``max_extension`` [s] to get them. The
-    period is the smallest p <= ``p_max`` with max |s_{k+p} - s_k| <= tol (1 + |s_k|) over
-    those steps and the section coordinates; ``None`` otherwise.
+    - ``transient`` [s]: steps whose impact time is before it are discarded.
+    - ``p_max`` [-]: largest period looked for.
+    - ``min_steps`` [-]: the trailing window, in steps (default 3 ``p_max``); when ``t_end``
+      is past the transient and fewer steps follow it, the run goes on to get them.
+    - ``tol`` [-]: a period p holds on the window when max |s_{k+p} - s_k| <= tol (1 + |s_k|)
+      in every section coordinate.
+    - ``max_extension`` [s]: bound on running past ``t_end``, to fill the window or, once,
+      for a tail that still contracts (``not_converged``).
+    - ``confirm``: confirm the period by shooting (Newton on P^p at the analysis
+      tolerances); ``None`` leaves it to the caller (``simulate`` confirms, batches and
+      sweeps do not).
     """
 
     transient: float = 20.0
@@ -59,6 +65,7 @@ class PeriodOptions:
     min_steps: int | None = None
     tol: float = 1e-6
     max_extension: float = 30.0
+    confirm: bool | None = None
 
     def __post_init__(self) -> None:
         if isinstance(self.transient, bool) or not isinstance(self.transient, (int, float)) \
@@ -67,15 +74,22 @@ class PeriodOptions:
                                  f"{self.transient!r}")
         if isinstance(self.p_max, bool) or not isinstance(self.p_max, int) or self.p_max < 1:
             raise ParameterError(f"p_max: expected an integer >= 1, received {self.p_max!r}")
-        if self.min_steps is not None and (not isinstance(self.min_steps, int)
-                                           or self.min_steps <= self.p_max):
-            raise ParameterError(f"min_steps: expected an integer > p_max = {self.p_max}, "
-                                 f"received {self.min_steps!r}")
+        if self.min_steps is not None and (isinstance(self.min_steps, bool)
+                                           or not isinstance(self.min_steps, int)
+                                           or self.min_steps <= self.p_max + 2):
+            raise ParameterError(f"min_steps: expected an integer > p_max + 2 = "
+                                 f"{self.p_max + 2}, received {self.min_steps!r}")
         _positive("tol", self.tol)
-        if not math.isfinite(self.max_extension) or self.max_extension < 0:
+        if isinstance(self.max_extension, bool) \
+                or not isinstance(self.max_extension, (int, float)) \
+                or not math.isfinite(self.max_extension) or self.max_extension < 0:
             raise ParameterError(f"max_extension: expected a finite number >= 0 [s], "
                                  f"received {self.max_extension!r}")
+        if self.confirm is not None and not isinstance(self.confirm, bool):
+            raise ParameterError(f"confirm: expected True, False or None, received "
+                                 f"{self.confirm!r}")
 
     @property
     def steps_needed(self) -> int:
+        """The trailing window's length in steps."""
         return 3 * self.p_max if self.min_steps is None else self.min_steps

@@ -19,7 +19,7 @@ from ..model.base import EventKind, HybridModel
 from ..status import Status
 from .options import PeriodOptions, SolverOptions
 from . import reasons
-from .period import detect_period
+from .period import classify_gait
 from .result import GENERIC_RECORDS, SimResult, StepRecords, Trajectory
 
 __all__ = ["run_reference"]
@@ -185,14 +185,12 @@ def run_reference(model: HybridModel, y0: np.ndarray, t_end: float,
     data["y_plus"] = data["y_plus"].reshape(n, model.state_dim)
     data["section"] = data["section"].reshape(n, len(model.section_names))
     steps = StepRecords(data)
-    if status is Status.OK:
-        p, p_reason = detect_period(data["t"], steps.section, period)
-    else:
-        p, p_reason = None, f"no period: {status.value}"
+    gait = classify_gait(data["t"], steps.section, period) if status is Status.OK else None
+    p, p_reason = (gait.period, gait.reason) if gait else (None, f"no period: {status.value}")
     traj = None
     if dense_dt is not None and traj_t:
         traj = Trajectory(np.concatenate(traj_t), np.vstack(traj_y), np.concatenate(traj_k))
     return SimResult(status=status, reason=reason, period=p, period_reason=p_reason,
                      params=model.params, steps=steps, y0=np.asarray(y0, dtype=float),
                      t_final=t, engine="scipy", solver=solver, trajectory=traj,
-                     wall_time=time.perf_counter() - wall0)
+                     wall_time=time.perf_counter() - wall0, gait=gait)

@@ -82,7 +82,8 @@ class Trajectory:
 
 @dataclass(frozen=True)
 class SimResult:
-    """Outcome of ``simulate``: a status with its reason, the detected period, records."""
+    """Outcome of ``simulate``: a status with its reason, the gait class (``gait``, a
+    ``GaitClass``; None when the walker failed), its period (None unless periodic), records."""
 
     status: Status
     reason: str
@@ -96,13 +97,15 @@ class SimResult:
     solver: Any = None
     trajectory: Trajectory | None = None
     wall_time: float = field(default=0.0, compare=False)
+    gait: Any = None
 
     @property
     def ok(self) -> bool:
         return self.status is Status.OK
 
     def last_period_mean(self, name: str) -> float:
-        """Mean of a record over the last ``period`` steps (last step if aperiodic)."""
+        """Mean of a record over the last ``period`` steps: over the detected period, or the
+        last step's value when there is no period."""
         v = self.steps[name]
         if v.shape[0] == 0:
             return float("nan")
