@@ -1,6 +1,7 @@
 """The gait classifier: synthetic section sequences with known answers, the trailing-window
 property (a longer run never loses a period), and the model's own gaits (issue 9)."""
 
+import json
 import math
 
 import numpy as np
@@ -10,6 +11,7 @@ from hypothesis import given, settings, strategies as st
 import rimless
 from rimless import GaitClass, Params, ParameterError, PeriodOptions, classify_gait
 from rimless.gait import CompliantStepMap, confirm_gait, find_orbit
+from rimless.cli import main
 from rimless.sim.batch import simulate_batch
 
 OPTS = PeriodOptions(transient=0.0)        # synthetic sequences have no transient
@@ -284,3 +286,66 @@ def test_bifurcation_classes():
     df = rimless.bifurcation_diagram("slope", [0.075, 0.09, 0.1085, 0.13], t_end=30.0,
                                      base=Params(rd=0.045, k=800.0, c=2.5))
     assert list(df["class"]) == ["aperiodic", "period-4", "not_converged", "period-2"]
+
+
+# ---- command line --------------------------------------------------------------------------
+@pytest.mark.parametrize("t_end", ["40", "80"])
+def test_cli_simulate_period_two(t_end, capsys):
+    assert main(["simulate", "--slope", "0.13", "--c", "2.5", "--t-end", t_end]) == 0
+    out = capsys.readouterr().out
+    assert "gait             period 2 (confirmed; slowest multiplier 0.78" in out
+    assert "(mean over the period, 2 steps)" in out
+
+
+def test_cli_simulate_json_has_sections_and_gait(capsys):
+    assert main(["simulate", "--slope", "0.13", "--c", "3.0", "--t-end", "60", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["period"] == 1 and d["gait"]["kind"] == "periodic" and d["gait"]["confirmed"]
+    re, im = d["gait"]["multiplier"]
+    assert -1 < re < -0.8 and im == 0.0
+    res = rimless.simulate(Params(slope=0.13, c=3.0), 60.0)
+    for i in (0, -1):
+        step = d["steps"][i]
+        for j, name in enumerate(("th1_plus", "th1dot_plus", "th2dot_plus")):
+            assert step[name] == res.steps.section[i, j]
+
+
+def test_cli_options_reach_the_classifier(capsys):
+    args = ["simulate", "--slope", "0.1085", "--rd", "0.045", "--k", "800", "--c", "2.5",
+            "--no-confirm", "--json"]
+    assert main(args + ["--max-extension", "0"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["t_final"] == 30.0 and d["gait"]["kind"] == "not_converged"
+    assert d["gait"]["confirmed"] is None
+    assert main(args + ["--period-tol", "1e-3", "--p-max", "4", "--transient", "10"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["t_final"] == 30.0 and d["period"] == 1
+
+
+def test_cli_orbit_takes_the_brute_force_period(capsys):
+    """No --period: the period-2 gait the run settles on, never a silent period 1."""
+    assert main(["orbit", "--slope", "0.13", "--c", "2.5", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["status"] == "converged" and d["period"] == 2 and d["minimal_period"] == 2
+    assert d["stable"] is True and len(d["orbit"]) == 2
+    assert d["brute_force"].startswith("ok: period 2")
+
+
+@pytest.mark.parametrize("args", [["--slope", "0.05"], ["--slope", "0.05", "--period", "1"],
+                                  ["--slope", "0.075", "--rd", "0.045", "--k", "800",
+                                   "--c", "2.5"]], ids=["falls", "falls-p1", "aperiodic"])
+def test_cli_orbit_failure_exits_1_without_a_fixed_point(args, capsys):
+    assert main(["orbit"] + args) == 1
+    out = capsys.readouterr().out
+    assert out.count("\n") == 1 and out.startswith("status") and "fixed point" not in out
+    assert main(["orbit", "--json"] + args) == 1
+    d = json.loads(capsys.readouterr().out)
+    assert d["fixed_point"] is None and d["status"] != "converged"
+
+
+def test_cli_bifurcation_classes_and_confirm(capsys):
+    assert main(["bifurcation", "--param", "slope", "--from", "0.075", "--to", "0.09",
+                 "--num", "2", "--rd", "0.045", "--k", "800", "--c", "2.5", "--json",
+                 "--confirm", "--t-end", "30"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert [v["class"] for v in d["values"]] == ["aperiodic", "period-4"]

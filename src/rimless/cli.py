@@ -65,6 +65,56 @@ def params_from(kw: dict[str, Any]) -> Params:
     return Params(**{n: kw.pop(n) for n in names})
 
 
+# Options of every command that classifies gaits: (option, key, type, default, help).
+_ANALYSIS_OPTIONS: list[tuple[str, str, Any, Any, str]] = [
+    ("--t-end", "t_end", float, 30.0, "simulated time [s]"),
+    ("--transient", "transient", float, 20.0, "time discarded before the gait is classified [s]"),
+    ("--p-max", "p_max", int, 8, "largest period looked for"),
+    ("--period-tol", "period_tol", float, 1e-6,
+     "a period holds when |s_{k+p} - s_k| <= tol (1 + |s_k|) over the last 3 p-max steps"),
+    ("--max-extension", "max_extension", float, 30.0,
+     "most time run past --t-end while the tail still contracts [s]"),
+    ("--rtol", "rtol", float, 1e-6, "relative tolerance of the integrator"),
+    ("--atol", "atol", float, 1e-6, "absolute tolerance of the integrator"),
+    ("--max-step", "max_step", float, 1e-3, "largest integration step [s]"),
+]
+
+
+def analysis_options(confirm: bool | None, t_end: bool = True, merge: bool = False):
+    """Add the gait-classification and integrator options (``_ANALYSIS_OPTIONS``) and, when
+    ``confirm`` is not None, ``--confirm/--no-confirm`` with that default. ``t_end``: also
+    ``--t-end``. ``merge``: defaults None (the command merges them with other settings; the
+    help still shows the default)."""
+    def deco(f: Callable) -> Callable:
+        if confirm is not None:
+            f = click.option("--confirm/--no-confirm", "confirm",
+                             default=None if merge else confirm, show_default=not merge,
+                             help="confirm the period by shooting (Newton on P^p)"
+                             + (f" ({'confirm' if confirm else 'no-confirm'})" if merge
+                                else ""))(f)
+        for opt, key, typ, default, hlp in reversed(_ANALYSIS_OPTIONS):
+            if key == "t_end" and not t_end:
+                continue
+            f = click.option(opt, key, type=typ, default=None if merge else default,
+                             show_default=not merge,
+                             help=hlp + (f" ({default:g})" if merge else ""))(f)
+        return f
+    return deco
+
+
+def analysis_from(kw: dict[str, Any]):
+    """Pop the analysis options out of ``kw``: (t_end, SolverOptions, PeriodOptions); a
+    missing or None value takes its default."""
+    from .sim.options import PeriodOptions, SolverOptions
+
+    v = {key: kw.pop(key, None) for _, key, _, _, _ in _ANALYSIS_OPTIONS}
+    v = {k: (d if v[k] is None else v[k]) for _, k, _, d, _ in _ANALYSIS_OPTIONS}
+    solver = SolverOptions(rtol=v["rtol"], atol=v["atol"], max_step=v["max_step"])
+    period = PeriodOptions(transient=v["transient"], p_max=v["p_max"], tol=v["period_tol"],
+                           max_extension=v["max_extension"], confirm=kw.pop("confirm", None))
+    return v["t_end"], solver, period
+
+
 def _jsonable(v: Any) -> Any:
     if isinstance(v, dict):
         return {k: _jsonable(x) for k, x in v.items()}
@@ -81,34 +131,48 @@ def _jsonable(v: Any) -> Any:
     return v
 
 
-_STEP_KEYS = ("t", "th1dot_plus", "step_period", "step_length", "step_speed", "r_min", "r_max",
+_STEP_KEYS = ("t", "th1_plus", "th1dot_plus", "th2dot_plus", "step_period", "step_length", "step_speed", "r_min", "r_max",
               "normal_force_min", "friction_ratio_max", "off_linear", "t1", "t2",
               "t2_boundary", "t_pe_peak", "impact_loss")
+
+
+def _gait_dict(g) -> dict[str, Any] | None:
+    """A GaitClass as JSON (the multiplier as [re, im])."""
+    if g is None:
+        return None
+    d = dataclasses.asdict(g)
+    d["multiplier"] = None if g.multiplier is None else [g.multiplier.real, g.multiplier.imag]
+    return d
 
 
 def result_to_dict(res) -> dict[str, Any]:
     """The JSON form of a simulation result (NaN becomes null)."""
     s = res.steps
-    cols = {k: (s.th1dot_plus if k == "th1dot_plus" else s[k]) for k in _STEP_KEYS}
+    section = {"th1_plus": 0, "th1dot_plus": 1, "th2dot_plus": 2}
+    cols = {k: (s.section[:, section[k]] if k in section else s[k]) for k in _STEP_KEYS}
     steps = [{k: cols[k][i] for k in _STEP_KEYS} for i in range(s.n)]
     return _jsonable({
         "status": res.status.value, "reason": res.reason, "period": res.period,
         "period_reason": res.period_reason, "engine": res.engine, "t_final": res.t_final,
+        "gait": _gait_dict(res.gait),
         "params": res.params.to_dict(), "solver": dataclasses.asdict(res.solver), "steps": steps,
     })
 
 
 def _summary(res) -> str:
     s = res.steps
+    gait = res.gait.describe(res.t_final) if res.gait is not None else "none (the run failed)"
     lines = [f"status           {res.status.value}  ({res.reason})",
-             f"period           {res.period if res.period else 'none'}  ({res.period_reason})"]
+             f"gait             {gait}",
+             f"                 {res.period_reason}"]
     if s.n:
         p = res.period or 1
+        over = (f"  (mean over the period, {p} steps)" if res.period and p > 1
+                else "" if res.period else "  (last step; no period)")
         lines += [
             f"steps            {s.n}",
-            f"step period      {res.last_period_mean('step_period'):.6f} s"
-            + ("  (mean over the period)" if p > 1 else ""),
-            f"step speed       {res.last_period_mean('step_speed'):.6f} m/s",
+            f"step period      {res.last_period_mean('step_period'):.6f} s" + over,
+            f"step speed       {res.last_period_mean('step_speed'):.6f} m/s" + over,
             f"radius range     [{s.r_min[-p:].min():.6f}, {s.r_max[-p:].max():.6f}] m",
             f"min normal force {s.normal_force_min[-p:].min():.6f} N"
             + ("  (the ground pulls on the foot)" if s.normal_force_min[-p:].min() < 0 else ""),
@@ -126,29 +190,19 @@ def cli() -> None:
 
 @cli.command()
 @model_options
-@click.option("--t-end", type=float, default=30.0, show_default=True,
-              help="simulated time [s]")
-@click.option("--transient", type=float, default=20.0, show_default=True,
-              help="time discarded before period detection [s]")
-@click.option("--p-max", type=int, default=8, show_default=True, help="largest period looked for")
+@analysis_options(confirm=True)
 @click.option("--initial-rate", type=float, default=5.0, show_default=True,
               help="initial th1dot of the double-support start [rad/s]")
-@click.option("--rtol", type=float, default=1e-6, show_default=True, help="relative tolerance")
-@click.option("--atol", type=float, default=1e-6, show_default=True, help="absolute tolerance")
-@click.option("--max-step", type=float, default=1e-3, show_default=True,
-              help="largest integration step [s]")
 @click.option("--engine", type=click.Choice(["fast", "scipy"]), default="fast",
               show_default=True, help="integrator: fast (compiled) or scipy (reference path)")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
 def simulate(**kw: Any) -> None:
     """Simulate from the paper's double-support start and summarise the gait."""
     from .sim.api import simulate as run
-    from .sim.options import PeriodOptions, SolverOptions
 
     params = params_from(kw)
-    solver = SolverOptions(rtol=kw["rtol"], atol=kw["atol"], max_step=kw["max_step"])
-    period = PeriodOptions(transient=kw["transient"], p_max=kw["p_max"])
-    res = run(params, kw["t_end"], engine=kw["engine"], solver=solver, period=period,
+    t_end, solver, period = analysis_from(kw)
+    res = run(params, t_end, engine=kw["engine"], solver=solver, period=period,
               initial_rate=kw["initial_rate"])
     if kw["as_json"]:
         click.echo(json.dumps(result_to_dict(res)))
@@ -172,43 +226,61 @@ def _complex_list(mu) -> list[list[float]]:
 @cli.command()
 @model_options
 @click.option("--period", type=int, default=None,
-              help="period p of the orbit (default: the period a 30 s simulation detects, or 1)")
+              help="period p of the orbit (default: the period the brute-force run settles on)")
+@analysis_options(confirm=None)
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
 def orbit(**kw: Any) -> None:
-    """Periodic orbit by Newton shooting, its Floquet multipliers and stability."""
+    """Periodic orbit by Newton shooting, its Floquet multipliers and stability.
+
+    Without --period, the period is the one the brute-force run (--t-end, extended while
+    its tail contracts) has or converges to. Exit 1, with the reason, when there is none
+    or Newton does not converge."""
     from .gait import CompliantStepMap, find_orbit
-    from .gait.stepmap import MapFailure
 
     params = params_from(kw)
     if kw["period"] is not None and kw["period"] < 1:
         raise ParameterError(f"period: expected an integer >= 1, received {kw['period']!r}")
+    t_end, solver, period = analysis_from(kw)
     m = CompliantStepMap(params)
-    try:
-        guess, detected = m.guess(kw["period"])
-    except MapFailure as exc:
-        out = {"status": "no_start", "reason": exc.reason, "period": kw["period"],
-               "fixed_point": None, "multipliers": [], "stable": False}
+    out: dict[str, Any] = {"period": kw["period"], "coords": list(m.coords),
+                           "fixed_point": None, "multipliers": [], "stable": False,
+                           "params": params.to_dict()}
+    run = m.brute_force(t_end, solver, period)
+    gait = run.gait
+    out["brute_force"] = (f"{run.status.value}: " + (gait.describe(run.t_final) if gait
+                                                      else run.reason))
+    p = kw["period"] or (gait.candidate if gait else None)
+    if run.steps.n == 0 or (gait is None and kw["period"] is None):
+        out.update(status="no_start", reason=f"the brute-force run failed ({run.reason})"
+                   + ("; give --period to search from its last step" if run.steps.n else ""))
+    elif p is None:
+        out.update(status="no_period", reason=f"the brute-force run settles on no period "
+                   f"({gait.describe(run.t_final)}); give --period")
     else:
-        p = kw["period"] or detected or 1
-        o = find_orbit(m, guess, p)
-        out = {"status": o.status, "reason": o.reason, "period": p,
-               "coords": list(m.coords), "fixed_point": o.fixed_point.tolist(),
-               "multipliers": _complex_list(o.multipliers), "stable": o.stable,
-               "spectral_radius": o.spectral_radius, "newton_residuals": list(o.residuals),
-               "orbit": None if o.orbit is None else o.orbit.tolist(),
-               "params": params.to_dict()}
+        o = find_orbit(m, run.steps.section[-1], p)
+        out.update(status=o.status, reason=o.reason, period=p,
+                   newton_residuals=list(o.residuals))
+        if o.converged:
+            out.update(fixed_point=o.fixed_point.tolist(),
+                       multipliers=_complex_list(o.multipliers), stable=o.stable,
+                       spectral_radius=o.spectral_radius, minimal_period=o.minimal_period,
+                       orbit=None if o.orbit is None else o.orbit.tolist())
     if kw["as_json"]:
         click.echo(json.dumps(_jsonable(out)))
-        return
-    click.echo(f"status        {out['status']}  ({out['reason']})")
-    if out.get("fixed_point") is not None:
-        click.echo(f"period        {out['period']}")
-        click.echo("fixed point   " + ", ".join(f"{c} = {v:.8f}" for c, v in
-                                                zip(out["coords"], out["fixed_point"])))
-        click.echo("multipliers   " + ", ".join(
-            f"{re:.6f}{im:+.6f}j" if abs(im) > 0 else f"{re:.6f}" for re, im in out["multipliers"]))
-        click.echo(f"stable        {'yes' if out['stable'] else 'no'} (spectral radius "
-                   f"{out['spectral_radius']:.6f})")
+    else:
+        click.echo(f"status        {out['status']}  ({out['reason']})")
+        if out["fixed_point"] is not None:
+            click.echo(f"period        {out['period']}")
+            for j, pt in enumerate(out["orbit"] or [out["fixed_point"]]):
+                click.echo(("fixed point   " if j == 0 else "              ")
+                           + ", ".join(f"{c} = {v:.8f}" for c, v in zip(out["coords"], pt)))
+            click.echo("multipliers   " + ", ".join(
+                f"{re:.6f}{im:+.6f}j" if abs(im) > 0 else f"{re:.6f}"
+                for re, im in out["multipliers"]))
+            click.echo(f"stable        {'yes' if out['stable'] else 'no'} (spectral radius "
+                       f"{out['spectral_radius']:.6f})")
+    if out["status"] != "converged":
+        raise click.exceptions.Exit(1)
 
 
 @cli.command(name="continue")
@@ -263,7 +335,7 @@ def continue_(**kw: Any) -> None:
 @click.option("--from", "start", type=float, required=True, help="first value")
 @click.option("--to", "stop", type=float, required=True, help="last value")
 @click.option("--num", type=int, default=101, show_default=True, help="number of values")
-@click.option("--t-end", type=float, default=30.0, show_default=True, help="simulated time [s]")
+@analysis_options(confirm=False)
 @click.option("--n-last", type=int, default=16, show_default=True,
               help="post-impact values kept per value")
 @click.option("--mode", type=click.Choice(["restart", "carry"]), default="restart",
@@ -284,10 +356,11 @@ def bifurcation(**kw: Any) -> None:
         raise ParameterError(f"--from/--to: expected two different values for --num "
                              f"{kw['num']}, received {kw['start']!r} twice")
     _check_range(params, kw["param"], kw["start"], kw["stop"])
+    t_end, solver, period = analysis_from(kw)
     values = np.linspace(kw["start"], kw["stop"], kw["num"])
-    df = bifurcation_diagram(kw["param"], values, base=params, t_end=kw["t_end"],
+    df = bifurcation_diagram(kw["param"], values, base=params, t_end=t_end,
                              n_last=kw["n_last"], mode=kw["mode"], direction=kw["direction"],
-                             progress=not kw["as_json"])
+                             solver=solver, period=period, progress=not kw["as_json"])
     if kw["plot"]:
         from .plots import plot_bifurcation
         plot_bifurcation(df, kw["param"], kw["plot"])
@@ -296,8 +369,8 @@ def bifurcation(**kw: Any) -> None:
     n = kw["n_last"]
     rows = [{"value": float(r[kw["param"]]), "sweep": r["sweep"], "class": r["class"],
              "status": r["status"],
-             "period": None if r["class"] in ("none",) or not r["class"].startswith("period")
-             else int(r["period"]),
+             "period": None if not r["class"].startswith("period") else int(r["period"]),
+             "contraction": r["contraction"],
              "th1dot_plus": [r[f"th1dot_plus_{j}"] for j in range(n)],
              "step_period": [r[f"step_period_{j}"] for j in range(n)],
              "t1_minus_t2": [r[f"t1_minus_t2_{j}"] for j in range(n)]}
@@ -318,11 +391,15 @@ def bifurcation(**kw: Any) -> None:
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="paper",
               show_default=True, help="output folder (figures, data, report)")
 @click.option("--quick", is_flag=True, help="slope step 0.01 instead of 0.001 (for tests)")
-def paper(out_dir: str, quick: bool) -> None:
-    """Regenerate every figure of the paper, the analyses beyond it and the claims report."""
+@analysis_options(confirm=False, t_end=False)
+def paper(out_dir: str, quick: bool, **kw: Any) -> None:
+    """Regenerate every figure of the paper, the analyses beyond it and the claims report.
+
+    The gait options apply to every brute-force run (each keeps its own duration)."""
     from .experiments.paper import run_paper
 
-    o = run_paper(out_dir, quick=quick, progress=True)
+    _, solver, period = analysis_from(kw)
+    o = run_paper(out_dir, quick=quick, progress=True, period=period, solver=solver)
     click.echo(f"wrote {len(o.files)} files to {out_dir}/ in {o.timings['total']:.1f} s; "
                f"open {out_dir}/report.html")
 
@@ -345,6 +422,10 @@ def animate(**kw: Any) -> None:
     click.echo(f"wrote {path}")
 
 
+# [settings] keys of a grid file, and the sweep options that override them
+_SETTINGS = ("n_last", "confirm") + tuple(key for _, key, _, _, _ in _ANALYSIS_OPTIONS)
+
+
 def _sweep_options(f: Callable) -> Callable:
     """Every model parameter as a grid specification: a value, v1,v2,... or a:b:step."""
     for name in reversed(Params.field_names()):
@@ -357,12 +438,8 @@ def _sweep_options(f: Callable) -> Callable:
 @_sweep_options
 @click.option("--grid", "grid_file", type=click.Path(dir_okay=False),
               help="TOML file with [grid] (name = spec) and optional [settings]")
-@click.option("--t-end", type=float, default=None, help="simulated time per point [s] (30)")
-@click.option("--transient", type=float, default=None, help="transient [s] (20)")
+@analysis_options(confirm=False, merge=True)
 @click.option("--n-last", type=int, default=None, help="last steps kept per point (8)")
-@click.option("--rtol", type=float, default=None, help="relative tolerance (1e-6)")
-@click.option("--atol", type=float, default=None, help="absolute tolerance (1e-6)")
-@click.option("--max-step", type=float, default=None, help="largest step [s] (1e-3)")
 @click.option("--store", type=click.Path(file_okay=False), help="Zarr store (resumable)")
 @click.option("--chunk-points", type=int, default=256, show_default=True,
               help="points per task (and per Zarr chunk)")
@@ -393,31 +470,28 @@ def sweep(**kw: Any) -> None:
         for n, v in data["grid"].items():
             specs.setdefault(n, v)
         settings = dict(data.get("settings", {}))
-        allowed = {"t_end", "transient", "n_last", "rtol", "atol", "max_step"}
+        allowed = set(_SETTINGS)
         if set(settings) - allowed:
             raise ParameterError(f"grid file [settings]: expected keys among "
                                  f"{', '.join(sorted(allowed))}, received "
                                  f"{sorted(set(settings) - allowed)}")
-    for k in ("t_end", "transient", "n_last", "rtol", "atol", "max_step"):
+    for k in _SETTINGS:
         if kw[k] is not None:
             settings[k] = kw[k]
     for k, v in settings.items():
-        want_int = k == "n_last"
-        if isinstance(v, bool) or not isinstance(v, int if want_int else (int, float)):
-            raise ParameterError(f"{k}: expected {'an integer' if want_int else 'a number'}, "
-                                 f"received {v!r}")
-    from .sim.options import PeriodOptions, SolverOptions
-
+        want, what = ((bool, "true or false") if k == "confirm" else
+                      (int, "an integer") if k in ("n_last", "p_max") else
+                      ((int, float), "a number"))
+        if (isinstance(v, bool) and want is not bool) or not isinstance(v, want):
+            raise ParameterError(f"{k}: expected {what}, received {v!r}")
     dims, fixed = parse_grid(specs)
-    solver = SolverOptions(rtol=settings.get("rtol", 1e-6), atol=settings.get("atol", 1e-6),
-                           max_step=settings.get("max_step", 1e-3))
-    period = PeriodOptions(transient=settings.get("transient", 20.0))
+    t_end, solver, period = analysis_from(dict(settings))
     if kw["scheduler"] and kw["dask_workers"]:
         raise ParameterError("--scheduler and --dask-workers: expected one of them, received both")
     backend = "dask" if (kw["scheduler"] or kw["dask_workers"]) else "local"
     t0 = time.perf_counter()
     try:
-        ds = run_sweep(dims, fixed=fixed, t_end=settings.get("t_end", 30.0),
+        ds = run_sweep(dims, fixed=fixed, t_end=t_end,
                        n_last=int(settings.get("n_last", 8)), solver=solver, period=period,
                        store=kw["store"], backend=backend, scheduler=kw["scheduler"],
                        dask_workers=kw["dask_workers"], chunk_points=kw["chunk_points"],
@@ -492,7 +566,8 @@ def plot_sweep(store: str, xdim: str, ydim: str, sel: tuple[str, ...], out: str)
 def main(argv: list[str] | None = None) -> int:
     """Entry point: bad input gives one line on stderr and exit code 2, no traceback."""
     try:
-        cli.main(args=argv, prog_name="rimless", standalone_mode=False)
+        # a command's click.exceptions.Exit(code) comes back as the return value
+        rc = cli.main(args=argv, prog_name="rimless", standalone_mode=False)
     except (ParameterError, click.UsageError) as exc:
         msg = exc.format_message() if isinstance(exc, click.ClickException) else str(exc)
         click.echo(f"error: {' '.join(msg.split())}", err=True)
@@ -505,7 +580,7 @@ def main(argv: list[str] | None = None) -> int:
     except click.ClickException as exc:
         click.echo(f"error: {' '.join(exc.format_message().split())}", err=True)
         return exc.exit_code
-    return 0
+    return rc if isinstance(rc, int) else 0
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@ below their step); the rigid rimless wheel's map runs on the generic reference s
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
@@ -136,13 +137,20 @@ class CompliantStepMap(StepMap):
         reason = reason_for(status, end, fe, tf, fail_t, bound, self.solver)
         return MapResult(states, status, reason, rec[:, k.R_PERIOD].copy(), rec)
 
-    def guess(self, period: int | None = None) -> tuple[np.ndarray, int | None]:
-        """The last section of a 30 s brute-force run (extended while its tail contracts)
-        and the period its tail has or converges to (``GaitClass.candidate``; None for an
-        aperiodic or failed run)."""
+    def brute_force(self, t_end: float = 30.0, solver: SolverOptions | None = None,
+                    options: PeriodOptions | None = None):
+        """The brute-force run from the paper's start (``simulate``, extended while its tail
+        contracts, never confirmed: the caller shoots)."""
         from ..sim.api import simulate
 
-        r = simulate(self.params, 30.0, period=PeriodOptions(confirm=False))
+        options = PeriodOptions() if options is None else options
+        return simulate(self.params, t_end, solver=solver,
+                        period=dataclasses.replace(options, confirm=False))
+
+    def guess(self, period: int | None = None) -> tuple[np.ndarray, int | None]:
+        """The last section of a 30 s brute-force run and the period its tail has or
+        converges to (``GaitClass.candidate``; None for an aperiodic run)."""
+        r = self.brute_force()
         if r.steps.n == 0:
             raise MapFailure(r.status, r.reason)
         return r.steps.section[-1].copy(), (r.gait.candidate if r.gait is not None else None)
