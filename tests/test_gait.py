@@ -301,3 +301,24 @@ def test_cli_gait_bad_input(args, msg, capsys):
     assert main(args) == 2
     err = capsys.readouterr().err
     assert err.startswith("error: ") and msg in err and err.count("\n") == 1
+
+
+def test_branch_table_has_every_point_of_the_orbit(branch_c):
+    df = branch_c.to_pandas()
+    two = df[df.period == 2]
+    assert len(two) > 10 and two[["th1dot_plus_0", "th1dot_plus_1"]].notna().all().all()
+    assert df[df.period == 1]["th1dot_plus_1"].isna().all()
+    # the two points of a period-2 row are the two points of the orbit, distinct
+    assert (np.abs(two.th1dot_plus_0 - two.th1dot_plus_1) > 1e-6).sum() > 5
+    pt = [p for b in branch_c.all_branches() for p in b.points if p.period == 2][3]
+    row = df[(df.period == 2) & (df.c == pt.value)].iloc[0]
+    np.testing.assert_array_equal([row["th1_plus_1"], row["th1dot_plus_1"], row["th2dot_plus_1"]],
+                                  pt.orbit[1])
+
+
+def test_progress_bars(capsys):
+    m = CompliantStepMap(Params(slope=0.13))
+    continue_orbit(m, "c", 5.0, 4.8, max_points=4, progress=True)
+    assert "continuing in c" in capsys.readouterr().err
+    bifurcation_diagram("slope", [0.13, 0.14], mode="carry", progress=True, t_end=22.0)
+    assert "carrying slope" in capsys.readouterr().err

@@ -309,6 +309,8 @@ def continue_(**kw: Any) -> None:
         for pt in b.points:
             points.append({"branch": bi, "period": pt.period, "value": pt.value,
                            kw["param"]: pt.value, "state": pt.state.tolist(),
+                           "orbit": (pt.orbit if pt.orbit is not None
+                                     else pt.state[None, :]).tolist(),
                            "multipliers": _complex_list(pt.multipliers), "stable": pt.stable})
         for x in b.bifurcations:
             bifs.append({"branch": bi, "type": x.type, "value": x.value, "period": x.period,

@@ -45,12 +45,14 @@ def classify(status: str, period, gait_class: str | None = None) -> str:
     return "aperiodic" if gait_class is None or gait_class == "periodic" else gait_class
 
 
-def _carry(points, t_end, solver, period, n_last, workers):
+def _carry(points, t_end, solver, period, n_last, workers, bar):
     import pandas as pd
 
     rows = []
     prev = None
     for p in points:
+        if bar is not None:
+            bar.update(1)
         y0 = None
         if prev is not None:
             y0 = CompliantStepMap(p).full_state(prev)[None, :]
@@ -70,7 +72,9 @@ def bifurcation_diagram(param: str, values: Iterable[float], *, base: Params | N
                         progress: bool = False):
     """The brute-force diagram over ``values`` of ``param``: a DataFrame with one row per
     value (and sweep direction), the columns of ``simulate_batch`` plus ``class`` and
-    ``sweep``."""
+    ``sweep``. ``period``: ``PeriodOptions`` (``confirm=True`` confirms every period by
+    shooting). ``progress``: a tqdm bar (of the batch in restart mode, of the values in
+    carry mode)."""
     import pandas as pd
 
     base = Params() if base is None else base
@@ -91,15 +95,24 @@ def bifurcation_diagram(param: str, values: Iterable[float], *, base: Params | N
                             workers=workers, progress=progress)
         df["sweep"] = "restart"
     else:
+        bar = None
+        if progress:
+            from tqdm.auto import tqdm
+            bar = tqdm(total=len(points) * (2 if direction == "both" else 1), unit="value",
+                       desc=f"carrying {param}")
         parts = []
-        if direction in ("forward", "both"):
-            f = _carry(points, t_end, solver, period, n_last, workers)
-            f["sweep"] = "forward"
-            parts.append(f)
-        if direction in ("backward", "both"):
-            b = _carry(points[::-1], t_end, solver, period, n_last, workers)
-            b["sweep"] = "backward"
-            parts.append(b)
+        try:
+            if direction in ("forward", "both"):
+                f = _carry(points, t_end, solver, period, n_last, workers, bar)
+                f["sweep"] = "forward"
+                parts.append(f)
+            if direction in ("backward", "both"):
+                b = _carry(points[::-1], t_end, solver, period, n_last, workers, bar)
+                b["sweep"] = "backward"
+                parts.append(b)
+        finally:
+            if bar is not None:
+                bar.close()
         df = pd.concat(parts, ignore_index=True)
     df["class"] = [classify(s, p, g) for s, p, g in zip(df.status, df.period, df.gait_class)]
     return df

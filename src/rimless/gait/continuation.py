@@ -75,19 +75,25 @@ class Branch:
         return out
 
     def to_pandas(self):
-        """One row per point of this branch and of every child branch."""
+        """One row per point of this branch and of every child branch: the parameter, the
+        period, stability, the multipliers (``mu{j}_re``, ``mu{j}_im``) and every point of
+        the orbit, ``{coord}_{i}`` for i = 0 .. period - 1 (the section coordinates, named
+        as in ``simulate_batch``; NaN past a row's period)."""
         import pandas as pd
 
+        names = ("th1_plus", "th1dot_plus", "th2dot_plus")
         rows = []
         for bi, br in enumerate(self.all_branches()):
             for pt in br.points:
                 row = {"branch": bi, "period": pt.period, br.param: pt.value,
                        "stable": pt.stable,
                        "spectral_radius": float(np.max(np.abs(pt.multipliers)))}
-                for j, v in enumerate(pt.state):
-                    row[f"s{j}"] = v
                 for j, m in enumerate(pt.multipliers):
                     row[f"mu{j}_re"], row[f"mu{j}_im"] = m.real, m.imag
+                orbit = pt.orbit if pt.orbit is not None else pt.state[None, :]
+                for i, st in enumerate(orbit):
+                    for j, v in enumerate(st):
+                        row[f"{names[j] if len(st) == 3 else f's{j}'}_{i}"] = v
                 rows.append(row)
         return pd.DataFrame(rows)
 
@@ -221,7 +227,7 @@ def continue_orbit(stepmap: StepMap, param: str, start: float, stop: float, *,
                    ds: float | None = None, ds_min: float | None = None,
                    ds_max: float | None = None, max_points: int = 200, tol: float = 1e-9,
                    h: float = FD_STEP, switch: bool = True, depth: int = 1,
-                   progress=None) -> Branch:
+                   progress=False) -> Branch:
     """Follow the period-``period`` orbit from ``param = start`` towards ``stop``.
 
     ``guess``: a section point near the orbit at ``start`` (default: brute force).
@@ -229,7 +235,8 @@ def continue_orbit(stepmap: StepMap, param: str, start: float, stop: float, *,
     1 + |s_i|, the parameter over |stop - start|; default 1/50); steps adapt between
     ``ds_min`` and ``ds_max`` (default 1e-7 and 1/25).
     At every period-doubling point the doubled branch is continued too (``switch``), to
-    ``depth`` levels. ``progress``: optional callable(n_points) for progress bars.
+    ``depth`` levels. ``progress``: True shows a tqdm bar of the points computed; a
+    callable(n_points) is called instead for every new point.
     """
     if not isinstance(param, str) or param not in type(stepmap.params).field_names():
         raise ParameterError(f"param: expected one of "
@@ -259,8 +266,14 @@ def continue_orbit(stepmap: StepMap, param: str, start: float, stop: float, *,
     e = np.zeros(v.size)
     e[-1] = math.copysign(1.0, stop - start)
     t = prob.tangent(G, e)
+    if progress is True:
+        from tqdm.auto import tqdm
+
+        with tqdm(unit="point", desc=f"continuing in {param}") as bar:
+            return _follow(prob, branch, v, t, G, ds, ds_min, ds_max, max_points, tol, start,
+                           stop, switch, depth, bar.update)
     return _follow(prob, branch, v, t, G, ds, ds_min, ds_max, max_points, tol, start, stop,
-                   switch, depth, progress)
+                   switch, depth, progress or None)
 
 
 def _follow(prob, branch, u, t, G, ds, ds_min, ds_max, max_points, tol, start, stop, switch,
