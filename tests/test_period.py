@@ -349,3 +349,42 @@ def test_cli_bifurcation_classes_and_confirm(capsys):
                  "--confirm", "--t-end", "30"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert [v["class"] for v in d["values"]] == ["aperiodic", "period-4"]
+
+
+def _longer_run_keeps_the_period(slopes):
+    base = Params(rd=0.045, k=800.0, c=2.5)
+    pts = [base.replace(slope=float(s)) for s in slopes]
+    opts = PeriodOptions(confirm=False, max_extension=0.0)
+    short = simulate_batch(pts, 30.0, period=opts)
+    long = simulate_batch(pts, 60.0, period=opts)
+    found = 0
+    for i in range(len(pts)):
+        if short.gait_class[i] == "periodic":
+            found += 1
+            assert long.gait_class[i] == "periodic" and long.period[i] == short.period[i], \
+                pts[i].slope
+    return found
+
+
+def test_a_longer_t_end_keeps_every_period_found():
+    """The model itself: every period found at 30 s is found again at 60 s."""
+    assert _longer_run_keeps_the_period([0.0768, 0.09, 0.1, 0.1103, 0.13, 0.16]) == 6
+
+
+@pytest.mark.slow
+def test_a_longer_t_end_keeps_every_period_of_the_diagram():
+    """The 60 slopes of issue 9's diagram (rd 0.045, k 800, c 2.5)."""
+    assert _longer_run_keeps_the_period(np.linspace(0.06, 0.17, 60)) > 30
+
+
+@pytest.mark.slow
+def test_reference_engine_extends_like_the_fast_one():
+    """The scipy engine takes the same decision and the same extension (the engines agree
+    to ~1e-12, far inside the classifier's margins here)."""
+    opts = PeriodOptions(confirm=False)
+    ref = rimless.simulate(SLOW, 30.0, engine="scipy", period=opts)
+    fast = rimless.simulate(SLOW, 30.0, period=opts)
+    assert ref.t_final == fast.t_final == 60.0 and ref.reason == fast.reason
+    assert ref.gait.kind == fast.gait.kind == "not_converged"
+    assert ref.gait.contraction == pytest.approx(fast.gait.contraction, rel=1e-6)
+    assert ref.steps.n == fast.steps.n
