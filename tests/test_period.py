@@ -41,6 +41,14 @@ def period2_decay(rho, n, amp=0.1):
     return CENTRE + amp * np.outer((-1.0) ** k + 0.5 * rho ** k, DIRECTION)
 
 
+def period4_decay(rho, n, amp=0.05):
+    """A period-4 cycle approached with factor rho per step, each point of the orbit with
+    its own amplitude (as the model's points do)."""
+    k = np.arange(n)
+    weight = np.array([1.0, 0.1, 3.0, 0.5])[k % 4]
+    return cycle(4, n) + amp * np.outer(weight * rho ** k, DIRECTION)
+
+
 def quasi(n, omega=(math.sqrt(5) - 1) / 2):
     """An invariant circle, rotation number omega, seen through a nonlinear observable."""
     a = 2 * np.pi * omega * np.arange(n)
@@ -116,6 +124,17 @@ def test_converging_period_two():
     assert classify(period2_decay(0.8, 200)).period == 2
 
 
+@pytest.mark.parametrize("rho", [0.7, 0.95, 0.99])
+def test_converging_period_four_with_uneven_phases(rho):
+    """The phase-wise fit: one line through all d_k would carry the factor-30 spread of
+    the four amplitudes in its residuals and miss the significance test."""
+    n = 24 + int(math.log(0.3) / math.log(rho))
+    g = classify(period4_decay(rho, n))
+    assert g.kind == "not_converged" and g.candidate == 4
+    assert g.contraction == pytest.approx(rho, rel=1e-3)   # scaling, as above
+    assert classify(period4_decay(rho, n + int(math.log(1e-7) / math.log(rho)))).period == 4
+
+
 @pytest.mark.parametrize("seq", [quasi(300), logistic(300)], ids=["quasi-periodic", "chaotic"])
 def test_settled_without_period_is_aperiodic(seq):
     g = classify(seq)
@@ -158,6 +177,7 @@ FAMILIES = st.one_of(
     st.tuples(st.just("cycle"), st.integers(1, 8)),
     st.tuples(st.just("flip"), st.floats(0.3, 0.99)),
     st.tuples(st.just("p2"), st.floats(0.3, 0.99)),
+    st.tuples(st.just("p4"), st.floats(0.3, 0.99)),
     st.tuples(st.just("quasi"), st.floats(0.1, 0.45)))
 
 
@@ -169,6 +189,8 @@ def _family(fam, n):
         return flip_decay(a, n)
     if kind == "p2":
         return period2_decay(a, n)
+    if kind == "p4":
+        return period4_decay(a, n)
     return quasi(n, a * math.sqrt(2))
 
 

@@ -24,13 +24,21 @@ KINDS = ("periodic", "aperiodic", "not_converged", "too_short")
 # period-1 differences of a converged period-2 gait drift by ~tol over the window, a
 # factor 1 - O(tol) per step) from counting as contracting.
 RHO_MAX = 1.0 - 1e-4
-# ... and only if the fitted slope is Z_SIGNIFICANT standard errors below 0. A geometric
-# decay fits log d_k to rounding (the model's converging tails reach t = -20 to -1e7),
-# while a chaotic tail scatters log d_k by O(1); with 8 values of p tried per window and
-# neighbouring d_k correlated, a t-test at 3 flags a fifth of chaotic windows. Measured
-# over windows of the logistic map (r = 3.7 .. 4) and of the model's chaotic tails
-# (rd 0.045, k 800, c 2.5, slopes 0.062 .. 0.08, 300 s): none reaches t = -8.
+# ... and only if the fitted slope is Z_SIGNIFICANT standard errors below 0, or
+# Z_STRONG standard errors below 0 with a fitted decay of STRONG_DECADES decades over the
+# window. A geometric decay fits log d_k to rounding, a chaotic tail scatters log d_k by
+# O(1); with 8 values of p per window and neighbouring d_k correlated, a t-test at 3 alone
+# flags a fifth of chaotic windows. Measured with the phase-wise fit (``_loglinear``): the
+# model's slowly converging tails at rd 0.045, k 800, c 2.5 (slopes 0.08 .. 0.17, 30 s)
+# reach t = -35 to -2e7; a fast one with a complex multiplier (slope 0.0917, 0.74 per step,
+# P^4 multiplier 0.07 +- 0.27j) only t = -8.0, over 2.4 decades: the second test catches it.
+# Of the windows of the logistic map (r = 3.6 .. 4) 0.3 - 2.9 %, of the model's chaotic
+# tails (slopes 0.062 .. 0.079, 300 s) 0 - 5 % pass either test: such a window costs an
+# extension, and at the bound it is reported not_converged (a "cannot tell", never a
+# period).
 Z_SIGNIFICANT = 8.0
+Z_STRONG = 5.0
+STRONG_DECADES = 2.0
 # Differences below FLOOR_FACTOR tol count as converged and are left out of the fit (an
 # exact cycle has d_k = 0, and log 0 is no data).
 FLOOR_FACTOR = 1e-3
@@ -98,26 +106,41 @@ def _differences(w: np.ndarray, p: int) -> np.ndarray:
     return np.max(np.abs(w[p:] - w[:-p]) / (1.0 + np.abs(w[:-p])), axis=1)
 
 
-def _loglinear(d: np.ndarray, floor: float) -> tuple[float, float]:
-    """Least-squares slope beta of log d_k against k and its standard error.
+def _loglinear(d: np.ndarray, p: int, floor: float) -> tuple[float, float]:
+    """Least-squares slope beta of log d_k against k, with one intercept per phase k mod p,
+    and its standard error.
 
-    For a tail converging geometrically, d_k ~ C rho^k with rho the modulus of the slowest
-    multiplier per step, so beta = log rho; a complex pair adds a bounded oscillation to
-    log d_k that the fit averages out (and shows in the standard error). Only d_k above
-    ``floor`` enter the fit (below it the sequence has converged, and a decay that reaches
-    the floor inside the window would bend the line); with fewer than 3 of them the
-    decay is at least from max d_k to the floor within the window (standard error 0)."""
-    k = np.flatnonzero(d > floor).astype(float)
+    For a tail converging geometrically to a period-p orbit, d_{k+p} / d_k tends to |mu|,
+    mu the slowest multiplier of P^p, so log d_k = a_(k mod p) + beta k with beta =
+    log |mu| / p per step: the phases of the orbit carry different amplitudes, and one
+    common line through them would leave that modulation in the residuals. A complex mu
+    adds a bounded oscillation that the fit averages out (and shows in the standard
+    error). Only d_k above ``floor`` enter (below it the sequence has converged, and a
+    decay that reaches the floor inside the window would bend the line); with fewer than 3
+    of them the decay is at least from max d_k to the floor within the window (standard
+    error 0). Without enough points for the phases, one intercept is used."""
+    k = np.flatnonzero(d > floor)
     if k.size < 3:
         if k.size == 0:
             return 0.0, 0.0
         return math.log(floor / float(np.max(d))) / d.size, 0.0
-    y = np.log(d[d > floor])
-    kc = k - k.mean()
+    y = np.log(d[k])
+    kf = k.astype(float)
+    phase = k % p
+    groups = np.unique(phase)
+    yc, kc = y.copy(), kf.copy()
+    for q in groups:
+        m = phase == q
+        yc[m] -= y[m].mean()
+        kc[m] -= kf[m].mean()
+    dof = k.size - groups.size - 1
     sxx = float(kc @ kc)
-    beta = float(kc @ (y - y.mean()) / sxx)
-    res = y - y.mean() - beta * kc
-    se = math.sqrt(float(res @ res) / max(y.size - 2, 1) / sxx)
+    if dof < 1 or sxx == 0.0:
+        yc, kc, dof = y - y.mean(), kf - kf.mean(), k.size - 2
+        sxx = float(kc @ kc)
+    beta = float(kc @ yc / sxx)
+    res = yc - beta * kc
+    se = math.sqrt(float(res @ res) / dof / sxx)
     return beta, se
 
 
@@ -131,7 +154,8 @@ def classify_gait(t: np.ndarray, sections: np.ndarray,
        *passes* when every d_k^(p) <= tol (MODEL.md's test, on the window only).
     2. Per p, the least-squares slope beta_p of log d_k^(p) against k (``_loglinear``);
        rho_p = exp(beta_p) is the contraction factor per step. p *contracts* when rho_p <
-       RHO_MAX and beta_p + Z_SIGNIFICANT se_p < 0.
+       RHO_MAX and beta_p + Z_SIGNIFICANT se_p < 0 (or beta_p + Z_STRONG se_p < 0 over a
+       fitted decay of STRONG_DECADES decades).
     3. Smallest passing p0, and no smaller p still contracting: ``periodic`` p0. A smaller
        p that contracts means the tail converges to period p (the p0 test passed early,
        as a slowly decaying alternation near a flip passes the test for 2 p): ``not_converged``.
@@ -151,19 +175,24 @@ def classify_gait(t: np.ndarray, sections: np.ndarray,
                          f"only {n} steps after the {opts.transient:g} s transient, {W} needed")
     w = s[-W:]
     floor = FLOOR_FACTOR * opts.tol
-    passes, beta, contracts = {}, {}, {}
+    passes, beta, significant, contracts = {}, {}, {}, {}
     for p in range(1, opts.p_max + 1):
         d = _differences(w, p)
         passes[p] = bool(np.all(d <= opts.tol))
-        b, se = _loglinear(d, floor)
+        b, se = _loglinear(d, p, floor)
         beta[p] = b
-        contracts[p] = (not passes[p]) and b < math.log(RHO_MAX) and b + Z_SIGNIFICANT * se < 0
+        significant[p] = b < math.log(RHO_MAX) and (
+            b + Z_SIGNIFICANT * se < 0
+            or (b + Z_STRONG * se < 0 and -b * (d.size - 1) >= STRONG_DECADES * math.log(10)))
+        contracts[p] = significant[p] and not passes[p]
     passing = [p for p in passes if passes[p]]
     p0 = passing[0] if passing else None
     moving = [p for p in contracts if contracts[p] and (p0 is None or p < p0)]
     where = f"over the last {W} steps"
     if p0 is not None and not moving:
-        rho = math.exp(beta[p0]) if beta[p0] < math.log(RHO_MAX) else None
+        # the tail's rate while it converged, when the window still resolves it
+        rho = math.exp(beta[p0]) if significant[p0] and np.sum(
+            _differences(w, p0) > floor) >= 3 else None
         return GaitClass("periodic", p0, rho, f"period {p0} {where}", candidate=p0)
     if moving:
         b_star = min(beta[p] for p in moving)
