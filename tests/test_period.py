@@ -358,8 +358,9 @@ def test_cli_orbit_takes_the_brute_force_period(capsys):
                                    "--c", "2.5"]], ids=["falls", "falls-p1", "aperiodic"])
 def test_cli_orbit_failure_exits_1_without_a_fixed_point(args, capsys):
     assert main(["orbit"] + args) == 1
-    out = capsys.readouterr().out
+    out, err = capsys.readouterr()
     assert out.count("\n") == 1 and out.startswith("status") and "fixed point" not in out
+    assert err.startswith("error: no periodic orbit") and err.count("\n") == 1
     assert main(["orbit", "--json"] + args) == 1
     d = json.loads(capsys.readouterr().out)
     assert d["fixed_point"] is None and d["status"] != "converged"

@@ -280,7 +280,7 @@ def orbit(**kw: Any) -> None:
             click.echo(f"stable        {'yes' if out['stable'] else 'no'} (spectral radius "
                        f"{out['spectral_radius']:.6f})")
     if out["status"] != "converged":
-        raise click.exceptions.Exit(1)
+        raise click.ClickException(f"no periodic orbit: {out['status']} ({out['reason']})")
 
 
 @cli.command(name="continue")
@@ -309,8 +309,6 @@ def continue_(**kw: Any) -> None:
         for pt in b.points:
             points.append({"branch": bi, "period": pt.period, "value": pt.value,
                            kw["param"]: pt.value, "state": pt.state.tolist(),
-                           "orbit": (pt.orbit if pt.orbit is not None
-                                     else pt.state[None, :]).tolist(),
                            "multipliers": _complex_list(pt.multipliers), "stable": pt.stable})
         for x in b.bifurcations:
             bifs.append({"branch": bi, "type": x.type, "value": x.value, "period": x.period,
@@ -371,8 +369,8 @@ def bifurcation(**kw: Any) -> None:
     n = kw["n_last"]
     rows = [{"value": float(r[kw["param"]]), "sweep": r["sweep"], "class": r["class"],
              "status": r["status"],
-             "period": None if not r["class"].startswith("period") else int(r["period"]),
-             "contraction": r["contraction"],
+             "period": None if r["class"] in ("none",) or not r["class"].startswith("period")
+             else int(r["period"]),
              "th1dot_plus": [r[f"th1dot_plus_{j}"] for j in range(n)],
              "step_period": [r[f"step_period_{j}"] for j in range(n)],
              "t1_minus_t2": [r[f"t1_minus_t2_{j}"] for j in range(n)]}
@@ -568,8 +566,7 @@ def plot_sweep(store: str, xdim: str, ydim: str, sel: tuple[str, ...], out: str)
 def main(argv: list[str] | None = None) -> int:
     """Entry point: bad input gives one line on stderr and exit code 2, no traceback."""
     try:
-        # a command's click.exceptions.Exit(code) comes back as the return value
-        rc = cli.main(args=argv, prog_name="rimless", standalone_mode=False)
+        cli.main(args=argv, prog_name="rimless", standalone_mode=False)
     except (ParameterError, click.UsageError) as exc:
         msg = exc.format_message() if isinstance(exc, click.ClickException) else str(exc)
         click.echo(f"error: {' '.join(msg.split())}", err=True)
@@ -582,7 +579,7 @@ def main(argv: list[str] | None = None) -> int:
     except click.ClickException as exc:
         click.echo(f"error: {' '.join(exc.format_message().split())}", err=True)
         return exc.exit_code
-    return rc if isinstance(rc, int) else 0
+    return 0
 
 
 if __name__ == "__main__":
