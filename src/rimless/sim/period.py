@@ -12,6 +12,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..params import ParameterError
 from .options import PeriodOptions
 
 __all__ = ["GaitClass", "classify_gait", "detect_period", "KINDS"]
@@ -42,6 +43,9 @@ STRONG_DECADES = 2.0
 # Differences below FLOOR_FACTOR tol count as converged and are left out of the fit (an
 # exact cycle has d_k = 0, and log 0 is no data).
 FLOOR_FACTOR = 1e-3
+# |mu| at or above this is reported as "converging slowly" (1 % of a deviation left after
+# some 40 periods or more).
+SLOW_MULTIPLIER = 0.9
 
 
 @dataclass(frozen=True)
@@ -54,7 +58,7 @@ class GaitClass:
     the tail's differences |s_{k+p} - s_k| (None when no difference contracts).
     ``candidate``: the period the tail converges towards (not_converged) or has (periodic).
     ``confirmed``: the shooting confirmation (None when not run); ``multiplier``: the
-    slowest (largest-modulus) Floquet multiplier of the confirmed orbit's P^p.
+    slowest (largest-modulus) Floquet multiplier of P^period of the orbit shooting found.
     """
 
     kind: str
@@ -64,6 +68,10 @@ class GaitClass:
     confirmed: bool | None = None
     multiplier: complex | None = None
     candidate: int | None = None
+
+    def __post_init__(self) -> None:
+        if self.kind not in KINDS:
+            raise ParameterError(f"kind: expected one of {', '.join(KINDS)}, received {self.kind!r}")
 
     def with_(self, **kw) -> "GaitClass":
         return replace(self, **kw)
@@ -95,10 +103,6 @@ class GaitClass:
         notes = [n for n in notes if n]
         return head + (f" ({'; '.join(notes)})" if notes else "")
 
-
-# |mu| at or above this is reported as "converging slowly" (1 % of a deviation left after
-# some 40 periods or more).
-SLOW_MULTIPLIER = 0.9
 
 
 def _differences(w: np.ndarray, p: int) -> np.ndarray:
