@@ -71,7 +71,8 @@ class GaitClass:
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
-            raise ParameterError(f"kind: expected one of {', '.join(KINDS)}, received {self.kind!r}")
+            raise ParameterError(f"kind: expected one of {', '.join(KINDS)}, received "
+                                 f"{self.kind!r}")
 
     def with_(self, **kw) -> "GaitClass":
         return replace(self, **kw)
