@@ -15,7 +15,8 @@ from .sweeps import load_sweep, run_sweep, sweep_status
 __version__ = "0.1.0"
 
 __all__ = ["Params", "ParameterError", "simulate", "simulate_batch", "grid_points", "SolverOptions", "PeriodOptions",
-           "detect_period", "classify_gait", "GaitClass", "SimResult", "StepRecords", "Trajectory", "Status", "RigidParams",
+           "detect_period", "classify_gait", "GaitClass", "SimResult", "StepRecords",
+           "Trajectory", "Status", "RigidParams",
            "CompliantStepMap", "RigidStepMap", "Orbit", "find_orbit", "floquet",
            "lyapunov_exponent", "continue_orbit", "Branch", "bifurcation_diagram",
            "phase_analysis", "run_sweep", "load_sweep", "sweep_status", "__version__"]

@@ -131,7 +131,8 @@ def _jsonable(v: Any) -> Any:
     return v
 
 
-_STEP_KEYS = ("t", "th1_plus", "th1dot_plus", "th2dot_plus", "step_period", "step_length", "step_speed", "r_min", "r_max",
+_STEP_KEYS = ("t", "th1_plus", "th1dot_plus", "th2dot_plus", "step_period", "step_length",
+              "step_speed", "r_min", "r_max",
               "normal_force_min", "friction_ratio_max", "off_linear", "t1", "t2",
               "t2_boundary", "t_pe_peak", "impact_loss")
 

@@ -7,6 +7,7 @@ from .orbits import (Orbit, confirm_gait, confirm_gaits, find_orbit, floquet, ly
 from .stepmap import CompliantStepMap, MapFailure, MapResult, RigidStepMap, StepMap
 
 __all__ = ["StepMap", "CompliantStepMap", "RigidStepMap", "MapResult", "MapFailure", "Orbit",
-           "find_orbit", "floquet", "confirm_gait", "confirm_gaits", "minimal_period", "map_jacobian", "lyapunov_exponent", "continue_orbit",
+           "find_orbit", "floquet", "confirm_gait", "confirm_gaits", "minimal_period",
+           "map_jacobian", "lyapunov_exponent", "continue_orbit",
            "Branch", "BranchPoint", "Bifurcation", "bifurcation_diagram", "classify",
            "long_format", "phase_analysis"]
