@@ -1,6 +1,7 @@
 """The gait classifier: synthetic section sequences with known answers, the trailing-window
 property (a longer run never loses a period), and the model's own gaits (issue 9)."""
 
+import json
 import math
 
 import numpy as np
@@ -10,6 +11,7 @@ from hypothesis import given, settings, strategies as st
 import rimless
 from rimless import GaitClass, Params, ParameterError, PeriodOptions, classify_gait
 from rimless.gait import CompliantStepMap, confirm_gait, find_orbit
+from rimless.cli import main
 from rimless.sim.batch import simulate_batch
 
 OPTS = PeriodOptions(transient=0.0)        # synthetic sequences have no transient
@@ -37,6 +39,14 @@ def period2_decay(rho, n, amp=0.1):
     """A period-2 cycle approached with factor rho per step."""
     k = np.arange(n)
     return CENTRE + amp * np.outer((-1.0) ** k + 0.5 * rho ** k, DIRECTION)
+
+
+def period4_decay(rho, n, amp=0.05):
+    """A period-4 cycle approached with factor rho per step, each point of the orbit with
+    its own amplitude (as the model's points do)."""
+    k = np.arange(n)
+    weight = np.array([1.0, 0.1, 3.0, 0.5])[k % 4]
+    return cycle(4, n) + amp * np.outer(weight * rho ** k, DIRECTION)
 
 
 def quasi(n, omega=(math.sqrt(5) - 1) / 2):
@@ -114,6 +124,17 @@ def test_converging_period_two():
     assert classify(period2_decay(0.8, 200)).period == 2
 
 
+@pytest.mark.parametrize("rho", [0.7, 0.95, 0.99])
+def test_converging_period_four_with_uneven_phases(rho):
+    """The phase-wise fit: one line through all d_k would carry the factor-30 spread of
+    the four amplitudes in its residuals and miss the significance test."""
+    n = 24 + int(math.log(0.3) / math.log(rho))
+    g = classify(period4_decay(rho, n))
+    assert g.kind == "not_converged" and g.candidate == 4
+    assert g.contraction == pytest.approx(rho, rel=1e-3)   # scaling, as above
+    assert classify(period4_decay(rho, n + int(math.log(1e-7) / math.log(rho)))).period == 4
+
+
 @pytest.mark.parametrize("seq", [quasi(300), logistic(300)], ids=["quasi-periodic", "chaotic"])
 def test_settled_without_period_is_aperiodic(seq):
     g = classify(seq)
@@ -156,6 +177,7 @@ FAMILIES = st.one_of(
     st.tuples(st.just("cycle"), st.integers(1, 8)),
     st.tuples(st.just("flip"), st.floats(0.3, 0.99)),
     st.tuples(st.just("p2"), st.floats(0.3, 0.99)),
+    st.tuples(st.just("p4"), st.floats(0.3, 0.99)),
     st.tuples(st.just("quasi"), st.floats(0.1, 0.45)))
 
 
@@ -167,6 +189,8 @@ def _family(fam, n):
         return flip_decay(a, n)
     if kind == "p2":
         return period2_decay(a, n)
+    if kind == "p4":
+        return period4_decay(a, n)
     return quasi(n, a * math.sqrt(2))
 
 
@@ -284,3 +308,106 @@ def test_bifurcation_classes():
     df = rimless.bifurcation_diagram("slope", [0.075, 0.09, 0.1085, 0.13], t_end=30.0,
                                      base=Params(rd=0.045, k=800.0, c=2.5))
     assert list(df["class"]) == ["aperiodic", "period-4", "not_converged", "period-2"]
+
+
+# ---- command line --------------------------------------------------------------------------
+@pytest.mark.parametrize("t_end", ["40", "80"])
+def test_cli_simulate_period_two(t_end, capsys):
+    assert main(["simulate", "--slope", "0.13", "--c", "2.5", "--t-end", t_end]) == 0
+    out = capsys.readouterr().out
+    assert "gait             period 2 (confirmed; slowest multiplier 0.78" in out
+    assert "(mean over the period, 2 steps)" in out
+
+
+def test_cli_simulate_json_has_sections_and_gait(capsys):
+    assert main(["simulate", "--slope", "0.13", "--c", "3.0", "--t-end", "60", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["period"] == 1 and d["gait"]["kind"] == "periodic" and d["gait"]["confirmed"]
+    re, im = d["gait"]["multiplier"]
+    assert -1 < re < -0.8 and im == 0.0
+    res = rimless.simulate(Params(slope=0.13, c=3.0), 60.0)
+    for i in (0, -1):
+        step = d["steps"][i]
+        for j, name in enumerate(("th1_plus", "th1dot_plus", "th2dot_plus")):
+            assert step[name] == res.steps.section[i, j]
+
+
+def test_cli_options_reach_the_classifier(capsys):
+    args = ["simulate", "--slope", "0.1085", "--rd", "0.045", "--k", "800", "--c", "2.5",
+            "--no-confirm", "--json"]
+    assert main(args + ["--max-extension", "0"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["t_final"] == 30.0 and d["gait"]["kind"] == "not_converged"
+    assert d["gait"]["confirmed"] is None
+    assert main(args + ["--period-tol", "1e-3", "--p-max", "4", "--transient", "10"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["t_final"] == 30.0 and d["period"] == 1
+
+
+def test_cli_orbit_takes_the_brute_force_period(capsys):
+    """No --period: the period-2 gait the run settles on, never a silent period 1."""
+    assert main(["orbit", "--slope", "0.13", "--c", "2.5", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["status"] == "converged" and d["period"] == 2 and d["minimal_period"] == 2
+    assert d["stable"] is True and len(d["orbit"]) == 2
+    assert d["brute_force"].startswith("ok: period 2")
+
+
+@pytest.mark.parametrize("args", [["--slope", "0.05"], ["--slope", "0.05", "--period", "1"],
+                                  ["--slope", "0.075", "--rd", "0.045", "--k", "800",
+                                   "--c", "2.5"]], ids=["falls", "falls-p1", "aperiodic"])
+def test_cli_orbit_failure_exits_1_without_a_fixed_point(args, capsys):
+    assert main(["orbit"] + args) == 1
+    out, err = capsys.readouterr()
+    assert out.count("\n") == 1 and out.startswith("status") and "fixed point" not in out
+    assert err.startswith("error: no periodic orbit") and err.count("\n") == 1
+    assert main(["orbit", "--json"] + args) == 1
+    d = json.loads(capsys.readouterr().out)
+    assert d["fixed_point"] is None and d["status"] != "converged"
+
+
+def test_cli_bifurcation_classes_and_confirm(capsys):
+    assert main(["bifurcation", "--param", "slope", "--from", "0.075", "--to", "0.09",
+                 "--num", "2", "--rd", "0.045", "--k", "800", "--c", "2.5", "--json",
+                 "--confirm", "--t-end", "30"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert [v["class"] for v in d["values"]] == ["aperiodic", "period-4"]
+
+
+def _longer_run_keeps_the_period(slopes):
+    base = Params(rd=0.045, k=800.0, c=2.5)
+    pts = [base.replace(slope=float(s)) for s in slopes]
+    opts = PeriodOptions(confirm=False, max_extension=0.0)
+    short = simulate_batch(pts, 30.0, period=opts)
+    long = simulate_batch(pts, 60.0, period=opts)
+    found = 0
+    for i in range(len(pts)):
+        if short.gait_class[i] == "periodic":
+            found += 1
+            assert long.gait_class[i] == "periodic" and long.period[i] == short.period[i], \
+                pts[i].slope
+    return found
+
+
+def test_a_longer_t_end_keeps_every_period_found():
+    """The model itself: every period found at 30 s is found again at 60 s."""
+    assert _longer_run_keeps_the_period([0.0768, 0.09, 0.1, 0.1103, 0.13, 0.16]) == 6
+
+
+@pytest.mark.slow
+def test_a_longer_t_end_keeps_every_period_of_the_diagram():
+    """The 60 slopes of issue 9's diagram (rd 0.045, k 800, c 2.5)."""
+    assert _longer_run_keeps_the_period(np.linspace(0.06, 0.17, 60)) > 30
+
+
+@pytest.mark.slow
+def test_reference_engine_extends_like_the_fast_one():
+    """The scipy engine takes the same decision and the same extension (the engines agree
+    to ~1e-12, far inside the classifier's margins here)."""
+    opts = PeriodOptions(confirm=False)
+    ref = rimless.simulate(SLOW, 30.0, engine="scipy", period=opts)
+    fast = rimless.simulate(SLOW, 30.0, period=opts)
+    assert ref.t_final == fast.t_final == 60.0 and ref.reason == fast.reason
+    assert ref.gait.kind == fast.gait.kind == "not_converged"
+    assert ref.gait.contraction == pytest.approx(fast.gait.contraction, rel=1e-6)
+    assert ref.steps.n == fast.steps.n
