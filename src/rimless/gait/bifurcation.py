@@ -2,8 +2,11 @@
 
 Each parameter value is simulated on the fast batch function; after the transient the
 last ``n_last`` post-impact states, step periods and phase times are kept and the value is
-classified: ``period-p``, ``none`` (no period <= p_max: quasi-periodic, chaotic or slow),
-or the failure status (``fell_back``, ``scuffing``, ...).
+classified (``rimless.sim.period.classify_gait``, on the trailing window): ``period-p``,
+``aperiodic`` (settled, no period <= p_max: quasi-periodic or chaotic), ``not_converged``
+(the tail still contracts at the extension bound), ``too_short``, or the failure status
+(``fell_back``, ``scuffing``, ...). With ``PeriodOptions(confirm=True)`` the periods are
+confirmed by shooting (columns ``confirmed`` and ``multiplier_*``).
 
 ``mode="restart"`` (the paper's, default) starts every value from the paper's initial
 condition, in parallel. ``mode="carry"`` starts each value from the last state of the
@@ -29,24 +32,27 @@ MODES = ("restart", "carry")
 DIRECTIONS = ("forward", "backward", "both")
 
 
-def classify(status: str, period) -> str:
-    """``period-p`` for a periodic gait, ``none`` for a walking aperiodic one, else the
-    failure status."""
+def classify(status: str, period, gait_class: str | None = None) -> str:
+    """The ``class`` column: ``period-p`` for a periodic gait, else the gait class
+    (``aperiodic``, ``not_converged``, ``too_short``) of a walking one, else the failure
+    status. Without ``gait_class`` a walking gait with no period is ``aperiodic``."""
     import pandas as pd
 
     if status != "ok":
         return status
-    if period is None or pd.isna(period):
-        return "none"
-    return f"period-{int(period)}"
+    if period is not None and not pd.isna(period):
+        return f"period-{int(period)}"
+    return "aperiodic" if gait_class is None or gait_class == "periodic" else gait_class
 
 
-def _carry(points, t_end, solver, period, n_last, workers):
+def _carry(points, t_end, solver, period, n_last, workers, bar):
     import pandas as pd
 
     rows = []
     prev = None
     for p in points:
+        if bar is not None:
+            bar.update(1)
         y0 = None
         if prev is not None:
             y0 = CompliantStepMap(p).full_state(prev)[None, :]
@@ -66,7 +72,9 @@ def bifurcation_diagram(param: str, values: Iterable[float], *, base: Params | N
                         progress: bool = False):
     """The brute-force diagram over ``values`` of ``param``: a DataFrame with one row per
     value (and sweep direction), the columns of ``simulate_batch`` plus ``class`` and
-    ``sweep``."""
+    ``sweep``. ``period``: ``PeriodOptions`` (``confirm=True`` confirms every period by
+    shooting). ``progress``: a tqdm bar (of the batch in restart mode, of the values in
+    carry mode)."""
     import pandas as pd
 
     base = Params() if base is None else base
@@ -87,17 +95,26 @@ def bifurcation_diagram(param: str, values: Iterable[float], *, base: Params | N
                             workers=workers, progress=progress)
         df["sweep"] = "restart"
     else:
+        bar = None
+        if progress:
+            from tqdm.auto import tqdm
+            bar = tqdm(total=len(points) * (2 if direction == "both" else 1), unit="value",
+                       desc=f"carrying {param}")
         parts = []
-        if direction in ("forward", "both"):
-            f = _carry(points, t_end, solver, period, n_last, workers)
-            f["sweep"] = "forward"
-            parts.append(f)
-        if direction in ("backward", "both"):
-            b = _carry(points[::-1], t_end, solver, period, n_last, workers)
-            b["sweep"] = "backward"
-            parts.append(b)
+        try:
+            if direction in ("forward", "both"):
+                f = _carry(points, t_end, solver, period, n_last, workers, bar)
+                f["sweep"] = "forward"
+                parts.append(f)
+            if direction in ("backward", "both"):
+                b = _carry(points[::-1], t_end, solver, period, n_last, workers, bar)
+                b["sweep"] = "backward"
+                parts.append(b)
+        finally:
+            if bar is not None:
+                bar.close()
         df = pd.concat(parts, ignore_index=True)
-    df["class"] = [classify(s, p) for s, p in zip(df.status, df.period)]
+    df["class"] = [classify(s, p, g) for s, p, g in zip(df.status, df.period, df.gait_class)]
     return df
 
 
