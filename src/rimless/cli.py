@@ -288,15 +288,6 @@ def _section(state) -> dict[str, float]:
     return {k: float(v) for k, v in zip(SECTION, state)}
 
 
-def _multipliers(mu) -> dict[str, float]:
-    """Floquet multipliers as columns mu1_re, mu1_im, mu1_abs, ... (mu1 the largest in
-    modulus, the order the analyses give)."""
-    out = {}
-    for j, m in enumerate(np.asarray(mu, dtype=complex), start=1):
-        out.update({f"mu{j}_re": m.real, f"mu{j}_im": m.imag, f"mu{j}_abs": abs(m)})
-    return out
-
-
 def _write_csv(path: str | None, rows: list[dict[str, Any]]) -> None:
     """The rows as a CSV table (columns in first-seen order; blank where a row has none)."""
     if not path:
@@ -459,10 +450,12 @@ def _orbit_csv(path: str | None, out: dict[str, Any]) -> None:
     the section and the multipliers as mu<j>_re, _im, _abs; no file when there is no orbit."""
     if not path or out["status"] != "converged":
         return
+    from .gait.orbits import multiplier_columns
+
     mu = [complex(re, im) for re, im in out["multipliers"]]
     _write_csv(path, [{"period": out["period"], "orbit_point": j, **_section(pt),
                        "stable": out["stable"], "spectral_radius": out["spectral_radius"],
-                       **_multipliers(mu)}
+                       **multiplier_columns(mu)}
                       for j, pt in enumerate(out.get("orbit") or [out["fixed_point"]])])
 
 
@@ -507,6 +500,7 @@ def continue_(**kw: Any) -> None:
     as _re, _im and _abs columns. Exit code 1 when the branch stops at its first point.
     """
     from .gait import CompliantStepMap, continue_orbit
+    from .gait.orbits import multiplier_columns
 
     params = params_from(kw)
     param = kw["param"]
@@ -530,7 +524,7 @@ def continue_(**kw: Any) -> None:
             rows += [{"branch": bi, "kind": "point", "period": pt.period, param: pt.value,
                       "orbit_point": j, **_section(o), "stable": pt.stable,
                       "spectral_radius": float(np.max(np.abs(pt.multipliers))),
-                      **_multipliers(pt.multipliers)} for j, o in enumerate(orbit_pts)]
+                      **multiplier_columns(pt.multipliers)} for j, o in enumerate(orbit_pts)]
         for x in b.bifurcations:
             bifs.append({"branch": bi, "type": x.type, "value": x.value, "period": x.period,
                          **_section(x.state), "state": x.state.tolist(),
@@ -538,7 +532,7 @@ def continue_(**kw: Any) -> None:
             rows.append({"branch": bi, "kind": x.type, "period": x.period, param: x.value,
                          "orbit_point": 0, **_section(x.state),
                          "spectral_radius": float(np.max(np.abs(x.multipliers))),
-                         **_multipliers(x.multipliers)})
+                         **multiplier_columns(x.multipliers)})
     _write_csv(kw["csv_path"], rows)
     out = {"param": param, "status": br.status, "reason": br.reason, "points": points,
            "bifurcations": bifs, "params": params.to_dict()}

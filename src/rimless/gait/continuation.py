@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..params import ParameterError
-from .orbits import FD_STEP, find_orbit
+from .orbits import FD_STEP, find_orbit, multiplier_columns
 from .stepmap import MapFailure, StepMap
 
 __all__ = ["BranchPoint", "Bifurcation", "Branch", "continue_orbit"]
@@ -76,7 +76,7 @@ class Branch:
 
     def to_pandas(self):
         """One row per point of this branch and of every child branch: the parameter, the
-        period, stability, the multipliers (``mu{j}_re``, ``mu{j}_im``) and every point of
+        period, stability, the multipliers (``mu1_re``, ``mu1_im``, ``mu1_abs``, ...; ``multiplier_columns``) and every point of
         the orbit, ``{coord}_{i}`` for i = 0 .. period - 1 (the section coordinates, named
         as in ``simulate_batch``; NaN past a row's period)."""
         import pandas as pd
@@ -88,8 +88,7 @@ class Branch:
                 row = {"branch": bi, "period": pt.period, br.param: pt.value,
                        "stable": pt.stable,
                        "spectral_radius": float(np.max(np.abs(pt.multipliers)))}
-                for j, m in enumerate(pt.multipliers):
-                    row[f"mu{j}_re"], row[f"mu{j}_im"] = m.real, m.imag
+                row.update(multiplier_columns(pt.multipliers))
                 orbit = pt.orbit if pt.orbit is not None else pt.state[None, :]
                 for i, st in enumerate(orbit):
                     for j, v in enumerate(st):

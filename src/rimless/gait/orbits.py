@@ -11,12 +11,24 @@ from ..params import ParameterError
 from .stepmap import MapFailure, StepMap
 
 __all__ = ["Orbit", "find_orbit", "floquet", "map_jacobian", "lyapunov_exponent",
+           "multiplier_columns",
            "minimal_period", "confirm_gait", "confirm_gaits", "FD_STEP"]
 
 # Finite-difference step, relative to (1 + |s_i|). The map is integrated to ~1e-10, so a
 # central difference has error ~1e-10/h + h^2 |P'''|: h = 1e-4 balances the two (~1e-6),
 # and the fourth-order stencil used for the multipliers brings the truncation to ~h^4.
 FD_STEP = 1e-4
+
+
+def multiplier_columns(mu) -> dict[str, float]:
+    """Floquet multipliers as table columns ``mu1_re``, ``mu1_im``, ``mu1_abs``, ... in the
+    order given (the analyses sort them by decreasing modulus, so mu1 is the slowest).
+    One naming for every table: CLI CSVs, branch DataFrames."""
+    out: dict[str, float] = {}
+    for j, m in enumerate(np.asarray(mu, dtype=complex), start=1):
+        out.update({f"mu{j}_re": float(m.real), f"mu{j}_im": float(m.imag),
+                    f"mu{j}_abs": float(abs(m))})
+    return out
 
 
 def map_jacobian(f, x: np.ndarray, h: float = FD_STEP, order: int = 2) -> np.ndarray:
