@@ -6,7 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["plot_branch", "plot_bifurcation", "save"]
+__all__ = ["plot_branch", "plot_bifurcation", "plot_sweep_maps", "failure_strip", "period_color",
+           "class_kind", "save"]
 
 _LABELS = {"slope": "slope $\\phi$ [rad]", "k": "$k$ [N/m]", "c": "$c$ [N s/m]",
            "rd": "$r_d$ [m]", "m": "$m$ [kg]", "l": "$l$ [m]", "r1": "$r_1$ [m]",
@@ -34,21 +35,60 @@ def save(fig, path: str | Path, dpi: int = 200) -> None:
     fig.savefig(path, dpi=dpi, bbox_inches="tight")
 
 
+def _label_clusters(points, ax, dx: float = 0.09, dy: float = 0.06):
+    """Group bifurcation points whose labels would overlap: points closer than ``dx`` of the
+    axis width and ``dy`` of its height (single linkage). Returns lists of indices."""
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    u = [((x - x0) / (x1 - x0 or 1.0), (y - y0) / (y1 - y0 or 1.0)) for x, y, _ in points]
+    group = list(range(len(points)))
+
+    def root(i):
+        while group[i] != i:
+            i = group[i]
+        return i
+    for i in range(len(u)):
+        for j in range(i):
+            if abs(u[i][0] - u[j][0]) < dx and abs(u[i][1] - u[j][1]) < dy:
+                group[root(i)] = root(j)
+    out: dict[int, list[int]] = {}
+    for i in range(len(u)):
+        out.setdefault(root(i), []).append(i)
+    return list(out.values())
+
+
+def _cluster_text(pts) -> str:
+    names = {"period-doubling": "PD", "fold": "fold"}
+    if len(pts) == 1:
+        x, _, t = pts[0]
+        return f"{names.get(t, t)} {x:.4g}"
+    kinds = []
+    for t in dict.fromkeys(t for _, _, t in pts):
+        n = sum(tt == t for _, _, tt in pts)
+        kinds.append(f"{n} {names.get(t, t)}{'s' if n > 1 else ''}")
+    xs = [x for x, _, _ in pts]
+    return f"{', '.join(kinds)} {min(xs):.4g}-{max(xs):.4g}"
+
+
 def plot_branch(branch, path=None, coord: int = 1, coord_name: str = "th1d", ax=None):
-    """Continuation branches: section coordinate ``coord`` against the parameter, stable
-    solid, unstable dashed, folds (triangles) and period doublings (circles) marked."""
+    """Continuation branches (a Branch or a list of them, drawn on one axis): section
+    coordinate ``coord`` against the parameter, stable solid, unstable dashed, folds
+    (open triangles) and period doublings (filled circles) marked; bifurcations whose
+    labels would overlap share one label (count and range)."""
     plt = _plt()
     own = ax is None
     if own:
         fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    roots = list(branch) if isinstance(branch, (list, tuple)) else [branch]
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    for bi, br in enumerate(branch.all_branches()):
+    seen: set[str] = set()
+    bifs: list[tuple[float, float, str]] = []
+    param = roots[0].param
+    for bi, br in enumerate(b for root in roots for b in root.all_branches()):
         if not br.points:
             continue
         x = np.array([p.value for p in br.points])
         st = np.array([p.stable for p in br.points])
-        col = colors[bi % len(colors)]
-        seen = set()
+        col = colors[(br.period.bit_length() - 1) % len(colors)]  # one colour per period
         for j in range(br.period):  # every point of the orbit on the section
             y = np.array([(p.orbit[j] if p.orbit is not None else p.state)[coord]
                           for p in br.points])
@@ -61,20 +101,17 @@ def plot_branch(branch, path=None, coord: int = 1, coord_name: str = "th1d", ax=
                             color=col, lw=1.6, label=None if lab in seen else lab)
                     seen.add(lab)
                     start = i
-        labelled: list[tuple[float, float]] = []
-        span_x = max(x.max() - x.min(), 1e-12)
         for b in br.bifurcations:
             ax.plot(b.value, b.state[coord], "o" if b.type == "period-doubling" else "^",
                     color="k", ms=6, mfc="white" if b.type == "fold" else "k")
-            # one label for points closer than 2 % of the range (e.g. a narrow fold pair)
-            if any(abs(b.value - lx) < 0.02 * span_x and abs(b.state[coord] - ly) <
-                   0.02 * (abs(ly) + 1e-12) for lx, ly in labelled):
-                continue
-            labelled.append((b.value, b.state[coord]))
-            ax.annotate(f"{'PD' if b.type == 'period-doubling' else 'fold'} {b.value:.4g}",
-                        (b.value, b.state[coord]), textcoords="offset points",
-                        xytext=(4, 6), fontsize=7)
-    ax.set_xlabel(label(branch.param))
+            bifs.append((float(b.value), float(b.state[coord]), b.type))
+    ax.autoscale_view()
+    for members in _label_clusters(bifs, ax):
+        pts = [bifs[i] for i in members]
+        x, y, _ = max(pts)  # beside the rightmost member, clear of the cluster's markers
+        ax.annotate(_cluster_text(pts), (x, y), textcoords="offset points", xytext=(7, -3),
+                    fontsize=7, va="center")
+    ax.set_xlabel(label(param))
     ax.set_ylabel(_COORDS.get(coord_name, coord_name))
     ax.legend(fontsize=7, frameon=False)
     ax.grid(alpha=0.3)
@@ -88,87 +125,262 @@ def plot_branch(branch, path=None, coord: int = 1, coord_name: str = "th1d", ax=
 _BIF_FIELDS = {"th1dot_plus": "$\\dot\\theta_1^+$ [rad/s]", "step_period": "step period [s]",
                "t1_minus_t2": "$t_1 - t_2$ [s]", "step_speed": "step speed [m/s]"}
 
+# Period classes in a qualitative palette that holds no red (red marks nothing here, and
+# failures are drawn apart from the data); periods beyond 8 reuse it with a darker edge.
+_PERIOD_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2",
+                  "#bcbd22", "#17becf")
+# walking gaits without a period: dark grey dots (settled), light grey crosses (not settled)
+_WALKING = {"aperiodic": ("0.3", "."), "not_converged": ("0.6", "+"),
+            "too_short": ("0.75", "1"), "no period": ("0.45", "."), "none": ("0.3", ".")}
+_FAIL_MARKERS = ("v", "s", "D", "^", "X", "P", "*", "h", "p", "<", ">", "d")
+_FAIL_COLOR = "#5a0000"
+
+
+def period_color(p: int) -> str:
+    """The colour of period-p (p >= 1) in every figure."""
+    return _PERIOD_COLORS[(int(p) - 1) % len(_PERIOD_COLORS)]
+
+
+def class_kind(cls: str) -> str:
+    """``period``, ``walking`` (aperiodic, not_converged, too_short: data without a period)
+    or ``failed`` (a failure status: no gait, nothing to plot as data)."""
+    if cls.startswith("period-"):
+        return "period"
+    return "walking" if cls in _WALKING else "failed"
+
+
+def _fail_marker(status: str) -> str:
+    """One marker shape per failure status, in the order of the Status enum."""
+    from .status import Status
+
+    names = [s.value for s in Status if s is not Status.OK]
+    i = names.index(status) if status in names else len(names)
+    return _FAIL_MARKERS[i % len(_FAIL_MARKERS)]
+
+
+def _class_order(classes) -> list[str]:
+    def key(c):
+        k = class_kind(c)
+        if k == "period":
+            return (0, int(c.split("-", 1)[1]), c)
+        return (1 if k == "walking" else 2, 0, c)
+    return sorted(set(classes), key=key)
+
+
+def failure_strip(ax, x, status, sweep=None, *, rows: list[str] | None = None) -> list[str]:
+    """Mark failed parameter values in ``ax``, an axis of its own beside the data: one row
+    per failure status (named on the y axis), one marker shape per status; backward sweeps
+    hollow. Returns the rows drawn."""
+    x = np.asarray(x, dtype=float)
+    status = np.asarray(status, dtype=object)
+    sweep = np.full(x.shape, "restart", dtype=object) if sweep is None else np.asarray(sweep)
+    rows = rows if rows is not None else _class_order(status)
+    for i, st in enumerate(rows):
+        for sw in ("restart", "forward", "backward"):
+            sel = (status == st) & (sweep == sw)
+            if sel.any():
+                ax.plot(x[sel], np.full(int(sel.sum()), i), _fail_marker(st), ls="",
+                        ms=4.5, color=_FAIL_COLOR,
+                        mfc="none" if sw == "backward" else _FAIL_COLOR)
+    ax.set_ylim(-0.7, max(len(rows), 1) - 0.3)
+    ax.set_yticks(range(len(rows)), [r.replace("_", " ") for r in rows], fontsize=7)
+    ax.tick_params(axis="y", length=0)
+    ax.grid(alpha=0.3, axis="x")
+    ax.set_facecolor("#f6f2f2")
+    return rows
+
 
 def plot_bifurcation(df, param: str, path=None, n_last: int | None = None,
                      fields: tuple[str, ...] = ("th1dot_plus", "step_period"),
-                     figsize: tuple[float, float] | None = None):
+                     figsize: tuple[float, float] | None = None, axes=None, strip=None,
+                     legend: bool = True):
     """Brute-force diagram: the last ``n_last`` values of each of ``fields`` against the
-    parameter, one panel each; periodic gaits by colour of their period, aperiodic grey,
-    failed values as red crosses on the bottom of the panel. Returns (figure, axes)."""
+    parameter, one panel each. Periodic gaits in the colour of their period, walking gaits
+    without a period in greys (aperiodic dots, not converged crosses); failed values (a
+    status other than ok) have no data and are marked in a strip below the panels, one
+    row and marker per status, never on the data axes. Backward sweeps (carry mode) are
+    hollow circles, forward and restart sweeps filled dots. ``axes``/``strip``: draw into
+    these (one axis per field, and the strip axis) instead of a new figure. Returns
+    (figure, data axes)."""
     plt = _plt()
     cols = [c for c in df.columns if c.startswith("th1dot_plus_")]
     n_last = len(cols) if n_last is None else n_last
-    fig, axes = plt.subplots(len(fields), 1, sharex=True, squeeze=False,
-                             figsize=figsize or (6.4, 3.0 * len(fields)))
-    axes = axes[:, 0]
-    classes = sorted(df["class"].unique(), key=lambda c: (not c.startswith("period-"), len(c), c))
+    failed = df[[class_kind(c) == "failed" for c in df["class"]]]
+    if axes is None:
+        nrow = len(fields) + (1 if len(failed) else 0)
+        n_fail = failed["class"].nunique()
+        heights = [3.0] * len(fields) + ([0.35 + 0.22 * n_fail] if len(failed) else [])
+        fig, ax_all = plt.subplots(nrow, 1, sharex=True, squeeze=False,
+                                   figsize=figsize or (6.4, sum(heights) + 0.3),
+                                   gridspec_kw={"height_ratios": heights})
+        axes = list(ax_all[:len(fields), 0])
+        strip = ax_all[len(fields), 0] if len(failed) else None
+    else:
+        fig = axes[0].figure
+        if len(failed) and strip is None:
+            raise ValueError("plot_bifurcation: failed values need a strip axis")
+    sweeps = df["sweep"].to_numpy() if "sweep" in df else np.full(len(df), "restart")
     for ax, field in zip(axes, fields):
-        cols = [f"{field}_{j}" for j in range(n_last)]
-        for cls in classes:
-            grp = df[df["class"] == cls]
-            x = np.repeat(grp[param].to_numpy(), n_last)
-            y = grp[cols].to_numpy().ravel()
-            if cls.startswith("period-"):
-                ax.plot(x, y, ".", ms=2.0, label=cls)
-            elif cls == "none":
-                ax.plot(x, y, ".", ms=1.2, color="0.45", label="aperiodic")
+        fcols = [f"{field}_{j}" for j in range(n_last)]
+        for cls in _class_order(df["class"]):
+            kind = class_kind(cls)
+            if kind == "failed":
+                continue
+            if kind == "period":
+                color, marker, ms = period_color(int(cls.split("-", 1)[1])), ".", 2.5
             else:
-                ax.plot(grp[param], np.full(len(grp), np.nanmin(df[cols].to_numpy())), "x",
-                        color="tab:red", ms=3, label=cls)
+                (color, marker), ms = _WALKING[cls], 2.0
+            for sw in ("restart", "forward", "backward"):
+                sel = ((df["class"] == cls) & (sweeps == sw)).to_numpy()
+                if not sel.any():
+                    continue
+                grp = df[sel]
+                x = np.repeat(grp[param].to_numpy(), n_last)
+                y = grp[fcols].to_numpy().ravel()
+                back = sw == "backward"
+                ax.plot(x, y, "o" if back else marker, ls="", ms=3.5 if back else ms,
+                        color=color, mfc="none" if back else color, mew=0.6 if back else 1,
+                        label=cls.replace("_", " ") + (" (backward)" if back else
+                                                        " (forward)" if sw == "forward"
+                                                        else ""))
         ax.set_ylabel(_BIF_FIELDS.get(field, field))
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=7, frameon=False, markerscale=3, ncol=4)
-    axes[-1].set_xlabel(label(param))
+    if strip is not None and len(failed):
+        failure_strip(strip, failed[param], failed["class"],
+                      failed["sweep"] if "sweep" in failed else None)
+        strip.set_ylabel("failed", fontsize=8)
+    if legend:
+        h, lab = axes[0].get_legend_handles_labels()
+        if len(failed):
+            from matplotlib.lines import Line2D
+
+            for st in _class_order(failed["class"]):
+                h.append(Line2D([], [], ls="", marker=_fail_marker(st), ms=2.5,
+                                color=_FAIL_COLOR))
+                lab.append(st.replace("_", " ") + " (strip)")
+        axes[0].legend(h, lab, fontsize=7, frameon=False, markerscale=2, ncol=4)
+    (strip if strip is not None else axes[-1]).set_xlabel(label(param))
     if path is not None:
         save(fig, path)
     return fig, axes
 
 
+def _grid_axis(values) -> tuple[np.ndarray, bool]:
+    """Cell centres for a heat-map axis: the values themselves when they are many and
+    evenly spaced, else the positions 0..n-1 (categorical, labelled with the values), so
+    that e.g. k = 300 and 800 are two equal cells, not two cells stretched over 50-1050."""
+    v = np.asarray(values, dtype=float)
+    if v.size >= 6:
+        d = np.diff(v)
+        if np.all(d > 0) and np.ptp(d) <= 1e-6 * np.max(np.abs(d)):
+            return v, False
+    return np.arange(v.size, dtype=float), True
+
+
+def _select_exact(ds, sel: dict):
+    """``ds`` at the grid values ``sel`` (dimension -> value); a value not on the grid
+    raises ParameterError with the values available."""
+    from .params import ParameterError
+
+    idx = {}
+    for d, v in sel.items():
+        vals = np.asarray(ds[d].values, dtype=float)
+        hit = np.flatnonzero(np.isclose(vals, float(v), rtol=1e-9, atol=1e-12))
+        if hit.size == 0:
+            raise ParameterError(f"sel: expected {d} among the grid values "
+                                 f"{', '.join(f'{x:g}' for x in vals)}, received {v!r}")
+        idx[d] = int(hit[0])
+    return ds.isel(idx) if idx else ds
+
+
+def sweep_classes(st, per, codes, gait=None) -> np.ndarray:
+    """Class names of a sweep's points: ``period-p``, the walking class without a period
+    (from ``gait`` where the store has it, else ``no period``), the failure status, or
+    ``not computed`` (status code < 0)."""
+    out = np.empty(st.shape, dtype=object)
+    for idx in np.ndindex(st.shape):
+        s = int(st[idx])
+        if s < 0 or s >= len(codes):
+            out[idx] = "not computed"
+        elif codes[s] != "ok":
+            out[idx] = codes[s]
+        elif per[idx] > 0:
+            out[idx] = f"period-{int(per[idx])}"
+        else:
+            g = None if gait is None else str(gait[idx])
+            out[idx] = g if g in _WALKING else "no period"
+    return out
+
+
 def plot_sweep_maps(ds, xdim: str, ydim: str, sel: dict | None = None, path=None):
-    """Two heat maps over (xdim, ydim): the period class (each failure status its own
-    colour, aperiodic grey) and the mean step speed (blank where the walker failed)."""
+    """Two heat maps over (xdim, ydim): the gait class and the mean step speed (blank where
+    the walker failed). Period classes take the colours of ``period_color``, walking gaits
+    without a period greys, each failure status its own hatched colour; the legend names
+    every class present. A dimension with few or unevenly spaced values is drawn as
+    categories (equal cells labelled with the values). ``sel``: exact values of the other
+    dimensions (a value not on the grid raises ParameterError)."""
     import json
 
-    from matplotlib.colors import BoundaryNorm, ListedColormap
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
 
     plt = _plt()
     sel = sel or {}
-    sub = ds.sel({d: v for d, v in sel.items()}, method="nearest") if sel else ds
+    sub = _select_exact(ds, sel)
     other = [d for d in sub["status"].dims if d not in (xdim, ydim)]
     if other:
         sub = sub.isel({d: 0 for d in other})
     st = sub["status"].transpose(ydim, xdim).values
     per = sub["period"].transpose(ydim, xdim).values
     spd = sub["step_speed_mean"].transpose(ydim, xdim).values.astype(float)
+    gait = (sub["gait_class"].transpose(ydim, xdim).values if "gait_class" in sub else None)
+    if "done" in sub:
+        st = np.where(sub["done"].transpose(ydim, xdim).values.astype(bool), st, -1)
     codes = json.loads(ds.attrs["status_codes"])
-    # classes: 0 not computed, 1..8 period p, 9 aperiodic, 10+ failure statuses
-    cls = np.zeros(st.shape, dtype=int)
-    walk = st == 0
-    cls[walk & (per > 0)] = np.clip(per[walk & (per > 0)], 1, 8)
-    cls[walk & (per <= 0)] = 9
-    for i, name in enumerate(codes[1:], start=1):
-        cls[st == i] = 9 + i
-    names = ["not computed"] + [f"period {p}" for p in range(1, 9)] + ["aperiodic"] + \
-        [c.replace("_", " ") for c in codes[1:]]
-    base = plt.get_cmap("viridis", 8)
-    colors = ["white"] + [base(i) for i in range(8)] + ["0.6"] + \
-        ["#d62728", "#ff7f0e", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"][:len(codes) - 1]
-    cmap = ListedColormap(colors)
-    norm = BoundaryNorm(np.arange(len(colors) + 1) - 0.5, len(colors))
-    x, y = sub[xdim].values, sub[ydim].values
-    spd[~walk] = np.nan
-    fig, ax = plt.subplots(1, 2, figsize=(12.0, 4.6))
-    im = ax[0].pcolormesh(x, y, cls, cmap=cmap, norm=norm, shading="nearest")
-    present = sorted(set(np.unique(cls)))
-    cb = fig.colorbar(im, ax=ax[0], ticks=present)
-    cb.ax.set_yticklabels([names[i] for i in present], fontsize=7)
+    names = sweep_classes(st, per, codes, gait)
+    present = _class_order(n for n in np.unique(names) if n != "not computed")
+    if (names == "not computed").any():
+        present.append("not computed")
+    fail_colors = ["#d62728", "#7f0000", "#ff9896", "#c49c94", "#ad494a", "#e7969c",
+                   "#843c39", "#d6616b"]
+    colors, hatches = [], []
+    for n in present:
+        kind = "none" if n == "not computed" else class_kind(n)
+        if kind == "period":
+            colors.append(period_color(int(n.split("-", 1)[1])))
+        elif n in _WALKING:
+            colors.append(_WALKING[n][0])
+        elif kind == "none":
+            colors.append("white")
+        else:
+            colors.append(fail_colors[(len(hatches)) % len(fail_colors)])
+            hatches.append(n)
+    code = np.vectorize({n: i for i, n in enumerate(present)}.get, otypes=[float])(names)
+    xs, xcat = _grid_axis(sub[xdim].values)
+    ys, ycat = _grid_axis(sub[ydim].values)
+    spd[np.isin(names, hatches + ["not computed"])] = np.nan
+    fig, ax = plt.subplots(1, 2, figsize=(12.5, 4.8))
+    ax[0].pcolormesh(xs, ys, code, cmap=ListedColormap(colors), vmin=-0.5,
+                     vmax=len(colors) - 0.5, shading="nearest", edgecolors="white",
+                     linewidth=0.3 if max(code.shape) < 40 else 0)
+    for n in hatches:  # failures also hatched, readable in grey print
+        m = np.ma.masked_where(names != n, np.ones(names.shape))
+        ax[0].pcolor(xs, ys, m, hatch="xxx", alpha=0.0, shading="nearest")
+    handles = [Patch(facecolor=c, edgecolor="0.3", hatch="xxx" if n in hatches else None,
+                     label=n.replace("_", " ")) for n, c in zip(present, colors)]
+    ax[0].legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0),
+                 frameon=False, title="gait class", title_fontsize=8)
     ax[0].set_title("gait class", fontsize=10)
-    im2 = ax[1].pcolormesh(x, y, spd, cmap="magma", shading="nearest")
+    im2 = ax[1].pcolormesh(xs, ys, spd, cmap="magma", shading="nearest")
     fig.colorbar(im2, ax=ax[1], label="mean step speed [m/s]")
     ax[1].set_title("step speed (blank: fell or failed)", fontsize=10)
     for a in ax:
         a.set_xlabel(label(xdim))
         a.set_ylabel(label(ydim))
+        if xcat:
+            a.set_xticks(xs, [f"{v:g}" for v in sub[xdim].values])
+        if ycat:
+            a.set_yticks(ys, [f"{v:g}" for v in sub[ydim].values])
     if sel:
         fig.suptitle(", ".join(f"{k} = {v:g}" for k, v in sel.items()), fontsize=10)
     fig.tight_layout()
