@@ -3,6 +3,7 @@
 import json
 import shutil
 import subprocess
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -10,8 +11,9 @@ import pytest
 
 from rimless.cli import main
 
-STEMS = ["fig3_gait_slope018", "fig4_gait_slope013", "fig5_slope_sweep", "fig6_bifurcation",
-         "fig7_continuation_slope", "fig8_continuation_c", "fig9_feasibility"]
+STEMS = ["fig3_gait_slope018", "fig4_gait_slope013", "fig4_gait_slope013_c25",
+         "fig5_slope_sweep", "fig6_bifurcation", "fig10_lyapunov", "fig7_continuation_slope",
+         "fig8_continuation_c", "fig9_feasibility"]
 
 
 @pytest.fixture(scope="module")
@@ -29,7 +31,8 @@ def test_every_figure_and_data_file(paper_dir):
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         assert pdf.read_bytes()[:5] == b"%PDF-"
         df = pd.read_csv(csv)
-        assert len(df) > 10, stem
+        # the Lyapunov scan has one row per slope of its window (9 in --quick)
+        assert len(df) >= (9 if stem == "fig10_lyapunov" else 10), stem
     from PIL import Image
     for stem in STEMS:
         with Image.open(paper_dir / f"{stem}.png") as im:
@@ -42,8 +45,9 @@ def test_every_figure_and_data_file(paper_dir):
     ("fig3_gait_slope018", ["t", "th1", "th1dot", "ankle_angle", "radius"]),
     ("fig4_gait_slope013", ["t", "th1", "th1dot", "ankle_angle", "radius"]),
     ("fig5_slope_sweep", ["rd", "k", "slope", "class", "step", "step_period", "step_speed"]),
-    ("fig6_bifurcation", ["slope", "class", "step", "step_period", "th1dot_plus",
+    ("fig6_bifurcation", ["c", "slope", "class", "step", "step_period", "th1dot_plus",
                           "t1_minus_t2", "tpe_minus_t2"]),
+    ("fig10_lyapunov", ["slope", "status", "class", "lyapunov", "lyapunov_unc"]),
     ("fig9_feasibility", ["slope", "status", "normal_force_min", "unilateral_status"]),
 ])
 def test_data_columns_and_values(paper_dir, stem, columns):
@@ -53,8 +57,13 @@ def test_data_columns_and_values(paper_dir, stem, columns):
     if stem.startswith(("fig5", "fig6")):
         walking = df["class"].str.startswith("period-")
         assert np.isfinite(num[walking].to_numpy()).all()
+    elif stem.startswith("fig10"):  # an exponent wherever the scan walked, none elsewhere
+        assert (np.isfinite(df.lyapunov) == (df.lyapunov_status == "ok")).all()
+        assert (df.lyapunov_unc[df.lyapunov_status == "ok"] >= 0).all()
     else:
         assert np.isfinite(num.to_numpy()).all()
+    if stem == "fig6_bifurcation":
+        assert sorted(df.c.unique()) == [2.5, 5.0]
     if stem == "fig5_slope_sweep":
         assert sorted(df.rd.unique()) == [0.025, 0.035, 0.045]
         assert sorted(df.k.unique()) == [300, 500, 800, 1200]
@@ -131,3 +140,398 @@ def test_animation(tmp_path, suffix, capsys):
 def test_animation_bad_input(capsys):
     assert main(["animate", "--out", "walk.avi"]) == 2
     assert "expected a .gif or .mp4" in capsys.readouterr().err
+
+
+# ---- provenance and the --quick banner ---------------------------------------------------------
+def _head(repo):
+    return subprocess.run(["git", "-C", str(repo), "rev-parse", "HEAD"], capture_output=True,
+                          text=True).stdout.strip()
+
+
+def test_run_json_and_reports_carry_provenance(paper_dir):
+    from datetime import datetime
+
+    import rimless
+
+    prov = json.loads((paper_dir / "run.json").read_text())["provenance"]
+    assert set(prov) == {"package", "version", "revision", "command", "date"}
+    assert prov["version"] == rimless.__version__
+    # the command as the user would type it, not the test runner's argv
+    assert prov["command"] == f"rimless paper --out {paper_dir} --quick"
+    assert datetime.fromisoformat(prov["date"]).tzinfo is not None
+    md = (paper_dir / "report.md").read_text()
+    html = (paper_dir / "report.html").read_text()
+    for text in (md, html):
+        assert prov["revision"] in text and prov["command"] in text and prov["date"] in text
+    assert json.loads((paper_dir / "claims.json").read_text())["provenance"] == prov
+
+
+def test_quick_report_says_so_at_the_top(paper_dir):
+    md = (paper_dir / "report.md").read_text().splitlines()
+    assert md[0].startswith("# ")
+    top = "\n".join(md[1:4])
+    assert "Quick run" in top and "coarse grid" in top
+    assert "class='banner'>Quick run" in (paper_dir / "report.html").read_text()
+
+
+def test_full_report_has_no_quick_banner():
+    from rimless.experiments.paper import PaperConfig
+    from rimless.experiments.report import quick_banner
+
+    assert quick_banner(PaperConfig(quick=False)) is None
+    assert "coarse grid" in quick_banner(PaperConfig(quick=True))
+
+
+def test_revision_is_the_projects_not_the_working_directorys(tmp_path, monkeypatch):
+    import rimless
+    from rimless.provenance import git_revision
+
+    pkg = Path(rimless.__file__).resolve().parent
+    other = tmp_path / "elsewhere"
+    other.mkdir()
+    git = ["git", "-c", "user.name=t", "-c", "user.email=t@t"]
+    subprocess.run(git + ["init", "-q", str(other)], check=True)
+    (other / "pyproject.toml").write_text('[project]\nname = "other"\n')
+    subprocess.run(git + ["-C", str(other), "add", "."], check=True)
+    subprocess.run(git + ["-C", str(other), "commit", "-qm", "x"], check=True)
+    monkeypatch.chdir(other)
+    rev = git_revision()
+    assert _head(other) not in rev
+    project = pkg.parent.parent
+    if (project / ".git").exists():
+        assert rev.split()[0] == _head(project)
+    # a package folder inside somebody else's checkout: never that checkout's commit
+    fake = other / "src" / "rimless"
+    fake.mkdir(parents=True)
+    assert _head(other) not in git_revision(fake)
+
+
+def test_command_line_outside_the_cli(monkeypatch):
+    from rimless.provenance import command_line
+
+    monkeypatch.setattr("sys.argv", ["/x/bin/myscript.py", "--a", "b c"])
+    assert command_line() == "/x/bin/myscript.py --a 'b c'"
+
+
+# ---- the report's criteria ---------------------------------------------------------------------
+def _curve(slopes, speeds, classes, n_last=4):
+    df = pd.DataFrame({"slope": slopes, "class": classes, "step_speed_mean": speeds})
+    for j in range(n_last):
+        df[f"step_speed_{j}"] = speeds
+    return df
+
+
+def test_speed_jump_only_between_adjacent_walking_slopes():
+    from rimless.experiments.report import speed_jumps
+
+    x = np.round(np.arange(0.10, 0.30001, 0.01), 6)
+    v = 1.0 + 0.01 * np.arange(x.size)  # smooth: 0.01 m/s per grid step
+    cls = ["period-1"] * x.size
+    # a 2.5 % rise across a run of three failed slopes is no jump (no curve is there) ...
+    for i in (5, 6, 7):
+        cls[i] = "fell_back"
+    v[8:] += 0.025 * v[4]
+    # ... a +32 % rise between two adjacent walking slopes is
+    v[15:] += 0.32 * v[14]
+    jumps = [j for j in speed_jumps(_curve(x, v, cls), 4) if j["jump"]]
+    assert [round(j["slope"], 4) for j in jumps] == [0.245]
+    assert jumps[0]["rel"] == pytest.approx((v[15] - v[14]) / v[14], rel=1e-12)
+    # the same rise with one failure between: not adjacent walking slopes, no jump
+    cls[14] = "scuffing"
+    assert not [j for j in speed_jumps(_curve(x, v, cls), 4) if j["jump"]]
+
+
+def test_not_converged_never_counts_as_multi_periodic():
+    from rimless.experiments.report import claim_energy, claim_route, class_counts
+
+    lo = class_counts(["period-1", "not_converged", "not_converged", "fell_back"])
+    hi = class_counts(["period-1"] * 40)
+    assert lo["not_converged"] == 2 and lo["period>1"] == 0 and lo["failed"] == 1
+    c = claim_energy(lo, hi)
+    assert "period > 1" in c.criterion and "not converged" in c.criterion
+    lo2 = class_counts(["period-1", "period-2", "not_converged", "fell_back"])
+    assert claim_energy(lo2, hi).verdict != c.verdict
+    # Fig. 6: a diagram of period-1 and not-converged runs shows no multi-cycle gait
+    nc = class_counts(["period-1"] * 5 + ["not_converged"] * 5)
+    route = claim_route(nc, nc, 5.0, 2.5, [0.3], [0.01], [0.07], "none")
+    assert route.verdict == "not reproduced"
+
+
+def test_verdict_within_uncertainty_says_so():
+    from rimless.experiments.report import Check, claim_rd025
+
+    counts = {"period-1": 10, "period>1": 0, "aperiodic": 0, "not_converged": 0,
+              "too_short": 0, "failed": 0}
+    clear = claim_rd025([0.01, 0.03], [0.1, 0.2], counts)
+    assert clear.verdict == "reproduced" and clear.note == ""
+    close = claim_rd025([0.01, 0.05 - 1e-7], [0.1, 0.2], counts)
+    assert close.verdict == "reproduced"
+    assert "within its uncertainty" in close.note and "either way" in close.note
+    chk = Check("x", 1.0, 0.9, 0.05)
+    assert chk.passes and chk.decisive
+    assert not Check("x", 1.0, 0.9, 0.2).decisive
+
+
+def _period2_kw(**kw):
+    base = dict(cls_table="period-1", cls_low="period-2", c_table=5.0, c_low=2.5,
+                pd_values=[2.6969], mu_table=np.array([0.5, -0.3, -0.1]), summary="s")
+    return {**base, **kw}
+
+
+def _counts(**kw):
+    base = {"period-1": 0, "period>1": 0, "aperiodic": 0, "not_converged": 0,
+            "too_short": 0, "failed": 0}
+    return {**base, **kw}
+
+
+def _jumps(*slopes):
+    from rimless.experiments.report import Check
+
+    return [{"slope": s, "lo": s - 0.0005, "hi": s + 0.0005, "rel": 0.3, "jump": True,
+             "check": Check("c", 1.0, 0.1, 1e-6)} for s in slopes]
+
+
+CLAIM_CASES = [  # (claim function, data giving one verdict, the same data changed)
+    ("claim_period1", dict(cls="period-1", summary="s", multipliers=[0.4, 0.3]),
+     dict(cls="period-2", summary="s", multipliers=[0.4, 0.3])),
+    ("claim_period1", dict(cls="period-1", summary="s", multipliers=[0.4, 0.3]),
+     dict(cls="period-1", summary="s", multipliers=[1.2, 0.3])),
+    ("claim_mapping", dict(n_off=0, n_steps=100), dict(n_off=3, n_steps=100)),
+    ("claim_radius", dict(r_lo=0.040, r_hi=0.044, rd=0.045, nf_min=1.0, r_unc=1e-6,
+                          f_unc=1e-5),
+     dict(r_lo=0.040, r_hi=0.0453, rd=0.045, nf_min=-0.8, r_unc=1e-6, f_unc=1e-5)),
+    ("claim_period2", _period2_kw(), _period2_kw(cls_table="period-2")),
+    ("claim_period2", _period2_kw(), _period2_kw(pd_values=[])),
+    ("claim_energy", dict(lo=_counts(**{"period-1": 10, "period>1": 5}),
+                          hi=_counts(**{"period-1": 40})),
+     dict(lo=_counts(**{"period-1": 10, "not_converged": 5}), hi=_counts(**{"period-1": 40}))),
+    ("claim_rd025", dict(spreads=[0.01, 0.02], slopes=[0.1, 0.2], counts=_counts()),
+     dict(spreads=[0.01, 0.2], slopes=[0.1, 0.2], counts=_counts())),
+    ("claim_rd035", dict(jumps={300.0: _jumps(0.26), 500.0: _jumps(0.28)},
+                         counts_low=_counts(), step=0.001),
+     dict(jumps={300.0: _jumps(0.29), 500.0: _jumps(0.27)}, counts_low=_counts(),
+          step=0.001)),
+    ("claim_rd045", dict(jumps={300.0: _jumps(0.24), 500.0: _jumps(0.26)}, n_have_035=1,
+                         counts_low=_counts(**{"period>1": 30}), counts_low025=_counts(),
+                         step=0.001),
+     dict(jumps={300.0: _jumps(0.24), 500.0: []}, n_have_035=1,
+          counts_low=_counts(**{"not_converged": 30}), counts_low025=_counts(), step=0.001)),
+    ("claim_route", dict(counts_table=_counts(**{"period-1": 5}),
+                         counts_low=_counts(**{"period-1": 5, "period>1": 3}), c_table=5.0,
+                         c_low=2.5, lyap=[0.4], lyap_unc=[0.01], lyap_slopes=[0.07], bifs=""),
+     dict(counts_table=_counts(**{"period-1": 5}),
+          counts_low=_counts(**{"period-1": 5, "period>1": 3}), c_table=5.0, c_low=2.5,
+          lyap=[-0.2], lyap_unc=[0.01], lyap_slopes=[0.07], bifs="")),
+    ("claim_t1t2", dict(dt_table=[0.001, 0.002], T_table=[0.2, 0.2], boundary_share=0.0,
+                        dt_low=[], T_low=[], c_table=5.0, c_low=2.5),
+     dict(dt_table=[0.03, 0.03], T_table=[0.2, 0.2], boundary_share=0.0, dt_low=[],
+          T_low=[], c_table=5.0, c_low=2.5)),
+    # the potential-energy-peak verdict (hand-written "partly" before): from the data now
+    ("claim_pe_peak", dict(dpe_table=[0.004, 0.006], T_table=[0.2, 0.2], dpe_low=[],
+                           T_low=[], c_table=5.0, c_low=2.5),
+     dict(dpe_table=[0.02, 0.02], T_table=[0.2, 0.2], dpe_low=[], T_low=[], c_table=5.0,
+          c_low=2.5)),
+    ("claim_pe_peak", dict(dpe_table=[0.02, 0.02], T_table=[0.2, 0.2], dpe_low=[], T_low=[],
+                           c_table=5.0, c_low=2.5),
+     dict(dpe_table=[0.05, 0.06], T_table=[0.2, 0.2], dpe_low=[], T_low=[], c_table=5.0,
+          c_low=2.5)),
+]
+
+
+@pytest.mark.parametrize("name,a,b", CLAIM_CASES,
+                         ids=[f"{c[0]}-{i}" for i, c in enumerate(CLAIM_CASES)])
+def test_every_verdict_follows_its_data(name, a, b):
+    from rimless.experiments import report
+
+    fn = getattr(report, name)
+    ca, cb = fn(**a), fn(**b)
+    assert ca.verdict in report.VERDICTS and cb.verdict in report.VERDICTS
+    assert ca.verdict != cb.verdict
+    assert ca.criterion and ca.criterion == cb.criterion  # the rule is printed, unchanged
+
+
+def test_report_prints_a_criterion_beside_every_verdict(paper_dir):
+    claims = json.loads((paper_dir / "claims.json").read_text())["claims"]
+    md = (paper_dir / "report.md").read_text()
+    assert "| criterion | verdict |" in md
+    for c in claims:
+        assert len(c["criterion"]) > 20 and c["criterion"][:40] in md
+    fig4, = [c["model"] for c in claims if c["claim"].startswith("At slope 0.13 rad")]
+    fig6, = [c["model"] for c in claims if c["claim"].startswith("At r_d = 0.045 m, k = 800")]
+    for text in (fig4, fig6):  # what the model gives at Table I's c and at c = 2.5
+        assert "c = 5" in text and "c = 2.5" in text
+    assert "period doubling at c = 2.69" in fig4
+    assert "Lyapunov" in fig6
+
+
+# ---- figure rules checkable from data ----------------------------------------------------------
+def _diagram(n_last=4):
+    rows = []
+    for i, (x, cls, sweep) in enumerate([(0.10, "fell_back", "forward"),
+                                         (0.11, "period-1", "forward"),
+                                         (0.12, "period-2", "forward"),
+                                         (0.13, "period-8", "forward"),
+                                         (0.14, "aperiodic", "forward"),
+                                         (0.15, "scuffing", "forward"),
+                                         (0.12, "period-1", "backward"),
+                                         (0.15, "scuffing", "backward")]):
+        r = {"slope": x, "class": cls, "sweep": sweep,
+             "status": cls if not cls.startswith(("period", "aperiodic")) else "ok"}
+        for j in range(n_last):
+            ok = r["status"] == "ok"
+            r[f"th1dot_plus_{j}"] = 4.0 + i * 0.1 + 0.01 * j if ok else np.nan
+            r[f"step_period_{j}"] = 0.2 + 0.001 * j if ok else np.nan
+        rows.append(r)
+    return pd.DataFrame(rows)
+
+
+def test_bifurcation_failures_only_in_the_strip():
+    import matplotlib.colors as mc
+
+    from rimless.plots import _FAIL_COLOR, period_color, plot_bifurcation
+
+    df = _diagram()
+    fig, axes = plot_bifurcation(df, "slope", n_last=4)
+    strip = [a for a in fig.axes if a not in list(axes)]
+    assert len(strip) == 1
+    failed = {0.10, 0.15}
+    for ax in axes:
+        for line in ax.get_lines():
+            assert not failed & {round(float(v), 6) for v in line.get_xdata()}
+            assert np.isfinite(np.asarray(line.get_ydata(), float)).all()
+    marked = {round(float(v), 6) for ln in strip[0].get_lines() for v in ln.get_xdata()}
+    assert marked == failed
+    assert {t.get_text() for t in strip[0].get_yticklabels()} == {"fell back", "scuffing"}
+    shapes = {ln.get_marker() for ln in strip[0].get_lines()}
+    assert len(shapes) == 2  # one marker per failure status
+    # period classes: eight distinct colours, none the failures' colour
+    cols = [mc.to_hex(period_color(p)) for p in range(1, 9)]
+    assert len(set(cols)) == 8 and mc.to_hex(_FAIL_COLOR) not in cols
+    # backward sweeps hollow, forward filled
+    back = [ln for ln in axes[0].get_lines() if "(backward)" in ln.get_label()]
+    fwd = [ln for ln in axes[0].get_lines() if "(forward)" in ln.get_label()]
+    assert back and fwd
+    assert all(ln.get_markerfacecolor() == "none" for ln in back)
+    assert all(ln.get_markerfacecolor() != "none" for ln in fwd)
+    import matplotlib.pyplot as plt
+    plt.close(fig)
+
+
+def _store(ks=(300.0, 800.0), slopes=(0.1, 0.11, 0.12, 0.13, 0.14, 0.15, 0.16)):
+    import xarray as xr
+
+    from rimless.status import Status
+
+    codes = [s.value for s in Status]
+    st = np.zeros((len(ks), len(slopes)), dtype=np.int8)
+    per = np.ones_like(st, dtype=np.int16)
+    per[0, 2] = 2
+    per[1, 3] = 0
+    st[1, 0] = codes.index("fell_back")
+    spd = np.full(st.shape, 1.0)
+    return xr.Dataset({"status": (("k", "slope"), st), "period": (("k", "slope"), per),
+                       "step_speed_mean": (("k", "slope"), spd)},
+                      coords={"k": list(ks), "slope": list(slopes)},
+                      attrs={"status_codes": json.dumps(codes)})
+
+
+def test_sweep_maps_categorical_axes_colours_and_legend():
+    import matplotlib.colors as mc
+    import matplotlib.pyplot as plt
+
+    from rimless.plots import plot_sweep_maps
+
+    fig = plot_sweep_maps(_store(), "slope", "k")
+    ax = fig.axes[0]
+    # two k values: two equal categorical cells, labelled with the values
+    assert list(ax.get_yticks()) == [0.0, 1.0]
+    assert [t.get_text() for t in ax.get_yticklabels()] == ["300", "800"]
+    assert ax.get_ylim()[1] - ax.get_ylim()[0] == pytest.approx(2.0)
+    names = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert names == ["period-1", "period-2", "no period", "fell back"]
+    faces = {n: mc.to_hex(p.get_facecolor()) for n, p in
+             zip(names, ax.get_legend().get_patches())}
+    assert faces["period-1"] != faces["period-2"]
+    assert len(set(faces.values())) == 4
+    plt.close(fig)
+
+
+def test_sweep_maps_select_exactly():
+    from rimless import ParameterError
+    from rimless.plots import plot_sweep_maps
+
+    ds = _store(ks=(300.0, 500.0, 800.0)).expand_dims(c=[2.5, 5.0])
+    import matplotlib.pyplot as plt
+    plt.close(plot_sweep_maps(ds, "slope", "k", {"c": 5.0}))
+    with pytest.raises(ParameterError, match="2.5, 5"):
+        plot_sweep_maps(ds, "slope", "k", {"c": 3.5})
+
+
+def test_phase_portrait_draws_impacts_dashed_not_as_flow():
+    import matplotlib.pyplot as plt
+
+    from rimless.experiments.paper import phase_portrait
+
+    df = pd.DataFrame({"step": [0, 0, 0, 1, 1, 1, 2, 2],
+                       "th1": [0.5, 0.0, 0.3, -0.2, 0.1, 0.3, -0.2, 0.0],
+                       "th1dot": [3.0, 2.5, 3.5, 4.0, 3.1, 3.5, 4.0, 3.0]})
+    fig, ax = plt.subplots()
+    phase_portrait(ax, df)
+    flow, jump = ax.get_lines()
+    fx = np.asarray(flow.get_xdata(), float)
+    # the flow breaks at each impact: no segment joins the end of a step to the next start
+    runs = np.split(fx, np.flatnonzero(np.isnan(fx)))
+    assert len(runs) == 3
+    assert jump.get_linestyle() == "--"
+    jx = np.asarray(jump.get_xdata(), float)
+    assert list(jx[np.isfinite(jx)]) == [0.3, -0.2, 0.3, -0.2]
+    plt.close(fig)
+
+
+def test_branch_labels_merge_where_they_would_overlap():
+    import matplotlib.pyplot as plt
+
+    from rimless.gait import Branch
+    from rimless.gait.continuation import Bifurcation, BranchPoint
+    from rimless.plots import plot_branch
+
+    def branch(x0, x1, folds):
+        b = Branch("slope", 1)
+        for x in np.linspace(x0, x1, 20):
+            b.points.append(BranchPoint(x, np.array([0.0, 3 + 10 * x, 0.0]),
+                                        np.array([0.5, 0.1, 0.1]), 1))
+        b.bifurcations += [Bifurcation("fold", f, np.array([0.0, 3 + 10 * f, 0.0]),
+                                       np.array([1.0]), 1) for f in folds]
+        return b
+    down = branch(0.06, 0.2, [0.0652, 0.0679, 0.0736])  # three close together
+    up = branch(0.2, 0.35, [0.0744, 0.30])  # a fourth close one on the other branch
+    fig, ax = plt.subplots()
+    plot_branch([down, up], ax=ax)
+    texts = sorted(t.get_text() for t in ax.texts)
+    assert texts == ["4 folds 0.0652-0.0744", "fold 0.3"]
+    plt.close(fig)
+
+
+# ---- options pass through ----------------------------------------------------------------------
+def test_run_options_reach_every_simulation():
+    """A step budget of 5 (SolverOptions.max_steps) is visible in every stage's runs."""
+    from rimless import PeriodOptions, SolverOptions
+    from rimless.experiments import paper
+
+    run = paper.RunOptions(period=PeriodOptions(transient=0.0),
+                           solver=SolverOptions(max_steps=5))
+    cfg = paper.PaperConfig(quick=True, slope_min=0.18, slope_max=0.19, rds=(0.045,),
+                            ks=(800.0,), lyap_window=(0.18, 0.18))
+    res, df = paper.gait_data(0.18, cfg, run)
+    assert res.steps.n == 5 and df.t.min() < 1.0  # transient 0 s: data from the start
+    assert (paper.sweep_data(cfg, False, run).n_steps == 5).all()
+    assert (paper.diagram_low_c(cfg, False, run).n_steps == 5).all()
+    assert (paper.lyapunov_scan(cfg, False, run).n_steps == 5).all()
+    sweep = paper.sweep_data(cfg, False, run)
+    for d in paper.feasibility(cfg, sweep, False, run):
+        assert (d.n_steps <= 5).all()
+    assert (paper.sensitivity(cfg, run).n_steps == 5).all()
+    import inspect
+    sig = inspect.signature(paper.run_paper)
+    assert sig.parameters["period"].kind is inspect.Parameter.KEYWORD_ONLY
+    assert sig.parameters["solver"].kind is inspect.Parameter.KEYWORD_ONLY

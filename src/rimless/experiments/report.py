@@ -1,7 +1,11 @@
 """The claims report: every claim of the paper's Sections III-A to III-C against the model.
 
-Verdicts are computed from the data with the criteria written next to them; nothing is
-edited by hand. The same blocks are rendered to Markdown (``report.md``) and to one
+Every verdict is computed from the data by the criterion printed beside it; none is written
+by hand. A verdict that rests on a comparison whose margin is smaller than the uncertainty
+of the measured value says so (the uncertainty is estimated per comparison: the slope grid
+step for locations, the classifier and solver tolerances for periodic values, the sampling
+error for averages and counts). ``not_converged`` runs never count as the paper's
+multi-periodic gaits. The same blocks are rendered to Markdown (``report.md``) and to one
 self-contained HTML page (``report.html``, figures embedded as base64 PNG).
 """
 
@@ -15,7 +19,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["write_report"]
+__all__ = ["write_report", "Claim", "Check", "class_counts", "speed_jumps"]
+
+VERDICTS = ("reproduced", "partly", "not reproduced")
 
 
 @dataclass
@@ -23,233 +29,550 @@ class Claim:
     section: str
     claim: str
     model: str
-    verdict: str  # reproduced | partly | not reproduced
+    criterion: str
+    verdict: str  # one of VERDICTS
     figure: str
+    note: str = ""  # set when the verdict hangs on a margin smaller than its uncertainty
 
 
-def _speed_jumps(sub):
-    """Slopes where the mean step speed jumps: a change between neighbouring slopes larger
-    than 5 times the median change (a 'discontinuity' of Fig. 5)."""
-    sub = sub[sub["class"].str.startswith("period-") | (sub["class"] == "none")]
-    sub = sub[np.isfinite(sub.step_speed_mean)].sort_values("slope")
-    v = sub.step_speed_mean.to_numpy()
-    x = sub.slope.to_numpy()
-    d = np.diff(v)  # between neighbouring walking gaits (failures skipped)
-    if d.size < 3:
+def _g(v: float, unit: str = "") -> str:
+    return ("nan" if not np.isfinite(v) else f"{v:.4g}") + unit
+
+
+@dataclass(frozen=True)
+class Check:
+    """One comparison a verdict rests on: ``value`` above (or below) ``threshold``, with
+    the uncertainty of ``value``. Not decisive when the margin is within the uncertainty."""
+
+    what: str
+    value: float
+    threshold: float
+    uncertainty: float
+    above: bool = True
+    unit: str = ""
+
+    @property
+    def passes(self) -> bool:
+        if not np.isfinite(self.value):
+            return False
+        return self.value > self.threshold if self.above else self.value < self.threshold
+
+    @property
+    def decisive(self) -> bool:
+        return not np.isfinite(self.value) or abs(self.value - self.threshold) > self.uncertainty
+
+    def note(self) -> str:
+        return (f"{self.what} {_g(self.value, self.unit)} against {_g(self.threshold, self.unit)}"
+                f": the margin {_g(abs(self.value - self.threshold), self.unit)} is within its "
+                f"uncertainty {_g(self.uncertainty, self.unit)}, so this verdict could go "
+                "either way")
+
+
+def _notes(*checks: Check) -> str:
+    return "; ".join(c.note() for c in checks if not c.decisive)
+
+
+# ---- classes ---------------------------------------------------------------------------------
+def class_counts(classes) -> dict[str, int]:
+    """Counts of a ``class`` column: ``period-1``, ``period>1``, ``aperiodic`` (walking,
+    settled, no period), ``not_converged``, ``too_short`` and ``failed`` (any status)."""
+    from ..plots import class_kind
+
+    out = dict.fromkeys(("period-1", "period>1", "aperiodic", "not_converged", "too_short",
+                         "failed"), 0)
+    for c in classes:
+        kind = class_kind(c)
+        if kind == "period":
+            out["period-1" if c == "period-1" else "period>1"] += 1
+        elif kind == "failed":
+            out["failed"] += 1
+        else:
+            out["aperiodic" if c == "none" else c] += 1
+    return out
+
+
+def _fmt_classes(d: dict[str, int]) -> str:
+    txt = (f"{d['period-1']} period-1, {d['period>1']} longer periods, "
+           f"{d['aperiodic']} aperiodic")
+    for k in ("not_converged", "too_short"):
+        if d[k]:
+            txt += f", {d[k]} {k.replace('_', ' ')}"
+    return txt + f", {d['failed']} fell or failed"
+
+
+def _multi(d: dict[str, int]) -> int:
+    """The paper's multi-periodic gaits: periods > 1 only (never not_converged)."""
+    return d["period>1"]
+
+
+# ---- speed jumps (Fig. 5) --------------------------------------------------------------------
+def _mean_speed(df, n_last: int) -> tuple[np.ndarray, np.ndarray]:
+    """Mean step speed per row and its uncertainty: over the period for periodic gaits
+    (uncertainty: the classifier's tolerance, 1e-6 relative), over the last steps for the
+    others (uncertainty: their standard error)."""
+    from ..plots import class_kind
+
+    cols = [f"step_speed_{j}" for j in range(n_last) if f"step_speed_{j}" in df]
+    last = df[cols].to_numpy(dtype=float) if cols else np.full((len(df), 1), np.nan)
+    periodic = np.array([class_kind(c) == "period" for c in df["class"]])
+    mean = np.where(periodic, df["step_speed_mean"].to_numpy(dtype=float),
+                    np.nanmean(np.where(np.isfinite(last), last, np.nan), axis=1)
+                    if last.size else np.nan)
+    n = np.maximum(np.isfinite(last).sum(axis=1), 1)
+    se = np.nanstd(last, axis=1) / np.sqrt(n)
+    unc = np.where(periodic, 1e-6 * np.abs(mean), se)
+    return mean, unc
+
+
+def speed_jumps(sub, n_last: int, factor: float = 5.0) -> list[dict]:
+    """Upward jumps of the mean step speed along one (r_d, k) curve of Fig. 5: a change
+    between two ADJACENT slopes of the grid, both walking, larger than ``factor`` times the
+    median |change| between adjacent walking slopes. A change across failed slopes is not
+    a jump (the curve is not there). Returns per jump: ``slope`` (the midpoint), ``lo``,
+    ``hi``, ``rel`` (relative change), ``check`` (the change against the threshold)."""
+    from ..plots import class_kind
+
+    sub = sub.sort_values("slope")
+    x = sub.slope.to_numpy(dtype=float)
+    walk = np.array([class_kind(c) != "failed" for c in sub["class"]])
+    v, u = _mean_speed(sub, n_last)
+    walk &= np.isfinite(v)
+    pair = walk[:-1] & walk[1:]
+    d = np.diff(v)
+    if pair.sum() < 3:
         return []
-    thr = 5 * np.median(np.abs(d))
-    # upward jumps only: the paper's discontinuities are where "the speed increases"
-    return [float(0.5 * (a + b)) for a, b, dd in zip(x[:-1], x[1:], d) if dd > thr]
+    thr = factor * float(np.median(np.abs(d[pair])))
+    out = []
+    for i in np.flatnonzero(pair):
+        chk = Check(f"speed change {x[i]:g}-{x[i + 1]:g}", float(d[i]), thr,
+                    math.hypot(u[i], u[i + 1]), unit=" m/s")
+        if chk.passes or (d[i] > 0 and not chk.decisive):
+            out.append({"slope": float(0.5 * (x[i] + x[i + 1])), "lo": float(x[i]),
+                        "hi": float(x[i + 1]), "rel": float(d[i] / v[i]), "jump": chk.passes,
+                        "check": chk})
+    return out
 
 
-def _classes(df):
-    c = df["class"]
-    return {"period-1": int((c == "period-1").sum()),
-            "period>1": int(c.str.startswith("period-").sum() - (c == "period-1").sum()),
-            "aperiodic": int((c == "none").sum()),
-            "failed": int((~c.str.startswith("period-") & (c != "none")).sum())}
+def _jump_txt(js) -> str:
+    return ", ".join(f"{j['slope']:.4g} ({j['rel'] * 100:+.1f} %)" for j in js
+                     if j["jump"]) or "none"
 
 
-def _fmt_classes(d):
-    return (f"{d['period-1']} period-1, {d['period>1']} longer periods, "
-            f"{d['aperiodic']} aperiodic, {d['failed']} fell or failed")
+# ---- the claims, each a function of its data -------------------------------------------------
+# Uncertainty of a Floquet multiplier: the fourth-order finite differences of the step map
+# integrated to 1e-10 (gait.orbits.FD_STEP), about 1e-6.
+MU_UNC = 1e-6
 
 
-def build_claims(cfg, gaits, orbits, sweep, df6, cont, brc):
-    claims: list[Claim] = []
-    g18, g13 = gaits[0.18], gaits[0.13]
-    s18, s13 = g18.steps, g13.steps
-    p = g18.params
-    claims.append(Claim(
+def _verdict(full: bool, some: bool) -> str:
+    return "reproduced" if full else ("partly" if some else "not reproduced")
+
+
+def claim_period1(cls: str, summary: str, multipliers) -> Claim:
+    mu = np.abs(np.asarray(multipliers))
+    rho = float(mu.max()) if mu.size else math.nan
+    stable = Check("largest |multiplier|", rho, 1.0, MU_UNC, above=False)
+    return Claim(
         "III-A", "At slope 0.18 rad a period-1 gait emerges (Fig. 3).",
-        f"period {g18.period}; th1dot+ = {s18.th1dot_plus[-1]:.6f} rad/s, step period "
-        f"{g18.last_period_mean('step_period'):.6f} s, speed "
-        f"{g18.last_period_mean('step_speed'):.6f} m/s; Floquet multipliers "
-        + ", ".join(f"{abs(m):.4f}" for m in orbits[0.18].multipliers) + " (moduli)",
-        "reproduced" if g18.period == 1 else "not reproduced", "fig3_gait_slope018"))
-    claims.append(Claim(
+        f"{cls}; {summary}; Floquet multipliers "
+        + ", ".join(f"{m:.4f}" for m in mu) + " (moduli)",
+        "reproduced when the brute-force run is period-1 and the Newton orbit from its last "
+        "state has every |multiplier| < 1; partly when only one holds",
+        _verdict(cls == "period-1" and stable.passes, cls == "period-1" or stable.passes),
+        "fig3_gait_slope018", _notes(stable))
+
+
+def claim_mapping(n_off: int, n_steps: int) -> Claim:
+    return Claim(
         "III-A", "The actual radius-ankle-angle mapping strictly follows the designed one "
         "(Fig. 3a).",
-        "true by construction: the radius is the function of the ankle angle (Eq. 4); "
-        + ("the ankle stays on the linear piece" if not s18.off_linear.any() else
-           "but the ankle leaves the linear piece in some steps (the clamped radius)"),
-        "reproduced" if not s18.off_linear.any() else "partly", "fig3_gait_slope018"))
-    r_lo, r_hi = float(s18.r_min[-1]), float(s18.r_max[-1])
-    above = r_hi > p.rd
-    claims.append(Claim(
+        "the radius is the function of the ankle angle by construction (Eq. 4); "
+        f"{n_off} of {n_steps} steps leave its linear piece (the clamped radius)",
+        "reproduced when no step leaves the linear piece 0 < theta <= pi, else partly",
+        "reproduced" if n_off == 0 else "partly", "fig3_gait_slope018")
+
+
+def claim_radius(r_lo: float, r_hi: float, rd: float, nf_min: float, r_unc: float,
+                 f_unc: float) -> Claim:
+    osc = Check("radius range", r_hi - r_lo, 0.0, r_unc, unit=" m")
+    below = Check("largest radius minus r_d", r_hi - rd, 0.0, r_unc, above=False, unit=" m")
+    push = Check("smallest normal force", nf_min, 0.0, f_unc, unit=" N")
+    return Claim(
         "III-A", "The radius does not settle at r_d but oscillates, in a range smaller than "
         "r_d, because the ground pushes the foot up.",
-        f"r in [{r_lo * 1e3:.3f}, {r_hi * 1e3:.3f}] mm against r_d = {p.rd * 1e3:g} mm: it "
-        "oscillates and is mostly below r_d" + (", but exceeds it briefly" if above else "")
-        + f"; the normal force reaches {s18.normal_force_min[-1]:.3f} N"
-        + (", i.e. the ground pulls on the foot for part of the stance"
-           if s18.normal_force_min[-1] < 0 else " (the ground only pushes)"),
-        "partly" if above or s18.normal_force_min[-1] < 0 else "reproduced",
-        "fig3_gait_slope018"))
-    o13 = orbits[0.13]
-    pds = [b for b in brc.bifurcations if b.type == "period-doubling"]
-    pd_txt = f"c = {pds[0].value:.4f} N s/m" if pds else "not found in c in [1, 5]"
-    mu = o13.multipliers
-    real = bool(np.all(np.abs(mu.imag) < 1e-9))
-    dist = float(np.min(np.abs(mu + 1))) if mu.size else math.nan
+        f"r in [{r_lo * 1e3:.3f}, {r_hi * 1e3:.3f}] mm against r_d = {rd * 1e3:g} mm; the "
+        f"normal force reaches {nf_min:.3f} N"
+        + (" (the ground pulls on the foot for part of the stance)" if nf_min < 0 else ""),
+        "three parts: r oscillates (max - min > 0), max r < r_d, normal force > 0 throughout; "
+        "reproduced when all hold, partly when r oscillates (the claim's core) but not all "
+        "hold",
+        _verdict(osc.passes and below.passes and push.passes, osc.passes),
+        "fig3_gait_slope018", _notes(osc, below, push))
+
+
+def claim_period2(cls_table: str, cls_low: str, c_table: float, c_low: float,
+                  pd_values, mu_table, summary: str) -> Claim:
+    mu = np.asarray(mu_table)
+    flip = float(np.min(np.abs(mu + 1))) if mu.size else math.nan
+    pds = sorted(float(v) for v in pd_values)
+    inside = [v for v in pds if c_low < v < c_table]
+    pd_chk = (Check("period-doubling c", inside[0], c_table, 1e-6 * c_table, above=False,
+                    unit=" N s/m") if inside else None)
+    at_table = cls_table == "period-2"
+    at_low = cls_low == "period-2" and bool(inside)
     mu_txt = ", ".join(f"{m.real:.4f}" if abs(m.imag) < 1e-9 else f"{m.real:.4f}{m.imag:+.4f}j"
                        for m in mu)
-    claims.append(Claim(
+    return Claim(
         "III-A", "At slope 0.13 rad a period-2 gait emerges (Fig. 4).",
-        f"period {g13.period} (th1dot+ = {s13.th1dot_plus[-1]:.6f} rad/s, step period "
-        f"{g13.last_period_mean('step_period'):.6f} s, speed "
-        f"{g13.last_period_mean('step_speed'):.6f} m/s); the period-{o13.period} orbit is "
-        f"{'stable' if o13.stable else 'unstable'} with {'real ' if real else ''}multipliers "
-        f"{mu_txt} (nearest to -1 at distance {dist:.3f}). Continuing in the damping c, the "
-        f"period-1 orbit doubles at {pd_txt} (Fig. 8); with Table I's c = 5 the model is "
-        + (f"period-{g13.period}" if g13.period else "aperiodic"),
-        "reproduced" if g13.period == 2 else "not reproduced", "fig4_gait_slope013"))
-    t1 = sweep[(sweep.rd == 0.045) & (sweep.k == 500.0)]
-    lo = _classes(t1[t1.slope < 0.18])
-    hi = _classes(t1[t1.slope >= 0.18])
-    frac = lambda d: d["period-1"] / max(1, sum(d.values()))  # noqa: E731
-    claims.append(Claim(
+        f"c = {c_table:g} (Table I): {cls_table}, {summary}; multipliers {mu_txt} (nearest "
+        f"to -1 at distance {flip:.3f}). c = {c_low:g}: {cls_low}. Continuing the period-1 "
+        "orbit in c from Table I: period doubling at "
+        + (", ".join(f"c = {v:.6f} N s/m" for v in pds) if pds else "none found"),
+        f"reproduced when the gait at Table I's c = {c_table:g} is period-2; partly when it "
+        f"is period-2 only at c = {c_low:g}, below a period doubling the continuation finds "
+        "between the two (the model has the gait at a lower damping); else not reproduced",
+        _verdict(at_table, at_low), "fig4_gait_slope013",
+        _notes(*([pd_chk] if pd_chk and not at_table else [])))
+
+
+def _share_check(what: str, hi: dict, lo: dict) -> Check:
+    """Share of period-1 above minus below, with the binomial standard error."""
+    n_hi, n_lo = max(1, sum(hi.values())), max(1, sum(lo.values()))
+    p_hi, p_lo = hi["period-1"] / n_hi, lo["period-1"] / n_lo
+    se = math.sqrt(p_hi * (1 - p_hi) / n_hi + p_lo * (1 - p_lo) / n_lo)
+    return Check(what, p_hi - p_lo, 0.0, se)
+
+
+def claim_energy(lo: dict, hi: dict, split: float = 0.18) -> Claim:
+    share = _share_check(f"period-1 share at slopes >= {split:g} minus below", hi, lo)
+    multi = _multi(lo) > 0
+    return Claim(
         "III-A", "Larger slopes (more energy) make the compliant gait converge; smaller ones "
         "lead to multi-periodic gaits.",
-        f"Table I (r_d 0.045, k 500) along the Fig. 5 sweep: slopes < 0.18: {_fmt_classes(lo)}; "
-        f"slopes >= 0.18: {_fmt_classes(hi)}",
-        "reproduced" if frac(hi) > frac(lo) and lo["period>1"] + lo["aperiodic"] > 0
-        else ("partly" if frac(hi) > frac(lo) else "not reproduced"), "fig5_slope_sweep"))
-    # III-B
-    rd25 = sweep[sweep.rd == 0.025]
-    piv = rd25.pivot_table(index="slope", columns="k", values="step_period_mean")
-    allper = rd25.groupby("slope")["class"].apply(lambda c: (c == "period-1").all())
-    piv = piv[allper.reindex(piv.index).fillna(False).to_numpy()]
-    rel = ((piv.max(axis=1) - piv.min(axis=1)) / piv.mean(axis=1)).to_numpy()
-    spread_med = float(np.nanmedian(rel)) if len(piv) else math.nan
-    spread_max = float(np.nanmax(rel)) if len(piv) else math.nan
-    worst = float(piv.index[int(np.nanargmax(rel))]) if len(piv) else math.nan
-    c25 = _classes(rd25)
-    claims.append(Claim(
+        f"Table I (r_d 0.045, k 500) along the Fig. 5 sweep: slopes < {split:g}: "
+        f"{_fmt_classes(lo)}; slopes >= {split:g}: {_fmt_classes(hi)}",
+        f"two parts: the period-1 share is larger at slopes >= {split:g} than below (by "
+        "more than its binomial standard error), and some gait below has a period > 1 "
+        "(aperiodic and not converged runs do not count); reproduced when both hold, partly "
+        "when one does",
+        _verdict(share.passes and share.decisive and multi,
+                 (share.passes and share.decisive) or multi),
+        "fig5_slope_sweep", _notes(share))
+
+
+def claim_rd025(spreads, slopes, counts: dict, tol: float = 1e-6) -> Claim:
+    rel = np.asarray(spreads, dtype=float)
+    have = rel.size > 0 and np.isfinite(rel).any()
+    med = float(np.nanmedian(rel)) if have else math.nan
+    top = float(np.nanmax(rel)) if have else math.nan
+    worst = float(np.asarray(slopes)[int(np.nanargmax(rel))]) if have else math.nan
+    # the step periods of periodic gaits are repeated to the classifier's tolerance
+    c_max = Check("largest spread", top, 0.05, 2 * tol, above=False)
+    c_med = Check("median spread", med, 0.05, 2 * tol, above=False)
+    return Claim(
         "III-B", "r_d = 0.025 m: as the slope increases the gait tends to stability, and the "
         "stiffness k has almost no effect (Fig. 5a, b).",
-        f"{_fmt_classes(c25)} over all k; where all four k walk period-1 the step periods "
-        f"differ between k by {spread_med * 100:.2f} % (median over slopes), at most "
-        f"{spread_max * 100:.1f} % (at slope {worst:g}, the slowest gaits)",
-        "reproduced" if spread_max < 0.05 else ("partly" if spread_med < 0.05 else
-                                                "not reproduced"), "fig5_slope_sweep"))
-    n_have_035 = 0
-    for rd, letters in ((0.035, "c, d"), (0.045, "e, f")):
-        sub = sweep[sweep.rd == rd]
-        jumps = {k: _speed_jumps(sub[sub.k == k]) for k in cfg.ks}
-        # r_d 0.035: the paper says "greater than 0.25 rad"; r_d 0.045: "high slopes",
-        # read here as slopes >= 0.2
-        lim = 0.25 if rd == 0.035 else 0.2
-        high = {k: [j for j in v if j >= lim] for k, v in jumps.items()}
-        first = {k: (min(v) if v else None) for k, v in high.items()}
-        txt = "; ".join(f"k {k:g}: " + (", ".join(f"{j:.3f}" for j in v[:4]) if v else "none")
-                        for k, v in high.items())
-        have = [k for k in cfg.ks if first[k] is not None]
-        ordered = len(have) >= 2 and all(
-            first[a] <= first[b] for a, b in zip(sorted(have), sorted(have)[1:]))
-        claim = (f"r_d = {rd} m: discontinuities appear at high slopes (> 0.25 rad) with "
-                 "higher speeds, earlier for smaller k" if rd == 0.035 else
-                 f"r_d = {rd} m: the high-slope discontinuities are more pronounced, with "
-                 "higher speeds; at low slopes nonlinear phenomena and bifurcations are "
-                 "stronger")
-        cls = _classes(sub[sub.slope < 0.15])
-        every = "; ".join(f"k {k:g}: " + (", ".join(f"{j:.3f}" for j in v[:5]) or "none")
-                          for k, v in jumps.items())
-        model = (f"upward jumps of the speed (> 5x the median change between neighbouring "
-                 f"walking gaits) at slopes >= {lim:g}: {txt}. All jumps: {every}. "
-                 f"Low slopes (< 0.15): {_fmt_classes(cls)}")
-        if rd == 0.035:  # jumps above 0.25 for every k, earlier for smaller k
-            verdict = ("reproduced" if len(have) == len(cfg.ks) and ordered else
-                       "partly" if have else "not reproduced")
-            n_have_035 = len(have)
-        else:  # more k with high-slope jumps than at r_d 0.035, and more non-period-1
-            # gaits at low slopes than r_d 0.025 has
-            low25 = _classes(sweep[(sweep.rd == 0.025) & (sweep.slope < 0.15)])
-            richer = (cls["period>1"] + cls["aperiodic"]) > (low25["period>1"]
-                                                             + low25["aperiodic"])
-            # "more pronounced": at least half of the k show them, and more than at 0.035
-            more_jumps = len(have) >= max(1, len(cfg.ks) // 2) and len(have) > n_have_035
-            verdict = ("reproduced" if richer and more_jumps else
-                       "partly" if richer or more_jumps else "not reproduced")
-            model += (f"; r_d 0.025 at low slopes: {_fmt_classes(low25)}; k with high-slope "
-                      f"jumps: {len(have)} here, {n_have_035} at r_d 0.035")
-        claims.append(Claim("III-B", claim + f" (Fig. 5{letters}).", model, verdict,
-                            "fig5_slope_sweep"))
-    # III-C
-    c6 = _classes(df6)
-    route = c6["period-1"] > 0 and c6["period>1"] > 0 and c6["aperiodic"] > 0
-    claims.append(Claim(
-        "III-C", f"At r_d = {cfg.fig6_rd} m, k = {cfg.fig6_k:g} N/m the diagram against slope "
-        "shows single-cycle, multi-cycle, bifurcation and chaotic gaits (Fig. 6a).",
-        f"{_fmt_classes(c6)} over {len(df6)} slopes"
-        + "; continuation bifurcations: " + (", ".join(
-            f"{b.type} at {b.value:.4f}" for br in (cont[1], cont[2]) for b in br.bifurcations)
-            or "none"),
-        "reproduced" if route else ("partly" if c6["period>1"] or c6["aperiodic"] else
-                                    "not reproduced"), "fig6_bifurcation"))
-    per1 = df6[df6["class"] == "period-1"]
-    n = cfg.n_last
-    if len(per1):
-        dt = per1[f"t1_minus_t2_{n - 1}"].to_numpy()
-        T = per1[f"step_period_{n - 1}"].to_numpy()
-        rel = np.abs(dt) / T
-        med_abs, med_rel = float(np.nanmedian(np.abs(dt))), float(np.nanmedian(rel))
-        bnd = float(np.nanmean(per1[f"t2_boundary_{n - 1}"]))
-        model = (f"over the {len(per1)} period-1 slopes |t1 - t2| has median {med_abs * 1e3:.1f} ms, "
-                 f"{med_rel * 100:.1f} % of the step period (t2 on a step boundary in "
-                 f"{bnd * 100:.0f} % of them)")
-        verdict = "reproduced" if med_rel < 0.05 else ("partly" if med_rel < 0.15 else
-                                                         "not reproduced")
-    else:
-        model, verdict = "no period-1 gait in the sweep", "not reproduced"
-    claims.append(Claim("III-C", "For period-1 gaits t1 - t2 is almost 0 (Fig. 6b): the radius "
-                        "peaks when th1 crosses 0.", model, verdict, "fig6_bifurcation"))
-    tpe = df6[f"tpe_minus_t2_{n - 1}"] - df6[f"t1_minus_t2_{n - 1}"]
-    claims.append(Claim(
+        f"{_fmt_classes(counts)} over all k; where all four k walk period-1 the step periods "
+        f"differ between k by {med * 100:.2f} % (median over slopes), at most "
+        f"{top * 100:.1f} % (at slope {worst:g})",
+        "where every k walks period-1, the spread (max - min) / mean of the step period "
+        "between k is below 5 % at every slope (reproduced) or at the median slope (partly)",
+        _verdict(c_max.passes, c_med.passes), "fig5_slope_sweep",
+        _notes(c_max if c_med.passes else c_med))
+
+
+def _first_jumps(jumps: dict, lim: float, step: float):
+    """Per k, the jumps at slopes above ``lim`` and checks of their location against lim
+    (uncertainty: half a grid step, the jump lies between two grid slopes)."""
+    high, checks = {}, []
+    for k, js in jumps.items():
+        high[k] = [j for j in js if j["jump"] and j["slope"] > lim]
+        checks += [Check(f"jump slope (k {k:g})", j["slope"], lim, step / 2, unit=" rad")
+                   for j in js if j["jump"]]
+        checks += [j["check"] for j in js]
+    return high, checks
+
+
+def claim_rd035(jumps: dict, counts_low: dict, step: float, lim: float = 0.25) -> Claim:
+    high, checks = _first_jumps(jumps, lim, step)
+    have = [k for k in sorted(high) if high[k]]
+    first = {k: high[k][0]["slope"] for k in have}
+    order = [Check(f"first jump k {a:g} to k {b:g}", first[b] - first[a], 0.0, step,
+                   unit=" rad") for a, b in zip(have, have[1:])]
+    # "earlier for smaller k": the first jump does not move down as k grows
+    ordered = len(have) >= 2 and all(c.value >= 0 for c in order)
+    return Claim(
+        "III-B", f"r_d = 0.035 m: discontinuities appear at high slopes (> {lim:g} rad) with "
+        "higher speeds, earlier for smaller k (Fig. 5c, d).",
+        "upward speed jumps between adjacent walking slopes: "
+        + "; ".join(f"k {k:g}: {_jump_txt(js)}" for k, js in jumps.items())
+        + f". Low slopes (< 0.15): {_fmt_classes(counts_low)}",
+        f"a jump: an upward change of the mean speed between adjacent walking slopes of the "
+        f"grid larger than 5x the curve's median change; reproduced when every k has one "
+        f"above {lim:g} rad and the first comes no later for smaller k, partly when some k "
+        "has one",
+        _verdict(len(have) == len(jumps) and ordered, bool(have)), "fig5_slope_sweep",
+        _notes(*checks, *order))
+
+
+def claim_rd045(jumps: dict, n_have_035: int, counts_low: dict, counts_low025: dict,
+                step: float, lim: float = 0.2) -> Claim:
+    high, checks = _first_jumps(jumps, lim, step)
+    have = [k for k in sorted(high) if high[k]]
+    a = _multi(counts_low) + counts_low["aperiodic"]
+    b = _multi(counts_low025) + counts_low025["aperiodic"]
+    richer = Check("settled non-period-1 gaits at low slopes, r_d 0.045 minus 0.025", a - b,
+                   0.0, math.sqrt(a + b))  # Poisson error of the two counts
+    more_jumps = len(have) >= max(1, len(jumps) // 2) and len(have) > n_have_035
+    return Claim(
+        "III-B", "r_d = 0.045 m: the high-slope discontinuities are more pronounced, with "
+        "higher speeds; at low slopes nonlinear phenomena and bifurcations are stronger "
+        "(Fig. 5e, f).",
+        f"upward speed jumps between adjacent walking slopes at slopes > {lim:g}: "
+        + "; ".join(f"k {k:g}: {_jump_txt(high[k])}" for k in jumps)
+        + f" ({len(have)} k here, {n_have_035} at r_d 0.035). All jumps: "
+        + "; ".join(f"k {k:g}: {_jump_txt(js)}" for k, js in jumps.items())
+        + f". Low slopes (< 0.15): {_fmt_classes(counts_low)}; r_d 0.025 there: "
+        f"{_fmt_classes(counts_low025)}",
+        f"two parts: at least half of the k, and more than at r_d 0.035, have a jump above "
+        f"{lim:g} rad (adjacent slopes, as for r_d 0.035); and more settled gaits other than "
+        "period-1 (period > 1 or aperiodic; not converged never counts) at slopes < 0.15 "
+        "than r_d 0.025 has, by more than the counts' Poisson error; reproduced when both "
+        "hold, partly when one does",
+        _verdict(more_jumps and richer.passes and richer.decisive,
+                 more_jumps or (richer.passes and richer.decisive)),
+        "fig5_slope_sweep", _notes(*checks, richer))
+
+
+def claim_route(counts_table: dict, counts_low: dict, c_table: float, c_low: float,
+                lyap, lyap_unc, lyap_slopes, bifs: str) -> Claim:
+    lam = np.asarray(lyap, dtype=float)
+    unc = np.asarray(lyap_unc, dtype=float)
+    ok = np.isfinite(lam)
+    chaotic = [float(s) for s, l, u in zip(lyap_slopes, lam, unc) if np.isfinite(l) and l > u]
+    i = int(np.nanargmax(lam)) if ok.any() else None
+    top = (Check("largest Lyapunov exponent", float(lam[i]), 0.0, float(unc[i]))
+           if i is not None else None)
+
+    def route(d, chaos):
+        return d["period-1"] > 0 and _multi(d) > 0 and chaos
+
+    full_table = route(counts_table, counts_table["aperiodic"] > 0)
+    full_low = route(counts_low, bool(chaotic))
+    return Claim(
+        "III-C", "At r_d = 0.045 m, k = 800 N/m the diagram against slope shows single-cycle, "
+        "multi-cycle, bifurcation and chaotic gaits (Fig. 6a).",
+        f"c = {c_table:g} (Table I): {_fmt_classes(counts_table)}. c = {c_low:g}: "
+        f"{_fmt_classes(counts_low)}; largest Lyapunov exponent > 0 beyond its uncertainty "
+        f"at {len(chaotic)} of {int(ok.sum())} slopes of the window"
+        + (f" ({', '.join(f'{s:g}' for s in chaotic)})" if chaotic else "")
+        + (f", at most {lam[i]:.3f} per step" if i is not None else "")
+        + f". Continuation at c = {c_table:g}: {bifs}",
+        f"reproduced when the Table I diagram (c = {c_table:g}) holds period-1 gaits, gaits "
+        "of period > 1 and aperiodic gaits (not converged never counts); partly when that "
+        f"holds only at c = {c_low:g}, where chaos means a positive largest Lyapunov "
+        "exponent (beyond its uncertainty), or when the Table I diagram has some of them",
+        _verdict(full_table, full_low or _multi(counts_table) > 0
+                 or counts_table["aperiodic"] > 0),
+        "fig6_bifurcation", _notes(*([top] if top is not None and full_low is False
+                                     and not full_table else [])))
+
+
+def _phase_stats(dt, T):
+    rel = np.abs(np.asarray(dt, dtype=float)) / np.asarray(T, dtype=float)
+    if rel.size == 0 or not np.isfinite(rel).any():
+        return math.nan, math.nan
+    return float(np.nanmedian(np.abs(dt))), float(np.nanmedian(rel))
+
+
+def _graded(what: str, value: float, tol: float):
+    """below 5 % reproduced, below 15 % partly; the check of the threshold that decides."""
+    c5 = Check(what, value, 0.05, tol, above=False)
+    c15 = Check(what, value, 0.15, tol, above=False)
+    return _verdict(c5.passes, c15.passes), _notes(c5 if c15.passes else c15)
+
+
+def claim_t1t2(dt_table, T_table, boundary_share: float, dt_low, T_low, c_table: float,
+               c_low: float, tol: float = 1e-6) -> Claim:
+    med_abs, med_rel = _phase_stats(dt_table, T_table)
+    low_abs, low_rel = _phase_stats(dt_low, T_low)
+    # t1 and t2 are roots on the dense output: accurate to the solver's tolerance
+    verdict, note = _graded("median |t1 - t2| / step period", med_rel, tol)
+    model = (f"c = {c_table:g}: over {len(np.asarray(dt_table))} period-1 slopes |t1 - t2| has "
+             f"median {med_abs * 1e3:.1f} ms, {med_rel * 100:.1f} % of the step period (t2 on a "
+             f"step boundary in {boundary_share * 100:.0f} % of them). c = {c_low:g}: "
+             + (f"median {low_abs * 1e3:.1f} ms, {low_rel * 100:.1f} % over "
+                f"{len(np.asarray(dt_low))} period-1 slopes" if np.isfinite(low_rel)
+                else "no period-1 slope"))
+    if not np.isfinite(med_rel):
+        verdict, note = "not reproduced", ""
+    return Claim("III-C", "For period-1 gaits t1 - t2 is almost 0 (Fig. 6b): the radius "
+                 "peaks when th1 crosses 0.", model,
+                 f"at Table I's c = {c_table:g}, the median over period-1 slopes of "
+                 "|t1 - t2| / step period is below 5 % (reproduced) or 15 % (partly)",
+                 verdict, "fig6_bifurcation", note)
+
+
+def claim_pe_peak(dpe_table, T_table, dpe_low, T_low, c_table: float, c_low: float,
+                  tol: float = 1e-6) -> Claim:
+    d = np.asarray(dpe_table, dtype=float)
+    med = float(np.nanmedian(d)) if np.isfinite(d).any() else math.nan
+    _, rel = _phase_stats(d, T_table)
+    _, rel_low = _phase_stats(dpe_low, T_low)
+    verdict, note = _graded("median |t_pe - t1| / step period", rel, tol)
+    if not np.isfinite(rel):
+        verdict, note = "not reproduced", ""
+    return Claim(
         "III-C", "The potential-energy barrier of the rimless wheel peaks at th1 = 0.",
-        f"on the slope the true peak of the gravity potential comes "
-        f"{abs(np.nanmedian(tpe)) * 1e3:.1f} ms (median) "
-        f"{'after' if np.nanmedian(tpe) > 0 else 'before'} th1 = 0: the foot centre is off "
-        "the leg axis, the foot rolls and gravity is tilted, so t1 is a proxy for the "
-        "barrier, not its maximum",
-        "partly", "fig6_bifurcation"))
+        f"c = {c_table:g}: the true peak of the gravity potential comes {abs(med) * 1e3:.1f} ms "
+        f"(median) {'after' if med > 0 else 'before'} th1 = 0, {rel * 100:.1f} % of the step "
+        f"period (c = {c_low:g}: {rel_low * 100:.1f} %); the foot centre is off the leg axis, "
+        "the foot rolls and gravity is tilted, so t1 is a proxy for the barrier",
+        f"at Table I's c = {c_table:g}, the median over period-1 slopes of |t_pe - t1| / step "
+        "period is below 5 % (reproduced) or 15 % (partly)",
+        verdict, "fig6_bifurcation", note)
+
+
+# ---- from the run to the claims --------------------------------------------------------------
+def _summary(res) -> str:
+    return (f"th1dot+ = {res.steps.th1dot_plus[-1]:.6f} rad/s, step period "
+            f"{res.last_period_mean('step_period'):.6f} s, speed "
+            f"{res.last_period_mean('step_speed'):.6f} m/s")
+
+
+def _spreads(rd25):
+    piv = rd25.pivot_table(index="slope", columns="k", values="step_period_mean")
+    allper = rd25.groupby("slope")["class"].apply(lambda c: (c == "period-1").all())
+    piv = piv[allper.reindex(piv.index).fillna(False).to_numpy().astype(bool)]
+    rel = ((piv.max(axis=1) - piv.min(axis=1)) / piv.mean(axis=1)).to_numpy()
+    return rel, piv.index.to_numpy()
+
+
+def _phase_cols(df, n: int):
+    per1 = df[df["class"] == "period-1"]
+    return (per1[f"t1_minus_t2_{n - 1}"].to_numpy(), per1[f"step_period_{n - 1}"].to_numpy(),
+            per1[f"tpe_minus_t2_{n - 1}"].to_numpy() - per1[f"t1_minus_t2_{n - 1}"].to_numpy(),
+            float(np.nanmean(per1[f"t2_boundary_{n - 1}"])) if len(per1) else math.nan)
+
+
+def build_claims(cfg, gaits, orbits, sweep, df6, df6_low, dfl, cont, brc, tol: float = 1e-6):
+    """The claims from the run's data; ``tol``: the classifier's tolerance."""
+    from ..experiments.paper import gait_label
+
+    ct, cl = cfg.c_table, cfg.c_low
+    s18, s13 = cfg.gait_slopes
+    g18, g13, g13l = gaits[(s18, ct)], gaits[(s13, ct)], gaits[(s13, cl)]
+    p = g18.params
+    st = g18.steps
+    claims = [claim_period1(gait_label(g18), _summary(g18), orbits[(s18, ct)].multipliers),
+              claim_mapping(int(st.off_linear.sum()), st.n)]
+    solver = g18.solver
+    atol = getattr(solver, "atol", 1e-6)
+    rtol = getattr(solver, "rtol", 1e-6)
+    # the radius is a state function: its error is the states' absolute tolerance; the
+    # normal force scales with the weight, its error with the relative tolerance
+    claims.append(claim_radius(float(st.r_min[-1]), float(st.r_max[-1]), p.rd,
+                               float(st.normal_force_min[-1]), atol, p.m * p.g * rtol))
+    pds = [b.value for bb in brc.all_branches() for b in bb.bifurcations
+           if b.type == "period-doubling" and bb.period == 1]
+    claims.append(claim_period2(gait_label(g13), gait_label(g13l), ct, cl, pds,
+                                orbits[(s13, ct)].multipliers, _summary(g13)))
+    claims[-1].figure = "fig4_gait_slope013, fig4_gait_slope013_c25"
+    t1 = sweep[(sweep.rd == 0.045) & (sweep.k == 500.0)]
+    claims.append(claim_energy(class_counts(t1[t1.slope < 0.18]["class"]),
+                               class_counts(t1[t1.slope >= 0.18]["class"])))
+    rd25 = sweep[sweep.rd == 0.025]
+    rel, sl = _spreads(rd25)
+    claims.append(claim_rd025(rel, sl, class_counts(rd25["class"]), tol=tol))
+    jumps = {}
+    for rd in (0.035, 0.045):
+        sub = sweep[sweep.rd == rd]
+        jumps[rd] = {k: speed_jumps(sub[sub.k == k], cfg.n_last) for k in cfg.ks}
+    low = lambda rd: class_counts(sweep[(sweep.rd == rd) & (sweep.slope < 0.15)]["class"])  # noqa: E731
+    c035 = claim_rd035(jumps[0.035], low(0.035), cfg.slope_step)
+    n035 = sum(1 for js in jumps[0.035].values() if any(j["jump"] and j["slope"] > 0.25
+                                                        for j in js))
+    claims += [c035, claim_rd045(jumps[0.045], n035, low(0.045), low(0.025), cfg.slope_step)]
+    start, up, down = cont
+    bifs = ", ".join(f"{b.type} at {b.value:.4f}" for br in (down, up) for bb in br.all_branches()
+                     for b in bb.bifurcations) or "none"
+    ok = dfl.lyapunov_status == "ok"
+    claims.append(claim_route(class_counts(df6["class"]), class_counts(df6_low["class"]), ct, cl,
+                              dfl.lyapunov[ok], dfl.lyapunov_unc[ok], dfl.slope[ok], bifs))
+    claims[-1].figure = "fig6_bifurcation, fig10_lyapunov"
+    n = cfg.n_last
+    dt, T, dpe, bnd = _phase_cols(df6, n)
+    dt_l, T_l, dpe_l, _ = _phase_cols(df6_low, n)
+    claims.append(claim_t1t2(dt, T, bnd, dt_l, T_l, ct, cl, tol=tol))
+    claims.append(claim_pe_peak(dpe, T, dpe_l, T_l, ct, cl, tol=tol))
     return claims
 
 
-def _blocks(o, cfg, claims, orbits, cont, brc, uni, sens, df6):
+# ---- rendering -------------------------------------------------------------------------------
+CAPTIONS = {
+    "fig3_gait_slope018": "Fig. 3: the gait at slope 0.18 (Table I).",
+    "fig4_gait_slope013": "Fig. 4: the gait at slope 0.13 (Table I; the paper: period-2).",
+    "fig4_gait_slope013_c25": "Fig. 4 at c = 2.5 N s/m: the gait at slope 0.13 below the "
+                              "period doubling.",
+    "fig5_slope_sweep": "Fig. 5: step period and speed against slope, three r_d, four k.",
+    "fig6_bifurcation": "Fig. 6: bifurcation diagram and t1 - t2 at r_d 0.045, k 800, at "
+                        "c = 5 (Table I) and c = 2.5.",
+    "fig10_lyapunov": "Beyond the paper: the largest Lyapunov exponent across the chaotic "
+                      "window at c = 2.5.",
+    "fig7_continuation_slope": "Beyond the paper: continuation over the Fig. 6 range.",
+    "fig8_continuation_c": "Beyond the paper: continuation in c at slope 0.13.",
+    "fig9_feasibility": "Beyond the paper: normal force, friction demand, unilateral contact.",
+}
+
+
+def _verdict_cell(c: Claim) -> str:
+    return c.verdict + (f" (not decisive: {c.note})" if c.note else "")
+
+
+def quick_banner(cfg) -> str | None:
+    """The warning at the top of a --quick report (None for a full run)."""
+    if not cfg.quick:
+        return None
+    return (f"Quick run (--quick): the verdicts below come from a coarse grid (slope step "
+            f"{cfg.slope_step:g} rad, Lyapunov exponents every {cfg.lyap_step:g} rad from "
+            f"{cfg.lyap_steps} steps), not from the paper's 0.001 rad grid; run `rimless paper` "
+            "without --quick for the report to quote.")
+
+
+def _blocks(o, cfg, claims, orbits, cont, brc, uni, sens, df6, dfl):
     start, up, down = cont
-    B = []
-    B.append(("h1", "rimless: reproducing Zheng et al., Passive Rimless Wheel with Compliant Feet"))
-    B.append(("p", f"Regenerated by `rimless paper{' --quick' if cfg.quick else ''}` from the "
-                   "model with the defaults of docs/model.md (Table I, literal impact Eq. 19, "
-                   "bilateral contact, RK45 rtol = atol = 1e-6, max step 1 ms, 20 s transient). "
+    prov = o.numbers.get("provenance", {})
+    B = [("h1", "rimless: reproducing Zheng et al., Passive Rimless Wheel with Compliant Feet")]
+    if quick_banner(cfg):
+        B.append(("banner", quick_banner(cfg)))
+    B.append(("p", f"rimless {prov.get('version', '?')}, revision {prov.get('revision', '?')}; "
+                   f"command `{prov.get('command', '?')}`; {prov.get('date', '?')}."))
+    B.append(("p", "Regenerated from the model with the defaults of docs/model.md (Table I, "
+                   "literal impact Eq. 19, bilateral contact, RK45 rtol = atol = 1e-6, max step "
+                   "1 ms, 20 s transient) unless the command above set other options. "
                    f"Slope step {cfg.slope_step:g} rad. Nothing is tuned to match the paper."))
-    counts = {v: sum(c.verdict == v for c in claims) for v in ("reproduced", "partly",
-                                                              "not reproduced")}
+    counts = {v: sum(c.verdict == v for c in claims) for v in VERDICTS}
+    undecided = sum(bool(c.note) for c in claims)
     B.append(("h2", "Claims of the paper, side by side with the model"))
     B.append(("p", f"{counts['reproduced']} reproduced, {counts['partly']} partly, "
-                   f"{counts['not reproduced']} not reproduced."))
-    B.append(("table", ["section", "paper", "model", "verdict", "figure"],
-              [[c.section, c.claim, c.model, c.verdict, c.figure] for c in claims]))
-    captions = {
-        "fig3_gait_slope018": "Fig. 3: the gait at slope 0.18 (period-1).",
-        "fig4_gait_slope013": "Fig. 4: the gait at slope 0.13 (the paper: period-2).",
-        "fig5_slope_sweep": "Fig. 5: step period and speed against slope, three r_d, four k.",
-        "fig6_bifurcation": "Fig. 6: bifurcation diagram and t1 - t2 at r_d 0.045, k 800.",
-        "fig7_continuation_slope": "Beyond the paper: continuation over the Fig. 6 range.",
-        "fig8_continuation_c": "Beyond the paper: continuation in c at slope 0.13.",
-        "fig9_feasibility": "Beyond the paper: normal force, friction demand, unilateral contact.",
-    }
+                   f"{counts['not reproduced']} not reproduced"
+                   + (f"; {undecided} of these verdicts rest on a margin within its uncertainty"
+                      if undecided else "") + ". Each verdict follows from the criterion "
+                   "beside it."))
+    B.append(("table", ["section", "paper", "model", "criterion", "verdict", "figure"],
+              [[c.section, c.claim, c.model, c.criterion, _verdict_cell(c), c.figure]
+               for c in claims]))
     B.append(("h2", "Figures"))
-    for stem, cap in captions.items():
+    for stem, cap in CAPTIONS.items():
         B.append(("img", f"{stem}.png", cap))
     B.append(("h2", "Periodic orbits and bifurcations"))
     rows = []
-    for slope, orb in orbits.items():
-        rows.append([f"{slope}", str(orb.period), ", ".join(f"{v:.6f}" for v in orb.fixed_point),
+    for (slope, c), orb in orbits.items():
+        rows.append([f"{slope}", f"{c:g}", str(orb.period),
+                     ", ".join(f"{v:.6f}" for v in orb.fixed_point),
                      ", ".join(f"{m.real:.5f}{m.imag:+.5f}j" for m in orb.multipliers),
                      "yes" if orb.stable else "no"])
-    B.append(("table", ["slope", "period", "fixed point (th1+, th1dot+, th2dot+)",
+    B.append(("table", ["slope", "c", "period", "fixed point (th1+, th1dot+, th2dot+)",
                         "multipliers", "stable"], rows))
     bif_rows = [[f"slope (from {start:g})", b.type, f"{b.value:.6f}", str(b.period)]
                 for br in (down, up) for bb in br.all_branches() for b in bb.bifurcations]
@@ -257,6 +580,12 @@ def _blocks(o, cfg, claims, orbits, cont, brc, uni, sens, df6):
                  for bb in brc.all_branches() for b in bb.bifurcations]
     B.append(("table", ["continuation in", "type", "value", "period of the branch"],
               bif_rows or [["-", "none found", "-", "-"]]))
+    B.append(("h2", "Largest Lyapunov exponent (c = 2.5)"))
+    B.append(("table", ["slope", "class", "exponent [per step]", "uncertainty"],
+              [[f"{r.slope:g}", r.cls,
+                f"{r.lyapunov:.4f}" if np.isfinite(r.lyapunov) else r.lyapunov_status,
+                f"{r.lyapunov_unc:.4f}" if np.isfinite(r.lyapunov_unc) else "-"]
+               for r in dfl.rename(columns={"class": "cls"}).itertuples()]))
     B.append(("h2", "Physical feasibility"))
     walk = df6[df6.status == "ok"]
     pull = int((walk.normal_force_min < 0).sum())
@@ -269,15 +598,18 @@ def _blocks(o, cfg, claims, orbits, cont, brc, uni, sens, df6):
                    + ", ".join(f"{k} {v}" for k, v in uni[1].status.value_counts().items())
                    + "."))
     B.append(("h2", "Sensitivity to the open modelling choices"))
-    B.append(("table", ["slope", "variant", "status", "period", "th1dot+ [rad/s]",
+    B.append(("table", ["slope", "variant", "status", "class", "th1dot+ [rad/s]",
                         "step period [s]", "speed [m/s]", "min normal force [N]"],
-              [[f"{r.slope}", r.variant, r.status, "none" if r.period is None or
-                (isinstance(r.period, float) and math.isnan(r.period)) else str(int(r.period)),
-                f"{r.th1dot_plus:.6f}", f"{r.step_period:.6f}", f"{r.step_speed:.6f}",
-                f"{r.normal_force_min:.4f}"] for r in sens.itertuples()]))
+              [[f"{r.slope}", r.variant, r.status, r.cls, f"{r.th1dot_plus:.6f}",
+                f"{r.step_period:.6f}", f"{r.step_speed:.6f}", f"{r.normal_force_min:.4f}"]
+               for r in sens.rename(columns={"class": "cls"}).itertuples()]))
     B.append(("h2", "Run"))
+    B.append(("table", ["package", "version", "revision", "command", "date"],
+              [[prov.get(k, "?") for k in ("package", "version", "revision", "command",
+                                            "date")]]))
     B.append(("p", "Stage times: " + ", ".join(f"{k} {v:.1f} s" for k, v in o.timings.items())
-              + ". Data beside every figure as CSV; the numbers of this page in claims.json."))
+              + ". Data beside every figure as CSV; the numbers of this page in claims.json; "
+              "the same provenance in run.json."))
     return B
 
 
@@ -290,6 +622,8 @@ def _md(blocks):
             out.append(f"\n## {b[1]}\n")
         elif b[0] == "p":
             out.append(b[1] + "\n")
+        elif b[0] == "banner":
+            out.append(f"> **{b[1]}**\n")
         elif b[0] == "table":
             out.append("| " + " | ".join(b[1]) + " |")
             out.append("|" + "---|" * len(b[1]))
@@ -306,7 +640,8 @@ margin:2em auto;padding:0 1em;color:#222;line-height:1.45}table{border-collapse:
 margin:1em 0;font-size:0.86em}td,th{border:1px solid #bbb;padding:4px 7px;vertical-align:top}
 th{background:#eef}td.reproduced{background:#d9f2d9}td.partly{background:#fff2c6}
 td.not{background:#f7d4d4}figure{margin:1.5em 0}img{max-width:100%;border:1px solid #ddd}
-figcaption{font-size:0.9em;color:#444}h1{font-size:1.5em}h2{border-bottom:1px solid #ccc}"""
+figcaption{font-size:0.9em;color:#444}h1{font-size:1.5em}h2{border-bottom:1px solid #ccc}
+.banner{background:#fff2c6;border:1px solid #d9b650;padding:0.6em 1em;font-weight:bold}"""
 
 
 def _html(blocks, out_dir):
@@ -317,14 +652,17 @@ def _html(blocks, out_dir):
             parts.append(f"<{b[0]}>{html.escape(b[1])}</{b[0]}>")
         elif b[0] == "p":
             parts.append(f"<p>{html.escape(b[1])}</p>")
+        elif b[0] == "banner":
+            parts.append(f"<p class='banner'>{html.escape(b[1])}</p>")
         elif b[0] == "table":
             parts.append("<table><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in b[1])
                          + "</tr>")
             for row in b[2]:
                 cells = []
                 for c in row:
+                    v = str(c).split(" (not decisive", 1)[0]
                     cls = {"reproduced": "reproduced", "partly": "partly",
-                           "not reproduced": "not"}.get(str(c), "")
+                           "not reproduced": "not"}.get(v, "")
                     cells.append(f"<td class='{cls}'>{html.escape(str(c))}</td>")
                 parts.append("<tr>" + "".join(cells) + "</tr>")
             parts.append("</table>")
@@ -337,21 +675,23 @@ def _html(blocks, out_dir):
     return "\n".join(parts)
 
 
-def write_report(o, cfg, gaits, orbits, sweep, df6, cont, brc, uni, sens):
-    claims = build_claims(cfg, gaits, orbits, sweep, df6, cont, brc)
-    blocks = _blocks(o, cfg, claims, orbits, cont, brc, uni, sens, df6)
+def write_report(o, cfg, gaits, orbits, sweep, df6, df6_low, dfl, cont, brc, uni, sens):
+    tol = o.numbers.get("config", {}).get("period", {}).get("tol", 1e-6)
+    claims = build_claims(cfg, gaits, orbits, sweep, df6, df6_low, dfl, cont, brc, tol=tol)
+    blocks = _blocks(o, cfg, claims, orbits, cont, brc, uni, sens, df6, dfl)
     o.path("report.md").write_text(_md(blocks))
     o.path("report.html").write_text(_html(blocks, o.out))
     numbers = {}
-    for slope, res in gaits.items():
+    for (slope, c), res in gaits.items():
         s = res.steps
-        numbers[str(slope)] = {
-            "status": res.status.value, "period": res.period,
+        key = str(slope) if c == cfg.c_table else f"{slope} c {c:g}"
+        numbers[key] = {
+            "status": res.status.value, "period": res.period, "c": c,
             "th1dot_plus": float(s.th1dot_plus[-1]),
             "step_period": float(s.step_period[-1]), "step_speed": float(s.step_speed[-1]),
             "r_min": float(s.r_min[-1]), "r_max": float(s.r_max[-1]),
             "normal_force_min": float(s.normal_force_min[-1])}
-    claims_json = {"gaits": numbers,
+    claims_json = {"provenance": o.numbers.get("provenance", {}), "gaits": numbers,
                    "claims": [c.__dict__ for c in claims],
                    "config": o.numbers.get("config", {})}
     with open(o.path("claims.json"), "w") as fh:
