@@ -50,7 +50,7 @@ def animate(params: Params | None = None, out: str | Path = "walk.gif", seconds:
         raise ParameterError(f"start: expected a time >= 0 [s], received {start!r}")
     dt = 1.0 / fps
     res = simulate(params, start + seconds + dt, dense=dt,
-                   period=PeriodOptions(max_extension=0.0))  # no period detection needed
+                   period=PeriodOptions(max_extension=0.0, confirm=False))  # gait class unused
     tr = res.trajectory
     # one sample per frame time (after an impact keep the post-impact state)
     times = start + dt * np.arange(int(round(seconds * fps)))

@@ -131,7 +131,7 @@ _PERIOD_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c
                   "#bcbd22", "#17becf")
 # walking gaits without a period: dark grey dots (settled), light grey crosses (not settled)
 _WALKING = {"aperiodic": ("0.3", "."), "not_converged": ("0.6", "+"),
-            "too_short": ("0.75", "1"), "no period": ("0.45", "."), "none": ("0.3", ".")}
+            "too_short": ("0.75", "1"), "no period": ("0.45", ".")}
 _FAIL_MARKERS = ("v", "s", "D", "^", "X", "P", "*", "h", "p", "<", ">", "d")
 _FAIL_COLOR = "#5a0000"
 
@@ -277,6 +277,15 @@ def _grid_axis(values) -> tuple[np.ndarray, bool]:
     return np.arange(v.size, dtype=float), True
 
 
+def _cell_widths(c: np.ndarray) -> np.ndarray:
+    """Widths of the cells centred on ``c`` (as pcolormesh's shading="nearest" draws them)."""
+    if c.size == 1:
+        return np.ones(1)
+    edges = np.concatenate(([c[0] - (c[1] - c[0]) / 2], (c[1:] + c[:-1]) / 2,
+                            [c[-1] + (c[-1] - c[-2]) / 2]))
+    return np.diff(edges)
+
+
 def _select_exact(ds, sel: dict):
     """``ds`` at the grid values ``sel`` (dimension -> value); a value not on the grid
     raises ParameterError with the values available."""
@@ -345,12 +354,12 @@ def plot_sweep_maps(ds, xdim: str, ydim: str, sel: dict | None = None, path=None
                    "#843c39", "#d6616b"]
     colors, hatches = [], []
     for n in present:
-        kind = "none" if n == "not computed" else class_kind(n)
+        kind = "blank" if n == "not computed" else class_kind(n)
         if kind == "period":
             colors.append(period_color(int(n.split("-", 1)[1])))
         elif n in _WALKING:
             colors.append(_WALKING[n][0])
-        elif kind == "none":
+        elif kind == "blank":
             colors.append("white")
         else:
             colors.append(fail_colors[(len(hatches)) % len(fail_colors)])
@@ -363,9 +372,12 @@ def plot_sweep_maps(ds, xdim: str, ydim: str, sel: dict | None = None, path=None
     ax[0].pcolormesh(xs, ys, code, cmap=ListedColormap(colors), vmin=-0.5,
                      vmax=len(colors) - 0.5, shading="nearest", edgecolors="white",
                      linewidth=0.3 if max(code.shape) < 40 else 0)
-    for n in hatches:  # failures also hatched, readable in grey print
-        m = np.ma.masked_where(names != n, np.ones(names.shape))
-        ax[0].pcolor(xs, ys, m, hatch="xxx", alpha=0.0, shading="nearest")
+    from matplotlib.patches import Rectangle
+
+    wx, wy = _cell_widths(xs), _cell_widths(ys)
+    for i, j in zip(*np.nonzero(np.isin(names, hatches))):  # failures hatched too (grey print)
+        ax[0].add_patch(Rectangle((xs[j] - wx[j] / 2, ys[i] - wy[i] / 2), wx[j], wy[i],
+                                  fill=False, hatch="xxx", edgecolor="0.15", lw=0))
     handles = [Patch(facecolor=c, edgecolor="0.3", hatch="xxx" if n in hatches else None,
                      label=n.replace("_", " ")) for n, c in zip(present, colors)]
     ax[0].legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0),

@@ -104,12 +104,12 @@ class RunOptions:
 def gait_label(res) -> str:
     """The class of one simulation in the sweep vocabulary (``period-p``, the walking class
     without a period, or the failure status)."""
-    return classify(res.status.value, res.period)
+    return classify(res.status.value, res.period, res.gait.kind if res.gait else None)
 
 
 def frame_classes(df) -> list[str]:
     """The ``class`` column of a ``simulate_batch`` frame."""
-    return [classify(s, p) for s, p in zip(df.status, df.period)]
+    return [classify(s, p, g) for s, p, g in zip(df.status, df.period, df.gait_class)]
 
 
 @dataclass
@@ -529,7 +529,8 @@ def sensitivity(cfg: PaperConfig, run: RunOptions = RunOptions()):
                          "th1dot_plus": float(r.steps.th1dot_plus[-1]) if r.steps.n else np.nan,
                          "step_period": r.last_period_mean("step_period"),
                          "step_speed": r.last_period_mean("step_speed"),
-                         "normal_force_min": float(r.steps.normal_force_min[-(r.period or 1):].min())
+                         "normal_force_min":
+                             float(r.steps.normal_force_min[-(r.period or 1):].min())
                          if r.steps.n else np.nan})
     return pd.DataFrame(rows)
 

@@ -59,7 +59,9 @@ class Check:
 
     @property
     def decisive(self) -> bool:
-        return not np.isfinite(self.value) or abs(self.value - self.threshold) > self.uncertainty
+        # an exact value (no uncertainty) decides even at a tie
+        return (not np.isfinite(self.value) or self.uncertainty == 0
+                or abs(self.value - self.threshold) > self.uncertainty)
 
     def note(self) -> str:
         return (f"{self.what} {_g(self.value, self.unit)} against {_g(self.threshold, self.unit)}"
@@ -87,7 +89,7 @@ def class_counts(classes) -> dict[str, int]:
         elif kind == "failed":
             out["failed"] += 1
         else:
-            out["aperiodic" if c == "none" else c] += 1
+            out[c] += 1
     return out
 
 
@@ -174,7 +176,7 @@ def claim_period1(cls: str, summary: str, multipliers) -> Claim:
     stable = Check("largest |multiplier|", rho, 1.0, MU_UNC, above=False)
     return Claim(
         "III-A", "At slope 0.18 rad a period-1 gait emerges (Fig. 3).",
-        f"{cls}; {summary}; Floquet multipliers "
+        f"{summary}; Floquet multipliers "
         + ", ".join(f"{m:.4f}" for m in mu) + " (moduli)",
         "reproduced when the brute-force run is period-1 and the Newton orbit from its last "
         "state has every |multiplier| < 1; partly when only one holds",
@@ -211,7 +213,7 @@ def claim_radius(r_lo: float, r_hi: float, rd: float, nf_min: float, r_unc: floa
 
 
 def claim_period2(cls_table: str, cls_low: str, c_table: float, c_low: float,
-                  pd_values, mu_table, summary: str) -> Claim:
+                  pd_values, mu_table, summary: str, summary_low: str = "") -> Claim:
     mu = np.asarray(mu_table)
     flip = float(np.min(np.abs(mu + 1))) if mu.size else math.nan
     pds = sorted(float(v) for v in pd_values)
@@ -224,8 +226,8 @@ def claim_period2(cls_table: str, cls_low: str, c_table: float, c_low: float,
                        for m in mu)
     return Claim(
         "III-A", "At slope 0.13 rad a period-2 gait emerges (Fig. 4).",
-        f"c = {c_table:g} (Table I): {cls_table}, {summary}; multipliers {mu_txt} (nearest "
-        f"to -1 at distance {flip:.3f}). c = {c_low:g}: {cls_low}. Continuing the period-1 "
+        f"c = {c_table:g} (Table I): {summary}; multipliers {mu_txt} (nearest to -1 at "
+        f"distance {flip:.3f}). c = {c_low:g}: {summary_low or cls_low}. Continuing the period-1 "
         "orbit in c from Table I: period doubling at "
         + (", ".join(f"c = {v:.6f} N s/m" for v in pds) if pds else "none found"),
         f"reproduced when the gait at Table I's c = {c_table:g} is period-2; partly when it "
@@ -435,7 +437,8 @@ def claim_pe_peak(dpe_table, T_table, dpe_low, T_low, c_table: float, c_low: flo
 
 # ---- from the run to the claims --------------------------------------------------------------
 def _summary(res) -> str:
-    return (f"th1dot+ = {res.steps.th1dot_plus[-1]:.6f} rad/s, step period "
+    gait = f"{res.gait.describe(res.t_final)}; " if res.gait is not None else ""
+    return (gait + f"th1dot+ = {res.steps.th1dot_plus[-1]:.6f} rad/s, step period "
             f"{res.last_period_mean('step_period'):.6f} s, speed "
             f"{res.last_period_mean('step_speed'):.6f} m/s")
 
@@ -476,7 +479,7 @@ def build_claims(cfg, gaits, orbits, sweep, df6, df6_low, dfl, cont, brc, tol: f
     pds = [b.value for bb in brc.all_branches() for b in bb.bifurcations
            if b.type == "period-doubling" and bb.period == 1]
     claims.append(claim_period2(gait_label(g13), gait_label(g13l), ct, cl, pds,
-                                orbits[(s13, ct)].multipliers, _summary(g13)))
+                                orbits[(s13, ct)].multipliers, _summary(g13), _summary(g13l)))
     claims[-1].figure = "fig4_gait_slope013, fig4_gait_slope013_c25"
     t1 = sweep[(sweep.rd == 0.045) & (sweep.k == 500.0)]
     claims.append(claim_energy(class_counts(t1[t1.slope < 0.18]["class"]),
@@ -488,7 +491,9 @@ def build_claims(cfg, gaits, orbits, sweep, df6, df6_low, dfl, cont, brc, tol: f
     for rd in (0.035, 0.045):
         sub = sweep[sweep.rd == rd]
         jumps[rd] = {k: speed_jumps(sub[sub.k == k], cfg.n_last) for k in cfg.ks}
-    low = lambda rd: class_counts(sweep[(sweep.rd == rd) & (sweep.slope < 0.15)]["class"])  # noqa: E731
+
+    def low(rd):
+        return class_counts(sweep[(sweep.rd == rd) & (sweep.slope < 0.15)]["class"])
     c035 = claim_rd035(jumps[0.035], low(0.035), cfg.slope_step)
     n035 = sum(1 for js in jumps[0.035].values() if any(j["jump"] and j["slope"] > 0.25
                                                         for j in js))
