@@ -65,8 +65,8 @@ def _cluster_text(pts) -> str:
     for t in dict.fromkeys(t for _, _, t in pts):
         n = sum(tt == t for _, _, tt in pts)
         kinds.append(f"{n} {names.get(t, t)}{'s' if n > 1 else ''}")
-    xs = [x for x, _, _ in pts]
-    return f"{', '.join(kinds)} {min(xs):.4g}-{max(xs):.4g}"
+    lo, hi = (f"{v:.4g}" for v in (min(x for x, _, _ in pts), max(x for x, _, _ in pts)))
+    return f"{', '.join(kinds)} " + (f"at {lo}" if lo == hi else f"{lo}-{hi}")
 
 
 def plot_branch(branch, path=None, coord: int = 1, coord_name: str = "th1d", ax=None):

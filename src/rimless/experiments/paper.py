@@ -385,7 +385,7 @@ def fig_lyapunov(dfl, cfg: PaperConfig):
     ok = dfl[dfl.lyapunov_status == "ok"]
     chaos = ok.lyapunov > ok.lyapunov_unc
     ax[1].errorbar(ok.slope[~chaos], ok.lyapunov[~chaos], yerr=ok.lyapunov_unc[~chaos],
-                   fmt="o", ms=3.5, color="tab:blue", capsize=2, label="not chaotic")
+                   fmt="o", ms=3.5, color="0.45", mfc="none", capsize=2, label="not chaotic")
     ax[1].errorbar(ok.slope[chaos], ok.lyapunov[chaos], yerr=ok.lyapunov_unc[chaos],
                    fmt="o", ms=3.5, color="k", capsize=2,
                    label="chaotic: exponent > 0 beyond its uncertainty")

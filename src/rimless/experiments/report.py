@@ -126,12 +126,22 @@ def _mean_speed(df, n_last: int) -> tuple[np.ndarray, np.ndarray]:
     return mean, unc
 
 
-def speed_jumps(sub, n_last: int, factor: float = 5.0) -> list[dict]:
-    """Upward jumps of the mean step speed along one (r_d, k) curve of Fig. 5: a change
-    between two ADJACENT slopes of the grid, both walking, larger than ``factor`` times the
-    median |change| between adjacent walking slopes. A change across failed slopes is not
-    a jump (the curve is not there). Returns per jump: ``slope`` (the midpoint), ``lo``,
-    ``hi``, ``rel`` (relative change), ``check`` (the change against the threshold)."""
+# Neighbouring changes on each side that set the local scale of a speed curve: enough for a
+# robust median (6 values), few enough to follow the curve's steepening near the falls.
+JUMP_WINDOW = 3
+
+
+def speed_jumps(sub, n_last: int, factor: float = 5.0, window: int = JUMP_WINDOW) -> list[dict]:
+    """Upward jumps of the mean step speed along one (r_d, k) curve of Fig. 5.
+
+    A jump is a change between two ADJACENT slopes of the grid, both walking, larger than
+    ``factor`` times the median |change| of up to ``window`` adjacent walking changes on
+    each side: the curve's local scale, so a steep but smooth stretch is no jump. A change
+    across failed slopes is not a jump (no curve is there). Consecutive jumps are one
+    discontinuity, reported at its largest change. Returns the jumps and the upward changes
+    whose comparison is not decisive: ``slope`` (midpoint of the largest change), ``lo``,
+    ``hi`` (the slopes the discontinuity spans), ``rel`` (the largest change, relative),
+    ``jump`` (above the threshold), ``check`` (that change against its threshold)."""
     from ..plots import class_kind
 
     sub = sub.sort_values("slope")
@@ -139,25 +149,38 @@ def speed_jumps(sub, n_last: int, factor: float = 5.0) -> list[dict]:
     walk = np.array([class_kind(c) != "failed" for c in sub["class"]])
     v, u = _mean_speed(sub, n_last)
     walk &= np.isfinite(v)
-    pair = walk[:-1] & walk[1:]
     d = np.diff(v)
-    if pair.sum() < 3:
-        return []
-    thr = factor * float(np.median(np.abs(d[pair])))
+    idx = np.flatnonzero(walk[:-1] & walk[1:])
+    found, undecided = [], []
+    for n, i in enumerate(idx):
+        nb = np.r_[idx[max(0, n - window):n], idx[n + 1:n + 1 + window]]
+        if nb.size < 2:
+            continue
+        chk = Check(f"speed change {x[i]:g}-{x[i + 1]:g}", float(d[i]),
+                    factor * float(np.median(np.abs(d[nb]))), math.hypot(u[i], u[i + 1]),
+                    unit=" m/s")
+        if chk.passes:
+            found.append((i, chk))
+        elif d[i] > 0 and not chk.decisive:
+            undecided.append((i, chk))
     out = []
-    for i in np.flatnonzero(pair):
-        chk = Check(f"speed change {x[i]:g}-{x[i + 1]:g}", float(d[i]), thr,
-                    math.hypot(u[i], u[i + 1]), unit=" m/s")
-        if chk.passes or (d[i] > 0 and not chk.decisive):
-            out.append({"slope": float(0.5 * (x[i] + x[i + 1])), "lo": float(x[i]),
-                        "hi": float(x[i + 1]), "rel": float(d[i] / v[i]), "jump": chk.passes,
-                        "check": chk})
+    while found:  # runs of consecutive changes: one discontinuity each
+        run = [found.pop(0)]
+        while found and found[0][0] == run[-1][0] + 1:
+            run.append(found.pop(0))
+        i, chk = max(run, key=lambda r: d[r[0]])
+        out.append({"slope": float(0.5 * (x[i] + x[i + 1])), "lo": float(x[run[0][0]]),
+                    "hi": float(x[run[-1][0] + 1]), "rel": float(d[i] / v[i]), "jump": True,
+                    "check": chk})
+    out += [{"slope": float(0.5 * (x[i] + x[i + 1])), "lo": float(x[i]), "hi": float(x[i + 1]),
+             "rel": float(d[i] / v[i]), "jump": False, "check": chk} for i, chk in undecided]
     return out
 
 
-def _jump_txt(js) -> str:
-    return ", ".join(f"{j['slope']:.4g} ({j['rel'] * 100:+.1f} %)" for j in js
-                     if j["jump"]) or "none"
+def _jump_txt(js, most: int = 6) -> str:
+    js = [j for j in js if j["jump"]]
+    txt = ", ".join(f"{j['slope']:.4g} ({j['rel'] * 100:+.1f} %)" for j in js[:most])
+    return (txt + (f" and {len(js) - most} more" if len(js) > most else "")) or "none"
 
 
 # ---- the claims, each a function of its data -------------------------------------------------
@@ -310,7 +333,8 @@ def claim_rd035(jumps: dict, counts_low: dict, step: float, lim: float = 0.25) -
         + "; ".join(f"k {k:g}: {_jump_txt(js)}" for k, js in jumps.items())
         + f". Low slopes (< 0.15): {_fmt_classes(counts_low)}",
         f"a jump: an upward change of the mean speed between adjacent walking slopes of the "
-        f"grid larger than 5x the curve's median change; reproduced when every k has one "
+        f"grid larger than 5x the median of the {2 * JUMP_WINDOW} neighbouring changes "
+        "(consecutive ones are one jump); reproduced when every k has one "
         f"above {lim:g} rad and the first comes no later for smaller k, partly when some k "
         "has one",
         _verdict(len(have) == len(jumps) and ordered, bool(have)), "fig5_slope_sweep",
@@ -585,7 +609,17 @@ def _blocks(o, cfg, claims, orbits, cont, brc, uni, sens, df6, dfl):
                  for bb in brc.all_branches() for b in bb.bifurcations]
     B.append(("table", ["continuation in", "type", "value", "period of the branch"],
               bif_rows or [["-", "none found", "-", "-"]]))
-    B.append(("h2", "Largest Lyapunov exponent (c = 2.5)"))
+    B.append(("h2", f"Largest Lyapunov exponent (c = {cfg.c_low:g})"))
+    ok = dfl[dfl.lyapunov_status == "ok"]
+    chaos = ok.lyapunov > ok.lyapunov_unc
+    ap = ok["class"] == "aperiodic"
+    B.append(("p", f"{int(chaos.sum())} of {len(ok)} slopes of the window have an exponent "
+                   f"above its uncertainty (chaotic); {int((ap & ~chaos).sum())} slopes the "
+                   "brute-force run calls aperiodic have none (their longer Lyapunov run, at "
+                   "the analysis tolerances, settles or is quasi-periodic), and "
+                   f"{int((~ap & chaos).sum())} slopes with a period have one. Slope step "
+                   f"{cfg.lyap_step:g} rad, {cfg.lyap_steps} steps after "
+                   f"{cfg.lyap_transient}."))
     B.append(("table", ["slope", "class", "exponent [per step]", "uncertainty"],
               [[f"{r.slope:g}", r.cls,
                 f"{r.lyapunov:.4f}" if np.isfinite(r.lyapunov) else r.lyapunov_status,
