@@ -535,3 +535,27 @@ def test_run_options_reach_every_simulation():
     sig = inspect.signature(paper.run_paper)
     assert sig.parameters["period"].kind is inspect.Parameter.KEYWORD_ONLY
     assert sig.parameters["solver"].kind is inspect.Parameter.KEYWORD_ONLY
+
+
+def test_feasibility_lift_offs_only_in_the_strip():
+    import matplotlib.pyplot as plt
+
+    from rimless.experiments.paper import PaperConfig, fig_feasibility
+
+    df6 = pd.DataFrame({"slope": [0.1, 0.2, 0.3], "status": ["ok"] * 3,
+                        "normal_force_min": [1.0, -2.0, -5.0],
+                        "friction_ratio_max": [0.5, 0.4, 0.3]})
+    uni = (pd.DataFrame({"slope": [0.1, 0.2, 0.3], "status": ["ok", "lift_off", "lift_off"],
+                         "normal_force_min": [0.8, np.nan, np.nan]}),
+           pd.DataFrame({"slope": [0.1, 0.2, 0.3], "status": ["lift_off"] * 3,
+                         "normal_force_min": [np.nan] * 3}))
+    fig = fig_feasibility(df6, uni, PaperConfig(quick=True))
+    data, strip = fig.axes[0], fig.axes[1]
+    for line in data.get_lines():
+        assert np.isfinite(np.asarray(line.get_ydata(), float)).all()
+    walkers = [float(x) for ln in data.get_lines() if ln.get_label().startswith("unilateral")
+               for x in ln.get_xdata()]
+    assert walkers == [0.1]  # only the run that walks has a force on the data axis
+    lifted = sorted(float(x) for ln in strip.get_lines() for x in ln.get_xdata())
+    assert lifted == [0.1, 0.2, 0.2, 0.3, 0.3]
+    plt.close(fig)

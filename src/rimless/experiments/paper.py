@@ -473,33 +473,40 @@ def feasibility(cfg: PaperConfig, df, progress: bool, run: RunOptions = RunOptio
 
 
 def fig_feasibility(df6, uni, cfg: PaperConfig):
+    """(a) the smallest normal force of the bilateral gaits and of the unilateral ones that
+    walk; the unilateral runs that lift off (no force to plot) in a strip below, one row per
+    start; (b) the friction coefficient the bilateral gaits need."""
     from ..plots import _plt
 
     plt = _plt()
-    fig, ax = plt.subplots(2, 1, figsize=(7.5, 6.0), sharex=True)
+    fig, ax = plt.subplots(3, 1, figsize=(7.5, 7.0), sharex=True,
+                           gridspec_kw={"height_ratios": [3, 0.7, 3]})
     walk = df6[df6.status == "ok"]
     ax[0].plot(walk.slope, walk.normal_force_min, ".", ms=2.5, label="bilateral (paper)")
     ax[0].axhline(0.0, color="k", lw=0.7)
-    from_start, on_gait = uni
-    for d, y, lab in ((from_start, 1.5, "from the paper's start"),
-                      (on_gait, -1.5, "started on the bilateral gait")):
+    starts = (("from the paper's start", "tab:red", "tab:green"),
+              ("started on the bilateral gait", "tab:orange", "tab:olive"))
+    for row, (d, (lab, c_off, c_ok)) in enumerate(zip(uni, starts)):
         lifted = d[d.status == "lift_off"]
-        ax[0].plot(lifted.slope, np.full(len(lifted), y), "|", ms=7,
-                   color="tab:red" if y > 0 else "tab:orange",
-                   label=f"unilateral, {lab}: lifts off")
+        ax[1].plot(lifted.slope, np.full(len(lifted), row), "|", ms=7, color=c_off)
         ok_uni = d[d.status == "ok"]
-        ax[0].plot(ok_uni.slope, ok_uni.normal_force_min, ".", ms=3,
-                   color="tab:green" if y > 0 else "tab:olive",
+        ax[0].plot(ok_uni.slope, ok_uni.normal_force_min, ".", ms=3, color=c_ok,
                    label=f"unilateral, {lab}: walks")
+    ax[1].set_ylim(-0.7, 1.7)
+    ax[1].set_yticks([0, 1], ["from the start", "on the gait"], fontsize=7)
+    ax[1].set_ylabel("lifts off", fontsize=8)
+    ax[1].set_facecolor("#f6f2f2")
+    ax[1].tick_params(axis="y", length=0)
     ax[0].set_ylabel("min normal force [N]")
     ax[0].legend(fontsize=7, frameon=False)
     ax[0].set_title(f"(a) does the gait need a pulling ground? ($r_d$ = {cfg.fig6_rd} m, "
-                    f"k = {cfg.fig6_k:g} N/m)", fontsize=10)
+                    f"k = {cfg.fig6_k:g} N/m; strip: unilateral runs that lift off)",
+                    fontsize=10)
     pos = walk[walk.normal_force_min > 0]
-    ax[1].semilogy(pos.slope, pos.friction_ratio_max, ".", ms=2.5)
-    ax[1].set_ylabel("max $|\\lambda_t / \\lambda_n|$ (where $\\lambda_n > 0$)")
-    ax[1].set_xlabel("slope $\\phi$ [rad]")
-    ax[1].set_title("(b) friction coefficient the gait needs", fontsize=10)
+    ax[2].semilogy(pos.slope, pos.friction_ratio_max, ".", ms=2.5)
+    ax[2].set_ylabel("max $|\\lambda_t / \\lambda_n|$ (where $\\lambda_n > 0$)")
+    ax[2].set_xlabel("slope $\\phi$ [rad]")
+    ax[2].set_title("(b) friction coefficient the gait needs", fontsize=10)
     for a in ax:
         a.grid(alpha=0.3, which="both")
     fig.tight_layout()
