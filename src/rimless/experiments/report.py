@@ -116,12 +116,14 @@ def _mean_speed(df, n_last: int) -> tuple[np.ndarray, np.ndarray]:
 
     cols = [f"step_speed_{j}" for j in range(n_last) if f"step_speed_{j}" in df]
     last = df[cols].to_numpy(dtype=float) if cols else np.full((len(df), 1), np.nan)
-    periodic = np.array([class_kind(c) == "period" for c in df["class"]])
-    mean = np.where(periodic, df["step_speed_mean"].to_numpy(dtype=float),
-                    np.nanmean(np.where(np.isfinite(last), last, np.nan), axis=1)
-                    if last.size else np.nan)
-    n = np.maximum(np.isfinite(last).sum(axis=1), 1)
-    se = np.nanstd(last, axis=1) / np.sqrt(n)
+    periodic = np.array([class_kind(c) == "period" for c in df["class"]], dtype=bool)
+    ok = np.isfinite(last)
+    n = ok.sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):  # rows without a step: NaN
+        m = np.where(ok, last, 0.0).sum(axis=1) / n
+        var = np.where(ok, (last - m[:, None]) ** 2, 0.0).sum(axis=1) / n
+        se = np.sqrt(var / n)
+    mean = np.where(periodic, df["step_speed_mean"].to_numpy(dtype=float), m)
     unc = np.where(periodic, 1e-6 * np.abs(mean), se)
     return mean, unc
 
