@@ -873,28 +873,6 @@ def sweep(**kw: Any) -> None:
         click.echo(f"store: {kw['store']} (open with rimless.load_sweep or xarray.open_zarr)")
 
 
-def _exact_value(ds, dim: str, text: str):
-    """The stored coordinate of ``dim`` equal to ``text`` (numbers within 1e-9 relative,
-    the round-off of a value written in decimal); none refuses with the values there."""
-    vals = ds[dim].values
-    if vals.dtype.kind in "iuf":
-        try:
-            v = float(text)
-        except ValueError:
-            raise ParameterError(f"--sel: expected a number for {dim}, received "
-                                 f"{text!r}") from None
-        hit = np.flatnonzero(np.isclose(vals.astype(float), v, rtol=1e-9, atol=0.0))
-    else:
-        hit = np.flatnonzero(vals.astype(str) == text)
-    if hit.size == 0:
-        shown = [f"{x:g}" if vals.dtype.kind in "iuf" else str(x) for x in vals]
-        if len(shown) > 12:
-            shown = shown[:5] + [f"... ({len(shown)} values) ..."] + shown[-5:]
-        raise ParameterError(f"--sel {dim}={text}: not a value of the sweep; {dim} takes "
-                             + ", ".join(shown))
-    return vals[hit[0]].item()
-
-
 @cli.command(name="plot-sweep")
 @click.argument("store", type=click.Path(file_okay=False, exists=True))
 @click.option("--x", "xdim", required=True, help="dimension on the x axis")
@@ -909,6 +887,7 @@ def plot_sweep(store: str, xdim: str, ydim: str, sel: tuple[str, ...], out: str,
     """Heat maps of the period class and the speed over two dimensions of a sweep."""
     from .plots import plot_sweep_maps
     from .sweeps import load_sweep
+    from .sweeps.select import exact_value
 
     if xdim == ydim:
         raise ParameterError(f"--x and --y: expected two different dimensions, received "
@@ -924,7 +903,7 @@ def plot_sweep(store: str, xdim: str, ydim: str, sel: tuple[str, ...], out: str,
         if d in (xdim, ydim):
             raise ParameterError(f"--sel: {d!r} is an axis of the plot; select other "
                                  "dimensions only")
-        picks[d] = _exact_value(ds, d, v)
+        picks[d] = exact_value(ds, d, v)
     for d in (xdim, ydim):
         if d not in ds.dims or d == "last":
             raise ParameterError(f"--x/--y: expected grid dimensions among "

@@ -286,22 +286,6 @@ def _cell_widths(c: np.ndarray) -> np.ndarray:
     return np.diff(edges)
 
 
-def _select_exact(ds, sel: dict):
-    """``ds`` at the grid values ``sel`` (dimension -> value); a value not on the grid
-    raises ParameterError with the values available."""
-    from .params import ParameterError
-
-    idx = {}
-    for d, v in sel.items():
-        vals = np.asarray(ds[d].values, dtype=float)
-        hit = np.flatnonzero(np.isclose(vals, float(v), rtol=1e-9, atol=1e-12))
-        if hit.size == 0:
-            raise ParameterError(f"sel: expected {d} among the grid values "
-                                 f"{', '.join(f'{x:g}' for x in vals)}, received {v!r}")
-        idx[d] = int(hit[0])
-    return ds.isel(idx) if idx else ds
-
-
 def sweep_classes(st, per, codes, gait=None) -> np.ndarray:
     """Class names of a sweep's points: ``period-p``, the walking class without a period
     (from ``gait`` where the store has it, else ``no period``), the failure status, or
@@ -335,7 +319,9 @@ def plot_sweep_maps(ds, xdim: str, ydim: str, sel: dict | None = None, path=None
 
     plt = _plt()
     sel = sel or {}
-    sub = _select_exact(ds, sel)
+    from .sweeps.select import select_exact
+
+    sub = select_exact(ds, sel)
     other = [d for d in sub["status"].dims if d not in (xdim, ydim)]
     if other:
         sub = sub.isel({d: 0 for d in other})
