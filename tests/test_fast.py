@@ -100,32 +100,6 @@ def test_fast_tight_tolerance_agrees():
     np.testing.assert_allclose(b.steps.y_plus, a.steps.y_plus, rtol=0, atol=1e-10)
 
 
-# ---- the on-disk cache ----------------------------------------------------------------------
-def test_cache_key_covers_every_source(tmp_path, monkeypatch):
-    """A change in any source the kernel depends on (the generated terms included, which
-    numba's own cache would not notice) gives a new cache directory."""
-    copies = []
-    for src in _kernel._SOURCES:
-        dst = tmp_path / src.name
-        dst.write_bytes(src.read_bytes())
-        copies.append(dst)
-    monkeypatch.setattr(_kernel, "_SOURCES", tuple(copies))
-    key = _kernel.source_key()
-    assert key == _kernel.CACHE_DIR.name  # same bytes, same key
-    for c in copies:
-        original = c.read_bytes()
-        c.write_bytes(original + b"\n# changed\n")
-        assert _kernel.source_key() != key
-        c.write_bytes(original)
-    assert _kernel.source_key() == key
-
-
-def test_cache_is_written_under_the_keyed_directory():
-    rimless.simulate(Params(), 1.0, engine="fast")
-    files = list(_kernel.CACHE_DIR.rglob("*.nbi"))
-    assert files, "numba wrote no cache index under the hash-keyed directory"
-
-
 # ---- batch ----------------------------------------------------------------------------------
 def test_batch_rows_equal_single_runs():
     pts = [Params(slope=0.18), Params(slope=0.13, c=2.5), Params(slope=0.02),

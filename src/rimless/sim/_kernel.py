@@ -10,19 +10,12 @@ parameters as runtime inputs, so nothing recompiles when a parameter changes.
 Nothing is allocated inside the integration loop: all work arrays are made once per run;
 the record buffers grow by doubling when full.
 
-On-disk cache: numba keys a cached function on its own file only, so a change in a function
-it calls from another module would go unnoticed. All compiled functions are therefore cached
-under a directory named by a hash of every source they depend on (this file, the generated
-stance terms, numba's and numpy's versions): any change of any source compiles afresh.
+On-disk cache: see ``_cache`` (a private folder keyed by a hash of every source).
 """
 
 from __future__ import annotations
 
-import hashlib
 import math
-import os
-import tempfile
-from pathlib import Path
 
 import numba
 import numpy as np
@@ -32,39 +25,8 @@ from numba.extending import intrinsic
 
 from ..model import _generated as _gen
 from ..model import compliant as _compliant
+from ._cache import numba_cache
 
-# ---- hash-keyed cache directory ---------------------------------------------------------
-_SOURCES = (Path(__file__), Path(_gen.__file__), Path(_compliant.__file__))
-
-
-def source_key() -> str:
-    """Hash of every source the compiled kernel depends on."""
-    h = hashlib.sha256()
-    for p in _SOURCES:
-        h.update(p.read_bytes())
-    h.update(numba.__version__.encode())
-    h.update(np.__version__.encode())
-    return h.hexdigest()[:16]
-
-
-def _cache_dir() -> Path:
-    root = os.environ.get("RIMLESS_CACHE_DIR")
-    if root is None:
-        base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-        root = os.path.join(base, "rimless", "numba")
-    d = Path(root) / source_key()
-    try:
-        d.mkdir(parents=True, exist_ok=True)
-        probe = d / ".write-test"
-        probe.write_text("")
-        probe.unlink()
-    except OSError:
-        d = Path(tempfile.gettempdir()) / "rimless-numba" / source_key()
-        d.mkdir(parents=True, exist_ok=True)
-    return d
-
-
-CACHE_DIR = _cache_dir()
 
 # ---- layout of the runtime inputs ------------------------------------------------------
 # P: model parameters. 0..7 are the generated functions' vector (see PARAM_NAMES).
@@ -128,16 +90,15 @@ _EPS = float(np.finfo(float).eps)
 _HALF_PI = 0.5 * math.pi
 _KINK_EPS = 1e-10
 
-_prev_cache_dir = numba.config.CACHE_DIR
-numba.config.CACHE_DIR = str(CACHE_DIR)  # read by each dispatcher as it is created below
-try:
+with numba_cache() as CACHE_DIR:  # the keyed cache folder, or None: no caching
     def _jit(f):
-        return numba.njit(cache=True, error_model="numpy", nogil=True)(f)
+        return numba.njit(cache=CACHE_DIR is not None, error_model="numpy", nogil=True)(f)
 
     def _jit_inline(f):
         # numba-level inlining: a call with many array arguments costs more than the small
         # functions on the hot path themselves.
-        return numba.njit(cache=True, error_model="numpy", nogil=True, inline="always")(f)
+        return numba.njit(cache=CACHE_DIR is not None, error_model="numpy", nogil=True,
+                          inline="always")(f)
 
     stance_terms = _jit_inline(_gen.stance_terms)
     mass_matrix = _jit(_gen.mass_matrix)
@@ -923,7 +884,7 @@ try:
     def _now():
         return _monotonic_ns() * 1e-9
 
-    @numba.njit(cache=True, error_model="numpy", parallel=True, nogil=True)
+    @numba.njit(cache=CACHE_DIR is not None, error_model="numpy", parallel=True, nogil=True)
     def run_batch(PP, S, Y0, n_last, p_max, tol, out_scalar, out_last):
         """Simulate every row of PP (in parallel over points) and keep only a summary.
 
@@ -971,5 +932,3 @@ try:
             out_scalar[i, 8] = fm if n > 0 else np.nan
             out_scalar[i, 10] = ft
             out_scalar[i, 9] = _now() - w0
-finally:
-    numba.config.CACHE_DIR = _prev_cache_dir
