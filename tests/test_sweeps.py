@@ -17,6 +17,7 @@ from rimless import Params, load_sweep, run_sweep
 from rimless.cli import main
 from rimless.sim.batch import simulate_batch
 from rimless.sweeps import parse_grid, parse_values, sweep_status
+from rimless.sweeps.engine import LAST
 
 DATA_VARS_EXCEPT_TIME = ("status", "reason", "period", "step_period_mean", "step_speed_mean",
                          "normal_force_min", "friction_ratio_max", "t_final", "n_steps",
@@ -120,11 +121,13 @@ def test_other_settings_against_a_store_are_refused(tmp_path, capsys):
 
 
 SWEEP = ["--slope", "0.08:0.32:0.001", "--k", "500,800", "--t-end", "25", "--chunk-points", "16"]
+HOOK = "RIMLESS_TEST_SIGNAL_AFTER_BLOCK"  # the sweep signals itself after that block
 
 
-def _cli(args, **kw):
+def _cli(args, env=None, **kw):
     return subprocess.Popen([sys.executable, "-m", "rimless", "sweep", *args],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=None if env is None else {**os.environ, **env}, **kw)
 
 
 @pytest.fixture(scope="module")
@@ -136,40 +139,233 @@ def uninterrupted(tmp_path_factory):
     return store
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT])
-def test_killed_sweep_resumes_without_loss_or_duplication(sig, tmp_path, uninterrupted):
-    store = tmp_path / "s.zarr"
-    p = _cli([*SWEEP, "--store", str(store), "--json"])
-    deadline = time.time() + 300
-    while time.time() < deadline:
-        time.sleep(0.05)
-        if store.exists():
-            try:
-                st = sweep_status(store)
-            except Exception:  # the store is being created
-                continue
-            if st["done"] >= 64:
-                break
-    p.send_signal(sig)
-    out, err = p.communicate(timeout=120)
-    if sig == signal.SIGINT:
-        assert p.returncode == 130 and "run the same command again to resume" in err, err[-3000:]
-    else:
-        assert p.returncode == -signal.SIGKILL
+def _interrupted_then_resumed(args, store, sig, after, reference):
+    """Run the sweep ``args`` into ``store`` until it signals itself ``sig`` after block
+    ``after`` (always mid-sweep, however loaded the machine), then resume it: nothing is
+    lost, nothing computed twice, and the store ends equal to ``reference``."""
+    p = _cli([*args, "--store", str(store), "--json"], env={HOOK: f"{sig.name}:{after}"})
+    out, err = p.communicate(timeout=600)
+    expected = {signal.SIGINT: 130, signal.SIGTERM: 143}.get(sig, -sig)
+    assert p.returncode == expected, err[-3000:]
+    if sig != signal.SIGKILL:
+        assert "run the same command again to resume" in err, err[-3000:]
     st = sweep_status(store)
-    total_blocks = -(-st["total"] // 16)
-    done_blocks = st["done"] // 16
-    assert 0 < st["done"] < st["total"], "the kill came too late to test anything"
-    q = _cli([*SWEEP, "--store", str(store), "--json"])
+    per_block = st["done"] // after
+    assert st["done"] == after * per_block and st["damaged_blocks"] == []
+    q = _cli([*args, "--store", str(store), "--json"])
     out, err = q.communicate(timeout=600)
     assert q.returncode == 0, err
-    summary = json.loads(out)
-    assert summary["blocks_computed"] == total_blocks - done_blocks  # nothing recomputed
-    a, b = load_sweep(store), load_sweep(uninterrupted)
+    a = load_sweep(store)
+    total_blocks = int(np.prod([-(-n // c) for n, c in zip(
+        a.done.shape, json.loads(a.attrs["spec"])["chunks"])]))
+    assert json.loads(out)["blocks_computed"] == total_blocks - after  # nothing recomputed
     assert int(a.done.sum()) == a.done.size
     for v in DATA_VARS_EXCEPT_TIME:
-        np.testing.assert_array_equal(a[v].values, b[v].values, err_msg=v)
+        np.testing.assert_array_equal(a[v].values, reference[v].values, err_msg=v)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT, signal.SIGTERM])
+def test_killed_sweep_resumes_without_loss_or_duplication(sig, tmp_path, uninterrupted):
+    _interrupted_then_resumed(SWEEP, tmp_path / "s.zarr", sig, 4, load_sweep(uninterrupted))
+
+
+SMALL = {"slope": [0.02, 0.15, 0.2, 0.25], "k": [300.0, 800.0]}  # slope 0.02 falls
+SMALL_ARGS = ["--slope", "0.02,0.15,0.2,0.25", "--k", "300,800", "--t-end", "3",
+              "--n-last", "3", "--chunk-points", "2"]
+
+
+@pytest.fixture(scope="module")
+def small(tmp_path_factory):
+    """A finished 4-block store (one block per slope) and its dataset."""
+    store = tmp_path_factory.mktemp("small") / "s.zarr"
+    ds = run_sweep(SMALL, t_end=3.0, n_last=3, chunk_points=2, store=store)
+    assert int(ds.done.sum()) == 8 and (ds.status.values[0] == 1).all()
+    return store, ds.load()
+
+
+def test_sigterm_leaves_a_resumable_store(tmp_path, small):
+    _interrupted_then_resumed(SMALL_ARGS, tmp_path / "s.zarr", signal.SIGTERM, 2, small[1])
+
+
+def test_sigterm_removes_the_temporary_store(tmp_path):
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    p = _cli(SMALL_ARGS, env={HOOK: "SIGTERM:1", "TMPDIR": str(tmp)})
+    out, err = p.communicate(timeout=600)
+    assert p.returncode == 143 and "with --store to keep the results" in err, err[-3000:]
+    assert list(tmp.iterdir()) == []
+
+
+def _chunk(store, var, block):
+    return store / var / ".".join([str(block), "0"] + (["0"] if var in LAST else []))
+
+
+def _delete(f):
+    f.unlink()
+
+
+def _truncate(f):
+    f.write_bytes(f.read_bytes()[:len(f.read_bytes()) // 2])
+
+
+def _flip(f):
+    b = bytearray(f.read_bytes())
+    b[len(b) // 2] ^= 0x10
+    f.write_bytes(bytes(b))
+
+
+DAMAGE = [("status", _delete, 0),        # read back as "ok" before
+          ("step_speed_mean", _delete, 1),  # as NaN
+          ("th1dot_plus", _truncate, 2),  # a codec traceback
+          ("reason", _flip, 0),
+          ("step_period", _flip, 3),
+          ("done", _delete, 1),           # the done flag lost
+          ("checksum", _truncate, 2)]
+
+
+@pytest.mark.parametrize("var,spoil,block", DAMAGE,
+                         ids=[f"{v}-{f.__name__.strip('_')}" for v, f, _ in DAMAGE])
+def test_damage_is_named_on_load_and_recomputed_on_resume(var, spoil, block, small, tmp_path):
+    import shutil
+
+    ref_store, ref = small
+    store = tmp_path / "s.zarr"
+    shutil.copytree(ref_store, store)
+    spoil(_chunk(store, var, block))
+    name = f"#{block} (slope {SMALL['slope'][block]:g}, k 300..800)"
+    with pytest.warns(rimless.sweeps.StoreDamageWarning, match=r"1 of 4 blocks damaged") as w:
+        ds = load_sweep(store)
+    assert name in str(w[0].message)
+    assert ds.done.values[block].tolist() == [0, 0] and int(ds.done.sum()) == 6
+    assert (ds.status.values[block] == -1).all()  # nothing unverified reads as a result
+    assert np.isnan(ds.th1dot_plus.values[block]).all()
+    with pytest.warns(rimless.sweeps.StoreDamageWarning):
+        st = sweep_status(store)
+    assert st["done"] == 6 and st["damaged_blocks"] == [block]
+    with pytest.warns(rimless.sweeps.StoreDamageWarning, match="recomputing them"):
+        again = run_sweep(SMALL, t_end=3.0, n_last=3, chunk_points=2, store=store)
+    assert again.attrs["blocks_computed"] == 1
+    for v in DATA_VARS_EXCEPT_TIME:
+        np.testing.assert_array_equal(again[v].values, ref[v].values, err_msg=v)
+
+
+def test_a_lost_checksum_chunk_makes_its_block_not_done(small, tmp_path):
+    """The checksum is the block's record of completion: without it the block is not done
+    (it is what a kill before the last write leaves) and it is recomputed."""
+    import shutil
+
+    store = tmp_path / "s.zarr"
+    shutil.copytree(small[0], store)
+    _chunk(store, "checksum", 3).unlink()
+    assert sweep_status(store)["done"] == 6
+    assert run_sweep(SMALL, t_end=3.0, n_last=3, chunk_points=2,
+                     store=store).attrs["blocks_computed"] == 1
+
+
+def test_a_second_writer_is_refused(small, tmp_path, capsys):
+    from rimless.sweeps.engine import _store_lock
+
+    store = tmp_path / "s.zarr"
+    with _store_lock(store):
+        for args in (SMALL_ARGS, SMALL_ARGS):  # creating it, then while it exists
+            assert main(["sweep", *args, "--store", str(store)]) == 2
+            err = capsys.readouterr().err
+            assert f"is in use by process {os.getpid()}" in err and err.count("\n") == 1
+    assert not store.exists()
+    assert main(["sweep", *SMALL_ARGS, "--store", str(store), "--json"]) == 0
+
+
+def _race(store, rounds):
+    """Two real sweeps started at once on one store, ``rounds`` times: one proceeds, the
+    other is refused naming it. The winner stops itself (SIGSTOP) after its first block,
+    holding the lock, until the loser has ended, so the two always overlap; it is then
+    killed (the next round resumes the store), and in the last round let finish."""
+    for i in range(rounds):
+        procs = [_cli([*SMALL_ARGS, "--store", str(store), "--json"],
+                      env={HOOK: "SIGSTOP:1"}) for _ in range(2)]
+        try:
+            ended, deadline = None, time.time() + 300
+            while ended is None and time.time() < deadline:
+                time.sleep(0.05)
+                ended = next((p for p in procs if p.poll() is not None), None)
+            assert ended is not None, "neither sweep was refused: both proceeded"
+            winner = procs[1 - procs.index(ended)]
+            out, err = ended.communicate(timeout=60)
+            assert ended.returncode == 2, err
+            assert err == (f"error: store {str(store)!r} is in use by process {winner.pid}; "
+                           "wait for it to finish, or use another --store\n")
+            _, status = os.waitpid(winner.pid, os.WUNTRACED)  # until it has stopped itself
+            assert os.WIFSTOPPED(status), "the winner ended before its first block"
+            if i < rounds - 1:
+                winner.kill()
+                winner.communicate(timeout=60)
+                assert sweep_status(store)["done"] == 2 * (i + 1)  # one block per round
+            else:
+                winner.send_signal(signal.SIGCONT)
+                out, err = winner.communicate(timeout=600)
+                assert winner.returncode == 0, err
+        finally:
+            for p in procs:
+                if p.poll() is None:
+                    p.kill()
+                p.communicate()
+    assert sweep_status(store)["done"] == 8
+
+
+def test_two_sweeps_racing_for_a_new_store(tmp_path, small):
+    store = tmp_path / "s.zarr"
+    _race(store, 1)
+    for v in DATA_VARS_EXCEPT_TIME:
+        np.testing.assert_array_equal(load_sweep(store)[v].values, small[1][v].values)
+
+
+@pytest.mark.slow
+def test_two_sweeps_racing_many_rounds(tmp_path, small):
+    """Creating the store, then writing it (resuming) three times over."""
+    store = tmp_path / "s.zarr"
+    _race(store, 4)
+    for v in DATA_VARS_EXCEPT_TIME:
+        np.testing.assert_array_equal(load_sweep(store)[v].values, small[1][v].values)
+
+
+def test_only_what_the_program_made_is_removed(tmp_path):
+    from rimless.sweeps import engine
+
+    store = tmp_path / "s.zarr"
+    users = [tmp_path / "s.zarr.creating", tmp_path / ".s.zarr.creating-0000"]
+    for d in users:
+        d.mkdir()
+        (d / "thesis.tex").write_text("mine")
+    ours = tmp_path / ".s.zarr.creating-1111"  # left by a sweep killed while creating
+    ours.mkdir()
+    (ours / engine._PARTIAL_MARK).write_text(f"{engine._PARTIAL_MARK}: a sweep store ...")
+    run_sweep(SMALL, t_end=3.0, n_last=3, chunk_points=2, store=store)
+    assert not ours.exists()
+    for d in users:
+        assert (d / "thesis.tex").read_text() == "mine"
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        [".s.zarr.lock", "s.zarr", *[d.name for d in users]])
+
+
+def test_interrupted_creation_leaves_nothing(tmp_path, monkeypatch):
+    from rimless.sweeps import engine
+
+    def interrupted(spec):
+        raise KeyboardInterrupt  # Ctrl-C while the store is being made
+
+    monkeypatch.setattr(engine, "_template", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(SMALL, t_end=3.0, n_last=3, chunk_points=2, store=tmp_path / "s.zarr")
+    assert [p.name for p in tmp_path.iterdir()] == [".s.zarr.lock"]
+
+
+def test_a_lock_file_not_of_rimless_is_refused_and_kept(tmp_path, capsys):
+    lock = tmp_path / ".s.zarr.lock"
+    lock.write_text("my notes")
+    assert main(["sweep", *SMALL_ARGS, "--store", str(tmp_path / "s.zarr")]) == 2
+    assert "is not a lock of rimless" in capsys.readouterr().err
+    assert lock.read_text() == "my notes" and not (tmp_path / "s.zarr").exists()
 
 
 def test_dask_local_cluster_is_bit_identical_to_local(tmp_path):

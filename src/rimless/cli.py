@@ -422,10 +422,10 @@ def sweep(**kw: Any) -> None:
                        store=kw["store"], backend=backend, scheduler=kw["scheduler"],
                        dask_workers=kw["dask_workers"], chunk_points=kw["chunk_points"],
                        workers=kw["workers"], progress=not kw["as_json"])
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM (exit_code 143)
         click.echo("interrupted; run the same command again to resume"
                    + ("" if kw["store"] else " (with --store to keep the results)"), err=True)
-        raise SystemExit(130)
+        raise SystemExit(getattr(exc, "exit_code", 130))
     codes = json.loads(ds.attrs["status_codes"])
     st = ds["status"].values.ravel()
     per = ds["period"].values.ravel()

@@ -1,27 +1,42 @@
 """Parameter sweeps: all cores by default, a Dask cluster when asked, an incremental Zarr
-store that survives interruption.
+store that survives interruption and detects damage.
 
 The grid is cut into blocks aligned with the Zarr chunks (no two tasks ever write one
 chunk). Each task simulates its block with the fast batch function, from the paper's
 initial condition at every point, so a point's result does not depend on the grid or the
-order of the tasks. Results are written block by block; a block's ``done`` flag is written
-after its data, so a sweep killed at any moment and started again with the same arguments
-computes only the blocks not yet marked done.
+order of the tasks. Results are written block by block, and each point's ``checksum`` (a
+hash of its index and of every other variable) last: a block counts as done only when every
+point's checksum matches its data. A sweep killed at any moment and started again with the
+same arguments computes only the blocks not done; a block whose data no longer match
+(a chunk deleted, truncated or altered) is named on loading and recomputed on resuming.
+
+One writer at a time: a sweep holds a lock on the file ``.S.lock`` beside its store ``S``
+(it records the holder's process id), and a second writer is refused. A new store is built
+in a hidden folder ``.S.creating-XXXX`` of the program's own (marked by a file inside it)
+and renamed into place, so nothing the program did not create is ever deleted.
 """
 
 from __future__ import annotations
 
 import datetime as _dt
+import hashlib
 import itertools
 import json
 import math
 import os
+import re
+import secrets
 import shutil
+import signal
 import subprocess
+import tempfile
+import threading
+import time
 import warnings
+from contextlib import contextmanager
 from dataclasses import asdict
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Iterator, Mapping
 
 import numpy as np
 
@@ -31,7 +46,8 @@ from ..sim.options import PeriodOptions, SolverOptions
 from ..status import Status
 from .grid import grid_params
 
-__all__ = ["run_sweep", "load_sweep", "sweep_status", "SweepSpec", "STATUS_CODES"]
+__all__ = ["run_sweep", "load_sweep", "sweep_status", "SweepSpec", "STATUS_CODES",
+           "StoreDamageWarning", "Terminated"]
 
 STATUS_CODES = [s.value for s in Status]
 SCALARS = {"period": np.int16, "step_period_mean": np.float64, "step_speed_mean": np.float64,
@@ -39,7 +55,29 @@ SCALARS = {"period": np.int16, "step_period_mean": np.float64, "step_speed_mean"
            "wall_time": np.float64, "t_final": np.float64, "n_steps": np.int32}
 LAST = ("th1_plus", "th1dot_plus", "th2dot_plus", "step_period", "step_speed")
 REASON_WIDTH = 96
-VARIABLES = ("status", "reason", "done", *SCALARS, *LAST)  # every variable of a store
+DTYPES = {"status": np.int8, "reason": f"<U{REASON_WIDTH}", "done": np.int8, **SCALARS,
+          **{k: np.float64 for k in LAST}, "checksum": np.uint64}
+VARIABLES = tuple(DTYPES)  # every variable of a store
+_HASHED = VARIABLES[:-1]  # what a point's checksum covers, in this order
+# what a point holds before it is computed (and when it is not verified)
+FILLS = {k: (np.nan if np.dtype(t).kind == "f" else "" if k == "reason" else
+             0 if k in ("done", "checksum") else -1) for k, t in DTYPES.items()}
+_PARTIAL_MARK = "rimless-partial"  # inside a folder the program is building a store in
+_LOCK_TEXT = "rimless sweep lock"
+# Test-only hook: "SIGINT:3" makes a sweep send itself SIGINT after its 3rd block is written,
+# so that a test's kill always lands mid-sweep, at a known block.
+_TEST_SIGNAL = "RIMLESS_TEST_SIGNAL_AFTER_BLOCK"
+
+
+class StoreDamageWarning(UserWarning):
+    """Blocks of a sweep store whose data do not match their checksums."""
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM during a sweep, handled like Ctrl-C (the store stays resumable, a temporary
+    store is removed); the command-line exit status is 128 + 15."""
+
+    exit_code = 128 + signal.SIGTERM
 
 
 class SweepSpec:
@@ -76,9 +114,7 @@ class SweepSpec:
         return tuple(chunks)
 
     def blocks(self) -> list[tuple[slice, ...]]:
-        ranges = [range(0, n, c) for n, c in zip(self.shape, self.chunks)]
-        return [tuple(slice(a, min(a + c, n)) for a, c, n in zip(start, self.chunks, self.shape))
-                for start in itertools.product(*ranges)]
+        return _blocks(self.shape, self.chunks)
 
     def key(self) -> dict[str, Any]:
         base = Params(**self.fixed).to_dict()
@@ -89,8 +125,20 @@ class SweepSpec:
                 "chunks": list(self.chunks)}
 
     def block_points(self, block: tuple[slice, ...]) -> list[Params]:
-        idx = np.arange(int(np.prod(self.shape))).reshape(self.shape)[block].ravel()
-        return [self.points[i] for i in idx]
+        return [self.points[i] for i in _flat_index(self.shape, block)]
+
+
+def _blocks(shape: tuple[int, ...], chunks: tuple[int, ...]) -> list[tuple[slice, ...]]:
+    """The grid's blocks (one Zarr chunk each), in C order: block i is the i-th chunk."""
+    ranges = [range(0, n, c) for n, c in zip(shape, chunks)]
+    return [tuple(slice(a, min(a + c, n)) for a, c, n in zip(start, chunks, shape))
+            for start in itertools.product(*ranges)]
+
+
+def _flat_index(shape: tuple[int, ...], block: tuple[slice, ...]) -> np.ndarray:
+    """Flat (C-order) grid index of every point of ``block``, in the block's C order."""
+    axes = np.meshgrid(*[np.arange(s.start, s.stop) for s in block], indexing="ij")
+    return np.ravel_multi_index(axes, shape).ravel()
 
 
 def compute_block(points: list[Params], t_end: float, n_last: int, solver: SolverOptions,
@@ -127,19 +175,14 @@ def _template(spec: SweepSpec):
     from .. import __version__
 
     dims = list(spec.dims)
-    shape = spec.shape
     coords = {d: np.asarray(v) for d, v in spec.dims.items()}
     coords["last"] = np.arange(spec.n_last)
-    data = {
-        "status": (dims, np.broadcast_to(np.int8(-1), shape)),
-        "reason": (dims, np.broadcast_to(np.array("", dtype=f"<U{REASON_WIDTH}"), shape)),
-        "done": (dims, np.broadcast_to(np.int8(0), shape)),
-    }
-    for k, t in SCALARS.items():
-        fill = np.nan if np.dtype(t).kind == "f" else -1
-        data[k] = (dims, np.broadcast_to(np.asarray(fill, dtype=t), shape))
-    for k in LAST:
-        data[k] = (dims + ["last"], np.broadcast_to(np.float64(np.nan), shape + (spec.n_last,)))
+    data = {}
+    for k, t in DTYPES.items():
+        last = k in LAST
+        data[k] = (dims + ["last"] if last else dims,
+                   np.broadcast_to(np.asarray(FILLS[k], dtype=t),
+                                   spec.shape + ((spec.n_last,) if last else ())))
     ds = xr.Dataset(data, coords=coords)
     ds.attrs.update({
         "title": "rimless parameter sweep",
@@ -155,10 +198,30 @@ def _template(spec: SweepSpec):
     })
     ds["status"].attrs["flag_meanings"] = " ".join(STATUS_CODES)
     ds["status"].attrs["flag_values"] = list(range(len(STATUS_CODES)))
+    ds["checksum"].attrs["description"] = (
+        "blake2b (8 bytes) of the point's flat grid index and of its bytes of "
+        + ", ".join(_HASHED) + "; 0: not done")
     enc = {}
     for name, var in ds.data_vars.items():
         enc[name] = {"chunks": spec.chunks + ((spec.n_last,) if "last" in var.dims else ())}
     return ds, enc
+
+
+def _point_checksums(index: np.ndarray, arrays: Mapping[str, np.ndarray]) -> np.ndarray:
+    """Per point: blake2b (8 bytes) of its flat grid index and of its little-endian bytes of
+    every variable in ``_HASHED`` (row i of each array is point i); never 0, which marks
+    a point not done."""
+    n = len(index)
+    cols = [np.asarray(index, dtype="<i8").reshape(n, 1).view(np.uint8)]
+    for k in _HASHED:
+        a = np.asarray(arrays[k])
+        a = np.ascontiguousarray(a.astype(a.dtype.newbyteorder("<"), copy=False))
+        cols.append(a.reshape(n, -1).view(np.uint8))
+    rows = np.concatenate(cols, axis=1)
+    out = np.frombuffer(b"".join(hashlib.blake2b(r, digest_size=8).digest() for r in rows),
+                        dtype="<u8").astype(np.uint64)
+    out[out == 0] = 1
+    return out
 
 
 def _open(path):
@@ -169,66 +232,282 @@ def _open(path):
         return xr.open_zarr(path, consolidated=False)
 
 
-def _write_block(path, spec: SweepSpec, block, res: dict[str, np.ndarray]) -> None:
+def _open_checked(path: Path):
+    """The store as a lazy dataset, after checking it is a complete rimless sweep store."""
+    if not path.exists():
+        raise ParameterError(f"store: expected an existing sweep store, received {str(path)!r}")
+    try:
+        ds = _open(path)
+    except Exception as exc:  # noqa: BLE001 - any unreadable folder
+        raise ParameterError(f"store {str(path)!r}: not a readable sweep store "
+                             f"({type(exc).__name__}); nothing was changed") from None
+    if "spec" not in ds.attrs or "done" not in ds.data_vars:
+        raise ParameterError(f"store {str(path)!r}: not a rimless sweep store; nothing was "
+                             "changed")
+    missing = [v for v in VARIABLES if v not in ds.data_vars]
+    if missing:
+        raise ParameterError(f"store {str(path)!r} is incomplete (no {', '.join(missing)}): "
+                             "made by another version of rimless sweep, or damaged; nothing "
+                             "was changed, choose another --store")
+    return ds
+
+
+def _write_block(path, spec: SweepSpec, block, res: Mapping[str, np.ndarray]) -> None:
+    """Write one block's results, its points' checksums last: they make the block done."""
     import xarray as xr
 
     dims = list(spec.dims)
     bshape = tuple(s.stop - s.start for s in block)
-    data = {}
-    for k, v in res.items():
-        if k in LAST:
-            data[k] = (dims + ["last"], v.reshape(bshape + (spec.n_last,)))
-        else:
-            data[k] = (dims, v.reshape(bshape))
+    flat = {k: np.asarray(v, dtype=DTYPES[k]) for k, v in res.items()}
+    flat["done"] = np.ones(len(flat["status"]), dtype=np.int8)
+    flat["checksum"] = _point_checksums(_flat_index(spec.shape, block), flat)
+    data = {k: (dims + ["last"], v.reshape(bshape + (spec.n_last,))) if k in LAST else
+            (dims, v.reshape(bshape)) for k, v in flat.items()}
     region = dict(zip(dims, block))
     region_last = dict(region, last=slice(0, spec.n_last))
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message=".*[Cc]onsolidated metadata.*")
         ds = xr.Dataset(data)
-        ds[[k for k in ds.data_vars if k not in LAST]].to_zarr(
+        ds[[k for k in ds.data_vars if k not in LAST and k != "checksum"]].to_zarr(
             path, region=region, consolidated=False)
         ds[list(LAST)].to_zarr(path, region=region_last, consolidated=False)
-        # the done flag last: a block counts only when all its data is on disk
-        xr.Dataset({"done": (dims, np.ones(bshape, dtype=np.int8))}).to_zarr(
-            path, region=region, consolidated=False)
+        ds[["checksum"]].to_zarr(path, region=region, consolidated=False)
 
 
-def _prepare_store(path, spec: SweepSpec) -> np.ndarray:
-    """Create the store, or reopen it after checking it was made by the same spec;
-    returns the done mask."""
-    path = Path(path)
-    if path.exists():
+def _read(arr, sub: tuple[slice, ...], chunks: tuple[int, ...], nb: list[int],
+          bad: set[int]) -> np.ndarray:
+    """``arr[sub]``; when a chunk cannot be read, block by block, zeros in the unreadable
+    blocks (their indices go to ``bad``)."""
+    try:
+        return arr[sub]
+    except Exception:  # noqa: BLE001 - a damaged chunk raises whatever its codec raises
+        pass
+    shape = tuple(s.stop - s.start for s in sub)
+    out = np.zeros(shape + arr.shape[len(sub):], dtype=arr.dtype)
+    for local in _blocks(shape, chunks):
+        block = tuple(slice(s.start + o.start, s.stop + o.start) for s, o in zip(local, sub))
         try:
-            ds = _open(path)
-        except Exception as exc:  # noqa: BLE001
-            raise ParameterError(f"store {str(path)!r}: exists but is not a readable sweep "
-                                 f"store ({exc}); choose another --store") from None
-        stored = ds.attrs.get("spec")
-        new = json.dumps(spec.key(), sort_keys=True)
-        if stored != new:
-            a, b = json.loads(stored or "{}"), json.loads(new)
-            diff = [k for k in sorted(set(a) | set(b)) if a.get(k) != b.get(k)]
-            raise ParameterError(
-                f"store {str(path)!r} holds a sweep with other settings (differs in: "
-                f"{', '.join(diff)}); nothing was overwritten. Use a new --store, or the "
-                "same arguments to resume")
-        missing = [v for v in VARIABLES if v not in ds.data_vars]
-        if missing:
-            raise ParameterError(f"store {str(path)!r} is incomplete (no {', '.join(missing)}); "
-                                 "it was not made by this version of rimless sweep; nothing "
-                                 "was overwritten, choose another --store")
-        return ds["done"].values.astype(bool)
-    tmpl, enc = _template(spec)
-    # Build the empty store beside its final place and rename it in: a sweep killed while
-    # the store is being created leaves no half-made store behind.
-    partial = path.with_name(path.name + ".creating")
-    if partial.exists():
-        shutil.rmtree(partial)
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message=".*[Cc]onsolidated metadata.*")
-        tmpl.to_zarr(partial, mode="w-", encoding=enc, consolidated=False, zarr_format=2)
-    os.replace(partial, path)
-    return np.zeros(spec.shape, dtype=bool)
+            out[local] = arr[block]
+        except Exception:  # noqa: BLE001
+            bad.add(int(np.ravel_multi_index([b.start // c for b, c in zip(block, chunks)],
+                                             nb)))
+    return out
+
+
+def _verify(path: Path, shape: tuple[int, ...], chunks: tuple[int, ...]):
+    """Every point's data against its checksum: (done mask over the grid, sorted indices of
+    the damaged blocks). A block is done when all its points match, not yet computed when
+    none of them has a checksum (a kill before its last write), damaged otherwise: a
+    mismatch, or a chunk that cannot be read. Read in slabs of whole chunks of about 65536
+    points, so that memory stays bounded."""
+    import zarr
+
+    group = zarr.open_group(str(path), mode="r", zarr_format=2)
+    nb = [-(-n // c) for n, c in zip(shape, chunks)]
+    inner = int(np.prod(shape[1:], dtype=np.int64))
+    step = chunks[0] * max(1, (1 << 16) // max(1, inner * chunks[0]))
+    done = np.zeros(shape, dtype=bool)
+    damaged: set[int] = set()
+    for a in range(0, shape[0], step):
+        sub = (slice(a, min(a + step, shape[0])),) + tuple(slice(0, n) for n in shape[1:])
+        sub_shape = tuple(s.stop - s.start for s in sub)
+        n = int(np.prod(sub_shape))
+        unreadable: set[int] = set()
+        stored = _read(group["checksum"], sub, chunks, nb, unreadable).reshape(n)
+        damaged |= unreadable  # a lost checksum chunk cannot vouch for its block
+        bad: set[int] = set()
+        data = {k: _read(group[k], sub, chunks, nb, bad).reshape(n, -1) for k in _HASHED}
+        idx = np.indices(sub_shape).reshape(len(shape), n)
+        idx[0] += a
+        bid = np.ravel_multi_index([i // c for i, c in zip(idx, chunks)], nb)
+        has = stored != 0
+        match = np.zeros(n, dtype=bool)
+        if has.any():
+            sel = np.flatnonzero(has)
+            match[sel] = _point_checksums(a * inner + sel, {k: v[sel] for k, v in
+                                                            data.items()}) == stored[sel]
+        ids, pos, total = np.unique(bid, return_inverse=True, return_counts=True)
+        n_has = np.bincount(pos, weights=has)
+        n_match = np.bincount(pos, weights=match)
+        ok = (n_match == total) & ~np.isin(ids, list(bad | unreadable))
+        damaged |= {int(i) for i in ids[(n_has > 0) & ~ok]}
+        done[sub] = np.isin(bid, ids[ok]).reshape(sub_shape)
+    return done, sorted(damaged)
+
+
+def _name_blocks(ids: list[int], ds, chunks: tuple[int, ...], limit: int = 4) -> str:
+    """``#i (dim a..b, ...)`` for the first few blocks of ``ids``."""
+    dims = json.loads(ds.attrs["spec"])["dims"]
+    nb = [-(-ds.sizes[d] // c) for d, c in zip(dims, chunks)]
+    fmt = lambda x: f"{x:g}" if isinstance(x, (float, np.floating)) else str(x)  # noqa: E731
+    parts = []
+    for i in ids[:limit]:
+        where = []
+        for d, j, c in zip(dims, np.unravel_index(i, nb), chunks):
+            v = ds[d].values[j * c:(j + 1) * c]
+            where.append(f"{d} {fmt(v[0])}" + (f"..{fmt(v[-1])}" if len(v) > 1 else ""))
+        parts.append(f"#{i} ({', '.join(where)})")
+    return "; ".join(parts) + (f" and {len(ids) - limit} more" if len(ids) > limit else "")
+
+
+def _verify_store(path: Path, ds) -> tuple[np.ndarray, list[int], str]:
+    """(done mask, damaged block indices, a text naming them) of an opened store."""
+    spec = json.loads(ds.attrs["spec"])
+    shape = tuple(ds.sizes[d] for d in spec["dims"])
+    chunks = tuple(spec["chunks"])
+    done, damaged = _verify(path, shape, chunks)
+    text = ""
+    if damaged:
+        text = (f"store {str(path)!r}: {len(damaged)} of {len(_blocks(shape, chunks))} "
+                f"blocks damaged (data that do not match their checksums, or unreadable "
+                f"chunks): {_name_blocks(damaged, ds, chunks)}")
+    return done, damaged, text
+
+
+def _remove_partials(path: Path) -> None:
+    """Remove what killed sweeps left of stores being created: only folders that carry the
+    program's mark (under the store's lock, so none is still being built)."""
+    import glob
+
+    for d in path.parent.glob(f".{glob.escape(path.name)}.creating-*"):
+        mark = d / _PARTIAL_MARK
+        try:
+            ours = (d.is_dir() and not d.is_symlink() and mark.is_file()
+                    and not mark.is_symlink() and mark.read_text().startswith(_PARTIAL_MARK))
+        except OSError:
+            ours = False
+        if ours:
+            shutil.rmtree(d, ignore_errors=True)
+
+
+def _create_store(path: Path, spec: SweepSpec) -> None:
+    """Build the empty store in a hidden folder of the program's own (a fresh name, marked
+    inside) and rename it into place: a sweep killed meanwhile leaves no half-made store."""
+    _remove_partials(path)
+    while True:
+        partial = path.with_name(f".{path.name}.creating-{secrets.token_hex(4)}")
+        try:
+            partial.mkdir()
+            break
+        except FileExistsError:
+            continue
+    try:
+        (partial / _PARTIAL_MARK).write_text(
+            f"{_PARTIAL_MARK}: a sweep store being created by process {os.getpid()}\n")
+        tmpl, enc = _template(spec)
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message=".*[Cc]onsolidated metadata.*")
+            tmpl.to_zarr(partial / "store", mode="w-", encoding=enc, consolidated=False,
+                         zarr_format=2)
+        try:
+            os.rename(partial / "store", path)
+        except OSError:
+            raise ParameterError(f"store {str(path)!r} appeared while it was being created; "
+                                 "nothing was overwritten") from None
+    finally:
+        shutil.rmtree(partial, ignore_errors=True)
+
+
+def _prepare_store(path: Path, spec: SweepSpec) -> np.ndarray:
+    """Create the store, or reopen it after checking it was made by the same spec and
+    verifying its blocks (damaged ones are recomputed); returns the done mask."""
+    if not path.exists():
+        _create_store(path, spec)
+        return np.zeros(spec.shape, dtype=bool)
+    ds = _open_checked(path)
+    stored = ds.attrs.get("spec")
+    new = json.dumps(spec.key(), sort_keys=True)
+    if stored != new:
+        a, b = json.loads(stored or "{}"), json.loads(new)
+        diff = [k for k in sorted(set(a) | set(b)) if a.get(k) != b.get(k)]
+        raise ParameterError(
+            f"store {str(path)!r} holds a sweep with other settings (differs in: "
+            f"{', '.join(diff)}); nothing was overwritten. Use a new --store, or the "
+            "same arguments to resume")
+    done, damaged, text = _verify_store(path, ds)
+    if damaged:
+        warnings.warn(f"{text}; recomputing them", StoreDamageWarning, stacklevel=3)
+    return done
+
+
+def _holder(lock_path: Path) -> str:
+    """Who holds a lock, from the file its holder writes just after taking it."""
+    for _ in range(20):
+        try:
+            m = re.search(r"process (\d+)", lock_path.read_text())
+        except OSError:
+            m = None
+        if m:
+            return f"process {m[1]}"
+        time.sleep(0.05)  # taken this instant: its holder has not written yet
+    return "another process"
+
+
+@contextmanager
+def _store_lock(path: Path) -> Iterator[None]:
+    """Hold the lock of store ``path`` (the file ``.S.lock`` beside it), or refuse: one
+    writer at a time. The lock is the kernel's (flock, via filelock): it goes with its
+    process, however that ends."""
+    from filelock import FileLock, Timeout
+
+    if not path.parent.is_dir():
+        raise ParameterError(f"store {str(path)!r}: expected an existing folder to hold it, "
+                             f"received {str(path.parent)!r}")
+    lock_path = path.with_name(f".{path.name}.lock")
+    try:
+        ours = not os.path.lexists(lock_path) or (
+            lock_path.is_file() and not lock_path.is_symlink()
+            and lock_path.read_text()[:len(_LOCK_TEXT)] in ("", _LOCK_TEXT))
+    except (OSError, UnicodeDecodeError):
+        ours = False
+    if not ours:
+        raise ParameterError(f"store {str(path)!r}: {str(lock_path)!r} exists and is not a "
+                             "lock of rimless; nothing was changed, choose another --store")
+    lock = FileLock(str(lock_path))
+    try:
+        lock.acquire(timeout=0)
+    except Timeout:
+        raise ParameterError(f"store {str(path)!r} is in use by {_holder(lock_path)}; wait "
+                             "for it to finish, or use another --store") from None
+    except OSError as exc:
+        raise ParameterError(f"store {str(path)!r}: cannot take its lock {str(lock_path)!r} "
+                             f"({exc.strerror or exc})") from None
+    try:
+        fd = os.open(lock_path, os.O_WRONLY | os.O_TRUNC | getattr(os, "O_NOFOLLOW", 0))
+        try:
+            os.write(fd, f"{_LOCK_TEXT}\nprocess {os.getpid()}\n".encode())
+        finally:
+            os.close(fd)
+        yield
+    finally:
+        lock.release()
+
+
+@contextmanager
+def _sigterm_as_interrupt() -> Iterator[None]:
+    """SIGTERM raises ``Terminated`` (a KeyboardInterrupt) meanwhile, in the main thread."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum, frame):
+        raise Terminated()
+
+    previous = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
+
+
+def _test_signal() -> tuple[int, int] | None:
+    spec = os.environ.get(_TEST_SIGNAL)
+    if not spec:
+        return None
+    m = re.fullmatch(r"(SIG[A-Z]+):([0-9]+)", spec)
+    if not m or not isinstance(getattr(signal, m[1], None), signal.Signals):
+        raise ParameterError(f"{_TEST_SIGNAL}: expected SIGNAME:BLOCKS, received {spec!r}")
+    return getattr(signal, m[1]), int(m[2])
 
 
 def run_sweep(grid: Mapping[str, list], *, fixed: Mapping[str, Any] | None = None,
@@ -242,9 +521,12 @@ def run_sweep(grid: Mapping[str, list], *, fixed: Mapping[str, Any] | None = Non
     ``backend``: ``"local"`` (numba threads on all cores, or ``workers``) or ``"dask"``
     (an existing cluster at ``scheduler``, or a ``LocalCluster`` of ``dask_workers``
     processes). With ``store`` the results go to a Zarr store block by block and a second
-    call with the same arguments resumes. Returns the ``xarray.Dataset`` over the grid
-    dimensions (plus ``last``: the last ``n_last`` steps, oldest first), and the number of
-    blocks computed in this call in ``ds.attrs["blocks_computed"]``.
+    call with the same arguments resumes (recomputing any block found damaged); a store in
+    use by another sweep is refused. Without it a temporary store is used and removed, also
+    after Ctrl-C or SIGTERM (both raise KeyboardInterrupt here; SIGTERM as ``Terminated``).
+    Returns the ``xarray.Dataset`` over the grid dimensions (plus ``last``: the last
+    ``n_last`` steps, oldest first), and the number of blocks computed in this call in
+    ``ds.attrs["blocks_computed"]``.
     """
     if backend not in ("local", "dask"):
         raise ParameterError(f"backend: expected local|dask, received {backend!r}")
@@ -253,29 +535,50 @@ def run_sweep(grid: Mapping[str, list], *, fixed: Mapping[str, Any] | None = Non
             raise ParameterError(f"{name}: expected an integer >= 1, received {v!r}")
     spec = SweepSpec(grid, fixed or {}, t_end, n_last, solver or SolverOptions(),
                      period or PeriodOptions(), chunk_points)
-    blocks = spec.blocks()
+    hook = _test_signal()
+    tmp = None
     if store is None:
-        import tempfile
-
-        tmpdir = tempfile.TemporaryDirectory()
-        path = Path(tmpdir.name) / "sweep.zarr"
+        tmp = tempfile.mkdtemp(prefix="rimless-sweep-")
+        path = Path(tmp) / "sweep.zarr"
     else:
-        tmpdir, path = None, Path(store)
-    done = _prepare_store(path, spec)
-    todo = [b for b in blocks if not done[b].all()]
-    n_points = int(np.prod(spec.shape))
+        path = Path(store)
+    try:
+        with _sigterm_as_interrupt():
+            with _store_lock(path):
+                done = _prepare_store(path, spec)
+                todo = [b for b in spec.blocks() if not done[b].all()]
+                _compute(spec, path, todo, backend, scheduler, dask_workers, workers,
+                         progress, hook)
+            ds = load_sweep(path)
+            if tmp is not None:
+                ds = ds.load()
+    finally:
+        if tmp is not None:
+            shutil.rmtree(tmp, ignore_errors=True)
+    ds.attrs["blocks_computed"] = len(todo)
+    return ds
+
+
+def _compute(spec, path, todo, backend, scheduler, dask_workers, workers, progress, hook):
+    """Compute and write the blocks ``todo``."""
     bar = None
     if progress:
         from tqdm.auto import tqdm
 
+        n_points = int(np.prod(spec.shape))
         bar = tqdm(total=n_points, initial=n_points - sum(
             int(np.prod([s.stop - s.start for s in b])) for b in todo), unit="pt",
             desc="sweep", smoothing=0.1)
+    written = 0
 
     def finished(block, res):
+        nonlocal written
         _write_block(path, spec, block, res)
         if bar is not None:
             bar.update(int(np.prod([s.stop - s.start for s in block])))
+        written += 1
+        if hook is not None and written == hook[1]:
+            os.kill(os.getpid(), hook[0])
 
     try:
         if backend == "local":
@@ -287,12 +590,6 @@ def run_sweep(grid: Mapping[str, list], *, fixed: Mapping[str, Any] | None = Non
     finally:
         if bar is not None:
             bar.close()
-    ds = load_sweep(path)
-    if tmpdir is not None:
-        ds = ds.load()
-        tmpdir.cleanup()
-    ds.attrs["blocks_computed"] = len(todo)
-    return ds
 
 
 def _run_dask(spec, todo, finished, scheduler, dask_workers):
@@ -323,23 +620,38 @@ def _run_dask(spec, todo, finished, scheduler, dask_workers):
 
 
 def load_sweep(path: str | Path):
-    """Open a sweep store as an ``xarray.Dataset`` (lazily, chunk by chunk)."""
-    path = Path(path)
-    if not path.exists():
-        raise ParameterError(f"store: expected an existing sweep store, received {str(path)!r}")
-    try:
-        ds = _open(path)
-    except Exception as exc:  # noqa: BLE001 - any unreadable folder
-        raise ParameterError(f"store {str(path)!r}: not a readable sweep store "
-                             f"({type(exc).__name__})") from None
-    if "spec" not in ds.attrs or "done" not in ds.data_vars:
-        raise ParameterError(f"store {str(path)!r}: not a rimless sweep store")
-    return ds
+    """Open a sweep store as an ``xarray.Dataset`` (lazily, chunk by chunk), after checking
+    every point's data against its checksum. ``done`` is 1 exactly at the verified points;
+    every other point holds the fill values (NaN, -1, ""), so that nothing unverified reads
+    as a result. Damaged blocks are named in a ``StoreDamageWarning`` (a resumed sweep
+    recomputes them)."""
+    return _load(Path(path))[0]
+
+
+def _load(path: Path, stacklevel: int = 3):
+    """``load_sweep``, and the indices of the damaged blocks."""
+    import xarray as xr
+
+    ds = _open_checked(path)
+    done, damaged, text = _verify_store(path, ds)
+    if damaged:
+        warnings.warn(f"{text}; they read as not done, run the same sweep again to "
+                      "recompute them", StoreDamageWarning, stacklevel=stacklevel)
+    dims = json.loads(ds.attrs["spec"])["dims"]
+    keep = xr.DataArray(done, dims=dims)
+    if not done.all():
+        with xr.set_options(keep_attrs=True):
+            for k in VARIABLES:
+                if k != "done":
+                    ds[k] = ds[k].where(keep, FILLS[k])
+    ds["done"] = keep.astype(np.int8)
+    return ds, damaged
 
 
 def sweep_status(path: str | Path) -> dict[str, Any]:
-    """Points done of the total, and the counts per status and per period so far."""
-    ds = load_sweep(path)
+    """Points done (verified) of the total, the counts per status and per period so far, and
+    the damaged blocks (by index; a ``StoreDamageWarning`` names them)."""
+    ds, damaged = _load(Path(path))
     done = ds["done"].values.astype(bool)
     st = ds["status"].values[done]
     per = ds["period"].values[done]
@@ -348,5 +660,6 @@ def sweep_status(path: str | Path) -> dict[str, Any]:
             "status": {codes[c]: int((st == c).sum()) for c in np.unique(st)},
             "period": {("none" if p <= 0 else str(int(p))): int(((per == p) & (st == 0)).sum())
                        for p in np.unique(per[st == 0])} if (st == 0).any() else {},
+            "damaged_blocks": damaged,
             "spec": json.loads(ds.attrs["spec"]), "start_time": ds.attrs.get("start_time"),
             "git_revision": ds.attrs.get("git_revision")}
