@@ -348,6 +348,16 @@ def test_only_what_the_program_made_is_removed(tmp_path):
         [".s.zarr.lock", "s.zarr", *[d.name for d in users]])
 
 
+def test_a_folder_that_is_not_a_store_is_left_alone(tmp_path, capsys):
+    d = tmp_path / "thesis"
+    d.mkdir()
+    (d / "a.tex").write_text("mine")
+    assert main(["sweep", *SMALL_ARGS, "--store", str(d)]) == 2
+    assert "not a readable sweep store" in capsys.readouterr().err
+    assert [p.name for p in tmp_path.iterdir()] == ["thesis"]  # no lock file beside it
+    assert [p.name for p in d.iterdir()] == ["a.tex"]
+
+
 def test_interrupted_creation_leaves_nothing(tmp_path, monkeypatch):
     from rimless.sweeps import engine
 

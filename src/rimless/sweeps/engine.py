@@ -542,6 +542,8 @@ def run_sweep(grid: Mapping[str, list], *, fixed: Mapping[str, Any] | None = Non
         path = Path(tmp) / "sweep.zarr"
     else:
         path = Path(store)
+    if path.exists():
+        _open_checked(path)  # not a store: refused before a lock file is made beside it
     try:
         with _sigterm_as_interrupt():
             with _store_lock(path):
