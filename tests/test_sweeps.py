@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import rimless
 from rimless import Params, load_sweep, run_sweep
@@ -248,6 +250,57 @@ def test_damage_is_named_on_load_and_recomputed_on_resume(var, spoil, block, sma
     assert again.attrs["blocks_computed"] == 1
     for v in DATA_VARS_EXCEPT_TIME:
         np.testing.assert_array_equal(again[v].values, ref[v].values, err_msg=v)
+
+
+def _chunk_files(store):
+    return sorted(str(p.relative_to(store)) for p in store.rglob("*")
+                  if p.is_file() and not p.name.startswith("."))
+
+
+def _corrupt_one_byte(data, small, tmp_path):
+    """Any byte of any chunk (data, checksums or coordinates) altered: loading refuses the
+    store, or names the block as damaged and reads it as not done, or reads exactly the
+    data that were written. Never other data as done, never another exception."""
+    import shutil
+    import tempfile
+    import warnings
+
+    ref_store, ref = small
+    store = Path(tempfile.mkdtemp(dir=tmp_path)) / "s.zarr"  # one per example
+    shutil.copytree(ref_store, store)
+    f = store / data.draw(st.sampled_from(_chunk_files(ref_store)))
+    b = bytearray(f.read_bytes())
+    b[data.draw(st.integers(0, len(b) - 1))] ^= data.draw(st.integers(1, 255))
+    f.write_bytes(bytes(b))
+    try:
+        with warnings.catch_warnings(record=True):
+            warnings.simplefilter("always")
+            ds = load_sweep(store).load()
+    except rimless.ParameterError as exc:
+        assert "damaged" in str(exc) or "not a readable sweep store" in str(exc)
+        return
+    done = ds.done.values.astype(bool)
+    for v in DATA_VARS_EXCEPT_TIME + ("wall_time",):
+        np.testing.assert_array_equal(ds[v].values[done], ref[v].values[done], err_msg=v)
+    for d in ds.dims:
+        np.testing.assert_array_equal(ds[d].values, ref[d].values)
+
+
+_CORRUPT = dict(deadline=None, derandomize=True,
+                suppress_health_check=[HealthCheck.function_scoped_fixture])
+
+
+@settings(max_examples=12, **_CORRUPT)
+@given(data=st.data())
+def test_no_corrupted_byte_is_read_as_a_result(data, small, tmp_path):
+    _corrupt_one_byte(data, small, tmp_path)
+
+
+@pytest.mark.slow
+@settings(max_examples=400, **_CORRUPT)
+@given(data=st.data())
+def test_no_corrupted_byte_is_read_as_a_result_many(data, small, tmp_path):
+    _corrupt_one_byte(data, small, tmp_path)
 
 
 def test_a_lost_checksum_chunk_makes_its_block_not_done(small, tmp_path):

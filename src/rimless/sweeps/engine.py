@@ -19,6 +19,7 @@ and renamed into place, so nothing the program did not create is ever deleted.
 from __future__ import annotations
 
 import datetime as _dt
+import glob
 import hashlib
 import itertools
 import json
@@ -249,6 +250,16 @@ def _open_checked(path: Path):
         raise ParameterError(f"store {str(path)!r} is incomplete (no {', '.join(missing)}): "
                              "made by another version of rimless sweep, or damaged; nothing "
                              "was changed, choose another --store")
+    try:  # the checksums do not cover the coordinates: the spec does
+        key = json.loads(ds.attrs["spec"])
+        grid = dict(key["grid"], last=list(range(key["n_last"])))
+        wrong = [d for d, v in grid.items() if ds[d].values.tolist() != v]
+    except Exception:  # noqa: BLE001 - a damaged coordinate chunk or spec
+        wrong = ["(unreadable)"]
+    if wrong:
+        raise ParameterError(f"store {str(path)!r} is damaged: its grid coordinates "
+                             f"({', '.join(wrong)}) differ from the grid it was made for; "
+                             "nothing was changed, choose another --store")
     return ds
 
 
@@ -296,7 +307,7 @@ def _read(arr, sub: tuple[slice, ...], chunks: tuple[int, ...], nb: list[int],
 
 def _verify(path: Path, shape: tuple[int, ...], chunks: tuple[int, ...]):
     """Every point's data against its checksum: (done mask over the grid, sorted indices of
-    the damaged blocks). A block is done when all its points match, not yet computed when
+    the damaged blocks, the variables with an unreadable chunk). A block is done when all its points match, not yet computed when
     none of them has a checksum (a kill before its last write), damaged otherwise: a
     mismatch, or a chunk that cannot be read. Read in slabs of whole chunks of about 65536
     points, so that memory stays bounded."""
@@ -308,6 +319,7 @@ def _verify(path: Path, shape: tuple[int, ...], chunks: tuple[int, ...]):
     step = chunks[0] * max(1, (1 << 16) // max(1, inner * chunks[0]))
     done = np.zeros(shape, dtype=bool)
     damaged: set[int] = set()
+    unreadable_vars: set[str] = set()
     for a in range(0, shape[0], step):
         sub = (slice(a, min(a + step, shape[0])),) + tuple(slice(0, n) for n in shape[1:])
         sub_shape = tuple(s.stop - s.start for s in sub)
@@ -316,7 +328,14 @@ def _verify(path: Path, shape: tuple[int, ...], chunks: tuple[int, ...]):
         stored = _read(group["checksum"], sub, chunks, nb, unreadable).reshape(n)
         damaged |= unreadable  # a lost checksum chunk cannot vouch for its block
         bad: set[int] = set()
-        data = {k: _read(group[k], sub, chunks, nb, bad).reshape(n, -1) for k in _HASHED}
+        data = {}
+        for k in _HASHED:
+            before = len(bad)
+            data[k] = _read(group[k], sub, chunks, nb, bad).reshape(n, -1)
+            if len(bad) > before:
+                unreadable_vars.add(k)
+        if unreadable:
+            unreadable_vars.add("checksum")
         idx = np.indices(sub_shape).reshape(len(shape), n)
         idx[0] += a
         bid = np.ravel_multi_index([i // c for i, c in zip(idx, chunks)], nb)
@@ -332,14 +351,16 @@ def _verify(path: Path, shape: tuple[int, ...], chunks: tuple[int, ...]):
         ok = (n_match == total) & ~np.isin(ids, list(bad | unreadable))
         damaged |= {int(i) for i in ids[(n_has > 0) & ~ok]}
         done[sub] = np.isin(bid, ids[ok]).reshape(sub_shape)
-    return done, sorted(damaged)
+    return done, sorted(damaged), unreadable_vars
 
 
 def _name_blocks(ids: list[int], ds, chunks: tuple[int, ...], limit: int = 4) -> str:
     """``#i (dim a..b, ...)`` for the first few blocks of ``ids``."""
     dims = json.loads(ds.attrs["spec"])["dims"]
     nb = [-(-ds.sizes[d] // c) for d, c in zip(dims, chunks)]
-    fmt = lambda x: f"{x:g}" if isinstance(x, (float, np.floating)) else str(x)  # noqa: E731
+    def fmt(x):
+        return f"{x:g}" if isinstance(x, (float, np.floating)) else str(x)
+
     parts = []
     for i in ids[:limit]:
         where = []
@@ -350,25 +371,25 @@ def _name_blocks(ids: list[int], ds, chunks: tuple[int, ...], limit: int = 4) ->
     return "; ".join(parts) + (f" and {len(ids) - limit} more" if len(ids) > limit else "")
 
 
-def _verify_store(path: Path, ds) -> tuple[np.ndarray, list[int], str]:
-    """(done mask, damaged block indices, a text naming them) of an opened store."""
+def _verify_store(path: Path, ds) -> tuple[np.ndarray, list[int], set[str], str]:
+    """(done mask, damaged block indices, variables with an unreadable chunk, a text naming
+    the damaged blocks) of an opened store."""
     spec = json.loads(ds.attrs["spec"])
     shape = tuple(ds.sizes[d] for d in spec["dims"])
     chunks = tuple(spec["chunks"])
-    done, damaged = _verify(path, shape, chunks)
+    done, damaged, unreadable = _verify(path, shape, chunks)
     text = ""
     if damaged:
-        text = (f"store {str(path)!r}: {len(damaged)} of {len(_blocks(shape, chunks))} "
+        text = (f"store {str(path)!r}: {len(damaged)} of "
+                f"{math.prod(-(-n // c) for n, c in zip(shape, chunks))} "
                 f"blocks damaged (data that do not match their checksums, or unreadable "
                 f"chunks): {_name_blocks(damaged, ds, chunks)}")
-    return done, damaged, text
+    return done, damaged, unreadable, text
 
 
 def _remove_partials(path: Path) -> None:
     """Remove what killed sweeps left of stores being created: only folders that carry the
     program's mark (under the store's lock, so none is still being built)."""
-    import glob
-
     for d in path.parent.glob(f".{glob.escape(path.name)}.creating-*"):
         mark = d / _PARTIAL_MARK
         try:
@@ -424,7 +445,7 @@ def _prepare_store(path: Path, spec: SweepSpec) -> np.ndarray:
             f"store {str(path)!r} holds a sweep with other settings (differs in: "
             f"{', '.join(diff)}); nothing was overwritten. Use a new --store, or the "
             "same arguments to resume")
-    done, damaged, text = _verify_store(path, ds)
+    done, damaged, _, text = _verify_store(path, ds)
     if damaged:
         warnings.warn(f"{text}; recomputing them", StoreDamageWarning, stacklevel=3)
     return done
@@ -635,11 +656,20 @@ def _load(path: Path, stacklevel: int = 3):
     import xarray as xr
 
     ds = _open_checked(path)
-    done, damaged, text = _verify_store(path, ds)
+    done, damaged, unreadable, text = _verify_store(path, ds)
     if damaged:
         warnings.warn(f"{text}; they read as not done, run the same sweep again to "
                       "recompute them", StoreDamageWarning, stacklevel=stacklevel)
-    dims = json.loads(ds.attrs["spec"])["dims"]
+    spec = json.loads(ds.attrs["spec"])
+    dims, chunks = spec["dims"], tuple(spec["chunks"])
+    if unreadable:  # read such a variable now, whole, without its unreadable chunks
+        import zarr
+
+        group = zarr.open_group(str(path), mode="r", zarr_format=2)
+        whole = tuple(slice(0, ds.sizes[d]) for d in dims)
+        nb = [-(-ds.sizes[d] // c) for d, c in zip(dims, chunks)]
+        for k in unreadable:
+            ds[k] = ds[k].copy(data=_read(group[k], whole, chunks, nb, set()))
     keep = xr.DataArray(done, dims=dims)
     if not done.all():
         with xr.set_options(keep_attrs=True):
