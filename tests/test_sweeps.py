@@ -186,6 +186,7 @@ def small(tmp_path_factory):
     return store, ds.load()
 
 
+@pytest.mark.slow
 def test_sigterm_leaves_a_resumable_store(tmp_path, small):
     _interrupted_then_resumed(SMALL_ARGS, tmp_path / "s.zarr", signal.SIGTERM, 2, small[1])
 
