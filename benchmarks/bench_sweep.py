@@ -52,7 +52,7 @@ def main(argv=None):
         from distributed import LocalCluster
 
         with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                          dashboard_address=None) as cluster:
+                          dashboard_address="127.0.0.1:0") as cluster:
             run_sweep({"slope": grid["slope"][:8], "k": ks[:1]}, t_end=30.0, backend="dask",
                       scheduler=cluster.scheduler_address, chunk_points=4)  # warm workers
             t0 = time.perf_counter()

@@ -437,7 +437,7 @@ def test_dask_local_cluster_is_bit_identical_to_local(tmp_path):
     grid = {"slope": [0.1, 0.14, 0.18, 0.22], "k": [300.0, 800.0, 1200.0]}
     local = run_sweep(grid, t_end=22.0, n_last=4, chunk_points=3)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster:
+                                  dashboard_address="127.0.0.1:0") as cluster:
         dask = run_sweep(grid, t_end=22.0, n_last=4, chunk_points=3, backend="dask",
                          scheduler=cluster.scheduler_address, store=tmp_path / "d.zarr")
     assert dask.attrs["blocks_computed"] == 4

@@ -29,7 +29,6 @@ import re
 import secrets
 import shutil
 import signal
-import subprocess
 import tempfile
 import threading
 import time
@@ -159,21 +158,13 @@ def compute_block(points: list[Params], t_end: float, n_last: int, solver: Solve
     return out
 
 
-def _git_revision() -> str:
-    try:
-        here = Path(__file__).resolve().parent
-        return subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True,
-                              text=True, timeout=5).stdout.strip() or "unknown"
-    except Exception:  # noqa: BLE001 - metadata only
-        return "unknown"
-
-
 def _template(spec: SweepSpec):
     """Fill-value dataset over the whole grid (broadcast views: no memory per point;
     Zarr does not write chunks that only hold the fill value)."""
     import xarray as xr
 
     from .. import __version__
+    from ..provenance import git_revision
 
     dims = list(spec.dims)
     coords = {d: np.asarray(v) for d, v in spec.dims.items()}
@@ -189,7 +180,7 @@ def _template(spec: SweepSpec):
         "title": "rimless parameter sweep",
         "spec": json.dumps(spec.key(), sort_keys=True),
         "status_codes": json.dumps(STATUS_CODES),
-        "rimless_version": __version__, "git_revision": _git_revision(),
+        "rimless_version": __version__, "git_revision": git_revision(),
         "start_time": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
         "units": json.dumps({"step_period_mean": "s", "step_speed_mean": "m/s",
                              "normal_force_min": "N", "wall_time": "s", "t_final": "s",
@@ -624,7 +615,8 @@ def _run_dask(spec, todo, finished, scheduler, dask_workers):
     cluster = None
     if scheduler is None:
         cluster = LocalCluster(n_workers=dask_workers or 2, threads_per_worker=1,
-                               processes=True, dashboard_address=None)
+                               processes=True,
+                               dashboard_address="127.0.0.1:0")  # None still binds :8787
         client = Client(cluster)
     else:
         client = Client(scheduler)
