@@ -55,12 +55,18 @@ SCALARS = {"period": np.int16, "step_period_mean": np.float64, "step_speed_mean"
            "wall_time": np.float64, "t_final": np.float64, "n_steps": np.int32}
 LAST = ("th1_plus", "th1dot_plus", "th2dot_plus", "step_period", "step_speed")
 REASON_WIDTH = 96
+# The gait classifier's verdict per point (``simulate_batch``'s columns of the same names):
+# its kind (``failed`` for a failed run), the tail's contraction factor, and the shooting
+# confirmation (-1 where it was not run) with the slowest multiplier.
+GAIT = {"gait_class": "<U16", "contraction": np.float64, "confirmed": np.int8,
+        "multiplier_re": np.float64, "multiplier_im": np.float64,
+        "multiplier_abs": np.float64}
 DTYPES = {"status": np.int8, "reason": f"<U{REASON_WIDTH}", "done": np.int8, **SCALARS,
-          **{k: np.float64 for k in LAST}, "checksum": np.uint64}
+          **GAIT, **{k: np.float64 for k in LAST}, "checksum": np.uint64}
 VARIABLES = tuple(DTYPES)  # every variable of a store
 _HASHED = VARIABLES[:-1]  # what a point's checksum covers, in this order
 # what a point holds before it is computed (and when it is not verified)
-FILLS = {k: (np.nan if np.dtype(t).kind == "f" else "" if k == "reason" else
+FILLS = {k: (np.nan if np.dtype(t).kind == "f" else "" if np.dtype(t).kind == "U" else
              0 if k in ("done", "checksum") else -1) for k, t in DTYPES.items()}
 _PARTIAL_MARK = "rimless-partial"  # inside a folder the program is building a store in
 _LOCK_TEXT = "rimless sweep lock"
@@ -153,6 +159,13 @@ def compute_block(points: list[Params], t_end: float, n_last: int, solver: Solve
     for k in SCALARS:
         if k != "period":
             out[k] = df[k].to_numpy().astype(SCALARS[k])
+    n = len(df)
+    for k, t in GAIT.items():
+        if k in df:
+            col = df[k].to_numpy(dtype=float, na_value=-1) if k == "confirmed" else df[k]
+            out[k] = np.asarray(col).astype(t)
+        else:  # confirmation not run
+            out[k] = np.full(n, FILLS[k], dtype=t)
     for k in LAST:
         out[k] = np.stack([df[f"{k}_{j}"].to_numpy() for j in range(n_last)], axis=1)
     return out
