@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, Literal
 
-__all__ = ["Params", "ParamsBase", "ParameterError", "IMPACT_MASS", "IMPACT_VELOCITY", "ANKLE", "CONTACT",
+__all__ = ["Params", "ParamsBase", "ParameterError", "finite_real", "bounded_int", "IMPACT_MASS", "IMPACT_VELOCITY", "ANKLE", "CONTACT",
            "STABILISATION"]
 
 IMPACT_MASS = ("pre", "post")
@@ -28,6 +28,41 @@ class ParameterError(ValueError):
 def _expect(ok: bool, name: str, expected: str, received: Any) -> None:
     if not ok:
         raise ParameterError(f"{name}: expected {expected}, received {received!r}")
+
+
+def _short(v: Any) -> str:
+    """repr of a received value, cut short (a huge integer has ~10^5 digits)."""
+    text = repr(v)
+    return text if len(text) <= 60 else text[:40] + f"... ({len(text)} characters)"
+
+
+def finite_real(name: str, v: Any, expected: str = "a finite number") -> float:
+    """``v`` as a float if it is a real number (int or float, not bool) with a finite
+    float value; ParameterError naming ``name`` otherwise (strings, None, huge ints)."""
+    ok = isinstance(v, (int, float)) and not isinstance(v, bool)
+    if ok:
+        try:
+            f = float(v)
+        except OverflowError:
+            ok = False
+        else:
+            ok = math.isfinite(f)
+    if not ok:
+        raise ParameterError(f"{name}: expected {expected}, received {_short(v)}")
+    return f
+
+
+def bounded_int(name: str, v: Any, lo: int, hi: int, why: str = "") -> int:
+    """``v`` if it is an int (not bool) in [lo, hi]; ParameterError naming ``name``."""
+    if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
+        raise ParameterError(f"{name}: expected an integer in [{lo}, {hi}]{why}, "
+                             f"received {_short(v)}")
+    return v
+
+
+# Largest number of legs: the scuffing check visits every leg at every event evaluation, so
+# a run costs O(N); beyond 1000 legs (alpha < 0.36 degrees) the wheel is a rim.
+MAX_LEGS = 1000
 
 
 class ParamsBase:
@@ -60,7 +95,9 @@ class Params(ParamsBase):
     - ``rd`` [m]: designed radius r_d, spring rest point; r2 < rd < r1. Default 0.045.
     - ``k`` [N/m]: stiffness of the compliance law u = k (r - rd) + c rdot (Eq. 14). Default 500.
     - ``c`` [N s/m]: viscosity of the same law. Default 5.
-    - ``legs`` [-]: number of legs N >= 3; inter-leg angle alpha = 2 pi / N. Default 8.
+    - ``legs`` [-]: number of legs, 3 <= N <= 1000; inter-leg angle alpha = 2 pi / N.
+      Default 8. (The scuffing check visits every leg at every event evaluation, so a run
+      costs O(N); beyond 1000 legs, alpha < 0.36 degrees, the wheel is a rim.)
     - ``g`` [m/s^2]: gravitational acceleration. Default 9.81.
 
     Open choices of the paper (each a documented option, defaults = "paper" reading):
@@ -70,6 +107,9 @@ class Params(ParamsBase):
     - ``foot_position`` [-]: foot mass at this fraction s of the way ankle -> foot-circle
       centre, in [0, 1]. Default 1 (at the centre).
     - ``foot_inertia`` [kg m^2]: stance-foot inertia about its mass point, If. Default 0.
+      The foot angle th2 needs inertia: foot_inertia > 0 or foot_mass * foot_position > 0
+      (a massless foot makes the ankle torque balance instantly, a differential-algebraic
+      system the explicit integrator cannot step: it would run without bound).
     - ``impact_mass``: ``"pre"`` (M at the pre-impact configuration, literal Eq. 19) or
       ``"post"`` (M at the relabelled configuration).
     - ``impact_velocity``: ``"old"`` (the new foot's pre-impact rate is the old foot's th2dot,
@@ -78,8 +118,12 @@ class Params(ParamsBase):
       angle: a rigid arc foot of radius rd).
     - ``contact``: ``"bilateral"`` (the paper: the ground may pull) or ``"unilateral"``
       (a negative normal force ends the run with status ``lift_off``).
-    - ``kink_events``: stop and restart the integrator where the ankle angle crosses 0 or pi
-      (the mass matrix jumps there). Default ``False`` (integrate across, as ode45 does).
+    - ``kink_events``: where the ankle angle crosses 0 or pi the radius law changes piece and
+      J and M jump; ``True`` (default) locates the crossing, applies the kink map (the
+      impulsive projection onto the new piece's constraint, its kinetic loss recorded as
+      ``kink_loss``; ``docs/model.md``) and restarts the integrator. ``False`` integrates
+      across without it, as ode45 would: the contact then drifts and such a run ends with
+      ``constraint_error`` once the error leaves its tolerance.
     - ``stabilisation``: constraint-drift stabilisation, ``"none"`` or ``"baumgarte"``.
     - ``baumgarte_rate`` [1/s]: the Baumgarte rate beta (used only with ``"baumgarte"``).
     """
@@ -102,7 +146,7 @@ class Params(ParamsBase):
     impact_velocity: Literal["old", "rigid"] = "old"
     ankle: Literal["compliant", "locked"] = "compliant"
     contact: Literal["bilateral", "unilateral"] = "bilateral"
-    kink_events: bool = False
+    kink_events: bool = True
     stabilisation: Literal["none", "baumgarte"] = "none"
     baumgarte_rate: float = 20.0
 
@@ -110,16 +154,16 @@ class Params(ParamsBase):
         floats = ("slope", "m", "l", "r1", "r2", "rd", "k", "c", "g", "wheel_inertia",
                   "foot_position", "foot_inertia", "baumgarte_rate")
         for name in floats:
-            v = getattr(self, name)
-            _expect(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v),
-                    name, "a finite number", v)
+            finite_real(name, getattr(self, name))
         if self.foot_mass is not None:
-            _expect(isinstance(self.foot_mass, (int, float)) and math.isfinite(self.foot_mass),
-                    "foot_mass", "a finite number or None (= m/8)", self.foot_mass)
+            finite_real("foot_mass", self.foot_mass, "a finite number or None (= m/8)")
             _expect(self.foot_mass >= 0, "foot_mass", "foot_mass >= 0", self.foot_mass)
         _expect(isinstance(self.legs, int) and not isinstance(self.legs, bool),
-                "legs", "an integer", self.legs)
-        _expect(self.legs >= 3, "legs", "legs >= 3", self.legs)
+                "legs", "an integer", _short(self.legs))
+        _expect(self.legs >= 3, "legs", "legs >= 3", _short(self.legs))
+        _expect(self.legs <= MAX_LEGS, "legs",
+                f"legs <= {MAX_LEGS} (each run costs O(legs); beyond that the wheel is a rim)",
+                _short(self.legs))
         _expect(self.m > 0, "m", "m > 0 [kg]", self.m)
         _expect(self.l > 0, "l", "l > 0 [m]", self.l)
         _expect(self.g > 0, "g", "g > 0 [m/s^2]", self.g)
@@ -139,6 +183,9 @@ class Params(ParamsBase):
                 self.foot_inertia)
         _expect(0 <= self.foot_position <= 1, "foot_position", "a fraction in [0, 1]",
                 self.foot_position)
+        _expect(self.foot_inertia > 0 or self.mf * self.foot_position > 0, "foot_inertia",
+                "foot_inertia > 0 when foot_mass * foot_position = 0 (the foot angle needs "
+                "inertia; a massless foot cannot be integrated) [kg m^2]", self.foot_inertia)
         _expect(self.baumgarte_rate > 0, "baumgarte_rate", "baumgarte_rate > 0 [1/s]",
                 self.baumgarte_rate)
         for name, allowed in (("impact_mass", IMPACT_MASS), ("impact_velocity", IMPACT_VELOCITY),

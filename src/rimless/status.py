@@ -18,6 +18,9 @@ class Status(str, Enum):
     NON_FINITE = "non_finite"      # a state became NaN or infinite
     LIFT_OFF = "lift_off"          # unilateral contact: the normal force went negative
     SOLVER_FAILED = "solver_failed"  # the integrator could not continue (step size underflow)
+    CONSTRAINT_ERROR = "constraint_error"  # contact gap, contact velocity or the energy
+    #                                        budget left its tolerance (SolverOptions)
+    STALLED = "stalled"            # a step used up its budget of integration steps
 
     def __str__(self) -> str:  # so f-strings and JSON show the plain value
         return self.value

@@ -48,6 +48,9 @@ def derive() -> dict[str, sp.Matrix]:
     T = m|v_hub|^2/2 + Iw th1d^2/2 + mf|v_foot|^2/2 + If th2d^2/2
     V = gz z - gx x summed over the hub and the foot mass, (gx, gz) = g (sin phi, cos phi)
     M = d^2 T / d qd^2,  h = (d/dq dT/dqd) qd - dT/dq + dV/dq              (Eq. 1)
+    T5(q, r, qd, rd): T with the radius as a fifth coordinate; w = d^2 T5/(d qd d rd),
+    mu = d^2 T5/d rd^2, so that M(b) = M0 + b (w S^T + S w^T) + b^2 mu S S^T
+    (S = [0, 0, 1, -1], M0 = M(b = 0)); the kink map uses them (docs/model.md)
     J qd = [d/dt xo - r th2d, d/dt (zo - r)],  Jdq = d(J qd)/dq . qd         (Eqs. 7-10)
     """
     q, qd, P, a0, b, r = _symbols()
@@ -73,6 +76,19 @@ def derive() -> dict[str, sp.Matrix]:
     gradV = sp.Matrix([V]).jacobian(qv).T
     h = dT_dqd.jacobian(qv) * qdv - sp.Matrix([T]).jacobian(qv).T + gradV
 
+    # Radius as a fifth coordinate with rate rd (positions at r = rho, then rho -> r_expr):
+    # w = d^2 T5 / (d qd d rd) and mu = d^2 T5 / d rd^2 couple the radius rate to the rest;
+    # the kink map (a jump of dr/dth) needs them, since T on a piece is T5 with rd = b thd.
+    rho, rhod = sp.symbols("rho rhod", real=True)
+    q5, qd5 = sp.Matrix([*q, rho]), sp.Matrix([*qd, rhod])
+    xf5, zf5 = xa - s * rho * sp.sin(th2), za - s * rho * sp.cos(th2)
+    v5 = [(sp.Matrix([e]).jacobian(q5) * qd5)[0] for e in (xf5, zf5)]
+    T5 = (m * (qd[0] ** 2 + qd[1] ** 2) + Iw * qd[2] ** 2 + mf * (v5[0] ** 2 + v5[1] ** 2)
+          + If * qd[3] ** 2) / 2
+    dT5 = sp.Matrix([T5]).jacobian(qd5).T.jacobian(qd5)
+    w5 = sp.Matrix(dT5[:4, 4]).subs(rho, r_expr)
+    mu5 = sp.Matrix([dT5[4, 4]])
+
     vc = sp.Matrix([vel(xo) - r_expr * qd[3], vel(zo - r_expr)])
     J = vc.jacobian(qdv)
     Jdq = vc.jacobian(qv) * qdv
@@ -83,6 +99,7 @@ def derive() -> dict[str, sp.Matrix]:
         "M": M, "h": h, "J": J, "Jdq": Jdq,
         "V": sp.Matrix([V]), "gradV": gradV,
         "foot": sp.Matrix([xf, zf]), "centre": sp.Matrix([xo, zo]),
+        "w": w5, "mu": mu5,
     }
     # Expand sin/cos(th1 - th2) into products of sin/cos(th1) and sin/cos(th2), which the
     # code needs anyway: four trigonometric calls per evaluation instead of six.
@@ -177,6 +194,12 @@ def generate_source() -> str:
     parts.append(_emit(
         "potential_gradient", "Fill dV/dq (4) in place.",
         ["q", "r", "b", "p", "out"], unpack(ex, qn, pn), ["out"], ex))
+    ex = [sp.Matrix([*d["w"], *d["mu"]])]
+    parts.append(_emit(
+        "radius_inertia",
+        "Fill out (5) with w = d^2 T5/(d qd d rd) (4) and mu = d^2 T5/d rd^2: the inertia "
+        "coupling of the radius rate (the kink map).",
+        ["q", "r", "p", "out"], unpack(ex, qn, pn), ["out"], ex))
     ex = [d["foot"], d["centre"]]
     parts.append(_emit(
         "foot_points", "Fill out (4) with the foot-mass position and the foot-circle centre.",

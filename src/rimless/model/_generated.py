@@ -202,6 +202,23 @@ def potential_gradient(q, r, b, p, out):
     out[3] = -mf*s*(gx*(-r*t3 + t2) - gz*(r*t1 + t4))
 
 
+def radius_inertia(q, r, p, out):
+    """Fill out (5) with w = d^2 T5/(d qd d rd) (4) and mu = d^2 T5/d rd^2: the inertia coupling of the radius rate (the kink map)."""
+    th1 = q[2]
+    th2 = q[3]
+    mf = p[1]
+    s = p[2]
+    l = p[5]
+    t0 = math.sin(th2)
+    t1 = mf*s
+    t2 = math.cos(th2)
+    out[0] = -t0*t1
+    out[1] = -t1*t2
+    out[2] = -l*t1*(-t0*math.cos(th1) + t2*math.sin(th1))
+    out[3] = 0
+    out[4] = mf*s**2
+
+
 def foot_points(q, r, p, out):
     """Fill out (4) with the foot-mass position and the foot-circle centre."""
     x = q[0]

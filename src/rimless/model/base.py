@@ -57,13 +57,23 @@ class HybridModel(Protocol):
     def section(self, y: np.ndarray) -> np.ndarray: ...
     def progress(self, y: np.ndarray) -> float: ...
 
-    def on_solve_start(self, y: np.ndarray, restart: bool) -> None:
-        """Called before every integration; ``restart`` after a RESTART event. Optional."""
+    def at_restart(self, name: str, y: np.ndarray) -> tuple[np.ndarray, float]:
+        """At the RESTART event ``name``: the state to restart from and the kinetic energy
+        the map dissipates [J]. Needed only by models with RESTART events."""
+        ...
+
+    def step_check(self, ys: np.ndarray, solver: Any, projected: np.ndarray) -> int:
+        """Index of the first tolerance check the accepted points ``ys`` of a step fail
+        (``rimless.sim.reasons.CONSTRAINT_CHECKS``), or -1; ``projected`` marks the points
+        that a map (kink, impact) projects next."""
         ...
 
     def summarize_step(self, t: np.ndarray, y: np.ndarray,
                        markers: Mapping[str, tuple[np.ndarray, np.ndarray]],
-                       y_minus: np.ndarray, y_plus: np.ndarray) -> dict[str, float]:
+                       y_minus: np.ndarray, y_plus: np.ndarray,
+                       restarts: Sequence[float] = (),
+                       projected: np.ndarray | None = None) -> dict[str, float]:
         """Model-specific per-step records from the accepted points ``(t, y)`` of the step
-        (impact included) and the marker crossings ``name -> (times, states)``."""
+        (impact included), the marker crossings ``name -> (times, states)``, the losses
+        of the step's restart maps and the mask of the points a map projects next."""
         ...

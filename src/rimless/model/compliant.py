@@ -6,7 +6,7 @@ State y = [x, z, th1, th2, xd, zd, th1d, th2d] in the slope frame (x downhill, z
 from __future__ import annotations
 
 import math
-from typing import Mapping
+from typing import Mapping, Sequence
 
 import numpy as np
 from scipy.linalg.lapack import dgesv as _dgesv
@@ -25,7 +25,6 @@ FAILURE_TEXT = {
     Status.SCUFFING: "another foot touched the ground before the next foot",
     Status.LIFT_OFF: "the normal ground force became negative (unilateral contact)",
 }
-_KINK_EPS = 1e-10  # [rad] a restarted kink event re-arms once the ankle is this far away
 
 
 def radius(th: float, r1: float, r2: float) -> tuple[float, float]:
@@ -39,6 +38,28 @@ def radius(th: float, r1: float, r2: float) -> tuple[float, float]:
         return r2, 0.0
     b = (r2 - r1) / math.pi
     return r1 + b * th, b
+
+
+def spring_potential(th: float, r1: float, r2: float, rd: float, k: float) -> float:
+    """V_s [J]: k (r - rd)^2 / (2|b|) on the linear piece, continued linearly (constant
+    torque k (r_clamp - rd)) on the clamped pieces, so that -dV_s/dth is the spring torque
+    and V_s is continuous at the kinks."""
+    b = (r2 - r1) / math.pi
+    kb = k / (2.0 * abs(b))
+    if th <= 0.0:
+        return kb * (r1 - rd) ** 2 - k * (r1 - rd) * th
+    if th > math.pi:
+        return kb * (r2 - rd) ** 2 - k * (r2 - rd) * (th - math.pi)
+    return kb * (r1 + b * th - rd) ** 2
+
+
+def _move_to_side(y: np.ndarray, at: float, above: bool) -> np.ndarray:
+    """A copy of y with th2 moved by as few ulps as needed for the ankle angle
+    th = th1 - th2 - pi/2 to lie strictly above (th > at) or below (th < at) the kink."""
+    out = y.copy()
+    while not ((out[2] - out[3] - _HALF_PI > at) if above else (out[2] - out[3] - _HALF_PI < at)):
+        out[3] = np.nextafter(out[3], -np.inf if above else np.inf)
+    return out
 
 
 def param_vector(p: Params) -> np.ndarray:
@@ -84,7 +105,8 @@ class CompliantWheel:
     section_names = ("th1", "th1d", "th2d")
     record_names = ("r_min", "r_max", "th_min", "th_max", "off_linear", "normal_force_min",
                     "friction_ratio_max", "t1", "t2", "t2_boundary", "t_pe_peak",
-                    "impact_loss")
+                    "impact_loss", "kinks", "kink_loss", "constraint_gap_max",
+                    "constraint_velocity_max", "stance_energy_change")
 
     def __init__(self, params: Params):
         self.params = params
@@ -103,7 +125,6 @@ class CompliantWheel:
         self._KJ = self._K[4:6, :4]
         if self.locked:  # the ankle-lock row S^T and its column -S
             self._K[2, 6], self._K[3, 6], self._K[6, 2], self._K[6, 3] = -1.0, 1.0, 1.0, -1.0
-        self._kinks: dict[float, dict] = {}
         self.events = self._make_events()
 
     # ---- geometry and energy ------------------------------------------------------------
@@ -114,16 +135,52 @@ class CompliantWheel:
         return th, y[6] - y[7], r, b
 
     def spring_energy(self, th: float) -> float:
-        """V_s: k (r - rd)^2 / (2|b|) on the linear piece, continued linearly (constant
-        torque) on the clamped pieces so that -dV_s/dth equals the spring torque [J]."""
+        """V_s at ankle angle th [J] (``spring_potential``)."""
         p = self.params
-        kb = p.k / (2.0 * abs(p.b))
-        if th <= 0.0:
-            return kb * (p.r1 - p.rd) ** 2 - p.k * (p.r1 - p.rd) * th
-        if th > math.pi:
-            return kb * (p.r2 - p.rd) ** 2 - p.k * (p.r2 - p.rd) * (th - math.pi)
-        r, _ = radius(th, p.r1, p.r2)
-        return kb * (r - p.rd) ** 2
+        return spring_potential(th, p.r1, p.r2, p.rd, p.k)
+
+    def constraint_residual(self, y: np.ndarray) -> tuple[float, float]:
+        """(|gap| [m], |J qd|_inf [m/s]) of the contact on the current piece: the normal
+        gap z - l cos th1 - r cos th2 - r and the contact-point velocity."""
+        p = self.params
+        _, _, r, b = self.ankle(y)
+        J = np.zeros((2, 4))
+        gen.contact_jacobian(y[:4], r, b, self.pvec, J)
+        gap = y[1] - p.l * math.cos(y[2]) - r * math.cos(y[3]) - r
+        return abs(gap), float(np.abs(J @ y[4:]).max())
+
+    def constraint_scales(self, y: np.ndarray) -> tuple[float, float]:
+        """Scales of the tolerance check: l [m] for the gap, l |th1dot| + sqrt(g l) [m/s]
+        (the hub speed plus the walker's own speed scale) for the contact velocity."""
+        p = self.params
+        return p.l, p.l * abs(y[6]) + math.sqrt(p.g * p.l)
+
+    def step_check(self, ys: np.ndarray, solver, projected: np.ndarray) -> int:
+        """Which check the accepted points ``ys`` of a step (first = its start) fail: 0 the
+        gap (> constraint_tol l), 1 the contact velocity (> constraint_tol (l |th1dot| +
+        sqrt(g l))), 2 the energy (E(end) - E(start) > energy_tol E_ref); -1 none.
+
+        The velocity of a ``projected`` point (a located kink or impact, which the next map
+        projects onto its constraint) is the dense-output interpolant's, less accurate
+        than an integration step's (~1e-6 m/s at rtol 1e-6); it is not checked."""
+        gap = vel = 0.0
+        for y, proj in zip(ys, projected):
+            g, v = self.constraint_residual(y)
+            sg, sv = self.constraint_scales(y)
+            gap = max(gap, g / sg)
+            if not proj:
+                vel = max(vel, v / sv)
+        if gap > solver.constraint_tol:
+            return 0
+        if vel > solver.constraint_tol:
+            return 1
+        growth = sum(self.energy(ys[-1])) - sum(self.energy(ys[0]))
+        return 2 if growth > solver.energy_tol * self.energy_scale(ys[0]) else -1
+
+    def energy_scale(self, y: np.ndarray) -> float:
+        """E_ref = T(y) + (m + mf) g l [J]: the energy a step exchanges is of this order."""
+        p = self.params
+        return self.energy(y)[0] + (p.m + p.mf) * p.g * p.l
 
     def energy(self, y: np.ndarray) -> tuple[float, float, float]:
         """(kinetic, gravity potential, spring) energy of a stance state [J]."""
@@ -234,6 +291,68 @@ class CompliantWheel:
         qd = y_plus[4:]
         return 0.5 * (qd_in @ M @ qd_in - qd @ M @ qd)
 
+    # ---- kinks of the radius law (docs/model.md, "Kinks") --------------------------------
+    def kink_map(self, y: np.ndarray, at: float) -> tuple[np.ndarray, np.ndarray, float]:
+        """Velocity jump where the ankle angle crosses the kink ``at`` (0 or pi) of Eq. 4.
+
+        With the radius as a fifth coordinate (kinetic energy T5, ``radius_inertia``), the
+        piece with slope b is the constraint rdot = b thdot, and a crossing from slope b_o to
+        b_n is a plastic impact onto the new piece: qd+ solves the impulse KKT system
+
+            [M(b_n), -J_n^T; J_n, 0] [qd+; Lam] = [P qd-; 0],
+            P qd- = M(b_n) qd- + (b_o - b_n) thdot- (w + b_n mu S),
+
+        (P = E_n^T M5 E_o, the momentum of the old motion in the new piece's coordinates),
+        with J_n = J(q, r_k, b_n) and r_k = r1 (kink at 0) or r2 (at pi). Its kinetic loss
+        T(b_o, qd-) - T(b_n, qd+) = 1/2 |v- - v+|^2 (in the 5-coordinate metric) is >= 0.
+        If thdot+ came out with the opposite sign (the ankle would cross straight back,
+        where the old piece's constraint holds instead), the ankle stops at the kink: the
+        row S^T qd+ = 0 is added, which satisfies both pieces' constraints.
+
+        The located crossing is a rounding error from th = at; the state is moved (a few
+        ulps of th2) strictly onto the old piece's side before the map and onto the new
+        piece's side after it, so that each state is evaluated on the piece it belongs to.
+        Returns (y- on the old side, y+ on the new side, kinetic loss [J]).
+        """
+        p = self.params
+        thd = y[6] - y[7]
+        above = thd > 0.0  # the new piece lies above th = at
+        y_minus = _move_to_side(y, at, not above)
+        if thd == 0.0:
+            return y_minus, y_minus.copy(), 0.0
+        r_k = p.r1 if at == 0.0 else p.r2
+        b_n = p.b if (at == 0.0) == above else 0.0
+        b_o = p.b - b_n
+        q, qd = y_minus[:4], y_minus[4:]
+        M_o, M_n, J_n = np.zeros((4, 4)), np.zeros((4, 4)), np.zeros((2, 4))
+        gen.mass_matrix(q, r_k, b_o, self.pvec, M_o)
+        gen.mass_matrix(q, r_k, b_n, self.pvec, M_n)
+        gen.contact_jacobian(q, r_k, b_n, self.pvec, J_n)
+        wm = np.zeros(5)
+        gen.radius_inertia(q, r_k, self.pvec, wm)
+        S = np.array([0.0, 0.0, 1.0, -1.0])
+        mom = M_n @ qd + (b_o - b_n) * thd * (wm[:4] + b_n * wm[4] * S)
+        for rows in (2, 3):
+            K = np.zeros((4 + rows, 4 + rows))
+            K[:4, :4] = M_n
+            K[:4, 4:6] = -J_n.T
+            K[4:6, :4] = J_n
+            if rows == 3:
+                K[:4, 6] = -S
+                K[6, :4] = S
+            rhs = np.zeros(4 + rows)
+            rhs[:4] = mom
+            qd_plus = np.linalg.solve(K, rhs)[:4]
+            if (qd_plus[2] - qd_plus[3]) * thd >= 0.0:
+                break
+        loss = 0.5 * (qd @ M_o @ qd - qd_plus @ M_n @ qd_plus)
+        y_plus = _move_to_side(np.concatenate((q, qd_plus)), at, above)
+        return y_minus, y_plus, float(loss)
+
+    def at_restart(self, name: str, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+        """Hook of the simulator at a RESTART event: the kink map (``kink_map``)."""
+        return self.kink_map(y, 0.0 if name == "kink_0" else math.pi)
+
     # ---- section and progress -----------------------------------------------------------
     def section(self, y: np.ndarray) -> np.ndarray:
         """Free coordinates on the post-impact section: (th1+, th1dot+, th2dot+)."""
@@ -287,43 +406,31 @@ class CompliantWheel:
             ev.append(Event("lift_off", normal_force, -1, EventKind.FAILURE, Status.LIFT_OFF,
                             FAILURE_TEXT[Status.LIFT_OFF]))
         if p.kink_events and not self.locked:
-            for name, at in (("kink_0", 0.0), ("kink_pi", math.pi)):
-                ev.append(Event(name, self._kink_function(at), 0, EventKind.RESTART))
+            # g = th - at; the kink map leaves the state strictly on the new side, so a
+            # restarted solve does not find the same crossing again.
+            ev.append(Event("kink_0", lambda t, y: y[2] - y[3] - _HALF_PI, 0,
+                            EventKind.RESTART))
+            ev.append(Event("kink_pi", lambda t, y: y[2] - y[3] - _HALF_PI - math.pi, 0,
+                            EventKind.RESTART))
         return ev
-
-    def _kink_function(self, at: float):
-        """g = th - at. Right after a restart at this kink the located root may sit a
-        rounding error on the old side; until the ankle has moved more than _KINK_EPS away
-        the function reports the side it is moving to, so the kink is not found again."""
-        state = self._kinks.setdefault(at, {"armed": True, "side": 1.0})
-
-        def kink(t, y):
-            g = y[2] - y[3] - _HALF_PI - at
-            if not state["armed"]:
-                if abs(g) > _KINK_EPS:
-                    state["armed"] = True
-                    return g
-                return state["side"] * _KINK_EPS
-            return g
-        return kink
-
-    def on_solve_start(self, y: np.ndarray, restart: bool) -> None:
-        """Hook of the simulator before each integration: disarm the kink events after a
-        restart at a kink (side = sign of thdot), arm them otherwise."""
-        for state in self._kinks.values():
-            state["armed"] = not restart
-            state["side"] = math.copysign(1.0, y[6] - y[7])
 
     # ---- per-step records ---------------------------------------------------------------
     def summarize_step(self, t: np.ndarray, y: np.ndarray,
                        markers: Mapping[str, tuple[np.ndarray, np.ndarray]],
-                       y_minus: np.ndarray, y_plus: np.ndarray) -> dict[str, float]:
-        """Radius range, ground-force diagnostics and the phase times of one step.
+                       y_minus: np.ndarray, y_plus: np.ndarray,
+                       restarts: Sequence[float] = (),
+                       projected: np.ndarray | None = None) -> dict[str, float]:
+        """Radius range, ground-force diagnostics, the phase times and the constraint and
+        energy diagnostics of one step.
 
         ``t, y``: accepted solver points of the step, first = step start, last = impact.
         t1: th1 crosses 0 upwards. t2: time of the largest r in the step, from the interior
         extrema (thdot = 0, located on the dense output) and the two boundaries; flagged when
         a boundary wins. t_pe_peak: largest gravity potential (dV/dt = 0 from above).
+        ``restarts``: the kinetic losses of the step's kink maps [J]. stance_energy_change:
+        E(y-) - E(step start) [J] (= -damping loss - kink_loss). constraint_gap_max and
+        constraint_velocity_max: largest |gap| [m] and |J qd| [m/s] at the accepted points,
+        the velocity not at the ``projected`` ones (see ``step_check``).
         """
         p = self.params
         ta, ya = markers.get("ankle_rate", (np.empty(0), np.empty((0, 8))))
@@ -345,6 +452,9 @@ class CompliantWheel:
         pe_y = np.vstack((y[:1], yp.reshape(-1, 8), y[-1:]))
         pe_v = [gen.potential(v[:4], self.ankle(v)[2], self.pvec) for v in pe_y]
         th_min, th_max = float(th_all.min()), float(th_all.max())
+        res = np.array([self.constraint_residual(yi) for yi in y])
+        if projected is not None:
+            res[projected, 1] = 0.0
         return {
             "r_min": float(r_all.min()),
             "r_max": float(r_all.max()),
@@ -358,4 +468,9 @@ class CompliantWheel:
             "t2_boundary": bool(i2 == 0 or i2 == len(cand_t) - 1),
             "t_pe_peak": float(pe_t[int(np.argmax(pe_v))]),
             "impact_loss": self.impact_loss(y_minus, y_plus),
+            "kinks": float(len(restarts)),
+            "kink_loss": float(sum(restarts)),
+            "constraint_gap_max": float(res[:, 0].max()),
+            "constraint_velocity_max": float(res[:, 1].max()),
+            "stance_energy_change": sum(self.energy(y_minus)) - sum(self.energy(y[0])),
         }

@@ -113,5 +113,10 @@ class RigidRimlessWheel:
     def initial_state(self, thd: float = 1.0) -> np.ndarray:
         return self.state_from_section(np.array([thd]))
 
-    def summarize_step(self, t, y, markers: Mapping, y_minus, y_plus) -> dict[str, float]:
+    def step_check(self, ys, solver, projected) -> int:
+        """No constraint to drift (the point foot is a pivot): nothing fails (-1)."""
+        return -1
+
+    def summarize_step(self, t, y, markers: Mapping, y_minus, y_plus,
+                       restarts=(), projected=None) -> dict[str, float]:
         return {}

@@ -75,13 +75,16 @@ P_CA, P_SA = 24, 25  # cos(alpha), sin(alpha)
 NP = 26
 # S: solver settings.
 S_RTOL, S_ATOL, S_MAX_STEP, S_MAX_STEP_TIME, S_MAX_STEPS, S_T_END, S_TRANSIENT, \
-    S_STEPS_NEEDED, S_MAX_EXTENSION, S_DENSE_DT = range(10)
-NS = 10
+    S_STEPS_NEEDED, S_MAX_EXTENSION, S_DENSE_DT, S_MAX_SUBSTEPS, S_CONSTRAINT_TOL, \
+    S_ENERGY_TOL = range(13)
+NS = 13
 
-# Status codes (order of rimless.status.Status) and end reasons of an ``ok`` run.
+# Status codes (order of rimless.status.Status) and end codes: how an ``ok`` run ended, or
+# the detail of a failure (a non-finite first derivative, which constraint check failed).
 ST_OK, ST_FELL_BACK, ST_NO_IMPACT, ST_BAD_START, ST_SCUFFING, ST_NON_FINITE, ST_LIFT_OFF, \
-    ST_SOLVER_FAILED = range(8)
-END_T_END, END_BUDGET, END_EXTENDED, END_FAILED_START_NONFINITE = range(4)
+    ST_SOLVER_FAILED, ST_CONSTRAINT_ERROR, ST_STALLED = range(10)
+END_T_END, END_BUDGET, END_EXTENDED, END_FAILED_START_NONFINITE, END_NONFINITE_RHS, \
+    END_CHECK = range(6)  # END_CHECK + i: check i of rimless.sim.reasons.CONSTRAINT_CHECKS
 
 # Events, in the order of the reference path: the guard, then CompliantWheel.events.
 EV_GUARD, EV_FELL, EV_SCUFF, EV_TH1, EV_ANKLE, EV_PE, EV_LIFT, EV_KINK0, EV_KINKPI = range(9)
@@ -95,13 +98,15 @@ _EV_STATUS = np.array([0, ST_FELL_BACK, ST_SCUFFING, 0, 0, 0, ST_LIFT_OFF, 0, 0]
 R_T, R_T_START, R_PERIOD, R_LENGTH, R_SPEED = 0, 1, 2, 3, 4
 R_YM, R_YP = 5, 13
 R_RMIN, R_RMAX, R_THMIN, R_THMAX, R_OFF, R_NMIN, R_FRIC, R_T1, R_T2, R_T2B, R_TPE, \
-    R_LOSS = range(21, 33)
-NREC = 33
+    R_LOSS, R_KINKS, R_KLOSS, R_GAP, R_VEL, R_DE = range(21, 38)
+NREC = 38
 RECORD_COLUMNS = {"t": R_T, "t_start": R_T_START, "step_period": R_PERIOD,
                   "step_length": R_LENGTH, "step_speed": R_SPEED, "r_min": R_RMIN,
                   "r_max": R_RMAX, "th_min": R_THMIN, "th_max": R_THMAX, "off_linear": R_OFF,
                   "normal_force_min": R_NMIN, "friction_ratio_max": R_FRIC, "t1": R_T1,
-                  "t2": R_T2, "t2_boundary": R_T2B, "t_pe_peak": R_TPE, "impact_loss": R_LOSS}
+                  "t2": R_T2, "t2_boundary": R_T2B, "t_pe_peak": R_TPE, "impact_loss": R_LOSS,
+                  "kinks": R_KINKS, "kink_loss": R_KLOSS, "constraint_gap_max": R_GAP,
+                  "constraint_velocity_max": R_VEL, "stance_energy_change": R_DE}
 
 # Dormand-Prince 5(4) tableau and scipy's quartic dense output (the optimum c6 variant).
 _C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0])
@@ -126,7 +131,6 @@ _P = np.array([
 _SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 10.0
 _EPS = float(np.finfo(float).eps)
 _HALF_PI = 0.5 * math.pi
-_KINK_EPS = 1e-10
 
 _prev_cache_dir = numba.config.CACHE_DIR
 numba.config.CACHE_DIR = str(CACHE_DIR)  # read by each dispatcher as it is created below
@@ -144,8 +148,10 @@ try:
     contact_jacobian = _jit(_gen.contact_jacobian)
     potential = _jit(_gen.potential)
     potential_gradient = _jit(_gen.potential_gradient)
+    radius_inertia = _jit(_gen.radius_inertia)
 
     radius = _jit_inline(_compliant.radius)  # Eq. 4, the reference path's own function
+    spring_potential = _jit(_compliant.spring_potential)
 
     @_jit_inline
     def foot_height(z, th_leg, P):
@@ -433,6 +439,73 @@ try:
         return 0.5 * (e_in - e_out)
 
     @_jit
+    def move_to_side(y, at, above):
+        """Move th2 by as few ulps as needed for th to lie strictly above/below ``at``
+        (CompliantWheel's _move_to_side)."""
+        while not ((y[2] - y[3] - _HALF_PI > at) if above else (y[2] - y[3] - _HALF_PI < at)):
+            y[3] = np.nextafter(y[3], -np.inf if above else np.inf)
+
+    @_jit
+    def kink_map(y, at, P, M, J, K, x, wm, Mo):
+        """CompliantWheel.kink_map in place on y (moved to the old side first, which the
+        caller records): impulse KKT [M(b_n), -J_n^T (, -S); J_n (; S^T), 0][qd+; Lam] =
+        [M(b_n) qd- + (b_o - b_n) thd- (w + b_n mu S); 0], the row S^T qd+ = 0 only when
+        thdot would reverse. Returns the kinetic loss T(b_o, qd-) - T(b_n, qd+) [J]."""
+        thd = y[6] - y[7]
+        above = thd > 0.0
+        if thd == 0.0:
+            return 0.0
+        r_k = P[P_R1] if at == 0.0 else P[P_R2]
+        b_n = P[P_B] if (at == 0.0) == above else 0.0
+        b_o = P[P_B] - b_n
+        mass_matrix(y, r_k, b_o, P, Mo)
+        mass_matrix(y, r_k, b_n, P, M)
+        contact_jacobian(y, r_k, b_n, P, J)
+        radius_inertia(y, r_k, P, wm)
+        e_in = kinetic(Mo, y[4:])
+        sc = (b_o - b_n) * thd
+        for rows in (2, 3):
+            n = 4 + rows
+            for i in range(n):
+                for j in range(n):
+                    K[i, j] = 0.0
+            for i in range(4):
+                for j in range(4):
+                    K[i, j] = M[i, j]
+                for j in range(2):
+                    K[i, 4 + j] = -J[j, i]
+                    K[4 + j, i] = J[j, i]
+                x[i] = M[i, 0] * y[4] + M[i, 1] * y[5] + M[i, 2] * y[6] + M[i, 3] * y[7] \
+                    + sc * wm[i]
+            x[2] += sc * b_n * wm[4]
+            x[3] -= sc * b_n * wm[4]
+            x[4] = 0.0
+            x[5] = 0.0
+            if rows == 3:
+                K[2, 6], K[3, 6], K[6, 2], K[6, 3] = -1.0, 1.0, 1.0, -1.0
+                x[6] = 0.0
+            ok = gauss_solve(K, x, n)
+            if not ok:
+                for i in range(4):
+                    x[i] = np.nan
+                break
+            if (x[2] - x[3]) * thd >= 0.0:
+                break
+        for i in range(4):
+            y[4 + i] = x[i]
+        move_to_side(y, at, above)
+        return e_in - kinetic(M, y[4:])
+
+    @_jit
+    def stance_energy(y, P, M):
+        """T + V_g + V_s of a stance state on its own piece [J] (CompliantWheel.energy)."""
+        th = y[2] - y[3] - _HALF_PI
+        r, b = radius(th, P[P_R1], P[P_R2])
+        mass_matrix(y, r, b, P, M)
+        return kinetic(M, y[4:]) + potential(y, r, P) + spring_potential(
+            th, P[P_R1], P[P_R2], P[P_RD], P[P_K])
+
+    @_jit
     def select_initial_step(t0, y0, F0, t_bound, max_step, rtol, atol, P, M, h, J, Jdq,
                             lam, y1, F1, tmp8):
         """scipy.integrate._ivp.common.select_initial_step for order 4, direction +1."""
@@ -449,7 +522,9 @@ try:
             h0 = 1e-6
         else:
             h0 = 0.01 * d0 / d1
-        h0 = min(h0, interval)
+        # Python's min/max (scipy's): the first argument wins unless another compares
+        # smaller/larger, so a NaN argument after the first is passed over.
+        h0 = interval if interval < h0 else h0
         for i in range(8):
             y1[i] = y0[i] + h0 * F0[0, i]
         rhs(y1, P, M, h, J, Jdq, lam, F1, 0)
@@ -457,10 +532,14 @@ try:
             tmp8[i] = (F1[0, i] - F0[0, i]) / (atol + abs(y0[i]) * rtol)
         d2 = rms_norm(tmp8, 8) / h0
         if d1 <= 1e-15 and d2 <= 1e-15:
-            h1 = max(1e-6, h0 * 1e-3)
+            h1 = h0 * 1e-3 if h0 * 1e-3 > 1e-6 else 1e-6
         else:
-            h1 = (0.01 / max(d1, d2)) ** (1 / 5)
-        return min(100 * h0, h1, interval, max_step)
+            h1 = (0.01 / (d2 if d2 > d1 else d1)) ** (1 / 5)
+        out = 100 * h0
+        for v in (h1, interval, max_step):
+            if v < out:
+                out = v
+        return out
 
     @_jit
     def _grow(a, n_used):
@@ -474,8 +553,9 @@ try:
         out[:n_used] = a[:n_used]
         return out
 
-    # accumulators of a step's diagnostics: r_min, r_max, th_min, th_max, n_min, fric_max
-    A_RMIN, A_RMAX, A_THMIN, A_THMAX, A_NMIN, A_FRIC = range(6)
+    # accumulators of a step's diagnostics: r_min, r_max, th_min, th_max, n_min, fric_max,
+    # largest |gap| [m] and |J qd| [m/s], the same relative to their scales (step_check)
+    A_RMIN, A_RMAX, A_THMIN, A_THMAX, A_NMIN, A_FRIC, A_GAP, A_VEL, A_GAPR, A_VELR = range(10)
 
     @_jit_inline
     def note_shape(y, P, dg):
@@ -488,14 +568,36 @@ try:
         dg[A_THMAX] = max(dg[A_THMAX], th)
         return rr
 
+    @_jit
+    def note_constraint(y, P, J, dg, projected):
+        """Fold the contact residuals at an accepted point into the step's maxima (as
+        CompliantWheel.constraint_residual / step_check): |gap| / l and |J qd| / (l |th1d|
+        + sqrt(g l)); the velocity not at a point a map projects next."""
+        th = y[2] - y[3] - _HALF_PI
+        r, b = radius(th, P[P_R1], P[P_R2])
+        gap = abs(y[1] - P[5] * math.cos(y[2]) - r * math.cos(y[3]) - r)
+        dg[A_GAP] = max(dg[A_GAP], gap)
+        dg[A_GAPR] = max(dg[A_GAPR], gap / P[5])
+        if not projected:
+            contact_jacobian(y, r, b, P, J)
+            v = 0.0
+            for i in range(2):
+                vi = abs(J[i, 0] * y[4] + J[i, 1] * y[5] + J[i, 2] * y[6] + J[i, 3] * y[7])
+                v = max(v, vi)
+            dg[A_VEL] = max(dg[A_VEL], v)
+            grav = math.sqrt(P[6] * P[6] + P[7] * P[7])
+            dg[A_VELR] = max(dg[A_VELR], v / (P[5] * abs(y[6]) + math.sqrt(grav * P[5])))
+
     @_jit_inline
-    def note_point(y, lam, P, dg):
-        """An accepted point: its shape and its ground force (min normal, max ratio)."""
+    def note_point(y, lam, P, dg, J, projected):
+        """An accepted point: its shape, its ground force (min normal, max ratio) and its
+        constraint residuals."""
         note_shape(y, P, dg)
         dg[A_NMIN] = min(dg[A_NMIN], lam[1])
         fr = abs(lam[0] / lam[1])
         if fr > dg[A_FRIC]:
             dg[A_FRIC] = fr
+        note_constraint(y, P, J, dg, projected)
 
     @_jit
     def push_sample(s_t, s_y, s_k, ns, t, y, k):
@@ -514,6 +616,8 @@ try:
     def run(P, S, y_start):
         """Simulate one parameter set. Returns (status, end, fail_event, t_final,
         n_steps, records, n_samples, sample_t, sample_y, sample_k, fail_t)."""
+        max_substeps = S[S_MAX_SUBSTEPS]
+        c_tol, e_tol = S[S_CONSTRAINT_TOL], S[S_ENERGY_TOL]
         rtol, atol, max_step = S[S_RTOL], S[S_ATOL], S[S_MAX_STEP]
         t_end, transient = S[S_T_END], S[S_TRANSIENT]
         steps_needed = int(S[S_STEPS_NEEDED])
@@ -529,6 +633,8 @@ try:
         Jdq = np.zeros(2)
         K = np.zeros((7, 7))
         xk = np.zeros(7)
+        Mo = np.zeros((4, 4))
+        wm = np.zeros(5)
         lam = np.zeros(2)
         lam_new = np.zeros(2)
         tmp4 = np.zeros(4)
@@ -550,8 +656,7 @@ try:
         enabled[EV_LIFT] = P[P_UNILATERAL] != 0.0
         enabled[EV_KINK0] = P[P_KINKS] != 0.0 and P[P_LOCKED] == 0.0
         enabled[EV_KINKPI] = enabled[EV_KINK0]
-        armed = np.ones(NEV, dtype=np.bool_)
-        dg = np.zeros(6)
+        dg = np.zeros(10)
         roots = np.zeros(NEV)
         order = np.zeros(NEV, dtype=np.int64)
         active = np.zeros(NEV, dtype=np.int64)
@@ -589,6 +694,11 @@ try:
             x_step0 = y[0]
             dg[A_RMIN] = dg[A_THMIN] = dg[A_NMIN] = np.inf
             dg[A_RMAX] = dg[A_THMAX] = dg[A_FRIC] = -np.inf
+            dg[A_GAP] = dg[A_VEL] = dg[A_GAPR] = dg[A_VELR] = 0.0
+            e_start = stance_energy(y, P, Mo)
+            e_ref = kinetic(Mo, y[4:]) + (P[0] + P[1]) * math.sqrt(P[6] * P[6] + P[7] * P[7]) \
+                * P[5]
+            n_kinks, kink_loss, attempts = 0, 0.0, 0.0
             t1 = np.nan
             th0 = y[2] - y[3] - _HALF_PI
             r0 = radius(th0, P[P_R1], P[P_R2])[0]
@@ -597,28 +707,27 @@ try:
             best_v_t = t
             kind = 0  # 0 running, 1 impact, 2 failure, 3 end (t_stop)
             tg, ig, hs, t_old = 0.0, 0, 0.0, t
-            restarted = False
             while True:
                 # fresh integrator from (t, y)
                 rhs(y, P, M, hh, J, Jdq, lam, KS, 0)
-                note_point(y, lam, P, dg)  # accepted point: the start of this solve
+                finite = True
+                for i in range(8):
+                    if not math.isfinite(KS[0, i]):
+                        finite = False
+                if not finite:
+                    # a NaN first step size would make the step loop retry forever
+                    kind = 2
+                    status, end_reason, fail_t = ST_NON_FINITE, END_NONFINITE_RHS, t
+                    break
+                note_point(y, lam, P, dg, J, False)  # accepted point: the start of this solve
                 if want_dense:
                     tg = math.ceil(t / dense_dt) * dense_dt
                     ig = 0
                 h_abs = select_initial_step(t, y, KS, t_stop, max_step, rtol, atol, P, M, hh,
                                             J, Jdq, lam_new, y_new, F1, tmp8)
-                # kink events: disarmed right after a restart (see CompliantWheel)
-                armed[EV_KINK0] = not restarted
-                armed[EV_KINKPI] = not restarted
-                kink_side = math.copysign(1.0, y[6] - y[7])
                 for e in range(NEV):
                     if enabled[e]:
                         g[e] = any_event(e, y, P, M, hh, J, Jdq, F1, lam_new, tmp4)
-                        if not armed[e]:
-                            if abs(g[e]) > _KINK_EPS:
-                                armed[e] = True
-                            else:
-                                g[e] = kink_side * _KINK_EPS
                 solve_done = False
                 while not solve_done:
                     if t == t_stop:
@@ -635,10 +744,15 @@ try:
                     accepted = False
                     rejected = False
                     failed = False
+                    stalled = False
                     t_new = t
                     while not accepted:
-                        if h_try < min_step:
+                        if not h_try >= min_step:  # (also a NaN step size)
                             failed = True
+                            break
+                        attempts += 1.0
+                        if attempts > max_substeps:
+                            stalled = True
                             break
                         t_new = t + h_try
                         if t_new - t_stop > 0:
@@ -677,8 +791,14 @@ try:
                             h_try *= factor
                             accepted = True
                         else:
-                            h_try *= max(_MIN_FACTOR, _SAFETY * err_norm ** -0.2)
+                            # Python's max, as scipy: a NaN error norm shrinks by 0.2
+                            factor = _SAFETY * err_norm ** -0.2
+                            h_try *= factor if factor > _MIN_FACTOR else _MIN_FACTOR
                             rejected = True
+                    if stalled:
+                        kind = 2
+                        status, fail_t = ST_STALLED, t_step0
+                        break
                     if failed:
                         kind = 2
                         status, fail_t = ST_SOLVER_FAILED, t
@@ -697,11 +817,6 @@ try:
                             g_new[e] = lam_new[1]
                         else:
                             g_new[e] = event_value(e, y_new, P, tmp4)
-                            if not armed[e]:
-                                if abs(g_new[e]) > _KINK_EPS:
-                                    armed[e] = True
-                                else:
-                                    g_new[e] = kink_side * _KINK_EPS
                         up = g[e] <= 0 and g_new[e] >= 0
                         down = g[e] >= 0 and g_new[e] <= 0
                         d = _EV_DIR[e]
@@ -779,16 +894,19 @@ try:
                         for i in range(8):
                             y[i] = y_ev[i]
                         t = term_t
+                        kink_at = -1.0
+                        if _EV_KIND[term_e] == 3:  # a kink: the located point on its old side
+                            kink_at = 0.0 if term_e == EV_KINK0 else math.pi
+                            move_to_side(y, kink_at, not (y[6] - y[7] > 0.0))
                         stance(y, P, M, hh, J, Jdq, F1, 0, lam)
-                        note_point(y, lam, P, dg)
+                        # impacts and kinks project the velocity next: not checked here
+                        note_point(y, lam, P, dg, J, _EV_KIND[term_e] != 2)
                         solve_done = True
                         if _EV_KIND[term_e] == 1:
                             kind = 1
                         elif _EV_KIND[term_e] == 2:
                             kind = 2
                             status, fail_event, fail_t = _EV_STATUS[term_e], term_e, t
-                        else:  # restart: a fresh solve from (t, y)
-                            restarted = True
                     else:
                         t = t_new
                         for i in range(8):
@@ -797,7 +915,7 @@ try:
                         for e in range(NEV):
                             g[e] = g_new[e]
                         # ground force at the accepted point: from the last (FSAL) stage
-                        note_point(y, lam_new, P, dg)
+                        note_point(y, lam_new, P, dg, J, False)
                         bad = False
                         for i in range(8):
                             if not math.isfinite(y[i]):
@@ -808,20 +926,34 @@ try:
                             solve_done = True
                     if solve_done:
                         break
-                if want_dense:  # every solve closes with its last point, as in the reference
+                if want_dense and status != ST_STALLED:
+                    # every solve closes with its last point, as in the reference
                     s_t, s_y, s_k, ns = push_sample(s_t, s_y, s_k, ns, t, y, n)
                 if kind == 1 or kind == 2 or kind == 3:
                     break
                 if status != ST_OK:
                     break
-                # restart: the dense sample of the restart point was written above
+                # restart at a kink (its dense sample was written above): the kink map,
+                # then a fresh solve from (t, y)
+                kink_loss += kink_map(y, kink_at, P, M, J, K, xk, wm, Mo)
+                n_kinks += 1
             if kind == 2:
                 break
+            # the step's checks (CompliantWheel.step_check): gap, contact velocity, energy
+            check = -1
+            if dg[A_GAPR] > c_tol:
+                check = 0
+            elif dg[A_VELR] > c_tol:
+                check = 1
+            elif stance_energy(y, P, Mo) - e_start > e_tol * e_ref:
+                check = 2
+            if check >= 0:
+                status, end_reason, fail_t = ST_CONSTRAINT_ERROR, END_CHECK + check, t
             if kind == 3:
                 if t < t_goal:
                     status = ST_NO_IMPACT
                     fail_t = rec[n - 1, R_T] if n > 0 else 0.0
-                elif t > t_end:
+                elif t > t_end and status == ST_OK:
                     end_reason = END_EXTENDED
                 break
             # ---- impact ----------------------------------------------------------------
@@ -860,11 +992,18 @@ try:
             rec[n, R_T2B] = 1.0 if best_r_idx != 1 else 0.0
             rec[n, R_TPE] = best_v_t
             rec[n, R_LOSS] = loss
+            rec[n, R_KINKS] = n_kinks
+            rec[n, R_KLOSS] = kink_loss
+            rec[n, R_GAP] = dg[A_GAP]
+            rec[n, R_VEL] = dg[A_VEL]
+            rec[n, R_DE] = stance_energy(ym, P, Mo) - e_start
             n += 1
             if t >= transient:
                 n_after += 1
             for i in range(8):
                 y[i] = yp[i]
+            if status != ST_OK:  # the step failed its checks
+                break
             bad = False
             for i in range(8):
                 if not math.isfinite(y[i]):
@@ -929,7 +1068,8 @@ try:
 
         out_scalar[i] = status, end, period (-1 too few steps, 0 none), t_final, n_steps,
         mean step period and speed over the last max(period, 1) steps, min normal force
-        and max friction ratio over the last n_last steps, wall time [s], fail time.
+        and max friction ratio over the last n_last steps, wall time [s], fail time,
+        largest |gap| [m] and |J qd| [m/s] and any off-linear step over the completed steps.
         out_last[i, j, :] = (th1+, th1dot+, th2dot+, step period, step speed, t1 - t2,
         t_pe_peak - t2, t2_boundary) of the last n_last steps, oldest first, NaN-padded."""
         npts = PP.shape[0]
@@ -970,6 +1110,15 @@ try:
             out_scalar[i, 7] = nm if n > 0 else np.nan
             out_scalar[i, 8] = fm if n > 0 else np.nan
             out_scalar[i, 10] = ft
+            # constraint diagnostics over the completed steps (physics columns)
+            gm, vm, off = 0.0, 0.0, 0.0
+            for k in range(n):
+                gm = max(gm, rec[k, R_GAP])
+                vm = max(vm, rec[k, R_VEL])
+                off = max(off, rec[k, R_OFF])
+            out_scalar[i, 11] = gm if n > 0 else np.nan
+            out_scalar[i, 12] = vm if n > 0 else np.nan
+            out_scalar[i, 13] = off
             out_scalar[i, 9] = _now() - w0
 finally:
     numba.config.CACHE_DIR = _prev_cache_dir

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 
 from ..model.compliant import CompliantWheel
-from ..params import ParameterError, Params
+from ..params import ParameterError, Params, finite_real
 from .options import PeriodOptions, SolverOptions
 from .reference import run_reference
 from .result import SimResult
@@ -18,7 +17,7 @@ ENGINES = ("fast", "scipy")
 
 
 def _check_time(name: str, v, unit: str = " [s]") -> None:
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+    if finite_real(name, v, f"a finite number > 0{unit}") <= 0:
         raise ParameterError(f"{name}: expected a finite number > 0{unit}, received {v!r}")
 
 
@@ -43,18 +42,23 @@ def simulate(params: Params | None = None, t_end: float = 30.0, *, engine: str =
     _check_time("t_end", t_end)
     if dense is not None:
         _check_time("dense", dense)
-    if engine not in ENGINES:
+    if not isinstance(engine, str) or engine not in ENGINES:
         raise ParameterError(f"engine: expected one of {'|'.join(ENGINES)}, received {engine!r}")
     solver = SolverOptions() if solver is None else solver
     period = PeriodOptions() if period is None else period
+    if not isinstance(solver, SolverOptions) or not isinstance(period, PeriodOptions):
+        raise ParameterError(f"solver, period: expected SolverOptions and PeriodOptions, "
+                             f"received {type(solver).__name__}, {type(period).__name__}")
     model = CompliantWheel(params)
     if y0 is None:
-        if not math.isfinite(initial_rate):
-            raise ParameterError(f"initial_rate: expected a finite number [rad/s], received "
-                                 f"{initial_rate!r}")
-        y0 = model.initial_state(initial_rate)
+        y0 = model.initial_state(finite_real("initial_rate", initial_rate,
+                                             "a finite number [rad/s]"))
     else:
-        y0 = np.asarray(y0, dtype=float)
+        try:
+            y0 = np.asarray(y0, dtype=float)
+        except (TypeError, ValueError, OverflowError):
+            raise ParameterError(f"y0: expected {model.state_dim} numbers, received "
+                                 f"{y0!r:.60}") from None
         if y0.shape != (model.state_dim,):
             raise ParameterError(f"y0: expected shape ({model.state_dim},), received "
                                  f"{y0.shape}")

@@ -65,7 +65,10 @@ def simulate_batch(points: Sequence[Params] | Mapping[str, Iterable[Any]], t_end
     ``status``, ``reason``, ``period`` (nullable integer), ``t_final`` [s], ``n_steps``,
     ``step_period_mean`` [s] and ``step_speed_mean`` [m/s] over the last max(period, 1)
     steps, ``normal_force_min`` [N] and ``friction_ratio_max`` over the last ``n_last``
-    steps, ``wall_time`` [s], and for j = 0 .. n_last-1 (oldest first) the post-impact
+    steps, ``wall_time`` [s], ``constraint_gap_max`` [m] and ``constraint_velocity_max``
+    [m/s] (largest |gap| and contact velocity over the completed steps, NaN without one),
+    ``off_linear`` (any step left the linear piece of Eq. 4), and for j = 0 .. n_last-1
+    (oldest first) the post-impact
     section ``th1_plus_j`` [rad], ``th1dot_plus_j``, ``th2dot_plus_j`` [rad/s] and
     ``step_period_j`` [s], ``step_speed_j`` [m/s], the phase differences
     ``t1_minus_t2_j`` and ``tpe_minus_t2_j`` [s] and ``t2_boundary_j`` (1 when r was
@@ -96,7 +99,7 @@ def simulate_batch(points: Sequence[Params] | Mapping[str, Iterable[Any]], t_end
         if Y0.shape != (n, 8):
             raise ParameterError(f"y0: expected shape ({n}, 8), received {Y0.shape}")
     S = pack_solver(solver, period, float(t_end), None)
-    scal = np.full((n, 11), np.nan)
+    scal = np.full((n, 14), np.nan)
     last = np.full((n, n_last, len(LAST_FIELDS)), np.nan)
 
     bar = None
@@ -140,6 +143,9 @@ def simulate_batch(points: Sequence[Params] | Mapping[str, Iterable[Any]], t_end
     rows["normal_force_min"] = scal[:, 7]
     rows["friction_ratio_max"] = scal[:, 8]
     rows["wall_time"] = scal[:, 9]
+    rows["constraint_gap_max"] = scal[:, 11]
+    rows["constraint_velocity_max"] = scal[:, 12]
+    rows["off_linear"] = scal[:, 13] > 0
     for c, name in enumerate(LAST_FIELDS):
         for j in range(n_last):
             rows[f"{name}_{j}"] = last[:, j, c]

@@ -17,8 +17,7 @@ from .result import SimResult, StepRecords, Trajectory
 
 __all__ = ["run_fast", "pack_params", "pack_solver", "kernel"]
 
-_STATUS = (Status.OK, Status.FELL_BACK, Status.NO_IMPACT, Status.BAD_START, Status.SCUFFING,
-           Status.NON_FINITE, Status.LIFT_OFF, Status.SOLVER_FAILED)
+_STATUS = tuple(Status)  # the kernel's status codes are the enum's order
 
 
 def kernel():
@@ -54,6 +53,8 @@ def pack_solver(solver: SolverOptions, period: PeriodOptions, t_end: float,
     S[k.S_T_END], S[k.S_TRANSIENT] = t_end, period.transient
     S[k.S_STEPS_NEEDED], S[k.S_MAX_EXTENSION] = period.steps_needed, period.max_extension
     S[k.S_DENSE_DT] = 0.0 if dense_dt is None else dense_dt
+    S[k.S_MAX_SUBSTEPS] = solver.max_substeps
+    S[k.S_CONSTRAINT_TOL], S[k.S_ENERGY_TOL] = solver.constraint_tol, solver.energy_tol
     return S
 
 
@@ -70,7 +71,15 @@ def reason_for(status: Status, end: int, fail_event: int, t_final: float, fail_t
     if status is Status.NON_FINITE:
         if end == k.END_FAILED_START_NONFINITE:
             return reasons.non_finite_start()
+        if end == k.END_NONFINITE_RHS:
+            return reasons.non_finite_rhs(fail_t)
         return reasons.non_finite(fail_t)
+    if status is Status.CONSTRAINT_ERROR:
+        check = end - k.END_CHECK
+        return reasons.constraint_error(
+            check, solver.energy_tol if check == 2 else solver.constraint_tol, fail_t)
+    if status is Status.STALLED:
+        return reasons.stalled(solver.max_substeps, fail_t)
     if status is Status.BAD_START:
         if fail_t == 0.0 and guard0 is not None:
             return reasons.bad_start(guard0)

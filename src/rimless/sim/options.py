@@ -2,17 +2,22 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
-from ..params import ParameterError
+from ..params import ParameterError, bounded_int, finite_real
 
 __all__ = ["SolverOptions", "PeriodOptions"]
 
 
 def _positive(name: str, v: float, unit: str = "") -> None:
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+    if finite_real(name, v, f"a finite number > 0{unit}") <= 0:
         raise ParameterError(f"{name}: expected a finite number > 0{unit}, received {v!r}")
+
+
+# Largest step budgets: the records of 10^9 steps would need ~260 GB, and 10^9 integration
+# steps in one walking step take minutes; both also stay exact as float64 in the kernel.
+MAX_STEPS = 10 ** 9
+MAX_SUBSTEPS = 10 ** 9
 
 
 @dataclass(frozen=True)
@@ -23,7 +28,21 @@ class SolverOptions:
     - ``max_step`` [s]: largest integration step.
     - ``max_step_time`` [s]: a step (impact to impact) longer than this ends the run with
       status ``no_impact``.
-    - ``max_steps`` [-]: step budget; reaching it ends the run with status ``ok``.
+    - ``max_steps`` [-]: step budget, 1 .. 10^9; reaching it ends the run with status
+      ``ok``.
+    - ``max_substeps`` [-]: budget of integration steps (accepted and rejected) of one
+      walking step, 1 .. 10^9; a step that uses it up ends the run with status ``stalled``
+      (stiff or degenerate dynamics: huge damping or stiffness, a nearly massless foot).
+      The default, 200_000, is 40 times what the longest step needs at the defaults
+      (max_step_time / max_step = 5000 steps of 1 ms).
+    - ``constraint_tol`` [-]: a run whose contact gap exceeds ``constraint_tol * l`` or
+      whose contact velocity exceeds ``constraint_tol * (l |th1dot| + sqrt(g l))`` at an
+      accepted point ends with status ``constraint_error``. The default 1e-6 is ~100 times
+      the largest error of the paper's gaits at the paper's settings (gap ~1e-11 m there)
+      and ~10^4 times below the drift of an unprojected kink.
+    - ``energy_tol`` [-]: the stance energy (kinetic + gravity + spring) cannot grow within a
+      step (damping and kinks only dissipate); growth above ``energy_tol * E_ref``,
+      E_ref = T(step start) + (m + mf) g l, ends the run with status ``constraint_error``.
     """
 
     rtol: float = 1e-6
@@ -31,16 +50,19 @@ class SolverOptions:
     max_step: float = 1e-3
     max_step_time: float = 5.0
     max_steps: int = 100_000
+    max_substeps: int = 200_000
+    constraint_tol: float = 1e-6
+    energy_tol: float = 1e-6
 
     def __post_init__(self) -> None:
         _positive("rtol", self.rtol)
         _positive("atol", self.atol)
         _positive("max_step", self.max_step, " [s]")
         _positive("max_step_time", self.max_step_time, " [s]")
-        if isinstance(self.max_steps, bool) or not isinstance(self.max_steps, int) \
-                or self.max_steps < 1:
-            raise ParameterError(f"max_steps: expected an integer >= 1, received "
-                                 f"{self.max_steps!r}")
+        bounded_int("max_steps", self.max_steps, 1, MAX_STEPS)
+        bounded_int("max_substeps", self.max_substeps, 1, MAX_SUBSTEPS)
+        _positive("constraint_tol", self.constraint_tol)
+        _positive("energy_tol", self.energy_tol)
 
 
 @dataclass(frozen=True)
@@ -61,8 +83,7 @@ class PeriodOptions:
     max_extension: float = 30.0
 
     def __post_init__(self) -> None:
-        if isinstance(self.transient, bool) or not isinstance(self.transient, (int, float)) \
-                or not math.isfinite(self.transient) or self.transient < 0:
+        if finite_real("transient", self.transient, "a finite number >= 0 [s]") < 0:
             raise ParameterError(f"transient: expected a finite number >= 0 [s], received "
                                  f"{self.transient!r}")
         if isinstance(self.p_max, bool) or not isinstance(self.p_max, int) or self.p_max < 1:
@@ -72,7 +93,8 @@ class PeriodOptions:
             raise ParameterError(f"min_steps: expected an integer > p_max = {self.p_max}, "
                                  f"received {self.min_steps!r}")
         _positive("tol", self.tol)
-        if not math.isfinite(self.max_extension) or self.max_extension < 0:
+        if finite_real("max_extension", self.max_extension,
+                       "a finite number >= 0 [s]") < 0:
             raise ParameterError(f"max_extension: expected a finite number >= 0 [s], "
                                  f"received {self.max_extension!r}")
 

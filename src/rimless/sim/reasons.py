@@ -3,7 +3,13 @@
 from __future__ import annotations
 
 __all__ = ["walked", "extended", "budget", "no_impact", "non_finite_start", "non_finite",
-           "non_finite_after_impact", "bad_start", "bad_after_impact", "failure"]
+           "non_finite_after_impact", "non_finite_rhs", "bad_start", "bad_after_impact",
+           "failure", "constraint_error", "stalled", "CONSTRAINT_CHECKS"]
+
+# What each constraint check of a step measures (the index is the engines' code).
+CONSTRAINT_CHECKS = ("the contact gap exceeded {tol:g} l",
+                     "the contact velocity exceeded {tol:g} (l |th1dot| + sqrt(g l))",
+                     "the stance energy grew by more than {tol:g} E_ref")
 
 
 def walked(t_end: float) -> str:
@@ -32,6 +38,20 @@ def non_finite(t: float) -> str:
 
 def non_finite_after_impact(t: float) -> str:
     return f"non-finite state after the impact at t = {t:.6g} s"
+
+
+def non_finite_rhs(t: float) -> str:
+    return f"non-finite accelerations at t = {t:.6g} s (the parameters overflow the dynamics)"
+
+
+def constraint_error(check: int, tol: float, t: float) -> str:
+    """A step whose constraint or energy check failed (``CONSTRAINT_CHECKS[check]``)."""
+    return CONSTRAINT_CHECKS[check].format(tol=tol) + f" in the step ending at t = {t:.6g} s"
+
+
+def stalled(max_substeps: int, t: float) -> str:
+    return (f"the step from t = {t:.6g} s used up its {max_substeps} integration steps "
+            "(stiff or degenerate dynamics; see SolverOptions.max_substeps)")
 
 
 def bad_start(guard: float) -> str:

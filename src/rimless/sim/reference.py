@@ -35,6 +35,24 @@ class _IvpEvent:
         return self.fn(t, y)
 
 
+class _Stalled(Exception):
+    """The step used up its budget of integration steps (SolverOptions.max_substeps)."""
+
+
+class _Counted:
+    """The flow, counting evaluations: RK45 spends 6 per attempted step (FSAL) and 2 to
+    choose a first step, so a solve of n step attempts costs 6 n + 2 evaluations."""
+
+    def __init__(self, flow, budget: int):
+        self.flow, self.left = flow, budget
+
+    def __call__(self, t, y):
+        self.left -= 1
+        if self.left < 0:
+            raise _Stalled
+        return self.flow(t, y)
+
+
 @dataclass
 class _StepOutcome:
     kind: str                 # "impact" | "failure" | "end"
@@ -46,6 +64,8 @@ class _StepOutcome:
     status: Status | None = None
     reason: str = ""
     samples: list = field(default_factory=list)
+    restarts: list = field(default_factory=list)  # losses of the step's restart maps [J]
+    projected: np.ndarray | None = None  # points a map projects next (kink, impact)
 
 
 def _integrate_step(model: HybridModel, t0: float, y0: np.ndarray, t_stop: float,
@@ -57,20 +77,38 @@ def _integrate_step(model: HybridModel, t0: float, y0: np.ndarray, t_stop: float
     markers: dict[str, tuple[list, list]] = {
         e.name: ([], []) for e in model.events if e.kind is EventKind.MARKER}
 
+    restarts: list[float] = []
+    t_step = t0
+
     def finish(kind, t, y, status=None, reason=""):
         mk = {k: (np.asarray(v[0], float), np.asarray(v[1], float).reshape(-1, y.size))
               for k, v in markers.items()}
+        if not ts:  # ended before the first solve: the start is the only point
+            ts.append(np.array([t]))
+            ys.append(y[None, :])
+        proj = np.zeros(sum(len(a) for a in ts), dtype=bool)
+        ends = np.cumsum([len(a) for a in ts]) - 1
+        proj[ends[:len(restarts)]] = True  # each restart closed one solve
+        if kind == "impact":
+            proj[-1] = True
         return _StepOutcome(kind, t, y, np.concatenate(ts), np.vstack(ys), mk, status,
-                            reason, samples)
+                            reason, samples, restarts, proj)
 
-    hook = getattr(model, "on_solve_start", None)
-    restart = False
+    # the budget counts step attempts of the whole walking step, across restarts
+    flow = _Counted(model.flow, 6 * solver.max_substeps)
     while True:
-        if hook is not None:
-            hook(y0, restart)
-        sol = solve_ivp(model.flow, (t0, t_stop), y0, method="RK45", rtol=solver.rtol,
-                        atol=solver.atol, max_step=solver.max_step, events=ivp_events,
-                        dense_output=dense_dt is not None)
+        # A non-finite first derivative would make the first step size NaN, and scipy's
+        # step loop would then retry forever: stop here instead.
+        if not np.all(np.isfinite(model.flow(t0, y0))):
+            return finish("failure", t0, y0, Status.NON_FINITE, reasons.non_finite_rhs(t0))
+        flow.left += 2  # the first-step selection is not a step attempt
+        try:
+            sol = solve_ivp(flow, (t0, t_stop), y0, method="RK45", rtol=solver.rtol,
+                            atol=solver.atol, max_step=solver.max_step, events=ivp_events,
+                            dense_output=dense_dt is not None)
+        except _Stalled:
+            return finish("failure", t0, y0, Status.STALLED,
+                          reasons.stalled(solver.max_substeps, t_step))
         ts.append(sol.t)
         ys.append(sol.y.T)
         if dense_dt is not None and sol.sol is not None:
@@ -99,8 +137,11 @@ def _integrate_step(model: HybridModel, t0: float, y0: np.ndarray, t_stop: float
             return finish("impact", t_last, y_ev)
         if kind is EventKind.FAILURE:
             return finish("failure", t_last, y_ev, ev.status, reasons.failure(ev.reason, t_last))
-        # RESTART: continue from the located point with a fresh integrator.
-        t0, y0, restart = t_last, y_ev, True
+        # RESTART (a kink): the model's map of the located state, then a fresh integrator.
+        y_before, y0, loss = model.at_restart(ev.name, y_ev)
+        ys[-1][-1] = y_before  # the located point, on the side it was reached from
+        restarts.append(loss)
+        t0 = t_last
 
 
 def run_reference(model: HybridModel, y0: np.ndarray, t_end: float,
@@ -143,12 +184,17 @@ def run_reference(model: HybridModel, y0: np.ndarray, t_end: float,
         if out.kind == "failure":
             status, reason, t = out.status, out.reason, out.t
             break
+        check = model.step_check(out.ys, solver, out.projected)
+        if check >= 0:
+            status = Status.CONSTRAINT_ERROR
+            reason = reasons.constraint_error(
+                check, solver.energy_tol if check == 2 else solver.constraint_tol, out.t)
         if out.kind == "end":
             t, y = out.t, out.y
             if t < t_goal:
                 status, reason = Status.NO_IMPACT, reasons.no_impact(
                     solver.max_step_time, recs["t"][-1] if recs["t"] else 0.0)
-            elif t > t_end:
+            elif t > t_end and status is Status.OK:
                 reason = reasons.extended(t)
             break
         y_minus = out.y
@@ -166,11 +212,14 @@ def run_reference(model: HybridModel, y0: np.ndarray, t_end: float,
         recs["y_minus"].append(y_minus)
         recs["y_plus"].append(y_plus)
         recs["section"].append(model.section(y_plus))
-        for k, v in model.summarize_step(out.ts, out.ys, out.markers, y_minus, y_plus).items():
+        for k, v in model.summarize_step(out.ts, out.ys, out.markers, y_minus, y_plus,
+                                         out.restarts, out.projected).items():
             recs[k].append(v)
         if out.t >= period.transient:
             n_after += 1
         t, y = out.t, y_plus
+        if status is not Status.OK:
+            break
         if not np.all(np.isfinite(y_plus)):
             status, reason = Status.NON_FINITE, reasons.non_finite_after_impact(t)
         elif model.guard(t, y_plus) <= 0.0:
