@@ -133,3 +133,60 @@ def test_contact_velocity_zero_after_every_impact(run_018):
         gen.contact_jacobian(yp[:4], p.rd, p.b, model.pvec, J)
         assert np.abs(J @ yp[4:]).max() < 1e-13
         assert model.ankle(yp)[2] == pytest.approx(p.rd, rel=1e-14)
+
+
+# ---- kinks of the radius law (docs/model.md, "Kinks") ------------------------------------
+KINKY = dict(rd=0.0495, slope=0.15)  # the ankle crosses th = 0 in most steps
+
+
+@pytest.mark.parametrize("engine", ["fast", "scipy"])
+def test_energy_balance_closes_across_kinks_without_damping(engine):
+    """c = 0: within a stance only the kink maps change T + V_g + V_s, so, from the states
+    alone, E(y-_k) - E(y+_{k-1}) + kink_loss_k = 0, with every kink_loss >= 0 (energy never
+    grows). At rtol = 1e-11 the integration error over a step is ~1e-10 of the ~1 J the
+    step exchanges (E_ref); the bound 1e-8 E_ref leaves a factor 30 over the largest seen,
+    and is ~10^5 times below the growth without the kink map."""
+    p = Params(c=0.0, **KINKY)
+    res = rimless.simulate(p, 0.6, solver=TIGHT, engine=engine)
+    model = CompliantWheel(p)
+    s = res.steps
+    assert s.n >= 2 and s.kinks.sum() >= 1
+    starts = np.vstack((res.y0, s.y_plus[:-1]))
+    for k in range(s.n):
+        e_ref = model.energy_scale(starts[k])
+        de = sum(model.energy(s.y_minus[k])) - sum(model.energy(starts[k]))
+        assert s.kink_loss[k] >= 0.0
+        assert de + s.kink_loss[k] == pytest.approx(0.0, abs=1e-8 * e_ref)
+        assert s.stance_energy_change[k] == pytest.approx(de, abs=1e-12 * e_ref)
+    assert s.kink_loss[s.kinks > 0].min() > 1e-4  # the kinks do dissipate
+
+
+@pytest.mark.parametrize("engine", ["fast", "scipy"])
+def test_contact_stays_at_roundoff_across_kinks(engine):
+    """The kink map puts the velocities on the new piece's constraint, so the gap and the
+    contact velocity stay at the integration error (rtol 1e-11) across kinks, checked on the
+    dense samples (quartic interpolant: its error at 1e-11 is ~1e-10 in the velocity)."""
+    p = Params(**KINKY)
+    res = rimless.simulate(p, 1.5, solver=TIGHT, engine=engine, dense=5e-4)
+    assert res.ok and res.steps.kinks.sum() >= 4
+    gap, vel = _constraint_residuals(CompliantWheel(p), res.trajectory.y)
+    assert gap.max() < 1e-11
+    assert vel.max() < 1e-8
+    assert res.steps.constraint_gap_max.max() < 1e-11
+    assert res.steps.constraint_velocity_max.max() < 1e-10
+
+
+@pytest.mark.parametrize("engine", ["fast", "scipy"])
+def test_without_the_kink_map_the_drift_is_reported(engine):
+    """kink_events=False integrates across the jump of J (as ode45 would): the foot drifts
+    and the run must end with constraint_error, never ok. (This fails if the option were
+    ignored, since the default applies the kink map and walks on.)"""
+    p = Params(**KINKY)
+    assert rimless.simulate(p, 3.0, engine=engine).ok
+    bad = rimless.simulate(p.replace(kink_events=False), 3.0, engine=engine)
+    assert bad.status is rimless.Status.CONSTRAINT_ERROR
+    assert "contact" in bad.reason and "in the step ending at t" in bad.reason
+    loose = rimless.simulate(p.replace(kink_events=False, c=0.0), 3.0, engine=engine,
+                             solver=SolverOptions(constraint_tol=1.0))
+    assert loose.status is rimless.Status.CONSTRAINT_ERROR  # only the energy check left
+    assert "stance energy grew" in loose.reason

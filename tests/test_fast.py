@@ -42,8 +42,9 @@ OPTION_CASES = [
     dict(ankle="locked"), dict(impact_mass="post", impact_velocity="rigid"),
     dict(impact_velocity="rigid"), dict(wheel_inertia=0.003, foot_position=0.5,
                                         foot_inertia=1e-5),
-    dict(stabilisation="baumgarte"), dict(c=0.5, k=100.0, kink_events=True),
-    dict(c=0.5, k=100.0), dict(legs=6, slope=0.25), dict(legs=12, slope=0.1),
+    dict(stabilisation="baumgarte"), dict(c=0.5, k=100.0),
+    dict(c=0.5, k=100.0, kink_events=False),  # ends with constraint_error on both
+    dict(legs=6, slope=0.25), dict(legs=12, slope=0.1),
 ]
 
 
@@ -63,12 +64,36 @@ def test_fast_matches_scipy_for_every_option(kw):
     np.testing.assert_array_equal(fast.trajectory.step, ref.trajectory.step)
 
 
+@pytest.mark.parametrize("kw", [dict(rd=0.0495, slope=0.15), dict(rd=0.0495, slope=0.15, c=0.0),
+                                dict(rd=0.049, slope=0.3, k=200.0, foot_position=0.5,
+                                     foot_inertia=1e-5)])
+def test_fast_matches_scipy_across_kinks(kw):
+    """Kinks in most steps: both engines locate the same crossings and apply the same kink
+    map, so they agree as without kinks (impact times 1e-9 s, states 1e-8), and so do
+    the kink and constraint records."""
+    p = Params(**kw)
+    ref = rimless.simulate(p, 5.0, engine="scipy")
+    fast = rimless.simulate(p, 5.0, engine="fast")
+    assert ref.status is fast.status and ref.reason == fast.reason
+    assert ref.steps.n == fast.steps.n > 3 and ref.steps.kinks.sum() >= 2
+    np.testing.assert_array_equal(fast.steps.kinks, ref.steps.kinks)
+    np.testing.assert_allclose(fast.steps.t, ref.steps.t, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(fast.steps.y_plus, ref.steps.y_plus, rtol=0, atol=1e-8)
+    np.testing.assert_allclose(fast.steps.y_minus, ref.steps.y_minus, rtol=0, atol=1e-8)
+    for name in ("kink_loss", "stance_energy_change", "constraint_gap_max",
+                 "constraint_velocity_max"):
+        np.testing.assert_allclose(fast.steps[name], ref.steps[name], rtol=1e-6, atol=1e-12)
+
+
 @pytest.mark.parametrize("make", [
     lambda: (Params(slope=0.02), None, SolverOptions(), 0.8),            # fell back
     lambda: (Params(contact="unilateral"), None, SolverOptions(), 5.0),  # lift-off
     lambda: (Params(), None, SolverOptions(max_step_time=0.05), 5.0),    # no impact
     lambda: (Params(), None, SolverOptions(max_steps=5), 5.0),           # budget
     lambda: (Params(c=0.0), None, SolverOptions(), 5.0),                 # scuffing
+    lambda: (Params(c=1e12), None, SolverOptions(max_substeps=3000), 5.0),  # stalled
+    lambda: (Params(m=1e-300), None, SolverOptions(), 5.0),              # non-finite rhs
+    lambda: (Params(), None, SolverOptions(constraint_tol=1e-14), 5.0),  # constraint error
 ])
 def test_fast_statuses_match_scipy(make):
     p, y0, solver, rate = make()

@@ -122,3 +122,66 @@ def test_generated_module_is_reproducible():
 
     committed = Path(gen.__file__).read_text()
     assert _derive.generate_source() == committed
+
+
+def _m5(model, q, r):
+    """M5 = [[M0, w], [w^T, mu]]: the kinetic metric with the radius as a fifth coordinate."""
+    M0 = np.zeros((4, 4))
+    gen.mass_matrix(q, r, 0.0, model.pvec, M0)
+    wm = np.zeros(5)
+    gen.radius_inertia(q, r, model.pvec, wm)
+    M5 = np.zeros((5, 5))
+    M5[:4, :4], M5[:4, 4], M5[4, :4], M5[4, 4] = M0, wm[:4], wm[:4], wm[4]
+    return M5
+
+
+def _E(b):
+    E = np.zeros((5, 4))
+    E[:4, :4] = np.eye(4)
+    E[4, 2], E[4, 3] = b, -b
+    return E
+
+
+@pytest.mark.parametrize("kw", [{}, dict(foot_position=0.4, foot_inertia=1e-4,
+                                         wheel_inertia=0.01, foot_mass=0.7)])
+def test_mass_matrix_is_the_five_coordinate_metric_on_a_piece(kw):
+    """M(b) = E_b^T M5 E_b, E_b = [I; b S^T]: the generated radius_inertia (w, mu) and the
+    generated M agree (two independent derivations of the same T), to rounding."""
+    model = CompliantWheel(Params(**kw))
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        q = rng.uniform(-1, 1, 4)
+        r, b = rng.uniform(0.001, 0.05), rng.uniform(-0.05, 0.0)
+        M = np.zeros((4, 4))
+        gen.mass_matrix(q, r, b, model.pvec, M)
+        np.testing.assert_allclose(M, _E(b).T @ _m5(model, q, r) @ _E(b), rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("at,rate", [(0.0, -3.0), (0.0, 2.0), (math.pi, 4.0), (math.pi, -1.0)])
+def test_kink_map_is_a_projection(at, rate):
+    """At th = at with ankle rate ``rate``: J_n qd+ = 0 on the new piece, the state lands
+    strictly on the new side, and the loss equals 1/2 |E_o qd- - E_n qd+|^2 in the metric
+    M5 (Carnot's theorem for the plastic impact onto the new piece), hence >= 0."""
+    p = Params(foot_mass=0.5)
+    model = CompliantWheel(p)
+    th1 = 0.1
+    th2 = th1 - math.pi / 2 - at
+    r_k = p.r1 if at == 0.0 else p.r2
+    b_o = (0.0 if rate > 0 else p.b) if at == 0.0 else (p.b if rate > 0 else 0.0)
+    b_n = p.b - b_o
+    q = np.array([0.0, 0.3, th1, th2])
+    J = np.zeros((2, 4))
+    gen.contact_jacobian(q, r_k, b_o, model.pvec, J)
+    w1, w2 = 5.0, 5.0 - rate
+    xd, zd = -(J[:, 2:] @ [w1, w2])
+    y = np.array([*q, xd, zd, w1, w2])
+    y_minus, y_plus, loss = model.kink_map(y, at)
+    th_plus = y_plus[2] - y_plus[3] - math.pi / 2
+    assert (th_plus > at) == (rate > 0) and th_plus != at
+    assert abs(y_plus[3] - y[3]) < 1e-14 and abs(y_minus[3] - y[3]) < 1e-14
+    gen.contact_jacobian(y_plus[:4], r_k, b_n, model.pvec, J)
+    assert np.abs(J @ y_plus[4:]).max() < 1e-13
+    dv = _E(b_o) @ y[4:] - _E(b_n) @ y_plus[4:]
+    carnot = 0.5 * dv @ _m5(model, q, r_k) @ dv
+    assert loss == pytest.approx(carnot, rel=1e-9) and loss > 0
+    assert (y_plus[6] - y_plus[7]) * rate >= 0  # never crosses straight back

@@ -46,6 +46,17 @@ BAD = [
     (dict(slope=-1.6), "slope: expected a slope inside (-pi/2, pi/2)"),
     (dict(impact_mass="mid"), "impact_mass: expected one of pre|post"),
     (dict(ankle="free"), "ankle: expected one of compliant|locked"),
+    (dict(m=10 ** 400), "m: expected a finite number"),          # OverflowError before
+    (dict(k=2 ** 1100), "k: expected a finite number"),
+    (dict(slope="0.1"), "slope: expected a finite number"),     # TypeError before
+    (dict(c=None), "c: expected a finite number"),
+    (dict(foot_mass=True), "foot_mass: expected a finite number or None"),
+    (dict(foot_mass=10 ** 400), "foot_mass: expected a finite number or None"),
+    (dict(legs=10 ** 6), "legs: expected legs <= 1000"),
+    (dict(legs=10 ** 400), "legs: expected legs <= 1000"),
+    (dict(legs=4.0), "legs: expected an integer"),
+    (dict(foot_mass=0.0, foot_inertia=0.0), "foot_inertia: expected foot_inertia > 0"),
+    (dict(foot_position=0.0), "foot_inertia: expected foot_inertia > 0"),
 ]
 
 
@@ -65,6 +76,26 @@ def test_bad_params_raise_with_message(kw, msg):
     (lambda: SolverOptions(max_step=0.0), "max_step: expected a finite number > 0"),
     (lambda: PeriodOptions(p_max=0), "p_max: expected an integer >= 1"),
     (lambda: rimless.simulate(Params(), engine="gpu"), "engine: expected one of"),
+    # huge integers overflowed, wrong types raised TypeError (issue 13)
+    (lambda: rimless.simulate(Params(), t_end=10 ** 400), "t_end: expected a finite number"),
+    (lambda: rimless.simulate(Params(), t_end="1"), "t_end: expected a finite number"),
+    (lambda: rimless.simulate(Params(), dense=10 ** 400), "dense: expected a finite number"),
+    (lambda: rimless.simulate(Params(), initial_rate=10 ** 400), "initial_rate: expected"),
+    (lambda: rimless.simulate(Params(), initial_rate="5"), "initial_rate: expected"),
+    (lambda: rimless.simulate(Params(), y0=["a"] * 8), "y0: expected 8 numbers"),
+    (lambda: rimless.simulate(Params(), engine=["fast"]), "engine: expected one of"),
+    (lambda: rimless.simulate(Params(), solver={"rtol": 1}), "solver, period: expected"),
+    (lambda: SolverOptions(rtol=10 ** 400), "rtol: expected a finite number > 0"),
+    (lambda: SolverOptions(max_step_time="5"), "max_step_time: expected a finite number"),
+    (lambda: SolverOptions(max_steps=2 ** 63 - 1), "max_steps: expected an integer in [1, "),
+    (lambda: SolverOptions(max_steps=2 ** 64), "max_steps: expected an integer in [1, "),
+    (lambda: SolverOptions(max_steps=0), "max_steps: expected an integer in [1, "),
+    (lambda: SolverOptions(max_steps=5.0), "max_steps: expected an integer in [1, "),
+    (lambda: SolverOptions(max_substeps=0), "max_substeps: expected an integer in [1, "),
+    (lambda: SolverOptions(constraint_tol=0.0), "constraint_tol: expected a finite number"),
+    (lambda: SolverOptions(energy_tol=float("inf")), "energy_tol: expected a finite number"),
+    (lambda: PeriodOptions(transient=10 ** 400), "transient: expected a finite number"),
+    (lambda: PeriodOptions(max_extension="3"), "max_extension: expected a finite number"),
 ])
 def test_bad_simulator_input(call, msg):
     with pytest.raises(ParameterError, match="received") as exc:
@@ -107,3 +138,17 @@ def test_cli_entry_point_exit_code():
     assert proc.stdout == ""
     assert proc.stderr.strip().splitlines() == [
         "error: rd: expected r2 < rd < r1, strictly inside (0.001, 0.05) [m], received 0.2"]
+
+
+def test_huge_values_are_shown_short():
+    """A rejected 10^400 is named in the message, not printed with its 401 digits."""
+    with pytest.raises(ParameterError) as exc:
+        Params(m=10 ** 400)
+    assert len(str(exc.value)) < 200 and "characters" in str(exc.value)
+
+
+def test_largest_accepted_budgets_run():
+    """The largest accepted max_steps is exact in the kernel's float64 settings and does
+    not overflow (2**63 - 1 used to wrap and report ok with 0 steps)."""
+    r = rimless.simulate(Params(), 1.0, solver=SolverOptions(max_steps=10 ** 9))
+    assert r.ok and r.steps.n > 3

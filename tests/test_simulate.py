@@ -147,18 +147,20 @@ def test_period_extension_past_t_end():
 
 
 # ---- options ----------------------------------------------------------------------------
-def test_kink_events_agree_with_integrating_across():
-    """(c 0.5, k 100) takes the ankle below th = 0 (the clamped r1 piece). Stopping at the
-    kinks must give the same gait as integrating across them, to the tolerance."""
+def test_kink_events_apply_the_kink_map():
+    """(c 0.5, k 100) takes the ankle below th = 0 (the clamped r1 piece). With the kink map
+    (default) the run walks on with the contact at the integration error and the kinks
+    counted; integrating across the jump of J (kink_events=False, as ode45 would) drifts
+    off the ground and is reported as constraint_error, never ok."""
     p = Params(c=0.5, k=100.0)
     tight = SolverOptions(rtol=1e-10, atol=1e-10)
     a = rimless.simulate(p, 4.0, solver=tight)
-    b = rimless.simulate(p.replace(kink_events=True), 4.0, solver=tight)
-    assert a.steps.off_linear.any()
-    n = min(a.steps.n, b.steps.n)
-    assert n > 10
-    np.testing.assert_allclose(a.steps.t[:n], b.steps.t[:n], atol=1e-7)
-    np.testing.assert_allclose(a.steps.y_plus[:n], b.steps.y_plus[:n], atol=1e-6)
+    b = rimless.simulate(p.replace(kink_events=False), 4.0, solver=tight)
+    assert a.ok and a.steps.off_linear.any() and a.steps.kinks.sum() >= 1
+    assert (a.steps.kink_loss[a.steps.kinks > 0] > 0).all()
+    assert a.steps.constraint_gap_max.max() < 1e-10
+    assert b.status is Status.CONSTRAINT_ERROR and "contact gap" in b.reason
+    assert b.steps.constraint_gap_max.max() > 1e-6 * p.l
 
 
 def test_baumgarte_changes_nothing_but_drift():
@@ -211,3 +213,78 @@ def test_detect_period_ignores_the_transient():
     t = np.arange(60.0)
     assert detect_period(t, s, PeriodOptions(transient=0.0))[0] is None
     assert detect_period(t, s, PeriodOptions(transient=30.0))[0] == 1
+
+
+# ---- hangs and degenerate input (issue 13) -------------------------------------------------
+_HANG_SCRIPT = r"""
+import json, sys, time
+import rimless
+from rimless import Params, SolverOptions
+cases = [
+    ("m=1e-300", dict(params=Params(m=1e-300))),
+    ("m=1e300", dict(params=Params(m=1e300))),
+    ("foot_mass=1e300", dict(params=Params(foot_mass=1e300))),
+    ("initial_rate=1e300", dict(initial_rate=1e300)),
+    ("t_end=5e-324", dict(t_end=5e-324)),
+    ("c=1e9", dict(params=Params(c=1e9))),
+    ("c=1e12", dict(params=Params(c=1e12))),
+    ("k=1e300", dict(params=Params(k=1e300))),
+    ("max_step=1e-300", dict(solver=SolverOptions(max_step=1e-300, max_substeps=20000))),
+]
+out = {}
+for engine in sys.argv[1:]:
+    for name, kw in cases:
+        kw = dict(kw)
+        t_end = kw.pop("t_end", 2.0)
+        t0 = time.perf_counter()
+        r = rimless.simulate(kw.pop("params", Params()), t_end, engine=engine, **kw)
+        out[engine + " " + name] = [r.status.value, r.reason, time.perf_counter() - t0]
+print(json.dumps(out))
+"""
+
+
+@pytest.mark.parametrize("engine", ["fast", "scipy"])
+def test_degenerate_inputs_end_with_a_status(engine):
+    """Inputs that used to hang (a NaN first step size retried forever, or stiff dynamics
+    stepped without bound) end at once: non-finite dynamics with non_finite or
+    solver_failed, stiff ones with stalled (the per-step budget of integration steps), a
+    tiny t_end with ok and no step. In a subprocess, so that a regression fails, not hangs."""
+    import json
+    import subprocess
+    import sys
+
+    proc = subprocess.run([sys.executable, "-c", _HANG_SCRIPT, engine], capture_output=True,
+                          text=True, timeout=240)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    out = json.loads(proc.stdout.strip().splitlines()[-1])
+    allowed = {"non_finite", "solver_failed", "stalled", "fell_back", "scuffing",
+               "no_impact", "bad_start", "constraint_error"}
+    for name, (status, reason, seconds) in out.items():
+        if name.endswith("t_end=5e-324"):
+            assert status == "ok", (name, reason)
+        else:
+            assert status in allowed, (name, status, reason)
+        assert seconds < 60, name
+    assert out[f"{engine} m=1e-300"][0] == "non_finite"
+    assert out[f"{engine} c=1e12"][0] == "stalled"
+    assert "integration steps" in out[f"{engine} c=1e12"][1]
+
+
+def test_a_batch_with_a_stiff_point_finishes():
+    """A sweep containing a degenerate point finishes, the point as a row with its status."""
+    df = rimless.simulate_batch([Params(c=1e12), Params(), Params(m=1e-300)], 3.0)
+    assert list(df.status) == ["stalled", "ok", "non_finite"]
+    assert df.constraint_gap_max[1] < 1e-8 and df.constraint_velocity_max[1] < 1e-7
+    assert not df.off_linear[1]
+
+
+def test_batch_reports_constraint_columns_for_kinks():
+    """simulate_batch keeps the off-linear flag and the largest constraint errors per point:
+    with the kink map the contact velocity stays at the integration error (~1e-11 m/s),
+    without it the jump of J leaves ~b thdot ~ 0.05 m/s at the first kink."""
+    df = rimless.simulate_batch([Params(rd=0.0495, slope=0.15),
+                                 Params(rd=0.0495, slope=0.15, kink_events=False)], 3.0)
+    assert df.off_linear.all()
+    assert df.status[0] == "ok" and df.status[1] == "constraint_error"
+    assert df.constraint_velocity_max[0] < 1e-8 < 1e-3 < df.constraint_velocity_max[1]
+    assert df.constraint_gap_max[0] < 1e-7

@@ -37,12 +37,15 @@ class SolverOptions:
       (max_step_time / max_step = 5000 steps of 1 ms).
     - ``constraint_tol`` [-]: a run whose contact gap exceeds ``constraint_tol * l`` or
       whose contact velocity exceeds ``constraint_tol * (l |th1dot| + sqrt(g l))`` at an
-      accepted point ends with status ``constraint_error``. The default 1e-6 is ~100 times
-      the largest error of the paper's gaits at the paper's settings (gap ~1e-11 m there)
-      and ~10^4 times below the drift of an unprojected kink.
+      accepted point ends with status ``constraint_error``. The default 1e-5 is 75 times
+      the largest error found at the paper's settings over Table I slopes 0.09-0.35 and a
+      seeded 40-point random draw of (slope, k, c, rd) (1.3e-7 l, 1.3e-7 of the speed
+      scale), and far below the drift of an unprojected kink (~1e-2 of the speed scale).
     - ``energy_tol`` [-]: the stance energy (kinetic + gravity + spring) cannot grow within a
       step (damping and kinks only dissipate); growth above ``energy_tol * E_ref``,
       E_ref = T(step start) + (m + mf) g l, ends the run with status ``constraint_error``.
+      The default 1e-4 is 100 times the energy error of the located impact state at
+      rtol = 1e-6 (its interpolated velocity is good to ~1e-6 of the speed).
     """
 
     rtol: float = 1e-6
@@ -51,8 +54,8 @@ class SolverOptions:
     max_step_time: float = 5.0
     max_steps: int = 100_000
     max_substeps: int = 200_000
-    constraint_tol: float = 1e-6
-    energy_tol: float = 1e-6
+    constraint_tol: float = 1e-5
+    energy_tol: float = 1e-4
 
     def __post_init__(self) -> None:
         _positive("rtol", self.rtol)
