@@ -186,7 +186,11 @@ def test_without_the_kink_map_the_drift_is_reported(engine):
     bad = rimless.simulate(p.replace(kink_events=False), 3.0, engine=engine)
     assert bad.status is rimless.Status.CONSTRAINT_ERROR
     assert "contact" in bad.reason and "in the step ending at t" in bad.reason
-    loose = rimless.simulate(p.replace(kink_events=False, c=0.0), 3.0, engine=engine,
+    # With a stiff spring and c = 0, integrating across creates energy (+0.7 J in a step):
+    # with the gap and velocity checks switched off, the energy check must catch it.
+    stiff = p.replace(k=2000.0, c=0.0)
+    assert rimless.simulate(stiff, 2.0, engine=engine).steps.stance_energy_change.max() < 1e-5
+    loose = rimless.simulate(stiff.replace(kink_events=False), 2.0, engine=engine,
                              solver=SolverOptions(constraint_tol=1.0))
-    assert loose.status is rimless.Status.CONSTRAINT_ERROR  # only the energy check left
+    assert loose.status is rimless.Status.CONSTRAINT_ERROR
     assert "stance energy grew" in loose.reason

@@ -64,9 +64,9 @@ def test_fast_matches_scipy_for_every_option(kw):
     np.testing.assert_array_equal(fast.trajectory.step, ref.trajectory.step)
 
 
-@pytest.mark.parametrize("kw", [dict(rd=0.0495, slope=0.15), dict(rd=0.0495, slope=0.15, c=0.0),
-                                dict(rd=0.049, slope=0.3, k=200.0, foot_position=0.5,
-                                     foot_inertia=1e-5)])
+@pytest.mark.parametrize("kw", [dict(rd=0.0495, slope=0.15), dict(rd=0.049, slope=0.15, k=300.0, c=0.0),
+                                dict(rd=0.0495, slope=0.15, foot_position=0.3, foot_inertia=1e-5,
+                                     wheel_inertia=0.003, foot_mass=0.5)])
 def test_fast_matches_scipy_across_kinks(kw):
     """Kinks in most steps: both engines locate the same crossings and apply the same kink
     map, so they agree as without kinks (impact times 1e-9 s, states 1e-8), and so do

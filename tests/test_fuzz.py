@@ -77,8 +77,10 @@ def cases(draw):
     solver = {}
     if draw(st.integers(0, 4)) == 0:
         solver[draw(st.sampled_from(["rtol", "atol", "max_step", "max_step_time",
-                                     "max_steps"]))] = draw(_HOSTILE | st.sampled_from(
+                                     "max_steps", "max_substeps"]))] = draw(_HOSTILE | st.sampled_from(
                                          [1e-3, 0.1, 1e-12, 1, 2 ** 63 - 1, 2 ** 64]))
+    if op == "scipy" and "max_substeps" not in solver:
+        solver["max_substeps"] = 3000  # a stiff case stalls in ~2 s on the scipy engine
     case = {"op": op, "params": params, "solver": solver}
     if op == "orbit":
         case["guess"] = [draw(st.floats(-0.5, 0.0)), draw(st.floats(0.5, 8.0)),
@@ -141,7 +143,7 @@ class _Worker:
         self.proc.wait()
 
 
-def run_pool(case_list, timeout: float, workers: int = 2, env=None):
+def run_pool(case_list, timeout: float, workers: int = 2, env=None, progress=False):
     """Run every case; returns [(case, verdict dict)] in the order of the cases."""
     env = dict(os.environ if env is None else env)
     todo: queue.Queue = queue.Queue()
@@ -166,6 +168,8 @@ def run_pool(case_list, timeout: float, workers: int = 2, env=None):
                 verdict = json.loads(line)
             verdict["seconds"] = time.monotonic() - t0
             results[i] = (c, verdict)
+            if progress and i % 100 == 0:
+                print(f"case {i}: {verdict['verdict']}", file=sys.stderr, flush=True)
         w.kill()
 
     threads = [threading.Thread(target=serve) for _ in range(workers)]
@@ -230,7 +234,7 @@ if __name__ == "__main__":
     sys.path.insert(0, str(Path(__file__).parent))
     _warm_kernel()
     t0 = time.monotonic()
-    res = run_pool(draw_cases(a.cases), a.timeout, a.workers)
+    res = run_pool(draw_cases(a.cases), a.timeout, a.workers, progress=True)
     summary = tally(res)
     summary["wall_seconds"] = round(time.monotonic() - t0, 1)
     if a.out:

@@ -236,6 +236,7 @@ for engine in sys.argv[1:]:
     for name, kw in cases:
         kw = dict(kw)
         t_end = kw.pop("t_end", 2.0)
+        kw.setdefault("solver", SolverOptions(max_substeps=10000))  # the scipy engine's time
         t0 = time.perf_counter()
         r = rimless.simulate(kw.pop("params", Params()), t_end, engine=engine, **kw)
         out[engine + " " + name] = [r.status.value, r.reason, time.perf_counter() - t0]

@@ -33,8 +33,9 @@ class SolverOptions:
     - ``max_substeps`` [-]: budget of integration steps (accepted and rejected) of one
       walking step, 1 .. 10^9; a step that uses it up ends the run with status ``stalled``
       (stiff or degenerate dynamics: huge damping or stiffness, a nearly massless foot).
-      The default, 200_000, is 40 times what the longest step needs at the defaults
-      (max_step_time / max_step = 5000 steps of 1 ms).
+      The default, 20_000, is 4 times what the longest step needs at the defaults
+      (max_step_time / max_step = 5000 steps of 1 ms); the fast engine spends ~0.05 s and
+      the scipy engine ~15 s on it. Raise it with max_step_time / max_step.
     - ``constraint_tol`` [-]: a run whose contact gap exceeds ``constraint_tol * l`` or
       whose contact velocity exceeds ``constraint_tol * (l |th1dot| + sqrt(g l))`` at an
       accepted point ends with status ``constraint_error``. The default 1e-5 is 75 times
@@ -53,7 +54,7 @@ class SolverOptions:
     max_step: float = 1e-3
     max_step_time: float = 5.0
     max_steps: int = 100_000
-    max_substeps: int = 200_000
+    max_substeps: int = 20_000
     constraint_tol: float = 1e-5
     energy_tol: float = 1e-4
 

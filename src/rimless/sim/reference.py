@@ -99,7 +99,13 @@ def _integrate_step(model: HybridModel, t0: float, y0: np.ndarray, t_stop: float
     while True:
         # A non-finite first derivative would make the first step size NaN, and scipy's
         # step loop would then retry forever: stop here instead.
-        if not np.all(np.isfinite(model.flow(t0, y0))):
+        try:
+            f0 = model.flow(t0, y0)
+        except (ArithmeticError, ValueError) as exc:
+            if isinstance(exc, ValueError) and "math domain" not in str(exc):
+                raise
+            f0 = np.full(y0.shape, np.nan)
+        if not np.all(np.isfinite(f0)):
             return finish("failure", t0, y0, Status.NON_FINITE, reasons.non_finite_rhs(t0))
         flow.left += 2  # the first-step selection is not a step attempt
         try:
@@ -109,6 +115,12 @@ def _integrate_step(model: HybridModel, t0: float, y0: np.ndarray, t_stop: float
         except _Stalled:
             return finish("failure", t0, y0, Status.STALLED,
                           reasons.stalled(solver.max_substeps, t_step))
+        except (ArithmeticError, ValueError) as exc:
+            # Python-float arithmetic of the model on an overflowing state raises (x**2,
+            # math.cos(inf)) where the compiled engine gets inf or NaN: the same failure.
+            if isinstance(exc, ValueError) and "math domain" not in str(exc):
+                raise
+            return finish("failure", t0, y0, Status.NON_FINITE, reasons.non_finite(t0))
         ts.append(sol.t)
         ys.append(sol.y.T)
         if dense_dt is not None and sol.sol is not None:
@@ -138,8 +150,14 @@ def _integrate_step(model: HybridModel, t0: float, y0: np.ndarray, t_stop: float
         if kind is EventKind.FAILURE:
             return finish("failure", t_last, y_ev, ev.status, reasons.failure(ev.reason, t_last))
         # RESTART (a kink): the model's map of the located state, then a fresh integrator.
-        y_before, y0, loss = model.at_restart(ev.name, y_ev)
+        try:
+            y_before, y0, loss = model.at_restart(ev.name, y_ev)
+        except (ArithmeticError, np.linalg.LinAlgError):
+            return finish("failure", t_last, y_ev, Status.NON_FINITE,
+                          reasons.non_finite(t_last))
         ys[-1][-1] = y_before  # the located point, on the side it was reached from
+        if samples:
+            samples[-1][1][-1] = y_before
         restarts.append(loss)
         t0 = t_last
 
