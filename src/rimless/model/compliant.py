@@ -57,7 +57,10 @@ def _move_to_side(y: np.ndarray, at: float, above: bool) -> np.ndarray:
     """A copy of y with th2 moved by as few ulps as needed for the ankle angle
     th = th1 - th2 - pi/2 to lie strictly above (th > at) or below (th < at) the kink."""
     out = y.copy()
-    while not ((out[2] - out[3] - _HALF_PI > at) if above else (out[2] - out[3] - _HALF_PI < at)):
+    for _ in range(64):  # a few ulps; never loops on a NaN angle
+        th = out[2] - out[3] - _HALF_PI
+        if (th > at) if above else (th < at):
+            break
         out[3] = np.nextafter(out[3], -np.inf if above else np.inf)
     return out
 
@@ -162,14 +165,14 @@ class CompliantWheel:
 
         The velocity of a ``projected`` point (a located kink or impact, which the next map
         projects onto its constraint) is the dense-output interpolant's, less accurate
-        than an integration step's (~1e-6 m/s at rtol 1e-6); it is not checked."""
+        than an integration step's (~1e-6 of the speed at rtol 1e-6): it is held to 10
+        constraint_tol."""
         gap = vel = 0.0
         for y, proj in zip(ys, projected):
             g, v = self.constraint_residual(y)
             sg, sv = self.constraint_scales(y)
             gap = max(gap, g / sg)
-            if not proj:
-                vel = max(vel, v / sv)
+            vel = max(vel, (0.1 if proj else 1.0) * v / sv)
         if gap > solver.constraint_tol:
             return 0
         if vel > solver.constraint_tol:

@@ -441,8 +441,11 @@ try:
     @_jit
     def move_to_side(y, at, above):
         """Move th2 by as few ulps as needed for th to lie strictly above/below ``at``
-        (CompliantWheel's _move_to_side)."""
-        while not ((y[2] - y[3] - _HALF_PI > at) if above else (y[2] - y[3] - _HALF_PI < at)):
+        (CompliantWheel's _move_to_side; at most 64 ulps, and never for a NaN angle)."""
+        for _ in range(64):
+            th = y[2] - y[3] - _HALF_PI
+            if (th > at) if above else (th < at):
+                break
             y[3] = np.nextafter(y[3], -np.inf if above else np.inf)
 
     @_jit
@@ -572,21 +575,25 @@ try:
     def note_constraint(y, P, J, dg, projected):
         """Fold the contact residuals at an accepted point into the step's maxima (as
         CompliantWheel.constraint_residual / step_check): |gap| / l and |J qd| / (l |th1d|
-        + sqrt(g l)); the velocity not at a point a map projects next."""
+        + sqrt(g l)); at a located point that a map projects next the velocity is the
+        interpolant's: it counts a tenth, and not in the absolute maximum."""
         th = y[2] - y[3] - _HALF_PI
         r, b = radius(th, P[P_R1], P[P_R2])
         gap = abs(y[1] - P[5] * math.cos(y[2]) - r * math.cos(y[3]) - r)
         dg[A_GAP] = max(dg[A_GAP], gap)
         dg[A_GAPR] = max(dg[A_GAPR], gap / P[5])
-        if not projected:
-            contact_jacobian(y, r, b, P, J)
-            v = 0.0
-            for i in range(2):
-                vi = abs(J[i, 0] * y[4] + J[i, 1] * y[5] + J[i, 2] * y[6] + J[i, 3] * y[7])
-                v = max(v, vi)
+        contact_jacobian(y, r, b, P, J)
+        v = 0.0
+        for i in range(2):
+            vi = abs(J[i, 0] * y[4] + J[i, 1] * y[5] + J[i, 2] * y[6] + J[i, 3] * y[7])
+            v = max(v, vi)
+        grav = math.sqrt(P[6] * P[6] + P[7] * P[7])
+        rel = v / (P[5] * abs(y[6]) + math.sqrt(grav * P[5]))
+        if projected:
+            dg[A_VELR] = max(dg[A_VELR], 0.1 * rel)
+        else:
             dg[A_VEL] = max(dg[A_VEL], v)
-            grav = math.sqrt(P[6] * P[6] + P[7] * P[7])
-            dg[A_VELR] = max(dg[A_VELR], v / (P[5] * abs(y[6]) + math.sqrt(grav * P[5])))
+            dg[A_VELR] = max(dg[A_VELR], rel)
 
     @_jit_inline
     def note_point(y, lam, P, dg, J, projected):
