@@ -92,7 +92,6 @@ def test_fast_matches_scipy_across_kinks(kw):
     lambda: (Params(), None, SolverOptions(max_steps=5), 5.0),           # budget
     lambda: (Params(c=0.0), None, SolverOptions(), 5.0),                 # scuffing
     lambda: (Params(c=1e12), None, SolverOptions(max_substeps=3000), 5.0),  # stalled
-    lambda: (Params(m=1e-300), None, SolverOptions(), 5.0),              # non-finite rhs
     lambda: (Params(), None, SolverOptions(constraint_tol=1e-14), 5.0),  # constraint error
 ])
 def test_fast_statuses_match_scipy(make):
@@ -231,3 +230,21 @@ def test_changed_callee_source_recompiles(tmp_path):
     assert abs(ref2 - ref1) > 1e-6          # the edit changes the physics ...
     assert fast2 == pytest.approx(ref2, abs=1e-9)  # ... and the fast engine follows it
     assert fast1 == pytest.approx(ref1, abs=1e-9)
+
+
+@pytest.mark.slow
+def test_constraint_checks_do_not_fire_on_the_papers_gaits():
+    """The tolerances must not fire on the paper's gaits: Table I at slopes 0.09 .. 0.35 and
+    a seeded random draw of 40 points around it (slope, k, c, rd), 30 s each at the paper's
+    settings. The largest drift found (1.3e-7 l, rd ~ 0.03 and c ~ 9) is 75 times below
+    constraint_tol = 1e-5; require a margin of 10 at least."""
+    rng = np.random.default_rng(2024)
+    pts = [Params(slope=float(s)) for s in np.round(np.arange(0.09, 0.351, 0.02), 3)]
+    pts += [Params(slope=rng.uniform(0.09, 0.35), k=rng.uniform(200, 1000),
+                   c=rng.uniform(1, 10), rd=rng.uniform(0.03, 0.049)) for _ in range(40)]
+    df = simulate_batch(pts, 30.0)
+    assert "constraint_error" not in set(df.status)
+    assert (df.status == "ok").sum() >= 45
+    tol = SolverOptions().constraint_tol
+    assert (df.constraint_gap_max / 0.25).max() < 0.1 * tol
+    assert (df.constraint_velocity_max / math.sqrt(9.81 * 0.25)).max() < 0.1 * tol

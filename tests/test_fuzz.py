@@ -141,6 +141,8 @@ class _Worker:
     def kill(self):
         self.proc.kill()
         self.proc.wait()
+        self.proc.stdin.close()
+        self.proc.stdout.close()
 
 
 def run_pool(case_list, timeout: float, workers: int = 2, env=None, progress=False):

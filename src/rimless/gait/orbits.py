@@ -81,10 +81,16 @@ def find_orbit(stepmap: StepMap, guess: np.ndarray, period: int = 1, *, tol: flo
     """
     if isinstance(period, bool) or not isinstance(period, int) or period < 1:
         raise ParameterError(f"period: expected an integer >= 1, received {period!r}")
-    s = np.asarray(guess, dtype=float).copy()
+    try:
+        s = np.asarray(guess, dtype=float).copy()
+    except (TypeError, ValueError, OverflowError):
+        raise ParameterError(f"guess: expected {stepmap.dim} numbers, received "
+                             f"{guess!r:.80}") from None
     if s.shape != (stepmap.dim,):
         raise ParameterError(f"guess: expected {stepmap.dim} section coordinates "
                              f"{stepmap.coords}, received shape {s.shape}")
+    if not np.all(np.isfinite(s)):
+        raise ParameterError(f"guess: expected finite section coordinates, received {s}")
     residuals: list[float] = []
     try:
         for _ in range(max_iter):

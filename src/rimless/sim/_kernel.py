@@ -802,9 +802,10 @@ try:
                             factor = _SAFETY * err_norm ** -0.2
                             h_try *= factor if factor > _MIN_FACTOR else _MIN_FACTOR
                             rejected = True
-                    if stalled:
+                    if stalled:  # reported at the step's start (the reference can't know t)
                         kind = 2
                         status, fail_t = ST_STALLED, t_step0
+                        t = t_step0
                         break
                     if failed:
                         kind = 2

@@ -112,8 +112,8 @@ def _integrate_step(model: HybridModel, t0: float, y0: np.ndarray, t_stop: float
             sol = solve_ivp(flow, (t0, t_stop), y0, method="RK45", rtol=solver.rtol,
                             atol=solver.atol, max_step=solver.max_step, events=ivp_events,
                             dense_output=dense_dt is not None)
-        except _Stalled:
-            return finish("failure", t0, y0, Status.STALLED,
+        except _Stalled:  # reported at the step's start, as the compiled engine does
+            return finish("failure", t_step, y0, Status.STALLED,
                           reasons.stalled(solver.max_substeps, t_step))
         except (ArithmeticError, ValueError) as exc:
             # Python-float arithmetic of the model on an overflowing state raises (x**2,
