@@ -96,6 +96,10 @@ def test_bad_params_raise_with_message(kw, msg):
     (lambda: SolverOptions(energy_tol=float("inf")), "energy_tol: expected a finite number"),
     (lambda: PeriodOptions(transient=10 ** 400), "transient: expected a finite number"),
     (lambda: PeriodOptions(max_extension="3"), "max_extension: expected a finite number"),
+    (lambda: rimless.find_orbit(rimless.CompliantStepMap(), [math.nan, 5.0, 5.0]),
+     "guess: expected finite section coordinates"),
+    (lambda: rimless.find_orbit(rimless.CompliantStepMap(), ["a", 5.0, 5.0]),
+     "guess: expected 3 numbers"),
 ])
 def test_bad_simulator_input(call, msg):
     with pytest.raises(ParameterError, match="received") as exc:
