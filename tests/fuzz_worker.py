@@ -69,7 +69,9 @@ def run_case(case):
     from rimless import CompliantStepMap, Params, PeriodOptions, SolverOptions
 
     params = Params(**case["params"])
-    solver = SolverOptions(**case["solver"])
+    # an option this version of the code does not have is left out (older versions)
+    known = SolverOptions.__dataclass_fields__
+    solver = SolverOptions(**{k: v for k, v in case["solver"].items() if k in known})
     if case["op"] == "orbit":
         sm = CompliantStepMap(params, solver)
         orb = rimless.find_orbit(sm, case["guess"], case.get("period", 1),

@@ -124,14 +124,28 @@ class _Worker:
         self.proc = subprocess.Popen([sys.executable, str(WORKER)], stdin=subprocess.PIPE,
                                      stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
                                      text=True, env=env)
-        self._read(120.0)  # "ready" (loading the kernel from its cache)
+        self._read(60.0)  # "ready" (loading the kernel from its cache)
+
+    def _cpu(self):
+        """CPU seconds the worker has used (so that a loaded machine does not turn a slow
+        case into a hang)."""
+        with open(f"/proc/{self.proc.pid}/stat") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
     def _read(self, timeout):
-        r, _, _ = select.select([self.proc.stdout], [], [], timeout)
-        if not r:
-            return None
-        line = self.proc.stdout.readline()
-        return line if line else "crash"
+        """The next line, or None after ``timeout`` CPU seconds of the worker (or 20 times
+        that of wall time, should it stop using CPU without answering)."""
+        cpu0, wall0 = self._cpu(), time.monotonic()
+        while True:
+            r, _, _ = select.select([self.proc.stdout], [], [], 0.25)
+            if r:
+                line = self.proc.stdout.readline()
+                return line if line else "crash"
+            if self.proc.poll() is not None:
+                return "crash"
+            if self._cpu() - cpu0 > timeout or time.monotonic() - wall0 > 20 * timeout:
+                return None
 
     def ask(self, case, timeout):
         self.proc.stdin.write(json.dumps(case) + "\n")
@@ -213,7 +227,8 @@ def _warm_kernel():
 
 
 def test_fuzz_200():
-    """200 cases, 2 workers, 20 s per case (a case takes < 3 s when nothing hangs)."""
+    """200 cases, 2 workers; a case that uses 20 CPU seconds is a hang (the slowest
+    legitimate case, a stiff one stalling on the scipy engine, takes ~3 s)."""
     _warm_kernel()
     _assert_clean(run_pool(draw_cases(200), timeout=20.0))
 
@@ -229,7 +244,7 @@ if __name__ == "__main__":
 
     ap = argparse.ArgumentParser()
     ap.add_argument("--cases", type=int, default=3000)
-    ap.add_argument("--timeout", type=float, default=20.0)
+    ap.add_argument("--timeout", type=float, default=20.0, help="CPU seconds per case")
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--out", default=None, help="write every verdict here (JSON lines)")
     a = ap.parse_args()
