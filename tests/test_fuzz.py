@@ -222,8 +222,15 @@ def _assert_clean(results):
 
 
 def _warm_kernel():
-    from rimless.sim.fast import kernel
-    kernel()  # compile (or load) once here, so the workers only load the cache
+    """Compile (or load) every kernel entry point the workers call, here and once, so that
+    a worker only loads the cache: compiling (~60 CPU s) would count as a hang."""
+    import rimless
+    from rimless.model.compliant import initial_state
+
+    rimless.simulate(rimless.Params(), 0.3)
+    y0 = initial_state(rimless.Params())
+    y0[2] += 0.8  # a bad start: the guard evaluated from Python
+    rimless.simulate(rimless.Params(), 0.3, y0=y0)
 
 
 def test_fuzz_200():
