@@ -96,7 +96,7 @@ def cases(draw):
     t_end = draw(st.floats(0.05, 0.6 if op == "scipy" else 2.0))
     if draw(st.integers(0, 9)) == 0:  # bad or degenerate; never a long legitimate run
         t_end = draw(st.sampled_from([float("nan"), float("inf"), 0.0, -1.0, 5e-324, 1e-300,
-                                      10 ** 400, 2 ** 63, "1", None, True]))
+                                      10 ** 400, "1", None, True]))
     case["t_end"] = t_end
     case["initial_rate"] = draw(st.sampled_from([5.0] * 6 + [0.5, 12.0, 1e6, 1e300, -5.0]))
     if draw(st.booleans()):

@@ -55,8 +55,6 @@ BAD = [
     (dict(legs=10 ** 6), "legs: expected legs <= 1000"),
     (dict(legs=10 ** 400), "legs: expected legs <= 1000"),
     (dict(legs=4.0), "legs: expected an integer"),
-    (dict(foot_mass=0.0, foot_inertia=0.0), "foot_inertia: expected foot_inertia > 0"),
-    (dict(foot_position=0.0), "foot_inertia: expected foot_inertia > 0"),
 ]
 
 

@@ -230,6 +230,9 @@ cases = [
     ("c=1e12", dict(params=Params(c=1e12))),
     ("k=1e300", dict(params=Params(k=1e300))),
     ("max_step=1e-300", dict(solver=SolverOptions(max_step=1e-300, max_substeps=20000))),
+    ("massless foot", dict(params=Params(foot_mass=0.0, foot_inertia=0.0))),
+    ("massless foot at the ankle", dict(params=Params(foot_position=0.0))),
+    ("massless foot, kinks", dict(params=Params(foot_mass=0.0, rd=0.0495, slope=0.15))),
 ]
 out = {}
 for engine in sys.argv[1:]:
@@ -249,7 +252,8 @@ def test_degenerate_inputs_end_with_a_status(engine):
     """Inputs that used to hang (a NaN first step size retried forever, or stiff dynamics
     stepped without bound) end at once: non-finite dynamics with non_finite or
     solver_failed, stiff ones with stalled (the per-step budget of integration steps), a
-    tiny t_end with ok and no step. In a subprocess, so that a regression fails, not hangs."""
+    tiny t_end with ok and no step; a massless foot walks or ends with a status. In a
+    subprocess, so that a regression fails, not hangs."""
     import json
     import subprocess
     import sys
@@ -263,6 +267,8 @@ def test_degenerate_inputs_end_with_a_status(engine):
     for name, (status, reason, seconds) in out.items():
         if name.endswith("t_end=5e-324"):
             assert status == "ok", (name, reason)
+        elif "massless" in name:  # the constraints determine th2: it may walk
+            assert status in allowed | {"ok"}, (name, status, reason)
         else:
             assert status in allowed, (name, status, reason)
         assert seconds < 60, name

@@ -107,10 +107,9 @@ class Params(ParamsBase):
     - ``foot_position`` [-]: foot mass at this fraction s of the way ankle -> foot-circle
       centre, in [0, 1]. Default 1 (at the centre).
     - ``foot_inertia`` [kg m^2]: stance-foot inertia about its mass point, If. Default 0.
-      With a compliant ankle the foot angle th2 needs inertia: foot_inertia > 0 or
-      foot_mass * foot_position > 0 (a massless foot makes the ankle torque balance
-      instantly, a differential-algebraic system the explicit integrator cannot step: it
-      would run without bound). A locked ankle ties th2 to th1 and needs none.
+      A massless foot (foot_mass * foot_position = 0 and foot_inertia = 0) is accepted:
+      the contact constraints still determine th2, but such a run can be stiff, and a
+      step that uses up ``SolverOptions.max_substeps`` ends with status ``stalled``.
     - ``impact_mass``: ``"pre"`` (M at the pre-impact configuration, literal Eq. 19) or
       ``"post"`` (M at the relabelled configuration).
     - ``impact_velocity``: ``"old"`` (the new foot's pre-impact rate is the old foot's th2dot,
@@ -184,11 +183,6 @@ class Params(ParamsBase):
                 self.foot_inertia)
         _expect(0 <= self.foot_position <= 1, "foot_position", "a fraction in [0, 1]",
                 self.foot_position)
-        _expect(self.ankle == "locked" or self.foot_inertia > 0
-                or self.mf * self.foot_position > 0, "foot_inertia",
-                "foot_inertia > 0 when foot_mass * foot_position = 0 and the ankle is "
-                "compliant (the foot angle needs inertia; a massless foot cannot be "
-                "integrated) [kg m^2]", self.foot_inertia)
         _expect(self.baumgarte_rate > 0, "baumgarte_rate", "baumgarte_rate > 0 [1/s]",
                 self.baumgarte_rate)
         for name, allowed in (("impact_mass", IMPACT_MASS), ("impact_velocity", IMPACT_VELOCITY),
