@@ -185,3 +185,39 @@ def test_kink_map_is_a_projection(at, rate):
     carnot = 0.5 * dv @ _m5(model, q, r_k) @ dv
     assert loss == pytest.approx(carnot, rel=1e-9) and loss > 0
     assert (y_plus[6] - y_plus[7]) * rate >= 0  # never crosses straight back
+
+
+def test_kink_map_stops_the_ankle_rather_than_crossing_back():
+    """Random crossings (seeded): when the projection onto the new piece would reverse the
+    ankle rate (a quarter of them here, mostly at pi), the ankle stops at the kink instead:
+    thdot+ = 0 exactly, so the velocities satisfy both pieces' constraints, and the loss is
+    still Carnot's 1/2 |E_o qd- - E_n qd+|^2 in M5 (a projection onto a smaller set)."""
+    rng = np.random.default_rng(0)
+    stopped = 0
+    for _ in range(200):
+        p = Params(foot_mass=float(rng.choice([0.25, 2.0])),
+                   foot_position=float(rng.uniform(0.2, 1.0)))
+        model = CompliantWheel(p)
+        at = float(rng.choice([0.0, math.pi]))
+        rate = float(rng.uniform(-20, 20))
+        th1 = float(rng.uniform(-0.5, 0.5))
+        q = np.array([0.0, 0.3, th1, th1 - math.pi / 2 - at])
+        r_k = p.r1 if at == 0.0 else p.r2
+        b_o = (0.0 if rate > 0 else p.b) if at == 0.0 else (p.b if rate > 0 else 0.0)
+        b_n = p.b - b_o
+        J = np.zeros((2, 4))
+        gen.contact_jacobian(q, r_k, b_o, model.pvec, J)
+        w1 = float(rng.uniform(-10, 10))
+        xd, zd = -(J[:, 2:] @ [w1, w1 - rate])
+        y = np.array([*q, xd, zd, w1, w1 - rate])
+        _, y_plus, loss = model.kink_map(y, at)
+        thd_plus = y_plus[6] - y_plus[7]
+        assert thd_plus * rate >= 0.0
+        dv = _E(b_o) @ y[4:] - _E(b_n) @ y_plus[4:]
+        assert loss == pytest.approx(0.5 * dv @ _m5(model, q, r_k) @ dv, rel=1e-8, abs=1e-14)
+        if thd_plus == 0.0:
+            stopped += 1
+            for b in (b_o, b_n):
+                gen.contact_jacobian(y_plus[:4], r_k, b, model.pvec, J)
+                assert np.abs(J @ y_plus[4:]).max() < 1e-12
+    assert stopped >= 20
