@@ -42,8 +42,9 @@ OPTION_CASES = [
     dict(ankle="locked"), dict(impact_mass="post", impact_velocity="rigid"),
     dict(impact_velocity="rigid"), dict(wheel_inertia=0.003, foot_position=0.5,
                                         foot_inertia=1e-5),
-    dict(stabilisation="baumgarte"), dict(c=0.5, k=100.0, kink_events=True),
-    dict(c=0.5, k=100.0), dict(legs=6, slope=0.25), dict(legs=12, slope=0.1),
+    dict(stabilisation="baumgarte"), dict(c=0.5, k=100.0),
+    dict(c=0.5, k=100.0, kink_events=False),  # ends with constraint_error on both
+    dict(legs=6, slope=0.25), dict(legs=12, slope=0.1),
 ]
 
 
@@ -63,12 +64,35 @@ def test_fast_matches_scipy_for_every_option(kw):
     np.testing.assert_array_equal(fast.trajectory.step, ref.trajectory.step)
 
 
+@pytest.mark.parametrize("kw", [dict(rd=0.0495, slope=0.15), dict(rd=0.049, slope=0.15, k=300.0, c=0.0),
+                                dict(rd=0.0495, slope=0.15, foot_position=0.3, foot_inertia=1e-5,
+                                     wheel_inertia=0.003, foot_mass=0.5)])
+def test_fast_matches_scipy_across_kinks(kw):
+    """Kinks in most steps: both engines locate the same crossings and apply the same kink
+    map, so they agree as without kinks (impact times 1e-9 s, states 1e-8), and so do
+    the kink and constraint records."""
+    p = Params(**kw)
+    ref = rimless.simulate(p, 5.0, engine="scipy")
+    fast = rimless.simulate(p, 5.0, engine="fast")
+    assert ref.status is fast.status and ref.reason == fast.reason
+    assert ref.steps.n == fast.steps.n > 3 and ref.steps.kinks.sum() >= 2
+    np.testing.assert_array_equal(fast.steps.kinks, ref.steps.kinks)
+    np.testing.assert_allclose(fast.steps.t, ref.steps.t, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(fast.steps.y_plus, ref.steps.y_plus, rtol=0, atol=1e-8)
+    np.testing.assert_allclose(fast.steps.y_minus, ref.steps.y_minus, rtol=0, atol=1e-8)
+    for name in ("kink_loss", "stance_energy_change", "constraint_gap_max",
+                 "constraint_velocity_max"):
+        np.testing.assert_allclose(fast.steps[name], ref.steps[name], rtol=1e-6, atol=1e-12)
+
+
 @pytest.mark.parametrize("make", [
     lambda: (Params(slope=0.02), None, SolverOptions(), 0.8),            # fell back
     lambda: (Params(contact="unilateral"), None, SolverOptions(), 5.0),  # lift-off
     lambda: (Params(), None, SolverOptions(max_step_time=0.05), 5.0),    # no impact
     lambda: (Params(), None, SolverOptions(max_steps=5), 5.0),           # budget
     lambda: (Params(c=0.0), None, SolverOptions(), 5.0),                 # scuffing
+    lambda: (Params(c=1e12), None, SolverOptions(max_substeps=3000), 5.0),  # stalled
+    lambda: (Params(), None, SolverOptions(constraint_tol=1e-14), 5.0),  # constraint error
 ])
 def test_fast_statuses_match_scipy(make):
     p, y0, solver, rate = make()
@@ -180,3 +204,21 @@ def test_changed_callee_source_recompiles(tmp_path):
     assert abs(ref2 - ref1) > 1e-6          # the edit changes the physics ...
     assert fast2 == pytest.approx(ref2, abs=1e-9)  # ... and the fast engine follows it
     assert fast1 == pytest.approx(ref1, abs=1e-9)
+
+
+@pytest.mark.slow
+def test_constraint_checks_do_not_fire_on_the_papers_gaits():
+    """The tolerances must not fire on the paper's gaits: Table I at slopes 0.09 .. 0.35 and
+    a seeded random draw of 40 points around it (slope, k, c, rd), 30 s each at the paper's
+    settings. The largest drift found (1.3e-7 l, rd ~ 0.03 and c ~ 9) is 75 times below
+    constraint_tol = 1e-5; require a margin of 10 at least."""
+    rng = np.random.default_rng(2024)
+    pts = [Params(slope=float(s)) for s in np.round(np.arange(0.09, 0.351, 0.02), 3)]
+    pts += [Params(slope=rng.uniform(0.09, 0.35), k=rng.uniform(200, 1000),
+                   c=rng.uniform(1, 10), rd=rng.uniform(0.03, 0.049)) for _ in range(40)]
+    df = simulate_batch(pts, 30.0)
+    assert "constraint_error" not in set(df.status)
+    assert (df.status == "ok").sum() >= 45
+    tol = SolverOptions().constraint_tol
+    assert (df.constraint_gap_max / 0.25).max() < 0.1 * tol
+    assert (df.constraint_velocity_max / math.sqrt(9.81 * 0.25)).max() < 0.1 * tol

@@ -6,12 +6,11 @@ period detection's largest extension, refused up front (``ParameterError``)."""
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 
 from ..model.compliant import CompliantWheel
-from ..params import ParameterError, Params
+from ..params import ParameterError, Params, finite_real
 from . import reasons
 from .options import PeriodOptions, SolverOptions
 from .reference import run_reference
@@ -25,18 +24,8 @@ ENGINES = ("fast", "scipy")
 MAX_DENSE_SAMPLES = 10_000_000
 
 
-def _finite(v) -> bool:
-    """A real number (not a bool) that is finite as a float (an int beyond 1.8e308 is not)."""
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        return False
-    try:
-        return math.isfinite(float(v))
-    except OverflowError:
-        return False
-
-
 def _check_time(name: str, v, unit: str = " [s]") -> None:
-    if not _finite(v) or v <= 0:
+    if finite_real(name, v, f"a finite number > 0{unit}") <= 0:
         raise ParameterError(f"{name}: expected a finite number > 0{unit}, received {v!r}")
 
 
@@ -67,7 +56,7 @@ def simulate(params: Params | None = None, t_end: float = 30.0, *, engine: str =
     _check_time("t_end", t_end)
     if dense is not None:
         _check_time("dense", dense)
-    if engine not in ENGINES:
+    if not isinstance(engine, str) or engine not in ENGINES:
         raise ParameterError(f"engine: expected one of {'|'.join(ENGINES)}, received {engine!r}")
     solver = SolverOptions() if solver is None else solver
     period = PeriodOptions() if period is None else period
@@ -81,16 +70,14 @@ def simulate(params: Params | None = None, t_end: float = 30.0, *, engine: str =
                              f"most {MAX_DENSE_SAMPLES}; received dense={dense!r} s")
     model = CompliantWheel(params)
     if y0 is None:
-        if not _finite(initial_rate):
-            raise ParameterError(f"initial_rate: expected a finite number [rad/s], received "
-                                 f"{initial_rate!r}")
-        y0 = model.initial_state(initial_rate)
+        y0 = model.initial_state(finite_real("initial_rate", initial_rate,
+                                             "a finite number [rad/s]"))
     else:
         try:
             y0 = np.asarray(y0, dtype=float)
         except (TypeError, ValueError, OverflowError):
             raise ParameterError(f"y0: expected {model.state_dim} numbers, received "
-                                 f"{y0!r}") from None
+                                 f"{y0!r:.60}") from None
         if y0.shape != (model.state_dim,):
             raise ParameterError(f"y0: expected shape ({model.state_dim},), received "
                                  f"{y0.shape}")

@@ -56,7 +56,8 @@ def _threads(workers: int | None) -> int:
 
 # run_batch's scalar outputs (``_kernel.run_batch``) and its per-step fields: LAST_FIELDS
 # and the impact time, which the classifier needs to cut the transient.
-_SC_STATUS, _SC_END, _SC_T_FINAL, _SC_N, _SC_NMIN, _SC_FRIC, _SC_WALL, _SC_FAIL_T = range(8)
+(_SC_STATUS, _SC_END, _SC_T_FINAL, _SC_N, _SC_NMIN, _SC_FRIC, _SC_WALL, _SC_FAIL_T, _SC_GAP,
+ _SC_VEL, _SC_OFF) = range(11)
 _KERNEL_FIELDS = LAST_FIELDS + ("t",)
 
 
@@ -66,7 +67,7 @@ def _run_points(PP, S, Y0, n_last: int, n_keep: int, workers, chunk_size: int, b
 
     k = kernel()
     n = PP.shape[0]
-    scal = np.full((n, 8), np.nan)
+    scal = np.full((n, _SC_OFF + 1), np.nan)
     last = np.full((n, n_keep, len(_KERNEL_FIELDS)), np.nan)
     prev = numba.get_num_threads()
     numba.set_num_threads(_threads(workers))
@@ -102,7 +103,10 @@ def simulate_batch(points: Sequence[Params] | Mapping[str, Iterable[Any]], t_end
     contraction factor per step, NaN when none), ``t_final`` [s], ``n_steps``,
     ``step_period_mean`` [s] and ``step_speed_mean`` [m/s] over the last max(period, 1)
     steps, ``normal_force_min`` [N] and ``friction_ratio_max`` over the last ``n_last``
-    steps, ``wall_time`` [s], and for j = 0 .. n_last-1 (oldest first) the post-impact
+    steps, ``wall_time`` [s], ``constraint_gap_max`` [m] and ``constraint_velocity_max``
+    [m/s] (largest |gap| and contact velocity over the completed steps, NaN without one),
+    ``off_linear`` (any step left the linear piece of Eq. 4), and for j = 0 .. n_last-1
+    (oldest first) the post-impact
     section ``th1_plus_j`` [rad], ``th1dot_plus_j``, ``th2dot_plus_j`` [rad/s] and
     ``step_period_j`` [s], ``step_speed_j`` [m/s], the phase differences
     ``t1_minus_t2_j`` and ``tpe_minus_t2_j`` [s] and ``t2_boundary_j`` (1 when r was
@@ -206,6 +210,9 @@ def simulate_batch(points: Sequence[Params] | Mapping[str, Iterable[Any]], t_end
     rows["normal_force_min"] = scal[:, _SC_NMIN]
     rows["friction_ratio_max"] = scal[:, _SC_FRIC]
     rows["wall_time"] = scal[:, _SC_WALL]
+    rows["constraint_gap_max"] = scal[:, _SC_GAP]
+    rows["constraint_velocity_max"] = scal[:, _SC_VEL]
+    rows["off_linear"] = scal[:, _SC_OFF] > 0
     for c, name in enumerate(LAST_FIELDS):
         for j in range(n_last):
             rows[f"{name}_{j}"] = last[:, n_keep - n_last + j, c]

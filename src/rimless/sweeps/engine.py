@@ -52,7 +52,11 @@ __all__ = ["run_sweep", "load_sweep", "sweep_status", "SweepSpec", "STATUS_CODES
 STATUS_CODES = [s.value for s in Status]
 SCALARS = {"period": np.int16, "step_period_mean": np.float64, "step_speed_mean": np.float64,
            "normal_force_min": np.float64, "friction_ratio_max": np.float64,
-           "wall_time": np.float64, "t_final": np.float64, "n_steps": np.int32}
+           "wall_time": np.float64, "t_final": np.float64, "n_steps": np.int32,
+           # the constraint diagnostics over the run (largest |gap| [m], |J qd| [m/s]) and
+           # whether any step left the linear piece of the radius law (1/0; -1 not computed)
+           "constraint_gap_max": np.float64, "constraint_velocity_max": np.float64,
+           "off_linear": np.int8}
 LAST = ("th1_plus", "th1dot_plus", "th2dot_plus", "step_period", "step_speed")
 REASON_WIDTH = 96
 # The gait classifier's verdict per point (``simulate_batch``'s columns of the same names):
@@ -197,6 +201,7 @@ def _template(spec: SweepSpec):
         "start_time": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
         "units": json.dumps({"step_period_mean": "s", "step_speed_mean": "m/s",
                              "normal_force_min": "N", "wall_time": "s", "t_final": "s",
+                             "constraint_gap_max": "m", "constraint_velocity_max": "m/s",
                              "th1_plus": "rad", "th1dot_plus": "rad/s",
                              "th2dot_plus": "rad/s", "step_period": "s", "step_speed": "m/s"}),
         "period_note": "0: no period <= p_max (or a failed run); last: oldest first",
