@@ -21,6 +21,7 @@ import click
 import numpy as np
 
 from .params import ANKLE, CONTACT, IMPACT_MASS, IMPACT_VELOCITY, STABILISATION, ParameterError, Params
+from .sim.options import MAX_PERIOD
 
 __all__ = ["main", "cli", "EXIT_OK", "EXIT_FAILED", "EXIT_BAD_INPUT"]
 
@@ -34,9 +35,6 @@ N_LAST = 16
 # n_last values are kept per point in some 8 columns of 8 B each: more than 10^4 steps is
 # far beyond any period (p_max 8) and only costs memory (0.6 MB per point).
 MAX_N_LAST = 10_000
-# An orbit of period p costs p steps per map evaluation (some 10 evaluations per Newton
-# iteration); 10^4 steps is already over half an hour of walking per evaluation.
-MAX_PERIOD = 10_000
 # The animation simulates start + seconds and draws one frame every 1/fps s: 10^5 frames
 # are over an hour of animation at 25 fps and hours of drawing.
 MAX_FRAMES = 100_000

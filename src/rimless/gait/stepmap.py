@@ -123,10 +123,9 @@ class CompliantStepMap(StepMap):
 
         k = self._k
         bound = n * self.solver.max_step_time
-        # step budget n; the transient equals t_end so the run is never extended
-        S = pack_solver(SolverOptions(rtol=self.solver.rtol, atol=self.solver.atol,
-                                      max_step=self.solver.max_step,
-                                      max_step_time=self.solver.max_step_time, max_steps=n),
+        # the map's solver (tolerances, checks, budgets) with a step budget of n; the
+        # transient equals t_end so the run is never extended
+        S = pack_solver(dataclasses.replace(self.solver, max_steps=n),
                         PeriodOptions(transient=bound), bound, None)
         y0 = self.full_state(s)
         st, end, fe, tf, m, rec, *_ , fail_t = k.run(self._P, S, y0)
@@ -175,9 +174,7 @@ class RigidStepMap(StepMap):
         from ..sim.reference import run_reference
 
         bound = n * self.solver.max_step_time
-        solver = SolverOptions(rtol=self.solver.rtol, atol=self.solver.atol,
-                               max_step=self.solver.max_step,
-                               max_step_time=self.solver.max_step_time, max_steps=n)
+        solver = dataclasses.replace(self.solver, max_steps=n)
         r = run_reference(self.model, self.model.state_from_section(s), bound, solver,
                           PeriodOptions(transient=bound))
         status = r.status if (r.status is not Status.OK or r.steps.n == n) else Status.NO_IMPACT

@@ -6,7 +6,12 @@ from dataclasses import dataclass
 
 from ..params import ParameterError, bounded_int, finite_real
 
-__all__ = ["SolverOptions", "PeriodOptions"]
+__all__ = ["SolverOptions", "PeriodOptions", "MAX_PERIOD"]
+
+# The largest period looked for or shot: an orbit of period p costs p steps per map
+# evaluation (some 10 evaluations per Newton iteration); 10^4 steps is already over half an
+# hour of walking per evaluation.
+MAX_PERIOD = 10_000
 
 
 def _positive(name: str, v: float, unit: str = "") -> None:
@@ -98,13 +103,12 @@ class PeriodOptions:
         if finite_real("transient", self.transient, "a finite number >= 0 [s]") < 0:
             raise ParameterError(f"transient: expected a finite number >= 0 [s], received "
                                  f"{self.transient!r}")
-        if isinstance(self.p_max, bool) or not isinstance(self.p_max, int) or self.p_max < 1:
-            raise ParameterError(f"p_max: expected an integer >= 1, received {self.p_max!r}")
-        if self.min_steps is not None and (isinstance(self.min_steps, bool)
-                                           or not isinstance(self.min_steps, int)
-                                           or self.min_steps <= self.p_max + 2):
-            raise ParameterError(f"min_steps: expected an integer > p_max + 2 = "
-                                 f"{self.p_max + 2}, received {self.min_steps!r}")
+        # bounds far beyond any gait (a period of 10^4 steps is minutes of walking) that keep
+        # the window's arithmetic and memory small
+        bounded_int("p_max", self.p_max, 1, MAX_PERIOD)
+        if self.min_steps is not None:
+            bounded_int("min_steps", self.min_steps, self.p_max + 3, 100 * MAX_PERIOD,
+                        " (> p_max + 2)")
         _positive("tol", self.tol)
         if finite_real("max_extension", self.max_extension,
                        "a finite number >= 0 [s]") < 0:

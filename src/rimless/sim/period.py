@@ -173,7 +173,7 @@ def classify_gait(t: np.ndarray, sections: np.ndarray,
     """
     t = np.asarray(t, dtype=float)
     s = np.asarray(sections, dtype=float)
-    s = s.reshape(s.shape[0], -1)[t >= opts.transient]
+    s = s.reshape(t.shape[0], -1 if t.shape[0] else 1)[t >= opts.transient]  # 0 steps: (0, 1)
     n, W = s.shape[0], opts.steps_needed
     if n < W:
         return GaitClass("too_short", None, None,
