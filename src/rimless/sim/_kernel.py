@@ -353,6 +353,29 @@ with numba_cache() as CACHE_DIR:  # the keyed cache folder, or None: no caching
                 s += qd[i] * M[i, j] * qd[j]
         return 0.5 * s
 
+    @_jit_inline
+    def impulse_system(M, J, K, x, qd, w, lock):
+        """Fill the impulse KKT system shared by heel strike and the kink map:
+        K = [M, -J^T (, -S); J (; S^T), 0] and x = [M qd + w; 0] with S = [0, 0, 1, -1]^T,
+        the row S^T qd+ = 0 only when ``lock``. Returns the size n of the system."""
+        n = 7 if lock else 6
+        for i in range(n):
+            for j in range(n):
+                K[i, j] = 0.0
+        for i in range(4):
+            for j in range(4):
+                K[i, j] = M[i, j]
+            for j in range(2):
+                K[i, 4 + j] = -J[j, i]
+                K[4 + j, i] = J[j, i]
+            x[i] = M[i, 0] * qd[0] + M[i, 1] * qd[1] + M[i, 2] * qd[2] + M[i, 3] * qd[3] + w[i]
+        x[4] = 0.0
+        x[5] = 0.0
+        if lock:
+            K[2, 6], K[3, 6], K[6, 2], K[6, 3] = -1.0, 1.0, 1.0, -1.0
+            x[6] = 0.0
+        return n
+
     @_jit
     def impact(ym, P, M, J, K, x, yp):
         """Impulse KKT [M, -A^T; A, 0][qd+; Lam] = [M qd_in; 0] and relabel (Eqs. 15-19).
@@ -370,29 +393,13 @@ with numba_cache() as CACHE_DIR:  # the keyed cache folder, or None: no caching
             mass_matrix(ym[:4], r, b, P, M)
         qin0, qin1, qin2 = ym[4], ym[5], ym[6]
         qin3 = ym[6] if P[P_RIGID] != 0.0 else ym[7]
-        locked = P[P_LOCKED] != 0.0
-        n = 7 if locked else 6
-        for i in range(n):
-            for j in range(n):
-                K[i, j] = 0.0
-        for i in range(4):
-            for j in range(4):
-                K[i, j] = M[i, j]
-            for j in range(2):
-                K[i, 4 + j] = -J[j, i]
-                K[4 + j, i] = J[j, i]
-            x[i] = M[i, 0] * qin0 + M[i, 1] * qin1 + M[i, 2] * qin2 + M[i, 3] * qin3
-        x[4] = 0.0
-        x[5] = 0.0
-        if locked:
-            K[2, 6], K[3, 6], K[6, 2], K[6, 3] = -1.0, 1.0, 1.0, -1.0
-            x[6] = 0.0
+        qin = (qin0, qin1, qin2, qin3)
+        n = impulse_system(M, J, K, x, qin, (0.0, 0.0, 0.0, 0.0), P[P_LOCKED] != 0.0)
         ok = gauss_solve(K, x, n)
         for i in range(4):
             yp[4 + i] = x[i] if ok else np.nan
         e_in = 0.0
         e_out = 0.0
-        qin = (qin0, qin1, qin2, qin3)
         for i in range(4):
             for j in range(4):
                 e_in += qin[i] * M[i, j] * qin[j]
@@ -428,26 +435,12 @@ with numba_cache() as CACHE_DIR:  # the keyed cache folder, or None: no caching
         radius_inertia(y, r_k, P, wm)
         e_in = kinetic(Mo, y[4:])
         sc = (b_o - b_n) * thd
-        for rows in (2, 3):
-            n = 4 + rows
-            for i in range(n):
-                for j in range(n):
-                    K[i, j] = 0.0
-            for i in range(4):
-                for j in range(4):
-                    K[i, j] = M[i, j]
-                for j in range(2):
-                    K[i, 4 + j] = -J[j, i]
-                    K[4 + j, i] = J[j, i]
-                x[i] = M[i, 0] * y[4] + M[i, 1] * y[5] + M[i, 2] * y[6] + M[i, 3] * y[7] \
-                    + sc * wm[i]
-            x[2] += sc * b_n * wm[4]
-            x[3] -= sc * b_n * wm[4]
-            x[4] = 0.0
-            x[5] = 0.0
-            if rows == 3:
-                K[2, 6], K[3, 6], K[6, 2], K[6, 3] = -1.0, 1.0, 1.0, -1.0
-                x[6] = 0.0
+        # momentum correction (b_o - b_n) thd- (w + b_n mu S)
+        corr = (sc * wm[0], sc * wm[1], sc * (wm[2] + b_n * wm[4]),
+                sc * (wm[3] - b_n * wm[4]))
+        qd = (y[4], y[5], y[6], y[7])
+        for lock in (False, True):
+            n = impulse_system(M, J, K, x, qd, corr, lock)
             ok = gauss_solve(K, x, n)
             if not ok:
                 for i in range(4):
