@@ -397,8 +397,6 @@ def orbit(**kw: Any) -> None:
     from .gait import CompliantStepMap, find_orbit
 
     params = params_from(kw)
-    if kw["period"] is not None and kw["period"] < 1:
-        raise ParameterError(f"period: expected an integer >= 1, received {kw['period']!r}")
     t_end, solver, period = analysis_from(kw)
     m = CompliantStepMap(params)
     out: dict[str, Any] = {"period": kw["period"], "coords": list(SECTION),
