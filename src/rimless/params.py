@@ -52,6 +52,15 @@ def finite_real(name: str, v: Any, expected: str = "a finite number") -> float:
     return f
 
 
+def positive_real(name: str, v: Any, unit: str = "") -> float:
+    """``v`` as a float if it is a finite real number > 0 (``unit`` names its unit in the
+    message, e.g. " [s]"); ParameterError naming ``name`` otherwise."""
+    f = finite_real(name, v, f"a finite number > 0{unit}")
+    if f <= 0:
+        raise ParameterError(f"{name}: expected a finite number > 0{unit}, received {v!r}")
+    return f
+
+
 def bounded_int(name: str, v: Any, lo: int, hi: int, why: str = "") -> int:
     """``v`` if it is an int (not bool) in [lo, hi]; ParameterError naming ``name``."""
     if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:

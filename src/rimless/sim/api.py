@@ -10,7 +10,7 @@ import dataclasses
 import numpy as np
 
 from ..model.compliant import CompliantWheel
-from ..params import ParameterError, Params, finite_real
+from ..params import ParameterError, Params, finite_real, positive_real
 from . import reasons
 from .options import PeriodOptions, SolverOptions
 from .reference import run_reference
@@ -22,11 +22,6 @@ ENGINES = ("fast", "scipy")
 # Dense samples are held in memory (9 floats each: t and the state): 10^7 samples are
 # 0.7 GB. Beyond that, sample more coarsely or simulate in pieces from ``y0``.
 MAX_DENSE_SAMPLES = 10_000_000
-
-
-def _check_time(name: str, v, unit: str = " [s]") -> None:
-    if finite_real(name, v, f"a finite number > 0{unit}") <= 0:
-        raise ParameterError(f"{name}: expected a finite number > 0{unit}, received {v!r}")
 
 
 def simulate(params: Params | None = None, t_end: float = 30.0, *, engine: str = "fast",
@@ -53,9 +48,9 @@ def simulate(params: Params | None = None, t_end: float = 30.0, *, engine: str =
     if not isinstance(params, Params):
         raise ParameterError(f"params: expected a rimless.Params, received "
                              f"{type(params).__name__}")
-    _check_time("t_end", t_end)
+    positive_real("t_end", t_end, " [s]")
     if dense is not None:
-        _check_time("dense", dense)
+        positive_real("dense", dense, " [s]")
     if not isinstance(engine, str) or engine not in ENGINES:
         raise ParameterError(f"engine: expected one of {'|'.join(ENGINES)}, received {engine!r}")
     solver = SolverOptions() if solver is None else solver

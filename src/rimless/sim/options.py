@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..params import ParameterError, bounded_int, finite_real
+from ..params import ParameterError, bounded_int, finite_real, positive_real
 
 __all__ = ["SolverOptions", "PeriodOptions", "MAX_PERIOD"]
 
@@ -12,11 +12,6 @@ __all__ = ["SolverOptions", "PeriodOptions", "MAX_PERIOD"]
 # evaluation (some 10 evaluations per Newton iteration); 10^4 steps is already over half an
 # hour of walking per evaluation.
 MAX_PERIOD = 10_000
-
-
-def _positive(name: str, v: float, unit: str = "") -> None:
-    if finite_real(name, v, f"a finite number > 0{unit}") <= 0:
-        raise ParameterError(f"{name}: expected a finite number > 0{unit}, received {v!r}")
 
 
 # Largest step budgets: the records of 10^9 steps would need ~260 GB, and 10^9 integration
@@ -65,14 +60,14 @@ class SolverOptions:
     energy_tol: float = 1e-4
 
     def __post_init__(self) -> None:
-        _positive("rtol", self.rtol)
-        _positive("atol", self.atol)
-        _positive("max_step", self.max_step, " [s]")
-        _positive("max_step_time", self.max_step_time, " [s]")
+        positive_real("rtol", self.rtol)
+        positive_real("atol", self.atol)
+        positive_real("max_step", self.max_step, " [s]")
+        positive_real("max_step_time", self.max_step_time, " [s]")
         bounded_int("max_steps", self.max_steps, 1, MAX_STEPS)
         bounded_int("max_substeps", self.max_substeps, 1, MAX_SUBSTEPS)
-        _positive("constraint_tol", self.constraint_tol)
-        _positive("energy_tol", self.energy_tol)
+        positive_real("constraint_tol", self.constraint_tol)
+        positive_real("energy_tol", self.energy_tol)
 
 
 @dataclass(frozen=True)
@@ -109,7 +104,7 @@ class PeriodOptions:
         if self.min_steps is not None:
             bounded_int("min_steps", self.min_steps, self.p_max + 3, 100 * MAX_PERIOD,
                         " (> p_max + 2)")
-        _positive("tol", self.tol)
+        positive_real("tol", self.tol)
         if finite_real("max_extension", self.max_extension,
                        "a finite number >= 0 [s]") < 0:
             raise ParameterError(f"max_extension: expected a finite number >= 0 [s], "
