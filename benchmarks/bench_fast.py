@@ -28,7 +28,7 @@ import numpy as np
 
 import rimless
 from rimless import Params
-from rimless.sim.batch import simulate_batch
+from rimless.hybrid.batch import simulate_batch
 
 T_END = 30.0
 
@@ -44,8 +44,8 @@ def _best(f, repeat):
 
 def _count_scipy_rhs(p):
     """Right-hand-side evaluations of one 30 s scipy run (the same steps as the fast one)."""
-    from rimless.model.compliant import CompliantWheel
-    from rimless.sim import reference
+    from rimless.models.compliant.model import CompliantWheel
+    from rimless.hybrid import reference
 
     model = CompliantWheel(p)
     calls = [0]
@@ -63,9 +63,9 @@ def _count_scipy_rhs(p):
 def _rhs_loop_rate(n=2_000_000):
     import numba
 
-    from rimless.sim import _kernel as k
-    from rimless.sim.fast import pack_params
-    from rimless.model.compliant import initial_state
+    from rimless.hybrid import _kernel as k
+    from rimless.hybrid.fast import pack_params
+    from rimless.models.compliant.model import initial_state
 
     @numba.njit
     def loop(y, P, n):

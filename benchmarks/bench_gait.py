@@ -14,7 +14,7 @@ import time
 import numpy as np
 
 from rimless import Params
-from rimless.gait import CompliantStepMap, continue_orbit, find_orbit
+from rimless.analysis import CompliantStepMap, continue_orbit, find_orbit
 
 
 def main():

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rimless.sim.options import PeriodOptions, SolverOptions
+from rimless.hybrid.options import PeriodOptions, SolverOptions
 from rimless.sweeps import engine
 
 

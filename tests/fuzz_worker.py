@@ -30,8 +30,8 @@ ENERGY_TOL = 1e-4      # stance energy growth <= ENERGY_TOL * E_ref             
 def _check(res, params):
     """Largest relative constraint error and stance-energy growth of an ok run, at the
     recorded pre-impact states (where a step's drift has accumulated) and the samples."""
-    from rimless.model import _generated as gen
-    from rimless.model.compliant import CompliantWheel, radius
+    from rimless.models.compliant import _generated as gen
+    from rimless.models.compliant.model import CompliantWheel, radius
 
     model = CompliantWheel(params)
     p = params
@@ -90,7 +90,7 @@ def run_case(case):
 
 def main():
     import rimless
-    from rimless.sim.fast import kernel
+    from rimless.hybrid.fast import kernel
 
     kernel()  # load the compiled kernel before the first case (its time is not the case's)
     sys.stdout.write("ready\n")

@@ -22,7 +22,7 @@ from numba.core import event
 
 import rimless
 from rimless import Params
-from rimless.sim import _cache
+from rimless.hybrid import _cache
 
 PACKAGE = Path(rimless.__file__).resolve().parent
 OTHER_UID = 65534  # "nobody"
@@ -58,7 +58,7 @@ def _missing_sources(kernel, sources) -> set[str]:
     from numba.core.dispatcher import Dispatcher
 
     need = {m for m in _imports(Path(kernel.__file__), kernel.__package__).values()
-            if m.startswith("rimless.") and m != "rimless.sim._cache"}
+            if m.startswith("rimless.") and m != "rimless.hybrid._cache"}
     funcs = [v.py_func for v in vars(kernel).values() if isinstance(v, Dispatcher)]
     assert len(funcs) > 20, "expected the kernel's compiled functions"
     for f in funcs:
@@ -82,11 +82,11 @@ def _missing_sources(kernel, sources) -> set[str]:
 
 
 def test_source_list_is_complete():
-    from rimless.sim import _kernel
+    from rimless.hybrid import _kernel
 
     assert _missing_sources(_kernel, _cache.SOURCES) == set()
     # the check finds a left-out source: a module only called into, and the kernel itself
-    for left_out in ("model/compliant.py", "model/_generated.py", "sim/_kernel.py"):
+    for left_out in ("models/compliant/model.py", "models/compliant/_generated.py", "hybrid/_kernel.py"):
         fewer = [p for p in _cache.SOURCES if not str(p).endswith(left_out)]
         assert _missing_sources(_kernel, fewer) == {left_out}
 
@@ -94,7 +94,7 @@ def test_source_list_is_complete():
 def test_key_changes_with_every_source(tmp_path):
     """A change in any source (the generated terms included, which numba's own cache would
     not notice) gives another cache folder."""
-    from rimless.sim import _kernel
+    from rimless.hybrid import _kernel
 
     copies = []
     for src in _cache.SOURCES:
@@ -112,7 +112,7 @@ def test_key_changes_with_every_source(tmp_path):
 
 
 def test_cache_is_written_under_the_keyed_folder():
-    from rimless.sim import _kernel
+    from rimless.hybrid import _kernel
 
     rimless.simulate(Params(), 1.0, engine="fast")
     assert _kernel.CACHE_DIR is not None and _kernel.CACHE_DIR.parent == _cache.cache_root()

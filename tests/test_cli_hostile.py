@@ -23,7 +23,7 @@ import pytest
 
 import rimless
 from rimless.cli import main
-from rimless.params import ParameterError
+from rimless.hybrid.params import ParameterError
 
 SRC = str(Path(rimless.__file__).resolve().parents[1])
 BIF2 = ["bifurcation", "--param", "slope", "--from", "0.1", "--to", "0.2", "--num", "2",
@@ -48,10 +48,10 @@ def scratch(tmp_path, monkeypatch):
 def no_engine(monkeypatch):
     """Loading the compiled engine raises ImportError from here on (every simulation,
     step map and batch goes through it)."""
-    import rimless.sim
+    import rimless.hybrid
 
-    monkeypatch.delattr(rimless.sim, "_kernel", raising=False)
-    monkeypatch.setitem(sys.modules, "rimless.sim._kernel", None)
+    monkeypatch.delattr(rimless.hybrid, "_kernel", raising=False)
+    monkeypatch.setitem(sys.modules, "rimless.hybrid._kernel", None)
 
 
 @pytest.fixture
@@ -230,7 +230,7 @@ def test_simulate_api_bad_input_names_the_field(kw, field, no_engine):
 
 # ---- overwriting: only with --force, and the paper's own folder by its rule -------------
 def test_force_overwrites_and_paper_refreshes_its_own_folder(scratch, monkeypatch, capsys):
-    import rimless.experiments.paper as paper_mod
+    import rimless.experiments.paper.run as paper_mod
 
     calls = []
 
@@ -252,7 +252,7 @@ def test_force_overwrites_and_paper_refreshes_its_own_folder(scratch, monkeypatc
     assert calls == ["mine", "old", "new"]
     capsys.readouterr()
 
-    import rimless.gait as gait
+    import rimless.analysis as gait
 
     monkeypatch.setattr(gait, "bifurcation_diagram",
                         lambda param, values, **kw: _diagram(param, values, kw["n_last"]))
@@ -289,8 +289,8 @@ def test_failed_orbit_and_stalled_continuation_exit_1_with_the_reason(capsys):
 
 def test_unexpected_error_is_one_line_and_keeps_finished_output(scratch, monkeypatch,
                                                                 capsys):
-    import rimless.gait as gait
-    import rimless.plots as plots
+    import rimless.analysis as gait
+    import rimless.plotting.figures as plots
 
     monkeypatch.setattr(gait, "bifurcation_diagram",
                         lambda param, values, **kw: _diagram(param, values, kw["n_last"]))
@@ -310,7 +310,7 @@ def test_unexpected_error_is_one_line_and_keeps_finished_output(scratch, monkeyp
 # ---- plot-sweep --sel selects exactly or refuses -----------------------------------------
 def test_plot_sweep_selects_exactly_or_lists_the_values(tmp_path, monkeypatch, capsys):
     from rimless.sweeps import run_sweep
-    import rimless.plots as plots
+    import rimless.plotting.figures as plots
 
     store = tmp_path / "s.zarr"
     run_sweep({"slope": [0.15, 0.2], "k": [300, 800], "c": [3.0, 4.0]}, t_end=0.3,
@@ -337,7 +337,7 @@ def test_range_syntax_includes_stop_only_within_round_off():
 
 def test_bifurcation_values_and_n_last_default(monkeypatch, capsys):
     import rimless.cli as cli
-    import rimless.gait as gait
+    import rimless.analysis as gait
     import rimless.sweeps as sweeps
 
     got = {}
@@ -373,7 +373,7 @@ def test_bifurcation_values_and_n_last_default(monkeypatch, capsys):
 
 def _toy_branch():
     """A period-1 branch with a period-doubling point and its period-2 child."""
-    from rimless.gait.continuation import Bifurcation, Branch, BranchPoint
+    from rimless.analysis.continuation import Bifurcation, Branch, BranchPoint
 
     mu = np.array([-0.5 + 0.1j, -0.5 - 0.1j, 0.01])
     s = np.array([0.1, 4.7, -9.0])
@@ -388,7 +388,7 @@ def _toy_branch():
 
 def test_continue_and_orbit_tables_name_the_section_and_multipliers(tmp_path, monkeypatch,
                                                                     capsys):
-    import rimless.gait as gait
+    import rimless.analysis as gait
 
     monkeypatch.setattr(gait, "continue_orbit", lambda *a, **k: _toy_branch())
     csv = tmp_path / "b.csv"

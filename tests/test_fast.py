@@ -7,9 +7,9 @@ import pytest
 
 import rimless
 from rimless import Params, PeriodOptions, SolverOptions, Status
-from rimless.model.compliant import initial_state
-from rimless.sim import _kernel
-from rimless.sim.batch import grid_points, simulate_batch
+from rimless.models.compliant.model import initial_state
+from rimless.hybrid import _kernel
+from rimless.hybrid.batch import grid_points, simulate_batch
 
 CASES = [dict(slope=0.18), dict(slope=0.13), dict(slope=0.13, k=800.0),
          dict(slope=0.20, rd=0.025), dict(slope=0.13, c=2.5),
@@ -182,7 +182,7 @@ def test_changed_callee_source_recompiles(tmp_path):
     src = Path(rimless.__file__).parent
     pkg = tmp_path / "site" / "rimless"
     shutil.copytree(src, pkg, ignore=shutil.ignore_patterns("__pycache__"))
-    code = ("import rimless; from rimless.sim import _kernel as k; "
+    code = ("import rimless; from rimless.hybrid import _kernel as k; "
             "f = rimless.simulate(rimless.Params(), 1.0, engine='fast'); "
             "s = rimless.simulate(rimless.Params(), 1.0, engine='scipy'); "
             "print(k.CACHE_DIR.name, repr(float(f.steps.t[-1])), repr(float(s.steps.t[-1])))")

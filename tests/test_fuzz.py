@@ -225,7 +225,7 @@ def _warm_kernel():
     """Compile (or load) every kernel entry point the workers call, here and once, so that
     a worker only loads the cache: compiling (~60 CPU s) would count as a hang."""
     import rimless
-    from rimless.model.compliant import initial_state
+    from rimless.models.compliant.model import initial_state
 
     rimless.simulate(rimless.Params(), 0.3)
     y0 = initial_state(rimless.Params())

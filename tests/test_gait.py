@@ -11,17 +11,17 @@ import pytest
 import rimless
 from rimless import Params, RigidParams, SolverOptions
 from rimless.cli import main
-from rimless.gait import (CompliantStepMap, MapResult, RigidStepMap, StepMap,
+from rimless.analysis import (CompliantStepMap, MapResult, RigidStepMap, StepMap,
                           bifurcation_diagram, continue_orbit, find_orbit, floquet,
                           lyapunov_exponent, phase_analysis)
-from rimless.status import Status
+from rimless.hybrid.status import Status
 
 
 # ---- the rigid rimless wheel through the generic simulator -------------------------------
 @pytest.mark.parametrize("kw", [dict(slope=0.18, rg=0.1), dict(slope=0.3, rg=0.0, legs=6),
                                 dict(slope=0.25, rg=0.15, legs=10)])
 def test_rigid_wheel_fixed_point_and_multiplier_match_closed_form(kw):
-    """Stride map w -> eta sqrt(w^2 + K) (see rimless.model.rigid): fixed point
+    """Stride map w -> eta sqrt(w^2 + K) (see rimless.models.rigid.model): fixed point
     w* = sqrt(eta^2 K / (1 - eta^2)) and multiplier dP/dw = eta^2 at w*."""
     p = RigidParams(**kw)
     m = RigidStepMap(p)

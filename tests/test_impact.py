@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rimless import Params
-from rimless.model.compliant import CompliantWheel, radius
+from rimless.models.compliant.model import CompliantWheel, radius
 
 
 @st.composite

@@ -8,8 +8,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rimless import Params
-from rimless.model import _generated as gen
-from rimless.model.compliant import CompliantWheel, initial_state, radius
+from rimless.models.compliant import _generated as gen
+from rimless.models.compliant.model import CompliantWheel, initial_state, radius
 
 
 def _terms(model, y):
@@ -95,7 +95,7 @@ def test_initial_state_is_double_support():
     y = initial_state(p, 5.0)
     assert y[2] == pytest.approx(-0.2135, abs=5e-5)
     model = CompliantWheel(p)
-    from rimless.model.compliant import foot_height
+    from rimless.models.compliant.model import foot_height
     assert foot_height(y[1], y[2], p) == pytest.approx(0.0, abs=1e-15)
     assert foot_height(y[1], y[2] + p.alpha, p) == pytest.approx(0.0, abs=1e-15)
     assert model.guard(0.0, y) > 0.05
@@ -118,7 +118,7 @@ def test_generated_module_is_reproducible():
     """Regenerating from the symbolic derivation gives the committed file, byte for byte."""
     from pathlib import Path
 
-    from rimless.model import _derive
+    from rimless.models.compliant import _derive
 
     committed = Path(gen.__file__).read_text()
     assert _derive.generate_source() == committed

@@ -175,8 +175,8 @@ def test_quick_report_says_so_at_the_top(paper_dir):
 
 
 def test_full_report_has_no_quick_banner():
-    from rimless.experiments.paper import PaperConfig
-    from rimless.experiments.report import quick_banner
+    from rimless.experiments.paper.run import PaperConfig
+    from rimless.experiments.paper.report import quick_banner
 
     assert quick_banner(PaperConfig(quick=False)) is None
     assert "coarse grid" in quick_banner(PaperConfig(quick=True))
@@ -222,7 +222,7 @@ def _curve(slopes, speeds, classes, n_last=4):
 
 
 def test_speed_jump_only_between_adjacent_walking_slopes():
-    from rimless.experiments.report import speed_jumps
+    from rimless.experiments.paper.report import speed_jumps
 
     x = np.round(np.arange(0.10, 0.30001, 0.01), 6)
     v = 1.0 + 0.01 * np.arange(x.size)  # smooth: 0.01 m/s per grid step
@@ -242,7 +242,7 @@ def test_speed_jump_only_between_adjacent_walking_slopes():
 
 
 def test_not_converged_never_counts_as_multi_periodic():
-    from rimless.experiments.report import claim_energy, claim_route, class_counts
+    from rimless.experiments.paper.report import claim_energy, claim_route, class_counts
 
     lo = class_counts(["period-1", "not_converged", "not_converged", "fell_back"])
     hi = class_counts(["period-1"] * 40)
@@ -258,7 +258,7 @@ def test_not_converged_never_counts_as_multi_periodic():
 
 
 def test_verdict_within_uncertainty_says_so():
-    from rimless.experiments.report import Check, claim_rd025
+    from rimless.experiments.paper.report import Check, claim_rd025
 
     counts = {"period-1": 10, "period>1": 0, "aperiodic": 0, "not_converged": 0,
               "too_short": 0, "failed": 0}
@@ -285,7 +285,7 @@ def _counts(**kw):
 
 
 def _jumps(*slopes):
-    from rimless.experiments.report import Check
+    from rimless.experiments.paper.report import Check
 
     return [{"slope": s, "lo": s - 0.0005, "hi": s + 0.0005, "rel": 0.3, "jump": True,
              "check": Check("c", 1.0, 0.1, 1e-6)} for s in slopes]
@@ -341,7 +341,7 @@ CLAIM_CASES = [  # (claim function, data giving one verdict, the same data chang
 @pytest.mark.parametrize("name,a,b", CLAIM_CASES,
                          ids=[f"{c[0]}-{i}" for i, c in enumerate(CLAIM_CASES)])
 def test_every_verdict_follows_its_data(name, a, b):
-    from rimless.experiments import report
+    from rimless.experiments.paper import report
 
     fn = getattr(report, name)
     ca, cb = fn(**a), fn(**b)
@@ -388,7 +388,7 @@ def _diagram(n_last=4):
 def test_bifurcation_failures_only_in_the_strip():
     import matplotlib.colors as mc
 
-    from rimless.plots import _FAIL_COLOR, period_color, plot_bifurcation
+    from rimless.plotting.figures import _FAIL_COLOR, period_color, plot_bifurcation
 
     df = _diagram()
     fig, axes = plot_bifurcation(df, "slope", n_last=4)
@@ -420,7 +420,7 @@ def test_bifurcation_failures_only_in_the_strip():
 def _store(ks=(300.0, 800.0), slopes=(0.1, 0.11, 0.12, 0.13, 0.14, 0.15, 0.16)):
     import xarray as xr
 
-    from rimless.status import Status
+    from rimless.hybrid.status import Status
 
     codes = [s.value for s in Status]
     st = np.zeros((len(ks), len(slopes)), dtype=np.int8)
@@ -439,7 +439,7 @@ def test_sweep_maps_categorical_axes_colours_and_legend():
     import matplotlib.colors as mc
     import matplotlib.pyplot as plt
 
-    from rimless.plots import plot_sweep_maps
+    from rimless.plotting.figures import plot_sweep_maps
 
     fig = plot_sweep_maps(_store(), "slope", "k")
     ax = fig.axes[0]
@@ -458,7 +458,7 @@ def test_sweep_maps_categorical_axes_colours_and_legend():
 
 def test_sweep_maps_select_exactly():
     from rimless import ParameterError
-    from rimless.plots import plot_sweep_maps
+    from rimless.plotting.figures import plot_sweep_maps
 
     ds = _store(ks=(300.0, 500.0, 800.0)).expand_dims(c=[2.5, 5.0])
     import matplotlib.pyplot as plt
@@ -470,7 +470,7 @@ def test_sweep_maps_select_exactly():
 def test_phase_portrait_draws_impacts_dashed_not_as_flow():
     import matplotlib.pyplot as plt
 
-    from rimless.experiments.paper import phase_portrait
+    from rimless.experiments.paper.run import phase_portrait
 
     df = pd.DataFrame({"step": [0, 0, 0, 1, 1, 1, 2, 2],
                        "th1": [0.5, 0.0, 0.3, -0.2, 0.1, 0.3, -0.2, 0.0],
@@ -491,9 +491,9 @@ def test_phase_portrait_draws_impacts_dashed_not_as_flow():
 def test_branch_labels_merge_where_they_would_overlap():
     import matplotlib.pyplot as plt
 
-    from rimless.gait import Branch
-    from rimless.gait.continuation import Bifurcation, BranchPoint
-    from rimless.plots import plot_branch
+    from rimless.analysis import Branch
+    from rimless.analysis.continuation import Bifurcation, BranchPoint
+    from rimless.plotting.figures import plot_branch
 
     def branch(x0, x1, folds):
         b = Branch("slope", 1)
@@ -516,7 +516,7 @@ def test_branch_labels_merge_where_they_would_overlap():
 def test_run_options_reach_every_simulation():
     """A step budget of 5 (SolverOptions.max_steps) is visible in every stage's runs."""
     from rimless import PeriodOptions, SolverOptions
-    from rimless.experiments import paper
+    from rimless.experiments.paper import run as paper
 
     run = paper.RunOptions(period=PeriodOptions(transient=0.0),
                            solver=SolverOptions(max_steps=5))
@@ -540,7 +540,7 @@ def test_run_options_reach_every_simulation():
 def test_feasibility_lift_offs_only_in_the_strip():
     import matplotlib.pyplot as plt
 
-    from rimless.experiments.paper import PaperConfig, fig_feasibility
+    from rimless.experiments.paper.run import PaperConfig, fig_feasibility
 
     df6 = pd.DataFrame({"slope": [0.1, 0.2, 0.3], "status": ["ok"] * 3,
                         "normal_force_min": [1.0, -2.0, -5.0],

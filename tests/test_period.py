@@ -10,9 +10,9 @@ from hypothesis import given, settings, strategies as st
 
 import rimless
 from rimless import GaitClass, Params, ParameterError, PeriodOptions, classify_gait
-from rimless.gait import CompliantStepMap, confirm_gait, find_orbit
+from rimless.analysis import CompliantStepMap, confirm_gait, find_orbit
 from rimless.cli import main
-from rimless.sim.batch import simulate_batch
+from rimless.hybrid.batch import simulate_batch
 
 OPTS = PeriodOptions(transient=0.0)        # synthetic sequences have no transient
 CENTRE = np.array([0.2, 5.0, -3.0])        # a plausible section point (th1, th1d, th2d)

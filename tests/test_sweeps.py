@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 import rimless
 from rimless import Params, load_sweep, run_sweep
 from rimless.cli import main
-from rimless.sim.batch import simulate_batch
+from rimless.hybrid.batch import simulate_batch
 from rimless.sweeps import parse_grid, parse_values, sweep_status
 from rimless.sweeps.engine import LAST
 

@@ -1,16 +1,17 @@
 """rimless: passive dynamic walking of a rimless wheel with compliant feet."""
 
-from .gait import (Branch, CompliantStepMap, Orbit, RigidStepMap, bifurcation_diagram,
+from rimless.analysis import (Branch, CompliantStepMap, Orbit, RigidStepMap, bifurcation_diagram,
                    continue_orbit, find_orbit, floquet, lyapunov_exponent, phase_analysis)
-from .model.rigid import RigidParams
-from .params import ParameterError, Params
-from .sim.api import simulate
-from .sim.batch import grid_points, simulate_batch
-from .sim.options import PeriodOptions, SolverOptions
-from .sim.period import GaitClass, classify_gait, detect_period
-from .sim.result import SimResult, StepRecords, Trajectory
-from .status import Status
-from .sweeps import load_sweep, run_sweep, sweep_status
+from rimless.models.rigid.model import RigidParams
+from rimless.hybrid.params import ParameterError
+from rimless.models.compliant.params import Params
+from rimless.hybrid.simulate import simulate
+from rimless.hybrid.batch import grid_points, simulate_batch
+from rimless.hybrid.options import PeriodOptions, SolverOptions
+from rimless.hybrid.period import GaitClass, classify_gait, detect_period
+from rimless.hybrid.result import SimResult, StepRecords, Trajectory
+from rimless.hybrid.status import Status
+from rimless.sweeps import load_sweep, run_sweep, sweep_status
 
 __version__ = "0.1.0"
 

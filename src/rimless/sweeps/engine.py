@@ -40,11 +40,12 @@ from typing import Any, Iterator, Mapping
 
 import numpy as np
 
-from ..params import ParameterError, Params
-from ..sim.batch import simulate_batch
-from ..sim.options import PeriodOptions, SolverOptions
-from ..status import Status
-from .grid import grid_params
+from rimless.hybrid.params import ParameterError
+from rimless.models.compliant.params import Params
+from rimless.hybrid.batch import simulate_batch
+from rimless.hybrid.options import PeriodOptions, SolverOptions
+from rimless.hybrid.status import Status
+from rimless.sweeps.grid import grid_params
 
 __all__ = ["run_sweep", "load_sweep", "sweep_status", "SweepSpec", "STATUS_CODES",
            "StoreDamageWarning", "Terminated"]
@@ -180,8 +181,8 @@ def _template(spec: SweepSpec):
     Zarr does not write chunks that only hold the fill value)."""
     import xarray as xr
 
-    from .. import __version__
-    from ..provenance import git_revision
+    from rimless import __version__
+    from rimless.provenance import git_revision
 
     dims = list(spec.dims)
     coords = {d: np.asarray(v) for d, v in spec.dims.items()}

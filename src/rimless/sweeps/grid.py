@@ -9,7 +9,8 @@ import math
 from pathlib import Path
 from typing import Any, Mapping
 
-from ..params import ParameterError, Params
+from rimless.hybrid.params import ParameterError
+from rimless.models.compliant.params import Params
 
 __all__ = ["parse_values", "parse_grid", "load_grid_file", "grid_params", "MAX_VALUES",
            "MAX_POINTS"]

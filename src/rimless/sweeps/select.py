@@ -6,7 +6,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ..params import ParameterError
+from rimless.hybrid.params import ParameterError
 
 __all__ = ["exact_value", "select_exact"]
 

@@ -1,0 +1,239 @@
+"""Periodic orbits of a step map: Newton shooting, Floquet multipliers, Lyapunov exponent."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from rimless.hybrid.params import ParameterError
+from rimless.analysis.stepmap import MapFailure, StepMap
+
+__all__ = ["Orbit", "find_orbit", "floquet", "map_jacobian", "lyapunov_exponent",
+           "multiplier_columns",
+           "minimal_period", "confirm_gait", "confirm_gaits", "FD_STEP"]
+
+# Finite-difference step, relative to (1 + |s_i|). The map is integrated to ~1e-10, so a
+# central difference has error ~1e-10/h + h^2 |P'''|: h = 1e-4 balances the two (~1e-6),
+# and the fourth-order stencil used for the multipliers brings the truncation to ~h^4.
+FD_STEP = 1e-4
+
+
+def multiplier_columns(mu) -> dict[str, float]:
+    """Floquet multipliers as table columns ``mu1_re``, ``mu1_im``, ``mu1_abs``, ... in the
+    order given (the analyses sort them by decreasing modulus, so mu1 is the slowest).
+    One naming for every table: CLI CSVs, branch DataFrames."""
+    out: dict[str, float] = {}
+    for j, m in enumerate(np.asarray(mu, dtype=complex), start=1):
+        out.update({f"mu{j}_re": float(m.real), f"mu{j}_im": float(m.imag),
+                    f"mu{j}_abs": float(abs(m))})
+    return out
+
+
+def map_jacobian(f, x: np.ndarray, h: float = FD_STEP, order: int = 2) -> np.ndarray:
+    """d f / d x by central differences, step h (1 + |x_i|); ``order`` 2 or 4."""
+    x = np.asarray(x, dtype=float)
+    cols = []
+    for i in range(x.size):
+        hi = h * (1.0 + abs(x[i]))
+        e = np.zeros_like(x)
+        e[i] = hi
+        if order == 2:
+            cols.append((f(x + e) - f(x - e)) / (2 * hi))
+        elif order == 4:
+            cols.append((8 * (f(x + e) - f(x - e)) - (f(x + 2 * e) - f(x - 2 * e))) / (12 * hi))
+        else:
+            raise ParameterError(f"order: expected 2 or 4, received {order!r}")
+    return np.column_stack(cols)
+
+
+@dataclass(frozen=True)
+class Orbit:
+    """A period-p orbit of the step map: ``fixed_point`` (a point of the orbit on the
+    section), its Floquet ``multipliers`` (eigenvalues of DP^p, sorted by modulus, largest
+    first) and ``stable`` (all |mu| < 1). ``status``: ``converged`` or why not.
+    ``minimal_period``: of a converged orbit, the smallest q | p with P^q(s) = s."""
+
+    status: str
+    reason: str
+    period: int
+    fixed_point: np.ndarray
+    multipliers: np.ndarray = field(default_factory=lambda: np.empty(0, complex))
+    monodromy: np.ndarray | None = None
+    residuals: tuple[float, ...] = ()
+    orbit: np.ndarray | None = None
+    minimal_period: int | None = None
+
+    @property
+    def converged(self) -> bool:
+        return self.status == "converged"
+
+    @property
+    def stable(self) -> bool:
+        return self.converged and bool(np.all(np.abs(self.multipliers) < 1.0))
+
+    @property
+    def spectral_radius(self) -> float:
+        return float(np.max(np.abs(self.multipliers))) if self.multipliers.size else math.nan
+
+
+def floquet(stepmap: StepMap, s: np.ndarray, period: int = 1, h: float = FD_STEP,
+            order: int = 4) -> tuple[np.ndarray, np.ndarray]:
+    """(multipliers sorted by decreasing modulus, DP^p) at s."""
+    D = map_jacobian(lambda x: stepmap(x, period), s, h, order)
+    mu = np.linalg.eigvals(D)
+    return mu[np.argsort(-np.abs(mu), kind="stable")], D
+
+
+def find_orbit(stepmap: StepMap, guess: np.ndarray, period: int = 1, *, tol: float = 1e-10,
+               max_iter: int = 20, h: float = FD_STEP, multipliers: bool = True) -> Orbit:
+    """Newton shooting on F(s) = P^p(s) - s with a central-difference Jacobian.
+
+    Converged when the residual |F|_inf and the last Newton step are below ``tol`` (1 +
+    |s|), or when the residual stops decreasing below 100 tol (the integration floor).
+    """
+    if isinstance(period, bool) or not isinstance(period, int) or period < 1:
+        raise ParameterError(f"period: expected an integer >= 1, received {period!r}")
+    if isinstance(max_iter, bool) or not isinstance(max_iter, int) or max_iter < 1:
+        raise ParameterError(f"max_iter: expected an integer >= 1, received {max_iter!r}")
+    if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not math.isfinite(tol) \
+            or tol <= 0:
+        raise ParameterError(f"tol: expected a finite number > 0, received {tol!r}")
+    try:
+        s = np.asarray(guess, dtype=float).copy()
+    except (TypeError, ValueError, OverflowError):
+        raise ParameterError(f"guess: expected {stepmap.dim} numbers, received "
+                             f"{guess!r:.80}") from None
+    if s.shape != (stepmap.dim,):
+        raise ParameterError(f"guess: expected {stepmap.dim} section coordinates "
+                             f"{stepmap.coords}, received shape {s.shape}")
+    if not np.all(np.isfinite(s)):
+        raise ParameterError(f"guess: expected finite section coordinates, received {s}")
+    residuals: list[float] = []
+    try:
+        for _ in range(max_iter):
+            F = stepmap(s, period) - s
+            r = float(np.max(np.abs(F)))
+            residuals.append(r)
+            scale = 1.0 + float(np.max(np.abs(s)))
+            if not np.isfinite(r):
+                return Orbit("failed", "non-finite residual", period, s, residuals=tuple(residuals))
+            if r <= tol * scale:
+                break
+            if len(residuals) > 2 and r >= residuals[-2] and r <= 100 * tol * scale:
+                break  # at the floor of the integration error
+            D = map_jacobian(lambda x: stepmap(x, period), s, h, 2)
+            ds = np.linalg.solve(D - np.eye(s.size), -F)
+            s = s + ds
+        else:
+            return Orbit("not_converged", f"no convergence in {max_iter} Newton iterations "
+                         f"(residual {residuals[-1]:.3g})", period, s,
+                         residuals=tuple(residuals))
+        res = stepmap.iterate(s, period)
+        orbit = np.vstack((s[None, :], res.states[:-1])) if period > 1 else s[None, :]
+        mu, D = (floquet(stepmap, s, period, h) if multipliers else (np.empty(0, complex), None))
+    except MapFailure as exc:
+        return Orbit("map_failed", exc.reason, period, s, residuals=tuple(residuals))
+    except np.linalg.LinAlgError as exc:
+        return Orbit("failed", f"singular Newton system: {exc}", period, s,
+                     residuals=tuple(residuals))
+    try:
+        q = minimal_period(stepmap, s, period, tol)
+    except MapFailure as exc:
+        return Orbit("map_failed", exc.reason, period, s, residuals=tuple(residuals))
+    why = (f"converged, but the orbit has period {q}" if q < period
+           else f"converged in {len(residuals) - 1} Newton iterations")
+    return Orbit("converged", why, period, s, np.asarray(mu), D, tuple(residuals), orbit, q)
+
+
+def minimal_period(stepmap: StepMap, s: np.ndarray, period: int, tol: float = 1e-10) -> int:
+    """The smallest divisor q of ``period`` with |P^q(s) - s| <= 1e3 tol (1 + |s|): a
+    period-p search may land on an orbit of a smaller period (Newton on P^2 onto the
+    period-1 fixed point). 1e3 tol: the residual floor of the integration, with margin."""
+    for q in range(1, period):
+        if period % q == 0 and np.max(np.abs(stepmap(s, q) - s)) \
+                <= 1e3 * tol * (1 + np.max(np.abs(s))):
+            return q
+    return period
+
+
+def confirm_gait(stepmap: StepMap, gait, sections: np.ndarray, *, tol: float = 1e-10,
+                 max_iter: int = 20):
+    """Confirm a brute-force ``GaitClass`` by shooting from the last of its ``sections``.
+
+    The candidate p (the period, or the period a not-converged tail tends to) is accepted
+    when Newton on P^p (``find_orbit``, on ``stepmap`` at its analysis tolerances)
+    converges to an orbit whose minimal period is p and whose multipliers are all inside
+    the unit circle; an orbit of a smaller period q | p (a slow alternation near a flip
+    passing the period-2p test) makes the gait period q, if stable. Either way the class
+    becomes ``periodic`` with ``confirmed`` True and the slowest (largest-modulus)
+    multiplier of P^q. Otherwise ``confirmed`` is False and the brute-force class stays.
+    Aperiodic, too-short and failed gaits are returned unchanged (``confirmed`` None).
+    """
+    if gait is None or gait.kind not in ("periodic", "not_converged") or not gait.candidate:
+        return gait
+    p = gait.candidate
+    guess = np.asarray(sections, dtype=float)[-1]
+    orb = find_orbit(stepmap, guess, p, tol=tol, max_iter=max_iter)
+    if not orb.converged:
+        return gait.with_(confirmed=False,
+                          reason=f"{gait.reason}; shooting for period {p}: {orb.reason}")
+    q = orb.minimal_period
+    try:
+        mu = orb.multipliers if q == p else floquet(stepmap, orb.fixed_point, q)[0]
+    except MapFailure as exc:
+        return gait.with_(confirmed=False,
+                          reason=f"{gait.reason}; shooting for period {p}: {exc.reason}")
+    slow = complex(mu[0])
+    if not np.all(np.abs(mu) < 1.0):
+        return gait.with_(confirmed=False, multiplier=slow,
+                          reason=f"{gait.reason}; shooting: the period-{q} orbit is unstable "
+                                 f"(multiplier modulus {abs(slow):.4g})")
+    how = f"period {q} confirmed by shooting (slowest multiplier modulus {abs(slow):.4g})"
+    if gait.kind != "periodic" or gait.period != q:
+        how += f"; brute force: {gait.reason}"
+    return gait.with_(kind="periodic", period=q, candidate=q, confirmed=True,
+                      multiplier=slow, reason=how)
+
+
+def confirm_gaits(points, gaits, tails: np.ndarray, workers: int | None = None):
+    """``confirm_gait`` for each of ``points`` (``Params``) with its gait and its last
+    sections ``tails[i]`` (NaN-padded at the front), in ``workers`` threads (the compiled
+    step map releases the GIL)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    import numba
+
+    from rimless.analysis.stepmap import CompliantStepMap
+
+    def one(i):
+        g = gaits[i]
+        if g is None or g.kind not in ("periodic", "not_converged"):
+            return g
+        tail = tails[i][np.all(np.isfinite(tails[i]), axis=1)]
+        return confirm_gait(CompliantStepMap(points[i]), g, tail)
+
+    n = numba.config.NUMBA_NUM_THREADS if workers is None else int(workers)
+    with ThreadPoolExecutor(max_workers=max(1, min(n, len(gaits) or 1))) as ex:
+        return list(ex.map(one, range(len(gaits))))
+
+
+def lyapunov_exponent(stepmap: StepMap, s0: np.ndarray, n: int = 1000, transient: int = 100,
+                      d0: float = 1e-6, seed: int = 0) -> float:
+    """Largest Lyapunov exponent of the step map [per step] (two nearby trajectories,
+    renormalised every step; Benettin et al.). Raises MapFailure if the walker falls."""
+    rng = np.random.default_rng(seed)
+    s = np.asarray(s0, dtype=float).copy()
+    v = rng.standard_normal(s.size)
+    v /= np.linalg.norm(v)
+    total = 0.0
+    for k in range(transient + n):
+        s_next = stepmap(s)
+        w = (stepmap(s + d0 * v) - s_next) / d0
+        g = float(np.linalg.norm(w))
+        v = w / g
+        if k >= transient:
+            total += math.log(g)
+        s = s_next
+    return total / n

@@ -1,0 +1,1 @@
+"""The paper's figures, tables and verdicts in one command (``rimless paper``)."""

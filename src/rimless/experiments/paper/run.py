@@ -1,0 +1,657 @@
+"""Reproduce every figure of the paper from the model, plus the analyses beyond it.
+
+``run_paper(out_dir, quick=False)`` regenerates from scratch (nothing is cached between
+runs): Figs. 3 and 4 (the gaits at slopes 0.18 and 0.13), Fig. 4 again at c = 2.5 (where
+the model has the paper's period-2 gait), Fig. 5 (step period and speed against slope for
+three r_d and four k), Fig. 6 (bifurcation diagram and t1 - t2 at r_d = 0.045, k = 800)
+at Table I's c = 5 and beside it at c = 2.5, the largest Lyapunov exponent across the
+chaotic window at c = 2.5, continuation branches over the Fig. 6 range and in c at slope
+0.13, the physical feasibility of the gaits, a sensitivity table over the open modelling
+choices, and the claims report (Markdown and self-contained HTML). Every figure is written
+as PNG and PDF with its data as CSV beside it. All values come from the model with the
+defaults of ``docs/model.md``; nothing is tuned to match the paper.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from rimless.analysis import CompliantStepMap, MapFailure, continue_orbit, find_orbit, lyapunov_exponent
+from rimless.analysis.bifurcation import classify, long_format
+from rimless.models.compliant.model import CompliantWheel
+from rimless.models.compliant.params import Params
+from rimless.provenance import provenance
+from rimless.hybrid.simulate import simulate
+from rimless.hybrid.batch import simulate_batch
+from rimless.hybrid.options import PeriodOptions, SolverOptions
+
+__all__ = ["PaperConfig", "run_paper"]
+
+
+@dataclass(frozen=True)
+class PaperConfig:
+    """Settings of the reproduction. ``quick``: slope step 0.01 instead of 0.001 and a
+    coarser, shorter Lyapunov scan (for tests; its verdicts come from a coarse grid).
+
+    ``c_low`` [N s/m]: the damping of the second Fig. 4 / Fig. 6 (below the period
+    doubling the continuation finds at slope 0.13). ``lyap_window`` [rad]: the slopes of
+    the Lyapunov panel (the chaotic window at c_low), every ``lyap_step``; each exponent
+    from ``lyap_steps`` steps after ``lyap_transient`` steps, in two halves whose
+    difference is its uncertainty."""
+
+    quick: bool = False
+    slope_min: float = 0.05
+    slope_max: float = 0.35
+    rds: tuple[float, ...] = (0.025, 0.035, 0.045)
+    ks: tuple[float, ...] = (300.0, 500.0, 800.0, 1200.0)
+    fig6_rd: float = 0.045
+    fig6_k: float = 800.0
+    t_end: float = 30.0
+    transient: float = 20.0
+    n_last: int = 16
+    gait_slopes: tuple[float, float] = (0.18, 0.13)
+    c_table: float = 5.0
+    c_low: float = 2.5
+    lyap_window: tuple[float, float] = (0.06, 0.10)
+
+    @property
+    def slope_step(self) -> float:
+        return 0.01 if self.quick else 0.001
+
+    @property
+    def lyap_step(self) -> float:
+        return 0.005 if self.quick else 0.002
+
+    @property
+    def lyap_steps(self) -> int:
+        return 300 if self.quick else 1000
+
+    @property
+    def lyap_transient(self) -> int:
+        return 50 if self.quick else 100
+
+    def slopes(self) -> np.ndarray:
+        return _grid(self.slope_min, self.slope_max, self.slope_step)
+
+    def lyap_slopes(self) -> np.ndarray:
+        return _grid(*self.lyap_window, self.lyap_step)
+
+
+def _grid(lo: float, hi: float, step: float) -> np.ndarray:
+    n = int(round((hi - lo) / step)) + 1
+    return np.round(np.linspace(lo, hi, n), 6)
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    """The classification and solver options every simulation of the run uses (None: the
+    defaults of docs/model.md)."""
+
+    period: PeriodOptions | None = None
+    solver: SolverOptions | None = None
+
+    def kw(self) -> dict[str, Any]:
+        return {"period": self.period, "solver": self.solver}
+
+
+def gait_label(res) -> str:
+    """The class of one simulation in the sweep vocabulary (``period-p``, the walking class
+    without a period, or the failure status)."""
+    return classify(res.status.value, res.period, res.gait.kind if res.gait else None)
+
+
+def frame_classes(df) -> list[str]:
+    """The ``class`` column of a ``simulate_batch`` frame."""
+    return [classify(s, p, g) for s, p, g in zip(df.status, df.period, df.gait_class)]
+
+
+@dataclass
+class Outputs:
+    out: Path
+    files: list[str] = field(default_factory=list)
+    numbers: dict[str, Any] = field(default_factory=dict)
+    timings: dict[str, float] = field(default_factory=dict)
+
+    def path(self, name: str) -> Path:
+        self.files.append(name)
+        return self.out / name
+
+
+def _stage(name: str, progress: bool):
+    """A progress bar per stage (tqdm), closed by the caller."""
+    from tqdm.auto import tqdm
+
+    return tqdm(total=1, desc=name, disable=not progress, leave=True,
+                bar_format="{desc:<34}{bar:20} {elapsed}")
+
+
+def _save_fig(fig, o: Outputs, stem: str) -> None:
+    from rimless.plotting.figures import save
+
+    save(fig, o.path(f"{stem}.png"), dpi=200)
+    save(fig, o.path(f"{stem}.pdf"))
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+
+
+# ---- Figs. 3 and 4 ---------------------------------------------------------------------------
+def gait_data(slope: float, cfg: PaperConfig, run: RunOptions = RunOptions(),
+              c: float | None = None):
+    """The gait at ``slope`` (Table I, or damping ``c``): 30 s with samples every 1 ms,
+    kept after the transient; ``step`` numbers the step each sample belongs to."""
+    import pandas as pd
+
+    p = Params(slope=slope) if c is None else Params(slope=slope, c=c)
+    res = simulate(p, cfg.t_end, dense=1e-3, **run.kw())
+    tr = res.trajectory
+    keep = tr.t >= (cfg.transient if run.period is None else run.period.transient)
+    y = tr.y[keep]
+    th = y[:, 2] - y[:, 3] - math.pi / 2
+    model = CompliantWheel(p)
+    r = np.array([model.ankle(v)[2] for v in y])
+    df = pd.DataFrame({"t": tr.t[keep], "step": tr.step[keep], "th1": y[:, 2],
+                       "th1dot": y[:, 6], "ankle_angle": th, "radius": r})
+    return res, df
+
+
+def phase_portrait(ax, df, color="tab:purple") -> None:
+    """th1 against th1dot: the flow of each step solid, the impact (the jump from the last
+    state of a step to the first of the next, no motion in between) as thin dashed
+    segments."""
+    step = df.step.to_numpy()
+    th, w = df.th1.to_numpy(), df.th1dot.to_numpy()
+    cut = np.flatnonzero(np.diff(step) != 0) + 1  # first sample of each new step
+    ax.plot(np.insert(th, cut, np.nan), np.insert(w, cut, np.nan), "-", lw=0.8, color=color,
+            label="flow (stance)")
+    jx = np.column_stack((th[cut - 1], th[cut], np.full(cut.size, np.nan))).ravel()
+    jy = np.column_stack((w[cut - 1], w[cut], np.full(cut.size, np.nan))).ravel()
+    ax.plot(jx, jy, "--", lw=0.6, color="0.5", label="impact (jump)")
+    ax.legend(fontsize=7, frameon=False, loc="best")
+
+
+def fig_gait(res, df, slope: float, fig_no: str):
+    from rimless.plotting.figures import _plt
+
+    plt = _plt()
+    p = res.params
+    fig, ax = plt.subplots(2, 2, figsize=(9.0, 6.6))
+    a = ax[0, 0]
+    th = np.linspace(-0.4, math.pi + 0.4, 400)
+    r_map = np.where(th <= 0, p.r1, np.where(th > math.pi, p.r2, p.r1 + p.b * th))
+    a.plot(th, r_map * 1e3, "--", color="tab:blue", lw=1.2, label="designed map (Eq. 4)")
+    a.plot(df.ankle_angle, df.radius * 1e3, "-", color="tab:red", lw=2.4, label="range used")
+    a.axhline(p.rd * 1e3, color="0.5", lw=0.8, ls=":")
+    a.annotate(f"$r_d$ = {p.rd * 1e3:g} mm", (1.2, p.rd * 1e3), fontsize=8,
+               xytext=(0, 3), textcoords="offset points")
+    a.set_xlabel("ankle angle $\\theta$ [rad]")
+    a.set_ylabel("foot radius $r$ [mm]")
+    a.set_title("(a) radius against ankle angle", fontsize=10)
+    a.legend(fontsize=8, frameon=False, loc="center right")
+    ins = a.inset_axes([0.08, 0.08, 0.42, 0.42])
+    ins.plot(th, r_map * 1e3, "--", color="tab:blue", lw=1.0)
+    ins.plot(df.ankle_angle, df.radius * 1e3, "-", color="tab:red", lw=2.0)
+    lo, hi = df.ankle_angle.min(), df.ankle_angle.max()
+    pad = 0.15 * (hi - lo) + 1e-3
+    ins.set_xlim(lo - pad, hi + pad)
+    ins.set_ylim(df.radius.min() * 1e3 - 0.5, df.radius.max() * 1e3 + 0.5)
+    ins.tick_params(labelsize=6)
+    ins.set_title("used range", fontsize=7)
+    ax[0, 1].plot(df.t, df.th1, lw=1.0)
+    ax[0, 1].set_xlabel("time $t$ [s]")
+    ax[0, 1].set_ylabel("leg angle $\\theta_1$ [rad]")
+    ax[0, 1].set_title("(b) leg angle", fontsize=10)
+    ax[1, 0].plot(df.t, df.th1dot, lw=1.0, color="tab:green")
+    ax[1, 0].set_xlabel("time $t$ [s]")
+    ax[1, 0].set_ylabel("leg angular velocity $\\dot\\theta_1$ [rad/s]")
+    ax[1, 0].set_title("(c) leg angular velocity", fontsize=10)
+    phase_portrait(ax[1, 1], df)
+    ax[1, 1].set_xlabel("$\\theta_1$ [rad]")
+    ax[1, 1].set_ylabel("$\\dot\\theta_1$ [rad/s]")
+    ax[1, 1].set_title("(d) phase portrait", fontsize=10)
+    for a in ax.flat:
+        a.grid(alpha=0.3)
+    cls = gait_label(res).replace("_", " ")
+    where = "Table I" if p.c == Params().c else f"Table I but c = {p.c:g} N s/m"
+    fig.suptitle(f"Fig. {fig_no}: gait at slope {slope} rad ({where}), {cls}; "
+                 f"data after {df.t.min():.0f} s", fontsize=11)
+    fig.tight_layout()
+    return fig
+
+
+# ---- Figs. 5 and 6 ---------------------------------------------------------------------------
+def sweep_data(cfg: PaperConfig, progress: bool, run: RunOptions = RunOptions()):
+    """Every (rd, k, slope) of Fig. 5 from the paper's initial condition, on all cores."""
+    pts = [Params(rd=rd, k=k, slope=float(s)) for rd in cfg.rds for k in cfg.ks
+           for s in cfg.slopes()]
+    df = simulate_batch(pts, cfg.t_end, n_last=cfg.n_last, progress=progress, **run.kw())
+    df["class"] = frame_classes(df)
+    df["sweep"] = "restart"
+    return df
+
+
+def diagram_low_c(cfg: PaperConfig, progress: bool, run: RunOptions = RunOptions()):
+    """The Fig. 6 diagram (r_d, k of Fig. 6) at the damping ``c_low``."""
+    pts = [Params(rd=cfg.fig6_rd, k=cfg.fig6_k, c=cfg.c_low, slope=float(s))
+           for s in cfg.slopes()]
+    df = simulate_batch(pts, cfg.t_end, n_last=cfg.n_last, progress=progress, **run.kw())
+    df["class"] = frame_classes(df)
+    df["sweep"] = "restart"
+    return df
+
+
+def fig5(df, cfg: PaperConfig):
+    from matplotlib.lines import Line2D
+
+    from rimless.plotting.figures import _fail_marker, _plt, class_kind
+
+    plt = _plt()
+    nk = len(cfg.ks)
+    heights = [3.0, 0.25 + 0.18 * nk] * len(cfg.rds)
+    fig, ax = plt.subplots(2 * len(cfg.rds), 2, figsize=(10.0, sum(heights) + 0.9),
+                           sharex=True, gridspec_kw={"height_ratios": heights})
+    colors = dict(zip(cfg.ks, ("tab:blue", "tab:orange", "tab:green", "tab:purple")))
+    letters = "abcdefghij"
+    n = cfg.n_last
+    fails: set[str] = set()
+    for i, rd in enumerate(cfg.rds):
+        for j, (field, ylab) in enumerate((("step_period", "step period [s]"),
+                                           ("step_speed", "step speed [m/s]"))):
+            a, strip = ax[2 * i, j], ax[2 * i + 1, j]
+            cols = [f"{field}_{q}" for q in range(n)]
+            for r, k in enumerate(cfg.ks):
+                sub = df[(df.rd == rd) & (df.k == k)]
+                kind = np.array([class_kind(c) for c in sub["class"]])
+                per, non, bad = sub[kind == "period"], sub[kind == "walking"], sub[kind == "failed"]
+                a.plot(np.repeat(per.slope.to_numpy(), n), per[cols].to_numpy().ravel(), ".",
+                       ms=2.0, color=colors[k], label=f"k = {k:g} N/m")
+                if len(non):
+                    a.plot(np.repeat(non.slope.to_numpy(), n), non[cols].to_numpy().ravel(),
+                           ".", ms=1.0, color=colors[k], alpha=0.25)
+                for st in sorted(set(bad["class"])):
+                    x = bad.slope[bad["class"] == st]
+                    strip.plot(x, np.full(len(x), r), _fail_marker(st), ls="", ms=3.5,
+                               color=colors[k])
+                    fails.add(st)
+            a.set_ylabel(ylab)
+            a.set_title(f"({letters[2 * i + j]}) $r_d$ = {rd:g} m", fontsize=10)
+            a.grid(alpha=0.3)
+            strip.set_ylim(-0.7, nk - 0.3)
+            strip.set_yticks(range(nk), [f"k {k:g}" for k in cfg.ks], fontsize=6)
+            strip.tick_params(axis="y", length=0)
+            strip.set_facecolor("#f6f2f2")
+            strip.grid(alpha=0.3, axis="x")
+            strip.set_ylabel("failed", fontsize=7)
+    for a in ax[-1]:
+        a.set_xlabel("slope $\\phi$ [rad]")
+    handles, labels = ax[0, 0].get_legend_handles_labels()
+    handles.append(Line2D([], [], ls="", marker=".", color="0.4", alpha=0.3))
+    labels.append("faint: walking, no period (aperiodic or not converged)")
+    for st in sorted(fails):
+        handles.append(Line2D([], [], ls="", marker=_fail_marker(st), ms=2.5, color="0.3"))
+        labels.append(f"strip: {st.replace('_', ' ')}")
+    fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=8, frameon=False,
+               markerscale=2)
+    fig.suptitle("Fig. 5: step period and step speed against slope (last "
+                 f"{n} steps after the transient; every point from the paper's start)",
+                 fontsize=11)
+    fig.tight_layout(rect=(0, 0.05, 1, 0.97))
+    return fig
+
+
+def fig6(df6, df6_low, cfg: PaperConfig):
+    """The paper's Fig. 6 at Table I's c (left) and at ``c_low`` (right): step period,
+    th1dot+ and t1 - t2 of the last steps against slope, failures in a strip below."""
+    from rimless.plotting.figures import _plt, plot_bifurcation
+
+    plt = _plt()
+    fields = ("step_period", "th1dot_plus", "t1_minus_t2")
+    fig, ax = plt.subplots(len(fields) + 1, 2, figsize=(13.0, 10.5), sharex=True,
+                           gridspec_kw={"height_ratios": [3, 3, 3, 1.0]})
+    for col, (d, c) in enumerate(((df6, cfg.c_table), (df6_low, cfg.c_low))):
+        axes = list(ax[:len(fields), col])
+        strip = ax[len(fields), col]
+        plot_bifurcation(d, "slope", n_last=cfg.n_last, fields=fields, axes=axes, strip=strip)
+        if not (d.status != "ok").any():
+            strip.set_yticks([])
+            strip.text(0.5, 0.5, "no failures", transform=strip.transAxes, ha="center",
+                       va="center", fontsize=7)
+        axes[2].axhline(0.0, color="k", lw=0.6)
+        tag = "Table I" if c == cfg.c_table else "below the period doubling"
+        axes[0].set_title(f"({'ab'[col]}) c = {c:g} N s/m ({tag}), $r_d$ = {cfg.fig6_rd} m, "
+                          f"k = {cfg.fig6_k:g} N/m, last {cfg.n_last} steps", fontsize=10)
+        axes[2].set_title(f"({'ab'[col]}') $t_1 - t_2$: $\\theta_1 = 0$ minus the time of the "
+                          "largest radius", fontsize=9)
+    fig.suptitle("Fig. 6: bifurcation diagram and phase difference against slope", fontsize=11)
+    fig.tight_layout()
+    return fig
+
+
+def lyapunov_scan(cfg: PaperConfig, progress: bool, run: RunOptions = RunOptions()):
+    """The largest Lyapunov exponent of the step map [per step] at each slope of the window
+    (Fig. 6 r_d, k at ``c_low``), started on the state the brute-force run settled on.
+
+    Each exponent is the mean of two estimates over consecutive halves of ``lyap_steps``
+    steps; half their difference is its uncertainty (the finite-sample error of the
+    average along the orbit). A walker that falls during the scan gets the failure status
+    and no exponent."""
+    import pandas as pd
+
+    pts = [Params(rd=cfg.fig6_rd, k=cfg.fig6_k, c=cfg.c_low, slope=float(s))
+           for s in cfg.lyap_slopes()]
+    df = simulate_batch(pts, cfg.t_end, n_last=cfg.n_last, progress=progress, **run.kw())
+    df["class"] = frame_classes(df)
+    df["sweep"] = "restart"
+    half, tr = cfg.lyap_steps // 2, cfg.lyap_transient
+    lam, unc, lstat = [], [], []
+    last = cfg.n_last - 1
+    for p, row in zip(pts, df.itertuples()):
+        sec = np.array([getattr(row, f"{c}_{last}") for c in
+                        ("th1_plus", "th1dot_plus", "th2dot_plus")])
+        if row.status != "ok" or not np.all(np.isfinite(sec)):
+            lam.append(math.nan), unc.append(math.nan), lstat.append(row.status)
+            continue
+        m = CompliantStepMap(p)
+        try:
+            a = lyapunov_exponent(m, sec, n=half, transient=tr)
+            b = lyapunov_exponent(m, sec, n=half, transient=tr + half)
+        except MapFailure as exc:
+            lam.append(math.nan), unc.append(math.nan), lstat.append(exc.status.value)
+            continue
+        lam.append(0.5 * (a + b)), unc.append(0.5 * abs(a - b)), lstat.append("ok")
+    df["lyapunov"] = lam
+    df["lyapunov_unc"] = unc
+    df["lyapunov_status"] = lstat
+    return df
+
+
+def fig_lyapunov(dfl, cfg: PaperConfig):
+    """(a) the Fig. 6 diagram at c_low over the window, (b) the largest Lyapunov exponent
+    with its uncertainty; positive beyond its uncertainty = chaotic."""
+    from rimless.plotting.figures import _plt, plot_bifurcation
+
+    plt = _plt()
+    fig, ax = plt.subplots(3, 1, figsize=(7.5, 7.2), sharex=True,
+                           gridspec_kw={"height_ratios": [3, 2.4, 0.8]})
+    plot_bifurcation(dfl, "slope", n_last=cfg.n_last, fields=("th1dot_plus",), axes=[ax[0]],
+                     strip=ax[2])
+    ok = dfl[dfl.lyapunov_status == "ok"]
+    chaos = ok.lyapunov > ok.lyapunov_unc
+    ax[1].errorbar(ok.slope[~chaos], ok.lyapunov[~chaos], yerr=ok.lyapunov_unc[~chaos],
+                   fmt="o", ms=3.5, color="0.45", mfc="none", capsize=2, label="not chaotic")
+    ax[1].errorbar(ok.slope[chaos], ok.lyapunov[chaos], yerr=ok.lyapunov_unc[chaos],
+                   fmt="o", ms=3.5, color="k", capsize=2,
+                   label="chaotic: exponent > 0 beyond its uncertainty")
+    ax[1].axhline(0.0, color="k", lw=0.7)
+    ax[1].set_ylabel("largest Lyapunov exponent\n[per step]")
+    ax[1].legend(fontsize=7, frameon=False)
+    ax[1].grid(alpha=0.3)
+    lost = dfl[(dfl.status == "ok") & (dfl.lyapunov_status != "ok")]
+    if len(lost):  # walked in the brute-force run, fell on the longer Lyapunov run
+        ax[1].text(0.01, 0.02, "no exponent (fell during the scan) at slopes "
+                   + ", ".join(f"{v:g}" for v in lost.slope), transform=ax[1].transAxes,
+                   fontsize=7)
+    if not (dfl.status != "ok").any():
+        ax[2].set_yticks([])
+        ax[2].text(0.5, 0.5, "no failures", transform=ax[2].transAxes, ha="center",
+                   va="center", fontsize=7)
+    ax[2].set_xlabel("slope $\\phi$ [rad]")
+    ax[0].set_title(f"(a) bifurcation diagram, c = {cfg.c_low:g} N s/m, $r_d$ = {cfg.fig6_rd} m, "
+                    f"k = {cfg.fig6_k:g} N/m (slope step {cfg.lyap_step:g})", fontsize=9)
+    ax[1].set_title(f"(b) largest Lyapunov exponent of the step map ({cfg.lyap_steps} steps "
+                    f"after {cfg.lyap_transient}; bars: half the difference of the two halves)",
+                    fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+# ---- beyond the paper ------------------------------------------------------------------------
+def continuation_slope(cfg: PaperConfig, df6):
+    """Branches over the Fig. 6 range from the period-1 gait nearest the middle."""
+    base = Params(rd=cfg.fig6_rd, k=cfg.fig6_k)
+    per1 = df6[df6["class"] == "period-1"]
+    mid = 0.5 * (cfg.slope_min + cfg.slope_max)
+    start = float(per1.slope.iloc[int(np.argmin(np.abs(per1.slope - mid)))]) if len(per1) \
+        else 0.18
+    m = CompliantStepMap(base.replace(slope=start))
+    up = continue_orbit(m, "slope", start, cfg.slope_max, max_points=150)
+    down = continue_orbit(m, "slope", start, cfg.slope_min, max_points=150)
+    return start, up, down
+
+
+def fig_branches(branches, title, param):
+    from rimless.plotting.figures import _plt, plot_branch
+
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7.5, 4.6))
+    plot_branch(list(branches), ax=ax)  # one call: overlapping labels merge across branches
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def branches_frame(branches, param):
+    import pandas as pd
+
+    frames = []
+    for i, br in enumerate(branches):
+        d = br.to_pandas()
+        d["run"] = i
+        frames.append(d)
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+
+
+def feasibility(cfg: PaperConfig, df, progress: bool, run: RunOptions = RunOptions()):
+    """Minimum normal force and friction demand along the Fig. 6 sweep, and what a
+    unilateral contact (no pulling ground) does to the same gaits."""
+    base = Params(rd=cfg.fig6_rd, k=cfg.fig6_k)
+    pts = [base.replace(slope=float(s), contact="unilateral") for s in cfg.slopes()]
+    from_start = simulate_batch(pts, cfg.t_end, n_last=cfg.n_last, progress=progress,
+                                **run.kw())
+    # the same, started on the converged bilateral gait: can the steady gait do without a
+    # pulling ground? (points that did not walk start from the paper's start)
+    n = cfg.n_last - 1
+    y0 = []
+    for p, row in zip(pts, df.itertuples()):
+        sec = np.array([getattr(row, f"th1_plus_{n}"), getattr(row, f"th1dot_plus_{n}"),
+                        getattr(row, f"th2dot_plus_{n}")])
+        if row.status == "ok" and np.all(np.isfinite(sec)):
+            y0.append(CompliantStepMap(p).full_state(sec))
+        else:
+            from rimless.models.compliant.model import initial_state
+            y0.append(initial_state(p))
+    on_gait = simulate_batch(pts, cfg.t_end, n_last=cfg.n_last, y0=np.array(y0),
+                             progress=progress, **run.kw())
+    return from_start, on_gait
+
+
+def fig_feasibility(df6, uni, cfg: PaperConfig):
+    """(a) the smallest normal force of the bilateral gaits and of the unilateral ones that
+    walk; the unilateral runs that lift off (no force to plot) in a strip below, one row per
+    start; (b) the friction coefficient the bilateral gaits need."""
+    from rimless.plotting.figures import _plt
+
+    plt = _plt()
+    fig, ax = plt.subplots(3, 1, figsize=(7.5, 7.0), sharex=True,
+                           gridspec_kw={"height_ratios": [3, 0.7, 3]})
+    walk = df6[df6.status == "ok"]
+    ax[0].plot(walk.slope, walk.normal_force_min, ".", ms=2.5, label="bilateral (paper)")
+    ax[0].axhline(0.0, color="k", lw=0.7)
+    starts = (("from the paper's start", "tab:red", "tab:green"),
+              ("started on the bilateral gait", "tab:orange", "tab:olive"))
+    for row, (d, (lab, c_off, c_ok)) in enumerate(zip(uni, starts)):
+        lifted = d[d.status == "lift_off"]
+        ax[1].plot(lifted.slope, np.full(len(lifted), row), "|", ms=7, color=c_off)
+        ok_uni = d[d.status == "ok"]
+        ax[0].plot(ok_uni.slope, ok_uni.normal_force_min, ".", ms=3, color=c_ok,
+                   label=f"unilateral, {lab}: walks")
+    ax[1].set_ylim(-0.7, 1.7)
+    ax[1].set_yticks([0, 1], ["from the start", "on the gait"], fontsize=7)
+    ax[1].set_ylabel("lifts off", fontsize=8)
+    ax[1].set_facecolor("#f6f2f2")
+    ax[1].tick_params(axis="y", length=0)
+    ax[0].set_ylabel("min normal force [N]")
+    ax[0].legend(fontsize=7, frameon=False)
+    ax[0].set_title(f"(a) does the gait need a pulling ground? ($r_d$ = {cfg.fig6_rd} m, "
+                    f"k = {cfg.fig6_k:g} N/m; strip: unilateral runs that lift off)",
+                    fontsize=10)
+    pos = walk[walk.normal_force_min > 0]
+    ax[2].semilogy(pos.slope, pos.friction_ratio_max, ".", ms=2.5)
+    ax[2].set_ylabel("max $|\\lambda_t / \\lambda_n|$ (where $\\lambda_n > 0$)")
+    ax[2].set_xlabel("slope $\\phi$ [rad]")
+    ax[2].set_title("(b) friction coefficient the gait needs", fontsize=10)
+    for a in ax:
+        a.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    return fig
+
+
+SENSITIVITY = [
+    ("default (paper reading)", {}),
+    ("impact_mass = post", {"impact_mass": "post"}),
+    ("impact_velocity = rigid", {"impact_velocity": "rigid"}),
+    ("post + rigid", {"impact_mass": "post", "impact_velocity": "rigid"}),
+    ("wheel_inertia = 0.0125 kg m^2 (0.1 m l^2)", {"wheel_inertia": 0.0125}),
+    ("foot_position = 0.5 (mid ankle-centre)", {"foot_position": 0.5}),
+    ("foot_position = 0 (foot mass at the ankle)", {"foot_position": 0.0}),
+]
+
+
+def sensitivity(cfg: PaperConfig, run: RunOptions = RunOptions()):
+    import pandas as pd
+
+    rows = []
+    for slope in cfg.gait_slopes:
+        for label, kw in SENSITIVITY:
+            r = simulate(Params(slope=slope, **kw), cfg.t_end, **run.kw())
+            rows.append({"slope": slope, "variant": label, "status": r.status.value,
+                         "class": gait_label(r), "period": r.period, "n_steps": r.steps.n,
+                         "th1dot_plus": float(r.steps.th1dot_plus[-1]) if r.steps.n else np.nan,
+                         "step_period": r.last_period_mean("step_period"),
+                         "step_speed": r.last_period_mean("step_speed"),
+                         "normal_force_min":
+                             float(r.steps.normal_force_min[-(r.period or 1):].min())
+                         if r.steps.n else np.nan})
+    return pd.DataFrame(rows)
+
+
+# ---- the whole run ---------------------------------------------------------------------------
+def run_paper(out_dir: str | Path = "paper", quick: bool = False, progress: bool = True, *,
+              period: PeriodOptions | None = None,
+              solver: SolverOptions | None = None) -> Outputs:
+    """Regenerate every figure, data file and the claims report into ``out_dir``.
+
+    ``period``/``solver``: the classification and integrator options of every simulation
+    of the run (brute-force runs, sweeps, sensitivity; default: docs/model.md). Newton
+    shooting, continuation and the Lyapunov scan integrate the step map with their own
+    tighter solver (``gait.stepmap.ANALYSIS_SOLVER``)."""
+    from rimless.experiments.paper.report import write_report
+
+    cfg = PaperConfig(quick=quick)
+    run = RunOptions(period=period, solver=solver)
+    o = Outputs(Path(out_dir))
+    o.out.mkdir(parents=True, exist_ok=True)
+    o.numbers["provenance"] = provenance()
+    t_all = time.perf_counter()
+
+    def stage(name, fn):
+        bar = _stage(name, progress)
+        t0 = time.perf_counter()
+        value = fn()
+        o.timings[name] = time.perf_counter() - t0
+        bar.update(1)
+        bar.close()
+        return value
+
+    gaits = {}
+    for slope, no, c in ((cfg.gait_slopes[0], "3", None), (cfg.gait_slopes[1], "4", None),
+                         (cfg.gait_slopes[1], "4", cfg.c_low)):
+        res, df = stage(f"Fig. {no}: gait at slope {slope}" + (f", c {c:g}" if c else ""),
+                        lambda s=slope, c=c: gait_data(s, cfg, run, c))
+        stem = gait_stem(no, slope, c)
+        df.to_csv(o.path(f"{stem}.csv"), index=False)
+        _save_fig(fig_gait(res, df, slope, no), o, stem)
+        gaits[(slope, c or cfg.c_table)] = res
+    sweep = stage(f"Fig. 5: {len(cfg.slopes()) * len(cfg.rds) * len(cfg.ks)} simulations",
+                  lambda: sweep_data(cfg, progress, run))
+    long5 = []
+    for (rd, k), grp in sweep.groupby(["rd", "k"], sort=False):
+        part = long_format(grp, "slope", ("step_period", "step_speed", "th1dot_plus"))
+        part.insert(0, "k", k)
+        part.insert(0, "rd", rd)
+        long5.append(part)
+    import pandas as pd
+
+    pd.concat(long5, ignore_index=True).to_csv(o.path("fig5_slope_sweep.csv"), index=False)
+    _save_fig(fig5(sweep, cfg), o, "fig5_slope_sweep")
+    df6 = sweep[(sweep.rd == cfg.fig6_rd) & (sweep.k == cfg.fig6_k)].reset_index(drop=True)
+    df6_low = stage(f"Fig. 6 at c = {cfg.c_low:g}: {len(cfg.slopes())} simulations",
+                    lambda: diagram_low_c(cfg, progress, run))
+    fields6 = ("step_period", "th1dot_plus", "t1_minus_t2", "tpe_minus_t2", "t2_boundary")
+    parts6 = []
+    for d, c in ((df6, cfg.c_table), (df6_low, cfg.c_low)):
+        part = long_format(d, "slope", fields6)
+        part.insert(0, "c", c)
+        parts6.append(part)
+    pd.concat(parts6, ignore_index=True).to_csv(o.path("fig6_bifurcation.csv"), index=False)
+    _save_fig(fig6(df6, df6_low, cfg), o, "fig6_bifurcation")
+    dfl = stage(f"Lyapunov exponents at c = {cfg.c_low:g}: {len(cfg.lyap_slopes())} slopes",
+                lambda: lyapunov_scan(cfg, progress, run))
+    dfl[["slope", "status", "class", "lyapunov", "lyapunov_unc", "lyapunov_status"]].to_csv(
+        o.path("fig10_lyapunov.csv"), index=False)
+    _save_fig(fig_lyapunov(dfl, cfg), o, "fig10_lyapunov")
+
+    start, up, down = stage("continuation over the Fig. 6 range",
+                            lambda: continuation_slope(cfg, df6))
+    branches_frame([down, up], "slope").to_csv(o.path("fig7_continuation_slope.csv"),
+                                               index=False)
+    _save_fig(fig_branches([down, up], f"continuation in slope from {start:g} "
+                           f"($r_d$ = {cfg.fig6_rd} m, k = {cfg.fig6_k:g} N/m, c = 5)",
+                           "slope"), o, "fig7_continuation_slope")
+    brc = stage("continuation in c at slope 0.13",
+                lambda: continue_orbit(CompliantStepMap(Params(slope=0.13)), "c",
+                                       cfg.c_table, 1.0))
+    branches_frame([brc], "c").to_csv(o.path("fig8_continuation_c.csv"), index=False)
+    _save_fig(fig_branches([brc], "continuation in the damping c at slope 0.13 (Table I)", "c"),
+              o, "fig8_continuation_c")
+    orbits = {}  # Newton from the gaits of Figs. 3 and 4 (the step map's own guess would
+    for key, res in gaits.items():  # simulate them again)
+        orbits[key] = find_orbit(CompliantStepMap(res.params), res.steps.section[-1],
+                                 res.period or 1)
+
+    uni = stage("feasibility (unilateral contact)",
+                lambda: feasibility(cfg, df6, progress, run))
+    feas = df6[["slope", "status", "class", "normal_force_min", "friction_ratio_max"]].copy()
+    feas["unilateral_status"] = uni[0].status.to_numpy()
+    feas["unilateral_on_gait_status"] = uni[1].status.to_numpy()
+    feas.to_csv(o.path("fig9_feasibility.csv"), index=False)
+    _save_fig(fig_feasibility(df6, uni, cfg), o, "fig9_feasibility")
+
+    sens = stage("sensitivity to the open choices", lambda: sensitivity(cfg, run))
+    sens.to_csv(o.path("table_sensitivity.csv"), index=False)
+
+    o.numbers["config"] = {k: v for k, v in asdict(cfg).items()}
+    o.numbers["config"].update(slope_step=cfg.slope_step, lyap_step=cfg.lyap_step,
+                               lyap_steps=cfg.lyap_steps, lyap_transient=cfg.lyap_transient,
+                               period=asdict(period or PeriodOptions()),
+                               solver=asdict(solver or SolverOptions()))
+    stage("report", lambda: write_report(o, cfg, gaits, orbits, sweep, df6, df6_low, dfl,
+                                         (start, up, down), brc, uni, sens))
+    o.timings["total"] = time.perf_counter() - t_all
+    with open(o.path("run.json"), "w") as fh:
+        json.dump({"provenance": o.numbers["provenance"], "config": o.numbers["config"],
+                   "files": o.files, "timings": o.timings}, fh, indent=1, default=float)
+    return o
+
+
+def gait_stem(no: str, slope: float, c: float | None = None) -> str:
+    """File stem of a gait figure: ``fig4_gait_slope013`` (Table I), ``..._c25`` at c."""
+    stem = f"fig{no}_gait_slope{str(slope).replace('.', '')}"
+    return stem + (f"_c{f'{c:g}'.replace('.', '')}" if c is not None else "")

@@ -1,0 +1,1 @@
+"""The generic hybrid engine: flows, events, resets, records; it knows no model."""

@@ -1,0 +1,205 @@
+"""On-disk cache of the compiled kernel: a private per-user folder keyed by its sources.
+
+numba keys a cached function on its own file only, so a change in a function it calls from
+another module would go unnoticed. The kernel's functions are therefore cached under a folder
+named by a hash of every source they depend on (``SOURCES``, numba's and numpy's versions):
+any change of any of them compiles afresh.
+
+numba's cache files are pickles, and loading a pickle runs code. The folder is used only when
+nobody else can write into it: it and every folder inside it belong to this user and are not
+writable by group or others, and every folder above it belongs to this user or root and is
+not writable by others (unless sticky, like /tmp). A new folder is created with mode 0700.
+When the folder is unsafe or cannot be written, caching is skipped with one line on stderr;
+there is no fallback to any other place.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import stat
+import sys
+import tempfile
+import time
+from contextlib import contextmanager
+from importlib.metadata import version
+from pathlib import Path
+from typing import Iterator
+
+__all__ = ["SOURCES", "source_key", "cache_root", "cache_dir", "numba_cache"]
+
+_HERE = Path(__file__).resolve().parent
+# Every source the compiled code depends on: the kernel and the modules whose functions it
+# compiles (tests/test_cache.py checks the list against what _kernel uses).
+SOURCES = (_HERE / "_kernel.py", _HERE.parent / "models" / "compliant" / "_generated.py",
+           _HERE.parent / "models" / "compliant" / "model.py")
+_TIMING = "compile-seconds"  # in the cache root: how long the last cold compilation took
+# Until this machine has measured its own: a cold `rimless simulate` compiled in 48.5 s
+# (32 s of CPU) on a shared 2-core machine.
+_DEFAULT_SECONDS = 50
+
+
+def source_key(sources: tuple[Path, ...] = SOURCES) -> str:
+    """Hash of every source the compiled kernel depends on (16 hex digits)."""
+    h = hashlib.sha256()
+    for p in sources:
+        h.update(p.read_bytes())
+    h.update(version("numba").encode())
+    h.update(version("numpy").encode())
+    return h.hexdigest()[:16]
+
+
+def cache_root() -> Path:
+    """``$RIMLESS_CACHE_DIR``, else ``$XDG_CACHE_HOME/rimless/numba``, else
+    ``~/.cache/rimless/numba``."""
+    root = os.environ.get("RIMLESS_CACHE_DIR")
+    if not root:
+        base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"),
+                                                                 ".cache")
+        root = os.path.join(base, "rimless", "numba")
+    return Path(root).absolute()
+
+
+def _closed(path: Path, st: os.stat_result, uid: int) -> str | None:
+    if st.st_uid != uid:
+        return f"{path} belongs to user {st.st_uid}, not to this user ({uid})"
+    if st.st_mode & 0o022:
+        return f"{path} is writable by group or others (mode {stat.S_IMODE(st.st_mode):o})"
+    return None
+
+
+def _unsafe(root: Path, key_dir: Path) -> str | None:
+    """Why code loaded from ``key_dir`` (inside ``root``) could be someone else's, or None."""
+    uid = os.geteuid()
+    link = os.lstat(root)
+    if stat.S_ISLNK(link.st_mode) and link.st_uid not in (uid, 0):
+        return f"{root} is a link that belongs to user {link.st_uid}"
+    st = os.stat(root)
+    if not stat.S_ISDIR(st.st_mode):
+        return f"{root} is not a folder"
+    reason = _closed(root, st, uid)
+    if reason:
+        return reason
+    for parent in root.resolve().parents:  # whoever can write there can replace the root
+        pst = os.stat(parent)
+        if pst.st_uid not in (uid, 0):
+            return f"{parent} (above {root}) belongs to user {pst.st_uid}"
+        if pst.st_mode & 0o022 and not pst.st_mode & stat.S_ISVTX:
+            return f"{parent} (above {root}) is writable by group or others"
+    reason = _closed(key_dir, os.lstat(key_dir), uid)
+    if reason or not st.st_mode & 0o077:
+        return reason  # a root closed to others hides everything below it
+    for dirpath, dirnames, filenames in os.walk(key_dir):
+        for name in dirnames + filenames:
+            p = Path(dirpath) / name
+            reason = _closed(p, os.lstat(p), uid)
+            if reason:
+                return reason
+    return None
+
+
+def cache_dir(root: Path | None = None) -> Path | None:
+    """The cache folder for the current sources, created (mode 0700) if missing; None, after
+    one line on stderr, when it is unsafe or cannot be written (no caching then)."""
+    root = cache_root() if root is None else Path(root).absolute()
+    key_dir = root / source_key()
+    try:
+        root.parent.mkdir(parents=True, exist_ok=True)
+        for d in (root, key_dir):
+            try:
+                d.mkdir(mode=0o700)
+            except FileExistsError:
+                pass
+        reason = _unsafe(root, key_dir)
+        if reason is None:
+            # numba's own write test; a unique name, so simultaneous starts cannot collide
+            tempfile.TemporaryFile(dir=key_dir).close()
+    except OSError as exc:
+        reason = f"{exc.strerror or exc} ({exc.filename or root})"
+    if reason is not None:
+        print(f"rimless: not caching the compiled fast engine: {reason}", file=sys.stderr,
+              flush=True)
+        return None
+    return key_dir
+
+
+def _estimate(root: Path) -> int:
+    try:
+        return max(1, round(float((root / _TIMING).read_text())))
+    except (OSError, ValueError):
+        return _DEFAULT_SECONDS
+
+
+class _Notice:
+    """Says once per process, before the kernel's first compilation, how long it takes, and
+    records how long it took (the next estimate). A warm cache compiles nothing: no line."""
+
+    def __init__(self, root: Path, cached: bool, sources: tuple[Path, ...] = SOURCES):
+        self.root, self.cached = root, cached
+        self.files = {os.path.realpath(p) for p in sources}
+        self.depth, self.shown, self.total, self.t0 = 0, False, 0.0, 0.0
+
+    def start(self, event) -> None:
+        if self.depth == 0:
+            code = getattr(event.data["dispatcher"], "py_func", None)
+            if code is None or os.path.realpath(code.__code__.co_filename) not in self.files:
+                return
+            if not self.shown:
+                self.shown = True
+                tail = ("once per machine" if self.cached else
+                        "in every process (the compiled code is not cached, see above)")
+                print(f"compiling the fast engine, about {_estimate(self.root)} s, {tail}",
+                      file=sys.stderr, flush=True)
+            self.t0 = time.perf_counter()
+        self.depth += 1
+
+    def end(self, event) -> None:
+        if self.depth == 0:
+            return
+        self.depth -= 1
+        if self.depth == 0:
+            self.total += time.perf_counter() - self.t0
+            if self.cached:
+                try:
+                    (self.root / _TIMING).write_text(f"{self.total:.1f}\n")
+                except OSError:
+                    pass  # only the next estimate is lost
+
+
+def _listener(notice: _Notice):
+    """A numba listener of "numba:compile" events (fired only when something compiles: a
+    cache hit fires none) that forwards them to ``notice``."""
+    from numba.core import event
+
+    class Listener(event.Listener):
+        def on_start(self, ev):
+            notice.start(ev)
+
+        def on_end(self, ev):
+            notice.end(ev)
+
+    return Listener()
+
+
+_notice_installed = False
+
+
+@contextmanager
+def numba_cache(root: Path | None = None) -> Iterator[Path | None]:
+    """While the kernel's dispatchers are created: numba's cache folder is the keyed folder
+    (yielded; None when caching is skipped, then compile with ``cache=False``)."""
+    global _notice_installed
+    import numba
+    from numba.core import event
+
+    d = cache_dir(root)
+    if root is None and not _notice_installed:  # the kernel's own cache
+        event.register("numba:compile", _listener(_Notice(cache_root(), d is not None)))
+        _notice_installed = True
+    previous = numba.config.CACHE_DIR
+    if d is not None:
+        numba.config.CACHE_DIR = str(d)  # read by each dispatcher as it is created
+    try:
+        yield d
+    finally:
+        numba.config.CACHE_DIR = previous

@@ -1,0 +1,119 @@
+"""Immutable solver and period-detection settings, validated at construction."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from rimless.hybrid.params import ParameterError, bounded_int, finite_real, positive_real
+
+__all__ = ["SolverOptions", "PeriodOptions", "MAX_PERIOD"]
+
+# The largest period looked for or shot: an orbit of period p costs p steps per map
+# evaluation (some 10 evaluations per Newton iteration); 10^4 steps is already over half an
+# hour of walking per evaluation.
+MAX_PERIOD = 10_000
+
+
+# Largest step budgets: the records of 10^9 steps would need ~260 GB, and 10^9 integration
+# steps in one walking step take minutes; both also stay exact as float64 in the kernel.
+MAX_STEPS = 10 ** 9
+MAX_SUBSTEPS = 10 ** 9
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """Integrator settings (the paper's: RK45, rtol = atol = 1e-6, max step 1 ms).
+
+    - ``rtol``, ``atol`` [-]: scipy's mixed error control (RMS norm over the 8 states).
+    - ``max_step`` [s]: largest integration step.
+    - ``max_step_time`` [s]: a step (impact to impact) longer than this ends the run with
+      status ``no_impact``.
+    - ``max_steps`` [-]: step budget, 1 .. 10^9; reaching it ends the run with status
+      ``ok``.
+    - ``max_substeps`` [-]: budget of integration steps (accepted and rejected) of one
+      walking step, 1 .. 10^9; a step that uses it up ends the run with status ``stalled``
+      (stiff or degenerate dynamics: huge damping or stiffness, a nearly massless foot).
+      The default, 20_000, is 4 times what the longest step needs at the defaults
+      (max_step_time / max_step = 5000 steps of 1 ms); the fast engine spends ~0.05 s and
+      the scipy engine ~15 s on it. Raise it with max_step_time / max_step.
+    - ``constraint_tol`` [-]: a run whose contact gap exceeds ``constraint_tol * l`` or
+      whose contact velocity exceeds ``constraint_tol * (l |th1dot| + sqrt(g l))`` at an
+      accepted point (10 times that at a located kink or impact, whose velocity is the
+      dense-output interpolant's) ends with status ``constraint_error``. The default 1e-5 is 75 times
+      the largest error found at the paper's settings over Table I slopes 0.09-0.35 and a
+      seeded 40-point random draw of (slope, k, c, rd) (1.3e-7 l, 1.3e-7 of the speed
+      scale), and far below the drift of an unprojected kink (~1e-2 of the speed scale).
+    - ``energy_tol`` [-]: the stance energy (kinetic + gravity + spring) cannot grow within a
+      step (damping and kinks only dissipate); growth above ``energy_tol * E_ref``,
+      E_ref = T(step start) + (m + mf) g l, ends the run with status ``constraint_error``.
+      The default 1e-4 is 100 times the energy error of the located impact state at
+      rtol = 1e-6 (its interpolated velocity is good to ~1e-6 of the speed).
+    """
+
+    rtol: float = 1e-6
+    atol: float = 1e-6
+    max_step: float = 1e-3
+    max_step_time: float = 5.0
+    max_steps: int = 100_000
+    max_substeps: int = 20_000
+    constraint_tol: float = 1e-5
+    energy_tol: float = 1e-4
+
+    def __post_init__(self) -> None:
+        positive_real("rtol", self.rtol)
+        positive_real("atol", self.atol)
+        positive_real("max_step", self.max_step, " [s]")
+        positive_real("max_step_time", self.max_step_time, " [s]")
+        bounded_int("max_steps", self.max_steps, 1, MAX_STEPS)
+        bounded_int("max_substeps", self.max_substeps, 1, MAX_SUBSTEPS)
+        positive_real("constraint_tol", self.constraint_tol)
+        positive_real("energy_tol", self.energy_tol)
+
+
+@dataclass(frozen=True)
+class PeriodOptions:
+    """Gait classification on the post-impact section (``docs/model.md``, "Gait classes").
+
+    - ``transient`` [s]: steps whose impact time is before it are discarded.
+    - ``p_max`` [-]: largest period looked for.
+    - ``min_steps`` [-]: the trailing window, in steps (default 3 ``p_max``); when ``t_end``
+      is past the transient and fewer steps follow it, the run goes on to get them.
+    - ``tol`` [-]: a period p holds on the window when max |s_{k+p} - s_k| <= tol (1 + |s_k|)
+      in every section coordinate.
+    - ``max_extension`` [s]: bound on running past ``t_end``, to fill the window or, once,
+      for a tail that still contracts (``not_converged``).
+    - ``confirm``: confirm the period by shooting (Newton on P^p at the analysis
+      tolerances); ``None`` leaves it to the caller (``simulate`` confirms, batches and
+      sweeps do not).
+    """
+
+    transient: float = 20.0
+    p_max: int = 8
+    min_steps: int | None = None
+    tol: float = 1e-6
+    max_extension: float = 30.0
+    confirm: bool | None = None
+
+    def __post_init__(self) -> None:
+        if finite_real("transient", self.transient, "a finite number >= 0 [s]") < 0:
+            raise ParameterError(f"transient: expected a finite number >= 0 [s], received "
+                                 f"{self.transient!r}")
+        # bounds far beyond any gait (a period of 10^4 steps is minutes of walking) that keep
+        # the window's arithmetic and memory small
+        bounded_int("p_max", self.p_max, 1, MAX_PERIOD)
+        if self.min_steps is not None:
+            bounded_int("min_steps", self.min_steps, self.p_max + 3, 100 * MAX_PERIOD,
+                        " (> p_max + 2)")
+        positive_real("tol", self.tol)
+        if finite_real("max_extension", self.max_extension,
+                       "a finite number >= 0 [s]") < 0:
+            raise ParameterError(f"max_extension: expected a finite number >= 0 [s], "
+                                 f"received {self.max_extension!r}")
+        if self.confirm is not None and not isinstance(self.confirm, bool):
+            raise ParameterError(f"confirm: expected True, False or None, received "
+                                 f"{self.confirm!r}")
+
+    @property
+    def steps_needed(self) -> int:
+        """The trailing window's length in steps."""
+        return 3 * self.p_max if self.min_steps is None else self.min_steps

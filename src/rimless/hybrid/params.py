@@ -1,0 +1,77 @@
+"""Validation at the boundary and the base of every model's parameter dataclass.
+
+Each check says what it expected and what it received, naming the field.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+__all__ = ["ParameterError", "ParamsBase", "finite_real", "positive_real", "bounded_int",
+           "expect"]
+
+
+class ParameterError(ValueError):
+    """Bad input: the message says what was expected and what was received."""
+
+
+def expect(ok: bool, name: str, expected: str, received: Any) -> None:
+    if not ok:
+        raise ParameterError(f"{name}: expected {expected}, received {received!r}")
+
+
+def short_repr(v: Any) -> str:
+    """repr of a received value, cut short (a huge integer has ~10^5 digits)."""
+    text = repr(v)
+    return text if len(text) <= 60 else text[:40] + f"... ({len(text)} characters)"
+
+
+def finite_real(name: str, v: Any, expected: str = "a finite number") -> float:
+    """``v`` as a float if it is a real number (int or float, not bool) with a finite
+    float value; ParameterError naming ``name`` otherwise (strings, None, huge ints)."""
+    ok = isinstance(v, (int, float)) and not isinstance(v, bool)
+    if ok:
+        try:
+            f = float(v)
+        except OverflowError:
+            ok = False
+        else:
+            ok = math.isfinite(f)
+    if not ok:
+        raise ParameterError(f"{name}: expected {expected}, received {short_repr(v)}")
+    return f
+
+
+def positive_real(name: str, v: Any, unit: str = "") -> float:
+    """``v`` as a float if it is a finite real number > 0 (``unit`` names its unit in the
+    message, e.g. " [s]"); ParameterError naming ``name`` otherwise."""
+    f = finite_real(name, v, f"a finite number > 0{unit}")
+    if f <= 0:
+        raise ParameterError(f"{name}: expected a finite number > 0{unit}, received {v!r}")
+    return f
+
+
+def bounded_int(name: str, v: Any, lo: int, hi: int, why: str = "") -> int:
+    """``v`` if it is an int (not bool) in [lo, hi]; ParameterError naming ``name``."""
+    if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
+        raise ParameterError(f"{name}: expected an integer in [{lo}, {hi}]{why}, "
+                             f"received {short_repr(v)}")
+    return v
+
+
+class ParamsBase:
+    """What the analysis needs of any frozen parameter dataclass: copies with changes,
+    the field names, and a plain dict."""
+
+    def replace(self, **changes: Any):
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+    @classmethod
+    def field_names(cls) -> tuple[str, ...]:
+        return tuple(f.name for f in dataclasses.fields(cls))

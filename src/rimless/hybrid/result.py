@@ -1,0 +1,113 @@
+"""Result objects: per-step records as arrays, an optional sampled trajectory."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Iterator, Mapping
+
+import numpy as np
+
+from rimless.hybrid.status import Status
+
+__all__ = ["StepRecords", "Trajectory", "SimResult"]
+
+# Records every engine gives for every step (model-specific ones are appended).
+GENERIC_RECORDS = ("t", "t_start", "step_period", "step_length", "step_speed")
+
+
+class StepRecords(Mapping[str, np.ndarray]):
+    """One array per record, one entry per completed step (``records.t``, ``records["t"]``).
+
+    ``t`` is the impact time that ends the step, ``y_minus``/``y_plus`` the pre- and
+    post-impact states (n x 8), ``section`` the post-impact section coordinates.
+    """
+
+    def __init__(self, data: Mapping[str, np.ndarray]):
+        self._data = {k: np.asarray(v) for k, v in data.items()}
+
+    def __getattr__(self, name: str) -> np.ndarray:
+        try:
+            return self.__dict__["_data"][name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        return self._data[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._data)
+
+    def __len__(self) -> int:
+        return len(self._data)
+
+    @property
+    def n(self) -> int:
+        """Number of completed steps."""
+        return int(self._data["t"].shape[0])
+
+    @property
+    def th1dot_plus(self) -> np.ndarray:
+        """Post-impact th1dot [rad/s] (section coordinate 1)."""
+        return self._data["section"][:, 1]
+
+    def to_pandas(self):
+        """A DataFrame with one row per step; state arrays split into named columns."""
+        import pandas as pd
+
+        names = ("x", "z", "th1", "th2", "xd", "zd", "th1d", "th2d")
+        cols: dict[str, Any] = {}
+        for k, v in self._data.items():
+            if v.ndim == 2:
+                if k == "section":
+                    continue  # a copy of columns of y_plus
+                suffix = "minus" if k == "y_minus" else "plus"
+                for i, nm in enumerate(names[: v.shape[1]]):
+                    cols[f"{nm}_{suffix}"] = v[:, i]
+            else:
+                cols[k] = v
+        return pd.DataFrame(cols)
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Sampled trajectory: times ``t`` [s], states ``y`` (n x 8) and ``step``, the index of
+    the step each sample belongs to (the step ending at impact k has index k). An impact
+    appears as two samples at the same time: the pre-impact state closes step k, the
+    post-impact state opens step k + 1."""
+
+    t: np.ndarray
+    y: np.ndarray
+    step: np.ndarray
+
+
+@dataclass(frozen=True)
+class SimResult:
+    """Outcome of ``simulate``: a status with its reason, the gait class (``gait``, a
+    ``GaitClass``; None when the walker failed), its period (None unless periodic), records."""
+
+    status: Status
+    reason: str
+    period: int | None
+    period_reason: str
+    params: Any
+    steps: StepRecords
+    y0: np.ndarray
+    t_final: float
+    engine: str
+    solver: Any = None
+    trajectory: Trajectory | None = None
+    wall_time: float = field(default=0.0, compare=False)
+    gait: Any = None
+
+    @property
+    def ok(self) -> bool:
+        return self.status is Status.OK
+
+    def last_period_mean(self, name: str) -> float:
+        """Mean of a record over the last ``period`` steps: over the detected period, or the
+        last step's value when there is no period."""
+        v = self.steps[name]
+        if v.shape[0] == 0:
+            return float("nan")
+        p = self.period or 1
+        return float(np.mean(v[-p:]))

@@ -1,0 +1,1 @@
+"""The walkers: one folder each (parameters, derivation, compiled terms, model)."""

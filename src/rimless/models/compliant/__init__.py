@@ -1,0 +1,1 @@
+"""The rimless wheel with compliant (designed-shape) feet of Zheng et al."""

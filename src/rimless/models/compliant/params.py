@@ -1,0 +1,169 @@
+"""Model parameters: one frozen dataclass, validated at construction.
+
+Field names equal the CLI options (``--slope``, ``--k``, ``--rd`` ...). Defaults are Table I
+of the paper plus the readings of every detail it leaves open (see ``docs/model.md``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any, Literal
+
+from rimless.hybrid.params import (ParameterError, ParamsBase, short_repr, bounded_int, expect,
+                                   finite_real)
+
+__all__ = ["Params", "IMPACT_MASS", "IMPACT_VELOCITY", "ANKLE", "CONTACT", "STABILISATION",
+           "MAX_LEGS"]
+
+IMPACT_MASS = ("pre", "post")
+IMPACT_VELOCITY = ("old", "rigid")
+ANKLE = ("compliant", "locked")
+CONTACT = ("bilateral", "unilateral")
+STABILISATION = ("none", "baumgarte")
+
+
+# Largest number of legs: the scuffing check visits every leg at every event evaluation, so
+# a run costs O(N); beyond 1000 legs (alpha < 0.36 degrees) the wheel is a rim.
+MAX_LEGS = 1000
+
+
+@dataclass(frozen=True)
+class Params(ParamsBase):
+    """Physical parameters and modelling options of the compliant-foot rimless wheel.
+
+    Physical parameters (SI units):
+
+    - ``slope`` [rad]: slope angle phi, in (-pi/2, pi/2). Default 0.18.
+    - ``m`` [kg]: hub mass (the wheel is a point mass at the hub). Default 2.
+    - ``l`` [m]: leg length, hub to ankle. Default 0.25.
+    - ``r1`` [m]: largest foot radius (ankle angle <= 0). Default 0.05.
+    - ``r2`` [m]: smallest foot radius (ankle angle > pi). Default 0.001.
+    - ``rd`` [m]: designed radius r_d, spring rest point; r2 < rd < r1. Default 0.045.
+    - ``k`` [N/m]: stiffness of the compliance law u = k (r - rd) + c rdot (Eq. 14). Default 500.
+    - ``c`` [N s/m]: viscosity of the same law. Default 5.
+    - ``legs`` [-]: number of legs, 3 <= N <= 1000; inter-leg angle alpha = 2 pi / N.
+      Default 8. (The scuffing check visits every leg at every event evaluation, so a run
+      costs O(N); beyond 1000 legs, alpha < 0.36 degrees, the wheel is a rim.)
+    - ``g`` [m/s^2]: gravitational acceleration. Default 9.81.
+
+    Open choices of the paper (each a documented option, defaults = "paper" reading):
+
+    - ``wheel_inertia`` [kg m^2]: wheel inertia about the hub, Iw. Default 0.
+    - ``foot_mass`` [kg]: stance-foot point mass mf; ``None`` means m/8 (independent of N).
+    - ``foot_position`` [-]: foot mass at this fraction s of the way ankle -> foot-circle
+      centre, in [0, 1]. Default 1 (at the centre).
+    - ``foot_inertia`` [kg m^2]: stance-foot inertia about its mass point, If. Default 0.
+      A massless foot (foot_mass * foot_position = 0 and foot_inertia = 0) is accepted:
+      the contact constraints still determine th2, but such a run can be stiff, and a
+      step that uses up ``SolverOptions.max_substeps`` ends with status ``stalled``.
+    - ``impact_mass``: ``"pre"`` (M at the pre-impact configuration, literal Eq. 19) or
+      ``"post"`` (M at the relabelled configuration).
+    - ``impact_velocity``: ``"old"`` (the new foot's pre-impact rate is the old foot's th2dot,
+      literal) or ``"rigid"`` (th2dot- := th1dot-, the new foot moves with the wheel).
+    - ``ankle``: ``"compliant"`` (Eqs. 4, 14) or ``"locked"`` (ankle held at the designed
+      angle: a rigid arc foot of radius rd).
+    - ``contact``: ``"bilateral"`` (the paper: the ground may pull) or ``"unilateral"``
+      (a negative normal force ends the run with status ``lift_off``).
+    - ``kink_events``: where the ankle angle crosses 0 or pi the radius law changes piece and
+      J and M jump; ``True`` (default) locates the crossing, applies the kink map (the
+      impulsive projection onto the new piece's constraint, its kinetic loss recorded as
+      ``kink_loss``; ``docs/model.md``) and restarts the integrator. ``False`` integrates
+      across without it, as ode45 would: the contact then drifts and such a run ends with
+      ``constraint_error`` once the error leaves its tolerance.
+    - ``stabilisation``: constraint-drift stabilisation, ``"none"`` or ``"baumgarte"``.
+    - ``baumgarte_rate`` [1/s]: the Baumgarte rate beta (used only with ``"baumgarte"``).
+    """
+
+    slope: float = 0.18
+    m: float = 2.0
+    l: float = 0.25
+    r1: float = 0.05
+    r2: float = 0.001
+    rd: float = 0.045
+    k: float = 500.0
+    c: float = 5.0
+    legs: int = 8
+    g: float = 9.81
+    wheel_inertia: float = 0.0
+    foot_mass: float | None = None
+    foot_position: float = 1.0
+    foot_inertia: float = 0.0
+    impact_mass: Literal["pre", "post"] = "pre"
+    impact_velocity: Literal["old", "rigid"] = "old"
+    ankle: Literal["compliant", "locked"] = "compliant"
+    contact: Literal["bilateral", "unilateral"] = "bilateral"
+    kink_events: bool = True
+    stabilisation: Literal["none", "baumgarte"] = "none"
+    baumgarte_rate: float = 20.0
+
+    def __post_init__(self) -> None:
+        floats = ("slope", "m", "l", "r1", "r2", "rd", "k", "c", "g", "wheel_inertia",
+                  "foot_position", "foot_inertia", "baumgarte_rate")
+        for name in floats:
+            finite_real(name, getattr(self, name))
+        if self.foot_mass is not None:
+            finite_real("foot_mass", self.foot_mass, "a finite number or None (= m/8)")
+            expect(self.foot_mass >= 0, "foot_mass", "foot_mass >= 0", self.foot_mass)
+        expect(isinstance(self.legs, int) and not isinstance(self.legs, bool),
+                "legs", "an integer", short_repr(self.legs))
+        expect(self.legs >= 3, "legs", "legs >= 3", short_repr(self.legs))
+        expect(self.legs <= MAX_LEGS, "legs",
+                f"legs <= {MAX_LEGS} (each run costs O(legs); beyond that the wheel is a rim)",
+                short_repr(self.legs))
+        expect(self.m > 0, "m", "m > 0 [kg]", self.m)
+        expect(self.l > 0, "l", "l > 0 [m]", self.l)
+        expect(self.g > 0, "g", "g > 0 [m/s^2]", self.g)
+        expect(self.r2 > 0, "r2", "r2 > 0 [m]", self.r2)
+        expect(self.r2 < self.r1, "r2", f"r2 < r1 = {self.r1} [m]", self.r2)
+        expect(self.r2 < self.rd < self.r1, "rd",
+                f"r2 < rd < r1, strictly inside ({self.r2}, {self.r1}) [m]", self.rd)
+        expect(self.r1 < self.l, "r1", f"a foot smaller than the leg, r1 < l = {self.l} [m]",
+                self.r1)
+        expect(self.k >= 0, "k", "k >= 0 [N/m]", self.k)
+        expect(self.c >= 0, "c", "c >= 0 [N s/m]", self.c)
+        expect(-math.pi / 2 < self.slope < math.pi / 2, "slope",
+                "a slope inside (-pi/2, pi/2) [rad]", self.slope)
+        expect(self.wheel_inertia >= 0, "wheel_inertia", "wheel_inertia >= 0 [kg m^2]",
+                self.wheel_inertia)
+        expect(self.foot_inertia >= 0, "foot_inertia", "foot_inertia >= 0 [kg m^2]",
+                self.foot_inertia)
+        expect(0 <= self.foot_position <= 1, "foot_position", "a fraction in [0, 1]",
+                self.foot_position)
+        expect(self.baumgarte_rate > 0, "baumgarte_rate", "baumgarte_rate > 0 [1/s]",
+                self.baumgarte_rate)
+        for name, allowed in (("impact_mass", IMPACT_MASS), ("impact_velocity", IMPACT_VELOCITY),
+                              ("ankle", ANKLE), ("contact", CONTACT),
+                              ("stabilisation", STABILISATION)):
+            v = getattr(self, name)
+            expect(v in allowed, name, "one of " + "|".join(allowed), v)
+        expect(isinstance(self.kink_events, bool), "kink_events", "True or False",
+                self.kink_events)
+
+    # ---- derived quantities -------------------------------------------------------------
+    @property
+    def mf(self) -> float:
+        """Stance-foot mass [kg]: ``foot_mass`` or m/8 when unset."""
+        return self.m / 8.0 if self.foot_mass is None else float(self.foot_mass)
+
+    @property
+    def alpha(self) -> float:
+        """Inter-leg angle 2 pi / N [rad]."""
+        return 2.0 * math.pi / self.legs
+
+    @property
+    def b(self) -> float:
+        """Slope of the linear piece of Eq. 4, (r2 - r1)/pi < 0 [m/rad]."""
+        return (self.r2 - self.r1) / math.pi
+
+    @property
+    def th_d(self) -> float:
+        """Designed ankle angle (rd - r1)/b [rad] (0.3206 at Table I)."""
+        return (self.rd - self.r1) / self.b
+
+    def to_dict(self) -> dict[str, Any]:
+        """All values used, ``foot_mass`` resolved to its number."""
+        d = super().to_dict()
+        d["foot_mass"] = self.mf
+        return d

@@ -1,0 +1,387 @@
+"""Figures (matplotlib, imported lazily, non-interactive backend)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["plot_branch", "plot_bifurcation", "plot_sweep_maps", "failure_strip", "period_color",
+           "class_kind", "save"]
+
+_LABELS = {"slope": "slope $\\phi$ [rad]", "k": "$k$ [N/m]", "c": "$c$ [N s/m]",
+           "rd": "$r_d$ [m]", "m": "$m$ [kg]", "l": "$l$ [m]", "r1": "$r_1$ [m]",
+           "r2": "$r_2$ [m]", "g": "$g$ [m/s$^2$]", "wheel_inertia": "$I_w$ [kg m$^2$]"}
+_COORDS = {"th1": "$\\theta_1^+$ [rad]", "th1d": "$\\dot\\theta_1^+$ [rad/s]",
+           "th2d": "$\\dot\\theta_2^+$ [rad/s]", "thd": "$\\dot\\theta^+$ [rad/s]"}
+
+
+def label(name: str) -> str:
+    return _LABELS.get(name, name)
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def save(fig, path: str | Path, dpi: int = 200) -> None:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi, bbox_inches="tight")
+
+
+def _label_clusters(points, ax, dx: float = 0.09, dy: float = 0.06):
+    """Group bifurcation points whose labels would overlap: points closer than ``dx`` of the
+    axis width and ``dy`` of its height (single linkage). Returns lists of indices."""
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    u = [((x - x0) / (x1 - x0 or 1.0), (y - y0) / (y1 - y0 or 1.0)) for x, y, _ in points]
+    group = list(range(len(points)))
+
+    def root(i):
+        while group[i] != i:
+            i = group[i]
+        return i
+    for i in range(len(u)):
+        for j in range(i):
+            if abs(u[i][0] - u[j][0]) < dx and abs(u[i][1] - u[j][1]) < dy:
+                group[root(i)] = root(j)
+    out: dict[int, list[int]] = {}
+    for i in range(len(u)):
+        out.setdefault(root(i), []).append(i)
+    return list(out.values())
+
+
+def _cluster_text(pts) -> str:
+    names = {"period-doubling": "PD", "fold": "fold"}
+    if len(pts) == 1:
+        x, _, t = pts[0]
+        return f"{names.get(t, t)} {x:.4g}"
+    kinds = []
+    for t in dict.fromkeys(t for _, _, t in pts):
+        n = sum(tt == t for _, _, tt in pts)
+        kinds.append(f"{n} {names.get(t, t)}{'s' if n > 1 else ''}")
+    lo, hi = (f"{v:.4g}" for v in (min(x for x, _, _ in pts), max(x for x, _, _ in pts)))
+    return f"{', '.join(kinds)} " + (f"at {lo}" if lo == hi else f"{lo}-{hi}")
+
+
+def plot_branch(branch, path=None, coord: int = 1, coord_name: str = "th1d", ax=None):
+    """Continuation branches (a Branch or a list of them, drawn on one axis): section
+    coordinate ``coord`` against the parameter, stable solid, unstable dashed, folds
+    (open triangles) and period doublings (filled circles) marked; bifurcations whose
+    labels would overlap share one label (count and range)."""
+    plt = _plt()
+    own = ax is None
+    if own:
+        fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    roots = list(branch) if isinstance(branch, (list, tuple)) else [branch]
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    seen: set[str] = set()
+    bifs: list[tuple[float, float, str]] = []
+    param = roots[0].param
+    for bi, br in enumerate(b for root in roots for b in root.all_branches()):
+        if not br.points:
+            continue
+        x = np.array([p.value for p in br.points])
+        st = np.array([p.stable for p in br.points])
+        col = colors[(br.period.bit_length() - 1) % len(colors)]  # one colour per period
+        for j in range(br.period):  # every point of the orbit on the section
+            y = np.array([(p.orbit[j] if p.orbit is not None else p.state)[coord]
+                          for p in br.points])
+            start = 0
+            for i in range(1, len(st) + 1):  # runs of equal stability, sharing their ends
+                if i == len(st) or st[i] != st[start]:
+                    stable = bool(st[start])
+                    lab = f"period {br.period}, {'stable' if stable else 'unstable'}"
+                    ax.plot(x[start:i + 1], y[start:i + 1], "-" if stable else "--",
+                            color=col, lw=1.6, label=None if lab in seen else lab)
+                    seen.add(lab)
+                    start = i
+        for b in br.bifurcations:
+            ax.plot(b.value, b.state[coord], "o" if b.type == "period-doubling" else "^",
+                    color="k", ms=6, mfc="white" if b.type == "fold" else "k")
+            bifs.append((float(b.value), float(b.state[coord]), b.type))
+    ax.autoscale_view()
+    for members in _label_clusters(bifs, ax):
+        pts = [bifs[i] for i in members]
+        x, y, _ = max(pts)  # beside the rightmost member, clear of the cluster's markers
+        ax.annotate(_cluster_text(pts), (x, y), textcoords="offset points", xytext=(7, -3),
+                    fontsize=7, va="center")
+    ax.set_xlabel(label(param))
+    ax.set_ylabel(_COORDS.get(coord_name, coord_name))
+    ax.legend(fontsize=7, frameon=False)
+    ax.grid(alpha=0.3)
+    if own:
+        if path is not None:
+            save(fig, path)
+        return fig
+    return ax
+
+
+_BIF_FIELDS = {"th1dot_plus": "$\\dot\\theta_1^+$ [rad/s]", "step_period": "step period [s]",
+               "t1_minus_t2": "$t_1 - t_2$ [s]", "step_speed": "step speed [m/s]"}
+
+# Period classes in a qualitative palette that holds no red (red marks nothing here, and
+# failures are drawn apart from the data); periods beyond 8 reuse it with a darker edge.
+_PERIOD_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2",
+                  "#bcbd22", "#17becf")
+# walking gaits without a period: dark grey dots (settled), light grey crosses (not settled)
+_WALKING = {"aperiodic": ("0.3", "."), "not_converged": ("0.6", "+"),
+            "too_short": ("0.75", "1"), "no period": ("0.45", ".")}
+_FAIL_MARKERS = ("v", "s", "D", "^", "X", "P", "*", "h", "p", "<", ">", "d")
+_FAIL_COLOR = "#5a0000"
+
+
+def period_color(p: int) -> str:
+    """The colour of period-p (p >= 1) in every figure."""
+    return _PERIOD_COLORS[(int(p) - 1) % len(_PERIOD_COLORS)]
+
+
+def class_kind(cls: str) -> str:
+    """``period``, ``walking`` (aperiodic, not_converged, too_short: data without a period)
+    or ``failed`` (a failure status: no gait, nothing to plot as data)."""
+    if cls.startswith("period-"):
+        return "period"
+    return "walking" if cls in _WALKING else "failed"
+
+
+def _fail_marker(status: str) -> str:
+    """One marker shape per failure status, in the order of the Status enum."""
+    from rimless.hybrid.status import Status
+
+    names = [s.value for s in Status if s is not Status.OK]
+    i = names.index(status) if status in names else len(names)
+    return _FAIL_MARKERS[i % len(_FAIL_MARKERS)]
+
+
+def _class_order(classes) -> list[str]:
+    def key(c):
+        k = class_kind(c)
+        if k == "period":
+            return (0, int(c.split("-", 1)[1]), c)
+        return (1 if k == "walking" else 2, 0, c)
+    return sorted(set(classes), key=key)
+
+
+def failure_strip(ax, x, status, sweep=None, *, rows: list[str] | None = None) -> list[str]:
+    """Mark failed parameter values in ``ax``, an axis of its own beside the data: one row
+    per failure status (named on the y axis), one marker shape per status; backward sweeps
+    hollow. Returns the rows drawn."""
+    x = np.asarray(x, dtype=float)
+    status = np.asarray(status, dtype=object)
+    sweep = np.full(x.shape, "restart", dtype=object) if sweep is None else np.asarray(sweep)
+    rows = rows if rows is not None else _class_order(status)
+    for i, st in enumerate(rows):
+        for sw in ("restart", "forward", "backward"):
+            sel = (status == st) & (sweep == sw)
+            if sel.any():
+                ax.plot(x[sel], np.full(int(sel.sum()), i), _fail_marker(st), ls="",
+                        ms=4.5, color=_FAIL_COLOR,
+                        mfc="none" if sw == "backward" else _FAIL_COLOR)
+    ax.set_ylim(-0.7, max(len(rows), 1) - 0.3)
+    ax.set_yticks(range(len(rows)), [r.replace("_", " ") for r in rows], fontsize=7)
+    ax.tick_params(axis="y", length=0)
+    ax.grid(alpha=0.3, axis="x")
+    ax.set_facecolor("#f6f2f2")
+    return rows
+
+
+def plot_bifurcation(df, param: str, path=None, n_last: int | None = None,
+                     fields: tuple[str, ...] = ("th1dot_plus", "step_period"),
+                     figsize: tuple[float, float] | None = None, axes=None, strip=None,
+                     legend: bool = True):
+    """Brute-force diagram: the last ``n_last`` values of each of ``fields`` against the
+    parameter, one panel each. Periodic gaits in the colour of their period, walking gaits
+    without a period in greys (aperiodic dots, not converged crosses); failed values (a
+    status other than ok) have no data and are marked in a strip below the panels, one
+    row and marker per status, never on the data axes. Backward sweeps (carry mode) are
+    hollow circles, forward and restart sweeps filled dots. ``axes``/``strip``: draw into
+    these (one axis per field, and the strip axis) instead of a new figure. Returns
+    (figure, data axes)."""
+    plt = _plt()
+    cols = [c for c in df.columns if c.startswith("th1dot_plus_")]
+    n_last = len(cols) if n_last is None else n_last
+    failed = df[[class_kind(c) == "failed" for c in df["class"]]]
+    if axes is None:
+        nrow = len(fields) + (1 if len(failed) else 0)
+        n_fail = failed["class"].nunique()
+        heights = [3.0] * len(fields) + ([0.35 + 0.22 * n_fail] if len(failed) else [])
+        fig, ax_all = plt.subplots(nrow, 1, sharex=True, squeeze=False,
+                                   figsize=figsize or (6.4, sum(heights) + 0.3),
+                                   gridspec_kw={"height_ratios": heights})
+        axes = list(ax_all[:len(fields), 0])
+        strip = ax_all[len(fields), 0] if len(failed) else None
+    else:
+        fig = axes[0].figure
+        if len(failed) and strip is None:
+            raise ValueError("plot_bifurcation: failed values need a strip axis")
+    sweeps = df["sweep"].to_numpy() if "sweep" in df else np.full(len(df), "restart")
+    for ax, field in zip(axes, fields):
+        fcols = [f"{field}_{j}" for j in range(n_last)]
+        for cls in _class_order(df["class"]):
+            kind = class_kind(cls)
+            if kind == "failed":
+                continue
+            if kind == "period":
+                color, marker, ms = period_color(int(cls.split("-", 1)[1])), ".", 2.5
+            else:
+                (color, marker), ms = _WALKING[cls], 2.0
+            for sw in ("restart", "forward", "backward"):
+                sel = ((df["class"] == cls) & (sweeps == sw)).to_numpy()
+                if not sel.any():
+                    continue
+                grp = df[sel]
+                x = np.repeat(grp[param].to_numpy(), n_last)
+                y = grp[fcols].to_numpy().ravel()
+                back = sw == "backward"
+                ax.plot(x, y, "o" if back else marker, ls="", ms=3.5 if back else ms,
+                        color=color, mfc="none" if back else color, mew=0.6 if back else 1,
+                        label=cls.replace("_", " ") + (" (backward)" if back else
+                                                        " (forward)" if sw == "forward"
+                                                        else ""))
+        ax.set_ylabel(_BIF_FIELDS.get(field, field))
+        ax.grid(alpha=0.3)
+    if strip is not None and len(failed):
+        failure_strip(strip, failed[param], failed["class"],
+                      failed["sweep"] if "sweep" in failed else None)
+        strip.set_ylabel("failed", fontsize=8)
+    if legend:
+        h, lab = axes[0].get_legend_handles_labels()
+        if len(failed):
+            from matplotlib.lines import Line2D
+
+            for st in _class_order(failed["class"]):
+                h.append(Line2D([], [], ls="", marker=_fail_marker(st), ms=2.5,
+                                color=_FAIL_COLOR))
+                lab.append(st.replace("_", " ") + " (strip)")
+        axes[0].legend(h, lab, fontsize=7, frameon=False, markerscale=2, ncol=4)
+    (strip if strip is not None else axes[-1]).set_xlabel(label(param))
+    if path is not None:
+        save(fig, path)
+    return fig, axes
+
+
+def _grid_axis(values) -> tuple[np.ndarray, bool]:
+    """Cell centres for a heat-map axis: the values themselves when they are many and
+    evenly spaced, else the positions 0..n-1 (categorical, labelled with the values), so
+    that e.g. k = 300 and 800 are two equal cells, not two cells stretched over 50-1050."""
+    v = np.asarray(values, dtype=float)
+    if v.size >= 6:
+        d = np.diff(v)
+        if np.all(d > 0) and np.ptp(d) <= 1e-6 * np.max(np.abs(d)):
+            return v, False
+    return np.arange(v.size, dtype=float), True
+
+
+def _cell_widths(c: np.ndarray) -> np.ndarray:
+    """Widths of the cells centred on ``c`` (as pcolormesh's shading="nearest" draws them)."""
+    if c.size == 1:
+        return np.ones(1)
+    edges = np.concatenate(([c[0] - (c[1] - c[0]) / 2], (c[1:] + c[:-1]) / 2,
+                            [c[-1] + (c[-1] - c[-2]) / 2]))
+    return np.diff(edges)
+
+
+def sweep_classes(st, per, codes, gait=None) -> np.ndarray:
+    """Class names of a sweep's points: ``period-p``, the walking class without a period
+    (from ``gait`` where the store has it, else ``no period``), the failure status, or
+    ``not computed`` (status code < 0)."""
+    out = np.empty(st.shape, dtype=object)
+    for idx in np.ndindex(st.shape):
+        s = int(st[idx])
+        if s < 0 or s >= len(codes):
+            out[idx] = "not computed"
+        elif codes[s] != "ok":
+            out[idx] = codes[s]
+        elif per[idx] > 0:
+            out[idx] = f"period-{int(per[idx])}"
+        else:
+            g = None if gait is None else str(gait[idx])
+            out[idx] = g if g in _WALKING else "no period"
+    return out
+
+
+def plot_sweep_maps(ds, xdim: str, ydim: str, sel: dict | None = None, path=None):
+    """Two heat maps over (xdim, ydim): the gait class and the mean step speed (blank where
+    the walker failed). Period classes take the colours of ``period_color``, walking gaits
+    without a period greys, each failure status its own hatched colour; the legend names
+    every class present. A dimension with few or unevenly spaced values is drawn as
+    categories (equal cells labelled with the values). ``sel``: exact values of the other
+    dimensions (a value not on the grid raises ParameterError)."""
+    import json
+
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    plt = _plt()
+    sel = sel or {}
+    from rimless.sweeps.select import select_exact
+
+    sub = select_exact(ds, sel)
+    other = [d for d in sub["status"].dims if d not in (xdim, ydim)]
+    if other:
+        sub = sub.isel({d: 0 for d in other})
+    st = sub["status"].transpose(ydim, xdim).values
+    per = sub["period"].transpose(ydim, xdim).values
+    spd = sub["step_speed_mean"].transpose(ydim, xdim).values.astype(float)
+    gait = (sub["gait_class"].transpose(ydim, xdim).values if "gait_class" in sub else None)
+    if "done" in sub:
+        st = np.where(sub["done"].transpose(ydim, xdim).values.astype(bool), st, -1)
+    codes = json.loads(ds.attrs["status_codes"])
+    names = sweep_classes(st, per, codes, gait)
+    present = _class_order(n for n in np.unique(names) if n != "not computed")
+    if (names == "not computed").any():
+        present.append("not computed")
+    fail_colors = ["#d62728", "#7f0000", "#ff9896", "#c49c94", "#ad494a", "#e7969c",
+                   "#843c39", "#d6616b"]
+    colors, hatches = [], []
+    for n in present:
+        kind = "blank" if n == "not computed" else class_kind(n)
+        if kind == "period":
+            colors.append(period_color(int(n.split("-", 1)[1])))
+        elif n in _WALKING:
+            colors.append(_WALKING[n][0])
+        elif kind == "blank":
+            colors.append("white")
+        else:
+            colors.append(fail_colors[(len(hatches)) % len(fail_colors)])
+            hatches.append(n)
+    code = np.vectorize({n: i for i, n in enumerate(present)}.get, otypes=[float])(names)
+    xs, xcat = _grid_axis(sub[xdim].values)
+    ys, ycat = _grid_axis(sub[ydim].values)
+    spd[np.isin(names, hatches + ["not computed"])] = np.nan
+    fig, ax = plt.subplots(1, 2, figsize=(12.5, 4.8))
+    ax[0].pcolormesh(xs, ys, code, cmap=ListedColormap(colors), vmin=-0.5,
+                     vmax=len(colors) - 0.5, shading="nearest", edgecolors="white",
+                     linewidth=0.3 if max(code.shape) < 40 else 0)
+    from matplotlib.patches import Rectangle
+
+    wx, wy = _cell_widths(xs), _cell_widths(ys)
+    for i, j in zip(*np.nonzero(np.isin(names, hatches))):  # failures hatched too (grey print)
+        ax[0].add_patch(Rectangle((xs[j] - wx[j] / 2, ys[i] - wy[i] / 2), wx[j], wy[i],
+                                  fill=False, hatch="xxx", edgecolor="0.15", lw=0))
+    handles = [Patch(facecolor=c, edgecolor="0.3", hatch="xxx" if n in hatches else None,
+                     label=n.replace("_", " ")) for n, c in zip(present, colors)]
+    ax[0].legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0),
+                 frameon=False, title="gait class", title_fontsize=8)
+    ax[0].set_title("gait class", fontsize=10)
+    im2 = ax[1].pcolormesh(xs, ys, spd, cmap="magma", shading="nearest")
+    fig.colorbar(im2, ax=ax[1], label="mean step speed [m/s]")
+    ax[1].set_title("step speed (blank: fell or failed)", fontsize=10)
+    for a in ax:
+        a.set_xlabel(label(xdim))
+        a.set_ylabel(label(ydim))
+        if xcat:
+            a.set_xticks(xs, [f"{v:g}" for v in sub[xdim].values])
+        if ycat:
+            a.set_yticks(ys, [f"{v:g}" for v in sub[ydim].values])
+    if sel:
+        fig.suptitle(", ".join(f"{k} = {v:g}" for k, v in sel.items()), fontsize=10)
+    fig.tight_layout()
+    if path is not None:
+        save(fig, path)
+    return fig

@@ -1,1 +1,0 @@
-"""Simulation layer: hybrid integration of a model, results, period detection."""
