@@ -31,7 +31,8 @@ def _check(res, params):
     """Largest relative constraint error and stance-energy growth of an ok run, at the
     recorded pre-impact states (where a step's drift has accumulated) and the samples."""
     from rimless.models.compliant import _generated as gen
-    from rimless.models.compliant.model import CompliantWheel, radius
+    from rimless.models.compliant.kernels import radius
+    from rimless.models.compliant.oracle import CompliantWheel
 
     model = CompliantWheel(params)
     p = params
@@ -90,9 +91,10 @@ def run_case(case):
 
 def main():
     import rimless
-    from rimless.hybrid.fast import kernel
+    from rimless.hybrid.compiled import engine
+    from rimless.models import get
 
-    kernel()  # load the compiled kernel before the first case (its time is not the case's)
+    engine(get("compliant"))  # build the engine before the first case (not its time)
     sys.stdout.write("ready\n")
     sys.stdout.flush()
     for line in sys.stdin:

@@ -1,7 +1,8 @@
-"""The compiled kernel's on-disk cache: a complete source key, a private folder, no planted
+"""The compiled engines' on-disk cache: a complete source key, a private folder, no planted
 code ever loaded, no race between simultaneous starts, one line before compiling."""
 
 import ast
+import dataclasses
 import functools
 import importlib.util
 import inspect
@@ -22,10 +23,12 @@ from numba.core import event
 
 import rimless
 from rimless import Params
-from rimless.hybrid import _cache
+from rimless.hybrid import _cache, compiled
+from rimless.models.compliant.model import SPEC as COMPLIANT
 
 PACKAGE = Path(rimless.__file__).resolve().parent
 OTHER_UID = 65534  # "nobody"
+KEY = "0123456789abcdef"  # a cache key (source_key's form)
 
 
 def _module_file(name: str) -> Path:
@@ -50,82 +53,116 @@ def _imports(path: Path, package: str) -> dict[str, str]:
     return out
 
 
-def _missing_sources(kernel, sources) -> set[str]:
-    """Package modules the compiled code depends on that ``sources`` leaves out: every
-    package module the kernel imports (but ``_cache``, which holds no compiled code), the
-    module of every compiled function, and the module of every global one reads (a
-    function, a module, or a constant imported by name)."""
+def _globals_needed(f) -> set[str]:
+    """Modules a compiled function reads: an imported name, a module, a function's module."""
+    need = set()
+    imports = _imports(Path(inspect.getsourcefile(f)), sys.modules[f.__module__].__package__)
+    codes = [f.__code__]
+    while codes:
+        code = codes.pop()
+        codes += [c for c in code.co_consts if isinstance(c, types.CodeType)]
+        for name in code.co_names:
+            v = f.__globals__.get(name)
+            if name in imports:
+                need.add(imports[name])
+            elif isinstance(v, types.ModuleType):
+                need.add(v.__name__)
+            elif hasattr(v, "py_func") or isinstance(v, types.FunctionType):
+                need.add(getattr(v, "py_func", v).__module__)
+    return need
+
+
+def _missing_sources(module, sources) -> set[str]:
+    """Package modules the compiled engine ``module`` depends on that ``sources`` leaves
+    out, following every module it reaches: the package modules each imports (but
+    ``_cache``, which holds no compiled code), the module of each compiled function, and
+    the module of every global one reads. The generated module itself stands for the
+    template (``compiled.TEMPLATE``), which must be in ``sources``."""
     from numba.core.dispatcher import Dispatcher
 
-    need = {m for m in _imports(Path(kernel.__file__), kernel.__package__).values()
-            if m.startswith("rimless.") and m != "rimless.hybrid._cache"}
-    funcs = [v.py_func for v in vars(kernel).values() if isinstance(v, Dispatcher)]
-    assert len(funcs) > 20, "expected the kernel's compiled functions"
-    for f in funcs:
-        need.add(f.__module__)
-        imports = _imports(Path(inspect.getsourcefile(f)), sys.modules[f.__module__].__package__)
-        codes = [f.__code__]
-        while codes:
-            code = codes.pop()
-            codes += [c for c in code.co_consts if isinstance(c, types.CodeType)]
-            for name in code.co_names:
-                v = f.__globals__.get(name)
-                if name in imports:
-                    need.add(imports[name])
-                elif isinstance(v, types.ModuleType):
-                    need.add(v.__name__)
-                elif hasattr(v, "py_func") or isinstance(v, types.FunctionType):
-                    need.add(getattr(v, "py_func", v).__module__)
     have = {Path(p).resolve() for p in sources}
-    return {str(_module_file(m).relative_to(PACKAGE)) for m in need
-            if m.startswith("rimless.") and _module_file(m) not in have}
+    missing = set() if compiled.TEMPLATE in have else {"hybrid/_loop.py"}
+    seen, todo = set(), [module]
+    n_funcs = 0
+    while todo:
+        mod = todo.pop()
+        if mod.__name__ in seen:
+            continue
+        seen.add(mod.__name__)
+        need = {m for m in _imports(Path(mod.__file__), mod.__package__ or "").values()
+                if m.startswith("rimless.") and m != "rimless.hybrid._cache"}
+        funcs = [v.py_func for v in vars(mod).values() if isinstance(v, Dispatcher)]
+        n_funcs += len(funcs)
+        for f in funcs:
+            need.add(f.__module__)
+            need |= _globals_needed(f)
+        for m in need:
+            if m == module.__name__ or not m.startswith("rimless."):
+                continue
+            if _module_file(m) not in have:
+                missing.add(str(_module_file(m).relative_to(PACKAGE)))
+            todo.append(importlib.import_module(m))
+    assert n_funcs > 40, "expected the engine's and the kernels' compiled functions"
+    return missing
+
+
+def _engine():
+    return compiled.engine(COMPLIANT)
+
+
+def _sources(spec=COMPLIANT):
+    return compiled.engine_sources(spec, Path(spec.kernel_module().__file__).resolve())
 
 
 def test_source_list_is_complete():
-    from rimless.hybrid import _kernel
-
-    assert _missing_sources(_kernel, _cache.SOURCES) == set()
-    # the check finds a left-out source: a module only called into, and the kernel itself
-    for left_out in ("models/compliant/model.py", "models/compliant/_generated.py", "hybrid/_kernel.py"):
-        fewer = [p for p in _cache.SOURCES if not str(p).endswith(left_out)]
-        assert _missing_sources(_kernel, fewer) == {left_out}
+    """The generated engine's key covers every source its compiled code comes from, and the
+    check finds each one left out: the generated terms (a module only called into), the
+    decorator's options, the template."""
+    eng = _engine()
+    assert _missing_sources(eng, _sources()) == set()
+    assert _missing_sources(eng, _sources(dataclasses.replace(COMPLIANT, sources=()))) == {
+        "models/compliant/_generated.py"}
+    for left_out in ("hybrid/jit.py", "hybrid/_loop.py"):
+        fewer = [p for p in _sources() if not str(p).endswith(left_out)]
+        assert _missing_sources(eng, fewer) == {left_out}
 
 
 def test_key_changes_with_every_source(tmp_path):
     """A change in any source (the generated terms included, which numba's own cache would
-    not notice) gives another cache folder."""
-    from rimless.hybrid import _kernel
-
+    not notice) or in the spec's tables gives another cache folder."""
+    eng = _engine()
     copies = []
-    for src in _cache.SOURCES:
-        dst = tmp_path / src.name
+    for i, src in enumerate(_sources()):
+        dst = tmp_path / f"{i}_{src.name}"
         dst.write_bytes(src.read_bytes())
         copies.append(dst)
-    key = _cache.source_key(tuple(copies))
-    assert key == _cache.source_key() == _kernel.CACHE_DIR.name  # same bytes, same key
+    head = compiled.header(COMPLIANT)
+    key = _cache.source_key(tuple(copies), head)
+    assert key == Path(eng.__file__).parent.name  # same bytes, same key
     for c in copies:
         original = c.read_bytes()
         c.write_bytes(original + b"\n# changed\n")
-        assert _cache.source_key(tuple(copies)) != key
+        assert _cache.source_key(tuple(copies), head) != key
         c.write_bytes(original)
-    assert _cache.source_key(tuple(copies)) == key
+    other = compiled.header(dataclasses.replace(COMPLIANT, section=(2, 6)))
+    assert _cache.source_key(tuple(copies), other) != key
+    assert _cache.source_key(tuple(copies), head) == key
 
 
 def test_cache_is_written_under_the_keyed_folder():
-    from rimless.hybrid import _kernel
-
     rimless.simulate(Params(), 1.0, engine="fast")
-    assert _kernel.CACHE_DIR is not None and _kernel.CACHE_DIR.parent == _cache.cache_root()
-    assert list(_kernel.CACHE_DIR.rglob("*.nbi")), "numba wrote no index in the keyed folder"
+    folder = Path(_engine().__file__).parent
+    assert folder.parent == _cache.cache_root()
+    assert list(folder.rglob("*.nbi")), "numba wrote no index in the keyed folder"
 
 
 def test_a_new_cache_folder_is_private(tmp_path, capfd):
     root = tmp_path / "a" / "cache"
-    d = _cache.cache_dir(root)
-    assert d == root / _cache.source_key()
+    d = _cache.cache_dir(KEY, root)
+    assert d == root / KEY
     for p in (root, d):
         assert stat.S_IMODE(p.stat().st_mode) == 0o700
-    assert _cache.cache_dir(root) == d  # and it is accepted again
+    assert _cache.cache_dir(KEY, root) == d  # and it is accepted again
     assert capfd.readouterr().err == ""
 
 
@@ -142,7 +179,7 @@ def _foreign(root):
 
 
 def _foreign_key_dir(root):
-    os.chown(root / _cache.source_key(), OTHER_UID, -1)
+    os.chown(root / KEY, OTHER_UID, -1)
 
 
 def _open_parent(root):
@@ -151,7 +188,7 @@ def _open_parent(root):
 
 def _open_file_below(root):
     root.chmod(0o755)  # others may enter: what is below must be closed to them
-    f = root / _cache.source_key() / "sub" / "x.nbi"
+    f = root / KEY / "sub" / "x.nbi"
     f.parent.mkdir(mode=0o755)
     f.write_bytes(b"")
     f.chmod(0o666)
@@ -173,10 +210,10 @@ def test_unsafe_folders_are_refused_without_fallback(spoil, tmp_path, capfd, mon
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path / "tmp"))
     (tmp_path / "tmp").mkdir()
     root = tmp_path / "p" / "cache"
-    assert _cache.cache_dir(root) is not None
+    assert _cache.cache_dir(KEY, root) is not None
     capfd.readouterr()
     spoil(root)
-    assert _cache.cache_dir(root) is None
+    assert _cache.cache_dir(KEY, root) is None
     err = capfd.readouterr().err
     assert err.startswith("rimless: not caching the compiled fast engine: ") and \
         err.count("\n") == 1, err
@@ -189,7 +226,7 @@ MODULE = "import numba\n\n\n@numba.njit(cache=CACHE)\ndef plus_one(x):\n    retu
 def _load(path: Path, root: Path, name: str):
     """Import the module at ``path`` as ``name`` with its dispatchers made under
     ``numba_cache(root)``; returns (module, cache folder or None)."""
-    with _cache.numba_cache(root) as d:
+    with _cache.numba_cache(KEY, root) as d:
         spec = importlib.util.spec_from_file_location(name, path)
         mod = importlib.util.module_from_spec(spec)
         mod.CACHE = d is not None
@@ -237,7 +274,7 @@ def test_a_planted_pickle_is_never_loaded(spoil, tmp_path, capfd):
 
 def _start(root, barrier, results):
     barrier.wait()
-    d = _cache.cache_dir(root)
+    d = _cache.cache_dir(KEY, root)
     results.put(str(d))
 
 
@@ -255,7 +292,7 @@ def test_simultaneous_starts_all_get_the_cache(tmp_path, capfd):
     for p in procs:
         p.join(timeout=60)
         assert p.exitcode == 0
-    assert got == [str(root / _cache.source_key())] * n
+    assert got == [str(root / KEY)] * n
     assert "not caching" not in capfd.readouterr().err
 
 

@@ -8,7 +8,6 @@ import pytest
 import rimless
 from rimless import Params, PeriodOptions, SolverOptions, Status
 from rimless.models.compliant.model import initial_state
-from rimless.hybrid import _kernel
 from rimless.hybrid.batch import grid_points, simulate_batch
 
 CASES = [dict(slope=0.18), dict(slope=0.13), dict(slope=0.13, k=800.0),
@@ -182,10 +181,12 @@ def test_changed_callee_source_recompiles(tmp_path):
     src = Path(rimless.__file__).parent
     pkg = tmp_path / "site" / "rimless"
     shutil.copytree(src, pkg, ignore=shutil.ignore_patterns("__pycache__"))
-    code = ("import rimless; from rimless.hybrid import _kernel as k; "
+    code = ("import pathlib, rimless; from rimless.hybrid.compiled import engine; "
+            "from rimless.models import get; "
             "f = rimless.simulate(rimless.Params(), 1.0, engine='fast'); "
             "s = rimless.simulate(rimless.Params(), 1.0, engine='scipy'); "
-            "print(k.CACHE_DIR.name, repr(float(f.steps.t[-1])), repr(float(s.steps.t[-1])))")
+            "key = pathlib.Path(engine(get('compliant')).__file__).parent.name; "
+            "print(key, repr(float(f.steps.t[-1])), repr(float(s.steps.t[-1])))")
     env = {"PYTHONPATH": str(tmp_path / "site"), "RIMLESS_CACHE_DIR": str(tmp_path / "cache"),
            "PATH": "/usr/bin:/bin", "HOME": str(tmp_path)}
 
@@ -195,7 +196,7 @@ def test_changed_callee_source_recompiles(tmp_path):
         return out[0], float(out[1]), float(out[2])
 
     key1, fast1, ref1 = run()
-    gen = pkg / "model" / "_generated.py"
+    gen = pkg / "models" / "compliant" / "_generated.py"
     text = gen.read_text()
     assert text.count("    M[0, 0] = t0\n") >= 1  # the first one is in stance_terms
     gen.write_text(text.replace("    M[0, 0] = t0\n", "    M[0, 0] = 1.5*t0\n", 1))

@@ -7,7 +7,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rimless import Params
-from rimless.models.compliant.model import CompliantWheel, radius
+from rimless.models.compliant.kernels import radius
+from rimless.models.compliant.oracle import CompliantWheel
 
 
 @st.composite

@@ -9,7 +9,9 @@ from hypothesis import strategies as st
 
 from rimless import Params
 from rimless.models.compliant import _generated as gen
-from rimless.models.compliant.model import CompliantWheel, initial_state, radius
+from rimless.models.compliant.kernels import radius
+from rimless.models.compliant.model import initial_state
+from rimless.models.compliant.oracle import CompliantWheel
 
 
 def _terms(model, y):
@@ -95,9 +97,9 @@ def test_initial_state_is_double_support():
     y = initial_state(p, 5.0)
     assert y[2] == pytest.approx(-0.2135, abs=5e-5)
     model = CompliantWheel(p)
-    from rimless.models.compliant.model import foot_height
-    assert foot_height(y[1], y[2], p) == pytest.approx(0.0, abs=1e-15)
-    assert foot_height(y[1], y[2] + p.alpha, p) == pytest.approx(0.0, abs=1e-15)
+    from rimless.models.compliant.kernels import foot_height
+    assert foot_height(y[1], y[2], p.l, p.rd, p.th_d) == pytest.approx(0.0, abs=1e-15)
+    assert foot_height(y[1], y[2] + p.alpha, p.l, p.rd, p.th_d) == pytest.approx(0.0, abs=1e-15)
     assert model.guard(0.0, y) > 0.05
     _, _, J, _, r, _ = _terms(model, y)
     assert r == pytest.approx(p.rd)

@@ -9,15 +9,13 @@ below their step); the rigid rimless wheel's map runs on the generic reference s
 from __future__ import annotations
 
 import dataclasses
-import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from rimless.models.compliant import _generated as gen
-from rimless.models.compliant.model import param_vector
+from rimless.models.compliant.model import SPEC as COMPLIANT, state_from_section
 from rimless.models.rigid.model import RigidParams, RigidRimlessWheel
 from rimless.hybrid.params import ParameterError
 from rimless.models.compliant.params import Params
@@ -95,13 +93,8 @@ class CompliantStepMap(StepMap):
     coords = ("th1", "th1d", "th2d")
 
     def __init__(self, params: Params | None = None, solver: SolverOptions = ANALYSIS_SOLVER):
-        from rimless.hybrid.fast import kernel, pack_params
-
         self.params = Params() if params is None else params
         self.solver = solver
-        self._k = kernel()
-        self._P = pack_params(self.params)
-        self._pvec = param_vector(self.params)
 
     def with_params(self, params: Params) -> "CompliantStepMap":
         return CompliantStepMap(params, self.solver)
@@ -109,33 +102,25 @@ class CompliantStepMap(StepMap):
     def full_state(self, s: np.ndarray) -> np.ndarray:
         """Post-impact state from the section: the new foot at rd on the ground
         (th2 = th1 - pi/2 - th_d) and (xd, zd) from J qd = 0; x = 0 (cyclic)."""
-        p = self.params
-        th1, w1, w2 = float(s[0]), float(s[1]), float(s[2])
-        th2 = th1 - math.pi / 2 - p.th_d
-        z = p.l * math.cos(th1) + p.rd * math.sin(th1 - p.th_d) + p.rd
-        J = np.zeros((2, 4))
-        gen.contact_jacobian([0.0, z, th1, th2], p.rd, p.b, self._pvec, J)
-        xd = -(J[0, 2] * w1 + J[0, 3] * w2)
-        zd = -(J[1, 2] * w1 + J[1, 3] * w2)
-        return np.array([0.0, z, th1, th2, xd, zd, w1, w2])
+        return state_from_section(self.params, s)
 
     def iterate(self, s: np.ndarray, n: int = 1) -> MapResult:
-        from rimless.hybrid.fast import _STATUS, pack_solver, reason_for
+        from rimless.hybrid.compiled import status_of
+        from rimless.hybrid.fast import pack_solver, reason_for, records_from, run_engine
 
-        k = self._k
         bound = n * self.solver.max_step_time
         # the map's solver (tolerances, checks, budgets) with a step budget of n; the
         # transient equals t_end so the run is never extended
         S = pack_solver(dataclasses.replace(self.solver, max_steps=n),
                         PeriodOptions(transient=bound), bound, None)
         y0 = self.full_state(s)
-        st, end, fe, tf, m, rec, *_ , fail_t = k.run(self._P, S, y0)
-        status = _STATUS[st]
-        states = rec[:, [k.R_YP + 2, k.R_YP + 6, k.R_YP + 7]]
+        st, end, fe, tf, m, grec, rec, *_, fail_t, _ = run_engine(COMPLIANT, self.params, y0, S)
+        status = status_of(st)
+        steps = records_from(COMPLIANT, grec, rec)
         if status is Status.OK and m < n:
             status = Status.NO_IMPACT
-        reason = reason_for(status, end, fe, tf, fail_t, bound, self.solver)
-        return MapResult(states, status, reason, rec[:, k.R_PERIOD].copy(), rec)
+        reason = reason_for(COMPLIANT, status, end, fe, tf, fail_t, bound, self.solver)
+        return MapResult(steps.section, status, reason, steps.step_period, steps)
 
     def brute_force(self, t_end: float = 30.0, solver: SolverOptions | None = None,
                     options: PeriodOptions | None = None):

@@ -1,9 +1,10 @@
-"""On-disk cache of the compiled kernel: a private per-user folder keyed by its sources.
+"""On-disk cache of the compiled engines: a private per-user folder keyed by their sources.
 
 numba keys a cached function on its own file only, so a change in a function it calls from
-another module would go unnoticed. The kernel's functions are therefore cached under a folder
-named by a hash of every source they depend on (``SOURCES``, numba's and numpy's versions):
-any change of any of them compiles afresh.
+another module would go unnoticed. A model's compiled engine (``rimless.hybrid.compiled``)
+is therefore generated into, and cached under, a folder named by a hash of every source it
+depends on (the engine template, the model's kernels and the modules they compile, numba's
+and numpy's versions): any change of any of them compiles afresh.
 
 numba's cache files are pickles, and loading a pickle runs code. The folder is used only when
 nobody else can write into it: it and every folder inside it belong to this user and are not
@@ -24,26 +25,23 @@ import time
 from contextlib import contextmanager
 from importlib.metadata import version
 from pathlib import Path
-from typing import Iterator
+from typing import Iterator, Sequence
 
-__all__ = ["SOURCES", "source_key", "cache_root", "cache_dir", "numba_cache"]
+__all__ = ["source_key", "cache_root", "cache_dir", "numba_cache", "watch_compiles"]
 
-_HERE = Path(__file__).resolve().parent
-# Every source the compiled code depends on: the kernel and the modules whose functions it
-# compiles (tests/test_cache.py checks the list against what _kernel uses).
-SOURCES = (_HERE / "_kernel.py", _HERE.parent / "models" / "compliant" / "_generated.py",
-           _HERE.parent / "models" / "compliant" / "model.py")
 _TIMING = "compile-seconds"  # in the cache root: how long the last cold compilation took
 # Until this machine has measured its own: a cold `rimless simulate` compiled in 48.5 s
 # (32 s of CPU) on a shared 2-core machine.
 _DEFAULT_SECONDS = 50
 
 
-def source_key(sources: tuple[Path, ...] = SOURCES) -> str:
-    """Hash of every source the compiled kernel depends on (16 hex digits)."""
+def source_key(sources: Sequence[Path], text: str = "") -> str:
+    """Hash of every source the compiled code depends on, of ``text`` (a generated part)
+    and of numba's and numpy's versions (16 hex digits)."""
     h = hashlib.sha256()
     for p in sources:
-        h.update(p.read_bytes())
+        h.update(Path(p).read_bytes())
+    h.update(text.encode())
     h.update(version("numba").encode())
     h.update(version("numpy").encode())
     return h.hexdigest()[:16]
@@ -98,11 +96,11 @@ def _unsafe(root: Path, key_dir: Path) -> str | None:
     return None
 
 
-def cache_dir(root: Path | None = None) -> Path | None:
-    """The cache folder for the current sources, created (mode 0700) if missing; None, after
-    one line on stderr, when it is unsafe or cannot be written (no caching then)."""
+def cache_dir(key: str, root: Path | None = None) -> Path | None:
+    """The cache folder ``root / key`` (``source_key``), created (mode 0700) if missing;
+    None, after one line on stderr, when it is unsafe or cannot be written (no caching)."""
     root = cache_root() if root is None else Path(root).absolute()
-    key_dir = root / source_key()
+    key_dir = root / key
     try:
         root.parent.mkdir(parents=True, exist_ok=True)
         for d in (root, key_dir):
@@ -131,10 +129,11 @@ def _estimate(root: Path) -> int:
 
 
 class _Notice:
-    """Says once per process, before the kernel's first compilation, how long it takes, and
-    records how long it took (the next estimate). A warm cache compiles nothing: no line."""
+    """Says once per process, before an engine's first compilation, how long it takes, and
+    records how long it took (the next estimate). A warm cache compiles nothing: no line.
+    ``sources``: the files whose functions' compilation counts (the generated engines)."""
 
-    def __init__(self, root: Path, cached: bool, sources: tuple[Path, ...] = SOURCES):
+    def __init__(self, root: Path, cached: bool, sources: Sequence[Path] = ()):
         self.root, self.cached = root, cached
         self.files = {os.path.realpath(p) for p in sources}
         self.depth, self.shown, self.total, self.t0 = 0, False, 0.0, 0.0
@@ -181,21 +180,29 @@ def _listener(notice: _Notice):
     return Listener()
 
 
-_notice_installed = False
+_notice: _Notice | None = None
+
+
+def watch_compiles(path: Path, cached: bool) -> None:
+    """Announce the compilation of the functions of the generated engine ``path`` (one line
+    per process, before the first; ``cached``: whether the result is kept on disk)."""
+    global _notice
+    from numba.core import event
+
+    if _notice is None:
+        _notice = _Notice(cache_root(), cached)
+        event.register("numba:compile", _listener(_notice))
+    _notice.files.add(os.path.realpath(path))
+    _notice.cached = _notice.cached and cached
 
 
 @contextmanager
-def numba_cache(root: Path | None = None) -> Iterator[Path | None]:
-    """While the kernel's dispatchers are created: numba's cache folder is the keyed folder
+def numba_cache(key: str, root: Path | None = None) -> Iterator[Path | None]:
+    """While an engine's dispatchers are created: numba's cache folder is the keyed folder
     (yielded; None when caching is skipped, then compile with ``cache=False``)."""
-    global _notice_installed
     import numba
-    from numba.core import event
 
-    d = cache_dir(root)
-    if root is None and not _notice_installed:  # the kernel's own cache
-        event.register("numba:compile", _listener(_Notice(cache_root(), d is not None)))
-        _notice_installed = True
+    d = cache_dir(key, root)
     previous = numba.config.CACHE_DIR
     if d is not None:
         numba.config.CACHE_DIR = str(d)  # read by each dispatcher as it is created

@@ -1,127 +1,124 @@
-"""The fast engine: pack the inputs, call the compiled kernel, build the same result."""
+"""The fast engine: pack the inputs, call the model's compiled engine, build the result."""
 
 from __future__ import annotations
 
-import math
 import time
+from typing import Any
 
 import numpy as np
 
-from rimless.models.compliant.model import FAILURE_TEXT, param_vector
-from rimless.models.compliant.params import Params
-from rimless.hybrid.status import Status
-from rimless.hybrid.options import PeriodOptions, SolverOptions
 from rimless.hybrid import reasons
+from rimless.hybrid.compiled import engine, status_of
+from rimless.hybrid.options import PeriodOptions, SolverOptions
 from rimless.hybrid.period import classify_gait
-from rimless.hybrid.result import SimResult, StepRecords, Trajectory
+from rimless.hybrid.result import GENERIC_RECORDS, SimResult, StepRecords, Trajectory
+from rimless.hybrid.spec import ModelSpec
+from rimless.hybrid.status import Status
 
-__all__ = ["run_fast", "pack_params", "pack_solver", "kernel"]
+__all__ = ["run_fast", "run_engine", "pack_solver", "reason_for", "records_from", "NS"]
 
-_STATUS = tuple(Status)  # the kernel's status codes are the enum's order
-
-
-def kernel():
-    """The compiled kernel module (imported, and compiled or loaded from cache, lazily)."""
-    from rimless.hybrid import _kernel
-    return _kernel
-
-
-def pack_params(p: Params) -> np.ndarray:
-    """Runtime parameter vector of the kernel (layout ``_kernel.P_*``)."""
-    k = kernel()
-    P = np.zeros(k.NP)
-    P[:8] = param_vector(p)
-    P[k.P_R1], P[k.P_R2], P[k.P_RD], P[k.P_K], P[k.P_C] = p.r1, p.r2, p.rd, p.k, p.c
-    P[k.P_ALPHA], P[k.P_B], P[k.P_THD], P[k.P_LEGS] = p.alpha, p.b, p.th_d, p.legs
-    P[k.P_LOCKED] = p.ankle == "locked"
-    P[k.P_POST] = p.impact_mass == "post"
-    P[k.P_RIGID] = p.impact_velocity == "rigid"
-    P[k.P_UNILATERAL] = p.contact == "unilateral"
-    P[k.P_KINKS] = p.kink_events
-    P[k.P_BAUMGARTE] = p.stabilisation == "baumgarte"
-    P[k.P_BETA] = p.baumgarte_rate
-    P[k.P_CA], P[k.P_SA] = math.cos(p.alpha), math.sin(p.alpha)
-    return P
+# Layout of the solver vector S (the engine template's S_* constants, in this order).
+_S_FIELDS = ("rtol", "atol", "max_step", "max_step_time", "max_steps", "t_end", "transient",
+             "steps_needed", "max_extension", "dense_dt", "max_substeps", "constraint_tol",
+             "energy_tol")
+NS = len(_S_FIELDS)
+# The engine's end codes (the template's END_*).
+END_T_END, END_BUDGET, END_EXTENDED, END_FAILED_START_NONFINITE, END_NONFINITE_RHS, \
+    END_CHECK = range(6)
 
 
 def pack_solver(solver: SolverOptions, period: PeriodOptions, t_end: float,
                 dense_dt: float | None) -> np.ndarray:
-    k = kernel()
-    S = np.zeros(k.NS)
-    S[k.S_RTOL], S[k.S_ATOL], S[k.S_MAX_STEP] = solver.rtol, solver.atol, solver.max_step
-    S[k.S_MAX_STEP_TIME], S[k.S_MAX_STEPS] = solver.max_step_time, solver.max_steps
-    S[k.S_T_END], S[k.S_TRANSIENT] = t_end, period.transient
-    S[k.S_STEPS_NEEDED], S[k.S_MAX_EXTENSION] = period.steps_needed, period.max_extension
-    S[k.S_DENSE_DT] = 0.0 if dense_dt is None else dense_dt
-    S[k.S_MAX_SUBSTEPS] = solver.max_substeps
-    S[k.S_CONSTRAINT_TOL], S[k.S_ENERGY_TOL] = solver.constraint_tol, solver.energy_tol
-    return S
+    """The engine's solver vector S (layout ``_S_FIELDS``)."""
+    v = dict(rtol=solver.rtol, atol=solver.atol, max_step=solver.max_step,
+             max_step_time=solver.max_step_time, max_steps=solver.max_steps, t_end=t_end,
+             transient=period.transient, steps_needed=period.steps_needed,
+             max_extension=period.max_extension, dense_dt=0.0 if dense_dt is None else dense_dt,
+             max_substeps=solver.max_substeps, constraint_tol=solver.constraint_tol,
+             energy_tol=solver.energy_tol)
+    return np.array([v[f] for f in _S_FIELDS], dtype=np.float64)
 
 
-def reason_for(status: Status, end: int, fail_event: int, t_final: float, fail_t: float,
-               t_end: float, solver: SolverOptions, guard0: float | None = None) -> str:
-    """The reference path's reason texts (``reasons``), from the kernel's codes."""
-    k = kernel()
+def reason_for(spec: ModelSpec, status: Status, end: int, fail_event: int, t_final: float,
+               fail_t: float, t_end: float, solver: SolverOptions,
+               start_value: float | None = None) -> str:
+    """The reason text of a run's end from the engine's codes (``reasons``, the model's
+    event reasons and check texts), worded as the reference path words it."""
     if status is Status.OK:
-        if end == k.END_BUDGET:
+        if end == END_BUDGET:
             return reasons.budget(solver.max_steps, t_final)
-        if end == k.END_EXTENDED:
+        if end == END_EXTENDED:
             return reasons.extended(t_final)
         return reasons.walked(t_end)
     if status is Status.NON_FINITE:
-        if end == k.END_FAILED_START_NONFINITE:
+        if end == END_FAILED_START_NONFINITE:
             return reasons.non_finite_start()
-        if end == k.END_NONFINITE_RHS:
+        if end == END_NONFINITE_RHS:
             return reasons.non_finite_rhs(fail_t)
         return reasons.non_finite(fail_t)
     if status is Status.CONSTRAINT_ERROR:
-        check = end - k.END_CHECK
-        return reasons.constraint_error(
-            check, solver.energy_tol if check == 2 else solver.constraint_tol, fail_t)
+        check = end - END_CHECK
+        tol = spec.check_tol(check, solver.constraint_tol, solver.energy_tol)
+        return reasons.check_failed(spec.checks[check], tol, fail_t)
     if status is Status.STALLED:
         return reasons.stalled(solver.max_substeps, fail_t)
     if status is Status.BAD_START:
-        if fail_t == 0.0 and guard0 is not None:
-            return reasons.bad_start(guard0)
+        if fail_t == 0.0 and start_value is not None:
+            return reasons.bad_start(start_value)
         return reasons.bad_after_impact(fail_t)
     if status is Status.NO_IMPACT:
         return reasons.no_impact(solver.max_step_time, fail_t)
     if status is Status.SOLVER_FAILED:
         return f"required step size below the spacing of numbers at t = {fail_t:.6g} s"
-    return reasons.failure(FAILURE_TEXT[status], fail_t)
+    if 0 <= fail_event < len(spec.events):
+        return reasons.failure(spec.events[fail_event].reason, fail_t)
+    return reasons.failure(status.value, fail_t)
 
 
-def records_from(rec: np.ndarray) -> StepRecords:
-    k = kernel()
-    data = {name: rec[:, col].copy() for name, col in k.RECORD_COLUMNS.items()}
-    for name in ("off_linear", "t2_boundary"):
-        data[name] = data[name].astype(bool)
-    data["y_minus"] = rec[:, k.R_YM:k.R_YM + 8].copy()
-    data["y_plus"] = rec[:, k.R_YP:k.R_YP + 8].copy()
-    data["section"] = data["y_plus"][:, [2, 6, 7]]
+def records_from(spec: ModelSpec, grec: np.ndarray, rec: np.ndarray) -> StepRecords:
+    """StepRecords from the engine's generic table (t, t_start, step_period, step_length,
+    step_speed, y_minus, y_plus) and the model's (``spec.records``)."""
+    n_state = len(spec.state_names)
+    data: dict[str, Any] = {name: grec[:, c].copy() for c, name in enumerate(GENERIC_RECORDS)}
+    for c, name in enumerate(spec.records):
+        data[name] = rec[:, c].astype(bool) if name in spec.bool_records else rec[:, c].copy()
+    g = len(GENERIC_RECORDS)
+    data["y_minus"] = grec[:, g:g + n_state].copy()
+    data["y_plus"] = grec[:, g + n_state:g + 2 * n_state].copy()
+    data["section"] = data["y_plus"][:, list(spec.section)]
     return StepRecords(data)
 
 
-def run_fast(params: Params, y0: np.ndarray, t_end: float, solver: SolverOptions,
-             period: PeriodOptions, dense_dt: float | None) -> SimResult:
-    """One simulation on the compiled engine; same result object as the reference path."""
-    k = kernel()
+def run_engine(spec: ModelSpec, params: Any, y0: np.ndarray, S: np.ndarray, mode0: int = 0):
+    """The compiled engine's ``run`` for params of the model: (status, end, fail_event,
+    t_final, n, generic records, model records, n_samples, sample_t, sample_y, sample_k,
+    fail_t, mode)."""
+    return engine(spec).run(params.vector(), S, np.ascontiguousarray(y0, dtype=float),
+                            mode0)
+
+
+def run_fast(spec: ModelSpec, params: Any, y0: np.ndarray, t_end: float,
+             solver: SolverOptions, period: PeriodOptions, dense: float | None,
+             mode0: int = 0) -> SimResult:
+    """One simulation on the compiled engine; the same result object as the reference."""
     wall0 = time.perf_counter()
-    P = pack_params(params)
-    S = pack_solver(solver, period, t_end, dense_dt)
+    eng = engine(spec)
+    p = params.vector()
+    S = pack_solver(solver, period, t_end, dense)
     y0 = np.ascontiguousarray(y0, dtype=float)
-    st, end, fe, t_final, n, rec, ns, s_t, s_y, s_k, fail_t = k.run(P, S, y0)
-    status = _STATUS[st]
-    guard0 = (k.event_value(k.EV_GUARD, y0, P, np.zeros(4)) if status is Status.BAD_START
-              else None)
-    steps = records_from(rec)
+    st, end, fe, t_final, n, grec, rec, ns, s_t, s_y, s_k, fail_t, _ = eng.run(p, S, y0, mode0)
+    status = status_of(st)
+    start_value = (float(eng.first_start_value(mode0, y0, p)) if status is Status.BAD_START
+                   else None)
+    steps = records_from(spec, grec, rec)
     gait = classify_gait(steps.t, steps.section, period) if status is Status.OK else None
-    p, p_reason = (gait.period, gait.reason) if gait else (None, f"no period: {status.value}")
+    per, p_reason = (gait.period, gait.reason) if gait else (None, f"no period: {status.value}")
     traj = None
-    if dense_dt is not None and ns:
+    if dense is not None and ns:
         traj = Trajectory(s_t.copy(), s_y.copy(), s_k.astype(np.int64))
     return SimResult(status=status,
-                     reason=reason_for(status, end, fe, t_final, fail_t, t_end, solver, guard0),
-                     period=p, period_reason=p_reason, params=params, steps=steps,
+                     reason=reason_for(spec, status, end, fe, t_final, fail_t, t_end, solver,
+                                       start_value),
+                     period=per, period_reason=p_reason, params=params, steps=steps,
                      y0=y0, t_final=float(t_final), engine="fast", solver=solver,
                      trajectory=traj, wall_time=time.perf_counter() - wall0, gait=gait)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 __all__ = ["walked", "extended", "budget", "no_impact", "non_finite_start", "non_finite",
            "non_finite_after_impact", "non_finite_rhs", "bad_start", "bad_after_impact",
-           "failure", "constraint_error", "stalled", "CONSTRAINT_CHECKS"]
+           "failure", "check_failed", "constraint_error", "stalled", "CONSTRAINT_CHECKS"]
 
 # What each constraint check of a step measures (the index is the engines' code).
 CONSTRAINT_CHECKS = ("the contact gap exceeded {tol:g} l",
@@ -44,9 +44,14 @@ def non_finite_rhs(t: float) -> str:
     return f"non-finite accelerations at t = {t:.6g} s (the parameters overflow the dynamics)"
 
 
+def check_failed(text: str, tol: float, t: float) -> str:
+    """A step that failed a model's tolerance check (``ModelSpec.checks``, ``{tol:g}``)."""
+    return text.format(tol=tol) + f" in the step ending at t = {t:.6g} s"
+
+
 def constraint_error(check: int, tol: float, t: float) -> str:
     """A step whose constraint or energy check failed (``CONSTRAINT_CHECKS[check]``)."""
-    return CONSTRAINT_CHECKS[check].format(tol=tol) + f" in the step ending at t = {t:.6g} s"
+    return check_failed(CONSTRAINT_CHECKS[check], tol, t)
 
 
 def stalled(max_substeps: int, t: float) -> str:

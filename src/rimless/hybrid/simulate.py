@@ -1,4 +1,4 @@
-"""``simulate``: the one verb of the simulation layer.
+"""``simulate``: the one verb of the simulation layer, for any model.
 
 ``dense`` sampling is bounded: at most ``MAX_DENSE_SAMPLES`` samples over ``t_end`` and the
 period detection's largest extension, refused up front (``ParameterError``)."""
@@ -6,49 +6,56 @@ period detection's largest extension, refused up front (``ParameterError``)."""
 from __future__ import annotations
 
 import dataclasses
+from typing import Any
 
 import numpy as np
 
-from rimless.models.compliant.model import CompliantWheel
-from rimless.hybrid.params import ParameterError, finite_real, positive_real
-from rimless.models.compliant.params import Params
 from rimless.hybrid import reasons
 from rimless.hybrid.options import PeriodOptions, SolverOptions
-from rimless.hybrid.reference import run_reference
+from rimless.hybrid.params import ParameterError, finite_real, positive_real
 from rimless.hybrid.result import SimResult
+from rimless.hybrid.spec import ModelSpec, resolve
 
 __all__ = ["simulate", "ENGINES"]
 
 ENGINES = ("fast", "scipy")
-# Dense samples are held in memory (9 floats each: t and the state): 10^7 samples are
-# 0.7 GB. Beyond that, sample more coarsely or simulate in pieces from ``y0``.
+# Dense samples are held in memory (1 + N_STATE floats each): 10^7 samples of an 8-state
+# model are 0.7 GB. Beyond that, sample more coarsely or simulate in pieces from ``y0``.
 MAX_DENSE_SAMPLES = 10_000_000
 
 
-def simulate(params: Params | None = None, t_end: float = 30.0, *, engine: str = "fast",
-             solver: SolverOptions | None = None, period: PeriodOptions | None = None,
-             y0: np.ndarray | None = None, initial_rate: float = 5.0,
-             dense: float | None = None) -> SimResult:
-    """Simulate the compliant-foot rimless wheel for ``t_end`` seconds.
+def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str | None = None,
+             engine: str = "fast", solver: SolverOptions | None = None,
+             period: PeriodOptions | None = None, y0: np.ndarray | None = None,
+             initial_rate: float = 5.0, dense: float | None = None) -> SimResult:
+    """Simulate a walker for ``t_end`` seconds.
 
-    ``params``: model parameters (Table I, slope 0.18 by default). ``engine``: ``"fast"``
-    (compiled, the default) or ``"scipy"`` (the reference path, ``solve_ivp``); both give
-    the same result object and agree to ~1e-12. ``solver``/``period``: integrator and period-detection settings.
-    ``y0``: initial state [x, z, th1, th2, xd, zd, th1d, th2d]; by default the paper's double
-    support with th1dot = ``initial_rate`` [rad/s]. ``dense``: sample the trajectory every
-    ``dense`` seconds (off by default). Failures are returned as a status, not raised;
-    bad input raises ``ParameterError``.
+    ``params``: the parameters of any registered model (the model follows from their type,
+    ``type(params).MODEL``), or of the model ``model`` (a registered name, or the ModelSpec
+    of a model defined outside the package; default params ``model.params_type()``).
+    Without either: the default model (``rimless.models.DEFAULT``, ``rimless.Params()``:
+    Table I, slope 0.18). ``engine``: ``"fast"`` (compiled, the default) or ``"scipy"`` (the reference
+    path, ``solve_ivp``); both give the same result object and agree to ~1e-12.
+    ``solver``/``period``: integrator and period-detection settings. ``y0``: initial state
+    (the model's ``state_names``); by default the model's ``initial_state`` from
+    ``initial_rate`` (the default model: the paper's double support with th1dot =
+    ``initial_rate`` [rad/s]). ``dense``: sample the trajectory every ``dense`` seconds
+    (off by default). Failures are returned as a status, not raised; bad input raises
+    ``ParameterError``.
 
     The gait is classified on the trailing window (``classify_gait``); a tail that still
     contracts at ``t_end`` (``not_converged``) is run once more, from the start, to
     ``t_end + period.max_extension``. Unless ``period.confirm`` is False, a periodic or
-    not-converged gait is then confirmed by shooting (``rimless.analysis.confirm_gait``), which
-    sets ``gait.confirmed`` and the slowest Floquet multiplier.
+    not-converged gait of the default model is then confirmed by shooting
+    (``rimless.analysis.confirm_gait``), which sets ``gait.confirmed`` and the slowest
+    Floquet multiplier (other models: ``confirmed`` stays None until the step map takes
+    every model).
     """
-    params = Params() if params is None else params
-    if not isinstance(params, Params):
-        raise ParameterError(f"params: expected a rimless.Params, received "
-                             f"{type(params).__name__}")
+    spec = resolve(model if model is not None else params)
+    params = spec.params_type() if params is None else params
+    if not isinstance(params, spec.params_type):
+        raise ParameterError(f"params: expected a {spec.params_type.__name__} (the model "
+                             f"{spec.name!r}), received {type(params).__name__}")
     positive_real("t_end", t_end, " [s]")
     if dense is not None:
         positive_real("dense", dense, " [s]")
@@ -64,27 +71,33 @@ def simulate(params: Params | None = None, t_end: float = 30.0, *, engine: str =
         raise ParameterError(f"dense: (t_end + max_extension) / dense = "
                              f"{(t_end + period.max_extension) / dense:.3g} samples, expected at "
                              f"most {MAX_DENSE_SAMPLES}; received dense={dense!r} s")
-    model = CompliantWheel(params)
+    n_state = len(spec.state_names)
     if y0 is None:
-        y0 = model.initial_state(finite_real("initial_rate", initial_rate,
-                                             "a finite number [rad/s]"))
+        y0 = spec.initial_state(params, finite_real("initial_rate", initial_rate,
+                                                    "a finite number [rad/s]"))
     else:
         try:
             y0 = np.asarray(y0, dtype=float)
         except (TypeError, ValueError, OverflowError):
-            raise ParameterError(f"y0: expected {model.state_dim} numbers, received "
+            raise ParameterError(f"y0: expected {n_state} numbers, received "
                                  f"{y0!r:.60}") from None
-        if y0.shape != (model.state_dim,):
-            raise ParameterError(f"y0: expected shape ({model.state_dim},), received "
-                                 f"{y0.shape}")
+        if y0.shape != (n_state,):
+            raise ParameterError(f"y0: expected shape ({n_state},), received {y0.shape}")
     if engine == "fast":
-        from rimless.hybrid.fast import run_fast  # imports numba and loads (or compiles) the kernel
+        from rimless.hybrid.fast import run_fast  # imports numba, loads (or compiles) the engine
 
         def run(t: float, opts: PeriodOptions) -> SimResult:
-            return run_fast(params, y0, t, solver, opts, dense)
+            return run_fast(spec, params, y0, t, solver, opts, dense)
     else:
+        from rimless.hybrid.reference import run_reference
+
+        if spec.numpy_model is None:
+            raise ParameterError(f"engine: the model {spec.name!r} has no scipy reference path "
+                                 f"yet, expected engine='fast', received {engine!r}")
+        numpy_model = spec.numpy_model(params)
+
         def run(t: float, opts: PeriodOptions) -> SimResult:
-            return run_reference(model, y0, t, solver, opts, dense)
+            return run_reference(numpy_model, y0, t, solver, opts, dense)
     res = run(float(t_end), period)
     t_ext = float(t_end) + period.max_extension
     if res.gait is not None and res.gait.kind == "not_converged" and res.t_final < t_ext:
@@ -94,10 +107,16 @@ def simulate(params: Params | None = None, t_end: float = 30.0, *, engine: str =
         reason = reasons.extended(res.t_final) if res.reason == reasons.walked(t_ext) \
             else res.reason
         res = dataclasses.replace(res, reason=reason, wall_time=wall + res.wall_time)
-    if (period.confirm is None or period.confirm) and res.gait is not None:
+    if (period.confirm is None or period.confirm) and res.gait is not None \
+            and spec.name == _SHOOTING_MODEL:
         from rimless.analysis.orbits import confirm_gait
         from rimless.analysis.stepmap import CompliantStepMap
 
         gait = confirm_gait(CompliantStepMap(params), res.gait, res.steps.section)
         res = dataclasses.replace(res, gait=gait, period=gait.period, period_reason=gait.reason)
     return res
+
+
+# The one model whose step map runs on the fast engine today (the analysis layer's generic
+# step map replaces this). TODO(reference): StepMap(params, model=spec) for every model.
+_SHOOTING_MODEL = "compliant"

@@ -1,85 +1,24 @@
-"""The rimless wheel with compliant feet (the paper's model, as ``docs/model.md`` fixes it).
+"""The rimless wheel with compliant feet (the paper's model, as ``docs/model.md`` fixes it):
+its ModelSpec for the engines, and its initial states.
 
-State y = [x, z, th1, th2, xd, zd, th1d, th2d] in the slope frame (x downhill, z up).
+State y = [x, z, th1, th2, xd, zd, th1d, th2d] in the slope frame (x downhill, z up); the
+physics is in ``kernels.py``; ``oracle.py`` is the numpy test oracle.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Mapping, Sequence
 
 import numpy as np
-from scipy.linalg.lapack import dgesv as _dgesv
 
-from rimless.models.compliant.params import Params
-from rimless.hybrid.status import Status
+from rimless.hybrid.reasons import CONSTRAINT_CHECKS
+from rimless.hybrid.spec import EventSpec, ModelSpec
 from rimless.models.compliant import _generated as gen
-from rimless.hybrid.spec import Event, EventKind
+from rimless.models.compliant.params import Params
 
-__all__ = ["CompliantWheel", "radius", "initial_state"]
+__all__ = ["SPEC", "initial_state", "state_from_section"]
 
 _HALF_PI = 0.5 * math.pi
-# What each terminal failure event says (the fast engine reports the same texts).
-FAILURE_TEXT = {
-    Status.FELL_BACK: "th1dot reached 0: the wheel rolls back",
-    Status.SCUFFING: "another foot touched the ground before the next foot",
-    Status.LIFT_OFF: "the normal ground force became negative (unilateral contact)",
-}
-
-
-def radius(th: float, r1: float, r2: float) -> tuple[float, float]:
-    """Foot radius and its slope dr/dth on the current piece (Eq. 4).
-
-    r = r1 for th <= 0;  r1 + b th on (0, pi] with b = (r2 - r1)/pi;  r2 for th > pi.
-    """
-    if th <= 0.0:
-        return r1, 0.0
-    if th > math.pi:
-        return r2, 0.0
-    b = (r2 - r1) / math.pi
-    return r1 + b * th, b
-
-
-def spring_potential(th: float, r1: float, r2: float, rd: float, k: float) -> float:
-    """V_s [J]: k (r - rd)^2 / (2|b|) on the linear piece, continued linearly (constant
-    torque k (r_clamp - rd)) on the clamped pieces, so that -dV_s/dth is the spring torque
-    and V_s is continuous at the kinks."""
-    b = (r2 - r1) / math.pi
-    kb = k / (2.0 * abs(b))
-    if th <= 0.0:
-        return kb * (r1 - rd) ** 2 - k * (r1 - rd) * th
-    if th > math.pi:
-        return kb * (r2 - rd) ** 2 - k * (r2 - rd) * (th - math.pi)
-    return kb * (r1 + b * th - rd) ** 2
-
-
-def _move_to_side(y: np.ndarray, at: float, above: bool) -> np.ndarray:
-    """A copy of y with th2 moved by as few ulps as needed for the ankle angle
-    th = th1 - th2 - pi/2 to lie strictly above (th > at) or below (th < at) the kink."""
-    out = y.copy()
-    for _ in range(64):  # a few ulps; never loops on a NaN angle
-        th = out[2] - out[3] - _HALF_PI
-        if (th > at) if above else (th < at):
-            break
-        out[3] = np.nextafter(out[3], -np.inf if above else np.inf)
-    return out
-
-
-def param_vector(p: Params) -> np.ndarray:
-    """Runtime parameter vector in the order of ``_generated.PARAM_NAMES``."""
-    values = {"m": p.m, "mf": p.mf, "s": p.foot_position, "Iw": p.wheel_inertia,
-              "If": p.foot_inertia, "l": p.l, "gx": p.g * math.sin(p.slope),
-              "gz": p.g * math.cos(p.slope)}
-    return np.array([values[n] for n in gen.PARAM_NAMES], dtype=np.float64)
-
-
-def foot_height(z: float, th_leg: float, p: Params) -> float:
-    """Height of the lowest point of a foot in its designed shape on the leg at th_leg [m].
-
-    Centre = ankle - rd (sin th2d, cos th2d) with th2d = th_leg - pi/2 - th_d, so the lowest
-    point is z - l cos(th_leg) - rd sin(th_leg - th_d) - rd.
-    """
-    return z - p.l * math.cos(th_leg) - p.rd * math.sin(th_leg - p.th_d) - p.rd
 
 
 def initial_state(p: Params, th1dot: float = 5.0) -> np.ndarray:
@@ -95,385 +34,65 @@ def initial_state(p: Params, th1dot: float = 5.0) -> np.ndarray:
     z = p.l * math.cos(th1) + p.rd * math.sin(th1 - p.th_d) + p.rd
     q = np.array([0.0, z, th1, th2])
     J = np.zeros((2, 4))
-    gen.contact_jacobian(q, p.rd, p.b, param_vector(p), J)
+    gen.contact_jacobian(q, p.rd, p.b, p.vector()[:8], J)
     xd, zd = -(J[:, 2:] @ np.array([th1dot, th1dot]))
     return np.array([0.0, z, th1, th2, xd, zd, th1dot, th1dot])
 
 
-class CompliantWheel:
-    """Flow, guard, reset and section of the compliant-foot rimless wheel."""
+def state_from_section(p: Params, s: np.ndarray) -> np.ndarray:
+    """Post-impact state from the section (th1+, th1dot+, th2dot+): the new foot at rd on
+    the ground (th2 = th1 - pi/2 - th_d) and (xd, zd) from J qd = 0; x = 0 (cyclic)."""
+    th1, w1, w2 = float(s[0]), float(s[1]), float(s[2])
+    th2 = th1 - _HALF_PI - p.th_d
+    z = p.l * math.cos(th1) + p.rd * math.sin(th1 - p.th_d) + p.rd
+    J = np.zeros((2, 4))
+    gen.contact_jacobian([0.0, z, th1, th2], p.rd, p.b, p.vector()[:8], J)
+    xd = -(J[0, 2] * w1 + J[0, 3] * w2)
+    zd = -(J[1, 2] * w1 + J[1, 3] * w2)
+    return np.array([0.0, z, th1, th2, xd, zd, w1, w2])
 
-    name = "compliant"
-    state_dim = 8
-    section_names = ("th1", "th1d", "th2d")
-    record_names = ("r_min", "r_max", "th_min", "th_max", "off_linear", "normal_force_min",
-                    "friction_ratio_max", "t1", "t2", "t2_boundary", "t_pe_peak",
-                    "impact_loss", "kinks", "kink_loss", "constraint_gap_max",
-                    "constraint_velocity_max", "stance_energy_change")
 
-    def __init__(self, params: Params):
-        self.params = params
-        self.pvec = param_vector(params)
-        self._ptuple = tuple(self.pvec.tolist())
-        self.locked = params.ankle == "locked"
-        self.nc = 3 if self.locked else 2
-        # Work arrays (the reference path is single-threaded per model instance).
-        self._M = np.zeros((4, 4))
-        self._h = np.zeros(4)
-        self._Jdq = np.zeros(2)
-        n = 4 + self.nc
-        self._K = np.zeros((n, n))
-        self._rhs = np.zeros(n)
-        self._KM = self._K[:4, :4]
-        self._KJ = self._K[4:6, :4]
-        if self.locked:  # the ankle-lock row S^T and its column -S
-            self._K[2, 6], self._K[3, 6], self._K[6, 2], self._K[6, 3] = -1.0, 1.0, 1.0, -1.0
-        self.events = self._make_events()
+def _numpy_model(p: Params):
+    from rimless.models.compliant.oracle import CompliantWheel
 
-    # ---- geometry and energy ------------------------------------------------------------
-    def ankle(self, y: np.ndarray) -> tuple[float, float, float, float]:
-        """Ankle angle th, its rate, the radius r and dr/dth on the current piece."""
-        th = y[2] - y[3] - _HALF_PI
-        r, b = radius(th, self.params.r1, self.params.r2)
-        return th, y[6] - y[7], r, b
+    return CompliantWheel(p)
 
-    def spring_energy(self, th: float) -> float:
-        """V_s at ankle angle th [J] (``spring_potential``)."""
-        p = self.params
-        return spring_potential(th, p.r1, p.r2, p.rd, p.k)
 
-    def constraint_residual(self, y: np.ndarray) -> tuple[float, float]:
-        """(|gap| [m], |J qd|_inf [m/s]) of the contact on the current piece: the normal
-        gap z - l cos th1 - r cos th2 - r and the contact-point velocity."""
-        p = self.params
-        _, _, r, b = self.ankle(y)
-        J = np.zeros((2, 4))
-        gen.contact_jacobian(y[:4], r, b, self.pvec, J)
-        gap = y[1] - p.l * math.cos(y[2]) - r * math.cos(y[3]) - r
-        return abs(gap), float(np.abs(J @ y[4:]).max())
-
-    def constraint_scales(self, y: np.ndarray) -> tuple[float, float]:
-        """Scales of the tolerance check: l [m] for the gap, l |th1dot| + sqrt(g l) [m/s]
-        (the hub speed plus the walker's own speed scale) for the contact velocity."""
-        p = self.params
-        return p.l, p.l * abs(y[6]) + math.sqrt(p.g * p.l)
-
-    def step_check(self, ys: np.ndarray, solver, projected: np.ndarray) -> int:
-        """Which check the accepted points ``ys`` of a step (first = its start) fail: 0 the
-        gap (> constraint_tol l), 1 the contact velocity (> constraint_tol (l |th1dot| +
-        sqrt(g l))), 2 the energy (E(end) - E(start) > energy_tol E_ref); -1 none.
-
-        The velocity of a ``projected`` point (a located kink or impact, which the next map
-        projects onto its constraint) is the dense-output interpolant's, less accurate
-        than an integration step's (~1e-6 of the speed at rtol 1e-6): it is held to 10
-        constraint_tol."""
-        gap = vel = 0.0
-        for y, proj in zip(ys, projected):
-            g, v = self.constraint_residual(y)
-            sg, sv = self.constraint_scales(y)
-            gap = max(gap, g / sg)
-            vel = max(vel, (0.1 if proj else 1.0) * v / sv)
-        if gap > solver.constraint_tol:
-            return 0
-        if vel > solver.constraint_tol:
-            return 1
-        growth = sum(self.energy(ys[-1])) - sum(self.energy(ys[0]))
-        return 2 if growth > solver.energy_tol * self.energy_scale(ys[0]) else -1
-
-    def energy_scale(self, y: np.ndarray) -> float:
-        """E_ref = T(y) + (m + mf) g l [J]: the energy a step exchanges is of this order."""
-        p = self.params
-        return self.energy(y)[0] + (p.m + p.mf) * p.g * p.l
-
-    def energy(self, y: np.ndarray) -> tuple[float, float, float]:
-        """(kinetic, gravity potential, spring) energy of a stance state [J]."""
-        th, _, r, b = self.ankle(y)
-        gen.mass_matrix(y[:4], r, b, self.pvec, self._M)
-        qd = y[4:]
-        return 0.5 * qd @ self._M @ qd, gen.potential(y[:4], r, self.pvec), self.spring_energy(th)
-
-    def dissipation_rate(self, y: np.ndarray) -> float:
-        """Damper power c |b| thdot^2 >= 0 [W] (zero on the clamped pieces)."""
-        _, thd, _, b = self.ankle(y)
-        return 0.0 if self.locked else self.params.c * abs(b) * thd * thd
-
-    # ---- stance (Eqs. 1, 10-14) ---------------------------------------------------------
-    def torque(self, r: float, b: float, thd: float) -> float:
-        """Compliance torque u = -k (rd - r) - c (0 - rdot), rdot = b thdot (Eq. 14) [N m]."""
-        return self.params.k * (r - self.params.rd) + self.params.c * b * thd
-
-    def stance(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Accelerations qdd and ground force lam = (tangential, normal) [N].
-
-        Solves the KKT system [M, -A^T; A, 0] [qdd; lam] = [S u - h; -Adot qd] with A = J
-        (rolling without slip) plus the row S^T = [0, 0, 1, -1] when the ankle is locked.
-        """
-        p = self.params
-        yl = y.tolist()  # Python floats: scalar math on them is ~3x faster than on numpy's
-        q = yl[:4]
-        th = yl[2] - yl[3] - _HALF_PI
-        thd = yl[6] - yl[7]
-        r, b = radius(th, p.r1, p.r2)
-        K, rhs = self._K, self._rhs
-        # M and J are written straight into their blocks of the KKT matrix.
-        gen.stance_terms(yl, r, b, self._ptuple, self._KM, self._h, self._KJ, self._Jdq)
-        K[:4, 4:6] = -self._KJ.T
-        rhs[:4] = -self._h
-        rhs[4:6] = -self._Jdq
-        if not self.locked:
-            u = self.torque(r, b, thd)
-            rhs[2] += u
-            rhs[3] -= u
-        if p.stabilisation == "baumgarte":
-            beta = p.baumgarte_rate
-            vel = self._KJ @ y[4:]
-            gap = q[1] - p.l * math.cos(q[2]) - r * math.cos(q[3]) - r  # holonomic normal row
-            rhs[4] -= beta * vel[0]  # tangential row is velocity-level only (rolling)
-            rhs[5] -= 2.0 * beta * vel[1] + beta * beta * gap
-            if self.locked:
-                rhs[6] -= 2.0 * beta * thd + beta * beta * (th - p.th_d)
-        _, _, sol, info = _dgesv(K, rhs)
-        if info != 0:
-            sol = np.full(K.shape[0], np.nan)  # singular KKT: surfaces as non-finite state
-        return sol[:4], sol[4:6]
-
-    def flow(self, t: float, y: np.ndarray) -> np.ndarray:
-        out = np.empty(8)
-        out[:4] = y[4:]
-        out[4:] = self.stance(y)[0]
-        return out
-
-    # ---- heel strike (Eqs. 15-19) -------------------------------------------------------
-    def guard(self, t: float, y: np.ndarray) -> float:
-        """Height of the next foot (leg th1 - alpha, designed shape) above the ground [m]."""
-        return foot_height(y[1], y[2] - self.params.alpha, self.params)
-
-    def impact_matrices(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(M used in the impact, J_I, relabelled q+) for a pre-impact state (Eqs. 17-18)."""
-        p = self.params
-        q = y[:4]
-        q_new = np.array([q[0], q[1], q[2] - p.alpha, q[2] - p.alpha - _HALF_PI - p.th_d])
-        J_I = np.zeros((2, 4))
-        gen.contact_jacobian(q_new, p.rd, p.b, self.pvec, J_I)
-        M = np.zeros((4, 4))
-        if p.impact_mass == "pre":
-            _, _, r, b = self.ankle(y)
-            gen.mass_matrix(q, r, b, self.pvec, M)
-        else:
-            gen.mass_matrix(q_new, p.rd, p.b, self.pvec, M)
-        return M, J_I, q_new
-
-    def impact_velocity_in(self, y: np.ndarray) -> np.ndarray:
-        """Pre-impact rates seen by the impact: th2dot- := th1dot- with ``rigid``."""
-        qd = y[4:].copy()
-        if self.params.impact_velocity == "rigid":
-            qd[3] = qd[2]
-        return qd
-
-    def reset(self, y: np.ndarray) -> np.ndarray:
-        """Impulse KKT: [M, -A^T; A, 0] [qd+; Lam] = [M qd-; 0], A = J_I (+ ankle lock),
-        then relabel q+ = [x, z, th1 - alpha, th2d]. Equals Eq. 19 when M is invertible."""
-        M, J_I, q_new = self.impact_matrices(y)
-        qd_in = self.impact_velocity_in(y)
-        n = 4 + self.nc
-        K = np.zeros((n, n))
-        K[:4, :4] = M
-        K[:4, 4:6] = -J_I.T
-        K[4:6, :4] = J_I
-        if self.locked:
-            K[2, 6], K[3, 6], K[6, 2], K[6, 3] = -1.0, 1.0, 1.0, -1.0
-        rhs = np.zeros(n)
-        rhs[:4] = M @ qd_in
-        qd_plus = np.linalg.solve(K, rhs)[:4]
-        return np.concatenate((q_new, qd_plus))
-
-    def impact_loss(self, y_minus: np.ndarray, y_plus: np.ndarray) -> float:
-        """Kinetic energy lost in the impact, measured with the impact's own M [J]."""
-        M, _, _ = self.impact_matrices(y_minus)
-        qd_in = self.impact_velocity_in(y_minus)
-        qd = y_plus[4:]
-        return 0.5 * (qd_in @ M @ qd_in - qd @ M @ qd)
-
-    # ---- kinks of the radius law (docs/model.md, "Kinks") --------------------------------
-    def kink_map(self, y: np.ndarray, at: float) -> tuple[np.ndarray, np.ndarray, float]:
-        """Velocity jump where the ankle angle crosses the kink ``at`` (0 or pi) of Eq. 4.
-
-        With the radius as a fifth coordinate (kinetic energy T5, ``radius_inertia``), the
-        piece with slope b is the constraint rdot = b thdot, and a crossing from slope b_o to
-        b_n is a plastic impact onto the new piece: qd+ solves the impulse KKT system
-
-            [M(b_n), -J_n^T; J_n, 0] [qd+; Lam] = [P qd-; 0],
-            P qd- = M(b_n) qd- + (b_o - b_n) thdot- (w + b_n mu S),
-
-        (P = E_n^T M5 E_o, the momentum of the old motion in the new piece's coordinates),
-        with J_n = J(q, r_k, b_n) and r_k = r1 (kink at 0) or r2 (at pi). Its kinetic loss
-        T(b_o, qd-) - T(b_n, qd+) = 1/2 |v- - v+|^2 (in the 5-coordinate metric) is >= 0.
-        If thdot+ came out with the opposite sign (the ankle would cross straight back,
-        where the old piece's constraint holds instead), the ankle stops at the kink: the
-        row S^T qd+ = 0 is added, which satisfies both pieces' constraints.
-
-        The located crossing is a rounding error from th = at; the state is moved (a few
-        ulps of th2) strictly onto the old piece's side before the map and onto the new
-        piece's side after it, so that each state is evaluated on the piece it belongs to.
-        Returns (y- on the old side, y+ on the new side, kinetic loss [J]).
-        """
-        p = self.params
-        thd = y[6] - y[7]
-        above = thd > 0.0  # the new piece lies above th = at
-        y_minus = _move_to_side(y, at, not above)
-        if thd == 0.0:
-            return y_minus, y_minus.copy(), 0.0
-        r_k = p.r1 if at == 0.0 else p.r2
-        b_n = p.b if (at == 0.0) == above else 0.0
-        b_o = p.b - b_n
-        q, qd = y_minus[:4], y_minus[4:]
-        M_o, M_n, J_n = np.zeros((4, 4)), np.zeros((4, 4)), np.zeros((2, 4))
-        gen.mass_matrix(q, r_k, b_o, self.pvec, M_o)
-        gen.mass_matrix(q, r_k, b_n, self.pvec, M_n)
-        gen.contact_jacobian(q, r_k, b_n, self.pvec, J_n)
-        wm = np.zeros(5)
-        gen.radius_inertia(q, r_k, self.pvec, wm)
-        S = np.array([0.0, 0.0, 1.0, -1.0])
-        mom = M_n @ qd + (b_o - b_n) * thd * (wm[:4] + b_n * wm[4] * S)
-        for rows in (2, 3):
-            K = np.zeros((4 + rows, 4 + rows))
-            K[:4, :4] = M_n
-            K[:4, 4:6] = -J_n.T
-            K[4:6, :4] = J_n
-            if rows == 3:
-                K[:4, 6] = -S
-                K[6, :4] = S
-            rhs = np.zeros(4 + rows)
-            rhs[:4] = mom
-            qd_plus = np.linalg.solve(K, rhs)[:4]
-            if (qd_plus[2] - qd_plus[3]) * thd >= 0.0:
-                break
-        loss = 0.5 * (qd @ M_o @ qd - qd_plus @ M_n @ qd_plus)
-        y_plus = _move_to_side(np.concatenate((q, qd_plus)), at, above)
-        return y_minus, y_plus, float(loss)
-
-    def at_restart(self, name: str, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
-        """Hook of the simulator at a RESTART event: the kink map (``kink_map``)."""
-        return self.kink_map(y, 0.0 if name == "kink_0" else math.pi)
-
-    # ---- section and progress -----------------------------------------------------------
-    def section(self, y: np.ndarray) -> np.ndarray:
-        """Free coordinates on the post-impact section: (th1+, th1dot+, th2dot+)."""
-        return np.array([y[2], y[6], y[7]])
-
-    def progress(self, y: np.ndarray) -> float:
-        return float(y[0])
-
-    def initial_state(self, th1dot: float = 5.0) -> np.ndarray:
-        return initial_state(self.params, th1dot)
-
-    # ---- events -------------------------------------------------------------------------
-    def _make_events(self) -> list[Event]:
-        p = self.params
-        alpha = p.alpha
-        others = [j for j in range(2, p.legs - 1)]
-
-        def fell_back(t, y):
-            return y[6]
-
-        def scuff(t, y):
-            h = foot_height(y[1], y[2] + alpha, p)  # trailing leg
-            for j in others:
-                h = min(h, foot_height(y[1], y[2] - j * alpha, p))
-            return h
-
-        def th1_zero(t, y):
-            return y[2]
-
-        def ankle_rate(t, y):
-            return y[6] - y[7]
-
-        def pe_rate(t, y):
-            _, _, r, b = self.ankle(y)
-            grad = np.zeros(4)
-            gen.potential_gradient(y[:4], r, b, self.pvec, grad)
-            return grad @ y[4:]
-
-        ev = [
-            Event("fell_back", fell_back, -1, EventKind.FAILURE, Status.FELL_BACK,
-                  FAILURE_TEXT[Status.FELL_BACK]),
-            Event("scuff", scuff, -1, EventKind.FAILURE, Status.SCUFFING,
-                  FAILURE_TEXT[Status.SCUFFING]),
-            Event("th1_zero", th1_zero, 1, EventKind.MARKER),
-            Event("ankle_rate", ankle_rate, 0, EventKind.MARKER),
-            Event("pe_rate", pe_rate, -1, EventKind.MARKER),
-        ]
-        if p.contact == "unilateral":
-            def normal_force(t, y):
-                return self.stance(y)[1][1]
-            ev.append(Event("lift_off", normal_force, -1, EventKind.FAILURE, Status.LIFT_OFF,
-                            FAILURE_TEXT[Status.LIFT_OFF]))
-        if p.kink_events and not self.locked:
-            # g = th - at; the kink map leaves the state strictly on the new side, so a
-            # restarted solve does not find the same crossing again.
-            ev.append(Event("kink_0", lambda t, y: y[2] - y[3] - _HALF_PI, 0,
-                            EventKind.RESTART))
-            ev.append(Event("kink_pi", lambda t, y: y[2] - y[3] - _HALF_PI - math.pi, 0,
-                            EventKind.RESTART))
-        return ev
-
-    # ---- per-step records ---------------------------------------------------------------
-    def summarize_step(self, t: np.ndarray, y: np.ndarray,
-                       markers: Mapping[str, tuple[np.ndarray, np.ndarray]],
-                       y_minus: np.ndarray, y_plus: np.ndarray,
-                       restarts: Sequence[float] = (),
-                       projected: np.ndarray | None = None) -> dict[str, float]:
-        """Radius range, ground-force diagnostics, the phase times and the constraint and
-        energy diagnostics of one step.
-
-        ``t, y``: accepted solver points of the step, first = step start, last = impact.
-        t1: th1 crosses 0 upwards. t2: time of the largest r in the step, from the interior
-        extrema (thdot = 0, located on the dense output) and the two boundaries; flagged when
-        a boundary wins. t_pe_peak: largest gravity potential (dV/dt = 0 from above).
-        ``restarts``: the kinetic losses of the step's kink maps [J]. stance_energy_change:
-        E(y-) - E(step start) [J] (= -damping loss - kink_loss). constraint_gap_max and
-        constraint_velocity_max: largest |gap| [m] and |J qd| [m/s] at the accepted points,
-        the velocity not at the ``projected`` ones (see ``step_check``).
-        """
-        p = self.params
-        ta, ya = markers.get("ankle_rate", (np.empty(0), np.empty((0, 8))))
-        cand_t = np.concatenate(([t[0]], ta, [t[-1]]))
-        cand_y = np.vstack((y[:1], ya.reshape(-1, 8), y[-1:]))
-        th_all = np.concatenate((y[:, 2] - y[:, 3], cand_y[:, 2] - cand_y[:, 3])) - _HALF_PI
-        r_all = np.array([radius(v, p.r1, p.r2)[0] for v in th_all])
-        r_cand = r_all[len(t):]
-        i2 = int(np.argmax(r_cand))
-
-        lam = np.array([self.stance(yi)[1] for yi in y])
-        lam_n, lam_t = lam[:, 1], lam[:, 0]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = np.abs(lam_t / lam_n)
-
-        t1s = markers.get("th1_zero", (np.empty(0), None))[0]
-        tp, yp = markers.get("pe_rate", (np.empty(0), np.empty((0, 8))))
-        pe_t = np.concatenate(([t[0]], tp, [t[-1]]))
-        pe_y = np.vstack((y[:1], yp.reshape(-1, 8), y[-1:]))
-        pe_v = [gen.potential(v[:4], self.ankle(v)[2], self.pvec) for v in pe_y]
-        th_min, th_max = float(th_all.min()), float(th_all.max())
-        res = np.array([self.constraint_residual(yi) for yi in y])
-        if projected is not None:
-            res[projected, 1] = 0.0
-        return {
-            "r_min": float(r_all.min()),
-            "r_max": float(r_all.max()),
-            "th_min": th_min,
-            "th_max": th_max,
-            "off_linear": bool(th_min <= 0.0 or th_max > math.pi),
-            "normal_force_min": float(lam_n.min()),
-            "friction_ratio_max": float(np.max(ratio)),
-            "t1": float(t1s[0]) if len(t1s) else math.nan,
-            "t2": float(cand_t[i2]),
-            "t2_boundary": bool(i2 == 0 or i2 == len(cand_t) - 1),
-            "t_pe_peak": float(pe_t[int(np.argmax(pe_v))]),
-            "impact_loss": self.impact_loss(y_minus, y_plus),
-            "kinks": float(len(restarts)),
-            "kink_loss": float(sum(restarts)),
-            "constraint_gap_max": float(res[:, 0].max()),
-            "constraint_velocity_max": float(res[:, 1].max()),
-            "stance_energy_change": sum(self.energy(y_minus)) - sum(self.energy(y[0])),
-        }
+SPEC = ModelSpec(
+    name="compliant",
+    params_type=Params,
+    kernels="rimless.models.compliant.kernels",
+    state_names=("x", "z", "th1", "th2", "xd", "zd", "th1d", "th2d"),
+    section=(2, 6, 7),
+    section_names=("th1", "th1dot", "th2dot"),
+    modes=("stance",),
+    events=(
+        EventSpec("heel_strike"),
+        EventSpec("fell_back", "th1dot reached 0: the wheel rolls back"),
+        EventSpec("scuff", "another foot touched the ground before the next foot"),
+        EventSpec("th1_zero"),
+        EventSpec("ankle_rate"),
+        EventSpec("pe_rate"),
+        EventSpec("lift_off", "the normal ground force became negative (unilateral contact)"),
+        EventSpec("kink_0"),
+        EventSpec("kink_pi"),
+    ),
+    records=("r_min", "r_max", "th_min", "th_max", "off_linear", "normal_force_min",
+             "friction_ratio_max", "t1", "t2", "t2_boundary", "t_pe_peak", "impact_loss",
+             "kinks", "kink_loss", "constraint_gap_max", "constraint_velocity_max",
+             "stance_energy_change"),
+    bool_records=("off_linear", "t2_boundary"),
+    checks=CONSTRAINT_CHECKS,
+    check_tols=("constraint", "constraint", "energy"),
+    initial_state=initial_state,
+    state_from_section=state_from_section,
+    batch_summaries=(("normal_force_min", "normal_force_min", "min", "last"),
+                     ("friction_ratio_max", "friction_ratio_max", "max", "last"),
+                     ("constraint_gap_max", "constraint_gap_max", "max", "all"),
+                     ("constraint_velocity_max", "constraint_velocity_max", "max", "all"),
+                     ("off_linear", "off_linear", "max", "all")),
+    batch_last=(("t1_minus_t2", "t1", "t2"), ("tpe_minus_t2", "t_pe_peak", "t2"),
+                "t2_boundary"),
+    sources=("_generated.py",),
+    numpy_model=_numpy_model,
+)

@@ -9,7 +9,9 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
+
+import numpy as np
 
 from rimless.hybrid.params import (ParameterError, ParamsBase, short_repr, bounded_int, expect,
                                    finite_real)
@@ -98,6 +100,8 @@ class Params(ParamsBase):
     stabilisation: Literal["none", "baumgarte"] = "none"
     baumgarte_rate: float = 20.0
 
+    MODEL: ClassVar[str] = "compliant"
+
     def __post_init__(self) -> None:
         floats = ("slope", "m", "l", "r1", "r2", "rd", "k", "c", "g", "wheel_inertia",
                   "foot_position", "foot_inertia", "baumgarte_rate")
@@ -161,6 +165,32 @@ class Params(ParamsBase):
     def th_d(self) -> float:
         """Designed ankle angle (rd - r1)/b [rad] (0.3206 at Table I)."""
         return (self.rd - self.r1) / self.b
+
+    def vector(self) -> np.ndarray:
+        """The kernels' runtime parameter vector (layout ``kernels.P_*``): the generated
+        terms' (m, mf, s, Iw, If, l, gx, gz) with (gx, gz) = g (sin phi, cos phi), then the
+        radius law, the compliance, the geometry and the options as 0/1 flags."""
+        from rimless.models.compliant import _generated as gen
+        from rimless.models.compliant import kernels as k
+
+        values = {"m": self.m, "mf": self.mf, "s": self.foot_position,
+                  "Iw": self.wheel_inertia, "If": self.foot_inertia, "l": self.l,
+                  "gx": self.g * math.sin(self.slope), "gz": self.g * math.cos(self.slope)}
+        P = np.zeros(k.NP)
+        P[:8] = [values[n] for n in gen.PARAM_NAMES]
+        P[k.P_R1], P[k.P_R2], P[k.P_RD], P[k.P_K], P[k.P_C] = (
+            self.r1, self.r2, self.rd, self.k, self.c)
+        P[k.P_ALPHA], P[k.P_B], P[k.P_THD], P[k.P_LEGS] = (
+            self.alpha, self.b, self.th_d, self.legs)
+        P[k.P_LOCKED] = self.ankle == "locked"
+        P[k.P_POST] = self.impact_mass == "post"
+        P[k.P_RIGID] = self.impact_velocity == "rigid"
+        P[k.P_UNILATERAL] = self.contact == "unilateral"
+        P[k.P_KINKS] = self.kink_events
+        P[k.P_BAUMGARTE] = self.stabilisation == "baumgarte"
+        P[k.P_BETA] = self.baumgarte_rate
+        P[k.P_CA], P[k.P_SA] = math.cos(self.alpha), math.sin(self.alpha)
+        return P
 
     def to_dict(self) -> dict[str, Any]:
         """All values used, ``foot_mass`` resolved to its number."""

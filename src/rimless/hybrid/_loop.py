@@ -1,0 +1,685 @@
+"""The generic compiled hybrid engine: a TEMPLATE, never imported as it stands.
+
+``rimless.hybrid.compiled`` writes, per model, a module made of a generated header
+(``import <the model's kernels> as M`` and the model's tables from its ModelSpec) followed
+by this text, and imports that. The model is reached only as ``M.<name>`` (the contract of
+docs/adding-a-model.md); nothing here knows any model.
+
+It is scipy's RK45 step by step: Dormand-Prince 5(4), RMS error norm, the same step-size
+controller and initial-step selection, a fresh initial step at every solve start (after a
+reset or a restart); events detected by a sign change with direction and located with
+Brent's method (xtol = rtol = 4 eps, as solve_ivp) on the same quartic dense-output
+interpolant; markers noted, the first terminal event of a step ends the solve. A hybrid
+step is a sequence of solves ended by RESTART events, then a STEP event (the reset), a FAIL
+event, or the step's time bound.
+
+Nothing is allocated inside the integration loop: all work arrays are made once per run;
+the record buffers grow by doubling when full. Only the events a model arms with these
+parameters (``M.event_enabled``) are evaluated, and a flow-reading event at an accepted
+point reads the FSAL stage's aux (no extra flow call).
+"""
+# ruff: noqa: F821  (M, the ST_* codes and the tables come from the generated header)
+
+import math
+
+import numba
+import numpy as np
+from llvmlite import ir
+from numba.core import cgutils, types
+from numba.extending import intrinsic
+
+# ---- layout of the solver settings S (rimless.hybrid.fast.pack_solver) -------------------
+S_RTOL, S_ATOL, S_MAX_STEP, S_MAX_STEP_TIME, S_MAX_STEPS, S_T_END, S_TRANSIENT, \
+    S_STEPS_NEEDED, S_MAX_EXTENSION, S_DENSE_DT, S_MAX_SUBSTEPS, S_CONSTRAINT_TOL, \
+    S_ENERGY_TOL = range(13)
+NS = 13
+# End codes: how an ``ok`` run ended, or the detail of a failure.
+END_T_END, END_BUDGET, END_EXTENDED, END_FAILED_START_NONFINITE, END_NONFINITE_RHS, \
+    END_CHECK = range(6)  # END_CHECK + i: check i of the model (ModelSpec.checks)
+EV_MARKER, EV_STEP, EV_FAIL, EV_RESTART = 0, 1, 2, 3
+
+N = M.N_STATE
+NEV = M.EV_KIND.shape[0]
+NAUX = M.N_AUX
+NACC = M.N_ACC
+NREC = M.N_REC
+# Generic per-step columns (the model's own go to a table of NREC columns).
+G_T, G_T_START, G_PERIOD, G_LENGTH, G_SPEED = 0, 1, 2, 3, 4
+G_YM = 5
+G_YP = 5 + N
+NG = 5 + 2 * N
+_SQRT_N = math.sqrt(float(N))
+
+# Dormand-Prince 5(4) tableau and scipy's quartic dense output (the optimum c6 variant).
+_A = np.array([
+    [0.0, 0.0, 0.0, 0.0, 0.0],
+    [1 / 5, 0.0, 0.0, 0.0, 0.0],
+    [3 / 40, 9 / 40, 0.0, 0.0, 0.0],
+    [44 / 45, -56 / 15, 32 / 9, 0.0, 0.0],
+    [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0.0],
+    [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656]])
+_B = np.array([35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84])
+_E = np.array([-71 / 57600, 0.0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40])
+_P = np.array([
+    [1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
+    [0.0, 0.0, 0.0, 0.0],
+    [0.0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
+    [0.0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
+    [0.0, 127303824393 / 49829197408, -318862633887 / 49829197408,
+     701980252875 / 199316789632],
+    [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
+    [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423]])
+_SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 10.0
+_EPS = float(np.finfo(float).eps)
+
+_OPTS = dict(cache=CACHE, error_model="numpy", nogil=True)
+
+
+@numba.njit(inline="always", **_OPTS)
+def dense_eval(t, t_old, hstep, y_old, Q, out):
+    """scipy's RkDenseOutput: y = h Q [x, x^2, x^3, x^4] + y_old, x = (t - t_old)/h."""
+    xx = (t - t_old) / hstep
+    p0 = xx
+    p1 = p0 * xx
+    p2 = p1 * xx
+    p3 = p2 * xx
+    for i in range(N):
+        out[i] = hstep * (Q[i, 0] * p0 + Q[i, 1] * p1 + Q[i, 2] * p2 + Q[i, 3] * p3) \
+            + y_old[i]
+
+
+@numba.njit(inline="always", **_OPTS)
+def dense_coefficients(KS, Q):
+    """Q = K^T P: the interpolant's coefficients from the seven stages."""
+    for i in range(N):
+        for c in range(4):
+            acc = 0.0
+            for s in range(7):
+                acc += KS[s, i] * _P[s, c]
+            Q[i, c] = acc
+
+
+@numba.njit(**_OPTS)
+def event_at(mode, e, y, p, work, F1, aux):
+    """Value of event e at y, after a flow evaluation when the event reads aux."""
+    if M.EV_NEEDS_FLOW[e]:
+        M.flow(mode, y, p, work, F1, 0, aux)
+    return M.event(mode, e, y, aux, p, work)
+
+
+@numba.njit(**_OPTS)
+def rms_norm(v):
+    s = 0.0
+    for i in range(N):
+        s += v[i] * v[i]
+    return math.sqrt(s) / _SQRT_N
+
+
+@numba.njit(**_OPTS)
+def brent_event(mode, e, a, b, fa, fb, t_old, hstep, y_old, Q, p, work, F1, aux, ybuf):
+    """Root of event e on the dense output in [a, b] (fa, fb its values at the ends):
+    Brent's method with xtol = rtol = 4 eps, as scipy's brentq in solve_ivp."""
+    xtol = 4 * _EPS
+    rtol = 4 * _EPS
+    xpre, xcur, fpre, fcur = a, b, fa, fb
+    xblk, fblk, spre, scur = 0.0, 0.0, 0.0, 0.0
+    if fpre == 0.0:
+        return xpre
+    if fcur == 0.0:
+        return xcur
+    for _ in range(100):
+        if fpre != 0.0 and fcur != 0.0 and (math.copysign(1.0, fpre) != math.copysign(1.0, fcur)):
+            xblk, fblk = xpre, fpre
+            spre = scur = xcur - xpre
+        if abs(fblk) < abs(fcur):
+            xpre, xcur, xblk = xcur, xblk, xcur
+            fpre, fcur, fblk = fcur, fblk, fcur
+        delta = (xtol + rtol * abs(xcur)) / 2
+        sbis = (xblk - xcur) / 2
+        if fcur == 0.0 or abs(sbis) < delta:
+            return xcur
+        if abs(spre) > delta and abs(fcur) < abs(fpre):
+            if xpre == xblk:
+                stry = -fcur * (xcur - xpre) / (fcur - fpre)
+            else:
+                dpre = (fpre - fcur) / (xpre - xcur)
+                dblk = (fblk - fcur) / (xblk - xcur)
+                stry = -fcur * (fblk * dblk - fpre * dpre) / (dblk * dpre * (fblk - fpre))
+            if 2 * abs(stry) < min(abs(spre), 3 * abs(sbis) - delta):
+                spre, scur = scur, stry
+            else:
+                spre, scur = sbis, sbis
+        else:
+            spre, scur = sbis, sbis
+        xpre, fpre = xcur, fcur
+        if abs(scur) > delta:
+            xcur += scur
+        else:
+            xcur += delta if sbis > 0 else -delta
+        dense_eval(xcur, t_old, hstep, y_old, Q, ybuf)
+        fcur = event_at(mode, e, ybuf, p, work, F1, aux)
+    return xcur
+
+
+@numba.njit(**_OPTS)
+def select_initial_step(mode, t0, y0, F0, t_bound, max_step, rtol, atol, p, work, aux, y1,
+                        F1, tmp):
+    """scipy.integrate._ivp.common.select_initial_step for order 4, direction +1."""
+    interval = abs(t_bound - t0)
+    if interval == 0.0:
+        return 0.0
+    for i in range(N):
+        tmp[i] = y0[i] / (atol + abs(y0[i]) * rtol)
+    d0 = rms_norm(tmp)
+    for i in range(N):
+        tmp[i] = F0[0, i] / (atol + abs(y0[i]) * rtol)
+    d1 = rms_norm(tmp)
+    if d0 < 1e-5 or d1 < 1e-5:
+        h0 = 1e-6
+    else:
+        h0 = 0.01 * d0 / d1
+    # Python's min/max (scipy's): the first argument wins unless another compares
+    # smaller/larger, so a NaN argument after the first is passed over.
+    h0 = interval if interval < h0 else h0
+    for i in range(N):
+        y1[i] = y0[i] + h0 * F0[0, i]
+    M.flow(mode, y1, p, work, F1, 0, aux)
+    for i in range(N):
+        tmp[i] = (F1[0, i] - F0[0, i]) / (atol + abs(y0[i]) * rtol)
+    d2 = rms_norm(tmp) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = h0 * 1e-3 if h0 * 1e-3 > 1e-6 else 1e-6
+    else:
+        h1 = (0.01 / (d2 if d2 > d1 else d1)) ** (1 / 5)
+    out = 100 * h0
+    for v in (h1, interval, max_step):
+        if v < out:
+            out = v
+    return out
+
+
+@numba.njit(**_OPTS)
+def _grow(a, n_used):
+    out = np.empty((2 * a.shape[0], a.shape[1]))
+    out[:n_used] = a[:n_used]
+    return out
+
+
+@numba.njit(**_OPTS)
+def _grow1(a, n_used):
+    out = np.empty(2 * a.shape[0])
+    out[:n_used] = a[:n_used]
+    return out
+
+
+@numba.njit(**_OPTS)
+def push_sample(s_t, s_y, s_k, ns, t, y, k):
+    """Append a dense sample, growing the buffers by doubling when full."""
+    if ns >= s_t.shape[0]:
+        s_y = _grow(s_y, ns)
+        s_t = _grow1(s_t, ns)
+        s_k = _grow1(s_k, ns)
+    s_t[ns] = t
+    for i in range(N):
+        s_y[ns, i] = y[i]
+    s_k[ns] = k
+    return s_t, s_y, s_k, ns + 1
+
+
+@numba.njit(**_OPTS)
+def start_ok(mode, y, p, work, F1, aux):
+    """No EV_START_CHECK event is <= 0 at y."""
+    for e in range(NEV):
+        if M.EV_START_CHECK[e] and event_at(mode, e, y, p, work, F1, aux) <= 0.0:
+            return False
+    return True
+
+
+@numba.njit(**_OPTS)
+def first_start_value(mode, y, p):
+    """The value of the first EV_START_CHECK event at y (the bad-start reason quotes it)."""
+    work = M.make_work()
+    F1 = np.zeros((1, N))
+    aux = np.zeros(NAUX)
+    for e in range(NEV):
+        if M.EV_START_CHECK[e]:
+            return event_at(mode, e, y, p, work, F1, aux)
+    return np.nan
+
+
+@numba.njit(**_OPTS)
+def run(p, S, y_start, mode0):
+    """Simulate one parameter set from (y_start, mode0). Returns (status, end, fail_event,
+    t_final, n_steps, generic records (n x NG), model records (n x NREC), n_samples,
+    sample_t, sample_y, sample_k, fail_t, mode)."""
+    max_substeps = S[S_MAX_SUBSTEPS]
+    c_tol, e_tol = S[S_CONSTRAINT_TOL], S[S_ENERGY_TOL]
+    rtol, atol, max_step = S[S_RTOL], S[S_ATOL], S[S_MAX_STEP]
+    t_end, transient = S[S_T_END], S[S_TRANSIENT]
+    steps_needed = int(S[S_STEPS_NEEDED])
+    max_steps = int(S[S_MAX_STEPS])
+    dense_dt = S[S_DENSE_DT]
+    want_dense = dense_dt > 0.0
+    t_hard = t_end + (S[S_MAX_EXTENSION] if t_end > transient else 0.0)
+
+    # work arrays, made once
+    work = M.make_work()
+    aux = np.zeros(NAUX)
+    aux_new = np.zeros(NAUX)
+    acc_m = np.zeros(NACC)
+    tmp = np.zeros(N)
+    KS = np.zeros((7, N))
+    Q = np.zeros((N, 4))
+    y = y_start.copy()
+    y_new = np.zeros(N)
+    y_stage = np.zeros(N)
+    y_old = np.zeros(N)
+    y_step0 = np.zeros(N)
+    F1 = np.zeros((1, N))
+    ybuf = np.zeros(N)
+    y_ev = np.zeros(N)
+    ym = np.zeros(N)
+    yp = np.zeros(N)
+    g = np.zeros(NEV)
+    g_new = np.zeros(NEV)
+    armed = np.zeros(NEV, dtype=np.int64)  # the indices of the armed events
+    roots = np.zeros(NEV)
+    order = np.zeros(NEV, dtype=np.int64)
+    active = np.zeros(NEV, dtype=np.int64)
+
+    grec = np.full((64, NG), np.nan)
+    rec = np.full((64, max(NREC, 1)), np.nan)
+    cap_s = 1024 if want_dense else 1
+    s_t = np.zeros(cap_s)
+    s_y = np.zeros((cap_s, N))
+    s_k = np.zeros(cap_s)
+    ns = 0
+
+    mode = mode0
+    status, end_reason, fail_event, fail_t = ST_OK, END_T_END, -1, 0.0
+    t = 0.0
+    n = 0
+    n_after = 0
+    for i in range(N):
+        if not math.isfinite(y[i]):
+            return (ST_NON_FINITE, END_FAILED_START_NONFINITE, -1, t, 0, grec[:0], rec[:0], 0,
+                    s_t[:0], s_y[:0], s_k[:0], 0.0, mode)
+    if not start_ok(mode, y, p, work, F1, aux):
+        return (ST_BAD_START, END_T_END, -1, t, 0, grec[:0], rec[:0], 0, s_t[:0], s_y[:0],
+                s_k[:0], 0.0, mode)
+
+    term_e = -1
+    while status == ST_OK:
+        if n >= max_steps:
+            end_reason = END_BUDGET
+            break
+        extend = t_end > transient and n_after < steps_needed
+        t_goal = t_hard if extend else t_end
+        if t >= t_goal:
+            break
+        t_stop = min(t_goal, t + S[S_MAX_STEP_TIME])
+        # ---- one step: solves until a terminal event (restarts in between) ------------
+        t_step0 = t
+        for i in range(N):
+            y_step0[i] = y[i]
+        M.step_begin(mode, t, y, p, work, acc_m)
+        attempts = 0.0
+        kind = 0  # 0 running, 1 step (reset), 2 failure, 3 end (t_stop)
+        tg, ig, hs, t_old = 0.0, 0, 0.0, t
+        while True:
+            # fresh integrator from (t, y, mode)
+            M.flow(mode, y, p, work, KS, 0, aux)
+            finite = True
+            for i in range(N):
+                if not math.isfinite(KS[0, i]):
+                    finite = False
+            if not finite:
+                # a NaN first step size would make the step loop retry forever
+                kind = 2
+                status, end_reason, fail_t = ST_NON_FINITE, END_NONFINITE_RHS, t
+                break
+            M.note_point(mode, t, y, aux, p, work, acc_m, False)  # the solve's start
+            if want_dense:
+                tg = math.ceil(t / dense_dt) * dense_dt
+                ig = 0
+            h_abs = select_initial_step(mode, t, y, KS, t_stop, max_step, rtol, atol, p, work,
+                                        aux_new, y_new, F1, tmp)
+            na_armed = 0
+            for e in range(NEV):
+                if M.event_enabled(mode, e, p):
+                    armed[na_armed] = e
+                    na_armed += 1
+                    # a flow-reading event reads the start's own flow (aux)
+                    g[e] = M.event(mode, e, y, aux, p, work)
+            solve_done = False
+            while not solve_done:
+                if t == t_stop:
+                    kind = 3
+                    break
+                # ---- RK45 step (scipy's controller) ------------------------------------
+                min_step = 10 * abs(np.nextafter(t, np.inf) - t)
+                if h_abs > max_step:
+                    h_try = max_step
+                elif h_abs < min_step:
+                    h_try = min_step
+                else:
+                    h_try = h_abs
+                accepted = False
+                rejected = False
+                failed = False
+                stalled = False
+                t_new = t
+                while not accepted:
+                    if not h_try >= min_step:  # (also a NaN step size)
+                        failed = True
+                        break
+                    attempts += 1.0
+                    if attempts > max_substeps:
+                        stalled = True
+                        break
+                    t_new = t + h_try
+                    if t_new - t_stop > 0:
+                        t_new = t_stop
+                    hs = t_new - t
+                    h_try = abs(hs)
+                    for s in range(1, 6):
+                        for i in range(N):
+                            acc = 0.0
+                            for j in range(s):
+                                acc += KS[j, i] * _A[s, j]
+                            y_stage[i] = y[i] + acc * hs
+                        M.flow(mode, y_stage, p, work, KS, s, aux_new)
+                    for i in range(N):
+                        acc = 0.0
+                        for j in range(6):
+                            acc += KS[j, i] * _B[j]
+                        y_new[i] = y[i] + hs * acc
+                    M.flow(mode, y_new, p, work, KS, 6, aux_new)
+                    err = 0.0
+                    for i in range(N):
+                        acc = 0.0
+                        for j in range(7):
+                            acc += KS[j, i] * _E[j]
+                        sc = atol + max(abs(y[i]), abs(y_new[i])) * rtol
+                        v = acc * hs / sc
+                        err += v * v
+                    err_norm = math.sqrt(err) / _SQRT_N
+                    if err_norm < 1:
+                        if err_norm == 0:
+                            factor = _MAX_FACTOR
+                        else:
+                            factor = min(_MAX_FACTOR, _SAFETY * err_norm ** -0.2)
+                        if rejected:
+                            factor = min(1.0, factor)
+                        h_try *= factor
+                        accepted = True
+                    else:
+                        # Python's max, as scipy: a NaN error norm shrinks by 0.2
+                        factor = _SAFETY * err_norm ** -0.2
+                        h_try *= factor if factor > _MIN_FACTOR else _MIN_FACTOR
+                        rejected = True
+                if stalled:  # reported at the step's start (the reference can't know t)
+                    kind = 2
+                    status, fail_t = ST_STALLED, t_step0
+                    t = t_step0
+                    break
+                if failed:
+                    kind = 2
+                    status, fail_t = ST_SOLVER_FAILED, t
+                    break
+                h_abs = h_try
+                t_old = t
+                for i in range(N):
+                    y_old[i] = y[i]
+                # ---- events on this step (the FSAL stage's aux is y_new's) -------------
+                na = 0
+                for a in range(na_armed):
+                    e = armed[a]
+                    g_new[e] = M.event(mode, e, y_new, aux_new, p, work)
+                    up = g[e] <= 0 and g_new[e] >= 0
+                    down = g[e] >= 0 and g_new[e] <= 0
+                    d = M.EV_DIRECTION[e]
+                    if (up and d > 0) or (down and d < 0) or ((up or down) and d == 0):
+                        active[na] = e
+                        na += 1
+                term_t = np.inf
+                term_e = -1
+                if na > 0:
+                    dense_coefficients(KS, Q)
+                    for a in range(na):
+                        e = active[a]
+                        roots[a] = brent_event(mode, e, t_old, t_new, g[e], g_new[e], t_old, hs,
+                                               y_old, Q, p, work, F1, aux, ybuf)
+                    # chronological order; stop at the first terminal event
+                    for a in range(na):
+                        order[a] = a
+                    for a in range(1, na):  # insertion sort (na is tiny)
+                        v = order[a]
+                        b2 = a - 1
+                        while b2 >= 0 and roots[order[b2]] > roots[v]:
+                            order[b2 + 1] = order[b2]
+                            b2 -= 1
+                        order[b2 + 1] = v
+                    for a in range(na):
+                        e = active[order[a]]
+                        te = roots[order[a]]
+                        dense_eval(te, t_old, hs, y_old, Q, ybuf)
+                        if M.EV_KIND[e] == EV_MARKER:
+                            M.note_marker(mode, e, te, ybuf, p, work, acc_m)
+                        else:
+                            term_t, term_e = te, e
+                            for i in range(N):
+                                y_ev[i] = ybuf[i]
+                            break
+                # ---- dense samples up to the end of this step (or the event) ----------
+                t_hi = term_t if term_e >= 0 else t_new
+                if want_dense:
+                    q_ready = na > 0
+                    while True:
+                        ts_ = tg + ig * dense_dt
+                        if ts_ >= t_hi:
+                            break
+                        if not q_ready:
+                            dense_coefficients(KS, Q)
+                            q_ready = True
+                        dense_eval(ts_, t_old, hs, y_old, Q, ybuf)
+                        s_t, s_y, s_k, ns = push_sample(s_t, s_y, s_k, ns, ts_, ybuf, n)
+                        ig += 1
+                if term_e >= 0:
+                    # the located point is an accepted point of the solve
+                    for i in range(N):
+                        y[i] = y_ev[i]
+                    t = term_t
+                    M.on_root(mode, term_e, y, p)
+                    M.flow(mode, y, p, work, F1, 0, aux)
+                    # a reset or restart projects the velocity next: not checked as such
+                    M.note_point(mode, t, y, aux, p, work, acc_m, M.EV_KIND[term_e] != EV_FAIL)
+                    solve_done = True
+                    if M.EV_KIND[term_e] == EV_STEP:
+                        kind = 1
+                    elif M.EV_KIND[term_e] == EV_FAIL:
+                        kind = 2
+                        status, fail_event, fail_t = M.EV_STATUS[term_e], term_e, t
+                else:
+                    t = t_new
+                    for i in range(N):
+                        y[i] = y_new[i]
+                        KS[0, i] = KS[6, i]  # FSAL
+                    for a in range(na_armed):
+                        g[armed[a]] = g_new[armed[a]]
+                    M.note_point(mode, t, y, aux_new, p, work, acc_m, False)
+                    bad = False
+                    for i in range(N):
+                        if not math.isfinite(y[i]):
+                            bad = True
+                    if bad:
+                        kind = 2
+                        status, fail_t = ST_NON_FINITE, t
+                        solve_done = True
+                if solve_done:
+                    break
+            if want_dense and status != ST_STALLED:
+                # every solve closes with its last point, as in the reference
+                s_t, s_y, s_k, ns = push_sample(s_t, s_y, s_k, ns, t, y, n)
+            if kind == 1 or kind == 2 or kind == 3:
+                break
+            if status != ST_OK:
+                break
+            # a RESTART event (its dense sample was written above): the model's map, then
+            # a fresh solve from (t, y) in the mode it returns
+            mode = M.restart(mode, term_e, t, y, p, work, acc_m)
+        if kind == 2:
+            break
+        check = M.step_check(mode, t, y, p, work, acc_m, c_tol, e_tol)
+        if check >= 0:
+            status, end_reason, fail_t = ST_CONSTRAINT_ERROR, END_CHECK + check, t
+        if kind == 3:
+            if t < t_goal:
+                status = ST_NO_IMPACT
+                fail_t = grec[n - 1, G_T] if n > 0 else 0.0
+            elif t > t_end and status == ST_OK:
+                end_reason = END_EXTENDED
+            break
+        # ---- the reset ----------------------------------------------------------------
+        for i in range(N):
+            ym[i] = y[i]
+        mode_next = M.reset(mode, term_e, t, ym, p, work, acc_m, yp)
+        if want_dense:
+            s_t, s_y, s_k, ns = push_sample(s_t, s_y, s_k, ns, t, yp, n + 1)
+        if n >= grec.shape[0]:
+            grec = _grow(grec, n)
+            rec = _grow(rec, n)
+        length = M.step_length(y_step0, ym, p)
+        grec[n, G_T] = t
+        grec[n, G_T_START] = t_step0
+        grec[n, G_PERIOD] = t - t_step0
+        grec[n, G_LENGTH] = length
+        grec[n, G_SPEED] = length / (t - t_step0)
+        for i in range(N):
+            grec[n, G_YM + i] = ym[i]
+            grec[n, G_YP + i] = yp[i]
+        M.step_end(mode, t, ym, yp, p, work, acc_m, rec, n)
+        n += 1
+        if t >= transient:
+            n_after += 1
+        mode = mode_next
+        for i in range(N):
+            y[i] = yp[i]
+        if status != ST_OK:  # the step failed its checks
+            break
+        bad = False
+        for i in range(N):
+            if not math.isfinite(y[i]):
+                bad = True
+        if bad:
+            status, fail_t = ST_NON_FINITE, t
+        elif not start_ok(mode, y, p, work, F1, aux):
+            status, fail_t = ST_BAD_START, t
+    return (status, end_reason, fail_event, t, n, grec[:n], rec[:n], ns, s_t[:ns], s_y[:ns],
+            s_k[:ns], fail_t, mode)
+
+
+@intrinsic
+def _monotonic_ns(typingctx):
+    """clock_gettime(CLOCK_MONOTONIC) called from compiled code. (An object-mode
+    timer would take the GIL in every thread and turn a Ctrl-C into a SystemError;
+    a symbol resolved by name, unlike a ctypes pointer, keeps the function cacheable.)"""
+    def codegen(context, builder, signature, args):
+        i64, i32 = ir.IntType(64), ir.IntType(32)
+        ts_t = ir.LiteralStructType([i64, i64])  # struct timespec on 64-bit Linux
+        ts = cgutils.alloca_once(builder, ts_t)
+        fn = cgutils.get_or_insert_function(
+            builder.module, ir.FunctionType(i32, [i32, ts_t.as_pointer()]), "clock_gettime")
+        builder.call(fn, [ir.Constant(i32, 1), ts])
+        sec = builder.load(cgutils.gep_inbounds(builder, ts, 0, 0))
+        nsec = builder.load(cgutils.gep_inbounds(builder, ts, 0, 1))
+        return builder.add(builder.mul(sec, ir.Constant(i64, 1_000_000_000)), nsec)
+    return types.int64(), codegen
+
+
+@numba.njit(**_OPTS)
+def _now():
+    return _monotonic_ns() * 1e-9
+
+
+# run_batch's scalar outputs: then one per ModelSpec.batch_summaries entry (SUM_*)
+SC_STATUS, SC_END, SC_T_FINAL, SC_N, SC_WALL, SC_FAIL_T, SC_FAIL_EVENT = range(7)
+SC_SUM = 7
+NSC = SC_SUM + SUM_REC.shape[0]
+# its per-step fields of the last steps: the section, step period and speed, the impact
+# time, then one per ModelSpec.batch_last entry (LAST_*)
+LF_PERIOD, LF_SPEED, LF_T = SECTION.shape[0], SECTION.shape[0] + 1, SECTION.shape[0] + 2
+NLF = SECTION.shape[0] + 3 + LAST_A.shape[0]
+
+
+@numba.njit(parallel=True, **_OPTS)
+def run_batch(PP, S, Y0, MODE0, n_last, out_scalar, out_last):
+    """Simulate every row of PP (in parallel over points) and keep only a summary.
+
+    out_scalar[i] = status, end, t_final, n_steps, wall time [s], fail time, fail event,
+    then the model's summaries (min or max of a record over the last n_last or all steps; NaN
+    without a step). out_last[i, j, :] = the section, step period, step speed, impact time
+    and the model's batch_last fields of the last out_last.shape[1] steps, oldest first,
+    NaN-padded."""
+    npts = PP.shape[0]
+    n_keep = out_last.shape[1]
+    nsec = SECTION.shape[0]
+    for i in numba.prange(npts):
+        w0 = _now()
+        st, end, fe, tf, n, grec, rec, _, _, _, _, ft, _ = run(PP[i], S, Y0[i], MODE0[i])
+        out_scalar[i, SC_STATUS] = st
+        out_scalar[i, SC_END] = end
+        out_scalar[i, SC_T_FINAL] = tf
+        out_scalar[i, SC_N] = n
+        out_scalar[i, SC_FAIL_T] = ft
+        out_scalar[i, SC_FAIL_EVENT] = fe
+        for j in range(n_keep):
+            k = n - n_keep + j
+            if k < 0:
+                for c in range(out_last.shape[2]):
+                    out_last[i, j, c] = np.nan
+                continue
+            for c in range(nsec):
+                out_last[i, j, c] = grec[k, G_YP + SECTION[c]]
+            out_last[i, j, LF_PERIOD] = grec[k, G_PERIOD]
+            out_last[i, j, LF_SPEED] = grec[k, G_SPEED]
+            out_last[i, j, LF_T] = grec[k, G_T]
+            for c in range(LAST_A.shape[0]):
+                v = rec[k, LAST_A[c]]
+                if LAST_B[c] >= 0:
+                    v = v - rec[k, LAST_B[c]]
+                out_last[i, j, LF_T + 1 + c] = v
+        for c in range(SUM_REC.shape[0]):
+            lo = max(n - n_last, 0) if SUM_LAST[c] else 0
+            v = np.inf if SUM_MIN[c] else -np.inf
+            for k in range(lo, n):
+                v = min(v, rec[k, SUM_REC[c]]) if SUM_MIN[c] else max(v, rec[k, SUM_REC[c]])
+            out_scalar[i, SC_SUM + c] = v if n > 0 else np.nan
+        out_scalar[i, SC_WALL] = _now() - w0
+
+
+# ---- cached entry points of the model's kernels, for Python callers (the scipy engine,
+# the step map): compiled once per process per signature, loaded from this module's cache
+@numba.njit(**_OPTS)
+def make_work():
+    return M.make_work()
+
+
+@numba.njit(**_OPTS)
+def flow(mode, y, p, work, F, row, aux):
+    return M.flow(mode, y, p, work, F, row, aux)
+
+
+@numba.njit(**_OPTS)
+def event(mode, i, y, aux, p, work):
+    return M.event(mode, i, y, aux, p, work)
+
+
+@numba.njit(**_OPTS)
+def reset(mode, i, t, ym, p, work, acc, yp):
+    return M.reset(mode, i, t, ym, p, work, acc, yp)
+
+
+@numba.njit(**_OPTS)
+def restart(mode, i, t, y, p, work, acc):
+    return M.restart(mode, i, t, y, p, work, acc)

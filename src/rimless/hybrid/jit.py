@@ -1,0 +1,28 @@
+"""The decorator of every model's kernels: ``kernel`` (numba.njit with the project's options).
+
+Kernels are compiled without numba's own on-disk cache: numba keys a cached function on its
+own file only and would not notice a change in a module it calls (the generated terms). The
+compiled engine of a model (``rimless.hybrid.compiled``) is the cached unit instead: its
+generated module is named by a hash of every source, and it exports cached entry points of
+the kernels for Python callers.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable
+
+__all__ = ["kernel"]
+
+
+def kernel(f: Callable[..., Any] | None = None, *, inline: bool = False):
+    """``numba.njit(error_model="numpy", nogil=True)``, with ``inline="always"`` for the small
+    functions of the hot path (a call with many array arguments costs more than they do).
+    Usable bare (``@kernel``) or with options (``@kernel(inline=True)``)."""
+    import numba
+
+    opts: dict[str, Any] = dict(cache=False, error_model="numpy", nogil=True)
+    if inline:
+        opts["inline"] = "always"
+    if f is None:
+        return numba.njit(**opts)
+    return numba.njit(**opts)(f)

@@ -1,0 +1,573 @@
+"""The compliant-foot rimless wheel's physics, written once (the engine contract).
+
+Every function here is compiled by numba (``rimless.hybrid.jit.kernel``) and called by the
+generic engine (``rimless.hybrid._loop``) as ``M.<name>``; the plain-Python helpers
+``radius``, ``spring_potential`` and ``foot_height`` are shared with the numpy test oracle
+(``oracle.py``). The stance terms are the generated functions of ``_generated`` (one source
+of truth), with the parameters as runtime inputs, so nothing recompiles when a parameter
+changes.
+
+State y = [x, z, th1, th2, xd, zd, th1d, th2d] in the slope frame (x downhill, z up); one
+mode (stance). Runtime parameters ``p``: layout ``P_*`` (``Params.vector``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from rimless.hybrid.jit import kernel
+from rimless.models.compliant import _generated as _gen
+
+_HALF_PI = 0.5 * math.pi
+
+# ---- layout of the runtime parameter vector (Params.vector) -----------------------------
+# 0..7 are the generated functions' vector (_generated.PARAM_NAMES).
+P_R1, P_R2, P_RD, P_K, P_C, P_ALPHA, P_B, P_THD, P_LEGS = 8, 9, 10, 11, 12, 13, 14, 15, 16
+P_LOCKED, P_POST, P_RIGID, P_UNILATERAL, P_KINKS, P_BAUMGARTE, P_BETA = (
+    17, 18, 19, 20, 21, 22, 23)
+P_CA, P_SA = 24, 25  # cos(alpha), sin(alpha)
+NP = 26
+
+N_STATE = 8
+N_AUX = 2  # the ground force (tangential, normal) [N]
+
+# ---- events (SPEC.events lists the same, by name) ----------------------------------------
+EV_GUARD, EV_FELL, EV_SCUFF, EV_TH1, EV_ANKLE, EV_PE, EV_LIFT, EV_KINK0, EV_KINKPI = range(9)
+EV_DIRECTION = np.array([-1.0, -1.0, -1.0, 1.0, 0.0, -1.0, -1.0, 0.0, 0.0])
+EV_KIND = np.array([1, 2, 2, 0, 0, 0, 2, 3, 3], dtype=np.int64)  # STEP, FAIL, MARKER, RESTART
+# FAIL statuses, in the order of rimless.hybrid.status.Status: fell_back 1, scuffing 4,
+# lift_off 6 (tests/test_model.py checks them against the enum)
+EV_STATUS = np.array([0, 1, 4, 0, 0, 0, 6, 0, 0], dtype=np.int64)
+EV_NEEDS_FLOW = np.array([False, False, False, False, False, False, True, False, False])
+EV_START_CHECK = np.array([True, False, False, False, False, False, False, False, False])
+
+# ---- per-step accumulators ---------------------------------------------------------------
+# the step's extremes of r and th, min normal force, max friction ratio, largest |gap| [m]
+# and |J qd| [m/s] and the same relative to their scales (step_check); the step's start
+# energy and its scale; kinks and their loss; t1; the candidates for t2 (largest r, where,
+# which candidate: 0 start, 1 interior extremum, 2 impact) and t_pe_peak; the impact loss
+(A_RMIN, A_RMAX, A_THMIN, A_THMAX, A_NMIN, A_FRIC, A_GAP, A_VEL, A_GAPR, A_VELR, A_E_START,
+ A_E_REF, A_NKINK, A_KLOSS, A_T1, A_BEST_R, A_BEST_R_T, A_BEST_R_IDX, A_BEST_V, A_BEST_V_T,
+ A_LOSS) = range(21)
+N_ACC = 21
+
+# ---- model record columns (SPEC.records, in this order) ----------------------------------
+(R_RMIN, R_RMAX, R_THMIN, R_THMAX, R_OFF, R_NMIN, R_FRIC, R_T1, R_T2, R_T2B, R_TPE, R_LOSS,
+ R_KINKS, R_KLOSS, R_GAP, R_VEL, R_DE) = range(17)
+N_REC = 17
+
+
+# ---- plain functions, shared with the numpy oracle ---------------------------------------
+def radius(th: float, r1: float, r2: float) -> tuple[float, float]:
+    """Foot radius and its slope dr/dth on the current piece (Eq. 4).
+
+    r = r1 for th <= 0;  r1 + b th on (0, pi] with b = (r2 - r1)/pi;  r2 for th > pi.
+    """
+    if th <= 0.0:
+        return r1, 0.0
+    if th > math.pi:
+        return r2, 0.0
+    b = (r2 - r1) / math.pi
+    return r1 + b * th, b
+
+
+def spring_potential(th: float, r1: float, r2: float, rd: float, k: float) -> float:
+    """V_s [J]: k (r - rd)^2 / (2|b|) on the linear piece, continued linearly (constant
+    torque k (r_clamp - rd)) on the clamped pieces, so that -dV_s/dth is the spring torque
+    and V_s is continuous at the kinks."""
+    b = (r2 - r1) / math.pi
+    kb = k / (2.0 * abs(b))
+    if th <= 0.0:
+        return kb * (r1 - rd) ** 2 - k * (r1 - rd) * th
+    if th > math.pi:
+        return kb * (r2 - rd) ** 2 - k * (r2 - rd) * (th - math.pi)
+    return kb * (r1 + b * th - rd) ** 2
+
+
+def foot_height(z: float, th_leg: float, l: float, rd: float, th_d: float) -> float:
+    """Height of the lowest point of a foot in its designed shape on the leg at th_leg [m].
+
+    Centre = ankle - rd (sin th2d, cos th2d) with th2d = th_leg - pi/2 - th_d, so the lowest
+    point is z - l cos(th_leg) - rd sin(th_leg - th_d) - rd.
+    """
+    return z - l * math.cos(th_leg) - rd * math.sin(th_leg - th_d) - rd
+
+
+# ---- compiled terms ----------------------------------------------------------------------
+stance_terms = kernel(_gen.stance_terms, inline=True)
+mass_matrix = kernel(_gen.mass_matrix)
+contact_jacobian = kernel(_gen.contact_jacobian)
+potential = kernel(_gen.potential)
+potential_gradient = kernel(_gen.potential_gradient)
+radius_inertia = kernel(_gen.radius_inertia)
+_radius = kernel(radius, inline=True)
+_spring_potential = kernel(spring_potential)
+_foot_height = kernel(foot_height, inline=True)
+
+
+@kernel
+def make_work():
+    """M, h, J, Jdq (stance terms), K, x (impulse KKT system), Mo (a second mass matrix),
+    wm (radius inertia), tmp4."""
+    return (np.zeros((4, 4)), np.zeros(4), np.zeros((2, 4)), np.zeros(2), np.zeros((7, 7)),
+            np.zeros(7), np.zeros((4, 4)), np.zeros(5), np.zeros(4))
+
+
+@kernel
+def gauss_solve(K, x, n):
+    """Solve K x = rhs in place (x holds rhs on entry), partial pivoting. K is destroyed.
+    Returns False for a singular matrix."""
+    for c in range(n):
+        piv = c
+        best = abs(K[c, c])
+        for r in range(c + 1, n):
+            v = abs(K[r, c])
+            if v > best:
+                best, piv = v, r
+        if best == 0.0:
+            return False
+        if piv != c:
+            for j in range(c, n):
+                K[c, j], K[piv, j] = K[piv, j], K[c, j]
+            x[c], x[piv] = x[piv], x[c]
+        inv = 1.0 / K[c, c]
+        for r in range(c + 1, n):
+            f = K[r, c] * inv
+            if f != 0.0:
+                for j in range(c + 1, n):
+                    K[r, j] -= f * K[c, j]
+                x[r] -= f * x[c]
+    for c in range(n - 1, -1, -1):
+        s = x[c]
+        for j in range(c + 1, n):
+            s -= K[c, j] * x[j]
+        x[c] = s / K[c, c]
+    return True
+
+
+@kernel(inline=True)
+def stance(y, P, M, h, J, Jdq, F, row, lam):
+    """Stance accelerations qdd and ground force lam = (tangential, normal).
+
+    The KKT system [M, -A^T; A, 0][qdd; lam] = [S u - h; -Adot qd] (A = J, plus the row
+    S^T = [0, 0, 1, -1] with a locked ankle; u = k (r - rd) + c b thdot, Eq. 14), solved by
+    hand through its structure: the contact Jacobian is J = [I2 | G] (the contact moves with
+    the hub), so qdd_xz = -G a - c with a = (th1dd, th2dd) and c = Jdq (+ Baumgarte terms
+    beta J qd, 2 beta J_n qd + beta^2 gap); rows x, z of the equations of motion give
+    lam = (M qdd + h)_xz, and the angle rows minus G^T times them leave
+    (R_a - R_xz G) a = G^T h_xz - h_a + (S u)_a + R_xz c, R = M_a - G^T M_xz (2 x 2).
+    A locked ankle adds a1 - a2 = -c3; summing the angle rows removes its reaction.
+    The accelerations go to F[row, 4:8] (a row index, not a row view: creating views on
+    the hot path costs more than the solve). Returns False for a singular system."""
+    th = y[2] - y[3] - _HALF_PI
+    thd = y[6] - y[7]
+    r, b = _radius(th, P[P_R1], P[P_R2])
+    stance_terms(y, r, b, P, M, h, J, Jdq)
+    locked = P[P_LOCKED] != 0.0
+    c0, c1, c3 = Jdq[0], Jdq[1], 0.0
+    if P[P_BAUMGARTE] != 0.0:
+        beta = P[P_BETA]
+        v0 = J[0, 0] * y[4] + J[0, 1] * y[5] + J[0, 2] * y[6] + J[0, 3] * y[7]
+        v1 = J[1, 0] * y[4] + J[1, 1] * y[5] + J[1, 2] * y[6] + J[1, 3] * y[7]
+        gap = y[1] - P[5] * math.cos(y[2]) - r * math.cos(y[3]) - r
+        c0 += beta * v0
+        c1 += 2.0 * beta * v1 + beta * beta * gap
+        if locked:
+            c3 = 2.0 * beta * thd + beta * beta * (th - P[P_THD])
+    u = 0.0 if locked else P[P_K] * (r - P[P_RD]) + P[P_C] * b * thd
+    g00, g01, g10, g11 = J[0, 2], J[0, 3], J[1, 2], J[1, 3]
+    # R = M_a - G^T M_xz, rows a = (2, 3), all four columns
+    R00 = M[2, 0] - (g00 * M[0, 0] + g10 * M[1, 0])
+    R01 = M[2, 1] - (g00 * M[0, 1] + g10 * M[1, 1])
+    R02 = M[2, 2] - (g00 * M[0, 2] + g10 * M[1, 2])
+    R03 = M[2, 3] - (g00 * M[0, 3] + g10 * M[1, 3])
+    R10 = M[3, 0] - (g01 * M[0, 0] + g11 * M[1, 0])
+    R11 = M[3, 1] - (g01 * M[0, 1] + g11 * M[1, 1])
+    R12 = M[3, 2] - (g01 * M[0, 2] + g11 * M[1, 2])
+    R13 = M[3, 3] - (g01 * M[0, 3] + g11 * M[1, 3])
+    # reduced matrix A = R_a - R_xz G and right-hand side
+    A00 = R02 - (R00 * g00 + R01 * g10)
+    A01 = R03 - (R00 * g01 + R01 * g11)
+    A10 = R12 - (R10 * g00 + R11 * g10)
+    A11 = R13 - (R10 * g01 + R11 * g11)
+    b0 = g00 * h[0] + g10 * h[1] - h[2] + u + R00 * c0 + R01 * c1
+    b1 = g01 * h[0] + g11 * h[1] - h[3] - u + R10 * c0 + R11 * c1
+    if locked:
+        # a2 = a1 + c3; the sum of the two rows has no lock reaction
+        den = A00 + A01 + A10 + A11
+        ok = den != 0.0
+        a1 = (b0 + b1 - (A01 + A11) * c3) / den
+        a2 = a1 + c3
+    else:
+        det = A00 * A11 - A01 * A10
+        ok = det != 0.0
+        a1 = (b0 * A11 - b1 * A01) / det
+        a2 = (A00 * b1 - A10 * b0) / det
+    if not ok:
+        for i in range(4):
+            F[row, 4 + i] = np.nan
+        lam[0] = np.nan
+        lam[1] = np.nan
+        return False
+    xdd = -(g00 * a1 + g01 * a2) - c0
+    zdd = -(g10 * a1 + g11 * a2) - c1
+    F[row, 4] = xdd
+    F[row, 5] = zdd
+    F[row, 6] = a1
+    F[row, 7] = a2
+    lam[0] = M[0, 0] * xdd + M[0, 1] * zdd + M[0, 2] * a1 + M[0, 3] * a2 + h[0]
+    lam[1] = M[1, 0] * xdd + M[1, 1] * zdd + M[1, 2] * a1 + M[1, 3] * a2 + h[1]
+    return True
+
+
+@kernel(inline=True)
+def flow(mode, y, p, work, F, row, aux):
+    """Flow F[row] = [qd, qdd] of the stance (``stance``); aux = the ground force."""
+    M, h, J, Jdq = work[0], work[1], work[2], work[3]
+    ok = stance(y, p, M, h, J, Jdq, F, row, aux)
+    for i in range(4):
+        F[row, i] = y[4 + i]
+    return ok
+
+
+@kernel(inline=True)
+def scuff_value(y, P):
+    """min of foot_height over the trailing leg (th1 + alpha) and legs th1 - j alpha,
+    j = 2 .. N-2: the angle sums are expanded (leg angles by rotation recurrence) so that
+    two trigonometric pairs serve every leg."""
+    l, rd = P[5], P[P_RD]
+    ca, sa = P[P_CA], P[P_SA]
+    c1, s1 = math.cos(y[2]), math.sin(y[2])
+    cd, sd = math.cos(y[2] - P[P_THD]), math.sin(y[2] - P[P_THD])
+    g = y[1] - l * (c1 * ca - s1 * sa) - rd * (sd * ca + cd * sa) - rd
+    cj, sj = ca, sa
+    for j in range(2, int(P[P_LEGS]) - 1):
+        cj, sj = cj * ca - sj * sa, sj * ca + cj * sa
+        g = min(g, y[1] - l * (c1 * cj + s1 * sj) - rd * (sd * cj - cd * sj) - rd)
+    return g
+
+
+@kernel(inline=True)
+def event(mode, i, y, aux, p, work):
+    """Value of event i at y: the heel-strike guard (height of the next foot, leg th1 -
+    alpha), th1dot (falling back), the lowest other foot (scuffing), th1, the ankle rate,
+    dV_g/dt, the normal force (aux) and th - 0, th - pi (the kinks of Eq. 4)."""
+    if i == EV_GUARD:
+        return _foot_height(y[1], y[2] - p[P_ALPHA], p[5], p[P_RD], p[P_THD])
+    if i == EV_FELL:
+        return y[6]
+    if i == EV_SCUFF:
+        return scuff_value(y, p)
+    if i == EV_TH1:
+        return y[2]
+    if i == EV_ANKLE:
+        return y[6] - y[7]
+    if i == EV_PE:
+        tmp4 = work[8]
+        r, b = _radius(y[2] - y[3] - _HALF_PI, p[P_R1], p[P_R2])
+        potential_gradient(y, r, b, p, tmp4)
+        return tmp4[0] * y[4] + tmp4[1] * y[5] + tmp4[2] * y[6] + tmp4[3] * y[7]
+    if i == EV_LIFT:
+        return aux[1]
+    at = 0.0 if i == EV_KINK0 else math.pi
+    return y[2] - y[3] - _HALF_PI - at
+
+
+@kernel(inline=True)
+def event_enabled(mode, i, p):
+    """Lift-off only with unilateral contact; the kinks only with kink events and a free
+    ankle."""
+    if i == EV_LIFT:
+        return p[P_UNILATERAL] != 0.0
+    if i == EV_KINK0 or i == EV_KINKPI:
+        return p[P_KINKS] != 0.0 and p[P_LOCKED] == 0.0
+    return True
+
+
+@kernel
+def move_to_side(y, at, above):
+    """Move th2 by as few ulps as needed for the ankle angle th = th1 - th2 - pi/2 to lie
+    strictly above/below ``at`` (at most 64 ulps, and never for a NaN angle)."""
+    for _ in range(64):
+        th = y[2] - y[3] - _HALF_PI
+        if (th > at) if above else (th < at):
+            break
+        y[3] = np.nextafter(y[3], -np.inf if above else np.inf)
+
+
+@kernel(inline=True)
+def on_root(mode, i, y, p):
+    """A located kink: on the side of the kink it was reached from (the old piece)."""
+    if EV_KIND[i] == 3:
+        move_to_side(y, 0.0 if i == EV_KINK0 else math.pi, not (y[6] - y[7] > 0.0))
+
+
+@kernel
+def kinetic(M, qd):
+    s = 0.0
+    for i in range(4):
+        for j in range(4):
+            s += qd[i] * M[i, j] * qd[j]
+    return 0.5 * s
+
+
+@kernel(inline=True)
+def impulse_system(M, J, K, x, qd, w, lock):
+    """Fill the impulse KKT system shared by heel strike and the kink map:
+    K = [M, -J^T (, -S); J (; S^T), 0] and x = [M qd + w; 0] with S = [0, 0, 1, -1]^T,
+    the row S^T qd+ = 0 only when ``lock``. Returns the size n of the system."""
+    n = 7 if lock else 6
+    for i in range(n):
+        for j in range(n):
+            K[i, j] = 0.0
+    for i in range(4):
+        for j in range(4):
+            K[i, j] = M[i, j]
+        for j in range(2):
+            K[i, 4 + j] = -J[j, i]
+            K[4 + j, i] = J[j, i]
+        x[i] = M[i, 0] * qd[0] + M[i, 1] * qd[1] + M[i, 2] * qd[2] + M[i, 3] * qd[3] + w[i]
+    x[4] = 0.0
+    x[5] = 0.0
+    if lock:
+        K[2, 6], K[3, 6], K[6, 2], K[6, 3] = -1.0, 1.0, 1.0, -1.0
+        x[6] = 0.0
+    return n
+
+
+@kernel
+def impact(ym, P, M, J, K, x, yp):
+    """Heel strike (Eqs. 15-19): the impulse KKT [M, -A^T; A, 0][qd+; Lam] = [M qd_in; 0]
+    (A = J_I of the new foot at rd, plus the ankle lock), then relabel q+ = [x, z,
+    th1 - alpha, th1 - alpha - pi/2 - th_d]. M at the pre- or post-impact configuration,
+    qd_in with th2dot- or th1dot- (``impact_mass``, ``impact_velocity``). Returns the
+    kinetic loss measured with the impact's M [J]."""
+    alpha = P[P_ALPHA]
+    yp[0] = ym[0]
+    yp[1] = ym[1]
+    yp[2] = ym[2] - alpha
+    yp[3] = ym[2] - alpha - _HALF_PI - P[P_THD]
+    contact_jacobian(yp[:4], P[P_RD], P[P_B], P, J)
+    if P[P_POST] != 0.0:
+        mass_matrix(yp[:4], P[P_RD], P[P_B], P, M)
+    else:
+        r, b = _radius(ym[2] - ym[3] - _HALF_PI, P[P_R1], P[P_R2])
+        mass_matrix(ym[:4], r, b, P, M)
+    qin0, qin1, qin2 = ym[4], ym[5], ym[6]
+    qin3 = ym[6] if P[P_RIGID] != 0.0 else ym[7]
+    qin = (qin0, qin1, qin2, qin3)
+    n = impulse_system(M, J, K, x, qin, (0.0, 0.0, 0.0, 0.0), P[P_LOCKED] != 0.0)
+    ok = gauss_solve(K, x, n)
+    for i in range(4):
+        yp[4 + i] = x[i] if ok else np.nan
+    e_in = 0.0
+    e_out = 0.0
+    for i in range(4):
+        for j in range(4):
+            e_in += qin[i] * M[i, j] * qin[j]
+            e_out += yp[4 + i] * M[i, j] * yp[4 + j]
+    return 0.5 * (e_in - e_out)
+
+
+@kernel
+def kink_map(y, at, P, M, J, K, x, wm, Mo):
+    """The velocity jump where the ankle angle crosses the kink ``at`` (0 or pi) of Eq. 4,
+    in place on y (moved to the old side first): with the radius as a fifth coordinate, the
+    impulse KKT [M(b_n), -J_n^T (, -S); J_n (; S^T), 0][qd+; Lam] =
+    [M(b_n) qd- + (b_o - b_n) thd- (w + b_n mu S); 0], the row S^T qd+ = 0 only when thdot
+    would reverse (docs/model.md, "Kinks"); then onto the new side. Returns the kinetic loss
+    T(b_o, qd-) - T(b_n, qd+) [J]."""
+    thd = y[6] - y[7]
+    above = thd > 0.0
+    if thd == 0.0:
+        return 0.0
+    r_k = P[P_R1] if at == 0.0 else P[P_R2]
+    b_n = P[P_B] if (at == 0.0) == above else 0.0
+    b_o = P[P_B] - b_n
+    mass_matrix(y, r_k, b_o, P, Mo)
+    mass_matrix(y, r_k, b_n, P, M)
+    contact_jacobian(y, r_k, b_n, P, J)
+    radius_inertia(y, r_k, P, wm)
+    e_in = kinetic(Mo, y[4:])
+    sc = (b_o - b_n) * thd
+    # momentum correction (b_o - b_n) thd- (w + b_n mu S)
+    corr = (sc * wm[0], sc * wm[1], sc * (wm[2] + b_n * wm[4]),
+            sc * (wm[3] - b_n * wm[4]))
+    qd = (y[4], y[5], y[6], y[7])
+    for lock in (False, True):
+        n = impulse_system(M, J, K, x, qd, corr, lock)
+        ok = gauss_solve(K, x, n)
+        if not ok:
+            for i in range(4):
+                x[i] = np.nan
+            break
+        if (x[2] - x[3]) * thd >= 0.0:
+            break
+    for i in range(4):
+        y[4 + i] = x[i]
+    move_to_side(y, at, above)
+    return e_in - kinetic(M, y[4:])
+
+
+@kernel
+def restart(mode, i, t, y, p, work, acc):
+    """A kink (the only RESTART events): the kink map, its loss and count into acc."""
+    M, J, K, x, Mo, wm = work[0], work[2], work[4], work[5], work[6], work[7]
+    acc[A_KLOSS] += kink_map(y, 0.0 if i == EV_KINK0 else math.pi, p, M, J, K, x, wm, Mo)
+    acc[A_NKINK] += 1.0
+    return mode
+
+
+@kernel
+def reset(mode, i, t, ym, p, work, acc, yp):
+    """Heel strike (``impact``); its loss into acc."""
+    M, J, K, x = work[0], work[2], work[4], work[5]
+    acc[A_LOSS] = impact(ym, p, M, J, K, x, yp)
+    return 0
+
+
+@kernel
+def stance_energy(y, P, M):
+    """T + V_g + V_s of a stance state on its own piece [J]."""
+    th = y[2] - y[3] - _HALF_PI
+    r, b = _radius(th, P[P_R1], P[P_R2])
+    mass_matrix(y, r, b, P, M)
+    return kinetic(M, y[4:]) + potential(y, r, P) + _spring_potential(
+        th, P[P_R1], P[P_R2], P[P_RD], P[P_K])
+
+
+@kernel
+def step_begin(mode, t, y, p, work, acc):
+    """The step's extremes, its start energy E0 and scale E_ref = T + (m + mf) g l, and the
+    step start as the first candidate of t2 and t_pe_peak."""
+    Mo = work[6]
+    acc[A_RMIN] = acc[A_THMIN] = acc[A_NMIN] = np.inf
+    acc[A_RMAX] = acc[A_THMAX] = acc[A_FRIC] = -np.inf
+    acc[A_GAP] = acc[A_VEL] = acc[A_GAPR] = acc[A_VELR] = 0.0
+    acc[A_E_START] = stance_energy(y, p, Mo)
+    acc[A_E_REF] = kinetic(Mo, y[4:]) + (p[0] + p[1]) * math.sqrt(p[6] * p[6] + p[7] * p[7]) \
+        * p[5]
+    acc[A_NKINK] = 0.0
+    acc[A_KLOSS] = 0.0
+    acc[A_T1] = np.nan
+    r0 = _radius(y[2] - y[3] - _HALF_PI, p[P_R1], p[P_R2])[0]
+    acc[A_BEST_R], acc[A_BEST_R_T], acc[A_BEST_R_IDX] = r0, t, 0.0
+    acc[A_BEST_V] = potential(y, r0, p)
+    acc[A_BEST_V_T] = t
+
+
+@kernel(inline=True)
+def note_shape(y, P, acc):
+    """Fold the ankle angle and radius at y into the step's extremes; returns r."""
+    th = y[2] - y[3] - _HALF_PI
+    rr = _radius(th, P[P_R1], P[P_R2])[0]
+    acc[A_RMIN] = min(acc[A_RMIN], rr)
+    acc[A_RMAX] = max(acc[A_RMAX], rr)
+    acc[A_THMIN] = min(acc[A_THMIN], th)
+    acc[A_THMAX] = max(acc[A_THMAX], th)
+    return rr
+
+
+@kernel
+def note_constraint(y, P, J, acc, projected):
+    """Fold the contact residuals at an accepted point into the step's maxima: |gap| / l
+    and |J qd| / (l |th1d| + sqrt(g l)); at a located point that a map projects next the
+    velocity is the interpolant's: it counts a tenth, and not in the absolute maximum."""
+    th = y[2] - y[3] - _HALF_PI
+    r, b = _radius(th, P[P_R1], P[P_R2])
+    gap = abs(y[1] - P[5] * math.cos(y[2]) - r * math.cos(y[3]) - r)
+    acc[A_GAP] = max(acc[A_GAP], gap)
+    acc[A_GAPR] = max(acc[A_GAPR], gap / P[5])
+    contact_jacobian(y, r, b, P, J)
+    v = 0.0
+    for i in range(2):
+        vi = abs(J[i, 0] * y[4] + J[i, 1] * y[5] + J[i, 2] * y[6] + J[i, 3] * y[7])
+        v = max(v, vi)
+    grav = math.sqrt(P[6] * P[6] + P[7] * P[7])
+    rel = v / (P[5] * abs(y[6]) + math.sqrt(grav * P[5]))
+    if projected:
+        acc[A_VELR] = max(acc[A_VELR], 0.1 * rel)
+    else:
+        acc[A_VEL] = max(acc[A_VEL], v)
+        acc[A_VELR] = max(acc[A_VELR], rel)
+
+
+@kernel(inline=True)
+def note_point(mode, t, y, aux, p, work, acc, projected):
+    """An accepted point: its shape, its ground force (min normal, max |tangential/normal|)
+    and its constraint residuals."""
+    note_shape(y, p, acc)
+    acc[A_NMIN] = min(acc[A_NMIN], aux[1])
+    fr = abs(aux[0] / aux[1])
+    if fr > acc[A_FRIC]:
+        acc[A_FRIC] = fr
+    note_constraint(y, p, work[2], acc, projected)
+
+
+@kernel
+def note_marker(mode, i, t, y, p, work, acc):
+    """t1 (the first upward th1 = 0), an interior extremum of r (ankle rate 0) and a peak of
+    the gravity potential (dV_g/dt = 0 from above)."""
+    if i == EV_TH1:
+        if acc[A_T1] != acc[A_T1]:
+            acc[A_T1] = t
+    elif i == EV_ANKLE:
+        rr = note_shape(y, p, acc)
+        if rr > acc[A_BEST_R]:
+            acc[A_BEST_R], acc[A_BEST_R_T], acc[A_BEST_R_IDX] = rr, t, 1.0
+    else:  # EV_PE
+        rr = _radius(y[2] - y[3] - _HALF_PI, p[P_R1], p[P_R2])[0]
+        v = potential(y, rr, p)
+        if v > acc[A_BEST_V]:
+            acc[A_BEST_V], acc[A_BEST_V_T] = v, t
+
+
+@kernel
+def step_check(mode, t, y, p, work, acc, constraint_tol, energy_tol):
+    """0: the contact gap exceeded constraint_tol l; 1: the contact velocity exceeded
+    constraint_tol (l |th1dot| + sqrt(g l)); 2: E(end) - E(start) > energy_tol E_ref; -1."""
+    if acc[A_GAPR] > constraint_tol:
+        return 0
+    if acc[A_VELR] > constraint_tol:
+        return 1
+    if stance_energy(y, p, work[6]) - acc[A_E_START] > energy_tol * acc[A_E_REF]:
+        return 2
+    return -1
+
+
+@kernel
+def step_end(mode, t, ym, yp, p, work, acc, rec, row):
+    """The step's records (SPEC.records). The impact point is the last candidate for the
+    maxima of r (t2, flagged ``t2_boundary`` when a boundary wins) and of V_g (t_pe_peak);
+    stance_energy_change = E(y-) - E(step start) [J]."""
+    rr = _radius(ym[2] - ym[3] - _HALF_PI, p[P_R1], p[P_R2])[0]
+    if rr > acc[A_BEST_R]:
+        acc[A_BEST_R], acc[A_BEST_R_T], acc[A_BEST_R_IDX] = rr, t, 2.0
+    vv = potential(ym, rr, p)
+    if vv > acc[A_BEST_V]:
+        acc[A_BEST_V], acc[A_BEST_V_T] = vv, t
+    rec[row, R_RMIN] = acc[A_RMIN]
+    rec[row, R_RMAX] = acc[A_RMAX]
+    rec[row, R_THMIN] = acc[A_THMIN]
+    rec[row, R_THMAX] = acc[A_THMAX]
+    rec[row, R_OFF] = 1.0 if (acc[A_THMIN] <= 0.0 or acc[A_THMAX] > math.pi) else 0.0
+    rec[row, R_NMIN] = acc[A_NMIN]
+    rec[row, R_FRIC] = acc[A_FRIC]
+    rec[row, R_T1] = acc[A_T1]
+    rec[row, R_T2] = acc[A_BEST_R_T]
+    rec[row, R_T2B] = 1.0 if acc[A_BEST_R_IDX] != 1.0 else 0.0
+    rec[row, R_TPE] = acc[A_BEST_V_T]
+    rec[row, R_LOSS] = acc[A_LOSS]
+    rec[row, R_KINKS] = acc[A_NKINK]
+    rec[row, R_KLOSS] = acc[A_KLOSS]
+    rec[row, R_GAP] = acc[A_GAP]
+    rec[row, R_VEL] = acc[A_VEL]
+    rec[row, R_DE] = stance_energy(ym, p, work[6]) - acc[A_E_START]
+
+
+@kernel(inline=True)
+def step_length(y_start, ym, p):
+    """Distance walked along the slope [m]: the hub's x."""
+    return ym[0] - y_start[0]
