@@ -1,6 +1,6 @@
 """Fast path against the scipy path, measured in one run (not a timed test).
 
-    .venv/bin/python benchmarks/bench_fast.py [--quick] [--json FILE]
+    .venv/bin/python benchmarks/bench_fast.py [--quick] [--figures] [--json FILE]
 
 Measures, after warm-up: wall time per 30 s of walking at Table I, slope 0.18, for both
 engines and their ratio; right-hand-side evaluations per second (the compiled stance solve
@@ -44,7 +44,7 @@ def _best(f, repeat):
 
 def _count_scipy_rhs(p):
     """Right-hand-side evaluations of one 30 s scipy run (the same steps as the fast one)."""
-    from rimless.models.compliant.model import CompliantWheel
+    from rimless.models.compliant.oracle import CompliantWheel
     from rimless.hybrid import reference
 
     model = CompliantWheel(p)
@@ -61,29 +61,26 @@ def _count_scipy_rhs(p):
 
 
 def _rhs_loop_rate(n=2_000_000):
+    """The bare compiled right-hand side (the model's kernel ``flow``) called in a loop."""
     import numba
 
-    from rimless.hybrid import _kernel as k
-    from rimless.hybrid.fast import pack_params
+    from rimless.models.compliant import kernels as k
     from rimless.models.compliant.model import initial_state
 
     @numba.njit
     def loop(y, P, n):
-        M = np.zeros((4, 4))
-        h = np.zeros(4)
-        J = np.zeros((2, 4))
-        Jdq = np.zeros(2)
-        lam = np.zeros(2)
+        work = k.make_work()
+        aux = np.zeros(k.N_AUX)
         F = np.zeros((7, 8))
         s = 0.0
         for i in range(n):
             y[6] += 1e-9  # a new state every call
-            k.rhs(y, P, M, h, J, Jdq, lam, F, i % 7)
+            k.flow(0, y, P, work, F, i % 7, aux)
             s += F[i % 7, 6]
         return s
 
     p = Params()
-    y, P = initial_state(p), pack_params(p)
+    y, P = initial_state(p), p.vector()
     loop(y.copy(), P, 10)
     t0 = time.perf_counter()
     loop(y.copy(), P, n)
@@ -109,11 +106,58 @@ def _fresh_process(cache_dir):
     return float(out[0])
 
 
+def _compile_seconds(cache_dir):
+    """A cold compile of the compliant wheel's engine in a fresh process (empty cache): the
+    first 1 s simulation (compile and run) minus the same in a second, warm, process."""
+    code = ("import time, rimless; t0 = time.perf_counter(); "
+            "rimless.simulate(rimless.Params(), 1.0, period=rimless.PeriodOptions(confirm=False)); "
+            "print(time.perf_counter() - t0)")
+    env = dict(os.environ, RIMLESS_CACHE_DIR=cache_dir)
+    times = [float(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                                  text=True, check=True).stdout.split()[-1]) for _ in range(2)]
+    return times[0] - times[1], times[1]
+
+
+def figures(quick: bool) -> dict:
+    """The issue's three figures, in one run: fast/scipy ratio (30 s at Table I), the cost
+    of one right-hand side inside a fast run against the bare compiled one, the cold
+    compile time."""
+    p = Params(slope=0.18)
+    out = {}
+    rimless.simulate(p, T_END, engine="fast")
+    fast_best, _ = _best(lambda: rimless.simulate(p, T_END, engine="fast"), 20)
+    scipy_best, _ = _best(lambda: rimless.simulate(p, T_END, engine="scipy"), 1 if quick else 3)
+    n_rhs = _count_scipy_rhs(p)
+    bare = 1e9 / _rhs_loop_rate()
+    in_run = fast_best / n_rhs * 1e9
+    with tempfile.TemporaryDirectory() as d:
+        compile_s, warm_s = _compile_seconds(d)
+    out.update(fast_ms=fast_best * 1e3, scipy_s=scipy_best, ratio=scipy_best / fast_best,
+               rhs_per_run=n_rhs, ns_per_rhs_in_run=in_run, ns_bare_rhs=bare,
+               rhs_overhead=in_run / bare, cold_compile_s=compile_s, warm_start_s=warm_s)
+    print(f"compliant wheel, 30 s at Table I, slope 0.18, {os.cpu_count()} cores "
+          f"(NUMBA_NUM_THREADS={os.environ.get('NUMBA_NUM_THREADS', 'all')}):")
+    print(f"  fast {fast_best * 1e3:.2f} ms, scipy {scipy_best * 1e3:.0f} ms: "
+          f"ratio {scipy_best / fast_best:.0f}x")
+    print(f"  {n_rhs} right-hand sides per run: {in_run:.0f} ns each inside the fast run "
+          f"(everything included), {bare:.0f} ns bare: {in_run / bare:.2f}x")
+    print(f"  cold compile {compile_s:.1f} s (a warm start {warm_s:.2f} s)")
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer repeats, 2,000-point memory batch")
+    ap.add_argument("--figures", action="store_true",
+                    help="only the issue's three figures (ratio, in-run RHS cost, compile)")
     ap.add_argument("--json", help="write the figures to this file")
     args = ap.parse_args(argv)
+    if args.figures:
+        out = figures(args.quick)
+        if args.json:
+            with open(args.json, "w") as fh:
+                json.dump(out, fh, indent=2)
+        return out
     rep = 3 if args.quick else 7
     out = {"machine": f"{os.cpu_count()} cores", "t_end": T_END}
     p = Params(slope=0.18)

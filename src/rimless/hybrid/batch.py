@@ -17,7 +17,8 @@ from typing import Any, Iterable, Mapping, Sequence
 
 import numpy as np
 
-from rimless.hybrid.compiled import engine, status_of
+from rimless.hybrid import compiled
+from rimless.hybrid.compiled import status_of
 from rimless.hybrid.fast import END_EXTENDED, END_T_END, pack_solver, reason_for
 from rimless.hybrid.options import PeriodOptions, SolverOptions
 from rimless.hybrid.params import ParameterError
@@ -149,7 +150,7 @@ def simulate_batch(points: Sequence[Any] | Mapping[str, Iterable[Any]], t_end: f
         raise ParameterError(f"t_end: expected a finite number > 0 [s], received {t_end!r}")
     solver = SolverOptions() if solver is None else solver
     period = PeriodOptions() if period is None else period
-    eng = engine(spec)
+    eng = compiled.engine(spec)
     n = len(points)
     n_state = len(spec.state_names)
     vectors = [p.vector() for p in points]

@@ -8,7 +8,8 @@ from typing import Any
 import numpy as np
 
 from rimless.hybrid import reasons
-from rimless.hybrid.compiled import engine, status_of
+from rimless.hybrid import compiled
+from rimless.hybrid.compiled import status_of
 from rimless.hybrid.options import PeriodOptions, SolverOptions
 from rimless.hybrid.period import classify_gait
 from rimless.hybrid.result import GENERIC_RECORDS, SimResult, StepRecords, Trajectory
@@ -93,7 +94,7 @@ def run_engine(spec: ModelSpec, params: Any, y0: np.ndarray, S: np.ndarray, mode
     """The compiled engine's ``run`` for params of the model: (status, end, fail_event,
     t_final, n, generic records, model records, n_samples, sample_t, sample_y, sample_k,
     fail_t, mode)."""
-    return engine(spec).run(params.vector(), S, np.ascontiguousarray(y0, dtype=float),
+    return compiled.engine(spec).run(params.vector(), S, np.ascontiguousarray(y0, dtype=float),
                             mode0)
 
 
@@ -102,7 +103,7 @@ def run_fast(spec: ModelSpec, params: Any, y0: np.ndarray, t_end: float,
              mode0: int = 0) -> SimResult:
     """One simulation on the compiled engine; the same result object as the reference."""
     wall0 = time.perf_counter()
-    eng = engine(spec)
+    eng = compiled.engine(spec)
     p = params.vector()
     S = pack_solver(solver, period, t_end, dense)
     y0 = np.ascontiguousarray(y0, dtype=float)
