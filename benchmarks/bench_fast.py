@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import multiprocessing
 import os
 import resource
@@ -33,12 +34,12 @@ from rimless.hybrid.batch import simulate_batch
 T_END = 30.0
 
 
-def _best(f, repeat):
+def _best(f, repeat, clock=time.perf_counter):
     times = []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = clock()
         f()
-        times.append(time.perf_counter() - t0)
+        times.append(clock() - t0)
     return min(times), statistics.median(times)
 
 
@@ -82,9 +83,12 @@ def _rhs_loop_rate(n=2_000_000):
     p = Params()
     y, P = initial_state(p), p.vector()
     loop(y.copy(), P, 10)
-    t0 = time.perf_counter()
-    loop(y.copy(), P, n)
-    return n / (time.perf_counter() - t0)
+    best = math.inf
+    for _ in range(5):  # CPU time, best of 5: the machine may be shared
+        t0 = time.process_time()
+        loop(y.copy(), P, n)
+        best = min(best, time.process_time() - t0)
+    return n / best
 
 
 def _batch_worker(slopes):
@@ -124,23 +128,28 @@ def figures(quick: bool) -> dict:
     compile time."""
     p = Params(slope=0.18)
     out = {}
+    cpu = time.process_time  # single-threaded CPU time: stable on a shared machine
+    run = rimless.PeriodOptions(confirm=False)  # the run itself, without the shooting
     rimless.simulate(p, T_END, engine="fast")
-    fast_best, _ = _best(lambda: rimless.simulate(p, T_END, engine="fast"), 20)
-    scipy_best, _ = _best(lambda: rimless.simulate(p, T_END, engine="scipy"), 1 if quick else 3)
+    fast_best, _ = _best(lambda: rimless.simulate(p, T_END, engine="fast"), 20, cpu)
+    fast_run, _ = _best(lambda: rimless.simulate(p, T_END, engine="fast", period=run), 20, cpu)
+    scipy_best, _ = _best(lambda: rimless.simulate(p, T_END, engine="scipy"), 1 if quick else 3,
+                          cpu)
     n_rhs = _count_scipy_rhs(p)
     bare = 1e9 / _rhs_loop_rate()
-    in_run = fast_best / n_rhs * 1e9
+    in_run = fast_run / n_rhs * 1e9
     with tempfile.TemporaryDirectory() as d:
         compile_s, warm_s = _compile_seconds(d)
-    out.update(fast_ms=fast_best * 1e3, scipy_s=scipy_best, ratio=scipy_best / fast_best,
+    out.update(fast_ms=fast_best * 1e3, fast_run_ms=fast_run * 1e3, scipy_s=scipy_best, ratio=scipy_best / fast_best,
                rhs_per_run=n_rhs, ns_per_rhs_in_run=in_run, ns_bare_rhs=bare,
                rhs_overhead=in_run / bare, cold_compile_s=compile_s, warm_start_s=warm_s)
     print(f"compliant wheel, 30 s at Table I, slope 0.18, {os.cpu_count()} cores "
           f"(NUMBA_NUM_THREADS={os.environ.get('NUMBA_NUM_THREADS', 'all')}):")
-    print(f"  fast {fast_best * 1e3:.2f} ms, scipy {scipy_best * 1e3:.0f} ms: "
-          f"ratio {scipy_best / fast_best:.0f}x")
+    print(f"  simulate(), confirmation included: fast {fast_best * 1e3:.2f} ms, scipy "
+          f"{scipy_best * 1e3:.0f} ms: ratio {scipy_best / fast_best:.0f}x (CPU time)")
     print(f"  {n_rhs} right-hand sides per run: {in_run:.0f} ns each inside the fast run "
-          f"(everything included), {bare:.0f} ns bare: {in_run / bare:.2f}x")
+          f"(simulate with confirm=False, everything else included), {bare:.0f} ns bare: "
+          f"{in_run / bare:.2f}x; with the confirmation {fast_best / n_rhs * 1e9:.0f} ns")
     print(f"  cold compile {compile_s:.1f} s (a warm start {warm_s:.2f} s)")
     return out
 

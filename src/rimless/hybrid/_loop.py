@@ -52,13 +52,13 @@ _SQRT_N = math.sqrt(float(N))
 
 # Dormand-Prince 5(4) tableau and scipy's quartic dense output (the optimum c6 variant).
 _A = np.array([
-    [0.0, 0.0, 0.0, 0.0, 0.0],
-    [1 / 5, 0.0, 0.0, 0.0, 0.0],
-    [3 / 40, 9 / 40, 0.0, 0.0, 0.0],
-    [44 / 45, -56 / 15, 32 / 9, 0.0, 0.0],
-    [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0.0],
-    [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656]])
-_B = np.array([35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84])
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [1 / 5, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [3 / 40, 9 / 40, 0.0, 0.0, 0.0, 0.0],
+    [44 / 45, -56 / 15, 32 / 9, 0.0, 0.0, 0.0],
+    [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0.0, 0.0],
+    [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656, 0.0],
+    [35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84]])  # = b: FSAL
 _E = np.array([-71 / 57600, 0.0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40])
 _P = np.array([
     [1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
@@ -99,12 +99,30 @@ def dense_coefficients(KS, Q):
             Q[i, c] = acc
 
 
+# The model's hot functions are inlined (inline="always") where the loop calls them on
+# every step; the calls off the hot path go through these wrappers, so that each is
+# inlined once (a smaller engine compiles faster).
+@numba.njit(**_OPTS)
+def flow_call(mode, y, p, work, F, row, aux):
+    return M.flow(mode, y, p, work, F, row, aux)
+
+
+@numba.njit(**_OPTS)
+def event_call(mode, e, y, aux, p, work):
+    return M.event(mode, e, y, aux, p, work)
+
+
+@numba.njit(**_OPTS)
+def note_call(mode, t, y, aux, p, work, acc, projected):
+    M.note_point(mode, t, y, aux, p, work, acc, projected)
+
+
 @numba.njit(**_OPTS)
 def event_at(mode, e, y, p, work, F1, aux):
     """Value of event e at y, after a flow evaluation when the event reads aux."""
     if M.EV_NEEDS_FLOW[e]:
-        M.flow(mode, y, p, work, F1, 0, aux)
-    return M.event(mode, e, y, aux, p, work)
+        flow_call(mode, y, p, work, F1, 0, aux)
+    return event_call(mode, e, y, aux, p, work)
 
 
 @numba.njit(**_OPTS)
@@ -183,7 +201,7 @@ def select_initial_step(mode, t0, y0, F0, t_bound, max_step, rtol, atol, p, work
     h0 = interval if interval < h0 else h0
     for i in range(N):
         y1[i] = y0[i] + h0 * F0[0, i]
-    M.flow(mode, y1, p, work, F1, 0, aux)
+    flow_call(mode, y1, p, work, F1, 0, aux)
     for i in range(N):
         tmp[i] = (F1[0, i] - F0[0, i]) / (atol + abs(y0[i]) * rtol)
     d2 = rms_norm(tmp) / h0
@@ -328,7 +346,7 @@ def run(p, S, y_start, mode0):
         tg, ig, hs, t_old = 0.0, 0, 0.0, t
         while True:
             # fresh integrator from (t, y, mode)
-            M.flow(mode, y, p, work, KS, 0, aux)
+            flow_call(mode, y, p, work, KS, 0, aux)
             finite = True
             for i in range(N):
                 if not math.isfinite(KS[0, i]):
@@ -338,7 +356,7 @@ def run(p, S, y_start, mode0):
                 kind = 2
                 status, end_reason, fail_t = ST_NON_FINITE, END_NONFINITE_RHS, t
                 break
-            M.note_point(mode, t, y, aux, p, work, acc_m, False)  # the solve's start
+            note_call(mode, t, y, aux, p, work, acc_m, False)  # the solve's start
             if want_dense:
                 tg = math.ceil(t / dense_dt) * dense_dt
                 ig = 0
@@ -350,7 +368,7 @@ def run(p, S, y_start, mode0):
                     armed[na_armed] = e
                     na_armed += 1
                     # a flow-reading event reads the start's own flow (aux)
-                    g[e] = M.event(mode, e, y, aux, p, work)
+                    g[e] = event_call(mode, e, y, aux, p, work)
             solve_done = False
             while not solve_done:
                 if t == t_stop:
@@ -382,19 +400,16 @@ def run(p, S, y_start, mode0):
                         t_new = t_stop
                     hs = t_new - t
                     h_try = abs(hs)
-                    for s in range(1, 6):
+                    # stages 2..7, the 7th at y_new (b = the last row of _A; one call
+                    # site, so the model's flow is inlined once)
+                    for s in range(1, 7):
+                        y_s = y_new if s == 6 else y_stage
                         for i in range(N):
                             acc = 0.0
                             for j in range(s):
                                 acc += KS[j, i] * _A[s, j]
-                            y_stage[i] = y[i] + acc * hs
-                        M.flow(mode, y_stage, p, work, KS, s, aux_new)
-                    for i in range(N):
-                        acc = 0.0
-                        for j in range(6):
-                            acc += KS[j, i] * _B[j]
-                        y_new[i] = y[i] + hs * acc
-                    M.flow(mode, y_new, p, work, KS, 6, aux_new)
+                            y_s[i] = y[i] + acc * hs
+                        M.flow(mode, y_s, p, work, KS, s, aux_new)
                     err = 0.0
                     for i in range(N):
                         acc = 0.0
@@ -491,9 +506,9 @@ def run(p, S, y_start, mode0):
                         y[i] = y_ev[i]
                     t = term_t
                     M.on_root(mode, term_e, y, p)
-                    M.flow(mode, y, p, work, F1, 0, aux)
+                    flow_call(mode, y, p, work, F1, 0, aux)
                     # a reset or restart projects the velocity next: not checked as such
-                    M.note_point(mode, t, y, aux, p, work, acc_m, M.EV_KIND[term_e] != EV_FAIL)
+                    note_call(mode, t, y, aux, p, work, acc_m, M.EV_KIND[term_e] != EV_FAIL)
                     solve_done = True
                     if M.EV_KIND[term_e] == EV_STEP:
                         kind = 1
@@ -665,14 +680,8 @@ def make_work():
     return M.make_work()
 
 
-@numba.njit(**_OPTS)
-def flow(mode, y, p, work, F, row, aux):
-    return M.flow(mode, y, p, work, F, row, aux)
-
-
-@numba.njit(**_OPTS)
-def event(mode, i, y, aux, p, work):
-    return M.event(mode, i, y, aux, p, work)
+flow = flow_call
+event = event_call
 
 
 @numba.njit(**_OPTS)
