@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rimless.models.compliant.model import CompliantWheel
+from rimless.models.compliant.oracle import CompliantWheel
 from rimless.hybrid.params import ParameterError
 from rimless.models.compliant.params import Params
 from rimless.hybrid.simulate import simulate

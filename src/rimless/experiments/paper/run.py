@@ -25,7 +25,7 @@ import numpy as np
 
 from rimless.analysis import CompliantStepMap, MapFailure, continue_orbit, find_orbit, lyapunov_exponent
 from rimless.analysis.bifurcation import classify, long_format
-from rimless.models.compliant.model import CompliantWheel
+from rimless.models.compliant.oracle import CompliantWheel
 from rimless.models.compliant.params import Params
 from rimless.provenance import provenance
 from rimless.hybrid.simulate import simulate
