@@ -45,8 +45,8 @@ def _best(f, repeat, clock=time.perf_counter):
 
 def _count_scipy_rhs(p):
     """Right-hand-side evaluations of one 30 s scipy run (the same steps as the fast one)."""
-    from rimless.models.compliant.oracle import CompliantWheel
     from rimless.hybrid import reference
+    from rimless.models.compliant.oracle import CompliantWheel
 
     model = CompliantWheel(p)
     calls = [0]
@@ -180,7 +180,7 @@ def main(argv=None):
     n_rhs = _count_scipy_rhs(p)
     out.update(rhs_per_run=n_rhs, ns_per_rhs_in_run=fast_best / n_rhs * 1e9,
                rhs_loop_per_s=_rhs_loop_rate())
-    print(f"30 s of walking, Table I, slope 0.18 (best of runs):")
+    print("30 s of walking, Table I, slope 0.18 (best of runs):")
     print(f"  fast   {out['fast_ms']:8.2f} ms   (median {out['fast_median_ms']:.2f} ms)")
     print(f"  scipy  {out['scipy_s'] * 1e3:8.0f} ms   (median {out['scipy_median_s'] * 1e3:.0f} ms)")
     print(f"  ratio  {out['ratio']:8.0f}x")

@@ -17,7 +17,6 @@ import tempfile
 import types
 from pathlib import Path
 
-import numba
 import pytest
 from numba.core import event
 
@@ -35,7 +34,7 @@ def _module_file(name: str) -> Path:
     return Path(importlib.util.find_spec(name).origin).resolve()
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _imports(path: Path, package: str) -> dict[str, str]:
     """Each name an import statement of the file binds -> the module it comes from."""
     out = {}

@@ -21,10 +21,10 @@ import numpy as np
 import pytest
 
 import rimless
+from rimless.hybrid.batch import simulate_batch
 from rimless.hybrid.jit import kernel
 from rimless.hybrid.params import ParamsBase, finite_real
 from rimless.hybrid.spec import EventSpec, ModelSpec
-from rimless.hybrid.batch import simulate_batch
 
 
 @dataclass(frozen=True)
@@ -185,7 +185,7 @@ def test_the_ball_in_a_batch():
     assert list(df.status) == ["ok", "ok", "fell_back"]
     for i, p in enumerate(pts[:2]):
         n = int(df.n_steps[i])
-        t, speed, apex = _closed_form(p, n)
+        _, speed, apex = _closed_form(p, n)
         assert df.apex_min[i] == pytest.approx(apex[-1], abs=1e-11)
         assert df.speed_max[i] == pytest.approx(speed[-3], abs=1e-11)
         np.testing.assert_allclose([df[f"apex_{j}"][i] for j in range(3)], apex[-3:],

@@ -22,12 +22,12 @@ import stat
 import sys
 import tempfile
 import time
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from importlib.metadata import version
 from pathlib import Path
-from typing import Iterator, Sequence
 
-__all__ = ["source_key", "cache_root", "cache_dir", "numba_cache", "watch_compiles"]
+__all__ = ["cache_dir", "cache_root", "numba_cache", "source_key", "watch_compiles"]
 
 _TIMING = "compile-seconds"  # in the cache root: how long the last cold compilation took
 # Until this machine has measured its own: a cold `rimless simulate` compiled in 48.5 s

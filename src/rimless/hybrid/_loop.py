@@ -18,7 +18,9 @@ the record buffers grow by doubling when full. Only the events a model arms with
 parameters (``M.event_enabled``) are evaluated, and a flow-reading event at an accepted
 point reads the FSAL stage's aux (no extra flow call).
 """
-# ruff: noqa: F821  (M, the ST_* codes and the tables come from the generated header)
+# ruff: noqa: F821, FURB136, PLR1730, C408
+# (M, the ST_* codes and the tables come from the generated header; the conditional
+# expressions are Python's min/max on purpose: scipy's handling of NaN)
 
 import math
 

@@ -13,7 +13,8 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
-from typing import Any, Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -26,7 +27,7 @@ from rimless.hybrid.period import GaitClass, classify_gait
 from rimless.hybrid.spec import ModelSpec, resolve
 from rimless.hybrid.status import Status
 
-__all__ = ["simulate_batch", "grid_points", "last_fields"]
+__all__ = ["grid_points", "last_fields", "simulate_batch"]
 
 
 def last_fields(model: Any = None) -> tuple[str, ...]:

@@ -31,7 +31,7 @@ from rimless.hybrid import _cache
 from rimless.hybrid.spec import ModelSpec
 from rimless.hybrid.status import Status
 
-__all__ = ["engine", "engine_text", "engine_sources", "TEMPLATE"]
+__all__ = ["TEMPLATE", "engine", "engine_sources", "engine_text"]
 
 _HERE = Path(__file__).resolve().parent
 TEMPLATE = _HERE / "_loop.py"

@@ -7,8 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from rimless.hybrid import reasons
-from rimless.hybrid import compiled
+from rimless.hybrid import compiled, reasons
 from rimless.hybrid.compiled import status_of
 from rimless.hybrid.options import PeriodOptions, SolverOptions
 from rimless.hybrid.period import classify_gait
@@ -16,7 +15,7 @@ from rimless.hybrid.result import GENERIC_RECORDS, SimResult, StepRecords, Traje
 from rimless.hybrid.spec import ModelSpec
 from rimless.hybrid.status import Status
 
-__all__ = ["run_fast", "run_engine", "pack_solver", "reason_for", "records_from", "NS"]
+__all__ = ["NS", "pack_solver", "reason_for", "records_from", "run_engine", "run_fast"]
 
 # Layout of the solver vector S (the engine template's S_* constants, in this order).
 _S_FIELDS = ("rtol", "atol", "max_step", "max_step_time", "max_steps", "t_end", "transient",
@@ -107,7 +106,7 @@ def run_fast(spec: ModelSpec, params: Any, y0: np.ndarray, t_end: float,
     p = params.vector()
     S = pack_solver(solver, period, t_end, dense)
     y0 = np.ascontiguousarray(y0, dtype=float)
-    st, end, fe, t_final, n, grec, rec, ns, s_t, s_y, s_k, fail_t, _ = eng.run(p, S, y0, mode0)
+    st, end, fe, t_final, _, grec, rec, ns, s_t, s_y, s_k, fail_t, _ = eng.run(p, S, y0, mode0)
     status = status_of(st)
     start_value = (float(eng.first_start_value(mode0, y0, p)) if status is Status.BAD_START
                    else None)

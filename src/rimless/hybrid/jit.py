@@ -9,7 +9,8 @@ the kernels for Python callers.
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 __all__ = ["kernel"]
 

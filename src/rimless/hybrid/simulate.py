@@ -16,7 +16,7 @@ from rimless.hybrid.params import ParameterError, finite_real, positive_real
 from rimless.hybrid.result import SimResult
 from rimless.hybrid.spec import ModelSpec, resolve
 
-__all__ = ["simulate", "ENGINES"]
+__all__ = ["ENGINES", "simulate"]
 
 ENGINES = ("fast", "scipy")
 # Dense samples are held in memory (1 + N_STATE floats each): 10^7 samples of an 8-state
@@ -84,7 +84,9 @@ def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str 
         if y0.shape != (n_state,):
             raise ParameterError(f"y0: expected shape ({n_state},), received {y0.shape}")
     if engine == "fast":
-        from rimless.hybrid.fast import run_fast  # imports numba, loads (or compiles) the engine
+        from rimless.hybrid.fast import (
+            run_fast,  # imports numba, loads (or compiles) the engine
+        )
 
         def run(t: float, opts: PeriodOptions) -> SimResult:
             return run_fast(spec, params, y0, t, solver, opts, dense)

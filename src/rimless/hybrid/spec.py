@@ -13,16 +13,17 @@ kernels too.
 from __future__ import annotations
 
 import importlib
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from enum import Enum
 from types import ModuleType
-from typing import Any, Callable, Mapping, Protocol, Sequence, Union
+from typing import Any, Protocol, Union
 
 import numpy as np
 
 from rimless.hybrid.status import Status
 
-__all__ = ["EventSpec", "ModelSpec", "resolve", "EventKind", "Event", "HybridModel"]
+__all__ = ["Event", "EventKind", "EventSpec", "HybridModel", "ModelSpec", "resolve"]
 
 # A batch_last entry: a record name, or (column name, record a, record b) for a - b.
 LastField = Union[str, tuple[str, str, str]]

@@ -10,7 +10,7 @@ from typing import Any
 from rimless.hybrid.params import ParameterError
 from rimless.hybrid.spec import ModelSpec
 
-__all__ = ["MODELS", "DEFAULT", "get", "available"]
+__all__ = ["DEFAULT", "MODELS", "available", "get"]
 
 MODELS = ("compliant", "rigid", "simplest")
 DEFAULT = "compliant"  # simulate(), simulate_batch() ... without params or model

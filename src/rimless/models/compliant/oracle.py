@@ -13,7 +13,7 @@ State y = [x, z, th1, th2, xd, zd, th1d, th2d] in the slope frame (x downhill, z
 from __future__ import annotations
 
 import math
-from typing import Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 from scipy.linalg.lapack import dgesv as _dgesv

@@ -6,18 +6,28 @@ of the paper plus the readings of every detail it leaves open (see ``docs/model.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Any, ClassVar, Literal
 
 import numpy as np
 
-from rimless.hybrid.params import (ParameterError, ParamsBase, short_repr, bounded_int, expect,
-                                   finite_real)
+from rimless.hybrid.params import (
+    ParamsBase,
+    expect,
+    finite_real,
+    short_repr,
+)
 
-__all__ = ["Params", "IMPACT_MASS", "IMPACT_VELOCITY", "ANKLE", "CONTACT", "STABILISATION",
-           "MAX_LEGS"]
+__all__ = [
+    "ANKLE",
+    "CONTACT",
+    "IMPACT_MASS",
+    "IMPACT_VELOCITY",
+    "MAX_LEGS",
+    "STABILISATION",
+    "Params",
+]
 
 IMPACT_MASS = ("pre", "post")
 IMPACT_VELOCITY = ("old", "rigid")
