@@ -18,7 +18,13 @@ __all__ = ["kernel"]
 def kernel(f: Callable[..., Any] | None = None, *, inline: bool = False):
     """``numba.njit(error_model="numpy", nogil=True)``, with ``inline="always"`` for the small
     functions of the hot path (a call with many array arguments costs more than they do).
-    Usable bare (``@kernel``) or with options (``@kernel(inline=True)``)."""
+    Usable bare (``@kernel``) or with options (``@kernel(inline=True)``).
+
+    An inlined kernel that takes the ``work`` tuple should take the arrays it needs from
+    it in its first statement (``M, J = work[0], work[2]``): the tuple then dies in the
+    entry block, where numba prunes its reference counting. Used later (in a branch, at the
+    end), every array of the tuple is incref'd and decref'd atomically on every call: that
+    made the compliant wheel's run 1.7x slower (276 against 156 ns per right-hand side)."""
     import numba
 
     opts: dict[str, Any] = dict(cache=False, error_model="numpy", nogil=True)

@@ -225,7 +225,7 @@ def stance(y, P, M, h, J, Jdq, F, row, lam):
 @kernel(inline=True)
 def flow(mode, y, p, work, F, row, aux):
     """Flow F[row] = [qd, qdd] of the stance (``stance``); aux = the ground force."""
-    M, h, J, Jdq = work[0], work[1], work[2], work[3]
+    M, h, J, Jdq = work[0], work[1], work[2], work[3]  # first: see rimless.hybrid.jit.kernel
     ok = stance(y, p, M, h, J, Jdq, F, row, aux)
     for i in range(4):
         F[row, i] = y[4 + i]
@@ -254,6 +254,7 @@ def event(mode, i, y, aux, p, work):
     """Value of event i at y: the heel-strike guard (height of the next foot, leg th1 -
     alpha), th1dot (falling back), the lowest other foot (scuffing), th1, the ankle rate,
     dV_g/dt, the normal force (aux) and th - 0, th - pi (the kinks of Eq. 4)."""
+    tmp4 = work[8]  # first: see rimless.hybrid.jit.kernel
     if i == EV_GUARD:
         return _foot_height(y[1], y[2] - p[P_ALPHA], p[5], p[P_RD], p[P_THD])
     if i == EV_FELL:
@@ -265,7 +266,6 @@ def event(mode, i, y, aux, p, work):
     if i == EV_ANKLE:
         return y[6] - y[7]
     if i == EV_PE:
-        tmp4 = work[8]
         r, b = _radius(y[2] - y[3] - _HALF_PI, p[P_R1], p[P_R2])
         potential_gradient(y, r, b, p, tmp4)
         return tmp4[0] * y[4] + tmp4[1] * y[5] + tmp4[2] * y[6] + tmp4[3] * y[7]
@@ -498,12 +498,13 @@ def note_constraint(y, P, J, acc, projected):
 def note_point(mode, t, y, aux, p, work, acc, projected):
     """An accepted point: its shape, its ground force (min normal, max |tangential/normal|)
     and its constraint residuals."""
+    J = work[2]  # first: see rimless.hybrid.jit.kernel
     note_shape(y, p, acc)
     acc[A_NMIN] = min(acc[A_NMIN], aux[1])
     fr = abs(aux[0] / aux[1])
     if fr > acc[A_FRIC]:
         acc[A_FRIC] = fr
-    note_constraint(y, p, work[2], acc, projected)
+    note_constraint(y, p, J, acc, projected)
 
 
 @kernel
