@@ -24,7 +24,7 @@ def kernel(f: Callable[..., Any] | None = None, *, inline: bool = False):
     it in its first statement (``M, J = work[0], work[2]``): the tuple then dies in the
     entry block, where numba prunes its reference counting. Used later (in a branch, at the
     end), every array of the tuple is incref'd and decref'd atomically on every call: that
-    made the compliant wheel's run 1.7x slower (276 against 156 ns per right-hand side)."""
+    made the first model's runs 1.7x slower (276 against 156 ns per right-hand side)."""
     import numba
 
     opts: dict[str, Any] = dict(cache=False, error_model="numpy", nogil=True)
