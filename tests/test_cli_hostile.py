@@ -48,10 +48,12 @@ def scratch(tmp_path, monkeypatch):
 def no_engine(monkeypatch):
     """Loading the compiled engine raises ImportError from here on (every simulation,
     step map and batch goes through it)."""
-    import rimless.hybrid
+    from rimless.hybrid import compiled
 
-    monkeypatch.delattr(rimless.hybrid, "_kernel", raising=False)
-    monkeypatch.setitem(sys.modules, "rimless.hybrid._kernel", None)
+    def refuse(spec):
+        raise ImportError("the compiled engine is blocked in this test")
+
+    monkeypatch.setattr(compiled, "engine", refuse)
 
 
 @pytest.fixture
