@@ -18,7 +18,7 @@ import numpy as np
 
 from rimless.models.compliant import _generated as gen
 from rimless.models.compliant.model import param_vector
-from rimless.models.rigid.model import RigidParams, RigidRimlessWheel
+from rimless.models.rigid.model import SPEC as RIGID, RigidParams
 from rimless.hybrid.params import ParameterError
 from rimless.models.compliant.params import Params
 from rimless.hybrid.status import Status
@@ -166,7 +166,6 @@ class RigidStepMap(StepMap):
                  solver: SolverOptions = SolverOptions(rtol=1e-12, atol=1e-12)):
         self.params = RigidParams() if params is None else params
         self.solver = solver
-        self.model = RigidRimlessWheel(self.params)
 
     def with_params(self, params: RigidParams) -> "RigidStepMap":
         return RigidStepMap(params, self.solver)
@@ -176,7 +175,7 @@ class RigidStepMap(StepMap):
 
         bound = n * self.solver.max_step_time
         solver = dataclasses.replace(self.solver, max_steps=n)
-        r = run_reference(self.model, self.model.state_from_section(s), bound, solver,
+        r = run_reference(RIGID, self.params, RIGID.state_from_section(self.params, s), bound, solver,
                           PeriodOptions(transient=bound))
         status = r.status if (r.status is not Status.OK or r.steps.n == n) else Status.NO_IMPACT
         return MapResult(r.steps.section, status, r.reason, r.steps.step_period, r.steps)

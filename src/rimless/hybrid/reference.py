@@ -1,9 +1,13 @@
-"""The reference hybrid simulator on scipy's ``solve_ivp`` (RK45 by default).
+"""The reference hybrid simulator on scipy's ``solve_ivp`` (RK45).
 
-Generic over ``HybridModel``: flow until a terminal event (the heel-strike guard, a failure,
-a restart), apply the reset, start the next step with a fresh integrator (a new initial
-step after every impact, as restarting ode45 / solve_ivp does). Events are located by
-scipy on the dense-output interpolant, never on a sampling grid.
+It drives the same model kernels as the compiled engine (the model contract:
+``ModelSpec.kernels``): flow until a terminal event (a STEP event, the heel strike; a
+FAIL; a RESTART), apply the kernels' map, and start the next solve with a fresh integrator
+(a new initial step after every map, as restarting ode45 / solve_ivp does). Events are
+located by scipy on the dense-output interpolant, never on a sampling grid. Per-step
+accumulators and records are the kernels' (``step_begin``, ``note_point``,
+``note_marker``, ``step_check``, ``step_end``); this module writes only the generic
+records and knows no model.
 """
 
 from __future__ import annotations
@@ -11,179 +15,215 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from rimless.hybrid.spec import EventKind, HybridModel
-from rimless.hybrid.status import Status
-from rimless.hybrid.options import PeriodOptions, SolverOptions
 from rimless.hybrid import reasons
+from rimless.hybrid.options import PeriodOptions, SolverOptions
 from rimless.hybrid.period import classify_gait
 from rimless.hybrid.result import GENERIC_RECORDS, SimResult, StepRecords, Trajectory
+from rimless.hybrid.spec import ModelSpec
+from rimless.hybrid.status import Status
 
 __all__ = ["run_reference"]
 
-
-class _IvpEvent:
-    """Adapter: scipy reads ``terminal`` and ``direction`` off the callable."""
-
-    def __init__(self, fn, direction: float, terminal: bool):
-        self.fn, self.direction, self.terminal = fn, direction, terminal
-
-    def __call__(self, t, y):
-        return self.fn(t, y)
+_STATUS = tuple(Status)  # the kernels' status codes are the enum's order
+MARKER, STEP, FAIL, RESTART = 0, 1, 2, 3  # EV_KIND
 
 
 class _Stalled(Exception):
     """The step used up its budget of integration steps (SolverOptions.max_substeps)."""
 
 
-class _Counted:
-    """The flow, counting evaluations: RK45 spends 6 per attempted step (FSAL) and 2 to
-    choose a first step, so a solve of n step attempts costs 6 n + 2 evaluations."""
+class _Kernels:
+    """One run's binding of a model's kernels: parameters, work arrays, accumulators.
 
-    def __init__(self, flow, budget: int):
-        self.flow, self.left = flow, budget
+    ``flow(t, y)`` is scipy's right-hand side; it counts evaluations against the step's
+    budget: RK45 spends 6 per attempted step (FSAL) and 2 to choose a first step, so a
+    solve of n step attempts costs 6 n + 2 evaluations."""
 
-    def __call__(self, t, y):
+    def __init__(self, spec: ModelSpec, params: Any):
+        self.M = M = spec.kernel_module()
+        self.spec = spec
+        self.p = np.ascontiguousarray(params.vector(), dtype=np.float64)
+        self.work = M.make_work()
+        self.n = int(M.N_STATE)
+        self.aux = np.zeros(M.N_AUX)
+        self.acc = np.zeros(M.N_ACC)
+        self.F = np.zeros((1, self.n))
+        self.rec = np.zeros((1, M.N_REC))
+        self.mode = 0
+        self.left = 0
+
+    def rhs(self, y: np.ndarray) -> np.ndarray:
+        """dy/dt at y (NaN for a singular system); leaves the flow's outputs in ``aux``."""
+        y = np.ascontiguousarray(y, dtype=np.float64)
+        self.M.flow(self.mode, y, self.p, self.work, self.F, 0, self.aux)
+        return self.F[0].copy()
+
+    def flow(self, t: float, y: np.ndarray) -> np.ndarray:
         self.left -= 1
         if self.left < 0:
             raise _Stalled
-        return self.flow(t, y)
+        return self.rhs(y)
+
+    def value(self, i: int, y: np.ndarray) -> float:
+        """Event i at y (the flow first when the event reads its outputs)."""
+        y = np.ascontiguousarray(y, dtype=np.float64)
+        if self.M.EV_NEEDS_FLOW[i]:
+            self.M.flow(self.mode, y, self.p, self.work, self.F, 0, self.aux)
+        return float(self.M.event(self.mode, i, y, self.aux, self.p, self.work))
+
+    def note(self, t: float, y: np.ndarray, projected: bool) -> None:
+        """Fold an accepted point into the step's accumulators (with the flow's outputs)."""
+        self.rhs(y)
+        self.M.note_point(self.mode, float(t), y, self.aux, self.p, self.work, self.acc,
+                          projected)
+
+    def bad_start(self, y: np.ndarray) -> float | None:
+        """The value of the first EV_START_CHECK event that is not > 0 at y, or None."""
+        for i in range(len(self.M.EV_KIND)):
+            if self.M.EV_START_CHECK[i] and self.M.event_enabled(self.mode, i, self.p):
+                g = self.value(i, y)
+                if not g > 0.0:
+                    return g
+        return None
+
+
+class _IvpEvent:
+    """Event i as scipy wants it: a callable carrying ``terminal`` and ``direction``."""
+
+    def __init__(self, k: _Kernels, i: int):
+        self.k, self.i = k, i
+        self.direction = float(k.M.EV_DIRECTION[i])
+        self.terminal = int(k.M.EV_KIND[i]) != MARKER
+
+    def __call__(self, t, y):
+        return self.k.value(self.i, y)
 
 
 @dataclass
 class _StepOutcome:
-    kind: str                 # "impact" | "failure" | "end"
+    kind: str                 # "step" | "failure" | "end"
     t: float
     y: np.ndarray
-    ts: np.ndarray            # accepted points of the step, start and end included
-    ys: np.ndarray
-    markers: dict = field(default_factory=dict)
+    event: int = -1           # the STEP event that ended the step
     status: Status | None = None
     reason: str = ""
     samples: list = field(default_factory=list)
-    restarts: list = field(default_factory=list)  # losses of the step's restart maps [J]
-    projected: np.ndarray | None = None  # points a map projects next (kink, impact)
 
 
-def _integrate_step(model: HybridModel, t0: float, y0: np.ndarray, t_stop: float,
+def _fold_solve(k: _Kernels, sol, ivp_events: list[_IvpEvent], end: np.ndarray | None,
+                projected: bool) -> None:
+    """Feed one solve's accepted points and marker crossings to the kernels in time order
+    (a crossing before the accepted point that closes its integration step). ``end``: the
+    located terminal point (after ``on_root``), which replaces scipy's last point."""
+    M = k.M
+    marks = sorted(((float(te), j, ye) for j, ev in enumerate(ivp_events) if not ev.terminal
+                    for te, ye in zip(sol.t_events[j], sol.y_events[j])), key=lambda a: a[:2])
+    ts, ys = sol.t, sol.y.T
+    m = 0
+    for a in range(len(ts)):
+        while a > 0 and m < len(marks) and marks[m][0] <= ts[a]:
+            te, j, ye = marks[m]
+            M.note_marker(k.mode, ivp_events[j].i, te, np.ascontiguousarray(ye), k.p, k.work,
+                          k.acc)
+            m += 1
+        last = a == len(ts) - 1
+        y = end if (last and end is not None) else np.ascontiguousarray(ys[a])
+        k.note(ts[a], y, projected and last)
+
+
+def _integrate_step(k: _Kernels, t0: float, y0: np.ndarray, t_stop: float,
                     solver: SolverOptions, dense_dt: float | None) -> _StepOutcome:
-    events = [(None, EventKind.FAILURE)] + [(e, e.kind) for e in model.events]
-    ivp_events = [_IvpEvent(model.guard, -1, True)] + [
-        _IvpEvent(e.fn, e.direction, e.kind is not EventKind.MARKER) for e in model.events]
-    ts, ys, samples = [], [], []
-    markers: dict[str, tuple[list, list]] = {
-        e.name: ([], []) for e in model.events if e.kind is EventKind.MARKER}
-
-    restarts: list[float] = []
+    """One walking step from (t0, y0): solves until a STEP or FAIL event or t_stop, with a
+    RESTART event's map and a fresh solve in between. Accumulators go to ``k.acc``."""
+    M = k.M
+    samples: list = []
     t_step = t0
 
-    def finish(kind, t, y, status=None, reason=""):
-        mk = {k: (np.asarray(v[0], float), np.asarray(v[1], float).reshape(-1, y.size))
-              for k, v in markers.items()}
-        if not ts:  # ended before the first solve: the start is the only point
-            ts.append(np.array([t]))
-            ys.append(y[None, :])
-        proj = np.zeros(sum(len(a) for a in ts), dtype=bool)
-        ends = np.cumsum([len(a) for a in ts]) - 1
-        proj[ends[:len(restarts)]] = True  # each restart closed one solve
-        if kind == "impact":
-            proj[-1] = True
-        return _StepOutcome(kind, t, y, np.concatenate(ts), np.vstack(ys), mk, status,
-                            reason, samples, restarts, proj)
+    def finish(kind, t, y, status=None, reason="", event=-1):
+        return _StepOutcome(kind, t, y, event, status, reason, samples)
 
-    # the budget counts step attempts of the whole walking step, across restarts
-    flow = _Counted(model.flow, 6 * solver.max_substeps)
+    k.left = 6 * solver.max_substeps  # step attempts of the whole step, across restarts
     while True:
         # A non-finite first derivative would make the first step size NaN, and scipy's
         # step loop would then retry forever: stop here instead.
-        try:
-            f0 = model.flow(t0, y0)
-        except (ArithmeticError, ValueError) as exc:
-            if isinstance(exc, ValueError) and "math domain" not in str(exc):
-                raise
-            f0 = np.full(y0.shape, np.nan)
-        if not np.all(np.isfinite(f0)):
+        if not np.all(np.isfinite(k.rhs(y0))):
             return finish("failure", t0, y0, Status.NON_FINITE, reasons.non_finite_rhs(t0))
-        flow.left += 2  # the first-step selection is not a step attempt
+        ivp_events = [_IvpEvent(k, i) for i in range(len(M.EV_KIND))
+                      if M.event_enabled(k.mode, i, k.p)]
+        k.left += 2  # the first-step selection is not a step attempt
         try:
-            sol = solve_ivp(flow, (t0, t_stop), y0, method="RK45", rtol=solver.rtol,
+            sol = solve_ivp(k.flow, (t0, t_stop), y0, method="RK45", rtol=solver.rtol,
                             atol=solver.atol, max_step=solver.max_step, events=ivp_events,
                             dense_output=dense_dt is not None)
         except _Stalled:  # reported at the step's start, as the compiled engine does
             return finish("failure", t_step, y0, Status.STALLED,
                           reasons.stalled(solver.max_substeps, t_step))
-        except (ArithmeticError, ValueError) as exc:
-            # Python-float arithmetic of the model on an overflowing state raises (x**2,
-            # math.cos(inf)) where the compiled engine gets inf or NaN: the same failure.
-            if isinstance(exc, ValueError) and "math domain" not in str(exc):
-                raise
-            return finish("failure", t0, y0, Status.NON_FINITE, reasons.non_finite(t0))
-        ts.append(sol.t)
-        ys.append(sol.y.T)
+        t_last, y_last = float(sol.t[-1]), np.ascontiguousarray(sol.y[:, -1])
+        # the earliest terminal event at the end of the solve (the first in the kernels'
+        # order among simultaneous ones)
+        fired = [j for j, ev in enumerate(ivp_events) if ev.terminal and
+                 len(sol.t_events[j]) and sol.t_events[j][-1] == t_last] \
+            if sol.status == 1 else []
+        y_end = None
+        if fired:
+            i = ivp_events[fired[0]].i
+            kind = int(M.EV_KIND[i])
+            y_end = np.ascontiguousarray(sol.y_events[fired[0]][-1], dtype=np.float64)
+            M.on_root(k.mode, i, y_end, k.p)  # the located point, e.g. on its old side
+            y_last = y_end
+        _fold_solve(k, sol, ivp_events, y_end, bool(fired) and kind != FAIL)
         if dense_dt is not None and sol.sol is not None:
-            grid = np.arange(math.ceil(t0 / dense_dt) * dense_dt, sol.t[-1], dense_dt)
+            grid = np.arange(math.ceil(t0 / dense_dt) * dense_dt, t_last, dense_dt)
             inner = sol.sol(grid).T if grid.size else np.empty((0, y0.size))
-            samples.append((np.append(grid, sol.t[-1]), np.vstack((inner, sol.y[:, -1]))))
-        for (ev, kind), te, ye in zip(events, sol.t_events, sol.y_events):
-            if ev is not None and kind is EventKind.MARKER and len(te):
-                markers[ev.name][0].extend(te)
-                markers[ev.name][1].extend(ye)
-        t_last, y_last = float(sol.t[-1]), sol.y[:, -1].copy()
+            samples.append((np.append(grid, t_last), np.vstack((inner, y_last))))
         if not np.all(np.isfinite(y_last)):
             return finish("failure", t_last, y_last, Status.NON_FINITE,
                           reasons.non_finite(t_last))
         if sol.status == -1:
             return finish("failure", t_last, y_last, Status.SOLVER_FAILED, sol.message)
-        if sol.status == 0:
+        if not fired:
             return finish("end", t_last, y_last)
-        # A terminal event ended this solve: the earliest terminal one at t_last.
-        fired = [i for i, (te, ivp) in enumerate(zip(sol.t_events, ivp_events))
-                 if ivp.terminal and len(te) and te[-1] == sol.t[-1]]
-        i = fired[0]
-        y_ev = sol.y_events[i][-1].copy()
-        ev, kind = events[i]
-        if ev is None:
-            return finish("impact", t_last, y_ev)
-        if kind is EventKind.FAILURE:
-            return finish("failure", t_last, y_ev, ev.status, reasons.failure(ev.reason, t_last))
-        # RESTART (a kink): the model's map of the located state, then a fresh integrator.
-        try:
-            y_before, y0, loss = model.at_restart(ev.name, y_ev)
-        except (ArithmeticError, np.linalg.LinAlgError):
-            return finish("failure", t_last, y_ev, Status.NON_FINITE,
-                          reasons.non_finite(t_last))
-        ys[-1][-1] = y_before  # the located point, on the side it was reached from
-        if samples:
-            samples[-1][1][-1] = y_before
-        restarts.append(loss)
+        if kind == STEP:
+            return finish("step", t_last, y_last, event=i)
+        if kind == FAIL:
+            return finish("failure", t_last, y_last, _STATUS[int(M.EV_STATUS[i])],
+                          reasons.failure(k.spec.events[i].reason, t_last))
+        # RESTART: the kernels' map of the located state, then a fresh integrator
+        y0 = y_last.copy()
+        k.mode = int(M.restart(k.mode, i, t_last, y0, k.p, k.work, k.acc))
         t0 = t_last
 
 
-def run_reference(model: HybridModel, y0: np.ndarray, t_end: float,
+def run_reference(spec: ModelSpec, params: Any, y0: np.ndarray, t_end: float,
                   solver: SolverOptions = SolverOptions(),
                   period: PeriodOptions = PeriodOptions(),
                   dense_dt: float | None = None) -> SimResult:
-    """Simulate ``model`` from ``y0`` until ``t_end`` [s] (or a failure, or the step budget).
+    """Simulate the model ``spec`` with ``params`` from ``y0`` until ``t_end`` [s] (or a
+    failure, or the step budget).
 
     When ``t_end`` is past the transient but fewer than ``period.steps_needed`` steps follow
     it, the run goes on (at most ``period.max_extension`` s more) to get them.
     """
     wall0 = time.perf_counter()
-    recs: dict[str, list] = {k: [] for k in GENERIC_RECORDS + ("y_minus", "y_plus", "section")}
-    recs.update({k: [] for k in model.record_names})
+    k = _Kernels(spec, params)
+    M = k.M
+    recs: dict[str, list] = {n: [] for n in GENERIC_RECORDS + ("y_minus", "y_plus")}
+    model_recs: list[np.ndarray] = []
     traj_t, traj_y, traj_k = [], [], []
     status, reason = Status.OK, reasons.walked(t_end)
-    t, y = 0.0, np.asarray(y0, dtype=float).copy()
+    t, y = 0.0, np.array(y0, dtype=np.float64)
     t_hard = t_end + (period.max_extension if t_end > period.transient else 0.0)
     n_after = 0
 
     if not np.all(np.isfinite(y)):
         status, reason = Status.NON_FINITE, reasons.non_finite_start()
-    elif model.guard(t, y) <= 0.0:
-        status, reason = Status.BAD_START, reasons.bad_start(model.guard(t, y))
+    elif (g0 := k.bad_start(y)) is not None:
+        status, reason = Status.BAD_START, reasons.bad_start(g0)
     while status is Status.OK:
         if len(recs["t"]) >= solver.max_steps:
             reason = reasons.budget(solver.max_steps, t)
@@ -194,7 +234,8 @@ def run_reference(model: HybridModel, y0: np.ndarray, t_end: float,
         if t >= t_goal:
             break
         t_stop = min(t_goal, t + solver.max_step_time)
-        out = _integrate_step(model, t, y, t_stop, solver, dense_dt)
+        M.step_begin(k.mode, t, y, k.p, k.work, k.acc)
+        out = _integrate_step(k, t, y, t_stop, solver, dense_dt)
         for st, sy in out.samples:
             traj_t.append(st)
             traj_y.append(sy)
@@ -202,7 +243,8 @@ def run_reference(model: HybridModel, y0: np.ndarray, t_end: float,
         if out.kind == "failure":
             status, reason, t = out.status, out.reason, out.t
             break
-        check = model.step_check(out.ys, solver, out.projected)
+        check = int(M.step_check(k.mode, out.t, out.y, k.p, k.work, k.acc,
+                                 solver.constraint_tol, solver.energy_tol))
         if check >= 0:
             status = Status.CONSTRAINT_ERROR
             reason = reasons.constraint_error(
@@ -216,23 +258,22 @@ def run_reference(model: HybridModel, y0: np.ndarray, t_end: float,
                 reason = reasons.extended(t)
             break
         y_minus = out.y
-        y_plus = model.reset(y_minus)
+        y_plus = np.zeros(k.n)
+        k.mode = int(M.reset(k.mode, out.event, out.t, y_minus, k.p, k.work, k.acc, y_plus))
+        M.step_end(k.mode, out.t, y_minus, y_plus, k.p, k.work, k.acc, k.rec, 0)
+        model_recs.append(k.rec[0].copy())
         if dense_dt is not None:
             traj_t.append(np.array([out.t]))
             traj_y.append(y_plus[None, :])
             traj_k.append(np.array([len(recs["t"]) + 1]))
-        x0 = model.progress(y)
+        length = float(M.step_length(y, y_minus, k.p))
         recs["t"].append(out.t)
         recs["t_start"].append(t)
         recs["step_period"].append(out.t - t)
-        recs["step_length"].append(model.progress(y_minus) - x0)
-        recs["step_speed"].append((model.progress(y_minus) - x0) / (out.t - t))
+        recs["step_length"].append(length)
+        recs["step_speed"].append(length / (out.t - t))
         recs["y_minus"].append(y_minus)
         recs["y_plus"].append(y_plus)
-        recs["section"].append(model.section(y_plus))
-        for k, v in model.summarize_step(out.ts, out.ys, out.markers, y_minus, y_plus,
-                                         out.restarts, out.projected).items():
-            recs[k].append(v)
         if out.t >= period.transient:
             n_after += 1
         t, y = out.t, y_plus
@@ -240,17 +281,17 @@ def run_reference(model: HybridModel, y0: np.ndarray, t_end: float,
             break
         if not np.all(np.isfinite(y_plus)):
             status, reason = Status.NON_FINITE, reasons.non_finite_after_impact(t)
-        elif model.guard(t, y_plus) <= 0.0:
+        elif k.bad_start(y_plus) is not None:
             status, reason = Status.BAD_START, reasons.bad_after_impact(t)
 
     n = len(recs["t"])
-    data = {k: np.asarray(v, dtype=float) for k, v in recs.items()}
-    for k in ("off_linear", "t2_boundary"):
-        if k in data:
-            data[k] = data[k].astype(bool)
-    data["y_minus"] = data["y_minus"].reshape(n, model.state_dim)
-    data["y_plus"] = data["y_plus"].reshape(n, model.state_dim)
-    data["section"] = data["section"].reshape(n, len(model.section_names))
+    data = {name: np.asarray(v, dtype=float) for name, v in recs.items()}
+    data["y_minus"] = data["y_minus"].reshape(n, k.n)
+    data["y_plus"] = data["y_plus"].reshape(n, k.n)
+    data["section"] = data["y_plus"][:, list(spec.section)]
+    table = np.asarray(model_recs, dtype=float).reshape(n, len(spec.records))
+    for j, name in enumerate(spec.records):
+        data[name] = table[:, j].astype(bool) if name in spec.bool_records else table[:, j]
     steps = StepRecords(data)
     gait = classify_gait(data["t"], steps.section, period) if status is Status.OK else None
     p, p_reason = (gait.period, gait.reason) if gait else (None, f"no period: {status.value}")
@@ -258,6 +299,6 @@ def run_reference(model: HybridModel, y0: np.ndarray, t_end: float,
     if dense_dt is not None and traj_t:
         traj = Trajectory(np.concatenate(traj_t), np.vstack(traj_y), np.concatenate(traj_k))
     return SimResult(status=status, reason=reason, period=p, period_reason=p_reason,
-                     params=model.params, steps=steps, y0=np.asarray(y0, dtype=float),
+                     params=params, steps=steps, y0=np.asarray(y0, dtype=float),
                      t_final=t, engine="scipy", solver=solver, trajectory=traj,
                      wall_time=time.perf_counter() - wall0, gait=gait)

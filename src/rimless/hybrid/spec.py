@@ -77,3 +77,37 @@ class HybridModel(Protocol):
         (impact included), the marker crossings ``name -> (times, states)``, the losses
         of the step's restart maps and the mask of the points a map projects next."""
         ...
+
+
+# ---- the model contract (docs: /work/prompts/contract.md) --------------------------------
+@dataclass(frozen=True)
+class EventSpec:
+    name: str
+    reason: str = ""          # FAIL events: the reason text ("the wheel fell back")
+
+
+@dataclass(frozen=True)
+class ModelSpec:
+    """The Python-side description of a model whose physics is its kernels module."""
+
+    name: str
+    params_type: type
+    kernels: str
+    state_names: tuple[str, ...]
+    section: tuple[int, ...]
+    section_names: tuple[str, ...]
+    modes: tuple[str, ...]
+    events: tuple[EventSpec, ...]
+    records: tuple[str, ...]
+    bool_records: tuple[str, ...]
+    checks: tuple[str, ...]
+    initial_state: Callable[[Any, float], np.ndarray]
+    state_from_section: Callable[[Any, np.ndarray], np.ndarray]
+    batch_summaries: tuple[tuple[str, str, str, str], ...] = ()
+    batch_last: tuple[str, ...] = ()
+    sources: tuple[str, ...] = ()
+
+    def kernel_module(self):
+        import importlib
+
+        return importlib.import_module(self.kernels)
