@@ -11,34 +11,61 @@ import pytest
 import rimless
 from rimless import Params, RigidParams, SolverOptions
 from rimless.cli import main
-from rimless.analysis import (CompliantStepMap, MapResult, RigidStepMap, StepMap,
-                          bifurcation_diagram, continue_orbit, find_orbit, floquet,
-                          lyapunov_exponent, phase_analysis)
+from rimless.analysis import (CompliantStepMap, MapFailure, MapResult, RigidStepMap,
+                              SectionMap, StepMap, bifurcation_diagram, continue_orbit,
+                              find_orbit, floquet, lyapunov_exponent, phase_analysis)
 from rimless.hybrid.status import Status
 
 
-# ---- the rigid rimless wheel through the generic simulator -------------------------------
+# ---- the rigid rimless wheel: the one step map on the fast engine ------------------------
+# At the analysis tolerances (1e-10) a stride is the closed form to ~1e-14 (measured: at
+# most 1e-14 over these cases); the fourth-order differences of the multiplier divide that
+# by the stencil step h (1 + w) ~ 4e-4: ~3e-11 at worst (measured: at most 5e-12).
+
 @pytest.mark.parametrize("kw", [dict(slope=0.18, rg=0.1), dict(slope=0.3, rg=0.0, legs=6),
                                 dict(slope=0.25, rg=0.15, legs=10)])
 def test_rigid_wheel_fixed_point_and_multiplier_match_closed_form(kw):
     """Stride map w -> eta sqrt(w^2 + K) (see rimless.models.rigid.model): fixed point
     w* = sqrt(eta^2 K / (1 - eta^2)) and multiplier dP/dw = eta^2 at w*."""
     p = RigidParams(**kw)
-    m = RigidStepMap(p)
-    g, _ = m.guess()
+    m = StepMap(p)
+    assert m.spec.name == "rigid" and m.coords == ("thd",)
+    g, per = m.guess()
+    assert per == 1
     o = find_orbit(m, g + 0.2, 1)
     assert o.converged and o.stable
     w_star = math.sqrt(p.eta ** 2 * p.K / (1 - p.eta ** 2))
-    assert o.fixed_point[0] == pytest.approx(w_star, abs=1e-8)
-    assert o.multipliers[0].real == pytest.approx(p.eta ** 2, abs=1e-8)
+    assert o.fixed_point[0] == pytest.approx(w_star, abs=1e-12)
+    assert o.multipliers[0].real == pytest.approx(p.eta ** 2, abs=3e-11)
     assert abs(o.multipliers[0].imag) == 0
 
 
 def test_rigid_step_map_is_the_closed_form():
     p = RigidParams(slope=0.2, rg=0.05)
-    m = RigidStepMap(p)
-    for w in (2.0, 3.0, 5.0):
-        assert m(np.array([w]))[0] == pytest.approx(p.eta * math.sqrt(w * w + p.K), abs=1e-10)
+    m = StepMap(p)
+    ws = np.array([2.0, 3.0, 5.0])
+    exact = p.eta * np.sqrt(ws * ws + p.K)
+    for w, e in zip(ws, exact):
+        assert m(np.array([w]))[0] == pytest.approx(e, abs=1e-12)
+    # the batch is the same map, row by row, to the last bit
+    np.testing.assert_array_equal(m.evaluate(ws[:, None])[:, 0],
+                                  [m(np.array([w]))[0] for w in ws])
+    # two strides: the closed form composed
+    assert m(np.array([3.0]), 2)[0] == pytest.approx(
+        p.eta * math.sqrt(exact[1] ** 2 + p.K), abs=1e-12)
+
+
+def test_rigid_alias_and_failures():
+    """RigidStepMap is StepMap on the rigid wheel; a start too slow to pass over the top
+    rolls back: MapFailure with the engine's status, from a batch too."""
+    m = RigidStepMap()
+    assert isinstance(m, StepMap) and m.spec.name == "rigid" and m.params == RigidParams()
+    with pytest.raises(MapFailure) as e:
+        m(np.array([0.1]))
+    assert e.value.status is Status.FELL_BACK
+    with pytest.raises(MapFailure) as e:
+        m.evaluate(np.array([[3.0], [0.1]]))
+    assert e.value.status is Status.FELL_BACK and "rolls back" in e.value.reason
 
 
 # ---- Table I, slope 0.13 ------------------------------------------------------------------
@@ -186,7 +213,7 @@ class _P:
         return ("lam",)
 
 
-class _Toy(StepMap):
+class _Toy(SectionMap):
     def __init__(self, f, dim, params=_P()):
         self.f, self.dim, self.params = f, dim, params
         self.coords = tuple(f"s{i}" for i in range(dim))

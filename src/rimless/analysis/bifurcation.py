@@ -17,15 +17,15 @@ coexisting gaits (hysteresis).
 
 from __future__ import annotations
 
-from typing import Iterable
+import re
+from typing import Any, Iterable
 
 import numpy as np
 
 from rimless.hybrid.params import ParameterError
-from rimless.models.compliant.params import Params
-from rimless.hybrid.batch import LAST_FIELDS, simulate_batch
+from rimless.hybrid.batch import simulate_batch
 from rimless.hybrid.options import PeriodOptions, SolverOptions
-from rimless.analysis.stepmap import CompliantStepMap
+from rimless.analysis.stepmap import StepMap
 
 __all__ = ["bifurcation_diagram", "classify", "long_format", "phase_analysis"]
 
@@ -46,9 +46,10 @@ def classify(status: str, period, gait_class: str | None = None) -> str:
     return "aperiodic" if gait_class is None or gait_class == "periodic" else gait_class
 
 
-def _carry(points, t_end, solver, period, n_last, workers, bar):
+def _carry(spec, points, t_end, solver, period, n_last, workers, bar):
     import pandas as pd
 
+    cols = [f"{c}_plus_{n_last - 1}" for c in spec.section_names]  # the last section
     rows = []
     prev = None
     for p in points:
@@ -56,32 +57,35 @@ def _carry(points, t_end, solver, period, n_last, workers, bar):
             bar.update(1)
         y0 = None
         if prev is not None:
-            y0 = CompliantStepMap(p).full_state(prev)[None, :]
-        df = simulate_batch([p], t_end, solver=solver, period=period, n_last=n_last,
-                            y0=y0, workers=1)
+            y0 = StepMap(p, spec).full_state(prev)[None, :]
+        df = simulate_batch([p], t_end, model=spec, solver=solver, period=period,
+                            n_last=n_last, y0=y0, workers=1)
         rows.append(df)
-        ok = df.status[0] == "ok" and np.isfinite(df[f"th1_plus_{n_last - 1}"][0])
-        prev = (np.array([df[f"{c}_{n_last - 1}"][0] for c in
-                          ("th1_plus", "th1dot_plus", "th2dot_plus")]) if ok else None)
+        last = np.array([df[c][0] for c in cols], dtype=float)
+        prev = last if df.status[0] == "ok" and np.all(np.isfinite(last)) else None
     return pd.concat(rows, ignore_index=True)
 
 
-def bifurcation_diagram(param: str, values: Iterable[float], *, base: Params | None = None,
-                        t_end: float = 30.0, n_last: int = 16, mode: str = "restart",
+def bifurcation_diagram(param: str, values: Iterable[float], *, base: Any = None,
+                        model: Any = None, t_end: float = 30.0, n_last: int = 16, mode: str = "restart",
                         direction: str = "forward", solver: SolverOptions | None = None,
                         period: PeriodOptions | None = None, workers: int | None = None,
                         progress: bool = False):
     """The brute-force diagram over ``values`` of ``param``: a DataFrame with one row per
     value (and sweep direction), the columns of ``simulate_batch`` plus ``class`` and
-    ``sweep``. ``period``: ``PeriodOptions`` (``confirm=True`` confirms every period by
+    ``sweep``. ``base``: the other parameters, of any model (the model from their type, or
+    ``model``: a registered name or a ``ModelSpec``; default the compliant wheel). ``period``: ``PeriodOptions`` (``confirm=True`` confirms every period by
     shooting). ``progress``: a tqdm bar (of the batch in restart mode, of the values in
     carry mode)."""
     import pandas as pd
+    from rimless import models
 
-    base = Params() if base is None else base
-    if param not in Params.field_names():
-        raise ParameterError(f"param: expected one of {', '.join(Params.field_names())}, "
-                             f"received {param!r}")
+    spec = models.get(model if model is not None else
+                      (base if base is not None else models.DEFAULT))
+    base = spec.params_type() if base is None else base
+    names = type(base).field_names()
+    if param not in names:
+        raise ParameterError(f"param: expected one of {', '.join(names)}, received {param!r}")
     if mode not in MODES:
         raise ParameterError(f"mode: expected one of {'|'.join(MODES)}, received {mode!r}")
     if direction not in DIRECTIONS:
@@ -92,8 +96,8 @@ def bifurcation_diagram(param: str, values: Iterable[float], *, base: Params | N
         raise ParameterError("values: expected at least one parameter value, received none")
     points = [base.replace(**{param: v}) for v in values]
     if mode == "restart":
-        df = simulate_batch(points, t_end, solver=solver, period=period, n_last=n_last,
-                            workers=workers, progress=progress)
+        df = simulate_batch(points, t_end, model=spec, solver=solver, period=period,
+                            n_last=n_last, workers=workers, progress=progress)
         df["sweep"] = "restart"
     else:
         bar = None
@@ -104,11 +108,11 @@ def bifurcation_diagram(param: str, values: Iterable[float], *, base: Params | N
         parts = []
         try:
             if direction in ("forward", "both"):
-                f = _carry(points, t_end, solver, period, n_last, workers, bar)
+                f = _carry(spec, points, t_end, solver, period, n_last, workers, bar)
                 f["sweep"] = "forward"
                 parts.append(f)
             if direction in ("backward", "both"):
-                b = _carry(points[::-1], t_end, solver, period, n_last, workers, bar)
+                b = _carry(spec, points[::-1], t_end, solver, period, n_last, workers, bar)
                 b["sweep"] = "backward"
                 parts.append(b)
         finally:
@@ -119,12 +123,15 @@ def bifurcation_diagram(param: str, values: Iterable[float], *, base: Params | N
     return df
 
 
-def long_format(df, param: str, fields: Iterable[str] = LAST_FIELDS):
-    """One row per (value, sweep, last step j): handy for scatter plots of the diagram."""
+def long_format(df, param: str, fields: Iterable[str] | None = None):
+    """One row per (value, sweep, last step j): handy for scatter plots of the diagram.
+    ``fields``: the per-step fields to keep (default: every ``<field>_j`` of the table)."""
     import pandas as pd
 
+    n_last = sum(1 for c in df.columns if re.fullmatch(r"step_period_\d+", c))
+    if fields is None:
+        fields = [c[:-2] for c in df.columns if c.endswith("_0")]
     fields = list(fields)
-    n_last = sum(1 for c in df.columns if c.startswith("th1dot_plus_"))
     out = []
     for j in range(n_last):
         part = df[[param, "sweep", "class", "status"]].copy()

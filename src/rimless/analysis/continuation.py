@@ -26,7 +26,7 @@ import numpy as np
 
 from rimless.hybrid.params import ParameterError
 from rimless.analysis.orbits import FD_STEP, find_orbit, multiplier_columns
-from rimless.analysis.stepmap import MapFailure, StepMap
+from rimless.analysis.stepmap import MapFailure, SectionMap, fd_columns, fd_points
 
 __all__ = ["BranchPoint", "Bifurcation", "Branch", "continue_orbit"]
 
@@ -58,10 +58,12 @@ class Bifurcation:
 @dataclass
 class Branch:
     """A continued branch: points in order, the bifurcations found on it, and the branches
-    that were switched onto at its period-doubling points (``children``)."""
+    that were switched onto at its period-doubling points (``children``). ``coords``: the
+    names of the section coordinates (the step map's)."""
 
     param: str
     period: int
+    coords: tuple[str, ...] = ()
     points: list[BranchPoint] = field(default_factory=list)
     bifurcations: list[Bifurcation] = field(default_factory=list)
     children: list["Branch"] = field(default_factory=list)
@@ -77,11 +79,10 @@ class Branch:
     def to_pandas(self):
         """One row per point of this branch and of every child branch: the parameter, the
         period, stability, the multipliers (``mu1_re``, ``mu1_im``, ``mu1_abs``, ...; ``multiplier_columns``) and every point of
-        the orbit, ``{coord}_{i}`` for i = 0 .. period - 1 (the section coordinates, named
-        as in ``simulate_batch``; NaN past a row's period)."""
+        the orbit, ``{coord}_plus_{i}`` for i = 0 .. period - 1 (the section coordinates,
+        named as in ``simulate_batch``; NaN past a row's period)."""
         import pandas as pd
 
-        names = ("th1_plus", "th1dot_plus", "th2dot_plus")
         rows = []
         for bi, br in enumerate(self.all_branches()):
             for pt in br.points:
@@ -91,8 +92,8 @@ class Branch:
                 row.update(multiplier_columns(pt.multipliers))
                 orbit = pt.orbit if pt.orbit is not None else pt.state[None, :]
                 for i, st in enumerate(orbit):
-                    for j, v in enumerate(st):
-                        row[f"{names[j] if len(st) == 3 else f's{j}'}_{i}"] = v
+                    for name, v in zip(self.coords, st):
+                        row[f"{name}_plus_{i}"] = v
                 rows.append(row)
         return pd.DataFrame(rows)
 
@@ -106,14 +107,14 @@ class _Problem:
     would shrink accordingly). The scaling is a similarity transform of DP, so multipliers
     and test functions are unchanged."""
 
-    def __init__(self, stepmap: StepMap, param: str, period: int, h: float,
+    def __init__(self, stepmap: SectionMap, param: str, period: int, h: float,
                  scale: np.ndarray):
         self.map, self.param, self.p, self.h = stepmap, param, period, h
         self.d = stepmap.dim
         self.scale = np.asarray(scale, dtype=float)
-        self._cache: dict[float, StepMap] = {}
+        self._cache: dict[float, SectionMap] = {}
 
-    def at(self, lam: float) -> StepMap:
+    def at(self, lam: float) -> SectionMap:
         m = self._cache.get(lam)
         if m is None:
             if len(self._cache) > 64:
@@ -127,13 +128,13 @@ class _Problem:
         return (self.at(lam)(s, self.p) - s) / self.scale[:-1]
 
     def G(self, v: np.ndarray) -> np.ndarray:
-        cols = []
-        for i in range(v.size):
-            hi = self.h * (1.0 + abs(v[i]))
-            e = np.zeros_like(v)
-            e[i] = hi
-            cols.append((self.F(v + e) - self.F(v - e)) / (2 * hi))
-        return np.column_stack(cols)
+        """dF/dv by central differences: the 2 (d + 1) perturbed points (the parameter's
+        among them) as one batch of the step map."""
+        pts = fd_points(v, self.h)
+        u = pts * self.scale
+        s = u[:, :-1]
+        P = self.map.evaluate(s, self.p, params=[self.at(lam).params for lam in u[:, -1]])
+        return fd_columns((P - s) / self.scale[:-1], v, self.h)
 
     def tangent(self, G: np.ndarray, prev: np.ndarray) -> np.ndarray:
         t = np.linalg.svd(G)[2][-1]
@@ -221,7 +222,7 @@ def _locate(prob, u_a, t_a, psi_a, sigma_b, which, tol):
     return u, mu, G
 
 
-def continue_orbit(stepmap: StepMap, param: str, start: float, stop: float, *,
+def continue_orbit(stepmap: SectionMap, param: str, start: float, stop: float, *,
                    period: int = 1, guess: np.ndarray | None = None,
                    ds: float | None = None, ds_min: float | None = None,
                    ds_max: float | None = None, max_points: int = 200, tol: float = 1e-9,
@@ -254,7 +255,7 @@ def continue_orbit(stepmap: StepMap, param: str, start: float, stop: float, *,
     if guess is None:
         guess, _ = m0.guess(period)
     orb = find_orbit(m0, guess, period, tol=1e-11, multipliers=False)
-    branch = Branch(param, period)
+    branch = Branch(param, period, tuple(stepmap.coords))
     if not orb.converged:
         branch.status, branch.reason = "no_start", f"no period-{period} orbit at {param} = {start}: {orb.reason}"
         return branch
@@ -378,7 +379,7 @@ def _switch(prob, bif, G, ds, ds_min, ds_max, max_points, tol, start, stop, dept
     prob2 = _Problem(prob.map, prob.param, 2 * prob.p, prob.h, prob.scale)
     v_star = np.concatenate((bif.state, [bif.value])) / prob.scale
     normal = np.concatenate((vec, [0.0]))
-    child = Branch(prob.param, 2 * prob.p)
+    child = Branch(prob.param, 2 * prob.p, tuple(prob.map.coords))
     for delta in (1e-3, 3e-3, 1e-2):
         try:
             v2, _ = _correct(prob2, v_star + delta * normal, normal, tol, normal=normal,

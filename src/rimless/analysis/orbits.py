@@ -8,16 +8,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rimless.hybrid.params import ParameterError
-from rimless.analysis.stepmap import MapFailure, StepMap
+from rimless.analysis.stepmap import (FD_STEP, MapFailure, SectionMap, StepMap, fd_columns,
+                                      fd_points)
 
 __all__ = ["Orbit", "find_orbit", "floquet", "map_jacobian", "lyapunov_exponent",
            "multiplier_columns",
            "minimal_period", "confirm_gait", "confirm_gaits", "FD_STEP"]
-
-# Finite-difference step, relative to (1 + |s_i|). The map is integrated to ~1e-10, so a
-# central difference has error ~1e-10/h + h^2 |P'''|: h = 1e-4 balances the two (~1e-6),
-# and the fourth-order stencil used for the multipliers brings the truncation to ~h^4.
-FD_STEP = 1e-4
 
 
 def multiplier_columns(mu) -> dict[str, float]:
@@ -32,20 +28,11 @@ def multiplier_columns(mu) -> dict[str, float]:
 
 
 def map_jacobian(f, x: np.ndarray, h: float = FD_STEP, order: int = 2) -> np.ndarray:
-    """d f / d x by central differences, step h (1 + |x_i|); ``order`` 2 or 4."""
+    """d f / d x of any function by central differences, step h (1 + |x_i|); ``order`` 2
+    or 4 (``fd_points``; a step map's own ``jacobian`` runs the points as one batch)."""
     x = np.asarray(x, dtype=float)
-    cols = []
-    for i in range(x.size):
-        hi = h * (1.0 + abs(x[i]))
-        e = np.zeros_like(x)
-        e[i] = hi
-        if order == 2:
-            cols.append((f(x + e) - f(x - e)) / (2 * hi))
-        elif order == 4:
-            cols.append((8 * (f(x + e) - f(x - e)) - (f(x + 2 * e) - f(x - 2 * e))) / (12 * hi))
-        else:
-            raise ParameterError(f"order: expected 2 or 4, received {order!r}")
-    return np.column_stack(cols)
+    pts = fd_points(x, h, order)
+    return fd_columns(np.array([f(q) for q in pts]).reshape(len(pts), -1), x, h, order)
 
 
 @dataclass(frozen=True)
@@ -78,15 +65,15 @@ class Orbit:
         return float(np.max(np.abs(self.multipliers))) if self.multipliers.size else math.nan
 
 
-def floquet(stepmap: StepMap, s: np.ndarray, period: int = 1, h: float = FD_STEP,
+def floquet(stepmap: SectionMap, s: np.ndarray, period: int = 1, h: float = FD_STEP,
             order: int = 4) -> tuple[np.ndarray, np.ndarray]:
     """(multipliers sorted by decreasing modulus, DP^p) at s."""
-    D = map_jacobian(lambda x: stepmap(x, period), s, h, order)
+    D = stepmap.jacobian(s, period, h, order)
     mu = np.linalg.eigvals(D)
     return mu[np.argsort(-np.abs(mu), kind="stable")], D
 
 
-def find_orbit(stepmap: StepMap, guess: np.ndarray, period: int = 1, *, tol: float = 1e-10,
+def find_orbit(stepmap: SectionMap, guess: np.ndarray, period: int = 1, *, tol: float = 1e-10,
                max_iter: int = 20, h: float = FD_STEP, multipliers: bool = True) -> Orbit:
     """Newton shooting on F(s) = P^p(s) - s with a central-difference Jacobian.
 
@@ -123,7 +110,7 @@ def find_orbit(stepmap: StepMap, guess: np.ndarray, period: int = 1, *, tol: flo
                 break
             if len(residuals) > 2 and r >= residuals[-2] and r <= 100 * tol * scale:
                 break  # at the floor of the integration error
-            D = map_jacobian(lambda x: stepmap(x, period), s, h, 2)
+            D = stepmap.jacobian(s, period, h)
             ds = np.linalg.solve(D - np.eye(s.size), -F)
             s = s + ds
         else:
@@ -147,7 +134,7 @@ def find_orbit(stepmap: StepMap, guess: np.ndarray, period: int = 1, *, tol: flo
     return Orbit("converged", why, period, s, np.asarray(mu), D, tuple(residuals), orbit, q)
 
 
-def minimal_period(stepmap: StepMap, s: np.ndarray, period: int, tol: float = 1e-10) -> int:
+def minimal_period(stepmap: SectionMap, s: np.ndarray, period: int, tol: float = 1e-10) -> int:
     """The smallest divisor q of ``period`` with |P^q(s) - s| <= 1e3 tol (1 + |s|): a
     period-p search may land on an orbit of a smaller period (Newton on P^2 onto the
     period-1 fixed point). 1e3 tol: the residual floor of the integration, with margin."""
@@ -158,7 +145,7 @@ def minimal_period(stepmap: StepMap, s: np.ndarray, period: int, tol: float = 1e
     return period
 
 
-def confirm_gait(stepmap: StepMap, gait, sections: np.ndarray, *, tol: float = 1e-10,
+def confirm_gait(stepmap: SectionMap, gait, sections: np.ndarray, *, tol: float = 1e-10,
                  max_iter: int = 20):
     """Confirm a brute-force ``GaitClass`` by shooting from the last of its ``sections``.
 
@@ -198,28 +185,26 @@ def confirm_gait(stepmap: StepMap, gait, sections: np.ndarray, *, tol: float = 1
 
 
 def confirm_gaits(points, gaits, tails: np.ndarray, workers: int | None = None):
-    """``confirm_gait`` for each of ``points`` (``Params``) with its gait and its last
+    """``confirm_gait`` for each of ``points`` (any model's parameters) with its gait and its last
     sections ``tails[i]`` (NaN-padded at the front), in ``workers`` threads (the compiled
     step map releases the GIL)."""
     from concurrent.futures import ThreadPoolExecutor
 
     import numba
 
-    from rimless.analysis.stepmap import CompliantStepMap
-
     def one(i):
         g = gaits[i]
         if g is None or g.kind not in ("periodic", "not_converged"):
             return g
         tail = tails[i][np.all(np.isfinite(tails[i]), axis=1)]
-        return confirm_gait(CompliantStepMap(points[i]), g, tail)
+        return confirm_gait(StepMap(points[i]), g, tail)
 
     n = numba.config.NUMBA_NUM_THREADS if workers is None else int(workers)
     with ThreadPoolExecutor(max_workers=max(1, min(n, len(gaits) or 1))) as ex:
         return list(ex.map(one, range(len(gaits))))
 
 
-def lyapunov_exponent(stepmap: StepMap, s0: np.ndarray, n: int = 1000, transient: int = 100,
+def lyapunov_exponent(stepmap: SectionMap, s0: np.ndarray, n: int = 1000, transient: int = 100,
                       d0: float = 1e-6, seed: int = 0) -> float:
     """Largest Lyapunov exponent of the step map [per step] (two nearby trajectories,
     renormalised every step; Benettin et al.). Raises MapFailure if the walker falls."""
@@ -229,8 +214,8 @@ def lyapunov_exponent(stepmap: StepMap, s0: np.ndarray, n: int = 1000, transient
     v /= np.linalg.norm(v)
     total = 0.0
     for k in range(transient + n):
-        s_next = stepmap(s)
-        w = (stepmap(s + d0 * v) - s_next) / d0
+        s_next, s_near = stepmap.evaluate(np.array([s, s + d0 * v]))  # one batch
+        w = (s_near - s_next) / d0
         g = float(np.linalg.norm(w))
         v = w / g
         if k >= transient:

@@ -1,33 +1,35 @@
 """Step maps on the post-impact Poincare section: the analysis layer's only view of a model.
 
 A step map takes section coordinates s and returns the section after one (or n) steps,
-with a status. The compliant wheel's map runs on the fast engine at the analysis
-tolerances (rtol = atol = 1e-10: finite differences need a map that is smooth to well
-below their step); the rigid rimless wheel's map runs on the generic reference simulator.
+with a status. ``StepMap`` is the one map of every model (``ModelSpec``): section
+coordinates from ``spec.section``, the full post-impact state from
+``spec.state_from_section``, the steps on the fast engine at the analysis tolerances
+(rtol = atol = 1e-10: finite differences need a map that is smooth to well below their
+step). Its finite-difference Jacobian runs the perturbed starts as one parallel batch.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Sequence
 
 import numpy as np
 
-from rimless.models.compliant import _generated as gen
-from rimless.models.compliant.model import param_vector
-from rimless.models.rigid.model import SPEC as RIGID, RigidParams
-from rimless.hybrid.params import ParameterError
-from rimless.models.compliant.params import Params
-from rimless.hybrid.status import Status
 from rimless.hybrid.options import PeriodOptions, SolverOptions
+from rimless.hybrid.params import ParameterError
+from rimless.hybrid.status import Status
 
-__all__ = ["StepMap", "MapResult", "MapFailure", "CompliantStepMap", "RigidStepMap",
-           "ANALYSIS_SOLVER"]
+__all__ = ["SectionMap", "StepMap", "MapResult", "MapFailure", "CompliantStepMap",
+           "RigidStepMap", "ANALYSIS_SOLVER", "FD_STEP", "fd_points", "fd_columns"]
 
 ANALYSIS_SOLVER = SolverOptions(rtol=1e-10, atol=1e-10)
+
+# Finite-difference step, relative to (1 + |s_i|). The map is integrated to ~1e-10, so a
+# central difference has error ~1e-10/h + h^2 |P'''|: h = 1e-4 balances the two (~1e-6),
+# and the fourth-order stencil used for the multipliers brings the truncation to ~h^4.
+FD_STEP = 1e-4
 
 
 class MapFailure(RuntimeError):
@@ -54,8 +56,41 @@ class MapResult:
         return self.status is Status.OK
 
 
-class StepMap(ABC):
-    """P: section -> section. Subclasses set ``dim``, ``coords`` and ``params``."""
+def fd_points(x: np.ndarray, h: float = FD_STEP, order: int = 2) -> np.ndarray:
+    """The points of the central-difference stencil of d f / d x, step h (1 + |x_i|):
+    x +- h_i e_i (``order`` 2), and x +- 2 h_i e_i (``order`` 4), column by column."""
+    x = np.asarray(x, dtype=float)
+    if order not in (2, 4):
+        raise ParameterError(f"order: expected 2 or 4, received {order!r}")
+    rows = []
+    for i in range(x.size):
+        e = np.zeros_like(x)
+        e[i] = h * (1.0 + abs(x[i]))
+        rows += [x + e, x - e] + ([x + 2 * e, x - 2 * e] if order == 4 else [])
+    return np.array(rows).reshape(-1, x.size)
+
+
+def fd_columns(values: np.ndarray, x: np.ndarray, h: float = FD_STEP,
+               order: int = 2) -> np.ndarray:
+    """d f / d x from f at the ``fd_points(x, h, order)`` (one row each):
+    (f(x + e) - f(x - e)) / 2 h_i, or the fourth-order
+    (8 (f(x + e) - f(x - e)) - (f(x + 2e) - f(x - 2e))) / 12 h_i."""
+    x = np.asarray(x, dtype=float)
+    k = order  # stencil points per column
+    cols = []
+    for i in range(x.size):
+        hi = h * (1.0 + abs(x[i]))
+        f = values[k * i:k * (i + 1)]
+        if order == 2:
+            cols.append((f[0] - f[1]) / (2 * hi))
+        else:
+            cols.append((8 * (f[0] - f[1]) - (f[2] - f[3])) / (12 * hi))
+    return np.column_stack(cols)
+
+
+class SectionMap(ABC):
+    """P: section -> section, for analyses on any map (models' ``StepMap``, test maps).
+    Subclasses set ``dim``, ``coords`` and ``params``."""
 
     dim: int
     coords: tuple[str, ...]
@@ -66,12 +101,17 @@ class StepMap(ABC):
         """Apply the map n times from s; a failing step ends early with its status."""
 
     @abstractmethod
-    def with_params(self, params: Any) -> "StepMap":
+    def with_params(self, params: Any) -> "SectionMap":
         """The same map for other parameters."""
 
-    def with_param(self, name: str, value: float) -> "StepMap":
-        if name not in type(self.params).field_names():
-            raise ParameterError(f"param: expected one of {', '.join(type(self.params).field_names())}, "
+    @abstractmethod
+    def guess(self, period: int | None = None) -> tuple[np.ndarray, int | None]:
+        """A starting point for orbit searches and the period it appears to have."""
+
+    def with_param(self, name: str, value: float) -> "SectionMap":
+        names = type(self.params).field_names()
+        if name not in names:
+            raise ParameterError(f"param: expected one of {', '.join(names)}, "
                                  f"received {name!r}")
         return self.with_params(self.params.replace(**{name: value}))
 
@@ -82,69 +122,107 @@ class StepMap(ABC):
             raise MapFailure(r.status, r.reason)
         return r.states[-1]
 
-    @abstractmethod
-    def guess(self, period: int | None = None) -> tuple[np.ndarray, int | None]:
-        """A starting point for orbit searches: the section after a brute-force run from
-        the model's default initial condition, with the period it detected."""
+    def evaluate(self, starts: np.ndarray, n: int = 1,
+                 params: Sequence[Any] | None = None) -> np.ndarray:
+        """P^n of every row of ``starts`` (with ``params[i]`` for row i when given);
+        raises MapFailure when any fails. Here one row after the other; ``StepMap`` runs
+        them as one parallel batch."""
+        maps = [self] * len(starts) if params is None else [self.with_params(q) for q in params]
+        return np.array([m(s, n) for m, s in zip(maps, starts)]).reshape(len(starts), self.dim)
+
+    def jacobian(self, s: np.ndarray, n: int = 1, h: float = FD_STEP,
+                 order: int = 2) -> np.ndarray:
+        """D P^n at s by central differences (``fd_points``), every column at once."""
+        s = np.asarray(s, dtype=float)
+        return fd_columns(self.evaluate(fd_points(s, h, order), n), s, h, order)
 
 
-class CompliantStepMap(StepMap):
-    """The compliant-foot wheel's step map on (th1+, th1dot+, th2dot+), fast engine."""
+class StepMap(SectionMap):
+    """The step map of any model, on the fast engine.
 
-    dim = 3
-    coords = ("th1", "th1d", "th2d")
+    ``params``: the model's parameters (the model is ``type(params).MODEL``); ``model``: a
+    registered name or a ``ModelSpec`` (for a model defined outside the package; default
+    parameters are then ``spec.params_type()``). Neither: the compliant wheel at its
+    defaults. ``solver``: the map's integrator settings (default ``ANALYSIS_SOLVER``)."""
 
-    def __init__(self, params: Params | None = None, solver: SolverOptions = ANALYSIS_SOLVER):
-        from rimless.hybrid.fast import kernel, pack_params
+    def __init__(self, params: Any = None, model: Any = None,
+                 solver: SolverOptions = ANALYSIS_SOLVER):
+        from rimless import models
 
-        self.params = Params() if params is None else params
+        self.spec = models.get(model if model is not None else
+                               (params if params is not None else "compliant"))
+        self.params = self.spec.params_type() if params is None else params
+        if not isinstance(self.params, self.spec.params_type):
+            raise ParameterError(f"params: expected {self.spec.params_type.__name__} for the "
+                                 f"{self.spec.name} model, received "
+                                 f"{type(self.params).__name__}")
         self.solver = solver
-        self._k = kernel()
-        self._P = pack_params(self.params)
-        self._pvec = param_vector(self.params)
+        self.dim = len(self.spec.section)
+        self.coords = tuple(self.spec.section_names)
 
-    def with_params(self, params: Params) -> "CompliantStepMap":
-        return CompliantStepMap(params, self.solver)
+    def with_params(self, params: Any) -> "StepMap":
+        return StepMap(params, self.spec, self.solver)
 
     def full_state(self, s: np.ndarray) -> np.ndarray:
-        """Post-impact state from the section: the new foot at rd on the ground
-        (th2 = th1 - pi/2 - th_d) and (xd, zd) from J qd = 0; x = 0 (cyclic)."""
-        p = self.params
-        th1, w1, w2 = float(s[0]), float(s[1]), float(s[2])
-        th2 = th1 - math.pi / 2 - p.th_d
-        z = p.l * math.cos(th1) + p.rd * math.sin(th1 - p.th_d) + p.rd
-        J = np.zeros((2, 4))
-        gen.contact_jacobian([0.0, z, th1, th2], p.rd, p.b, self._pvec, J)
-        xd = -(J[0, 2] * w1 + J[0, 3] * w2)
-        zd = -(J[1, 2] * w1 + J[1, 3] * w2)
-        return np.array([0.0, z, th1, th2, xd, zd, w1, w2])
+        """The post-impact state whose section coordinates are s (``spec.state_from_section``)."""
+        return np.asarray(self.spec.state_from_section(self.params, np.asarray(s, float)),
+                          dtype=float)
+
+    def _setup(self, n: int) -> tuple[SolverOptions, PeriodOptions, float]:
+        """The map's run: a step budget of n within n max_step_time, the transient at the
+        end so that the run is never extended."""
+        bound = n * self.solver.max_step_time
+        return dataclasses.replace(self.solver, max_steps=n), PeriodOptions(transient=bound), \
+            bound
 
     def iterate(self, s: np.ndarray, n: int = 1) -> MapResult:
-        from rimless.hybrid.fast import _STATUS, pack_solver, reason_for
+        from rimless.hybrid import reasons
+        from rimless.hybrid.fast import run_fast
 
-        k = self._k
-        bound = n * self.solver.max_step_time
-        # the map's solver (tolerances, checks, budgets) with a step budget of n; the
-        # transient equals t_end so the run is never extended
-        S = pack_solver(dataclasses.replace(self.solver, max_steps=n),
-                        PeriodOptions(transient=bound), bound, None)
-        y0 = self.full_state(s)
-        st, end, fe, tf, m, rec, *_ , fail_t = k.run(self._P, S, y0)
-        status = _STATUS[st]
-        states = rec[:, [k.R_YP + 2, k.R_YP + 6, k.R_YP + 7]]
-        if status is Status.OK and m < n:
+        solver, period, bound = self._setup(n)
+        r = run_fast(self.spec, self.params, self.full_state(s), bound, solver, period, None)
+        status, reason = r.status, r.reason
+        if status is Status.OK and r.steps.n < n:
             status = Status.NO_IMPACT
-        reason = reason_for(status, end, fe, tf, fail_t, bound, self.solver)
-        return MapResult(states, status, reason, rec[:, k.R_PERIOD].copy(), rec)
+            reason = reasons.no_impact(self.solver.max_step_time,
+                                       float(r.steps.t[-1]) if r.steps.n else 0.0)
+        return MapResult(r.steps.section, status, reason, r.steps.step_period, r.steps)
+
+    def evaluate(self, starts: np.ndarray, n: int = 1,
+                 params: Sequence[Any] | None = None) -> np.ndarray:
+        """P^n of every row of ``starts`` as one parallel batch on the compiled engine
+        (``run_batch``; ``params[i]`` for row i when given). MapFailure: the status and
+        reason of the first row that failed (run again alone, for its reason)."""
+        from rimless.hybrid.compiled import engine
+        from rimless.hybrid.fast import pack_solver
+
+        starts = np.asarray(starts, dtype=float).reshape(-1, self.dim)
+        m = len(starts)
+        qs = [self.params] * m if params is None else list(params)
+        PP = np.array([q.vector() for q in qs]).reshape(m, -1)
+        Y0 = np.array([self.spec.state_from_section(q, s) for q, s in zip(qs, starts)],
+                      dtype=float).reshape(m, -1)
+        solver, period, bound = self._setup(n)
+        eng = engine(self.spec)
+        scal = np.full((m, eng.NSC), np.nan)
+        last = np.full((m, 1, eng.NLF), np.nan)
+        eng.run_batch(PP, pack_solver(solver, period, bound, None), Y0,
+                      np.zeros(m, dtype=np.int64), 1, scal, last)
+        bad = np.flatnonzero((scal[:, eng.SC_STATUS] != 0) | (scal[:, eng.SC_N] != n))
+        if bad.size:
+            i = int(bad[0])
+            r = self.with_params(qs[i]).iterate(starts[i], n)
+            raise MapFailure(r.status, r.reason)
+        return last[:, 0, :self.dim].copy()
 
     def brute_force(self, t_end: float = 30.0, solver: SolverOptions | None = None,
                     options: PeriodOptions | None = None):
-        """The brute-force run from the paper's start (``simulate``, extended while its tail
-        contracts, never confirmed: the caller shoots)."""
+        """The brute-force run from the model's default start (``simulate``, extended while
+        its tail contracts, never confirmed: the caller shoots)."""
         from rimless.hybrid.simulate import simulate
 
         options = PeriodOptions() if options is None else options
-        return simulate(self.params, t_end, solver=solver,
+        return simulate(self.params, t_end, model=self.spec, solver=solver,
                         period=dataclasses.replace(options, confirm=False))
 
     def guess(self, period: int | None = None) -> tuple[np.ndarray, int | None]:
@@ -156,33 +234,13 @@ class CompliantStepMap(StepMap):
         return r.steps.section[-1].copy(), (r.gait.candidate if r.gait is not None else None)
 
 
+# Thin aliases kept for the package's public names (rimless.CompliantStepMap and
+# rimless.RigidStepMap), the CLI and the paper's experiments.
+CompliantStepMap = StepMap
+
+
 class RigidStepMap(StepMap):
-    """The rigid rimless wheel's stride map on thd+, on the generic reference simulator."""
+    """``StepMap`` of the rigid rimless wheel (its default parameters when none)."""
 
-    dim = 1
-    coords = ("thd",)
-
-    def __init__(self, params: RigidParams | None = None,
-                 solver: SolverOptions = SolverOptions(rtol=1e-12, atol=1e-12)):
-        self.params = RigidParams() if params is None else params
-        self.solver = solver
-
-    def with_params(self, params: RigidParams) -> "RigidStepMap":
-        return RigidStepMap(params, self.solver)
-
-    def iterate(self, s: np.ndarray, n: int = 1) -> MapResult:
-        from rimless.hybrid.reference import run_reference
-
-        bound = n * self.solver.max_step_time
-        solver = dataclasses.replace(self.solver, max_steps=n)
-        r = run_reference(RIGID, self.params, RIGID.state_from_section(self.params, s), bound, solver,
-                          PeriodOptions(transient=bound))
-        status = r.status if (r.status is not Status.OK or r.steps.n == n) else Status.NO_IMPACT
-        return MapResult(r.steps.section, status, r.reason, r.steps.step_period, r.steps)
-
-    def guess(self, period: int | None = None) -> tuple[np.ndarray, int | None]:
-        """40 strides from thd+ = 3 rad/s (the stride map contracts; it has period 1)."""
-        r = self.iterate(np.array([3.0]), 40)
-        if not r.ok:
-            raise MapFailure(r.status, r.reason)
-        return r.states[-1].copy(), 1
+    def __init__(self, params: Any = None, solver: SolverOptions = ANALYSIS_SOLVER):
+        super().__init__(params, "rigid", solver)

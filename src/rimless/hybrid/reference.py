@@ -83,13 +83,11 @@ class _Kernels:
                           projected)
 
     def bad_start(self, y: np.ndarray) -> float | None:
-        """The value of the first EV_START_CHECK event that is not > 0 at y, or None."""
-        for i in range(len(self.M.EV_KIND)):
-            if self.M.EV_START_CHECK[i] and self.M.event_enabled(self.mode, i, self.p):
-                g = self.value(i, y)
-                if not g > 0.0:
-                    return g
-        return None
+        """None when every EV_START_CHECK event is > 0 at y, else the value of the first
+        of them (the one the reason quotes, as the compiled engine does)."""
+        checks = [i for i in range(len(self.M.EV_KIND)) if self.M.EV_START_CHECK[i]]
+        values = [self.value(i, y) for i in checks]
+        return values[0] if any(g <= 0.0 for g in values) else None
 
 
 class _IvpEvent:
@@ -247,8 +245,9 @@ def run_reference(spec: ModelSpec, params: Any, y0: np.ndarray, t_end: float,
                                  solver.constraint_tol, solver.energy_tol))
         if check >= 0:
             status = Status.CONSTRAINT_ERROR
-            reason = reasons.constraint_error(
-                check, solver.energy_tol if check == 2 else solver.constraint_tol, out.t)
+            reason = reasons.check_failed(
+                spec.checks[check],
+                spec.check_tol(check, solver.constraint_tol, solver.energy_tol), out.t)
         if out.kind == "end":
             t, y = out.t, out.y
             if t < t_goal:
@@ -259,8 +258,9 @@ def run_reference(spec: ModelSpec, params: Any, y0: np.ndarray, t_end: float,
             break
         y_minus = out.y
         y_plus = np.zeros(k.n)
-        k.mode = int(M.reset(k.mode, out.event, out.t, y_minus, k.p, k.work, k.acc, y_plus))
+        mode_next = int(M.reset(k.mode, out.event, out.t, y_minus, k.p, k.work, k.acc, y_plus))
         M.step_end(k.mode, out.t, y_minus, y_plus, k.p, k.work, k.acc, k.rec, 0)
+        k.mode = mode_next
         model_recs.append(k.rec[0].copy())
         if dense_dt is not None:
             traj_t.append(np.array([out.t]))
