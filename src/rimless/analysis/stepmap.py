@@ -157,6 +157,7 @@ class StepMap(SectionMap):
                                  f"{self.spec.name} model, received "
                                  f"{type(self.params).__name__}")
         self.solver = solver
+        self._p = self.params.vector()
         self.dim = len(self.spec.section)
         self.coords = tuple(self.spec.section_names)
 
@@ -177,16 +178,26 @@ class StepMap(SectionMap):
 
     def iterate(self, s: np.ndarray, n: int = 1) -> MapResult:
         from rimless.hybrid import reasons
-        from rimless.hybrid.fast import run_fast
+        from rimless.hybrid.compiled import engine, status_of
+        from rimless.hybrid.fast import pack_solver, reason_for, records_from
 
         solver, period, bound = self._setup(n)
-        r = run_fast(self.spec, self.params, self.full_state(s), bound, solver, period, None)
-        status, reason = r.status, r.reason
-        if status is Status.OK and r.steps.n < n:
+        y0 = np.ascontiguousarray(self.full_state(s))
+        eng = engine(self.spec)
+        st, end, fe, t_final, m, grec, rec, *_, fail_t, _ = eng.run(
+            self._p, pack_solver(solver, period, bound, None), y0, 0)
+        status = status_of(st)
+        steps = records_from(self.spec, grec, rec)
+        if status is Status.OK and m < n:
             status = Status.NO_IMPACT
             reason = reasons.no_impact(self.solver.max_step_time,
-                                       float(r.steps.t[-1]) if r.steps.n else 0.0)
-        return MapResult(r.steps.section, status, reason, r.steps.step_period, r.steps)
+                                       float(steps.t[-1]) if m else 0.0)
+        else:
+            start = (float(eng.first_start_value(0, y0, self._p))
+                     if status is Status.BAD_START else None)
+            reason = reason_for(self.spec, status, end, fe, t_final, fail_t, bound, solver,
+                                start)
+        return MapResult(steps.section, status, reason, steps.step_period, steps)
 
     def evaluate(self, starts: np.ndarray, n: int = 1,
                  params: Sequence[Any] | None = None) -> np.ndarray:
@@ -199,7 +210,7 @@ class StepMap(SectionMap):
         starts = np.asarray(starts, dtype=float).reshape(-1, self.dim)
         m = len(starts)
         qs = [self.params] * m if params is None else list(params)
-        PP = np.array([q.vector() for q in qs]).reshape(m, -1)
+        PP = np.array([self._p if q is self.params else q.vector() for q in qs]).reshape(m, -1)
         Y0 = np.array([self.spec.state_from_section(q, s) for q, s in zip(qs, starts)],
                       dtype=float).reshape(m, -1)
         solver, period, bound = self._setup(n)
