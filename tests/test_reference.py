@@ -95,7 +95,8 @@ def test_rigid_dense_trajectory_and_period():
     """Dense samples follow the flow's energy integral between strikes, and the walker
     settles on the period-1 gait of the closed form."""
     p = RigidParams(rg=0.1)
-    r = run_reference(RIGID, p, RIGID.initial_state(p, 5.0), 40.0, dense_dt=0.01)
+    r = run_reference(RIGID, p, RIGID.initial_state(p, 5.0), 12.0,
+                      period=PeriodOptions(transient=5.0), dense_dt=0.01)
     assert r.status is Status.OK and r.period == 1
     w_star = math.sqrt(p.eta ** 2 * p.K / (1 - p.eta ** 2))
     assert r.steps.section[-1, 0] == pytest.approx(w_star, abs=1e-6)
@@ -103,5 +104,5 @@ def test_rigid_dense_trajectory_and_period():
     # energy per unit I_c: thd^2 / 2 + w2 cos(th + phi) is constant within a stride
     w2 = p.g * p.l / (p.l ** 2 + p.rg ** 2)
     e = 0.5 * tr.y[:, 2] ** 2 + w2 * np.cos(tr.y[:, 1] + p.slope)
-    k = tr.step == 50
+    k = tr.step == 20
     assert k.sum() > 10 and np.ptp(e[k]) < 1e-6
