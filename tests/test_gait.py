@@ -5,17 +5,28 @@ import dataclasses
 import json
 import math
 
+import numba
 import numpy as np
 import pytest
 
 import rimless
 from rimless import Params, RigidParams, SolverOptions
+from rimless.analysis import (
+    CompliantStepMap,
+    MapFailure,
+    MapResult,
+    RigidStepMap,
+    SectionMap,
+    StepMap,
+    bifurcation_diagram,
+    continue_orbit,
+    find_orbit,
+    floquet,
+    lyapunov_exponent,
+    phase_analysis,
+)
 from rimless.cli import main
-from rimless.analysis import (CompliantStepMap, MapFailure, MapResult, RigidStepMap,
-                              SectionMap, StepMap, bifurcation_diagram, continue_orbit,
-                              find_orbit, floquet, lyapunov_exponent, phase_analysis)
 from rimless.hybrid.status import Status
-
 
 # ---- the rigid rimless wheel: the one step map on the fast engine ------------------------
 # At the analysis tolerances (1e-10) a stride is the closed form to ~1e-14 (measured: at
@@ -45,11 +56,18 @@ def test_rigid_step_map_is_the_closed_form():
     m = StepMap(p)
     ws = np.array([2.0, 3.0, 5.0])
     exact = p.eta * np.sqrt(ws * ws + p.K)
-    for w, e in zip(ws, exact):
+    for w, e in zip(ws, exact, strict=True):
         assert m(np.array([w]))[0] == pytest.approx(e, abs=1e-12)
-    # the batch is the same map, row by row, to the last bit
-    np.testing.assert_array_equal(m.evaluate(ws[:, None])[:, 0],
-                                  [m(np.array([w]))[0] for w in ws])
+    # the batch is the same map, row by row, to the last bit, on one thread (row by row) or
+    # as a parallel batch
+    rows = [m(np.array([w]))[0] for w in ws]
+    np.testing.assert_array_equal(m.evaluate(ws[:, None])[:, 0], rows)
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        np.testing.assert_array_equal(m.evaluate(ws[:, None])[:, 0], rows)
+    finally:
+        numba.set_num_threads(threads)
     # two strides: the closed form composed
     assert m(np.array([3.0]), 2)[0] == pytest.approx(
         p.eta * math.sqrt(exact[1] ** 2 + p.K), abs=1e-12)
@@ -66,6 +84,8 @@ def test_rigid_alias_and_failures():
     with pytest.raises(MapFailure) as e:
         m.evaluate(np.array([[3.0], [0.1]]))
     assert e.value.status is Status.FELL_BACK and "rolls back" in e.value.reason
+    with pytest.raises(rimless.ParameterError, match="expected Params for the compliant"):
+        StepMap(RigidParams(), model="compliant")
 
 
 # ---- Table I, slope 0.13 ------------------------------------------------------------------
@@ -98,7 +118,7 @@ def test_newton_converges_quadratically(map013, orbit013):
     assert o.converged and len(r) >= 4
     above = r[r > 1e-8]  # above the integration floor (tolerance 1e-10)
     assert len(above) >= 3
-    for a, b in zip(above[:-1], above[1:]):
+    for a, b in zip(above[:-1], above[1:], strict=True):
         assert b <= 5.0 * a * a
     # the order: log r_{k+1} / log r_k approaches 2
     assert math.log(above[-1]) / math.log(above[-2]) > 1.7

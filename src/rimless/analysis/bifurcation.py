@@ -18,14 +18,15 @@ coexisting gaits (hysteresis).
 from __future__ import annotations
 
 import re
-from typing import Any, Iterable
+from collections.abc import Iterable
+from typing import Any
 
 import numpy as np
 
-from rimless.hybrid.params import ParameterError
+from rimless.analysis.stepmap import StepMap
 from rimless.hybrid.batch import simulate_batch
 from rimless.hybrid.options import PeriodOptions, SolverOptions
-from rimless.analysis.stepmap import StepMap
+from rimless.hybrid.params import ParameterError
 
 __all__ = ["bifurcation_diagram", "classify", "long_format", "phase_analysis"]
 
@@ -67,17 +68,19 @@ def _carry(spec, points, t_end, solver, period, n_last, workers, bar):
 
 
 def bifurcation_diagram(param: str, values: Iterable[float], *, base: Any = None,
-                        model: Any = None, t_end: float = 30.0, n_last: int = 16, mode: str = "restart",
+                        model: Any = None, t_end: float = 30.0, n_last: int = 16,
+                        mode: str = "restart",
                         direction: str = "forward", solver: SolverOptions | None = None,
                         period: PeriodOptions | None = None, workers: int | None = None,
                         progress: bool = False):
     """The brute-force diagram over ``values`` of ``param``: a DataFrame with one row per
     value (and sweep direction), the columns of ``simulate_batch`` plus ``class`` and
     ``sweep``. ``base``: the other parameters, of any model (the model from their type, or
-    ``model``: a registered name or a ``ModelSpec``; default the compliant wheel). ``period``: ``PeriodOptions`` (``confirm=True`` confirms every period by
-    shooting). ``progress``: a tqdm bar (of the batch in restart mode, of the values in
-    carry mode)."""
+    ``model``: a registered name or a ``ModelSpec``; default the compliant wheel).
+    ``period``: ``PeriodOptions`` (``confirm=True`` confirms every period by shooting).
+    ``progress``: a tqdm bar (of the batch in restart mode, of the values in carry mode)."""
     import pandas as pd
+
     from rimless import models
 
     spec = models.get(model if model is not None else
@@ -119,7 +122,8 @@ def bifurcation_diagram(param: str, values: Iterable[float], *, base: Any = None
             if bar is not None:
                 bar.close()
         df = pd.concat(parts, ignore_index=True)
-    df["class"] = [classify(s, p, g) for s, p, g in zip(df.status, df.period, df.gait_class)]
+    df["class"] = [classify(s, p, g)
+                   for s, p, g in zip(df.status, df.period, df.gait_class, strict=True)]
     return df
 
 

@@ -24,9 +24,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from rimless.hybrid.params import ParameterError
 from rimless.analysis.orbits import FD_STEP, find_orbit, multiplier_columns
 from rimless.analysis.stepmap import MapFailure, SectionMap, fd_columns, fd_points
+from rimless.hybrid.params import ParameterError
 
 __all__ = ["BranchPoint", "Bifurcation", "Branch", "continue_orbit"]
 
@@ -59,18 +59,18 @@ class Bifurcation:
 class Branch:
     """A continued branch: points in order, the bifurcations found on it, and the branches
     that were switched onto at its period-doubling points (``children``). ``coords``: the
-    names of the section coordinates (the step map's)."""
+    names of the section coordinates (the step map's; s0, s1, ... when empty)."""
 
     param: str
     period: int
     coords: tuple[str, ...] = ()
     points: list[BranchPoint] = field(default_factory=list)
     bifurcations: list[Bifurcation] = field(default_factory=list)
-    children: list["Branch"] = field(default_factory=list)
+    children: list[Branch] = field(default_factory=list)
     status: str = "ok"
     reason: str = ""
 
-    def all_branches(self) -> list["Branch"]:
+    def all_branches(self) -> list[Branch]:
         out = [self]
         for c in self.children:
             out += c.all_branches()
@@ -78,9 +78,10 @@ class Branch:
 
     def to_pandas(self):
         """One row per point of this branch and of every child branch: the parameter, the
-        period, stability, the multipliers (``mu1_re``, ``mu1_im``, ``mu1_abs``, ...; ``multiplier_columns``) and every point of
-        the orbit, ``{coord}_plus_{i}`` for i = 0 .. period - 1 (the section coordinates,
-        named as in ``simulate_batch``; NaN past a row's period)."""
+        period, stability, the multipliers (``mu1_re``, ``mu1_im``, ``mu1_abs``, ...;
+        ``multiplier_columns``) and every point of the orbit, ``{coord}_plus_{i}`` for
+        i = 0 .. period - 1 (the section coordinates, named as in ``simulate_batch``; NaN
+        past a row's period)."""
         import pandas as pd
 
         rows = []
@@ -91,8 +92,9 @@ class Branch:
                        "spectral_radius": float(np.max(np.abs(pt.multipliers)))}
                 row.update(multiplier_columns(pt.multipliers))
                 orbit = pt.orbit if pt.orbit is not None else pt.state[None, :]
+                names = self.coords or tuple(f"s{j}" for j in range(orbit.shape[1]))
                 for i, st in enumerate(orbit):
-                    for name, v in zip(self.coords, st):
+                    for name, v in zip(names, st, strict=True):
                         row[f"{name}_plus_{i}"] = v
                 rows.append(row)
         return pd.DataFrame(rows)
@@ -148,7 +150,7 @@ class _Problem:
         r = self.at(u[-1]).iterate(s, self.p - 1)
         return np.vstack((s[None, :], r.states))
 
-    def point(self, v: np.ndarray, mu: np.ndarray) -> "BranchPoint":
+    def point(self, v: np.ndarray, mu: np.ndarray) -> BranchPoint:
         u = v * self.scale
         return BranchPoint(float(u[-1]), u[:-1].copy(), mu, self.p, self.orbit(v))
 
@@ -257,7 +259,8 @@ def continue_orbit(stepmap: SectionMap, param: str, start: float, stop: float, *
     orb = find_orbit(m0, guess, period, tol=1e-11, multipliers=False)
     branch = Branch(param, period, tuple(stepmap.coords))
     if not orb.converged:
-        branch.status, branch.reason = "no_start", f"no period-{period} orbit at {param} = {start}: {orb.reason}"
+        branch.status = "no_start"
+        branch.reason = f"no period-{period} orbit at {param} = {start}: {orb.reason}"
         return branch
     scale = np.concatenate((1.0 + np.abs(orb.fixed_point), [span]))
     prob = _Problem(stepmap, param, period, h, scale)

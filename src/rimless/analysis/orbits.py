@@ -7,9 +7,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from rimless.analysis.stepmap import FD_STEP, MapFailure, SectionMap, StepMap, fd_columns, fd_points
 from rimless.hybrid.params import ParameterError
-from rimless.analysis.stepmap import (FD_STEP, MapFailure, SectionMap, StepMap, fd_columns,
-                                      fd_points)
 
 __all__ = ["Orbit", "find_orbit", "floquet", "map_jacobian", "lyapunov_exponent",
            "multiplier_columns",
@@ -119,7 +118,8 @@ def find_orbit(stepmap: SectionMap, guess: np.ndarray, period: int = 1, *, tol: 
                          residuals=tuple(residuals))
         res = stepmap.iterate(s, period)
         orbit = np.vstack((s[None, :], res.states[:-1])) if period > 1 else s[None, :]
-        mu, D = (floquet(stepmap, s, period, h) if multipliers else (np.empty(0, complex), None))
+        mu, mono = (floquet(stepmap, s, period, h) if multipliers
+                    else (np.empty(0, complex), None))
     except MapFailure as exc:
         return Orbit("map_failed", exc.reason, period, s, residuals=tuple(residuals))
     except np.linalg.LinAlgError as exc:
@@ -131,7 +131,7 @@ def find_orbit(stepmap: SectionMap, guess: np.ndarray, period: int = 1, *, tol: 
         return Orbit("map_failed", exc.reason, period, s, residuals=tuple(residuals))
     why = (f"converged, but the orbit has period {q}" if q < period
            else f"converged in {len(residuals) - 1} Newton iterations")
-    return Orbit("converged", why, period, s, np.asarray(mu), D, tuple(residuals), orbit, q)
+    return Orbit("converged", why, period, s, np.asarray(mu), mono, tuple(residuals), orbit, q)
 
 
 def minimal_period(stepmap: SectionMap, s: np.ndarray, period: int, tol: float = 1e-10) -> int:
@@ -166,7 +166,7 @@ def confirm_gait(stepmap: SectionMap, gait, sections: np.ndarray, *, tol: float 
     if not orb.converged:
         return gait.with_(confirmed=False,
                           reason=f"{gait.reason}; shooting for period {p}: {orb.reason}")
-    q = orb.minimal_period
+    q = orb.minimal_period or p  # set on every converged orbit
     try:
         mu = orb.multipliers if q == p else floquet(stepmap, orb.fixed_point, q)[0]
     except MapFailure as exc:
@@ -193,13 +193,14 @@ def confirm_gaits(points, gaits, tails: np.ndarray, workers: int | None = None):
     import numba
 
     def one(i):
+        numba.set_num_threads(1)  # this worker's batches run row by row: one point a thread
         g = gaits[i]
         if g is None or g.kind not in ("periodic", "not_converged"):
             return g
         tail = tails[i][np.all(np.isfinite(tails[i]), axis=1)]
         return confirm_gait(StepMap(points[i]), g, tail)
 
-    n = numba.config.NUMBA_NUM_THREADS if workers is None else int(workers)
+    n = numba.get_num_threads() if workers is None else int(workers)
     with ThreadPoolExecutor(max_workers=max(1, min(n, len(gaits) or 1))) as ex:
         return list(ex.map(one, range(len(gaits))))
 

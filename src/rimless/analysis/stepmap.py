@@ -12,8 +12,9 @@ from __future__ import annotations
 
 import dataclasses
 from abc import ABC, abstractmethod
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -101,14 +102,14 @@ class SectionMap(ABC):
         """Apply the map n times from s; a failing step ends early with its status."""
 
     @abstractmethod
-    def with_params(self, params: Any) -> "SectionMap":
+    def with_params(self, params: Any) -> SectionMap:
         """The same map for other parameters."""
 
     @abstractmethod
     def guess(self, period: int | None = None) -> tuple[np.ndarray, int | None]:
         """A starting point for orbit searches and the period it appears to have."""
 
-    def with_param(self, name: str, value: float) -> "SectionMap":
+    def with_param(self, name: str, value: float) -> SectionMap:
         names = type(self.params).field_names()
         if name not in names:
             raise ParameterError(f"param: expected one of {', '.join(names)}, "
@@ -128,7 +129,8 @@ class SectionMap(ABC):
         raises MapFailure when any fails. Here one row after the other; ``StepMap`` runs
         them as one parallel batch."""
         maps = [self] * len(starts) if params is None else [self.with_params(q) for q in params]
-        return np.array([m(s, n) for m, s in zip(maps, starts)]).reshape(len(starts), self.dim)
+        return np.array([m(s, n) for m, s in zip(maps, starts, strict=True)]).reshape(
+            len(starts), self.dim)
 
     def jacobian(self, s: np.ndarray, n: int = 1, h: float = FD_STEP,
                  order: int = 2) -> np.ndarray:
@@ -150,9 +152,9 @@ class StepMap(SectionMap):
         from rimless import models
 
         self.spec = models.get(model if model is not None else
-                               (params if params is not None else "compliant"))
-        self.params = self.spec.params_type() if params is None else params
-        if not isinstance(self.params, self.spec.params_type):
+                               (params if params is not None else models.DEFAULT))
+        self.params: Any = self.spec.params_type() if params is None else params
+        if not issubclass(type(self.params), self.spec.params_type):
             raise ParameterError(f"params: expected {self.spec.params_type.__name__} for the "
                                  f"{self.spec.name} model, received "
                                  f"{type(self.params).__name__}")
@@ -161,7 +163,7 @@ class StepMap(SectionMap):
         self.dim = len(self.spec.section)
         self.coords = tuple(self.spec.section_names)
 
-    def with_params(self, params: Any) -> "StepMap":
+    def with_params(self, params: Any) -> StepMap:
         return StepMap(params, self.spec, self.solver)
 
     def full_state(self, s: np.ndarray) -> np.ndarray:
@@ -204,15 +206,21 @@ class StepMap(SectionMap):
         """P^n of every row of ``starts`` as one parallel batch on the compiled engine
         (``run_batch``; ``params[i]`` for row i when given). MapFailure: the status and
         reason of the first row that failed (run again alone, for its reason)."""
+        import numba
+
         from rimless.hybrid.compiled import engine
         from rimless.hybrid.fast import pack_solver
 
+        if numba.get_num_threads() == 1:
+            # one thread: row by row, no parallel launch (safe in the worker threads of
+            # confirm_gaits on every numba threading layer, workqueue included)
+            return super().evaluate(starts, n, params)
         starts = np.asarray(starts, dtype=float).reshape(-1, self.dim)
         m = len(starts)
         qs = [self.params] * m if params is None else list(params)
         PP = np.array([self._p if q is self.params else q.vector() for q in qs]).reshape(m, -1)
-        Y0 = np.array([self.spec.state_from_section(q, s) for q, s in zip(qs, starts)],
-                      dtype=float).reshape(m, -1)
+        Y0 = np.array([self.spec.state_from_section(q, s)
+                       for q, s in zip(qs, starts, strict=True)], dtype=float).reshape(m, -1)
         solver, period, bound = self._setup(n)
         eng = engine(self.spec)
         scal = np.full((m, eng.NSC), np.nan)

@@ -113,7 +113,7 @@ class _StepOutcome:
     t: float
     y: np.ndarray
     event: int = -1           # the STEP event that ended the step
-    status: Status | None = None
+    status: Status = Status.OK
     reason: str = ""
     samples: list = field(default_factory=list)
 
@@ -124,7 +124,8 @@ def _fold_solve(k: _Kernels, sol, ivp_events: list[_IvpEvent], end: np.ndarray |
     (a crossing before the accepted point that closes its integration step). ``end``: the
     located terminal point (after ``on_root``), which replaces scipy's last point."""
     marks = sorted(((float(te), j, ye) for j, ev in enumerate(ivp_events) if not ev.terminal
-                    for te, ye in zip(sol.t_events[j], sol.y_events[j])), key=lambda a: a[:2])
+                    for te, ye in zip(sol.t_events[j], sol.y_events[j], strict=True)),
+                   key=lambda a: a[:2])
     ts, ys = sol.t, sol.y.T
     m = 0
     for a in range(len(ts)):
@@ -146,7 +147,7 @@ def _integrate_step(k: _Kernels, t0: float, y0: np.ndarray, t_stop: float,
     samples: list = []
     t_step = t0
 
-    def finish(kind, t, y, status=None, reason="", event=-1):
+    def finish(kind, t, y, status=Status.OK, reason="", event=-1):
         return _StepOutcome(kind, t, y, event, status, reason, samples)
 
     k.left = 6 * solver.max_substeps  # step attempts of the whole step, across restarts
