@@ -28,16 +28,22 @@ def _both(spec, params, y0, t_end, solver=SolverOptions(), period=NO_CONFIRM, de
             run_fast(spec, params, y0, t_end, solver, period, dense))
 
 
+# A start of each model that walks (the rate's meaning and scale are the model's own).
+START_RATE = {"compliant": 5.0, "rigid": 5.0, "simplest": 0.2}
+
+
 @pytest.mark.parametrize("spec", _registered(), ids=lambda s: s.name)
 def test_every_model_agrees_across_engines(spec):
     """The issue's cross-engine bounds: impact times to 1e-9 s, post-impact states and model
     records to 1e-8 (both engines run the same kernels, the same RK45 controller and the
-    same event location; what is left is the rounding of scipy's own arithmetic)."""
+    same event location; what is left is the rounding of scipy's own arithmetic). Eight
+    steps of each model's default walker, max_step 0.01 so that a slow walker (the
+    simplest, strides of ~4 time units) stays cheap on the scipy side."""
     params = spec.params_type()
-    y0 = spec.initial_state(params, 5.0 if spec.name != "simplest" else 0.2)
-    ref, fast = _both(spec, params, y0, 3.0)
-    assert ref.status is fast.status and ref.reason == fast.reason
-    assert ref.steps.n == fast.steps.n > 5
+    y0 = spec.initial_state(params, START_RATE.get(spec.name, 5.0))
+    ref, fast = _both(spec, params, y0, 100.0, SolverOptions(max_steps=8, max_step=0.01))
+    assert ref.status is fast.status is Status.OK and ref.reason == fast.reason
+    assert ref.steps.n == fast.steps.n == 8
     np.testing.assert_allclose(ref.steps.t, fast.steps.t, rtol=0, atol=1e-9)
     np.testing.assert_allclose(ref.steps.y_plus, fast.steps.y_plus, rtol=0, atol=1e-8)
     np.testing.assert_allclose(ref.steps.section, ref.steps.y_plus[:, list(spec.section)])
