@@ -5,6 +5,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from rimless import models
 from rimless.hybrid import reasons
@@ -112,3 +114,27 @@ def test_rigid_dense_trajectory_and_period():
     e = 0.5 * tr.y[:, 2] ** 2 + w2 * np.cos(tr.y[:, 1] + p.slope)
     k = tr.step == 20
     assert k.sum() > 10 and np.ptp(e[k]) < 1e-6
+
+
+@settings(max_examples=25, deadline=None)
+@given(slope=st.floats(0.02, 0.5), rg=st.floats(0.0, 0.3), legs=st.integers(3, 30),
+       w=st.floats(0.5, 8.0))
+def test_rigid_stride_map_is_the_closed_form_on_both_engines(slope, rg, legs, w):
+    """Invariant over the parameter space: one stride from thd+ = w is eta sqrt(w^2 + K) on
+    both engines (rtol = atol = 1e-12; the error of a stride is ~1e-13 of w), or, when
+    w^2 is below the energy needed to pass over the top, w^2 < w2 (1 - cos(alpha/2 - phi))
+    2 (rolling back), fell_back on both."""
+    p = RigidParams(slope=slope, rg=rg, legs=legs)
+    solver = SolverOptions(rtol=1e-12, atol=1e-12, max_steps=1, max_step_time=50.0)
+    y0 = RIGID.state_from_section(p, np.array([w]))
+    ref, fast = _both(RIGID, p, y0, 100.0, solver, PeriodOptions(transient=100.0))
+    assert ref.status is fast.status
+    w2 = p.g * p.l / (p.l ** 2 + p.rg ** 2)
+    barrier = 2 * w2 * (1 - math.cos(p.alpha / 2 - p.slope)) if p.alpha / 2 > p.slope else 0.0
+    if ref.status is Status.FELL_BACK:
+        assert w * w < barrier * (1 + 1e-9)
+        return
+    assert ref.status is Status.OK and w * w > barrier * (1 - 1e-9)
+    exact = p.eta * math.sqrt(w * w + p.K)
+    for r in (ref, fast):
+        assert r.steps.section[0, 0] == pytest.approx(exact, rel=1e-10, abs=1e-11)
