@@ -74,8 +74,9 @@ def test_rigid_step_map_is_the_closed_form():
 
 
 def test_rigid_alias_and_failures():
-    """RigidStepMap is StepMap on the rigid wheel; a start too slow to pass over the top
-    rolls back: MapFailure with the engine's status, from a batch too."""
+    """RigidStepMap is StepMap on the rigid wheel (CompliantStepMap on the compliant one);
+    a start too slow to pass over the top rolls back: MapFailure with the engine's status,
+    from a batch too."""
     m = RigidStepMap()
     assert isinstance(m, StepMap) and m.spec.name == "rigid" and m.params == RigidParams()
     with pytest.raises(MapFailure) as e:
@@ -86,6 +87,10 @@ def test_rigid_alias_and_failures():
     assert e.value.status is Status.FELL_BACK and "rolls back" in e.value.reason
     with pytest.raises(rimless.ParameterError, match="expected Params for the compliant"):
         StepMap(RigidParams(), model="compliant")
+    # the aliases keep their (params, solver) signature
+    loose = SolverOptions(rtol=1e-8, atol=1e-8)
+    assert CompliantStepMap(Params(slope=0.1), loose).solver is loose
+    assert RigidStepMap(RigidParams(), loose).with_param("slope", 0.1).solver is loose
 
 
 # ---- Table I, slope 0.13 ------------------------------------------------------------------

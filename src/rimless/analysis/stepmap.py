@@ -254,8 +254,13 @@ class StepMap(SectionMap):
 
 
 # Thin aliases kept for the package's public names (rimless.CompliantStepMap and
-# rimless.RigidStepMap), the CLI and the paper's experiments.
-CompliantStepMap = StepMap
+# rimless.RigidStepMap), the CLI, the paper's experiments and the fuzz worker: the one
+# StepMap of a given model, with the old (params, solver) signature.
+class CompliantStepMap(StepMap):
+    """``StepMap`` of the compliant wheel (its default parameters when none)."""
+
+    def __init__(self, params: Any = None, solver: SolverOptions = ANALYSIS_SOLVER):
+        super().__init__(params, "compliant", solver)
 
 
 class RigidStepMap(StepMap):
