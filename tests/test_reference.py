@@ -2,6 +2,8 @@
 compiled engine, the rigid wheel with its closed form, and failures read the same."""
 
 import math
+from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 import pytest
@@ -11,8 +13,11 @@ from hypothesis import strategies as st
 from rimless import models
 from rimless.hybrid import reasons
 from rimless.hybrid.fast import run_fast
+from rimless.hybrid.jit import kernel
 from rimless.hybrid.options import PeriodOptions, SolverOptions
+from rimless.hybrid.params import ParamsBase
 from rimless.hybrid.reference import run_reference
+from rimless.hybrid.spec import EventSpec, ModelSpec
 from rimless.hybrid.status import Status
 from rimless.models.rigid.params import RigidParams
 
@@ -138,3 +143,161 @@ def test_rigid_stride_map_is_the_closed_form_on_both_engines(slope, rg, legs, w)
     exact = p.eta * math.sqrt(w * w + p.K)
     for r in (ref, fast):
         assert r.steps.section[0, 0] == pytest.approx(exact, rel=1e-10, abs=1e-11)
+
+
+# ---- a model defined here: two modes, a RESTART that switches them, a MARKER ------------
+@dataclass(frozen=True)
+class HopParams(ParamsBase):
+    """A point hopping on a spring floor: g [m/s^2], floor stiffness per unit mass k
+    [1/s^2], the take-off map v+ = e v- + b (e [-], b [m/s])."""
+
+    g: float = 9.81
+    k: float = 400.0
+    e: float = 0.8
+    b: float = 0.6
+
+    MODEL: ClassVar[str] = "hop"
+
+    def vector(self) -> np.ndarray:
+        return np.array([self.g, self.k, self.e, self.b])
+
+
+# state (x, v); mode 0 flight (x > 0), mode 1 on the spring (x < 0: v' = -g - k x)
+N_STATE, N_AUX, N_ACC, N_REC = 2, 0, 2, 2
+EV_DIRECTION = np.array([-1.0, 1.0, -1.0])    # touch, leave, apex
+EV_KIND = np.array([3, 1, 0], dtype=np.int64)  # RESTART, STEP, MARKER
+EV_STATUS = np.zeros(3, dtype=np.int64)
+EV_NEEDS_FLOW = np.array([False, False, False])
+EV_START_CHECK = np.array([False, False, False])
+
+
+@kernel
+def make_work():
+    return (np.zeros(1),)
+
+
+@kernel
+def flow(mode, y, p, work, F, row, aux):
+    F[row, 0] = y[1]
+    F[row, 1] = -p[0] - (p[1] * y[0] if mode == 1 else 0.0)
+    return True
+
+
+@kernel
+def event(mode, i, y, aux, p, work):
+    return y[1] if i == 2 else y[0]
+
+
+@kernel
+def event_enabled(mode, i, p):
+    return (i == 1) == (mode == 1)  # touch and apex in flight, leave on the spring
+
+
+@kernel
+def on_root(mode, i, y, p):
+    pass
+
+
+@kernel
+def restart(mode, i, t, y, p, work, acc):
+    if y[0] >= 0.0:  # strictly on the spring's side of the touch event
+        y[0] = np.nextafter(0.0, -1.0)
+    acc[1] = t
+    return 1
+
+
+@kernel
+def reset(mode, i, t, ym, p, work, acc, yp):
+    yp[0] = 0.0
+    yp[1] = p[2] * ym[1] + p[3]
+    return 0
+
+
+@kernel
+def step_begin(mode, t, y, p, work, acc):
+    acc[0] = np.nan
+    acc[1] = np.nan
+
+
+@kernel
+def note_point(mode, t, y, aux, p, work, acc, projected):
+    pass
+
+
+@kernel
+def note_marker(mode, i, t, y, p, work, acc):
+    acc[0] = y[0]
+
+
+@kernel
+def step_check(mode, t, y, p, work, acc, constraint_tol, energy_tol):
+    return -1
+
+
+@kernel
+def step_end(mode, t, ym, yp, p, work, acc, rec, row):
+    rec[row, 0] = acc[0]
+    rec[row, 1] = t - acc[1]
+
+
+@kernel
+def step_length(y_start, ym, p):
+    return 0.0
+
+
+HOP = ModelSpec(
+    name="hop", params_type=HopParams, kernels=__name__, state_names=("x", "v"),
+    section=(1,), section_names=("v",), modes=("flight", "spring"),
+    events=(EventSpec("touch"), EventSpec("leave"), EventSpec("apex")),
+    records=("apex", "contact_time"), bool_records=(), checks=(),
+    initial_state=lambda p, rate: np.array([0.0, rate]),
+    state_from_section=lambda p, s: np.array([0.0, float(s[0])]))
+TIGHT = SolverOptions(rtol=1e-12, atol=1e-12, max_steps=6)
+
+
+def _hop_closed_form(p: HopParams, u0: float, n: int):
+    """Take-off speeds u_k (u_{k+1} = e u_k + b), apex heights u^2 / 2g and contact times
+    (2 pi - 2 phi) / omega, omega = sqrt(k), phi = atan2(u / omega, g / k): on the spring
+    x + g/k = A cos(omega t + phi) from x = 0, v = -u, back to x = 0 with v = +u."""
+    u = [u0]
+    for _ in range(n):
+        u.append(p.e * u[-1] + p.b)
+    u = np.array(u)
+    w = math.sqrt(p.k)
+    contact = (2 * math.pi - 2 * np.arctan2(u[:n] / w, p.g / p.k)) / w
+    period = 2 * u[:n] / p.g + contact
+    return u[1:], u[:n] ** 2 / (2 * p.g), contact, np.cumsum(period)
+
+
+def test_an_outside_model_with_two_modes_on_the_scipy_engine():
+    """Touch-down is a RESTART into the spring mode, take-off the STEP back to flight, the
+    apex a MARKER: every record against the closed form (RK45 is exact on the flight's
+    quadratic; on the spring its error at rtol = atol = 1e-12 is ~1e-11)."""
+    p = HopParams()
+    r = run_reference(HOP, p, np.array([0.0, 3.0]), 100.0, TIGHT, PeriodOptions(transient=100.0))
+    assert r.status is Status.OK and r.steps.n == 6
+    u, apex, contact, t = _hop_closed_form(p, 3.0, 6)
+    np.testing.assert_allclose(r.steps.section[:, 0], u, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(r.steps.apex, apex, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(r.steps.contact_time, contact, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(r.steps.t, t, rtol=0, atol=1e-9)
+
+
+@pytest.mark.slow  # builds the compiled engine of the model (tens of seconds, once)
+def test_the_outside_model_agrees_across_engines_and_shoots_to_its_fixed_point():
+    """Fast engine against scipy at the cross-engine bounds; the step map on the fast engine
+    finds the fixed point b / (1 - e) of the affine take-off map, multiplier e."""
+    from rimless.analysis import StepMap, find_orbit
+
+    p = HopParams()
+    y0 = np.array([0.0, 3.0])
+    ref, fast = _both(HOP, p, y0, 100.0, TIGHT, PeriodOptions(transient=100.0))
+    assert ref.status is fast.status is Status.OK and ref.steps.n == fast.steps.n == 6
+    np.testing.assert_allclose(ref.steps.t, fast.steps.t, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(ref.steps.y_plus, fast.steps.y_plus, rtol=0, atol=1e-8)
+    for name in HOP.records:
+        np.testing.assert_allclose(ref.steps[name], fast.steps[name], rtol=0, atol=1e-8)
+    o = find_orbit(StepMap(p, model=HOP), np.array([2.0]), 1)
+    assert o.converged and o.stable
+    assert o.fixed_point[0] == pytest.approx(p.b / (1 - p.e), abs=1e-9)
+    assert o.multipliers[0].real == pytest.approx(p.e, abs=1e-8)
