@@ -694,3 +694,43 @@ def reset(mode, i, t, ym, p, work, acc, yp):
 @numba.njit(**_OPTS)
 def restart(mode, i, t, y, p, work, acc):
     return M.restart(mode, i, t, y, p, work, acc)
+
+
+@numba.njit(**_OPTS)
+def event_enabled(mode, i, p):
+    return M.event_enabled(mode, i, p)
+
+
+@numba.njit(**_OPTS)
+def on_root(mode, i, y, p):
+    M.on_root(mode, i, y, p)
+
+
+@numba.njit(**_OPTS)
+def step_begin(mode, t, y, p, work, acc):
+    M.step_begin(mode, t, y, p, work, acc)
+
+
+@numba.njit(**_OPTS)
+def note_point(mode, t, y, aux, p, work, acc, projected):
+    M.note_point(mode, t, y, aux, p, work, acc, projected)
+
+
+@numba.njit(**_OPTS)
+def note_marker(mode, i, t, y, p, work, acc):
+    M.note_marker(mode, i, t, y, p, work, acc)
+
+
+@numba.njit(**_OPTS)
+def step_check(mode, t, y, p, work, acc, constraint_tol, energy_tol):
+    return M.step_check(mode, t, y, p, work, acc, constraint_tol, energy_tol)
+
+
+@numba.njit(**_OPTS)
+def step_end(mode, t, ym, yp, p, work, acc, rec, row):
+    M.step_end(mode, t, ym, yp, p, work, acc, rec, row)
+
+
+@numba.njit(**_OPTS)
+def step_length(y_start, ym, p):
+    return M.step_length(y_start, ym, p)
