@@ -1,0 +1,258 @@
+"""What every command shares: exit codes, output paths checked at parse time, the gait
+and integrator options, JSON and CSV helpers."""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from pathlib import Path
+from typing import Any, Callable
+
+import click
+import numpy as np
+
+from rimless.hybrid.options import MAX_PERIOD
+from rimless.hybrid.params import ParameterError
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+# Post-impact values kept per parameter value: two periods of the longest period looked
+# for (p_max = 8), on every command that keeps them.
+N_LAST = 16
+# n_last values are kept per point in some 8 columns of 8 B each: more than 10^4 steps is
+# far beyond any period (p_max 8) and only costs memory (0.6 MB per point).
+MAX_N_LAST = 10_000
+PLOT_SUFFIXES = (".png", ".pdf", ".svg")
+PAPER_MARKER = "run.json"  # written last by ``rimless paper`` into its output folder
+
+
+class AnalysisFailed(click.ClickException):
+    """The analysis ran but gave no answer (Newton did not converge, a continuation
+    stopped at its first point): one line on stderr, exit code 1."""
+
+    exit_code = EXIT_FAILED
+
+
+def _first_existing(path: Path) -> Path:
+    while not path.exists() and path != path.parent:
+        path = path.parent
+    return path
+
+
+def _check_writable_folder(folder: Path) -> str | None:
+    """Why files cannot be created in ``folder`` (None if they can); creates nothing that
+    stays (an anonymous temporary file)."""
+    if not folder.exists():
+        above = _first_existing(folder)
+        if above.exists() and not above.is_dir():
+            return f"{str(above)!r} is a file, not a folder"
+        return f"the folder {str(folder)!r} does not exist (rimless creates no folders)"
+    if not folder.is_dir():
+        return f"{str(folder)!r} is a file, not a folder"
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as exc:
+        return f"cannot write into {str(folder)!r} ({exc.strerror or type(exc).__name__})"
+    return None
+
+
+class OutputPath(click.ParamType):
+    """An output path, checked when the command line is parsed.
+
+    ``kind="file"``: a file with one of ``suffixes`` in an existing, writable folder; an
+    existing file is replaced only with ``--force``. ``kind="store"``: a sweep store (a
+    folder), resumed when it exists. ``kind="folder"``: the paper's output folder; an
+    existing one is refreshed when it holds an earlier ``rimless paper`` output (its
+    ``run.json``) or is empty, otherwise only with ``--force``.
+    """
+
+    name = "path"
+
+    def __init__(self, kind: str = "file", suffixes: tuple[str, ...] = ()):
+        self.kind, self.suffixes = kind, suffixes
+
+    def convert(self, value: Any, param, ctx) -> str:
+        path = Path(os.fspath(value))
+        force = bool(ctx and ctx.params.get("force"))
+        if str(value) == "":
+            self.fail("expected a path, received ''", param, ctx)
+        if self.suffixes and path.suffix.lower() not in self.suffixes:
+            names = ", ".join(self.suffixes[:-1]) + " or " if len(self.suffixes) > 1 else ""
+            self.fail(f"expected a {names}{self.suffixes[-1]} file, received {str(value)!r}",
+                      param, ctx)
+        why = _check_writable_folder(path.absolute().parent)
+        if why:
+            self.fail(f"{str(value)!r}: {why}", param, ctx)
+        if path.exists() or path.is_symlink():
+            if self.kind == "file":
+                if path.is_dir():
+                    self.fail(f"{str(value)!r} is a folder, expected a file name", param, ctx)
+                if not force:
+                    self.fail(f"{str(value)!r} exists; pass --force to overwrite it",
+                              param, ctx)
+            elif not path.is_dir():
+                self.fail(f"{str(value)!r} is a file, expected a folder", param, ctx)
+            elif (self.kind == "folder" and not force and any(path.iterdir())
+                  and not (path / PAPER_MARKER).is_file()):
+                self.fail(f"{str(value)!r} is a folder with other files (no {PAPER_MARKER} "
+                          "of an earlier rimless paper); pass --force to write into it",
+                          param, ctx)
+        return str(value)
+
+
+def force_option(f: Callable) -> Callable:
+    """``--force``, parsed before the output paths that consult it."""
+    return click.option("--force", is_flag=True, is_eager=True,
+                        help="overwrite existing output files")(f)
+
+
+def plot_option(f: Callable) -> Callable:
+    return click.option("--plot", type=OutputPath("file", PLOT_SUFFIXES),
+                        help="write the figure here (.png, .pdf or .svg)")(f)
+
+
+def csv_option(f: Callable) -> Callable:
+    return click.option("--csv", "csv_path", type=OutputPath("file", (".csv",)),
+                        help="write the table here (.csv)")(f)
+
+
+def json_option(f: Callable) -> Callable:
+    return click.option("--json", "as_json", is_flag=True, help="print one JSON object")(f)
+
+
+# Options of every command that classifies gaits: (option, key, type, default, help).
+ANALYSIS_OPTIONS: list[tuple[str, str, Any, Any, str]] = [
+    ("--t-end", "t_end", float, 30.0, "simulated time [s]"),
+    ("--transient", "transient", float, 20.0, "time discarded before the gait is classified [s]"),
+    ("--p-max", "p_max", int, 8, "largest period looked for"),
+    ("--period-tol", "period_tol", float, 1e-6,
+     "a period holds when |s_{k+p} - s_k| <= tol (1 + |s_k|) over the last 3 p-max steps"),
+    ("--max-extension", "max_extension", float, 30.0,
+     "most time run past --t-end while the tail still contracts [s]"),
+    ("--rtol", "rtol", float, 1e-6, "relative tolerance of the integrator"),
+    ("--atol", "atol", float, 1e-6, "absolute tolerance of the integrator"),
+    ("--max-step", "max_step", float, 1e-3, "largest integration step [s]"),
+]
+
+
+def analysis_options(confirm: bool | None, t_end: bool = True, merge: bool = False):
+    """Add the gait-classification and integrator options (``ANALYSIS_OPTIONS``) and, when
+    ``confirm`` is not None, ``--confirm/--no-confirm`` with that default. ``t_end``: also
+    ``--t-end``. ``merge``: defaults None (the command merges them with other settings; the
+    help still shows the default)."""
+    def deco(f: Callable) -> Callable:
+        if confirm is not None:
+            f = click.option("--confirm/--no-confirm", "confirm",
+                             default=None if merge else confirm, show_default=not merge,
+                             help="confirm the period by shooting (Newton on P^p)"
+                             + (f" ({'confirm' if confirm else 'no-confirm'})" if merge
+                                else ""))(f)
+        for opt, key, typ, default, hlp in reversed(ANALYSIS_OPTIONS):
+            if key == "t_end" and not t_end:
+                continue
+            f = click.option(opt, key, type=typ, default=None if merge else default,
+                             show_default=not merge,
+                             help=hlp + (f" ({default:g})" if merge else ""))(f)
+        return f
+    return deco
+
+
+def analysis_from(kw: dict[str, Any]):
+    """Pop the analysis options out of ``kw``: (t_end, SolverOptions, PeriodOptions); a
+    missing or None value takes its default."""
+    from rimless.hybrid.options import PeriodOptions, SolverOptions
+
+    v = {key: kw.pop(key, None) for _, key, _, _, _ in ANALYSIS_OPTIONS}
+    v = {k: (d if v[k] is None else v[k]) for _, k, _, d, _ in ANALYSIS_OPTIONS}
+    solver = SolverOptions(rtol=v["rtol"], atol=v["atol"], max_step=v["max_step"])
+    period = PeriodOptions(transient=v["transient"], p_max=v["p_max"], tol=v["period_tol"],
+                           max_extension=v["max_extension"], confirm=kw.pop("confirm", None))
+    return v["t_end"], solver, period
+
+
+def jsonable(v: Any) -> Any:
+    if isinstance(v, dict):
+        return {k: jsonable(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [jsonable(x) for x in v]
+    if isinstance(v, np.ndarray):
+        return jsonable(v.tolist())
+    if isinstance(v, (np.bool_, bool)):
+        return bool(v)
+    if isinstance(v, (np.integer,)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        return float(v) if math.isfinite(v) else None
+    return v
+
+
+def section_keys(names) -> tuple[str, ...]:
+    """JSON keys and CSV columns of the post-impact section: ``<coordinate>_plus``."""
+    return tuple(f"{n}_plus" for n in names)
+
+
+def section_dict(keys, state) -> dict[str, float]:
+    """A post-impact section point as {key: value}."""
+    return {k: float(v) for k, v in zip(keys, state)}
+
+
+def write_csv(path: str | None, rows: list[dict[str, Any]]) -> None:
+    """The rows as a CSV table (columns in first-seen order; blank where a row has none)."""
+    if not path:
+        return
+    import pandas as pd
+
+    pd.DataFrame(rows).to_csv(path, index=False)
+
+
+def complex_list(mu) -> list[list[float]]:
+    return [[float(np.real(m)), float(np.imag(m))] for m in mu]
+
+
+def check_period(ctx, param, value: int | None) -> int | None:
+    """The period of an orbit: 1 .. MAX_PERIOD (each map evaluation integrates p steps)."""
+    if value is not None and not 1 <= value <= MAX_PERIOD:
+        raise ParameterError(f"period: expected an integer >= 1 and <= {MAX_PERIOD}, "
+                             f"received {value!r}")
+    return value
+
+
+class Progress:
+    """A tqdm bar on stderr, opened at the first update: a command refused by the
+    analysis's own checks prints its one error line and nothing else."""
+
+    def __init__(self, desc: str, unit: str = "pt"):
+        self.desc, self.unit, self.bar = desc, unit, None
+
+    def update(self, n: int = 1) -> None:
+        if self.bar is None:
+            from tqdm.auto import tqdm
+
+            self.bar = tqdm(desc=self.desc, unit=self.unit)
+        self.bar.update(n)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def check_n_last(ctx, param, value: int | None) -> int | None:
+    """Post-impact values kept per point: 1 .. MAX_N_LAST."""
+    if value is not None and (isinstance(value, bool) or not isinstance(value, int)
+                              or not 1 <= value <= MAX_N_LAST):
+        raise ParameterError(f"n_last: expected an integer >= 1 and <= {MAX_N_LAST}, "
+                             f"received {value!r}")
+    return value
+
+
+def n_last_option(f: Callable) -> Callable:
+    return click.option("--n-last", type=int, default=N_LAST, show_default=True,
+                        callback=check_n_last,
+                        help=f"post-impact values kept per point (at most {MAX_N_LAST}, "
+                             "far beyond any period)")(f)
+
+
+def one_line(text: Any) -> str:
+    return " ".join(str(text).split())

@@ -1,0 +1,206 @@
+"""``--model NAME`` and each model's parameters as options, generated from the fields of
+its params dataclass (name, type, default, and the help and unit from its docstring or the
+field's ``metadata``), so the command line cannot drift from the model.
+
+A command built with ``ModelCommand`` reads ``--model`` from its arguments before it
+parses them and offers that model's fields only; another model's field is accepted by
+the parser (hidden) only to be refused with a message naming both models.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+import types
+import typing
+from typing import Any, Callable, Literal
+
+import click
+
+from rimless.hybrid.params import ParameterError
+
+DEFAULT_MODEL = "compliant"
+_META = "rimless.model"  # ctx.meta key: the model the arguments name
+_OTHER = "other_model__"  # parameter-name prefix of another model's (hidden) options
+
+
+def _registry() -> dict[str, Any]:
+    """name -> ModelSpec of every model of the registry (``rimless.models``)."""
+    import rimless.models as models
+
+    if not hasattr(models, "get"):  # transitional: until the registry lands (contract)
+        from rimless.models.compliant.params import Params
+        from rimless.models.rigid.model import RigidParams
+
+        return {"compliant": types.SimpleNamespace(
+                    name="compliant", params_type=Params,
+                    section_names=("th1", "th1dot", "th2dot")),
+                "rigid": types.SimpleNamespace(name="rigid", params_type=RigidParams,
+                                               section_names=("thd",))}
+    return {n: models.get(n) for n in models.names()}
+
+
+def model_names() -> tuple[str, ...]:
+    return tuple(_registry())
+
+
+def model_spec(name: str):
+    """The ModelSpec of model ``name``; ParameterError naming the models there are."""
+    reg = _registry()
+    if name not in reg:
+        raise ParameterError(f"model: expected one of {', '.join(reg)}, received {name!r}")
+    return reg[name]
+
+
+def option_name(field: str) -> str:
+    return "--" + field.replace("_", "-")
+
+
+def _doc_entries(cls: type) -> dict[str, tuple[str, str]]:
+    """``field -> (unit, text)`` from the class docstring: the first mention ````name````
+    of each field, an optional ``[unit]`` after it, and the text up to the next field's
+    mention or the end of its sentence (``- ``slope`` [rad]: slope angle phi. Default ..``
+    gives ``("rad", "slope angle phi")``)."""
+    doc = " ".join((cls.__doc__ or "").split())
+    names = [f.name for f in dataclasses.fields(cls)]
+    hits = list(re.finditer("``(" + "|".join(map(re.escape, names)) + ")``", doc))
+    out: dict[str, tuple[str, str]] = {}
+    for i, m in enumerate(hits):
+        if m.group(1) in out:
+            continue
+        text = doc[m.end():hits[i + 1].start() if i + 1 < len(hits) else len(doc)]
+        unit = re.match(r"\s*(?:\[([^\]]*)\])?\s*:?", text)
+        text = text[unit.end():].rstrip(" -")  # the next bullet's dash
+        end = re.search(r"\.(?:\s+(?=[A-Z`(])|\s*$)", text)
+        text = (text[:end.start()] if end else text).replace("``", "")
+        out[m.group(1)] = (unit.group(1) or "", text.strip(" ,;-"))
+    return out
+
+
+def field_help(cls: type, field: dataclasses.Field) -> str:
+    """One line of help: the field's ``metadata["help"]`` (and ``["unit"]``), else its
+    docstring entry, else its name; the unit appended as ``[unit]``."""
+    unit, text = _doc_entries(cls).get(field.name, ("", ""))
+    text = field.metadata.get("help", text) or field.name.replace("_", " ")
+    unit = field.metadata.get("unit", unit)
+    return text if unit in ("", "-") or f"[{unit}]" in text else f"{text} [{unit}]"
+
+
+def _click_type(hint: Any) -> tuple[Any, bool]:
+    """(click type, is a flag) of a field's annotation: float, int, str, bool (a flag),
+    ``Literal[...]`` (a choice), each optionally ``| None``."""
+    args = [a for a in typing.get_args(hint) if a is not type(None)]
+    if typing.get_origin(hint) in (typing.Union, types.UnionType) and len(args) == 1:
+        hint = args[0]
+    if typing.get_origin(hint) is Literal:
+        return click.Choice([str(a) for a in typing.get_args(hint)]), False
+    if hint in (float, int, str):
+        return hint, False
+    if hint is bool:
+        return bool, True
+    raise TypeError(f"a params field annotated {hint!r}: expected float, int, str, bool or "
+                    "a Literal of strings (optionally | None)")
+
+
+def value_options(cls: type) -> list[click.Option]:
+    """Every field of ``cls`` as ``--name`` with its type and default."""
+    hints = typing.get_type_hints(cls)
+    opts = []
+    for f in dataclasses.fields(cls):
+        typ, flag = _click_type(hints[f.name])
+        decl = option_name(f.name)
+        if flag:
+            decl += "/--no-" + decl[2:]
+        opts.append(click.Option([decl, f.name], type=None if flag else typ,
+                                 default=f.default, show_default=f.default is not None,
+                                 help=field_help(cls, f)))
+    return opts
+
+
+def grid_options(cls: type) -> list[click.Option]:
+    """Every field of ``cls`` as ``--name SPEC``: a value, v1,v2,... or start:stop:step."""
+    return [click.Option([option_name(f.name), f.name], default=None, metavar="SPEC",
+                         help=f"{field_help(cls, f)}: a value, a list v1,v2 or "
+                              "start:stop:step")
+            for f in dataclasses.fields(cls)]
+
+
+def _scan_model(args: list[str]) -> str:
+    """The value of ``--model`` among raw arguments (the default when absent)."""
+    name = DEFAULT_MODEL
+    for i, a in enumerate(args):
+        if a == "--":
+            break
+        if a == "--model" and i + 1 < len(args):
+            name = args[i + 1]
+        elif a.startswith("--model="):
+            name = a.split("=", 1)[1]
+    return name
+
+
+class ModelCommand(click.Command):
+    """A command taking ``--model`` (one of ``models``, default all the registry has) and
+    that model's parameters (``fields``: ``value_options`` or ``grid_options``), with every
+    other model's parameters as hidden options that ``params_from`` refuses by name."""
+
+    def __init__(self, *args: Any, fields: Callable[[type], list[click.Option]] = value_options,
+                 models: tuple[str, ...] | None = None, **kwargs: Any):
+        super().__init__(*args, **kwargs)
+        self.fields = fields
+        names = tuple(n for n in model_names() if models is None or n in models)
+        self.params.insert(0, click.Option(
+            ["--model"], type=click.Choice(names), default=DEFAULT_MODEL, show_default=True,
+            help=f"the walker: {', '.join(names)}; its parameters are the options listed "
+                 "with --model NAME --help"))
+
+    def parse_args(self, ctx: click.Context, args: list[str]) -> list[str]:
+        ctx.meta[_META] = _scan_model(args)
+        return super().parse_args(ctx, args)
+
+    def get_params(self, ctx: click.Context) -> list[click.Parameter]:
+        reg = _registry()
+        name = ctx.meta.get(_META, DEFAULT_MODEL)
+        name = name if name in reg else DEFAULT_MODEL  # --model's Choice refuses it
+        own = self.fields(reg[name].params_type)
+        taken = {n for o in own for n in o.opts + o.secondary_opts}
+        others: dict[str, click.Option] = {}
+        for other, spec in reg.items():
+            for o in self.fields(spec.params_type) if other != name else ():
+                if o.opts[0] not in taken and o.opts[0] not in others:
+                    decl = "/".join(o.opts[:1] + o.secondary_opts[:1])
+                    others[o.opts[0]] = click.Option(
+                        [decl, f"{_OTHER}{other}__{o.name}"], default=None, hidden=True,
+                        type=None if o.is_flag else click.STRING)
+        params = super().get_params(ctx)
+        return params[:1] + own + params[1:] + list(others.values())
+
+
+def model_command(*args: Any, **kwargs: Any) -> Callable:
+    """``click.command`` for a ``ModelCommand``."""
+    return click.command(*args, cls=ModelCommand, **kwargs)
+
+
+def take_model(kw: dict[str, Any]):
+    """Pop ``--model`` (and the hidden options of the other models) out of the command's
+    keyword arguments: its ModelSpec. An option of another model is a
+    ParameterError naming both models."""
+    name = kw.pop("model")
+    spec = model_spec(name)
+    cls = spec.params_type
+    for key in [k for k in kw if k.startswith(_OTHER)]:
+        value = kw.pop(key)
+        if value is not None:
+            owner, field = key[len(_OTHER):].split("__", 1)
+            raise ParameterError(
+                f"{option_name(field)}: expected an option of the {name} model "
+                f"({', '.join(option_name(n) for n in cls.field_names())}), received a "
+                f"parameter of the {owner} model")
+    return spec
+
+
+def params_from(kw: dict[str, Any]):
+    """Pop ``--model`` and its options out of the command's keyword arguments: (ModelSpec,
+    the model's params dataclass, validated there)."""
+    spec = take_model(kw)
+    cls = spec.params_type
+    return spec, cls(**{n: kw.pop(n) for n in cls.field_names()})

@@ -1,0 +1,293 @@
+"""``rimless orbit``, ``continue`` and ``bifurcation``: periodic orbits, their
+continuation, and brute-force bifurcation diagrams, for any model."""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+import click
+import numpy as np
+
+from rimless.cli._common import (AnalysisFailed, Progress, analysis_from, analysis_options,
+                                 check_period, complex_list, csv_option, force_option,
+                                 json_option, jsonable, n_last_option, plot_option,
+                                 section_dict, section_keys, write_csv)
+from rimless.cli._models import model_command, params_from
+from rimless.hybrid.params import ParameterError
+
+
+def step_map(params):
+    """The step map of ``params``' model (``StepMap(params)``, one class for every model)."""
+    import inspect
+
+    from rimless import analysis
+
+    if inspect.isabstract(analysis.StepMap):  # transitional: until the generic step map lands
+        from rimless.models.compliant.params import Params
+
+        return (analysis.CompliantStepMap if isinstance(params, Params)
+                else analysis.RigidStepMap)(params)
+    return analysis.StepMap(params)
+
+
+def _check_param(params, name: str) -> None:
+    """``name`` is a field of the model's params."""
+    names = type(params).field_names()
+    if name not in names:
+        raise ParameterError(f"param: expected one of {', '.join(names)}, received {name!r}")
+
+
+def _check_range(params, name: str, start: float, stop: float) -> None:
+    """A known parameter whose both ends are valid: checked before any work starts."""
+    _check_param(params, name)
+    params.replace(**{name: start})
+    params.replace(**{name: stop})
+
+
+@model_command()
+@click.option("--period", type=int, default=None, callback=check_period,
+              help="period p of the orbit, at most 10^4, p steps per map evaluation "
+                   "(default: the period the brute-force run settles on)")
+@analysis_options(confirm=None)
+@json_option
+@csv_option
+@force_option
+def orbit(**kw: Any) -> None:
+    """Periodic orbit by Newton shooting, its Floquet multipliers and stability.
+
+    Without --period, the period is the one the brute-force run (--t-end, extended while
+    its tail contracts) has or converges to. Exit 1, with the reason, when there is none
+    or Newton does not converge."""
+    from rimless.analysis import find_orbit
+
+    spec, params = params_from(kw)
+    keys = section_keys(spec.section_names)
+    t_end, solver, period = analysis_from(kw)
+    m = step_map(params)
+    out: dict[str, Any] = {"period": kw["period"], "coords": list(keys),
+                           "fixed_point": None, "multipliers": [], "stable": False,
+                           "params": params.to_dict()}
+    run = m.brute_force(t_end, solver, period)
+    gait = run.gait
+    out["brute_force"] = (f"{run.status.value}: " + (gait.describe(run.t_final) if gait
+                                                      else run.reason))
+    p = kw["period"] or (gait.candidate if gait else None)
+    if run.steps.n == 0 or (gait is None and kw["period"] is None):
+        out.update(status="no_start", reason=f"the brute-force run failed ({run.reason})"
+                   + ("; give --period to search from its last step" if run.steps.n else ""))
+    elif p is None:
+        out.update(status="no_period", reason=f"the brute-force run settles on no period "
+                   f"({gait.describe(run.t_final)}); give --period")
+    else:
+        o = find_orbit(m, run.steps.section[-1], p)
+        out.update(status=o.status, reason=o.reason, period=p,
+                   newton_residuals=list(o.residuals))
+        if o.converged:
+            out.update(fixed_point=o.fixed_point.tolist(),
+                       multipliers=complex_list(o.multipliers), stable=o.stable,
+                       spectral_radius=o.spectral_radius, minimal_period=o.minimal_period,
+                       orbit=None if o.orbit is None else o.orbit.tolist())
+    _orbit_csv(kw["csv_path"], out)
+    if kw["as_json"]:
+        click.echo(json.dumps(jsonable(out)))
+    else:
+        click.echo(f"status        {out['status']}  ({out['reason']})")
+        if out["fixed_point"] is not None:
+            click.echo(f"period        {out['period']}")
+            for j, pt in enumerate(out["orbit"] or [out["fixed_point"]]):
+                click.echo(("fixed point   " if j == 0 else "              ")
+                           + ", ".join(f"{c} = {v:.8f}" for c, v in zip(out["coords"], pt)))
+            click.echo("multipliers   " + ", ".join(
+                f"{re:.6f}{im:+.6f}j" if abs(im) > 0 else f"{re:.6f}"
+                for re, im in out["multipliers"]))
+            click.echo(f"stable        {'yes' if out['stable'] else 'no'} (spectral radius "
+                       f"{out['spectral_radius']:.6f})")
+    if out["status"] != "converged":
+        raise AnalysisFailed(f"no periodic orbit: {out['status']} ({out['reason']})")
+
+
+def _orbit_csv(path: str | None, out: dict[str, Any]) -> None:
+    """``orbit --csv``: one row per point of a converged orbit (orbit_point 0 .. p-1), with
+    the section and the multipliers as mu<j>_re, _im, _abs; no file when there is no orbit."""
+    if not path or out["status"] != "converged":
+        return
+    from rimless.analysis.orbits import multiplier_columns
+
+    mu = [complex(re, im) for re, im in out["multipliers"]]
+    write_csv(path, [{"period": out["period"], "orbit_point": j,
+                      **section_dict(out["coords"], pt), "stable": out["stable"],
+                      "spectral_radius": out["spectral_radius"], **multiplier_columns(mu)}
+                     for j, pt in enumerate(out.get("orbit") or [out["fixed_point"]])])
+
+
+@model_command(name="continue")
+@click.option("--param", required=True, help="parameter to continue in (slope, k, c, rd, ...)")
+@click.option("--from", "start", type=float, required=True, help="first value")
+@click.option("--to", "stop", type=float, required=True, help="last value")
+@click.option("--period", type=int, default=1, show_default=True, callback=check_period,
+              help="period of the orbit (at most 10^4)")
+@click.option("--max-points", type=int, default=200, show_default=True,
+              help="most points per branch")
+@json_option
+@csv_option
+@plot_option
+@force_option
+def continue_(**kw: Any) -> None:
+    """Pseudo-arclength continuation of a periodic orbit, with its bifurcation points.
+
+    The table (--csv) has one row per point of every orbit on the branch (orbit_point
+    0 .. p-1) and one per bifurcation point (kind fold or period-doubling), with the
+    section th1_plus, th1dot_plus, th2dot_plus and the multipliers mu1 (largest) ...
+    as _re, _im and _abs columns. Exit code 1 when the branch stops at its first point.
+    """
+    from rimless.analysis import continue_orbit
+    from rimless.analysis.orbits import multiplier_columns
+
+    spec, params = params_from(kw)
+    keys = section_keys(spec.section_names)
+    param = kw["param"]
+    _check_range(params, param, kw["start"], kw["stop"])
+    bar = None if kw["as_json"] else Progress(f"continuation in {param}")
+    try:
+        br = continue_orbit(step_map(params), param, kw["start"], kw["stop"],
+                            period=kw["period"], max_points=kw["max_points"],
+                            progress=None if bar is None else bar.update)
+    finally:
+        if bar is not None:
+            bar.close()
+    points, bifs, rows = [], [], []
+    for bi, b in enumerate(br.all_branches()):
+        for pt in b.points:
+            orbit_pts = pt.orbit if pt.orbit is not None else pt.state[None, :]
+            points.append({"branch": bi, "period": pt.period, "value": pt.value,
+                           param: pt.value, **section_dict(keys, pt.state),
+                           "state": pt.state.tolist(),
+                           "orbit": [section_dict(keys, o) for o in orbit_pts],
+                           "multipliers": complex_list(pt.multipliers), "stable": pt.stable})
+            rows += [{"branch": bi, "kind": "point", "period": pt.period, param: pt.value,
+                      "orbit_point": j, **section_dict(keys, o), "stable": pt.stable,
+                      "spectral_radius": float(np.max(np.abs(pt.multipliers))),
+                      **multiplier_columns(pt.multipliers)} for j, o in enumerate(orbit_pts)]
+        for x in b.bifurcations:
+            bifs.append({"branch": bi, "type": x.type, "value": x.value, "period": x.period,
+                         **section_dict(keys, x.state), "state": x.state.tolist(),
+                         "multipliers": complex_list(x.multipliers)})
+            rows.append({"branch": bi, "kind": x.type, "period": x.period, param: x.value,
+                         "orbit_point": 0, **section_dict(keys, x.state),
+                         "spectral_radius": float(np.max(np.abs(x.multipliers))),
+                         **multiplier_columns(x.multipliers)})
+    write_csv(kw["csv_path"], rows)
+    out = {"param": param, "status": br.status, "reason": br.reason, "points": points,
+           "bifurcations": bifs, "params": params.to_dict()}
+    if kw["as_json"]:
+        click.echo(json.dumps(jsonable(out)))
+    else:
+        if points:
+            click.echo(f"{'branch':>6} {'period':>6} {param:>12} {'th1dot_plus':>12} "
+                       f"{'|mu1|':>10} stable")
+        for pt in points:
+            rho = max(np.hypot(*m) for m in pt["multipliers"])
+            click.echo(f"{pt['branch']:>6} {pt['period']:>6} {pt['value']:>12.6f} "
+                       f"{pt['th1dot_plus']:>12.6f} {rho:>10.6f} "
+                       f"{'yes' if pt['stable'] else 'no'}")
+        for b in bifs:
+            click.echo(f"{b['type']} of the period-{b['period']} branch at "
+                       f"{param} = {b['value']:.8g}")
+        click.echo(f"stopped: {br.status} ({br.reason})")
+    if kw["plot"] and points:
+        from rimless.plotting.figures import plot_branch
+        plot_branch(br, kw["plot"])
+    if br.status == "no_start" or len(br.points) < 2:
+        raise AnalysisFailed(f"the continuation stopped at its first point: {br.reason}")
+
+
+def _diagram_values(param: str, spec: str | None, start: float | None, stop: float | None,
+                    num: int) -> list:
+    """The values of a one-parameter diagram: ``--values SPEC`` (the grid syntax of
+    ``sweep``) or ``--from``/``--to``/``--num`` (evenly spaced, both ends included)."""
+    from rimless.sweeps.grid import MAX_VALUES, parse_values
+
+    if spec is not None:
+        if start is not None or stop is not None:
+            raise ParameterError("--values and --from/--to: expected one of them, "
+                                 "received both")
+        values = parse_values(param, spec)
+        if any(isinstance(v, (str, bool)) for v in values):
+            raise ParameterError(f"param: expected a numeric parameter for a diagram, received "
+                                 f"{param!r} with values {values!r}")
+        return sorted(values)
+    if start is None or stop is None:
+        raise ParameterError("values: expected --values SPEC or both --from and --to, "
+                             "received neither")
+    if not 1 <= num <= MAX_VALUES:
+        raise ParameterError(f"num: expected an integer >= 1 and <= {MAX_VALUES}, "
+                             f"received {num!r}")
+    if num > 1 and start == stop:
+        raise ParameterError(f"--from/--to: expected two different values for --num "
+                             f"{num}, received {start!r} twice")
+    return np.linspace(start, stop, num).tolist()
+
+
+@model_command()
+@click.option("--param", required=True, help="parameter to sweep (slope, k, c, rd, ...)")
+@click.option("--values", "spec", metavar="SPEC", default=None,
+              help="values: start:stop:step (stop included within round-off) or v1,v2,...")
+@click.option("--from", "start", type=float, default=None, help="first value (with --to)")
+@click.option("--to", "stop", type=float, default=None, help="last value (with --from)")
+@click.option("--num", type=int, default=101, show_default=True,
+              help="number of values from --from to --to")
+@analysis_options(confirm=False)
+@n_last_option
+@click.option("--mode", type=click.Choice(["restart", "carry"]), default="restart",
+              show_default=True, help="restart from the paper's start, or carry the last state")
+@click.option("--direction", type=click.Choice(["forward", "backward", "both"]),
+              default="forward", show_default=True, help="sweep direction(s) with --mode carry")
+@json_option
+@csv_option
+@plot_option
+@force_option
+def bifurcation(**kw: Any) -> None:
+    """Brute-force bifurcation diagram, as in the paper.
+
+    The values are --values SPEC (as in sweep: start:stop:step or v1,v2,...) or
+    --from/--to/--num; at most 10^6. The table (--csv) has one row per value and sweep
+    direction: the parameters, status, class, and the last n_last post-impact values
+    th1_plus_j, th1dot_plus_j, th2dot_plus_j (j = 0 oldest) and the step times.
+    """
+    from rimless.analysis import bifurcation_diagram
+
+    spec, params = params_from(kw)
+    keys = section_keys(spec.section_names)
+    param = kw["param"]
+    _check_param(params, param)
+    values = _diagram_values(param, kw["spec"], kw["start"], kw["stop"], kw["num"])
+    _check_range(params, param, min(values), max(values))
+    t_end, solver, period = analysis_from(kw)
+    df = bifurcation_diagram(param, values, base=params, t_end=t_end,
+                             n_last=kw["n_last"], mode=kw["mode"], direction=kw["direction"],
+                             solver=solver, period=period, progress=not kw["as_json"])
+    if kw["csv_path"]:
+        df.to_csv(kw["csv_path"], index=False)
+    n = kw["n_last"]
+    per_step = [k for k in ("step_period", "t1_minus_t2") if f"{k}_0" in df]
+    rows = [{"value": float(r[param]), "sweep": r["sweep"], "class": r["class"],
+             "status": r["status"],
+             "period": int(r["period"]) if str(r["class"]).startswith("period-") else None,
+             **{k: [r[f"{k}_{j}"] for j in range(n)] for k in keys},
+             **{k: [r[f"{k}_{j}"] for j in range(n)] for k in per_step}}
+            for _, r in df.iterrows()]
+    if kw["as_json"]:
+        click.echo(json.dumps(jsonable({"param": param, "values": rows,
+                                         "params": params.to_dict()})))
+    else:
+        counts = df["class"].value_counts()
+        click.echo(f"{len(df)} values of {param} in [{min(values):g}, {max(values):g}]: "
+                   + ", ".join(f"{k} {v}" for k, v in counts.items()))
+        shown = keys[min(1, len(keys) - 1)]  # the paper's diagrams: th1dot+, a rate
+        for r in rows:
+            click.echo(f"{r['value']:>10.5f} {r['sweep']:>8} {r['class']:>13}  {shown} "
+                       + " ".join(f"{v:.4f}" for v in r[shown][-4:]))
+    if kw["plot"]:
+        from rimless.plotting.figures import plot_bifurcation
+        plot_bifurcation(df, param, kw["plot"])
