@@ -19,7 +19,7 @@ from rimless import Params, load_sweep, run_sweep
 from rimless.cli import main
 from rimless.hybrid.batch import simulate_batch
 from rimless.sweeps import parse_grid, parse_values, sweep_status
-from rimless.sweeps.engine import LAST
+from rimless.sweeps.engine import Schema
 
 DATA_VARS_EXCEPT_TIME = ("status", "reason", "period", "step_period_mean", "step_speed_mean",
                          "normal_force_min", "friction_ratio_max", "t_final", "n_steps",
@@ -201,7 +201,8 @@ def test_sigterm_removes_the_temporary_store(tmp_path):
 
 
 def _chunk(store, var, block):
-    return store / var / ".".join([str(block), "0"] + (["0"] if var in LAST else []))
+    last = Schema.from_attrs(json.loads((store / ".zattrs").read_text())).last
+    return store / var / ".".join([str(block), "0"] + (["0"] if var in last else []))
 
 
 def _delete(f):
@@ -415,7 +416,7 @@ def test_a_folder_that_is_not_a_store_is_left_alone(tmp_path, capsys):
 def test_interrupted_creation_leaves_nothing(tmp_path, monkeypatch):
     from rimless.sweeps import engine
 
-    def interrupted(spec):
+    def interrupted(spec, schema):
         raise KeyboardInterrupt  # Ctrl-C while the store is being made
 
     monkeypatch.setattr(engine, "_template", interrupted)

@@ -34,45 +34,99 @@ import threading
 import time
 import warnings
 from contextlib import contextmanager
-from dataclasses import asdict
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Iterator, Mapping
 
 import numpy as np
 
 from rimless.hybrid.params import ParameterError
-from rimless.models.compliant.params import Params
 from rimless.hybrid.batch import simulate_batch
 from rimless.hybrid.options import PeriodOptions, SolverOptions
 from rimless.hybrid.status import Status
 from rimless.sweeps.grid import grid_params
 
-__all__ = ["run_sweep", "load_sweep", "sweep_status", "SweepSpec", "STATUS_CODES",
+__all__ = ["run_sweep", "load_sweep", "sweep_status", "SweepSpec", "Schema", "STATUS_CODES",
            "StoreDamageWarning", "Terminated"]
 
 STATUS_CODES = [s.value for s in Status]
-SCALARS = {"period": np.int16, "step_period_mean": np.float64, "step_speed_mean": np.float64,
-           "normal_force_min": np.float64, "friction_ratio_max": np.float64,
-           "wall_time": np.float64, "t_final": np.float64, "n_steps": np.int32,
-           # the constraint diagnostics over the run (largest |gap| [m], |J qd| [m/s]) and
-           # whether any step left the linear piece of the radius law (1/0; -1 not computed)
-           "constraint_gap_max": np.float64, "constraint_velocity_max": np.float64,
-           "off_linear": np.int8}
-LAST = ("th1_plus", "th1dot_plus", "th2dot_plus", "step_period", "step_speed")
 REASON_WIDTH = 96
-# The gait classifier's verdict per point (``simulate_batch``'s columns of the same names):
-# its kind (``failed`` for a failed run), the tail's contraction factor, and the shooting
-# confirmation (-1 where it was not run) with the slowest multiplier.
-GAIT = {"gait_class": "<U16", "contraction": np.float64, "confirmed": np.int8,
-        "multiplier_re": np.float64, "multiplier_im": np.float64,
-        "multiplier_abs": np.float64}
-DTYPES = {"status": np.int8, "reason": f"<U{REASON_WIDTH}", "done": np.int8, **SCALARS,
-          **GAIT, **{k: np.float64 for k in LAST}, "checksum": np.uint64}
-VARIABLES = tuple(DTYPES)  # every variable of a store
-_HASHED = VARIABLES[:-1]  # what a point's checksum covers, in this order
-# what a point holds before it is computed (and when it is not verified)
-FILLS = {k: (np.nan if np.dtype(t).kind == "f" else "" if np.dtype(t).kind == "U" else
-             0 if k in ("done", "checksum") else -1) for k, t in DTYPES.items()}
+# What every store holds whatever the model (the verdict per point; the gait classifier's
+# kind, ``failed`` for a failed run, the tail's contraction factor, and the shooting
+# confirmation, -1 where it was not run, with the slowest multiplier), before the model's
+# own columns. ``period`` 0: no period (or a failed run).
+GENERIC = {"status": np.int8, "reason": f"<U{REASON_WIDTH}", "done": np.int8,
+           "period": np.int16, "gait_class": "<U16", "contraction": np.float64,
+           "confirmed": np.int8, "multiplier_re": np.float64, "multiplier_im": np.float64,
+           "multiplier_abs": np.float64}
+_CONFIRM = ("confirmed", "multiplier_re", "multiplier_im", "multiplier_abs")
+_SCHEMA_ATTR = "variables"  # the store attribute that lists its Schema
+# Units of the variables whose units are known here (the store's attrs list those it has).
+_UNITS = {"step_period_mean": "s", "step_speed_mean": "m/s", "normal_force_min": "N",
+          "wall_time": "s", "t_final": "s", "constraint_gap_max": "m",
+          "constraint_velocity_max": "m/s", "th1_plus": "rad", "th1dot_plus": "rad/s",
+          "th2dot_plus": "rad/s", "step_period": "s", "step_speed": "m/s"}
+
+
+def _fill(dtype: Any, name: str) -> Any:
+    """What a point holds before it is computed (and when it is not verified)."""
+    kind = np.dtype(dtype).kind
+    return (np.nan if kind == "f" else "" if kind == "U" else
+            0 if name in ("done", "checksum") else -1)
+
+
+@dataclass(frozen=True)
+class Schema:
+    """The variables of a store, in the order its checksums hash them (``checksum``
+    last): ``GENERIC``, then every other column of the batch frame ``simulate_batch``
+    returns for the model (its summaries such as the compliant wheel's
+    ``normal_force_min``, and the per-step fields ``<name>_<j>``, j = 0 .. n_last-1,
+    stored as ``<name>`` over ``last``), so that the store holds what the model's batch
+    gives, not a list kept here."""
+
+    dtypes: dict[str, str]
+    last: tuple[str, ...]
+
+    @classmethod
+    def from_frame(cls, df, param_names, n_last: int) -> "Schema":
+        dtypes = {k: np.dtype(t).str for k, t in GENERIC.items()}
+        last: list[str] = []
+        for col in df.columns:
+            if col in dtypes or col in param_names or col in last:
+                continue
+            m = re.fullmatch(r"(.+)_(\d+)", col)
+            if m and all(f"{m[1]}_{j}" in df for j in range(n_last)):
+                if m[1] not in last:
+                    last.append(m[1])
+                continue
+            kind = df[col].dtype.kind
+            if kind in "biuf":  # bool (flags) and integer as int8/int32, -1 when absent
+                dtypes[col] = np.dtype(np.int8 if kind == "b" else np.int32 if kind in "iu"
+                                       else np.float64).str
+        dtypes.update({k: np.dtype(np.float64).str for k in last})
+        dtypes["checksum"] = np.dtype(np.uint64).str
+        return cls(dtypes, tuple(last))
+
+    @classmethod
+    def from_attrs(cls, attrs: Mapping[str, Any]) -> "Schema | None":
+        try:
+            d = json.loads(attrs[_SCHEMA_ATTR])
+            return cls(dict(d["dtypes"]), tuple(d["last"]))
+        except (KeyError, TypeError, ValueError):
+            return None
+
+    def to_attr(self) -> str:
+        return json.dumps({"dtypes": self.dtypes, "last": list(self.last)})
+
+    @property
+    def hashed(self) -> tuple[str, ...]:
+        """What a point's checksum covers, in this order."""
+        return tuple(k for k in self.dtypes if k != "checksum")
+
+    def fill(self, name: str) -> Any:
+        return _fill(self.dtypes[name], name)
+
+
 _PARTIAL_MARK = "rimless-partial"  # inside a folder the program is building a store in
 _LOCK_TEXT = "rimless sweep lock"
 # Test-only hook: "SIGINT:3" makes a sweep send itself SIGINT after its 3rd block is written,
@@ -96,7 +150,7 @@ class SweepSpec:
 
     def __init__(self, dims: Mapping[str, list], fixed: Mapping[str, Any], t_end: float,
                  n_last: int, solver: SolverOptions, period: PeriodOptions,
-                 chunk_points: int = 256):
+                 chunk_points: int = 256, base: Any = None):
         if not dims:
             raise ParameterError("grid: expected at least one dimension with several values, "
                                  "received none")
@@ -111,7 +165,8 @@ class SweepSpec:
         self.fixed = dict(fixed)
         self.t_end, self.n_last = float(t_end), n_last
         self.solver, self.period = solver, period
-        self.points = grid_params(self.dims, self.fixed)  # validates every point
+        self.points = grid_params(self.dims, self.fixed, base)  # validates every point
+        self.base = self.points[0].replace(**self.fixed)
         self.shape = tuple(len(v) for v in self.dims.values())
         self.chunks = self._chunk_shape(chunk_points)
 
@@ -128,14 +183,14 @@ class SweepSpec:
         return _blocks(self.shape, self.chunks)
 
     def key(self) -> dict[str, Any]:
-        base = Params(**self.fixed).to_dict()
+        base = self.base.to_dict()  # its fields name the model
         for d in self.dims:
             base.pop(d)
         return {"dims": list(self.dims), "grid": self.dims, "fixed": base, "t_end": self.t_end, "n_last": self.n_last,
                 "solver": asdict(self.solver), "period": asdict(self.period),
                 "chunks": list(self.chunks)}
 
-    def block_points(self, block: tuple[slice, ...]) -> list[Params]:
+    def block_points(self, block: tuple[slice, ...]) -> list:
         return [self.points[i] for i in _flat_index(self.shape, block)]
 
 
@@ -152,31 +207,37 @@ def _flat_index(shape: tuple[int, ...], block: tuple[slice, ...]) -> np.ndarray:
     return np.ravel_multi_index(axes, shape).ravel()
 
 
-def compute_block(points: list[Params], t_end: float, n_last: int, solver: SolverOptions,
-                  period: PeriodOptions, workers: int | None = None) -> dict[str, np.ndarray]:
-    """One task: the block's points on the fast batch function, as flat arrays."""
-    df = simulate_batch(points, t_end, solver=solver, period=period, n_last=n_last,
-                        workers=workers)
+def compute_block(points: list, t_end: float, n_last: int, solver: SolverOptions,
+                  period: PeriodOptions, workers: int | None = None):
+    """One task: the block's points on the fast batch function (``simulate_batch``'s
+    frame)."""
+    return simulate_batch(points, t_end, solver=solver, period=period, n_last=n_last,
+                          workers=workers)
+
+
+def block_arrays(df, schema: Schema, n_last: int) -> dict[str, np.ndarray]:
+    """The batch frame ``df`` as the flat arrays of the store's variables (a confirmation
+    not run: its fill values)."""
     out = {"status": np.array([STATUS_CODES.index(s) for s in df.status], dtype=np.int8),
-           "reason": df.reason.to_numpy().astype(f"<U{REASON_WIDTH}")}
-    per = df.period.to_numpy(dtype=float, na_value=0.0)
-    out["period"] = per.astype(np.int16)
-    for k in SCALARS:
-        if k != "period":
-            out[k] = df[k].to_numpy().astype(SCALARS[k])
+           "reason": df.reason.to_numpy().astype(f"<U{REASON_WIDTH}"),
+           "period": df.period.to_numpy(dtype=float, na_value=0.0).astype(np.int16)}
     n = len(df)
-    for k, t in GAIT.items():
-        if k in df:
-            col = df[k].to_numpy(dtype=float, na_value=-1) if k == "confirmed" else df[k]
-            out[k] = np.asarray(col).astype(t)
-        else:  # confirmation not run
-            out[k] = np.full(n, FILLS[k], dtype=t)
-    for k in LAST:
-        out[k] = np.stack([df[f"{k}_{j}"].to_numpy() for j in range(n_last)], axis=1)
+    for k, t in schema.dtypes.items():
+        if k in out or k in ("done", "checksum"):
+            continue
+        if k in schema.last:
+            out[k] = np.stack([df[f"{k}_{j}"].to_numpy(dtype=float) for j in range(n_last)],
+                              axis=1)
+        elif k not in df:  # confirmation not run
+            out[k] = np.full(n, schema.fill(k), dtype=t)
+        elif k in _CONFIRM or np.dtype(t).kind in "iu":
+            out[k] = df[k].to_numpy(dtype=float, na_value=-1).astype(t)
+        else:
+            out[k] = np.asarray(df[k]).astype(t)
     return out
 
 
-def _template(spec: SweepSpec):
+def _template(spec: SweepSpec, schema: Schema):
     """Fill-value dataset over the whole grid (broadcast views: no memory per point;
     Zarr does not write chunks that only hold the fill value)."""
     import xarray as xr
@@ -188,43 +249,41 @@ def _template(spec: SweepSpec):
     coords = {d: np.asarray(v) for d, v in spec.dims.items()}
     coords["last"] = np.arange(spec.n_last)
     data = {}
-    for k, t in DTYPES.items():
-        last = k in LAST
+    for k, t in schema.dtypes.items():
+        last = k in schema.last
         data[k] = (dims + ["last"] if last else dims,
-                   np.broadcast_to(np.asarray(FILLS[k], dtype=t),
+                   np.broadcast_to(np.asarray(schema.fill(k), dtype=t),
                                    spec.shape + ((spec.n_last,) if last else ())))
     ds = xr.Dataset(data, coords=coords)
     ds.attrs.update({
         "title": "rimless parameter sweep",
         "spec": json.dumps(spec.key(), sort_keys=True),
         "status_codes": json.dumps(STATUS_CODES),
+        _SCHEMA_ATTR: schema.to_attr(),
         "rimless_version": __version__, "git_revision": git_revision(),
         "start_time": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-        "units": json.dumps({"step_period_mean": "s", "step_speed_mean": "m/s",
-                             "normal_force_min": "N", "wall_time": "s", "t_final": "s",
-                             "constraint_gap_max": "m", "constraint_velocity_max": "m/s",
-                             "th1_plus": "rad", "th1dot_plus": "rad/s",
-                             "th2dot_plus": "rad/s", "step_period": "s", "step_speed": "m/s"}),
+        "units": json.dumps({k: u for k, u in _UNITS.items() if k in schema.dtypes}),
         "period_note": "0: no period <= p_max (or a failed run); last: oldest first",
     })
     ds["status"].attrs["flag_meanings"] = " ".join(STATUS_CODES)
     ds["status"].attrs["flag_values"] = list(range(len(STATUS_CODES)))
     ds["checksum"].attrs["description"] = (
         "blake2b (8 bytes) of the point's flat grid index and of its bytes of "
-        + ", ".join(_HASHED) + "; 0: not done")
+        + ", ".join(schema.hashed) + "; 0: not done")
     enc = {}
     for name, var in ds.data_vars.items():
         enc[name] = {"chunks": spec.chunks + ((spec.n_last,) if "last" in var.dims else ())}
     return ds, enc
 
 
-def _point_checksums(index: np.ndarray, arrays: Mapping[str, np.ndarray]) -> np.ndarray:
+def _point_checksums(index: np.ndarray, arrays: Mapping[str, np.ndarray],
+                     hashed: tuple[str, ...]) -> np.ndarray:
     """Per point: blake2b (8 bytes) of its flat grid index and of its little-endian bytes of
-    every variable in ``_HASHED`` (row i of each array is point i); never 0, which marks
+    every variable in ``hashed`` (row i of each array is point i); never 0, which marks
     a point not done."""
     n = len(index)
     cols = [np.asarray(index, dtype="<i8").reshape(n, 1).view(np.uint8)]
-    for k in _HASHED:
+    for k in hashed:
         a = np.asarray(arrays[k])
         a = np.ascontiguousarray(a.astype(a.dtype.newbyteorder("<"), copy=False))
         cols.append(a.reshape(n, -1).view(np.uint8))
@@ -255,7 +314,9 @@ def _open_checked(path: Path):
     if "spec" not in ds.attrs or "done" not in ds.data_vars:
         raise ParameterError(f"store {str(path)!r}: not a rimless sweep store; nothing was "
                              "changed")
-    missing = [v for v in VARIABLES if v not in ds.data_vars]
+    schema = Schema.from_attrs(ds.attrs)
+    missing = ([v for v in schema.dtypes if v not in ds.data_vars] if schema
+               else [f"its list of variables ({_SCHEMA_ATTR})"])
     if missing:
         raise ParameterError(f"store {str(path)!r} is incomplete (no {', '.join(missing)}): "
                              "made by another version of rimless sweep, or damaged; nothing "
@@ -273,25 +334,27 @@ def _open_checked(path: Path):
     return ds
 
 
-def _write_block(path, spec: SweepSpec, block, res: Mapping[str, np.ndarray]) -> None:
-    """Write one block's results, its points' checksums last: they make the block done."""
+def _write_block(path, spec: SweepSpec, schema: Schema, block, df) -> None:
+    """Write one block's results (the batch frame ``df``), its points' checksums last:
+    they make the block done."""
     import xarray as xr
 
     dims = list(spec.dims)
     bshape = tuple(s.stop - s.start for s in block)
-    flat = {k: np.asarray(v, dtype=DTYPES[k]) for k, v in res.items()}
+    flat = {k: np.asarray(v, dtype=schema.dtypes[k])
+            for k, v in block_arrays(df, schema, spec.n_last).items()}
     flat["done"] = np.ones(len(flat["status"]), dtype=np.int8)
-    flat["checksum"] = _point_checksums(_flat_index(spec.shape, block), flat)
-    data = {k: (dims + ["last"], v.reshape(bshape + (spec.n_last,))) if k in LAST else
+    flat["checksum"] = _point_checksums(_flat_index(spec.shape, block), flat, schema.hashed)
+    data = {k: (dims + ["last"], v.reshape(bshape + (spec.n_last,))) if k in schema.last else
             (dims, v.reshape(bshape)) for k, v in flat.items()}
     region = dict(zip(dims, block))
     region_last = dict(region, last=slice(0, spec.n_last))
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message=".*[Cc]onsolidated metadata.*")
         ds = xr.Dataset(data)
-        ds[[k for k in ds.data_vars if k not in LAST and k != "checksum"]].to_zarr(
+        ds[[k for k in ds.data_vars if k not in schema.last and k != "checksum"]].to_zarr(
             path, region=region, consolidated=False)
-        ds[list(LAST)].to_zarr(path, region=region_last, consolidated=False)
+        ds[list(schema.last)].to_zarr(path, region=region_last, consolidated=False)
         ds[["checksum"]].to_zarr(path, region=region, consolidated=False)
 
 
@@ -315,7 +378,8 @@ def _read(arr, sub: tuple[slice, ...], chunks: tuple[int, ...], nb: list[int],
     return out
 
 
-def _verify(path: Path, shape: tuple[int, ...], chunks: tuple[int, ...]):
+def _verify(path: Path, shape: tuple[int, ...], chunks: tuple[int, ...],
+            hashed: tuple[str, ...]):
     """Every point's data against its checksum: (done mask over the grid, sorted indices of
     the damaged blocks, the variables with an unreadable chunk). A block is done when all its points match, not yet computed when
     none of them has a checksum (a kill before its last write), damaged otherwise: a
@@ -339,7 +403,7 @@ def _verify(path: Path, shape: tuple[int, ...], chunks: tuple[int, ...]):
         damaged |= unreadable  # a lost checksum chunk cannot vouch for its block
         bad: set[int] = set()
         data = {}
-        for k in _HASHED:
+        for k in hashed:
             before = len(bad)
             data[k] = _read(group[k], sub, chunks, nb, bad).reshape(n, -1)
             if len(bad) > before:
@@ -354,7 +418,8 @@ def _verify(path: Path, shape: tuple[int, ...], chunks: tuple[int, ...]):
         if has.any():
             sel = np.flatnonzero(has)
             match[sel] = _point_checksums(a * inner + sel, {k: v[sel] for k, v in
-                                                            data.items()}) == stored[sel]
+                                                            data.items()},
+                                          hashed) == stored[sel]
         ids, pos, total = np.unique(bid, return_inverse=True, return_counts=True)
         n_has = np.bincount(pos, weights=has)
         n_match = np.bincount(pos, weights=match)
@@ -387,7 +452,8 @@ def _verify_store(path: Path, ds) -> tuple[np.ndarray, list[int], set[str], str]
     spec = json.loads(ds.attrs["spec"])
     shape = tuple(ds.sizes[d] for d in spec["dims"])
     chunks = tuple(spec["chunks"])
-    done, damaged, unreadable = _verify(path, shape, chunks)
+    done, damaged, unreadable = _verify(path, shape, chunks,
+                                        Schema.from_attrs(ds.attrs).hashed)
     text = ""
     if damaged:
         text = (f"store {str(path)!r}: {len(damaged)} of "
@@ -411,7 +477,7 @@ def _remove_partials(path: Path) -> None:
             shutil.rmtree(d, ignore_errors=True)
 
 
-def _create_store(path: Path, spec: SweepSpec) -> None:
+def _create_store(path: Path, spec: SweepSpec, schema: Schema) -> None:
     """Build the empty store in a hidden folder of the program's own (a fresh name, marked
     inside) and rename it into place: a sweep killed meanwhile leaves no half-made store."""
     _remove_partials(path)
@@ -425,7 +491,7 @@ def _create_store(path: Path, spec: SweepSpec) -> None:
     try:
         (partial / _PARTIAL_MARK).write_text(
             f"{_PARTIAL_MARK}: a sweep store being created by process {os.getpid()}\n")
-        tmpl, enc = _template(spec)
+        tmpl, enc = _template(spec, schema)
         with warnings.catch_warnings():
             warnings.filterwarnings("ignore", message=".*[Cc]onsolidated metadata.*")
             tmpl.to_zarr(partial / "store", mode="w-", encoding=enc, consolidated=False,
@@ -439,12 +505,9 @@ def _create_store(path: Path, spec: SweepSpec) -> None:
         shutil.rmtree(partial, ignore_errors=True)
 
 
-def _prepare_store(path: Path, spec: SweepSpec) -> np.ndarray:
-    """Create the store, or reopen it after checking it was made by the same spec and
-    verifying its blocks (damaged ones are recomputed); returns the done mask."""
-    if not path.exists():
-        _create_store(path, spec)
-        return np.zeros(spec.shape, dtype=bool)
+def _prepare_store(path: Path, spec: SweepSpec) -> tuple[np.ndarray, Schema]:
+    """Reopen a store after checking it was made by the same spec and verifying its blocks
+    (damaged ones are recomputed); returns the done mask and the store's schema."""
     ds = _open_checked(path)
     stored = ds.attrs.get("spec")
     new = json.dumps(spec.key(), sort_keys=True)
@@ -458,7 +521,7 @@ def _prepare_store(path: Path, spec: SweepSpec) -> np.ndarray:
     done, damaged, _, text = _verify_store(path, ds)
     if damaged:
         warnings.warn(f"{text}; recomputing them", StoreDamageWarning, stacklevel=3)
-    return done
+    return done, Schema.from_attrs(ds.attrs)
 
 
 def _holder(lock_path: Path) -> str:
@@ -542,12 +605,15 @@ def _test_signal() -> tuple[int, int] | None:
 
 
 def run_sweep(grid: Mapping[str, list], *, fixed: Mapping[str, Any] | None = None,
-              t_end: float = 30.0, n_last: int = 8, solver: SolverOptions | None = None,
-              period: PeriodOptions | None = None, store: str | Path | None = None,
+              base: Any = None, t_end: float = 30.0, n_last: int = 8,
+              solver: SolverOptions | None = None, period: PeriodOptions | None = None,
+              store: str | Path | None = None,
               backend: str = "local", scheduler: str | None = None,
               dask_workers: int | None = None, chunk_points: int = 256,
               workers: int | None = None, progress: bool = False):
-    """Simulate every point of ``grid`` (``{name: values}``) over the ``fixed`` parameters.
+    """Simulate every point of ``grid`` (``{name: values}``) over the ``fixed`` parameters
+    of ``base`` (any model's params, which name the model; default ``Params()``, the
+    compliant wheel).
 
     ``backend``: ``"local"`` (numba threads on all cores, or ``workers``) or ``"dask"``
     (an existing cluster at ``scheduler``, or a ``LocalCluster`` of ``dask_workers``
@@ -556,7 +622,8 @@ def run_sweep(grid: Mapping[str, list], *, fixed: Mapping[str, Any] | None = Non
     use by another sweep is refused. Without it a temporary store is used and removed, also
     after Ctrl-C or SIGTERM (both raise KeyboardInterrupt here; SIGTERM as ``Terminated``).
     Returns the ``xarray.Dataset`` over the grid dimensions (plus ``last``: the last
-    ``n_last`` steps, oldest first), and the number of blocks computed in this call in
+    ``n_last`` steps, oldest first) with the variables of ``Schema``: the verdict per point
+    and every column of the model's batch frame; and the number of blocks computed in this call in
     ``ds.attrs["blocks_computed"]``.
     """
     if backend not in ("local", "dask"):
@@ -565,7 +632,7 @@ def run_sweep(grid: Mapping[str, list], *, fixed: Mapping[str, Any] | None = Non
         if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < 1):
             raise ParameterError(f"{name}: expected an integer >= 1, received {v!r}")
     spec = SweepSpec(grid, fixed or {}, t_end, n_last, solver or SolverOptions(),
-                     period or PeriodOptions(), chunk_points)
+                     period or PeriodOptions(), chunk_points, base)
     hook = _test_signal()
     tmp = None
     if store is None:
@@ -578,10 +645,20 @@ def run_sweep(grid: Mapping[str, list], *, fixed: Mapping[str, Any] | None = Non
     try:
         with _sigterm_as_interrupt():
             with _store_lock(path):
-                done = _prepare_store(path, spec)
+                first = None
+                if path.exists():
+                    done, schema = _prepare_store(path, spec)
+                else:  # the first block's batch frame gives the store's variables
+                    b = spec.blocks()[0]
+                    first = (b, compute_block(spec.block_points(b), spec.t_end, spec.n_last,
+                                              spec.solver, spec.period, workers))
+                    schema = Schema.from_frame(first[1], spec.base.field_names(),
+                                               spec.n_last)
+                    _create_store(path, spec, schema)
+                    done = np.zeros(spec.shape, dtype=bool)
                 todo = [b for b in spec.blocks() if not done[b].all()]
-                _compute(spec, path, todo, backend, scheduler, dask_workers, workers,
-                         progress, hook)
+                _compute(spec, schema, path, todo, backend, scheduler, dask_workers, workers,
+                         progress, hook, first)
             ds = load_sweep(path)
             if tmp is not None:
                 ds = ds.load()
@@ -592,8 +669,10 @@ def run_sweep(grid: Mapping[str, list], *, fixed: Mapping[str, Any] | None = Non
     return ds
 
 
-def _compute(spec, path, todo, backend, scheduler, dask_workers, workers, progress, hook):
-    """Compute and write the blocks ``todo``."""
+def _compute(spec, schema, path, todo, backend, scheduler, dask_workers, workers, progress,
+             hook, first=None):
+    """Compute and write the blocks ``todo``; ``first``: (block, its batch frame) already
+    computed."""
     bar = None
     if progress:
         from tqdm.auto import tqdm
@@ -604,9 +683,9 @@ def _compute(spec, path, todo, backend, scheduler, dask_workers, workers, progre
             desc="sweep", smoothing=0.1)
     written = 0
 
-    def finished(block, res):
+    def finished(block, df):
         nonlocal written
-        _write_block(path, spec, block, res)
+        _write_block(path, spec, schema, block, df)
         if bar is not None:
             bar.update(int(np.prod([s.stop - s.start for s in block])))
         written += 1
@@ -614,6 +693,9 @@ def _compute(spec, path, todo, backend, scheduler, dask_workers, workers, progre
             os.kill(os.getpid(), hook[0])
 
     try:
+        if first is not None:
+            finished(*first)
+            todo = [b for b in todo if b != first[0]]
         if backend == "local":
             for b in todo:
                 finished(b, compute_block(spec.block_points(b), spec.t_end, spec.n_last,
@@ -684,9 +766,10 @@ def _load(path: Path, stacklevel: int = 3):
     keep = xr.DataArray(done, dims=dims)
     if not done.all():
         with xr.set_options(keep_attrs=True):
-            for k in VARIABLES:
+            schema = Schema.from_attrs(ds.attrs)
+            for k in schema.dtypes:
                 if k != "done":
-                    ds[k] = ds[k].where(keep, FILLS[k])
+                    ds[k] = ds[k].where(keep, schema.fill(k))
     ds["done"] = keep.astype(np.int8)
     return ds, damaged
 

@@ -15,7 +15,6 @@ from rimless.models.compliant.params import Params
 __all__ = ["parse_values", "parse_grid", "load_grid_file", "grid_params", "MAX_VALUES",
            "MAX_POINTS"]
 
-_FIELDS = {f.name: f for f in dataclasses.fields(Params)}
 # Every point is validated (and held as a Params, ~0.3 kB) before the first simulation, at
 # ~0.1 ms a point: 10^6 points take ~2 min and ~0.3 GB before any work. Larger studies are
 # split into several sweeps (or several stores), which also keeps each resumable.
@@ -26,9 +25,15 @@ MAX_POINTS = 1_000_000  # the whole grid
 _ON_GRID = 1e-9
 
 
-def _convert(name: str, text: str) -> Any:
-    """A single value of parameter ``name`` from text (its type from ``Params``)."""
-    default = getattr(Params(), name)
+def _default(params_type: type, name: str) -> Any:
+    """The default of field ``name``: its type is the type of the field's values."""
+    return {f.name: f.default for f in dataclasses.fields(params_type)}[name]
+
+
+def _convert(name: str, text: str, params_type: type = Params) -> Any:
+    """A single value of parameter ``name`` from text (its type from the field's default in
+    ``params_type``; a default None reads a number)."""
+    default = _default(params_type, name)
     t = text.strip()
     try:
         if isinstance(default, bool):
@@ -47,22 +52,24 @@ def _convert(name: str, text: str) -> Any:
                              f"{text!r}") from None
 
 
-def parse_values(name: str, spec: Any) -> list:
-    """Values of one grid dimension: ``"a:b:s"`` (a, a + s, ... up to b, b included when it
-    is on the grid within round-off), ``"v1,v2"``, a single value, or a list (TOML); at most
-    ``MAX_VALUES`` values."""
-    if name not in _FIELDS:
-        raise ParameterError(f"grid: expected a parameter among {', '.join(_FIELDS)}, "
+def parse_values(name: str, spec: Any, params_type: type = Params) -> list:
+    """Values of one grid dimension of a field of ``params_type`` (any model's params
+    dataclass): ``"a:b:s"`` (a, a + s, ... up to b, b included when it is on the grid within
+    round-off), ``"v1,v2"``, a single value, or a list (TOML); at most ``MAX_VALUES``
+    values."""
+    names = params_type.field_names()
+    if name not in names:
+        raise ParameterError(f"grid: expected a parameter among {', '.join(names)}, "
                              f"received {name!r}")
     if isinstance(spec, (list, tuple)):
-        vals = [_convert(name, str(v)) for v in spec]
+        vals = [_convert(name, str(v), params_type) for v in spec]
     elif isinstance(spec, (int, float)) and not isinstance(spec, bool):
-        vals = [_convert(name, repr(spec))]
+        vals = [_convert(name, repr(spec), params_type)]
     elif isinstance(spec, str) and ":" in spec:
         parts = spec.split(":")
         if len(parts) != 3:
             raise ParameterError(f"{name}: expected start:stop:step, received {spec!r}")
-        a, b, s = (_convert(name, x) for x in parts)
+        a, b, s = (_convert(name, x, params_type) for x in parts)
         if isinstance(a, str) or isinstance(a, bool):
             raise ParameterError(f"{name}: a range needs numbers, received {spec!r}")
         if not all(math.isfinite(v) for v in (a, b, s)):
@@ -78,10 +85,10 @@ def parse_values(name: str, spec: Any) -> list:
             raise ParameterError(f"{name}: {n} values, expected at most {MAX_VALUES} per "
                                  f"dimension, received {spec!r}")
         vals = [round(a + i * s, 12) for i in range(n)]
-        if isinstance(getattr(Params(), name), int):
+        if isinstance(_default(params_type, name), int):
             vals = [int(round(v)) for v in vals]
     else:
-        vals = [_convert(name, v) for v in str(spec).split(",") if v.strip() != ""]
+        vals = [_convert(name, v, params_type) for v in str(spec).split(",") if v.strip() != ""]
     if not vals:
         raise ParameterError(f"{name}: empty list of values, received {spec!r}")
     if len(vals) > MAX_VALUES:
@@ -92,12 +99,13 @@ def parse_values(name: str, spec: Any) -> list:
     return vals
 
 
-def parse_grid(specs: Mapping[str, Any]) -> tuple[dict[str, list], dict[str, Any]]:
-    """Split ``{name: spec}`` into grid dimensions (several values) and fixed values; at
-    most ``MAX_POINTS`` points in all."""
+def parse_grid(specs: Mapping[str, Any], params_type: type = Params
+               ) -> tuple[dict[str, list], dict[str, Any]]:
+    """Split ``{name: spec}`` (fields of ``params_type``) into grid dimensions (several
+    values) and fixed values; at most ``MAX_POINTS`` points in all."""
     dims, fixed = {}, {}
     for name, spec in specs.items():
-        vals = parse_values(name, spec)
+        vals = parse_values(name, spec, params_type)
         if len(vals) > 1:
             dims[name] = vals
         else:
@@ -135,10 +143,12 @@ def load_grid_file(path: str | Path) -> dict[str, Any]:
     return data
 
 
-def grid_params(dims: Mapping[str, list], fixed: Mapping[str, Any]) -> list[Params]:
-    """Every point of the grid (last dimension fastest), each validated; the first bad
+def grid_params(dims: Mapping[str, list], fixed: Mapping[str, Any],
+                base: Any = None) -> list:
+    """Every point of the grid over ``base`` (any model's params; default ``Params()``)
+    with the ``fixed`` values (last dimension fastest), each validated; the first bad
     point raises ParameterError naming its coordinates."""
-    base = Params(**fixed)
+    base = (Params() if base is None else base).replace(**fixed)
     names = list(dims)
     out = []
     for combo in itertools.product(*(dims[n] for n in names)):
