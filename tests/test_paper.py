@@ -470,7 +470,7 @@ def test_sweep_maps_select_exactly():
 def test_phase_portrait_draws_impacts_dashed_not_as_flow():
     import matplotlib.pyplot as plt
 
-    from rimless.experiments.paper.run import phase_portrait
+    from rimless.plotting.paper import phase_portrait
 
     df = pd.DataFrame({"step": [0, 0, 0, 1, 1, 1, 2, 2],
                        "th1": [0.5, 0.0, 0.3, -0.2, 0.1, 0.3, -0.2, 0.0],
@@ -540,7 +540,8 @@ def test_run_options_reach_every_simulation():
 def test_feasibility_lift_offs_only_in_the_strip():
     import matplotlib.pyplot as plt
 
-    from rimless.experiments.paper.run import PaperConfig, fig_feasibility
+    from rimless.experiments.paper.run import PaperConfig
+    from rimless.plotting.paper import fig_feasibility
 
     df6 = pd.DataFrame({"slope": [0.1, 0.2, 0.3], "status": ["ok"] * 3,
                         "normal_force_min": [1.0, -2.0, -5.0],

@@ -61,16 +61,15 @@ def animate(params: Params | None = None, out: str | Path = "walk.gif", seconds:
         raise ParameterError(f"start: the simulation ended at t = {res.t_final:.3g} s "
                              f"({res.status.value}), before the animation starts")
 
-    import matplotlib
+    from rimless.plotting.figures import matplotlib_module, subplots
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    matplotlib = matplotlib_module()
     from matplotlib import animation
 
     model = CompliantWheel(params)
     p = params
     phi = p.slope
-    fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=dpi)
+    fig, ax = subplots(figsize=(6.4, 4.0), dpi=dpi)
     ax.set_aspect("equal")
     ax.set_axis_off()
     ground, = ax.plot([], [], color="saddlebrown", lw=2)
@@ -119,8 +118,8 @@ def animate(params: Params | None = None, out: str | Path = "walk.gif", seconds:
     else:
         import imageio_ffmpeg
 
-        matplotlib.rcParams["animation.ffmpeg_path"] = imageio_ffmpeg.get_ffmpeg_exe()
-        anim.save(out, writer=animation.FFMpegWriter(fps=fps, codec="libx264",
-                                                     extra_args=["-pix_fmt", "yuv420p"]))
-    plt.close(fig)
+        # only for this save: the user's rcParams stay as they were
+        with matplotlib.rc_context({"animation.ffmpeg_path": imageio_ffmpeg.get_ffmpeg_exe()}):
+            anim.save(out, writer=animation.FFMpegWriter(fps=fps, codec="libx264",
+                                                         extra_args=["-pix_fmt", "yuv420p"]))
     return out

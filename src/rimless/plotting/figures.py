@@ -1,4 +1,6 @@
-"""Figures (matplotlib, imported lazily, non-interactive backend)."""
+"""Figures (matplotlib, imported lazily). Each figure is a ``matplotlib.figure.Figure`` on
+its own Agg canvas, never a pyplot figure: plotting from rimless changes neither the
+backend nor the open figures of a notebook or script that imports it."""
 
 from __future__ import annotations
 
@@ -7,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["plot_branch", "plot_bifurcation", "plot_sweep_maps", "failure_strip", "period_color",
-           "class_kind", "save"]
+           "class_kind", "save", "subplots"]
 
 _LABELS = {"slope": "slope $\\phi$ [rad]", "k": "$k$ [N/m]", "c": "$c$ [N s/m]",
            "rd": "$r_d$ [m]", "m": "$m$ [kg]", "l": "$l$ [m]", "r1": "$r_1$ [m]",
@@ -20,13 +22,27 @@ def label(name: str) -> str:
     return _LABELS.get(name, name)
 
 
-def _plt():
-    import matplotlib
+def matplotlib_module():
+    """matplotlib, imported on first use; ImportError naming the optional extra ``plot``
+    when it is missing."""
+    try:
+        import matplotlib
+    except ImportError:
+        raise ImportError("plotting needs matplotlib, from the optional extra 'plot' "
+                          "(pip install 'rimless[plot]')") from None
+    return matplotlib
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
-    return plt
+def subplots(nrows: int = 1, ncols: int = 1, *, figsize=None, dpi=None, **kw):
+    """``(fig, axes)`` as ``pyplot.subplots`` gives them, on a Figure of its own Agg
+    canvas (not registered with pyplot)."""
+    matplotlib_module()
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=figsize, dpi=dpi)
+    FigureCanvasAgg(fig)
+    return fig, fig.subplots(nrows, ncols, **kw)
 
 
 def save(fig, path: str | Path, dpi: int = 200) -> None:
@@ -74,12 +90,11 @@ def plot_branch(branch, path=None, coord: int = 1, coord_name: str = "th1d", ax=
     coordinate ``coord`` against the parameter, stable solid, unstable dashed, folds
     (open triangles) and period doublings (filled circles) marked; bifurcations whose
     labels would overlap share one label (count and range)."""
-    plt = _plt()
     own = ax is None
     if own:
-        fig, ax = plt.subplots(figsize=(6.4, 4.0))
+        fig, ax = subplots(figsize=(6.4, 4.0))
     roots = list(branch) if isinstance(branch, (list, tuple)) else [branch]
-    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    colors = matplotlib_module().rcParams["axes.prop_cycle"].by_key()["color"]
     seen: set[str] = set()
     bifs: list[tuple[float, float, str]] = []
     param = roots[0].param
@@ -202,7 +217,6 @@ def plot_bifurcation(df, param: str, path=None, n_last: int | None = None,
     hollow circles, forward and restart sweeps filled dots. ``axes``/``strip``: draw into
     these (one axis per field, and the strip axis) instead of a new figure. Returns
     (figure, data axes)."""
-    plt = _plt()
     cols = [c for c in df.columns if c.startswith("th1dot_plus_")]
     n_last = len(cols) if n_last is None else n_last
     failed = df[[class_kind(c) == "failed" for c in df["class"]]]
@@ -210,9 +224,9 @@ def plot_bifurcation(df, param: str, path=None, n_last: int | None = None,
         nrow = len(fields) + (1 if len(failed) else 0)
         n_fail = failed["class"].nunique()
         heights = [3.0] * len(fields) + ([0.35 + 0.22 * n_fail] if len(failed) else [])
-        fig, ax_all = plt.subplots(nrow, 1, sharex=True, squeeze=False,
-                                   figsize=figsize or (6.4, sum(heights) + 0.3),
-                                   gridspec_kw={"height_ratios": heights})
+        fig, ax_all = subplots(nrow, 1, sharex=True, squeeze=False,
+                               figsize=figsize or (6.4, sum(heights) + 0.3),
+                               gridspec_kw={"height_ratios": heights})
         axes = list(ax_all[:len(fields), 0])
         strip = ax_all[len(fields), 0] if len(failed) else None
     else:
@@ -314,10 +328,10 @@ def plot_sweep_maps(ds, xdim: str, ydim: str, sel: dict | None = None, path=None
     dimensions (a value not on the grid raises ParameterError)."""
     import json
 
+    matplotlib_module()
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
-    plt = _plt()
     sel = sel or {}
     from rimless.sweeps.select import select_exact
 
@@ -354,7 +368,7 @@ def plot_sweep_maps(ds, xdim: str, ydim: str, sel: dict | None = None, path=None
     xs, xcat = _grid_axis(sub[xdim].values)
     ys, ycat = _grid_axis(sub[ydim].values)
     spd[np.isin(names, hatches + ["not computed"])] = np.nan
-    fig, ax = plt.subplots(1, 2, figsize=(12.5, 4.8))
+    fig, ax = subplots(1, 2, figsize=(12.5, 4.8))
     ax[0].pcolormesh(xs, ys, code, cmap=ListedColormap(colors), vmin=-0.5,
                      vmax=len(colors) - 0.5, shading="nearest", edgecolors="white",
                      linewidth=0.3 if max(code.shape) < 40 else 0)
