@@ -1,7 +1,13 @@
-"""``rimless simulate``: summary, JSON, and agreement with the API."""
+"""``rimless simulate``: summary, JSON, and agreement with the API; ``--model`` and the
+model options generated from each model's params dataclass."""
 
+import dataclasses
 import json
+import subprocess
+import sys
+from typing import Literal
 
+import click
 import pytest
 
 import rimless
@@ -57,3 +63,127 @@ def test_failure_is_a_status_not_an_error(capsys):
 def test_help(argv, capsys):
     assert main(argv) == 0
     assert "Usage" in capsys.readouterr().out
+
+
+# ---- --model and the options generated from a params dataclass ---------------------------
+@dataclasses.dataclass(frozen=True)
+class _Toy(rimless.hybrid.params.ParamsBase):
+    """A toy walker.
+
+    - ``span`` [m]: leg span, at most 2. Default 1.
+    - ``legs`` [-]: number of legs, >= 3.
+    - ``mode``: "a" (first) or "b" (second).
+    - ``locked``: hold the ankle.
+    """
+
+    span: float = 1.0
+    legs: int = 4
+    mode: Literal["a", "b"] = "a"
+    locked: bool = False
+    extra: float | None = dataclasses.field(default=None,
+                                            metadata={"help": "extra mass", "unit": "kg"})
+
+
+def test_options_come_from_the_dataclass_fields():
+    """Names, click types, defaults, help and units of each field (a field added, renamed or
+    retyped in a params class changes its option with it)."""
+    from rimless.cli._models import grid_options, value_options
+
+    opts = {o.name: o for o in value_options(_Toy)}
+    assert list(opts) == [f.name for f in dataclasses.fields(_Toy)]
+    assert opts["span"].opts == ["--span"] and opts["span"].type is click.FLOAT
+    assert opts["span"].default == 1.0 and opts["span"].help == "leg span [m]"
+    assert opts["legs"].type is click.INT and opts["legs"].help == "number of legs"
+    assert list(opts["mode"].type.choices) == ["a", "b"]
+    assert opts["locked"].is_flag and opts["locked"].secondary_opts == ["--no-locked"]
+    assert opts["extra"].default is None and opts["extra"].help == "extra mass [kg]"
+    assert [o.name for o in grid_options(_Toy)] == list(opts)
+    assert all(o.default is None and o.metavar == "SPEC" for o in grid_options(_Toy))
+
+
+@pytest.mark.parametrize("model", ["compliant", "rigid"])
+def test_each_model_offers_exactly_its_fields(model, capsys):
+    from rimless.cli._models import model_spec
+
+    cls = model_spec(model).params_type
+    assert main(["simulate", "--model", model, "--help"]) == 0
+    out = capsys.readouterr().out
+    offered = {w.split()[0] for w in out.splitlines() if w.strip().startswith("--")}
+    fields = {"--" + n.replace("_", "-") for n in cls.field_names()}
+    assert fields <= offered
+    other = {"--rg"} if model == "compliant" else {"--k", "--rd", "--wheel-inertia"}
+    assert not other & offered
+    assert "compliant" in out and "rigid" in out  # --model lists the registry's models
+
+
+@pytest.mark.parametrize("argv", [
+    ["simulate", "--model", "rigid", "--k", "800"],
+    ["orbit", "--model", "rigid", "--no-kink-events"],
+    ["bifurcation", "--model", "rigid", "--rd", "0.04", "--param", "slope", "--values", "0.1"],
+    ["sweep", "--model", "rigid", "--k", "300,800", "--slope", "0.1,0.2"],
+    ["simulate", "--rg", "0.1"],
+])
+def test_an_option_of_another_model_is_refused_by_name(argv, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("error: --")
+    model = argv[argv.index("--model") + 1] if "--model" in argv else "compliant"
+    owner = "rigid" if model == "compliant" else "compliant"
+    assert f"expected an option of the {model} model" in err
+    assert f"received a parameter of the {owner} model" in err
+
+
+def test_model_params_reach_the_engine_entry_points(monkeypatch, capsys):
+    """``--model rigid --rg 0.1``: simulate gets a RigidParams, sweep a RigidParams base
+    with the grid over its own fields (the entry points stubbed: no engine needed)."""
+    import rimless.hybrid.simulate as sim
+    import rimless.sweeps as sweeps
+    from rimless.cli._models import model_spec
+
+    rigid = model_spec("rigid").params_type
+    got = {}
+
+    def fake_simulate(params, t_end, **kw):
+        got["simulate"] = params
+        raise KeyboardInterrupt  # stop here: the stub has no result to print
+
+    monkeypatch.setattr(sim, "simulate", fake_simulate)
+    assert main(["simulate", "--model", "rigid", "--rg", "0.1", "--legs", "6"]) == 130
+    assert got["simulate"] == rigid(rg=0.1, legs=6)
+
+    def fake_sweep(dims, **kw):
+        got["sweep"] = dims, kw["fixed"], kw["base"]
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(sweeps, "run_sweep", fake_sweep)
+    with pytest.raises(SystemExit):
+        main(["sweep", "--model", "rigid", "--rg", "0:0.1:0.05", "--legs", "6"])
+    dims, fixed, base = got["sweep"]
+    assert dims == {"rg": [0.0, 0.05, 0.1]} and fixed == {"legs": 6}
+    assert type(base) is rigid
+    capsys.readouterr()
+
+
+def test_plotting_leaves_the_users_backend_and_figures_alone(tmp_path):
+    """A notebook's backend and open pyplot figures survive rimless's figures (which used
+    to call matplotlib.use("Agg")). In a fresh process: the backend is chosen once."""
+    code = f"""
+import matplotlib
+matplotlib.use("svg")
+import matplotlib.pyplot as plt
+import numpy as np
+mine = plt.figure()
+from rimless.analysis import Branch
+from rimless.analysis.continuation import BranchPoint
+from rimless.plotting.figures import plot_branch
+b = Branch("slope", 1)
+for x in (0.1, 0.2):
+    b.points.append(BranchPoint(x, np.array([0.0, x, 0.0]), np.array([0.5, 0.1, 0.1]), 1))
+fig = plot_branch(b, {str(tmp_path / "b.png")!r})
+print(matplotlib.get_backend(), plt.get_fignums(), fig in [plt.figure(n) for n in plt.get_fignums()])
+"""
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       timeout=120)
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert p.stdout.split() == ["svg", "[1]", "False"]
+    assert (tmp_path / "b.png").stat().st_size > 1000

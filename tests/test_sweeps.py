@@ -82,6 +82,15 @@ def test_sweep_points_equal_single_batch_rows_and_do_not_depend_on_the_grid(tmp_
             np.testing.assert_array_equal(a.th1dot_plus.values,
                                           [row[f"th1dot_plus_{j}"] for j in range(4)])
             assert float(a.step_speed_mean) == row.step_speed_mean
+            # every column of the batch frame is stored (the model's own included): the
+            # scalars as they are, the per-step fields <name>_<j> over ``last``
+            for col in row.index.difference(Params.field_names()):
+                if col in ("status", "reason", "period", "gait_class", "wall_time"):
+                    continue  # checked above (codes), or a timing
+                name, _, j = col.rpartition("_")
+                stored = a[name].values[int(j)] if j.isdigit() else a[col].values
+                np.testing.assert_array_equal(stored, np.asarray(row[col], dtype=float)
+                                              .astype(stored.dtype), err_msg=col)
             for v in DATA_VARS_EXCEPT_TIME:
                 np.testing.assert_array_equal(a[v].values, b[v].values)
     meta = ds.attrs

@@ -56,11 +56,24 @@ def option_name(field: str) -> str:
     return "--" + field.replace("_", "-")
 
 
+def _first_clause(text: str) -> str:
+    """``text`` up to its first ", " or "; " outside brackets, or the end of its sentence."""
+    depth = 0
+    for i, ch in enumerate(text):
+        depth += (ch in "([") - (ch in ")]")
+        if depth == 0 and text[i:i + 2] in (", ", "; ") and i:
+            return text[:i]
+        if depth == 0 and ch == "." and re.match(r"\.(\s+[A-Z`(]|\s*$)", text[i:]):
+            return text[:i]
+    return text
+
+
 def _doc_entries(cls: type) -> dict[str, tuple[str, str]]:
     """``field -> (unit, text)`` from the class docstring: the first mention ````name````
-    of each field, an optional ``[unit]`` after it, and the text up to the next field's
-    mention or the end of its sentence (``- ``slope`` [rad]: slope angle phi. Default ..``
-    gives ``("rad", "slope angle phi")``)."""
+    of each field, an optional ``[unit]`` after it, and the first clause after that
+    (``- ``slope`` [rad]: slope angle phi, in (-pi/2, pi/2). Default ..`` gives
+    ``("rad", "slope angle phi")``). A clause that is only a bound (``hub mass ``m`` [kg]
+    > 0``) takes the words before the name."""
     doc = " ".join((cls.__doc__ or "").split())
     names = [f.name for f in dataclasses.fields(cls)]
     hits = list(re.finditer("``(" + "|".join(map(re.escape, names)) + ")``", doc))
@@ -69,11 +82,12 @@ def _doc_entries(cls: type) -> dict[str, tuple[str, str]]:
         if m.group(1) in out:
             continue
         text = doc[m.end():hits[i + 1].start() if i + 1 < len(hits) else len(doc)]
-        unit = re.match(r"\s*(?:\[([^\]]*)\])?\s*:?", text)
-        text = text[unit.end():].rstrip(" -")  # the next bullet's dash
-        end = re.search(r"\.(?:\s+(?=[A-Z`(])|\s*$)", text)
-        text = (text[:end.start()] if end else text).replace("``", "")
-        out[m.group(1)] = (unit.group(1) or "", text.strip(" ,;-"))
+        unit = re.match(r"\s*(?:\[([^\]]*)\])?\s*:?\s*", text)
+        text = _first_clause(text[unit.end():].rstrip(" -,;")).replace("``", "").strip()
+        if not text or text[0] in "<>=":
+            before = re.split(r"[,;:.]\s|\(|``", doc[:m.start()])[-1].strip(" -")
+            text = f"{before or m.group(1)} {text}".strip()
+        out[m.group(1)] = (unit.group(1) or "", text)
     return out
 
 

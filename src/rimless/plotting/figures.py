@@ -23,13 +23,15 @@ def label(name: str) -> str:
 
 
 def matplotlib_module():
-    """matplotlib, imported on first use; ImportError naming the optional extra ``plot``
-    when it is missing."""
+    """matplotlib, imported on first use; ModuleNotFoundError naming the optional extra
+    ``plot`` when it is missing (the wording of ``rimless._optional.require``, which
+    replaces this once that module is merged)."""
     try:
         import matplotlib
-    except ImportError:
-        raise ImportError("plotting needs matplotlib, from the optional extra 'plot' "
-                          "(pip install 'rimless[plot]')") from None
+    except ImportError as err:
+        raise ModuleNotFoundError(
+            "matplotlib is not installed; it comes with the 'plot' extra (matplotlib, "
+            'pillow, imageio-ffmpeg): pip install "rimless[plot]"', name="matplotlib") from err
     return matplotlib
 
 
