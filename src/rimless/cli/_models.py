@@ -25,7 +25,7 @@ _OTHER = "other_model__"  # parameter-name prefix of another model's (hidden) op
 
 
 def _registry() -> dict[str, Any]:
-    """name -> ModelSpec of every model of the registry (``rimless.models``)."""
+    """name -> ModelSpec of every model of the registry (``rimless.models``) that has one."""
     import rimless.models as models
 
     if not hasattr(models, "get"):  # transitional: until the registry lands (contract)
@@ -37,7 +37,13 @@ def _registry() -> dict[str, Any]:
                     section_names=("th1", "th1dot", "th2dot")),
                 "rigid": types.SimpleNamespace(name="rigid", params_type=RigidParams,
                                                section_names=("thd",))}
-    return {n: models.get(n) for n in models.names()}
+    specs = {}
+    for name in models.available():
+        try:
+            specs[name] = models.get(name)
+        except ParameterError:  # a model folder not yet on the one engine: not offered
+            pass
+    return specs
 
 
 def model_names() -> tuple[str, ...]:

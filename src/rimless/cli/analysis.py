@@ -197,7 +197,8 @@ def continue_(**kw: Any) -> None:
         click.echo(f"stopped: {br.status} ({br.reason})")
     if kw["plot"] and points:
         from rimless.plotting.figures import plot_branch
-        plot_branch(br, kw["plot"])
+        j = min(1, len(keys) - 1)  # the paper's branches: th1dot+
+        plot_branch(br, kw["plot"], coord=j, coord_name=spec.section_names[j])
     if br.status == "no_start" or len(br.points) < 2:
         raise AnalysisFailed(f"the continuation stopped at its first point: {br.reason}")
 
@@ -270,6 +271,7 @@ def bifurcation(**kw: Any) -> None:
     if kw["csv_path"]:
         df.to_csv(kw["csv_path"], index=False)
     n = kw["n_last"]
+    shown = keys[min(1, len(keys) - 1)]  # the paper's diagrams: th1dot+, a rate
     per_step = [k for k in ("step_period", "t1_minus_t2") if f"{k}_0" in df]
     rows = [{"value": float(r[param]), "sweep": r["sweep"], "class": r["class"],
              "status": r["status"],
@@ -284,10 +286,9 @@ def bifurcation(**kw: Any) -> None:
         counts = df["class"].value_counts()
         click.echo(f"{len(df)} values of {param} in [{min(values):g}, {max(values):g}]: "
                    + ", ".join(f"{k} {v}" for k, v in counts.items()))
-        shown = keys[min(1, len(keys) - 1)]  # the paper's diagrams: th1dot+, a rate
         for r in rows:
             click.echo(f"{r['value']:>10.5f} {r['sweep']:>8} {r['class']:>13}  {shown} "
                        + " ".join(f"{v:.4f}" for v in r[shown][-4:]))
     if kw["plot"]:
         from rimless.plotting.figures import plot_bifurcation
-        plot_bifurcation(df, param, kw["plot"])
+        plot_bifurcation(df, param, kw["plot"], fields=(shown, "step_period"))

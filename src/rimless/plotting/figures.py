@@ -14,8 +14,10 @@ __all__ = ["plot_branch", "plot_bifurcation", "plot_sweep_maps", "failure_strip"
 _LABELS = {"slope": "slope $\\phi$ [rad]", "k": "$k$ [N/m]", "c": "$c$ [N s/m]",
            "rd": "$r_d$ [m]", "m": "$m$ [kg]", "l": "$l$ [m]", "r1": "$r_1$ [m]",
            "r2": "$r_2$ [m]", "g": "$g$ [m/s$^2$]", "wheel_inertia": "$I_w$ [kg m$^2$]"}
+# section coordinates, under the model's names (the compliant wheel's either spelling)
 _COORDS = {"th1": "$\\theta_1^+$ [rad]", "th1d": "$\\dot\\theta_1^+$ [rad/s]",
-           "th2d": "$\\dot\\theta_2^+$ [rad/s]", "thd": "$\\dot\\theta^+$ [rad/s]"}
+           "th1dot": "$\\dot\\theta_1^+$ [rad/s]", "th2d": "$\\dot\\theta_2^+$ [rad/s]",
+           "th2dot": "$\\dot\\theta_2^+$ [rad/s]", "thd": "$\\dot\\theta^+$ [rad/s]"}
 
 
 def label(name: str) -> str:
@@ -219,7 +221,7 @@ def plot_bifurcation(df, param: str, path=None, n_last: int | None = None,
     hollow circles, forward and restart sweeps filled dots. ``axes``/``strip``: draw into
     these (one axis per field, and the strip axis) instead of a new figure. Returns
     (figure, data axes)."""
-    cols = [c for c in df.columns if c.startswith("th1dot_plus_")]
+    cols = [c for c in df.columns if c.startswith("step_period_")]  # every model has it
     n_last = len(cols) if n_last is None else n_last
     failed = df[[class_kind(c) == "failed" for c in df["class"]]]
     if axes is None:
