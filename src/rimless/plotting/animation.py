@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rimless.models.compliant.model import CompliantWheel
+from rimless.models.compliant.kernels import radius
 from rimless.hybrid.params import ParameterError
 from rimless.models.compliant.params import Params
 from rimless.hybrid.simulate import simulate
@@ -66,7 +66,6 @@ def animate(params: Params | None = None, out: str | Path = "walk.gif", seconds:
     matplotlib = matplotlib_module()
     from matplotlib import animation
 
-    model = CompliantWheel(params)
     p = params
     phi = p.slope
     fig, ax = subplots(figsize=(6.4, 4.0), dpi=dpi)
@@ -86,7 +85,7 @@ def animate(params: Params | None = None, out: str | Path = "walk.gif", seconds:
     def draw(i):
         y = tr.y[idx[i]]
         x, z, th1, th2 = y[:4]
-        _, _, r, _ = model.ankle(y)
+        r, _ = radius(th1 - th2 - math.pi / 2, p.r1, p.r2)  # the stance foot (Eq. 4)
         X, Y = _world(x, z, phi)
         ax.set_xlim(X - half * 1.6, X + half * 1.6)
         ax.set_ylim(Y - half, Y + half * 0.8)

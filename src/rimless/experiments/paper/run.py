@@ -27,7 +27,7 @@ from rimless.analysis import CompliantStepMap, MapFailure, continue_orbit, find_
 from rimless.analysis.bifurcation import classify, long_format
 from rimless.plotting.paper import (fig5, fig6, fig_branches, fig_feasibility, fig_gait,
                                     fig_lyapunov)
-from rimless.models.compliant.model import CompliantWheel
+from rimless.models.compliant.kernels import radius
 from rimless.models.compliant.params import Params
 from rimless.provenance import provenance
 from rimless.hybrid.simulate import simulate
@@ -154,8 +154,7 @@ def gait_data(slope: float, cfg: PaperConfig, run: RunOptions = RunOptions(),
     keep = tr.t >= (cfg.transient if run.period is None else run.period.transient)
     y = tr.y[keep]
     th = y[:, 2] - y[:, 3] - math.pi / 2
-    model = CompliantWheel(p)
-    r = np.array([model.ankle(v)[2] for v in y])
+    r = np.array([radius(v, p.r1, p.r2)[0] for v in th])
     df = pd.DataFrame({"t": tr.t[keep], "step": tr.step[keep], "th1": y[:, 2],
                        "th1dot": y[:, 6], "ankle_angle": th, "radius": r})
     return res, df
