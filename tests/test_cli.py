@@ -101,8 +101,23 @@ def test_options_come_from_the_dataclass_fields():
     assert all(o.default is None and o.metavar == "SPEC" for o in grid_options(_Toy))
 
 
-@pytest.mark.parametrize("model", ["compliant", "rigid"])
-def test_each_model_offers_exactly_its_fields(model, capsys):
+@pytest.fixture
+def toy_registry(monkeypatch):
+    """The registry's compliant wheel beside the toy model (the CLI reads the registry
+    through ``_registry``): the options of two models, whatever else is registered."""
+    import types
+
+    import rimless.cli._models as cm
+    from rimless import models
+
+    toy = types.SimpleNamespace(name="toy", params_type=_Toy, section_names=("q",))
+    monkeypatch.setattr(cm, "_registry", lambda: {"compliant": models.get("compliant"),
+                                                  "toy": toy})
+    return toy
+
+
+@pytest.mark.parametrize("model", ["compliant", "toy"])
+def test_each_model_offers_exactly_its_fields(model, toy_registry, capsys):
     from rimless.cli._models import model_spec
 
     cls = model_spec(model).params_type
@@ -111,36 +126,35 @@ def test_each_model_offers_exactly_its_fields(model, capsys):
     offered = {w.split()[0] for w in out.splitlines() if w.strip().startswith("--")}
     fields = {"--" + n.replace("_", "-") for n in cls.field_names()}
     assert fields <= offered
-    other = {"--rg"} if model == "compliant" else {"--k", "--rd", "--wheel-inertia"}
+    other = {"--span", "--extra"} if model == "compliant" else {"--k", "--rd", "--slope"}
     assert not other & offered
-    assert "compliant" in out and "rigid" in out  # --model lists the registry's models
+    assert "[compliant|toy]" in out  # --model lists the registry's models
 
 
 @pytest.mark.parametrize("argv", [
-    ["simulate", "--model", "rigid", "--k", "800"],
-    ["orbit", "--model", "rigid", "--no-kink-events"],
-    ["bifurcation", "--model", "rigid", "--rd", "0.04", "--param", "slope", "--values", "0.1"],
-    ["sweep", "--model", "rigid", "--k", "300,800", "--slope", "0.1,0.2"],
-    ["simulate", "--rg", "0.1"],
+    ["simulate", "--model", "toy", "--k", "800"],
+    ["orbit", "--model", "toy", "--no-kink-events"],
+    ["bifurcation", "--model", "toy", "--rd", "0.04", "--param", "span", "--values", "1"],
+    ["sweep", "--model", "toy", "--k", "300,800", "--span", "1,2"],
+    ["simulate", "--span", "1.5"],
+    ["continue", "--locked", "--param", "c", "--from", "5", "--to", "4"],
 ])
-def test_an_option_of_another_model_is_refused_by_name(argv, capsys):
+def test_an_option_of_another_model_is_refused_by_name(argv, toy_registry, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("error: --")
     model = argv[argv.index("--model") + 1] if "--model" in argv else "compliant"
-    owner = "rigid" if model == "compliant" else "compliant"
+    owner = "toy" if model == "compliant" else "compliant"
     assert f"expected an option of the {model} model" in err
     assert f"received a parameter of the {owner} model" in err
 
 
-def test_model_params_reach_the_engine_entry_points(monkeypatch, capsys):
-    """``--model rigid --rg 0.1``: simulate gets a RigidParams, sweep a RigidParams base
-    with the grid over its own fields (the entry points stubbed: no engine needed)."""
+def test_model_params_reach_the_engine_entry_points(toy_registry, monkeypatch, capsys):
+    """``--model toy --span 1.5``: simulate gets the toy's params, sweep the toy's spec with
+    the grid over its own fields (the entry points stubbed: the toy has no engine)."""
     import rimless.hybrid.simulate as sim
     import rimless.sweeps as sweeps
-    from rimless.cli._models import model_spec
 
-    rigid = model_spec("rigid").params_type
     got = {}
 
     def fake_simulate(params, t_end, **kw):
@@ -148,20 +162,38 @@ def test_model_params_reach_the_engine_entry_points(monkeypatch, capsys):
         raise KeyboardInterrupt  # stop here: the stub has no result to print
 
     monkeypatch.setattr(sim, "simulate", fake_simulate)
-    assert main(["simulate", "--model", "rigid", "--rg", "0.1", "--legs", "6"]) == 130
-    assert got["simulate"] == rigid(rg=0.1, legs=6)
+    assert main(["simulate", "--model", "toy", "--span", "1.5", "--legs", "6", "--locked",
+                 "--mode", "b"]) == 130
+    assert got["simulate"] == _Toy(span=1.5, legs=6, locked=True, mode="b")
 
     def fake_sweep(dims, **kw):
-        got["sweep"] = dims, kw["fixed"], kw["base"]
+        got["sweep"] = dims, kw["fixed"], kw["model"]
         raise KeyboardInterrupt
 
     monkeypatch.setattr(sweeps, "run_sweep", fake_sweep)
     with pytest.raises(SystemExit):
-        main(["sweep", "--model", "rigid", "--rg", "0:0.1:0.05", "--legs", "6"])
-    dims, fixed, base = got["sweep"]
-    assert dims == {"rg": [0.0, 0.05, 0.1]} and fixed == {"legs": 6}
-    assert type(base) is rigid
+        main(["sweep", "--model", "toy", "--span", "1:2:0.5", "--legs", "6"])
+    dims, fixed, model = got["sweep"]
+    assert dims == {"span": [1.0, 1.5, 2.0]} and fixed == {"legs": 6} and model is toy_registry
     capsys.readouterr()
+
+
+def test_every_registered_model_simulates_from_the_command_line(capsys):
+    """Each model the registry has: ``simulate --model NAME --json`` is the API's run
+    (the JSON section keys are the model's section names + ``_plus``)."""
+    from rimless import models
+
+    for name in models.available():
+        try:
+            spec = models.get(name)
+        except rimless.ParameterError:
+            continue  # not on the engine yet: not offered (test_each_model_offers...)
+        assert main(["simulate", "--model", name, "--t-end", "3", "--json"]) == 0
+        d = json.loads(capsys.readouterr().out)
+        res = rimless.simulate(spec.params_type(), 3.0)
+        assert len(d["steps"]) == res.steps.n > 0, name
+        for j, key in enumerate(f"{n}_plus" for n in spec.section_names):
+            assert [s[key] for s in d["steps"]] == res.steps.section[:, j].tolist()
 
 
 def test_plotting_leaves_the_users_backend_and_figures_alone(tmp_path):

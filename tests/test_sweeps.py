@@ -97,6 +97,7 @@ def test_sweep_points_equal_single_batch_rows_and_do_not_depend_on_the_grid(tmp_
     assert {"spec", "rimless_version", "git_revision", "start_time"} <= set(meta)
     spec = json.loads(meta["spec"])
     assert spec["fixed"]["c"] == 4.0 and spec["t_end"] == 25.0 and spec["solver"]["rtol"] == 1e-6
+    assert spec["model"] == "compliant"  # a store of another model is never resumed here
     import xarray as xr
     opened = xr.open_zarr(tmp_path / "a.zarr", consolidated=False)
     np.testing.assert_array_equal(opened.th1dot_plus.values, ds.th1dot_plus.values)

@@ -19,7 +19,7 @@ import click
 
 from rimless.hybrid.params import ParameterError
 
-DEFAULT_MODEL = "compliant"
+DEFAULT_MODEL = "compliant"  # rimless.models.DEFAULT, named here: the CLI loads no model to parse
 _META = "rimless.model"  # ctx.meta key: the model the arguments name
 _OTHER = "other_model__"  # parameter-name prefix of another model's (hidden) options
 
@@ -28,15 +28,6 @@ def _registry() -> dict[str, Any]:
     """name -> ModelSpec of every model of the registry (``rimless.models``) that has one."""
     import rimless.models as models
 
-    if not hasattr(models, "get"):  # transitional: until the registry lands (contract)
-        from rimless.models.compliant.params import Params
-        from rimless.models.rigid.model import RigidParams
-
-        return {"compliant": types.SimpleNamespace(
-                    name="compliant", params_type=Params,
-                    section_names=("th1", "th1dot", "th2dot")),
-                "rigid": types.SimpleNamespace(name="rigid", params_type=RigidParams,
-                                               section_names=("thd",))}
     specs = {}
     for name in models.available():
         try:
@@ -44,10 +35,6 @@ def _registry() -> dict[str, Any]:
         except ParameterError:  # a model folder not yet on the one engine: not offered
             pass
     return specs
-
-
-def model_names() -> tuple[str, ...]:
-    return tuple(_registry())
 
 
 def model_spec(name: str):
@@ -166,12 +153,7 @@ class ModelCommand(click.Command):
     def __init__(self, *args: Any, fields: Callable[[type], list[click.Option]] = value_options,
                  models: tuple[str, ...] | None = None, **kwargs: Any):
         super().__init__(*args, **kwargs)
-        self.fields = fields
-        names = tuple(n for n in model_names() if models is None or n in models)
-        self.params.insert(0, click.Option(
-            ["--model"], type=click.Choice(names), default=DEFAULT_MODEL, show_default=True,
-            help=f"the walker: {', '.join(names)}; its parameters are the options listed "
-                 "with --model NAME --help"))
+        self.fields, self.models = fields, models
 
     def parse_args(self, ctx: click.Context, args: list[str]) -> list[str]:
         ctx.meta[_META] = _scan_model(args)
@@ -179,8 +161,13 @@ class ModelCommand(click.Command):
 
     def get_params(self, ctx: click.Context) -> list[click.Parameter]:
         reg = _registry()
+        names = [n for n in reg if self.models is None or n in self.models]
+        model = click.Option(
+            ["--model"], type=click.Choice(names), default=DEFAULT_MODEL, show_default=True,
+            help=f"the walker: {', '.join(names)}; its parameters are the options listed "
+                 "with --model NAME --help")
         name = ctx.meta.get(_META, DEFAULT_MODEL)
-        name = name if name in reg else DEFAULT_MODEL  # --model's Choice refuses it
+        name = name if name in names else DEFAULT_MODEL  # --model's Choice refuses it
         own = self.fields(reg[name].params_type)
         taken = {n for o in own for n in o.opts + o.secondary_opts}
         others: dict[str, click.Option] = {}
@@ -191,8 +178,7 @@ class ModelCommand(click.Command):
                     others[o.opts[0]] = click.Option(
                         [decl, f"{_OTHER}{other}__{o.name}"], default=None, hidden=True,
                         type=None if o.is_flag else click.STRING)
-        params = super().get_params(ctx)
-        return params[:1] + own + params[1:] + list(others.values())
+        return [model, *own, *super().get_params(ctx), *others.values()]
 
 
 def model_command(*args: Any, **kwargs: Any) -> Callable:

@@ -131,7 +131,7 @@ def sweep(**kw: Any) -> None:
     backend = "dask" if (kw["scheduler"] or kw["dask_workers"]) else "local"
     t0 = time.perf_counter()
     try:
-        ds = run_sweep(dims, fixed=fixed, base=model.params_type(), t_end=t_end,
+        ds = run_sweep(dims, fixed=fixed, model=model, t_end=t_end,
                        n_last=int(settings.get("n_last", N_LAST)), solver=solver, period=period,
                        store=kw["store"], backend=backend, scheduler=kw["scheduler"],
                        dask_workers=kw["dask_workers"], chunk_points=kw["chunk_points"],

@@ -150,7 +150,7 @@ class SweepSpec:
 
     def __init__(self, dims: Mapping[str, list], fixed: Mapping[str, Any], t_end: float,
                  n_last: int, solver: SolverOptions, period: PeriodOptions,
-                 chunk_points: int = 256, base: Any = None):
+                 chunk_points: int = 256, base: Any = None, model: Any = None):
         if not dims:
             raise ParameterError("grid: expected at least one dimension with several values, "
                                  "received none")
@@ -165,8 +165,14 @@ class SweepSpec:
         self.fixed = dict(fixed)
         self.t_end, self.n_last = float(t_end), n_last
         self.solver, self.period = solver, period
+        from rimless import models
+
+        # the model: ``model`` (a name or a ModelSpec), else the one ``base`` belongs to
+        self.model = models.get(model if model is not None else
+                                base if base is not None else models.DEFAULT)
+        base = self.model.params_type() if base is None else base
         self.points = grid_params(self.dims, self.fixed, base)  # validates every point
-        self.base = self.points[0].replace(**self.fixed)
+        self.base = base.replace(**self.fixed)
         self.shape = tuple(len(v) for v in self.dims.values())
         self.chunks = self._chunk_shape(chunk_points)
 
@@ -183,10 +189,11 @@ class SweepSpec:
         return _blocks(self.shape, self.chunks)
 
     def key(self) -> dict[str, Any]:
-        base = self.base.to_dict()  # its fields name the model
+        base = self.base.to_dict()
         for d in self.dims:
             base.pop(d)
-        return {"dims": list(self.dims), "grid": self.dims, "fixed": base, "t_end": self.t_end, "n_last": self.n_last,
+        return {"model": self.model.name, "dims": list(self.dims), "grid": self.dims,
+                "fixed": base, "t_end": self.t_end, "n_last": self.n_last,
                 "solver": asdict(self.solver), "period": asdict(self.period),
                 "chunks": list(self.chunks)}
 
@@ -208,11 +215,11 @@ def _flat_index(shape: tuple[int, ...], block: tuple[slice, ...]) -> np.ndarray:
 
 
 def compute_block(points: list, t_end: float, n_last: int, solver: SolverOptions,
-                  period: PeriodOptions, workers: int | None = None):
-    """One task: the block's points on the fast batch function (``simulate_batch``'s
-    frame)."""
-    return simulate_batch(points, t_end, solver=solver, period=period, n_last=n_last,
-                          workers=workers)
+                  period: PeriodOptions, workers: int | None = None, model: Any = None):
+    """One task: the block's points of ``model`` (a ModelSpec) on the fast batch function
+    (``simulate_batch``'s frame)."""
+    return simulate_batch(points, t_end, model=model, solver=solver, period=period,
+                          n_last=n_last, workers=workers)
 
 
 def block_arrays(df, schema: Schema, n_last: int) -> dict[str, np.ndarray]:
@@ -605,15 +612,16 @@ def _test_signal() -> tuple[int, int] | None:
 
 
 def run_sweep(grid: Mapping[str, list], *, fixed: Mapping[str, Any] | None = None,
-              base: Any = None, t_end: float = 30.0, n_last: int = 8,
+              base: Any = None, model: Any = None, t_end: float = 30.0, n_last: int = 8,
               solver: SolverOptions | None = None, period: PeriodOptions | None = None,
               store: str | Path | None = None,
               backend: str = "local", scheduler: str | None = None,
               dask_workers: int | None = None, chunk_points: int = 256,
               workers: int | None = None, progress: bool = False):
     """Simulate every point of ``grid`` (``{name: values}``) over the ``fixed`` parameters
-    of ``base`` (any model's params, which name the model; default ``Params()``, the
-    compliant wheel).
+    of ``base`` (any model's params, which name the model; default: the model's default
+    params). ``model``: a registered name or a ``ModelSpec`` (a model defined outside the
+    package); default the model of ``base``, else the compliant wheel.
 
     ``backend``: ``"local"`` (numba threads on all cores, or ``workers``) or ``"dask"``
     (an existing cluster at ``scheduler``, or a ``LocalCluster`` of ``dask_workers``
@@ -632,7 +640,7 @@ def run_sweep(grid: Mapping[str, list], *, fixed: Mapping[str, Any] | None = Non
         if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < 1):
             raise ParameterError(f"{name}: expected an integer >= 1, received {v!r}")
     spec = SweepSpec(grid, fixed or {}, t_end, n_last, solver or SolverOptions(),
-                     period or PeriodOptions(), chunk_points, base)
+                     period or PeriodOptions(), chunk_points, base, model)
     hook = _test_signal()
     tmp = None
     if store is None:
@@ -651,7 +659,7 @@ def run_sweep(grid: Mapping[str, list], *, fixed: Mapping[str, Any] | None = Non
                 else:  # the first block's batch frame gives the store's variables
                     b = spec.blocks()[0]
                     first = (b, compute_block(spec.block_points(b), spec.t_end, spec.n_last,
-                                              spec.solver, spec.period, workers))
+                                              spec.solver, spec.period, workers, spec.model))
                     schema = Schema.from_frame(first[1], spec.base.field_names(),
                                                spec.n_last)
                     _create_store(path, spec, schema)
@@ -699,7 +707,7 @@ def _compute(spec, schema, path, todo, backend, scheduler, dask_workers, workers
         if backend == "local":
             for b in todo:
                 finished(b, compute_block(spec.block_points(b), spec.t_end, spec.n_last,
-                                          spec.solver, spec.period, workers))
+                                          spec.solver, spec.period, workers, spec.model))
         else:
             _run_dask(spec, todo, finished, scheduler, dask_workers)
     finally:
@@ -725,7 +733,7 @@ def _run_dask(spec, todo, finished, scheduler, dask_workers):
         futs = {}
         for b in todo:
             f = client.submit(compute_block, spec.block_points(b), spec.t_end, spec.n_last,
-                              spec.solver, spec.period, 1, pure=False)
+                              spec.solver, spec.period, 1, spec.model, pure=False)
             futs[f] = b
         for f in as_completed(futs):
             finished(futs[f], f.result())
