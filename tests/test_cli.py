@@ -219,3 +219,21 @@ print(matplotlib.get_backend(), plt.get_fignums(), fig in [plt.figure(n) for n i
     assert p.returncode == 0, p.stderr[-2000:]
     assert p.stdout.split() == ["svg", "[1]", "False"]
     assert (tmp_path / "b.png").stat().st_size > 1000
+
+
+def test_orbit_of_the_rigid_wheel_is_its_closed_form(capsys):
+    """``orbit --model rigid``: the fixed point thd+ = sqrt(eta^2 K / (1 - eta^2)) and the
+    multiplier eta^2 of the rigid wheel's stride map w+^2 -> eta^2 (w+^2 + K) (eta = cos
+    alpha for rg = 0, K = 4 g sin(slope) sin(alpha/2) / l). The map is integrated to 1e-10
+    (the analysis solver), so 1e-8 is a margin of 100 over the integration error."""
+    import math
+
+    assert main(["orbit", "--model", "rigid", "--slope", "0.2", "--legs", "10", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    alpha = 2 * math.pi / 10
+    eta2 = math.cos(alpha) ** 2
+    K = 4 * 9.81 * math.sin(0.2) * math.sin(alpha / 2) / 0.25
+    assert d["status"] == "converged" and d["coords"] == ["thd_plus"]
+    assert d["fixed_point"][0] == pytest.approx(math.sqrt(eta2 * K / (1 - eta2)), rel=1e-8)
+    assert d["multipliers"][0][0] == pytest.approx(eta2, rel=1e-8)
+    assert d["params"]["legs"] == 10 and "rg" in d["params"]

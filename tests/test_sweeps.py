@@ -103,6 +103,25 @@ def test_sweep_points_equal_single_batch_rows_and_do_not_depend_on_the_grid(tmp_
     np.testing.assert_array_equal(opened.th1dot_plus.values, ds.th1dot_plus.values)
 
 
+def test_a_sweep_of_another_model_stores_its_own_columns(tmp_path):
+    """The rigid wheel's sweep: its section (thd_plus) and none of the compliant wheel's
+    columns; each point equal to its row of the model's batch."""
+    from rimless import models
+
+    rigid = models.get("rigid")
+    ds = run_sweep({"rg": [0.0, 0.1]}, fixed={"legs": 10}, model="rigid", t_end=3.0,
+                   n_last=2, store=tmp_path / "r.zarr")
+    assert "thd_plus" in ds and "normal_force_min" not in ds and "th1dot_plus" not in ds
+    assert json.loads(ds.attrs["spec"])["model"] == "rigid"
+    df = simulate_batch([rigid.params_type(rg=v, legs=10) for v in (0.0, 0.1)], 3.0, n_last=2)
+    for i, v in enumerate((0.0, 0.1)):
+        np.testing.assert_array_equal(ds.sel(rg=v).thd_plus.values,
+                                      [df[f"thd_plus_{j}"][i] for j in range(2)])
+        assert float(ds.sel(rg=v).step_speed_mean) == df.step_speed_mean[i]
+    assert run_sweep({"rg": [0.0, 0.1]}, fixed={"legs": 10}, model="rigid", t_end=3.0,
+                     n_last=2, store=tmp_path / "r.zarr").attrs["blocks_computed"] == 0
+
+
 def _tree_hash(path):
     h = hashlib.sha256()
     for p in sorted(Path(path).rglob("*")):

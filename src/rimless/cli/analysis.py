@@ -17,20 +17,6 @@ from rimless.cli._models import model_command, params_from
 from rimless.hybrid.params import ParameterError
 
 
-def step_map(params):
-    """The step map of ``params``' model (``StepMap(params)``, one class for every model)."""
-    import inspect
-
-    from rimless import analysis
-
-    if inspect.isabstract(analysis.StepMap):  # transitional: until the generic step map lands
-        from rimless.models.compliant.params import Params
-
-        return (analysis.CompliantStepMap if isinstance(params, Params)
-                else analysis.RigidStepMap)(params)
-    return analysis.StepMap(params)
-
-
 def _check_param(params, name: str) -> None:
     """``name`` is a field of the model's params."""
     names = type(params).field_names()
@@ -59,12 +45,12 @@ def orbit(**kw: Any) -> None:
     Without --period, the period is the one the brute-force run (--t-end, extended while
     its tail contracts) has or converges to. Exit 1, with the reason, when there is none
     or Newton does not converge."""
-    from rimless.analysis import find_orbit
+    from rimless.analysis import StepMap, find_orbit
 
     spec, params = params_from(kw)
     keys = section_keys(spec.section_names)
     t_end, solver, period = analysis_from(kw)
-    m = step_map(params)
+    m = StepMap(params)
     out: dict[str, Any] = {"period": kw["period"], "coords": list(keys),
                            "fixed_point": None, "multipliers": [], "stable": False,
                            "params": params.to_dict()}
@@ -138,19 +124,21 @@ def continue_(**kw: Any) -> None:
 
     The table (--csv) has one row per point of every orbit on the branch (orbit_point
     0 .. p-1) and one per bifurcation point (kind fold or period-doubling), with the
-    section th1_plus, th1dot_plus, th2dot_plus and the multipliers mu1 (largest) ...
+    section (the model's coordinates + _plus; the compliant wheel: th1_plus, th1dot_plus,
+    th2dot_plus) and the multipliers mu1 (largest) ...
     as _re, _im and _abs columns. Exit code 1 when the branch stops at its first point.
     """
-    from rimless.analysis import continue_orbit
+    from rimless.analysis import StepMap, continue_orbit
     from rimless.analysis.orbits import multiplier_columns
 
     spec, params = params_from(kw)
     keys = section_keys(spec.section_names)
+    j = min(1, len(keys) - 1)  # the coordinate shown, as in the paper's branches: th1dot+
     param = kw["param"]
     _check_range(params, param, kw["start"], kw["stop"])
     bar = None if kw["as_json"] else Progress(f"continuation in {param}")
     try:
-        br = continue_orbit(step_map(params), param, kw["start"], kw["stop"],
+        br = continue_orbit(StepMap(params), param, kw["start"], kw["stop"],
                             period=kw["period"], max_points=kw["max_points"],
                             progress=None if bar is None else bar.update)
     finally:
@@ -184,12 +172,12 @@ def continue_(**kw: Any) -> None:
         click.echo(json.dumps(jsonable(out)))
     else:
         if points:
-            click.echo(f"{'branch':>6} {'period':>6} {param:>12} {'th1dot_plus':>12} "
+            click.echo(f"{'branch':>6} {'period':>6} {param:>12} {keys[j]:>12} "
                        f"{'|mu1|':>10} stable")
         for pt in points:
             rho = max(np.hypot(*m) for m in pt["multipliers"])
             click.echo(f"{pt['branch']:>6} {pt['period']:>6} {pt['value']:>12.6f} "
-                       f"{pt['th1dot_plus']:>12.6f} {rho:>10.6f} "
+                       f"{pt[keys[j]]:>12.6f} {rho:>10.6f} "
                        f"{'yes' if pt['stable'] else 'no'}")
         for b in bifs:
             click.echo(f"{b['type']} of the period-{b['period']} branch at "
@@ -197,7 +185,6 @@ def continue_(**kw: Any) -> None:
         click.echo(f"stopped: {br.status} ({br.reason})")
     if kw["plot"] and points:
         from rimless.plotting.figures import plot_branch
-        j = min(1, len(keys) - 1)  # the paper's branches: th1dot+
         plot_branch(br, kw["plot"], coord=j, coord_name=spec.section_names[j])
     if br.status == "no_start" or len(br.points) < 2:
         raise AnalysisFailed(f"the continuation stopped at its first point: {br.reason}")
@@ -254,7 +241,8 @@ def bifurcation(**kw: Any) -> None:
     The values are --values SPEC (as in sweep: start:stop:step or v1,v2,...) or
     --from/--to/--num; at most 10^6. The table (--csv) has one row per value and sweep
     direction: the parameters, status, class, and the last n_last post-impact values
-    th1_plus_j, th1dot_plus_j, th2dot_plus_j (j = 0 oldest) and the step times.
+    <coordinate>_plus_j (the compliant wheel: th1_plus_j, th1dot_plus_j, th2dot_plus_j;
+    j = 0 oldest) and the step times.
     """
     from rimless.analysis import bifurcation_diagram
 

@@ -221,8 +221,8 @@ def plot_bifurcation(df, param: str, path=None, n_last: int | None = None,
     hollow circles, forward and restart sweeps filled dots. ``axes``/``strip``: draw into
     these (one axis per field, and the strip axis) instead of a new figure. Returns
     (figure, data axes)."""
-    cols = [c for c in df.columns if c.startswith("step_period_")]  # every model has it
-    n_last = len(cols) if n_last is None else n_last
+    if n_last is None:  # step_period_j: a per-step field of every model
+        n_last = sum(c.startswith("step_period_") and c[12:].isdigit() for c in df.columns)
     failed = df[[class_kind(c) == "failed" for c in df["class"]]]
     if axes is None:
         nrow = len(fields) + (1 if len(failed) else 0)
