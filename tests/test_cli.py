@@ -72,13 +72,13 @@ class _Toy(rimless.hybrid.params.ParamsBase):
 
     - ``span`` [m]: leg span, at most 2. Default 1.
     - ``legs`` [-]: number of legs, >= 3.
-    - ``mode``: "a" (first) or "b" (second).
+    - ``kind``: "a" (first) or "b" (second).
     - ``locked``: hold the ankle.
     """
 
     span: float = 1.0
     legs: int = 4
-    mode: Literal["a", "b"] = "a"
+    kind: Literal["a", "b"] = "a"
     locked: bool = False
     extra: float | None = dataclasses.field(default=None,
                                             metadata={"help": "extra mass", "unit": "kg"})
@@ -94,7 +94,7 @@ def test_options_come_from_the_dataclass_fields():
     assert opts["span"].opts == ["--span"] and opts["span"].type is click.FLOAT
     assert opts["span"].default == 1.0 and opts["span"].help == "leg span [m]"
     assert opts["legs"].type is click.INT and opts["legs"].help == "number of legs"
-    assert list(opts["mode"].type.choices) == ["a", "b"]
+    assert list(opts["kind"].type.choices) == ["a", "b"]
     assert opts["locked"].is_flag and opts["locked"].secondary_opts == ["--no-locked"]
     assert opts["extra"].default is None and opts["extra"].help == "extra mass [kg]"
     assert [o.name for o in grid_options(_Toy)] == list(opts)
@@ -151,7 +151,8 @@ def test_an_option_of_another_model_is_refused_by_name(argv, toy_registry, capsy
 
 def test_model_params_reach_the_engine_entry_points(toy_registry, monkeypatch, capsys):
     """``--model toy --span 1.5``: simulate gets the toy's params, sweep the toy's spec with
-    the grid over its own fields (the entry points stubbed: the toy has no engine)."""
+    the grid over its own fields, bifurcation the toy's values and base (the entry points
+    stubbed: the toy has no engine)."""
     import rimless.hybrid.simulate as sim
     import rimless.sweeps as sweeps
 
@@ -163,8 +164,8 @@ def test_model_params_reach_the_engine_entry_points(toy_registry, monkeypatch, c
 
     monkeypatch.setattr(sim, "simulate", fake_simulate)
     assert main(["simulate", "--model", "toy", "--span", "1.5", "--legs", "6", "--locked",
-                 "--mode", "b"]) == 130
-    assert got["simulate"] == _Toy(span=1.5, legs=6, locked=True, mode="b")
+                 "--kind", "b"]) == 130
+    assert got["simulate"] == _Toy(span=1.5, legs=6, locked=True, kind="b")
 
     def fake_sweep(dims, **kw):
         got["sweep"] = dims, kw["fixed"], kw["model"]
@@ -175,7 +176,40 @@ def test_model_params_reach_the_engine_entry_points(toy_registry, monkeypatch, c
         main(["sweep", "--model", "toy", "--span", "1:2:0.5", "--legs", "6"])
     dims, fixed, model = got["sweep"]
     assert dims == {"span": [1.0, 1.5, 2.0]} and fixed == {"legs": 6} and model is toy_registry
+
+    import rimless.analysis as analysis
+
+    def fake_diagram(param, values, **kw):
+        got["diagram"] = param, list(values), kw["base"]
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(analysis, "bifurcation_diagram", fake_diagram)
+    assert main(["bifurcation", "--model", "toy", "--param", "legs", "--values", "4:8:2",
+                 "--span", "2"]) == 130  # the values parsed as the toy's (integer) field
+    assert got["diagram"] == ("legs", [4, 6, 8], _Toy(span=2.0))
     capsys.readouterr()
+
+
+def test_no_model_field_shadows_a_command_option(toy_registry):
+    """A params field named like a command's own option (bifurcation's --mode, --period ...)
+    would take its value: refused when the command is built, naming both."""
+    import dataclasses as dc
+
+    from rimless.cli import cli
+
+    @dc.dataclass(frozen=True)
+    class Clash(rimless.hybrid.params.ParamsBase):
+        mode: float = 1.0
+
+    for name, command in cli.commands.items():
+        ctx = click.Context(command)
+        command.get_params(ctx)  # the registry's models and the toy: no clash
+        if name == "bifurcation":
+            toy_registry.params_type = Clash
+            ctx.meta["rimless.model"] = "toy"
+            with pytest.raises(TypeError, match="field mode of the toy model"):
+                command.get_params(ctx)
+            toy_registry.params_type = _Toy
 
 
 def test_every_registered_model_simulates_from_the_command_line(capsys):

@@ -169,6 +169,10 @@ class ModelCommand(click.Command):
         name = ctx.meta.get(_META, DEFAULT_MODEL)
         name = name if name in names else DEFAULT_MODEL  # --model's Choice refuses it
         own = self.fields(reg[name].params_type)
+        clash = {o.name for o in own} & {p.name for p in self.params}
+        if clash:  # the field would take the command option's value
+            raise TypeError(f"field {', '.join(sorted(clash))} of the {name} model: the "
+                            f"{self.name} command has an option of that name")
         taken = {n for o in own for n in o.opts + o.secondary_opts}
         others: dict[str, click.Option] = {}
         for other, spec in reg.items():

@@ -190,8 +190,8 @@ def continue_(**kw: Any) -> None:
         raise AnalysisFailed(f"the continuation stopped at its first point: {br.reason}")
 
 
-def _diagram_values(param: str, spec: str | None, start: float | None, stop: float | None,
-                    num: int) -> list:
+def _diagram_values(params, param: str, spec: str | None, start: float | None,
+                    stop: float | None, num: int) -> list:
     """The values of a one-parameter diagram: ``--values SPEC`` (the grid syntax of
     ``sweep``) or ``--from``/``--to``/``--num`` (evenly spaced, both ends included)."""
     from rimless.sweeps.grid import MAX_VALUES, parse_values
@@ -200,7 +200,7 @@ def _diagram_values(param: str, spec: str | None, start: float | None, stop: flo
         if start is not None or stop is not None:
             raise ParameterError("--values and --from/--to: expected one of them, "
                                  "received both")
-        values = parse_values(param, spec)
+        values = parse_values(param, spec, type(params))
         if any(isinstance(v, (str, bool)) for v in values):
             raise ParameterError(f"param: expected a numeric parameter for a diagram, received "
                                  f"{param!r} with values {values!r}")
@@ -250,7 +250,7 @@ def bifurcation(**kw: Any) -> None:
     keys = section_keys(spec.section_names)
     param = kw["param"]
     _check_param(params, param)
-    values = _diagram_values(param, kw["spec"], kw["start"], kw["stop"], kw["num"])
+    values = _diagram_values(params, param, kw["spec"], kw["start"], kw["stop"], kw["num"])
     _check_range(params, param, min(values), max(values))
     t_end, solver, period = analysis_from(kw)
     df = bifurcation_diagram(param, values, base=params, t_end=t_end,

@@ -10,12 +10,11 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from rimless.hybrid.params import ParameterError
-from rimless.models.compliant.params import Params
 
 __all__ = ["parse_values", "parse_grid", "load_grid_file", "grid_params", "MAX_VALUES",
            "MAX_POINTS"]
 
-# Every point is validated (and held as a Params, ~0.3 kB) before the first simulation, at
+# Every point is validated (and held as a params object, ~0.3 kB) before the first simulation, at
 # ~0.1 ms a point: 10^6 points take ~2 min and ~0.3 GB before any work. Larger studies are
 # split into several sweeps (or several stores), which also keeps each resumable.
 MAX_VALUES = 1_000_000  # per dimension
@@ -25,12 +24,19 @@ MAX_POINTS = 1_000_000  # the whole grid
 _ON_GRID = 1e-9
 
 
+def _default_type() -> type:
+    """The params dataclass of the registry's default model (the compliant wheel)."""
+    from rimless import models
+
+    return models.get(models.DEFAULT).params_type
+
+
 def _default(params_type: type, name: str) -> Any:
     """The default of field ``name``: its type is the type of the field's values."""
     return {f.name: f.default for f in dataclasses.fields(params_type)}[name]
 
 
-def _convert(name: str, text: str, params_type: type = Params) -> Any:
+def _convert(name: str, text: str, params_type: type) -> Any:
     """A single value of parameter ``name`` from text (its type from the field's default in
     ``params_type``; a default None reads a number)."""
     default = _default(params_type, name)
@@ -52,11 +58,12 @@ def _convert(name: str, text: str, params_type: type = Params) -> Any:
                              f"{text!r}") from None
 
 
-def parse_values(name: str, spec: Any, params_type: type = Params) -> list:
+def parse_values(name: str, spec: Any, params_type: type | None = None) -> list:
     """Values of one grid dimension of a field of ``params_type`` (any model's params
     dataclass): ``"a:b:s"`` (a, a + s, ... up to b, b included when it is on the grid within
     round-off), ``"v1,v2"``, a single value, or a list (TOML); at most ``MAX_VALUES``
-    values."""
+    values (default: the default model's params)."""
+    params_type = params_type or _default_type()
     names = params_type.field_names()
     if name not in names:
         raise ParameterError(f"grid: expected a parameter among {', '.join(names)}, "
@@ -99,7 +106,7 @@ def parse_values(name: str, spec: Any, params_type: type = Params) -> list:
     return vals
 
 
-def parse_grid(specs: Mapping[str, Any], params_type: type = Params
+def parse_grid(specs: Mapping[str, Any], params_type: type | None = None
                ) -> tuple[dict[str, list], dict[str, Any]]:
     """Split ``{name: spec}`` (fields of ``params_type``) into grid dimensions (several
     values) and fixed values; at most ``MAX_POINTS`` points in all."""
@@ -145,10 +152,11 @@ def load_grid_file(path: str | Path) -> dict[str, Any]:
 
 def grid_params(dims: Mapping[str, list], fixed: Mapping[str, Any],
                 base: Any = None) -> list:
-    """Every point of the grid over ``base`` (any model's params; default ``Params()``)
+    """Every point of the grid over ``base`` (any model's params; default the default
+    model's)
     with the ``fixed`` values (last dimension fastest), each validated; the first bad
     point raises ParameterError naming its coordinates."""
-    base = (Params() if base is None else base).replace(**fixed)
+    base = (_default_type()() if base is None else base).replace(**fixed)
     names = list(dims)
     out = []
     for combo in itertools.product(*(dims[n] for n in names)):

@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from rimless.analysis import CompliantStepMap, MapFailure, continue_orbit, find_orbit, lyapunov_exponent
+from rimless.analysis import MapFailure, StepMap, continue_orbit, find_orbit, lyapunov_exponent
 from rimless.analysis.bifurcation import classify, long_format
 from rimless.plotting.paper import (fig5, fig6, fig_branches, fig_feasibility, fig_gait,
                                     fig_lyapunov)
@@ -205,7 +205,7 @@ def lyapunov_scan(cfg: PaperConfig, progress: bool, run: RunOptions = RunOptions
         if row.status != "ok" or not np.all(np.isfinite(sec)):
             lam.append(math.nan), unc.append(math.nan), lstat.append(row.status)
             continue
-        m = CompliantStepMap(p)
+        m = StepMap(p)
         try:
             a = lyapunov_exponent(m, sec, n=half, transient=tr)
             b = lyapunov_exponent(m, sec, n=half, transient=tr + half)
@@ -227,7 +227,7 @@ def continuation_slope(cfg: PaperConfig, df6):
     mid = 0.5 * (cfg.slope_min + cfg.slope_max)
     start = float(per1.slope.iloc[int(np.argmin(np.abs(per1.slope - mid)))]) if len(per1) \
         else 0.18
-    m = CompliantStepMap(base.replace(slope=start))
+    m = StepMap(base.replace(slope=start))
     up = continue_orbit(m, "slope", start, cfg.slope_max, max_points=150)
     down = continue_orbit(m, "slope", start, cfg.slope_min, max_points=150)
     return start, up, down
@@ -259,7 +259,7 @@ def feasibility(cfg: PaperConfig, df, progress: bool, run: RunOptions = RunOptio
         sec = np.array([getattr(row, f"th1_plus_{n}"), getattr(row, f"th1dot_plus_{n}"),
                         getattr(row, f"th2dot_plus_{n}")])
         if row.status == "ok" and np.all(np.isfinite(sec)):
-            y0.append(CompliantStepMap(p).full_state(sec))
+            y0.append(StepMap(p).full_state(sec))
         else:
             from rimless.models.compliant.model import initial_state
             y0.append(initial_state(p))
@@ -371,14 +371,14 @@ def run_paper(out_dir: str | Path = "paper", quick: bool = False, progress: bool
                            f"($r_d$ = {cfg.fig6_rd} m, k = {cfg.fig6_k:g} N/m, c = 5)",
                            "slope"), o, "fig7_continuation_slope")
     brc = stage("continuation in c at slope 0.13",
-                lambda: continue_orbit(CompliantStepMap(Params(slope=0.13)), "c",
+                lambda: continue_orbit(StepMap(Params(slope=0.13)), "c",
                                        cfg.c_table, 1.0))
     branches_frame([brc], "c").to_csv(o.path("fig8_continuation_c.csv"), index=False)
     _save_fig(fig_branches([brc], "continuation in the damping c at slope 0.13 (Table I)", "c"),
               o, "fig8_continuation_c")
     orbits = {}  # Newton from the gaits of Figs. 3 and 4 (the step map's own guess would
     for key, res in gaits.items():  # simulate them again)
-        orbits[key] = find_orbit(CompliantStepMap(res.params), res.steps.section[-1],
+        orbits[key] = find_orbit(StepMap(res.params), res.steps.section[-1],
                                  res.period or 1)
 
     uni = stage("feasibility (unilateral contact)",
