@@ -246,7 +246,8 @@ b = Branch("slope", 1)
 for x in (0.1, 0.2):
     b.points.append(BranchPoint(x, np.array([0.0, x, 0.0]), np.array([0.5, 0.1, 0.1]), 1))
 fig = plot_branch(b, {str(tmp_path / "b.png")!r})
-print(matplotlib.get_backend(), plt.get_fignums(), fig in [plt.figure(n) for n in plt.get_fignums()])
+print(matplotlib.get_backend(), plt.get_fignums(),
+      fig in [plt.figure(n) for n in plt.get_fignums()])
 """
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                        timeout=120)

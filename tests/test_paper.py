@@ -175,8 +175,8 @@ def test_quick_report_says_so_at_the_top(paper_dir):
 
 
 def test_full_report_has_no_quick_banner():
-    from rimless.experiments.paper.run import PaperConfig
     from rimless.experiments.paper.report import quick_banner
+    from rimless.experiments.paper.run import PaperConfig
 
     assert quick_banner(PaperConfig(quick=False)) is None
     assert "coarse grid" in quick_banner(PaperConfig(quick=True))

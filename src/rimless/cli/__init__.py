@@ -14,8 +14,14 @@ import sys
 
 import click
 
-from rimless.cli._common import (EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK,
-                                 N_LAST, one_line)
+from rimless.cli._common import (
+    EXIT_BAD_INPUT,
+    EXIT_FAILED,
+    EXIT_INTERRUPTED,
+    EXIT_OK,
+    N_LAST,
+    one_line,
+)
 from rimless.cli.analysis import bifurcation, continue_, orbit
 from rimless.cli.animate import animate
 from rimless.cli.paper import paper

@@ -9,10 +9,23 @@ from typing import Any
 import click
 import numpy as np
 
-from rimless.cli._common import (AnalysisFailed, Progress, analysis_from, analysis_options,
-                                 check_period, complex_list, csv_option, force_option,
-                                 json_option, jsonable, n_last_option, plot_option,
-                                 section_dict, section_keys, write_csv)
+from rimless.cli._common import (
+    AnalysisFailed,
+    Progress,
+    analysis_from,
+    analysis_options,
+    check_period,
+    complex_list,
+    csv_option,
+    force_option,
+    json_option,
+    jsonable,
+    n_last_option,
+    plot_option,
+    section_dict,
+    section_keys,
+    write_csv,
+)
 from rimless.cli._models import model_command, params_from
 from rimless.hybrid.params import ParameterError
 

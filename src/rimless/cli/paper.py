@@ -7,7 +7,13 @@ from typing import Any
 
 import click
 
-from rimless.cli._common import PAPER_MARKER, OutputPath, analysis_from, analysis_options, force_option
+from rimless.cli._common import (
+    PAPER_MARKER,
+    OutputPath,
+    analysis_from,
+    analysis_options,
+    force_option,
+)
 
 
 @click.command()

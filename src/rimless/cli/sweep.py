@@ -11,9 +11,17 @@ from typing import Any
 import click
 import numpy as np
 
-from rimless.cli._common import (ANALYSIS_OPTIONS, MAX_N_LAST, N_LAST, PLOT_SUFFIXES,
-                                 OutputPath, analysis_from, analysis_options, check_n_last,
-                                 force_option)
+from rimless.cli._common import (
+    ANALYSIS_OPTIONS,
+    MAX_N_LAST,
+    N_LAST,
+    PLOT_SUFFIXES,
+    OutputPath,
+    analysis_from,
+    analysis_options,
+    check_n_last,
+    force_option,
+)
 from rimless.cli._models import grid_options, model_command, take_model
 from rimless.hybrid.params import ParameterError
 
@@ -139,7 +147,7 @@ def sweep(**kw: Any) -> None:
     except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM (exit_code 143)
         click.echo("interrupted; run the same command again to resume"
                    + ("" if kw["store"] else " (with --store to keep the results)"), err=True)
-        raise SystemExit(getattr(exc, "exit_code", 130))
+        raise SystemExit(getattr(exc, "exit_code", 130)) from None
     codes = json.loads(ds.attrs["status_codes"])
     st = ds["status"].values.ravel()
     per = ds["period"].values.ravel()
@@ -151,10 +159,12 @@ def sweep(**kw: Any) -> None:
     if kw["as_json"]:
         click.echo(json.dumps(summary))
         return
-    click.echo(f"{summary['points']} points ({' x '.join(f'{d} {n}' for d, n in summary['dims'].items())}), "
-               f"{summary['blocks_computed']} blocks computed in {summary['seconds']:.1f} s")
+    shape = " x ".join(f"{d} {n}" for d, n in summary["dims"].items())
+    click.echo(f"{summary['points']} points ({shape}), {summary['blocks_computed']} blocks "
+               f"computed in {summary['seconds']:.1f} s")
     click.echo("status: " + ", ".join(f"{k} {v}" for k, v in summary["status"].items()))
-    click.echo("period (walking points): " + ", ".join(f"{k} {v}" for k, v in summary["period"].items()))
+    click.echo("period (walking points): "
+               + ", ".join(f"{k} {v}" for k, v in summary["period"].items()))
     if kw["store"]:
         click.echo(f"store: {kw['store']} (open with rimless.load_sweep or xarray.open_zarr)")
 

@@ -13,11 +13,11 @@ from pathlib import Path
 
 import numpy as np
 
-from rimless.models.compliant.kernels import radius
-from rimless.hybrid.params import ParameterError
-from rimless.models.compliant.params import Params
-from rimless.hybrid.simulate import simulate
 from rimless.hybrid.options import PeriodOptions
+from rimless.hybrid.params import ParameterError
+from rimless.hybrid.simulate import simulate
+from rimless.models.compliant.kernels import radius
+from rimless.models.compliant.params import Params
 
 __all__ = ["animate"]
 

@@ -102,7 +102,7 @@ def plot_branch(branch, path=None, coord: int = 1, coord_name: str = "th1d", ax=
     seen: set[str] = set()
     bifs: list[tuple[float, float, str]] = []
     param = roots[0].param
-    for bi, br in enumerate(b for root in roots for b in root.all_branches()):
+    for br in (b for root in roots for b in root.all_branches()):
         if not br.points:
             continue
         x = np.array([p.value for p in br.points])

@@ -8,8 +8,14 @@ import math
 
 import numpy as np
 
-from rimless.plotting.figures import (_fail_marker, class_kind, matplotlib_module,
-                                      plot_bifurcation, plot_branch, subplots)
+from rimless.plotting.figures import (
+    _fail_marker,
+    class_kind,
+    matplotlib_module,
+    plot_bifurcation,
+    plot_branch,
+    subplots,
+)
 
 __all__ = ["phase_portrait", "fig_gait", "fig5", "fig6", "fig_lyapunov", "fig_branches",
            "fig_feasibility"]

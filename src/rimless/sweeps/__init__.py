@@ -1,6 +1,12 @@
 """Parameter sweeps at scale: grids, the Zarr store, local and Dask backends."""
 
-from rimless.sweeps.engine import StoreDamageWarning, Terminated, load_sweep, run_sweep, sweep_status
+from rimless.sweeps.engine import (
+           StoreDamageWarning,
+           Terminated,
+           load_sweep,
+           run_sweep,
+           sweep_status,
+)
 from rimless.sweeps.grid import load_grid_file, parse_grid, parse_values
 
 __all__ = ["run_sweep", "load_sweep", "sweep_status", "StoreDamageWarning", "Terminated",

@@ -33,16 +33,17 @@ import tempfile
 import threading
 import time
 import warnings
+from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any, Iterator, Mapping
+from typing import Any
 
 import numpy as np
 
-from rimless.hybrid.params import ParameterError
 from rimless.hybrid.batch import simulate_batch
 from rimless.hybrid.options import PeriodOptions, SolverOptions
+from rimless.hybrid.params import ParameterError
 from rimless.hybrid.status import Status
 from rimless.sweeps.grid import grid_params
 
@@ -88,7 +89,7 @@ class Schema:
     last: tuple[str, ...]
 
     @classmethod
-    def from_frame(cls, df, param_names, n_last: int) -> "Schema":
+    def from_frame(cls, df, param_names, n_last: int) -> Schema:
         dtypes = {k: np.dtype(t).str for k, t in GENERIC.items()}
         last: list[str] = []
         for col in df.columns:
@@ -108,7 +109,7 @@ class Schema:
         return cls(dtypes, tuple(last))
 
     @classmethod
-    def from_attrs(cls, attrs: Mapping[str, Any]) -> "Schema | None":
+    def from_attrs(cls, attrs: Mapping[str, Any]) -> Schema | None:
         try:
             d = json.loads(attrs[_SCHEMA_ATTR])
             return cls(dict(d["dtypes"]), tuple(d["last"]))
@@ -268,7 +269,7 @@ def _template(spec: SweepSpec, schema: Schema):
         "status_codes": json.dumps(STATUS_CODES),
         _SCHEMA_ATTR: schema.to_attr(),
         "rimless_version": __version__, "git_revision": git_revision(),
-        "start_time": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "start_time": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         "units": json.dumps({k: u for k, u in _UNITS.items() if k in schema.dtypes}),
         "period_note": "0: no period <= p_max (or a failed run); last: oldest first",
     })
@@ -388,10 +389,10 @@ def _read(arr, sub: tuple[slice, ...], chunks: tuple[int, ...], nb: list[int],
 def _verify(path: Path, shape: tuple[int, ...], chunks: tuple[int, ...],
             hashed: tuple[str, ...]):
     """Every point's data against its checksum: (done mask over the grid, sorted indices of
-    the damaged blocks, the variables with an unreadable chunk). A block is done when all its points match, not yet computed when
-    none of them has a checksum (a kill before its last write), damaged otherwise: a
-    mismatch, or a chunk that cannot be read. Read in slabs of whole chunks of about 65536
-    points, so that memory stays bounded."""
+    the damaged blocks, the variables with an unreadable chunk). A block is done when all
+    its points match, not yet computed when none of them has a checksum (a kill before its
+    last write), damaged otherwise: a mismatch, or a chunk that cannot be read. Read in
+    slabs of whole chunks of about 65536 points, so that memory stays bounded."""
     import zarr
 
     group = zarr.open_group(str(path), mode="r", zarr_format=2)

@@ -25,14 +25,13 @@ import numpy as np
 
 from rimless.analysis import MapFailure, StepMap, continue_orbit, find_orbit, lyapunov_exponent
 from rimless.analysis.bifurcation import classify, long_format
-from rimless.plotting.paper import (fig5, fig6, fig_branches, fig_feasibility, fig_gait,
-                                    fig_lyapunov)
-from rimless.models.compliant.kernels import radius
-from rimless.models.compliant.params import Params
-from rimless.provenance import provenance
-from rimless.hybrid.simulate import simulate
 from rimless.hybrid.batch import simulate_batch
 from rimless.hybrid.options import PeriodOptions, SolverOptions
+from rimless.hybrid.simulate import simulate
+from rimless.models.compliant.kernels import radius
+from rimless.models.compliant.params import Params
+from rimless.plotting.paper import fig5, fig6, fig_branches, fig_feasibility, fig_gait, fig_lyapunov
+from rimless.provenance import provenance
 
 __all__ = ["PaperConfig", "run_paper"]
 
@@ -189,7 +188,6 @@ def lyapunov_scan(cfg: PaperConfig, progress: bool, run: RunOptions = RunOptions
     steps; half their difference is its uncertainty (the finite-sample error of the
     average along the orbit). A walker that falls during the scan gets the failure status
     and no exponent."""
-    import pandas as pd
 
     pts = [Params(rd=cfg.fig6_rd, k=cfg.fig6_k, c=cfg.c_low, slope=float(s))
            for s in cfg.lyap_slopes()]
