@@ -225,7 +225,8 @@ def test_every_registered_model_simulates_from_the_command_line(capsys):
         assert main(["simulate", "--model", name, "--t-end", "3", "--json"]) == 0
         d = json.loads(capsys.readouterr().out)
         res = rimless.simulate(spec.params_type(), 3.0)
-        assert len(d["steps"]) == res.steps.n > 0, name
+        assert (d["status"], d["reason"]) == (res.status.value, res.reason), name
+        assert len(d["steps"]) == res.steps.n, name  # (a walker may fall from the start)
         for j, key in enumerate(f"{n}_plus" for n in spec.section_names):
             assert [s[key] for s in d["steps"]] == res.steps.section[:, j].tolist()
 
