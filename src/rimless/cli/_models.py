@@ -19,8 +19,8 @@ from typing import Any, Literal
 import click
 
 from rimless.hybrid.params import ParameterError
+from rimless.models import DEFAULT as DEFAULT_MODEL
 
-DEFAULT_MODEL = "compliant"  # rimless.models.DEFAULT, named here: the CLI loads no model to parse
 _META = "rimless.model"  # ctx.meta key: the model the arguments name
 _OTHER = "other_model__"  # parameter-name prefix of another model's (hidden) options
 
