@@ -6,17 +6,16 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 from rimless.hybrid.params import ParameterError
-from rimless.models.compliant.params import Params
 
 __all__ = ["parse_values", "parse_grid", "load_grid_file", "grid_params", "MAX_VALUES",
            "MAX_POINTS"]
 
-_FIELDS = {f.name: f for f in dataclasses.fields(Params)}
-# Every point is validated (and held as a Params, ~0.3 kB) before the first simulation, at
+# Every point is validated (and held as a params object, ~0.3 kB) before the first simulation, at
 # ~0.1 ms a point: 10^6 points take ~2 min and ~0.3 GB before any work. Larger studies are
 # split into several sweeps (or several stores), which also keeps each resumable.
 MAX_VALUES = 1_000_000  # per dimension
@@ -26,9 +25,22 @@ MAX_POINTS = 1_000_000  # the whole grid
 _ON_GRID = 1e-9
 
 
-def _convert(name: str, text: str) -> Any:
-    """A single value of parameter ``name`` from text (its type from ``Params``)."""
-    default = getattr(Params(), name)
+def _default_type() -> type:
+    """The params dataclass of the registry's default model (the compliant wheel)."""
+    from rimless import models
+
+    return models.get(models.DEFAULT).params_type
+
+
+def _default(params_type: type, name: str) -> Any:
+    """The default of field ``name``: its type is the type of the field's values."""
+    return {f.name: f.default for f in dataclasses.fields(params_type)}[name]
+
+
+def _convert(name: str, text: str, params_type: type) -> Any:
+    """A single value of parameter ``name`` from text (its type from the field's default in
+    ``params_type``; a default None reads a number)."""
+    default = _default(params_type, name)
     t = text.strip()
     try:
         if isinstance(default, bool):
@@ -47,22 +59,25 @@ def _convert(name: str, text: str) -> Any:
                              f"{text!r}") from None
 
 
-def parse_values(name: str, spec: Any) -> list:
-    """Values of one grid dimension: ``"a:b:s"`` (a, a + s, ... up to b, b included when it
-    is on the grid within round-off), ``"v1,v2"``, a single value, or a list (TOML); at most
-    ``MAX_VALUES`` values."""
-    if name not in _FIELDS:
-        raise ParameterError(f"grid: expected a parameter among {', '.join(_FIELDS)}, "
+def parse_values(name: str, spec: Any, params_type: type | None = None) -> list:
+    """Values of one grid dimension of a field of ``params_type`` (any model's params
+    dataclass): ``"a:b:s"`` (a, a + s, ... up to b, b included when it is on the grid within
+    round-off), ``"v1,v2"``, a single value, or a list (TOML); at most ``MAX_VALUES``
+    values (default: the default model's params)."""
+    params_type = params_type or _default_type()
+    names = params_type.field_names()
+    if name not in names:
+        raise ParameterError(f"grid: expected a parameter among {', '.join(names)}, "
                              f"received {name!r}")
     if isinstance(spec, (list, tuple)):
-        vals = [_convert(name, str(v)) for v in spec]
+        vals = [_convert(name, str(v), params_type) for v in spec]
     elif isinstance(spec, (int, float)) and not isinstance(spec, bool):
-        vals = [_convert(name, repr(spec))]
+        vals = [_convert(name, repr(spec), params_type)]
     elif isinstance(spec, str) and ":" in spec:
         parts = spec.split(":")
         if len(parts) != 3:
             raise ParameterError(f"{name}: expected start:stop:step, received {spec!r}")
-        a, b, s = (_convert(name, x) for x in parts)
+        a, b, s = (_convert(name, x, params_type) for x in parts)
         if isinstance(a, str) or isinstance(a, bool):
             raise ParameterError(f"{name}: a range needs numbers, received {spec!r}")
         if not all(math.isfinite(v) for v in (a, b, s)):
@@ -78,10 +93,10 @@ def parse_values(name: str, spec: Any) -> list:
             raise ParameterError(f"{name}: {n} values, expected at most {MAX_VALUES} per "
                                  f"dimension, received {spec!r}")
         vals = [round(a + i * s, 12) for i in range(n)]
-        if isinstance(getattr(Params(), name), int):
+        if isinstance(_default(params_type, name), int):
             vals = [int(round(v)) for v in vals]
     else:
-        vals = [_convert(name, v) for v in str(spec).split(",") if v.strip() != ""]
+        vals = [_convert(name, v, params_type) for v in str(spec).split(",") if v.strip() != ""]
     if not vals:
         raise ParameterError(f"{name}: empty list of values, received {spec!r}")
     if len(vals) > MAX_VALUES:
@@ -92,12 +107,13 @@ def parse_values(name: str, spec: Any) -> list:
     return vals
 
 
-def parse_grid(specs: Mapping[str, Any]) -> tuple[dict[str, list], dict[str, Any]]:
-    """Split ``{name: spec}`` into grid dimensions (several values) and fixed values; at
-    most ``MAX_POINTS`` points in all."""
+def parse_grid(specs: Mapping[str, Any], params_type: type | None = None
+               ) -> tuple[dict[str, list], dict[str, Any]]:
+    """Split ``{name: spec}`` (fields of ``params_type``) into grid dimensions (several
+    values) and fixed values; at most ``MAX_POINTS`` points in all."""
     dims, fixed = {}, {}
     for name, spec in specs.items():
-        vals = parse_values(name, spec)
+        vals = parse_values(name, spec, params_type)
         if len(vals) > 1:
             dims[name] = vals
         else:
@@ -135,10 +151,13 @@ def load_grid_file(path: str | Path) -> dict[str, Any]:
     return data
 
 
-def grid_params(dims: Mapping[str, list], fixed: Mapping[str, Any]) -> list[Params]:
-    """Every point of the grid (last dimension fastest), each validated; the first bad
+def grid_params(dims: Mapping[str, list], fixed: Mapping[str, Any],
+                base: Any = None) -> list:
+    """Every point of the grid over ``base`` (any model's params; default the default
+    model's)
+    with the ``fixed`` values (last dimension fastest), each validated; the first bad
     point raises ParameterError naming its coordinates."""
-    base = Params(**fixed)
+    base = (_default_type()() if base is None else base).replace(**fixed)
     names = list(dims)
     out = []
     for combo in itertools.product(*(dims[n] for n in names)):
