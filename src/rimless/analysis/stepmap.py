@@ -193,7 +193,8 @@ class StepMap(SectionMap):
         if status is Status.OK and m < n:
             status = Status.NO_IMPACT
             reason = reasons.no_impact(self.solver.max_step_time,
-                                       float(steps.t[-1]) if m else 0.0)
+                                       float(steps.t[-1]) if m else 0.0,
+                                       self.spec.step_event)
         else:
             start = (float(eng.first_start_value(0, y0, self._p))
                      if status is Status.BAD_START else None)

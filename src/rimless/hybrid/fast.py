@@ -64,10 +64,10 @@ def reason_for(spec: ModelSpec, status: Status, end: int, fail_event: int, t_fin
         return reasons.stalled(solver.max_substeps, fail_t)
     if status is Status.BAD_START:
         if fail_t == 0.0 and start_value is not None:
-            return reasons.bad_start(start_value)
+            return reasons.bad_start(start_value, spec.start_event)
         return reasons.bad_after_impact(fail_t)
     if status is Status.NO_IMPACT:
-        return reasons.no_impact(solver.max_step_time, fail_t)
+        return reasons.no_impact(solver.max_step_time, fail_t, spec.step_event)
     if status is Status.SOLVER_FAILED:
         return f"required step size below the spacing of numbers at t = {fail_t:.6g} s"
     if 0 <= fail_event < len(spec.events):
@@ -86,7 +86,7 @@ def records_from(spec: ModelSpec, grec: np.ndarray, rec: np.ndarray) -> StepReco
     data["y_minus"] = grec[:, g:g + n_state].copy()
     data["y_plus"] = grec[:, g + n_state:g + 2 * n_state].copy()
     data["section"] = data["y_plus"][:, list(spec.section)]
-    return StepRecords(data)
+    return StepRecords(data, spec.state_names, spec.section_names)
 
 
 def run_engine(spec: ModelSpec, params: Any, y0: np.ndarray, S: np.ndarray, mode0: int = 0):

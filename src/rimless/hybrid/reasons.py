@@ -4,12 +4,7 @@ from __future__ import annotations
 
 __all__ = ["walked", "extended", "budget", "no_impact", "non_finite_start", "non_finite",
            "non_finite_after_impact", "non_finite_rhs", "bad_start", "bad_after_impact",
-           "failure", "check_failed", "constraint_error", "stalled", "CONSTRAINT_CHECKS"]
-
-# What each constraint check of a step measures (the index is the engines' code).
-CONSTRAINT_CHECKS = ("the contact gap exceeded {tol:g} l",
-                     "the contact velocity exceeded {tol:g} (l |th1dot| + sqrt(g l))",
-                     "the stance energy grew by more than {tol:g} E_ref")
+           "failure", "check_failed", "stalled"]
 
 
 def walked(t_end: float) -> str:
@@ -24,8 +19,10 @@ def budget(max_steps: int, t: float) -> str:
     return f"step budget of {max_steps} steps reached at t = {t:.6g} s"
 
 
-def no_impact(max_step_time: float, t_last_impact: float) -> str:
-    return f"no heel strike within {max_step_time:g} s after t = {t_last_impact:.6g} s"
+def no_impact(max_step_time: float, t_last_impact: float, event: str = "step") -> str:
+    """No step-ending event (``event``: its name) within the step time bound."""
+    return (f"no {event} event within {max_step_time:g} s after the step that ended at "
+            f"t = {t_last_impact:.6g} s")
 
 
 def non_finite_start() -> str:
@@ -49,23 +46,19 @@ def check_failed(text: str, tol: float, t: float) -> str:
     return text.format(tol=tol) + f" in the step ending at t = {t:.6g} s"
 
 
-def constraint_error(check: int, tol: float, t: float) -> str:
-    """A step whose constraint or energy check failed (``CONSTRAINT_CHECKS[check]``)."""
-    return check_failed(CONSTRAINT_CHECKS[check], tol, t)
-
-
 def stalled(max_substeps: int, t: float) -> str:
     return (f"the step from t = {t:.6g} s used up its {max_substeps} integration steps "
             "(stiff or degenerate dynamics; see SolverOptions.max_substeps)")
 
 
-def bad_start(guard: float) -> str:
-    return (f"guard not positive at the start ({guard:.3g} m): the next foot is already on "
-            "or below the ground")
+def bad_start(guard: float, event: str = "step") -> str:
+    """The start is already on or past the surface of the step-ending event ``event``."""
+    return (f"guard not positive at the start ({guard:.3g}): the {event} event's surface is "
+            "already reached")
 
 
 def bad_after_impact(t: float) -> str:
-    return f"guard not positive after the impact at t = {t:.6g} s"
+    return f"guard not positive after the reset at t = {t:.6g} s"
 
 
 def failure(text: str, t: float) -> str:

@@ -225,7 +225,7 @@ def run_reference(spec: ModelSpec, params: Any, y0: np.ndarray, t_end: float,
     if not np.all(np.isfinite(y)):
         status, reason = Status.NON_FINITE, reasons.non_finite_start()
     elif (g0 := k.bad_start(y)) is not None:
-        status, reason = Status.BAD_START, reasons.bad_start(g0)
+        status, reason = Status.BAD_START, reasons.bad_start(g0, spec.start_event)
     while status is Status.OK:
         if len(recs["t"]) >= solver.max_steps:
             reason = reasons.budget(solver.max_steps, t)
@@ -256,7 +256,8 @@ def run_reference(spec: ModelSpec, params: Any, y0: np.ndarray, t_end: float,
             t, y = out.t, out.y
             if t < t_goal:
                 status, reason = Status.NO_IMPACT, reasons.no_impact(
-                    solver.max_step_time, recs["t"][-1] if recs["t"] else 0.0)
+                    solver.max_step_time, recs["t"][-1] if recs["t"] else 0.0,
+                    spec.step_event)
             elif t > t_end and status is Status.OK:
                 reason = reasons.extended(t)
             break
@@ -297,7 +298,7 @@ def run_reference(spec: ModelSpec, params: Any, y0: np.ndarray, t_end: float,
     table = np.asarray(model_recs, dtype=float).reshape(n, len(spec.records))
     for j, name in enumerate(spec.records):
         data[name] = table[:, j].astype(bool) if name in spec.bool_records else table[:, j]
-    steps = StepRecords(data)
+    steps = StepRecords(data, spec.state_names, spec.section_names)
     gait = classify_gait(data["t"], steps.section, period) if status is Status.OK else None
     p, p_reason = (gait.period, gait.reason) if gait else (None, f"no period: {status.value}")
     traj = None

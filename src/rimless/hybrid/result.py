@@ -18,18 +18,24 @@ GENERIC_RECORDS = ("t", "t_start", "step_period", "step_length", "step_speed")
 class StepRecords(Mapping[str, np.ndarray]):
     """One array per record, one entry per completed step (``records.t``, ``records["t"]``).
 
-    ``t`` is the impact time that ends the step, ``y_minus``/``y_plus`` the pre- and
-    post-impact states (n x 8), ``section`` the post-impact section coordinates.
+    ``t`` is the time of the reset that ends the step, ``y_minus``/``y_plus`` the states
+    before and after it (n x N_STATE, named ``state_names``), ``section`` the post-reset
+    section coordinates (named ``section_names``; ``records.<name>_plus`` is one column).
     """
 
-    def __init__(self, data: Mapping[str, np.ndarray]):
+    def __init__(self, data: Mapping[str, np.ndarray], state_names: tuple[str, ...] = (),
+                 section_names: tuple[str, ...] = ()):
         self._data = {k: np.asarray(v) for k, v in data.items()}
+        self.state_names, self.section_names = tuple(state_names), tuple(section_names)
 
     def __getattr__(self, name: str) -> np.ndarray:
-        try:
-            return self.__dict__["_data"][name]
-        except KeyError:
-            raise AttributeError(name) from None
+        data = self.__dict__["_data"]
+        if name in data:
+            return data[name]
+        names = self.__dict__.get("section_names", ())
+        if name.endswith("_plus") and name[:-5] in names:
+            return data["section"][:, names.index(name[:-5])]
+        raise AttributeError(name)
 
     def __getitem__(self, key: str) -> np.ndarray:
         return self._data[key]
@@ -45,23 +51,19 @@ class StepRecords(Mapping[str, np.ndarray]):
         """Number of completed steps."""
         return int(self._data["t"].shape[0])
 
-    @property
-    def th1dot_plus(self) -> np.ndarray:
-        """Post-impact th1dot [rad/s] (section coordinate 1)."""
-        return self._data["section"][:, 1]
-
     def to_pandas(self):
         """A DataFrame with one row per step; state arrays split into named columns."""
         import pandas as pd
 
-        names = ("x", "z", "th1", "th2", "xd", "zd", "th1d", "th2d")
+        names = self.state_names
         cols: dict[str, Any] = {}
         for k, v in self._data.items():
             if v.ndim == 2:
                 if k == "section":
                     continue  # a copy of columns of y_plus
                 suffix = "minus" if k == "y_minus" else "plus"
-                for i, nm in enumerate(names[: v.shape[1]]):
+                for i in range(v.shape[1]):
+                    nm = names[i] if i < len(names) else f"y{i}"
                     cols[f"{nm}_{suffix}"] = v[:, i]
             else:
                 cols[k] = v
@@ -70,7 +72,7 @@ class StepRecords(Mapping[str, np.ndarray]):
 
 @dataclass(frozen=True)
 class Trajectory:
-    """Sampled trajectory: times ``t`` [s], states ``y`` (n x 8) and ``step``, the index of
+    """Sampled trajectory: times ``t`` [s], states ``y`` (n x N_STATE) and ``step``, the index of
     the step each sample belongs to (the step ending at impact k has index k). An impact
     appears as two samples at the same time: the pre-impact state closes step k, the
     post-impact state opens step k + 1."""

@@ -11,12 +11,11 @@ import math
 
 import numpy as np
 
-from rimless.hybrid.reasons import CONSTRAINT_CHECKS
 from rimless.hybrid.spec import EventSpec, ModelSpec
 from rimless.models.compliant import _generated as gen
 from rimless.models.compliant.params import Params
 
-__all__ = ["SPEC", "initial_state", "state_from_section"]
+__all__ = ["SPEC", "CHECKS", "initial_state", "state_from_section"]
 
 _HALF_PI = 0.5 * math.pi
 
@@ -52,10 +51,10 @@ def state_from_section(p: Params, s: np.ndarray) -> np.ndarray:
     return np.array([0.0, z, th1, th2, xd, zd, w1, w2])
 
 
-def _numpy_model(p: Params):
-    from rimless.models.compliant.oracle import CompliantWheel
-
-    return CompliantWheel(p)
+# What each tolerance check of a step measures (the index is step_check's result).
+CHECKS = ("the contact gap exceeded {tol:g} l",
+          "the contact velocity exceeded {tol:g} (l |th1dot| + sqrt(g l))",
+          "the stance energy grew by more than {tol:g} E_ref")
 
 
 SPEC = ModelSpec(
@@ -82,7 +81,7 @@ SPEC = ModelSpec(
              "kinks", "kink_loss", "constraint_gap_max", "constraint_velocity_max",
              "stance_energy_change"),
     bool_records=("off_linear", "t2_boundary"),
-    checks=CONSTRAINT_CHECKS,
+    checks=CHECKS,
     check_tols=("constraint", "constraint", "energy"),
     initial_state=initial_state,
     state_from_section=state_from_section,
@@ -94,5 +93,4 @@ SPEC = ModelSpec(
     batch_last=(("t1_minus_t2", "t1", "t2"), ("tpe_minus_t2", "t_pe_peak", "t2"),
                 "t2_boundary"),
     sources=("_generated.py",),
-    numpy_model=_numpy_model,
 )

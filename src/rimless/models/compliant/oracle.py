@@ -4,8 +4,7 @@ The tests check the kernels (``kernels.py``), which both engines run, against th
 stance by a general LAPACK solve of the full KKT system (not the kernels' structured
 elimination), the impact by ``numpy.linalg.solve`` of the impulse KKT system (equal to the
 closed form of Eq. 19 when M is invertible, which the tests check too), the per-step
-records from all accepted points at once. No engine uses it. It is also the model the
-scipy reference path runs on until that path calls the kernels.
+records from all accepted points at once. No engine uses it.
 
 State y = [x, z, th1, th2, xd, zd, th1d, th2d] in the slope frame (x downhill, z up).
 """
@@ -13,12 +12,13 @@ State y = [x, z, th1, th2, xd, zd, th1d, th2d] in the slope frame (x downhill, z
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from enum import Enum
 
 import numpy as np
 from scipy.linalg.lapack import dgesv as _dgesv
 
-from rimless.hybrid.spec import Event, EventKind
 from rimless.hybrid.status import Status
 from rimless.models.compliant import _generated as gen
 from rimless.models.compliant.kernels import foot_height, radius, spring_potential
@@ -28,6 +28,25 @@ from rimless.models.compliant.params import Params
 __all__ = ["CompliantWheel"]
 
 _HALF_PI = 0.5 * math.pi
+
+
+class EventKind(Enum):
+    FAILURE = "failure"   # terminal: the run ends with ``Event.status``
+    MARKER = "marker"     # recorded, integration goes on (phase times, extrema)
+    RESTART = "restart"   # terminal for the integrator only: restart there (kinks)
+
+
+@dataclass(frozen=True)
+class Event:
+    """A scalar function g(t, y) whose zero crossing in ``direction`` matters (+1 upward,
+    -1 downward, 0 both: scipy's convention), as this oracle lists its events."""
+
+    name: str
+    fn: Callable[[float, np.ndarray], float]
+    direction: float
+    kind: EventKind
+    status: Status | None = None
+    reason: str = ""
 # The texts of the terminal failure events: the SPEC's, so that both engines say the same.
 FAILURE_TEXT = {status: e.reason for status, e in zip(
     (Status.FELL_BACK, Status.SCUFFING, Status.LIFT_OFF),
