@@ -10,6 +10,7 @@ import rimless
 from rimless import Params, SolverOptions
 from rimless.models.compliant import _generated as gen
 from rimless.models.compliant.model import CompliantWheel, radius
+
 from conftest import step_samples
 
 TIGHT = SolverOptions(rtol=1e-11, atol=1e-11)

@@ -6,10 +6,11 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import rimless
-from rimless import GaitClass, Params, ParameterError, PeriodOptions, classify_gait
+from rimless import GaitClass, ParameterError, Params, PeriodOptions, classify_gait
 from rimless.analysis import CompliantStepMap, confirm_gait, find_orbit
 from rimless.cli import main
 from rimless.hybrid.batch import simulate_batch
@@ -49,7 +50,10 @@ def period4_decay(rho, n, amp=0.05):
     return cycle(4, n) + amp * np.outer(weight * rho ** k, DIRECTION)
 
 
-def quasi(n, omega=(math.sqrt(5) - 1) / 2):
+GOLDEN = (math.sqrt(5) - 1) / 2  # the most irrational rotation number
+
+
+def quasi(n, omega=GOLDEN):
     """An invariant circle, rotation number omega, seen through a nonlinear observable."""
     a = 2 * np.pi * omega * np.arange(n)
     return CENTRE + 0.05 * np.column_stack((np.cos(a), np.sin(a) + 0.3 * np.cos(2 * a),

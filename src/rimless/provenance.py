@@ -14,7 +14,7 @@ import json
 import shlex
 import subprocess
 import sys
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 __all__ = ["provenance", "git_revision", "command_line"]
@@ -114,4 +114,4 @@ def provenance(command: str | None = None) -> dict[str, str]:
 
     return {"package": "rimless", "version": __version__, "revision": git_revision(),
             "command": command_line() if command is None else command,
-            "date": datetime.now(timezone.utc).replace(microsecond=0).isoformat()}
+            "date": datetime.now(UTC).replace(microsecond=0).isoformat()}

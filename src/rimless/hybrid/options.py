@@ -39,10 +39,10 @@ class SolverOptions:
     - ``constraint_tol`` [-]: a run whose contact gap exceeds ``constraint_tol * l`` or
       whose contact velocity exceeds ``constraint_tol * (l |th1dot| + sqrt(g l))`` at an
       accepted point (10 times that at a located kink or impact, whose velocity is the
-      dense-output interpolant's) ends with status ``constraint_error``. The default 1e-5 is 75 times
-      the largest error found at the paper's settings over Table I slopes 0.09-0.35 and a
-      seeded 40-point random draw of (slope, k, c, rd) (1.3e-7 l, 1.3e-7 of the speed
-      scale), and far below the drift of an unprojected kink (~1e-2 of the speed scale).
+      dense-output interpolant's) ends with status ``constraint_error``. The default 1e-5
+      is 75 times the largest error found at the paper's settings over Table I slopes
+      0.09-0.35 and a seeded 40-point random draw of (slope, k, c, rd) (1.3e-7 l, 1.3e-7
+      of the speed scale), and far below the drift of an unprojected kink (~1e-2 of the speed scale).
     - ``energy_tol`` [-]: the stance energy (kinetic + gravity + spring) cannot grow within a
       step (damping and kinks only dissipate); growth above ``energy_tol * E_ref``,
       E_ref = T(step start) + (m + mf) g l, ends the run with status ``constraint_error``.

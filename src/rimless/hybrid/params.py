@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Any
+from typing import Any, ClassVar, Self
 
 __all__ = ["ParameterError", "ParamsBase", "finite_real", "positive_real", "bounded_int",
            "expect"]
@@ -65,7 +65,10 @@ class ParamsBase:
     """What the analysis needs of any frozen parameter dataclass: copies with changes,
     the field names, and a plain dict."""
 
-    def replace(self, **changes: Any):
+    # Set by @dataclass on every subclass; declared so that type checkers see a dataclass.
+    __dataclass_fields__: ClassVar[dict[str, Any]]
+
+    def replace(self, **changes: Any) -> Self:
         """A copy with some fields changed (validated again)."""
         return dataclasses.replace(self, **changes)
 

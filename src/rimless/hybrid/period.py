@@ -12,8 +12,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from rimless.hybrid.params import ParameterError
 from rimless.hybrid.options import PeriodOptions
+from rimless.hybrid.params import ParameterError
 
 __all__ = ["GaitClass", "classify_gait", "detect_period", "KINDS"]
 
@@ -74,7 +74,7 @@ class GaitClass:
             raise ParameterError(f"kind: expected one of {', '.join(KINDS)}, received "
                                  f"{self.kind!r}")
 
-    def with_(self, **kw) -> "GaitClass":
+    def with_(self, **kw) -> GaitClass:
         return replace(self, **kw)
 
     def describe(self, t_final: float | None = None) -> str:
