@@ -13,7 +13,7 @@ from rimless.hybrid.result import SimResult, StepRecords, Trajectory
 from rimless.hybrid.status import Status
 from rimless.sweeps import load_sweep, run_sweep, sweep_status
 
-__version__ = "0.1.0"
+from rimless._version import __version__
 
 __all__ = ["Params", "ParameterError", "simulate", "simulate_batch", "grid_points", "SolverOptions", "PeriodOptions",
            "detect_period", "classify_gait", "GaitClass", "SimResult", "StepRecords",
