@@ -27,3 +27,9 @@ repos:
         language: system
         types: [python]
         pass_filenames: false
+      - id: import-linter
+        name: import-linter (layer contracts in pyproject.toml)
+        entry: env PYTHONPATH=src .venv/bin/lint-imports --no-cache
+        language: system
+        types: [python]
+        pass_filenames: false

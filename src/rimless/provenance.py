@@ -110,7 +110,7 @@ def command_line(argv: list[str] | None = None) -> str:
 def provenance(command: str | None = None) -> dict[str, str]:
     """``{"package", "version", "revision", "command", "date"}``: the date in UTC, ISO 8601
     to the second."""
-    from rimless import __version__
+    from rimless._version import __version__
 
     return {"package": "rimless", "version": __version__, "revision": git_revision(),
             "command": command_line() if command is None else command,
