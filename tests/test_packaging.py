@@ -3,6 +3,7 @@ and a wheel that ships them."""
 
 import importlib
 import importlib.util
+import os
 import subprocess
 import sys
 import tomllib
@@ -68,3 +69,55 @@ def test_wheel_ships_py_typed_and_license(tmp_path):
     assert f"{dist}/licenses/LICENSE" in names
     assert "License-Expression: MIT" in meta.splitlines()
     assert f"Version: {PYPROJECT['project']['version']}" in meta.splitlines()
+
+
+# ---- optional extras ----------------------------------------------------------------------
+# The module each extra brings, as the code imports it.
+OPTIONAL = {"matplotlib": "plot", "PIL": "plot", "imageio_ffmpeg": "plot", "xarray": "sweeps",
+            "zarr": "sweeps", "filelock": "sweeps", "distributed": "dask", "sympy": "derive"}
+
+
+@pytest.mark.parametrize("module,extra", sorted(OPTIONAL.items()))
+def test_missing_extra_names_its_pip_command(monkeypatch, module, extra):
+    """With the module unimportable (None in sys.modules makes import fail as if it were not
+    installed), require raises an ImportError naming the extra and the command."""
+    from rimless._optional import require
+
+    monkeypatch.setitem(sys.modules, module, None)
+    with pytest.raises(ImportError, match=rf'rimless\[{extra}\]') as err:
+        require(module, extra)
+    assert f'pip install "rimless[{extra}]"' in str(err.value)
+    assert err.value.name == module and isinstance(err.value.__cause__, ImportError)
+
+
+def test_require_returns_the_module_and_rejects_an_unknown_extra():
+    from rimless._optional import require
+
+    assert require("json", "plot") is sys.modules["json"]
+    with pytest.raises(ValueError, match="expected one of plot, sweeps, dask, derive"):
+        require("json", "plots")
+
+
+def test_extras_in_pyproject_are_those_require_names():
+    from rimless._optional import EXTRAS
+
+    extras = set(PYPROJECT["project"]["optional-dependencies"])
+    assert set(EXTRAS) | {"all", "test", "dev"} == extras
+    assert set(OPTIONAL.values()) == set(EXTRAS)
+
+
+def test_core_runs_without_any_extra():
+    """A core-only install: with every optional module blocked, ``import rimless`` and a
+    short run of each engine work, and no optional module was imported on the way."""
+    code = (
+        "import sys\n"
+        f"for m in {sorted(OPTIONAL)!r}: sys.modules[m] = None\n"
+        "import rimless\n"
+        "assert rimless.simulate(rimless.Params(), 0.5).steps.n >= 1\n"
+        "assert rimless.simulate(rimless.Params(), 0.5, engine='scipy').steps.n >= 1\n"
+        "print('ok')\n")
+    env = dict(os.environ, PYTHONPATH=str(Path(rimless.__file__).resolve().parents[1]),
+               NUMBA_NUM_THREADS="1")
+    run = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         timeout=300)
+    assert run.returncode == 0 and run.stdout.strip() == "ok", run.stderr
