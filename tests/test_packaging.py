@@ -51,9 +51,9 @@ def test_license_matches_pyproject():
     assert "Copyright (c) 2026 rimless developers" in text
 
 
-def test_wheel_ships_py_typed_and_license(tmp_path):
+def test_wheel_ships_py_typed_license_and_revision(tmp_path):
     """Build the wheel from this tree (hatchling from the dev extra, no download) and look
-    inside: the PEP 561 marker, the license file and its SPDX expression."""
+    inside: the PEP 561 marker, the license file and its SPDX expression, the revision."""
     if importlib.util.find_spec("hatchling") is None:
         pytest.skip("hatchling is not installed (pip install -e '.[dev]')")
     assert (SRC / "py.typed").is_file()
@@ -65,10 +65,17 @@ def test_wheel_ships_py_typed_and_license(tmp_path):
         names = zf.namelist()
         dist = next(n.split("/")[0] for n in names if n.endswith(".dist-info/METADATA"))
         meta = zf.read(f"{dist}/METADATA").decode()
+        baked = (zf.read("rimless/_build_revision.txt").decode().strip()
+                 if "rimless/_build_revision.txt" in names else "unknown")
     assert "rimless/py.typed" in names
     assert f"{dist}/licenses/LICENSE" in names
     assert "License-Expression: MIT" in meta.splitlines()
     assert f"Version: {PYPROJECT['project']['version']}" in meta.splitlines()
+    # hatch_build.py baked the revision provenance reports for this tree ("unknown", and no
+    # file, where the tree is not a checkout of rimless).
+    from rimless.provenance import git_revision
+
+    assert baked == git_revision(SRC)
 
 
 # ---- optional extras ----------------------------------------------------------------------

@@ -2,10 +2,12 @@
 
 ``provenance()`` is what every written artefact (the paper's report and run.json, sweep
 stores) records, so that a figure can be traced to the code that made it. The revision is
-that of rimless itself, never of the repository the user happens to run in: git is asked
-only when the package's own source folder lies in a git checkout of this project (an
-editable install); otherwise the installed distribution's metadata (pip's
-``direct_url.json`` of an install from a git URL); otherwise ``"unknown"``.
+that of rimless itself, never of the repository the user happens to run in or keeps a copy
+of the package in: git is asked only when the package's own source folder is the tracked
+``src/rimless`` of a checkout whose history holds rimless's first commit (an editable
+install of a clone or fork); otherwise the revision baked into the wheel when it was built
+from such a checkout (``_build_revision.txt``, see hatch_build.py); otherwise the install
+metadata (pip's ``direct_url.json`` of an install from a git URL); otherwise ``"unknown"``.
 """
 
 from __future__ import annotations
@@ -20,6 +22,9 @@ from pathlib import Path
 __all__ = ["provenance", "git_revision", "command_line"]
 
 _PKG = Path(__file__).resolve().parent
+# The first commit of rimless: every clone and fork has it, a copy of the files does not.
+ROOT_COMMIT = "f22030cc29841d7d5e3c8b11454d9842614408db"
+BUILD_REVISION_FILE = "_build_revision.txt"
 
 
 def _git(top: Path, *args: str) -> str | None:
@@ -32,8 +37,9 @@ def _git(top: Path, *args: str) -> str | None:
 
 
 def _checkout_of_project(pkg: Path) -> Path | None:
-    """The root of the git checkout holding ``pkg`` if it is this project's (its
-    ``src/rimless`` is ``pkg`` and its pyproject names rimless), else None."""
+    """The root of the git checkout of rimless holding ``pkg``, else None: ``pkg`` is its
+    tracked ``src/rimless``, its pyproject names rimless, and its history holds
+    ROOT_COMMIT (in a shallow clone, which cannot show that, the other two suffice)."""
     top = _git(pkg, "rev-parse", "--show-toplevel")
     if not top:
         return None
@@ -44,13 +50,19 @@ def _checkout_of_project(pkg: Path) -> Path | None:
         return None
     if (root / "src" / "rimless").resolve() != pkg or 'name = "rimless"' not in pyproject:
         return None
+    if _git(root, "ls-files", "--error-unmatch", "src/rimless/__init__.py") is None:
+        return None
+    if _git(root, "rev-parse", "--is-shallow-repository") == "true":
+        return root
+    if _git(root, "merge-base", "--is-ancestor", ROOT_COMMIT, "HEAD") is None:
+        return None
     return root
 
 
 def git_revision(pkg: Path | None = None) -> str:
     """The project's commit (40 hex digits, `` (modified)`` when its tracked files differ
-    from it), from the checkout holding the package, the install metadata, or
-    ``"unknown"``."""
+    from it), from the checkout holding the package, the revision baked at build time, the
+    install metadata, or ``"unknown"``."""
     pkg = _PKG if pkg is None else Path(pkg).resolve()
     root = _checkout_of_project(pkg)
     if root is not None:
@@ -58,6 +70,12 @@ def git_revision(pkg: Path | None = None) -> str:
         if rev:
             dirty = _git(root, "status", "--porcelain", "--untracked-files=no")
             return rev + (" (modified)" if dirty else "")
+    try:
+        baked = (pkg / BUILD_REVISION_FILE).read_text().strip()
+    except OSError:
+        baked = ""
+    if baked:
+        return baked
     try:
         from importlib.metadata import PackageNotFoundError, distribution
 
