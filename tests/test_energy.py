@@ -82,8 +82,10 @@ def test_step_energy_budget_closes(impact_mass, impact_velocity):
         M_imp, J_I, q_new = model.impact_matrices(ym)
         qd_in = model.impact_velocity_in(ym)
         dv = qd_in - yp[4:]
+        # Carnot's form is >= 0 by construction; the engine's record, E_in - E_out with the
+        # impact's M, equals it only if the impact is plastic (qd+ the M-projection).
         L = _kinetic(M_imp, dv)
-        assert L >= 0 and L == pytest.approx(s.impact_loss[k], rel=1e-9)
+        assert s.impact_loss[k] > 0 and s.impact_loss[k] == pytest.approx(L, rel=1e-9)
         T_m, Vg_m, Vs_m = model.energy(ym)
         T_p, Vg_p, Vs_p = model.energy(yp)
         assert Vs_p == pytest.approx(0.0, abs=1e-20)  # the new foot starts at rd
@@ -195,3 +197,53 @@ def test_without_the_kink_map_the_drift_is_reported(engine):
                              solver=SolverOptions(constraint_tol=1.0))
     assert loose.status is rimless.Status.CONSTRAINT_ERROR
     assert "stance energy grew" in loose.reason
+
+
+# ---- Baumgarte stabilisation (docs/model.md) ---------------------------------------------
+def _contact_signed(model, ys):
+    """(normal gap [m], tangential and normal contact velocity J qd [m/s]) at each state."""
+    p = model.params
+    J = np.zeros((2, 4))
+    out = []
+    for y in ys:
+        r, b = radius(y[2] - y[3] - math.pi / 2, p.r1, p.r2)
+        gen.contact_jacobian(y[:4], r, b, model.pvec, J)
+        out.append((y[1] - p.l * math.cos(y[2]) - r * math.cos(y[3]) - r, *(J @ y[4:])))
+    return np.array(out)
+
+
+@pytest.mark.parametrize("engine", ["fast", "scipy"])
+@pytest.mark.parametrize("stabilisation", ["none", "baumgarte"])
+def test_constraint_violation_evolves_as_the_stabilisation_says(engine, stabilisation):
+    """Start off the constraint (gap g0 = 1e-5 m, contact velocity 1e-4 m/s in both rows)
+    and follow the violation over 0.1 s of stance. The KKT solve enforces the acceleration
+    rows exactly, so the violation obeys a linear ODE whatever the state does:
+    without stabilisation g'' = 0 and v_t' = 0, so g = g0 + v_n0 t and v_t = v_t0;
+    with Baumgarte (rate beta) g'' + 2 beta g' + beta^2 g = 0 and v_t' + beta v_t = 0, so
+    g = (g0 + (v_n0 + beta g0) t) e^(-beta t), v_n = (v_n0 - beta (v_n0 + beta g0) t)
+    e^(-beta t), v_t = v_t0 e^(-beta t). At rtol = 1e-11 the largest error seen is 3e-13
+    (in the velocities); the bound 1e-10 is 1e-6 of the violation, while ignoring the
+    option moves g(0.1 s) by 1.5e-5 m. (constraint_tol = 1 lets the run start off it.)"""
+    p = Params(stabilisation=stabilisation)
+    model = CompliantWheel(p)
+    y0 = model.initial_state()
+    y0[1] += 1e-5
+    y0[4] += 1e-4
+    y0[5] += 1e-4
+    g0, vt0, vn0 = _contact_signed(model, [y0])[0]
+    res = rimless.simulate(p, 0.1, y0=y0, engine=engine, dense=1e-3,
+                           solver=SolverOptions(rtol=1e-11, atol=1e-11, constraint_tol=1.0))
+    assert res.ok and res.steps.n == 0  # one stance, no impact
+    t = res.trajectory.t - res.trajectory.t[0]
+    if stabilisation == "none":
+        decay, g, vn, vt = 1.0, g0 + vn0 * t, vn0 + 0 * t, vt0 + 0 * t
+    else:
+        beta = p.baumgarte_rate
+        decay = np.exp(-beta * t)
+        g = (g0 + (vn0 + beta * g0) * t) * decay
+        vn = (vn0 - beta * (vn0 + beta * g0) * t) * decay
+        vt = vt0 * decay
+    got = _contact_signed(model, res.trajectory.y)
+    np.testing.assert_allclose(got[:, 0], g, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(got[:, 1], vt, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(got[:, 2], vn, rtol=0, atol=1e-10)

@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -31,14 +32,26 @@ def pre_impact(draw):
 def test_impulse_kkt_equals_eq19(case):
     """qd+ = (I - M^-1 J_I^T X_I^-1 J_I) qd_in, X_I = J_I M^-1 J_I^T (Eq. 19)."""
     model, y = case
-    M, J_I, q_new = model.impact_matrices(y)
+    M, J_I, _ = model.impact_matrices(y)
     qd_in = model.impact_velocity_in(y)
     Minv = np.linalg.inv(M)
     X = J_I @ Minv @ J_I.T
     closed = (np.eye(4) - Minv @ J_I.T @ np.linalg.inv(X) @ J_I) @ qd_in
     yp = model.reset(y)
     np.testing.assert_allclose(yp[4:], closed, rtol=1e-9, atol=1e-9 * np.abs(qd_in).max())
-    np.testing.assert_array_equal(yp[:4], q_new)
     assert np.abs(J_I @ yp[4:]).max() < 1e-12 * (1 + np.abs(qd_in).max())
-    # A plastic impact never creates kinetic energy (measured with the impact's M).
-    assert model.impact_loss(y, yp) >= -1e-12
+    # The relabel (Eq. 18), from the geometry rather than from impact_matrices (which reset
+    # itself uses): the hub stays, the new stance leg is the next one (th1 - alpha), and
+    # its ankle starts at rest, th = th1 - th2 - pi/2 = th_d, so r = rd. (Bounds: the
+    # rounding of two or three subtractions of O(1) angles, ~1e-16 each.)
+    p = model.params
+    assert yp[0] == y[0] and yp[1] == y[1]
+    assert yp[2] == pytest.approx(y[2] - p.alpha, abs=1e-15)
+    assert yp[2] - yp[3] - math.pi / 2 == pytest.approx(p.th_d, abs=1e-14)
+    assert radius(p.th_d, p.r1, p.r2)[0] == pytest.approx(p.rd, rel=1e-14)
+    # Plastic: the kinetic loss (with the impact's M) is Carnot's 1/2 dv^T M dv of the
+    # velocity jump, which holds only if qd+ is the M-orthogonal projection onto J_I qd = 0.
+    dv = qd_in - yp[4:]
+    carnot = 0.5 * dv @ M @ dv
+    scale = qd_in @ M @ qd_in
+    assert model.impact_loss(y, yp) == pytest.approx(carnot, rel=1e-8, abs=1e-12 * scale)
