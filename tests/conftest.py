@@ -7,6 +7,17 @@ import rimless
 
 np.seterr(divide="raise", over="raise", invalid="raise")  # an overflow or 0/0 is a bug
 
+# Fixtures whose first use costs 30-100 s (30 s reference runs on the scipy engine, the whole
+# quick paper run): a test that uses one is slow, so `pytest -m "not slow"` stays a quick
+# loop; the full run (plain `pytest`) runs them all.
+SLOW_FIXTURES = frozenset({"run_018", "run_013", "paper_dir"})
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        if SLOW_FIXTURES & set(getattr(item, "fixturenames", ())):
+            item.add_marker(pytest.mark.slow)
+
 
 @pytest.fixture(scope="session")
 def run_018():

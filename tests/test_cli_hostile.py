@@ -411,7 +411,8 @@ def test_continue_and_orbit_tables_name_the_section_and_multipliers(tmp_path, mo
                  "--csv", str(tmp_path / "o.csv")]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["coords"] == ["th1_plus", "th1dot_plus", "th2dot_plus"] and d["period"] == 2
-    o = pd.read_csv(tmp_path / "o.csv")
+    # float() on the text: exact on every pandas (its own parser may be off by an ulp)
+    o = pd.read_csv(tmp_path / "o.csv", converters=dict.fromkeys(d["coords"], float))
     assert list(o.orbit_point) == [0, 1] and (o.period == 2).all()
     np.testing.assert_array_equal(o[["th1_plus", "th1dot_plus", "th2dot_plus"]].to_numpy(),
                                   np.array(d["orbit"]))
