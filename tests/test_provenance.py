@@ -34,7 +34,7 @@ def _repo_with_copy(root: Path, pyproject: str) -> Path:
 def test_a_copy_in_another_repository_is_not_reported(tmp_path):
     """Same layout, same pyproject name, the copy committed: still not rimless's history,
     so its commit is never recorded."""
-    pyproject = (PKG.parents[1] / "pyproject.toml").read_text()
+    pyproject = (Path(__file__).resolve().parents[1] / "pyproject.toml").read_text()
     copy = _repo_with_copy(tmp_path / "theirs", pyproject)
     rev = git_revision(copy)
     assert _head(tmp_path / "theirs") not in rev
