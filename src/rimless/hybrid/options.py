@@ -42,7 +42,8 @@ class SolverOptions:
       dense-output interpolant's) ends with status ``constraint_error``. The default 1e-5
       is 75 times the largest error found at the paper's settings over Table I slopes
       0.09-0.35 and a seeded 40-point random draw of (slope, k, c, rd) (1.3e-7 l, 1.3e-7
-      of the speed scale), and far below the drift of an unprojected kink (~1e-2 of the speed scale).
+      of the speed scale), and far below the drift of an unprojected kink (~1e-2 of the
+      speed scale).
     - ``energy_tol`` [-]: the stance energy (kinetic + gravity + spring) cannot grow within a
       step (damping and kinks only dissipate); growth above ``energy_tol * E_ref``,
       E_ref = T(step start) + (m + mf) g l, ends the run with status ``constraint_error``.
