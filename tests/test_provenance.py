@@ -11,6 +11,9 @@ import rimless
 from rimless.provenance import git_revision
 
 PKG = Path(rimless.__file__).resolve().parent
+# Caches, and the revision baked into an installed wheel (a copy of which would rightly report
+# it): the copies below are of the source files alone.
+_NOT_COPIED = shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc", "_build_revision.txt")
 GIT = ["git", "-c", "user.name=t", "-c", "user.email=t@t", "-c", "init.defaultBranch=main"]
 
 
@@ -24,8 +27,7 @@ def _repo_with_copy(root: Path, pyproject: str) -> Path:
     src/rimless, committed) whose history is its own: a vendored copy, not a checkout."""
     subprocess.run(GIT + ["init", "-q", str(root)], check=True)
     (root / "pyproject.toml").write_text(pyproject)
-    shutil.copytree(PKG, root / "src" / "rimless",
-                    ignore=shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc"))
+    shutil.copytree(PKG, root / "src" / "rimless", ignore=_NOT_COPIED)
     subprocess.run(GIT + ["-C", str(root), "add", "."], check=True)
     subprocess.run(GIT + ["-C", str(root), "commit", "-qm", "vendor rimless"], check=True)
     return root / "src" / "rimless"
@@ -49,7 +51,7 @@ def test_a_venv_inside_a_users_repository_is_not_reported(tmp_path):
     subprocess.run(GIT + ["-C", str(user), "add", "."], check=True)
     subprocess.run(GIT + ["-C", str(user), "commit", "-qm", "mine"], check=True)
     site = user / ".venv" / "lib" / "site-packages" / "rimless"
-    shutil.copytree(PKG, site, ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copytree(PKG, site, ignore=_NOT_COPIED)
     assert _head(user) not in git_revision(site)
 
 
@@ -58,7 +60,7 @@ def test_an_installed_wheel_reports_the_revision_baked_at_build(tmp_path):
     from rimless.provenance import BUILD_REVISION_FILE
 
     site = tmp_path / "site-packages" / "rimless"
-    shutil.copytree(PKG, site, ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copytree(PKG, site, ignore=_NOT_COPIED)
     bare = git_revision(site)
     assert bare == git_revision(tmp_path / "nowhere" / "rimless")
     (site / BUILD_REVISION_FILE).write_text("0123abcd" * 5 + "\n")
