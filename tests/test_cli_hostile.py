@@ -411,8 +411,10 @@ def test_continue_and_orbit_tables_name_the_section_and_multipliers(tmp_path, mo
                  "--csv", str(tmp_path / "o.csv")]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["coords"] == ["th1_plus", "th1dot_plus", "th2dot_plus"] and d["period"] == 2
-    # float() on the text: exact on every pandas (its own parser may be off by an ulp)
-    o = pd.read_csv(tmp_path / "o.csv", converters=dict.fromkeys(d["coords"], float))
+    # float() on the text of the real columns: exact on every pandas (the parser of older
+    # ones may be an ulp off, and the values are compared exactly with the json)
+    real = [*d["coords"], *(f"mu{j}_{part}" for j in (1, 2, 3) for part in ("re", "im"))]
+    o = pd.read_csv(tmp_path / "o.csv", converters=dict.fromkeys(real, float))
     assert list(o.orbit_point) == [0, 1] and (o.period == 2).all()
     np.testing.assert_array_equal(o[["th1_plus", "th1dot_plus", "th2dot_plus"]].to_numpy(),
                                   np.array(d["orbit"]))
