@@ -1,5 +1,6 @@
 """Gait analysis on the post-impact section: step maps, periodic orbits, continuation."""
 
+from rimless.hybrid.simulate import install_confirmation as _install_confirmation
 from rimless.analysis.bifurcation import bifurcation_diagram, classify, long_format, phase_analysis
 from rimless.analysis.continuation import Bifurcation, Branch, BranchPoint, continue_orbit
 from rimless.analysis.orbits import (
@@ -26,3 +27,12 @@ __all__ = ["StepMap", "SectionMap", "CompliantStepMap", "RigidStepMap", "MapResu
            "minimal_period", "map_jacobian", "lyapunov_exponent", "continue_orbit",
            "Branch", "BranchPoint", "Bifurcation", "bifurcation_diagram", "classify",
            "long_format", "phase_analysis"]
+
+
+def _confirm_one(spec, params, gait, sections):
+    return confirm_gait(StepMap(params, spec), gait, sections)
+
+
+# simulate / simulate_batch confirm gaits by shooting through this (the engine layer below
+# does not import analysis).
+_install_confirmation(_confirm_one, confirm_gaits)

@@ -70,9 +70,10 @@ def _summary(res, section_names) -> str:
 
 @model_command()
 @analysis_options(confirm=True)
-@click.option("--initial-rate", type=float, default=5.0, show_default=True,
-              help="initial rate of the model's start (the compliant wheel: th1dot of the "
-                   "double-support start) [rad/s]")
+@click.option("--initial-rate", type=float, default=None,
+              help="initial rate of the model's start, in the model's units [default: the "
+                   "model's; the compliant wheel: th1dot = 5 rad/s of the double-support "
+                   "start]")
 @click.option("--engine", type=click.Choice(["fast", "scipy"]), default="fast",
               show_default=True, help="integrator: fast (compiled) or scipy (reference path)")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")

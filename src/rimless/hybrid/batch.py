@@ -104,7 +104,7 @@ def _classify_rows(spec: ModelSpec, statuses, last, period: PeriodOptions, t_col
 def simulate_batch(points: Sequence[Any] | Mapping[str, Iterable[Any]], t_end: float = 30.0,
                    *, base: Any = None, model: ModelSpec | str | None = None,
                    solver: SolverOptions | None = None, period: PeriodOptions | None = None,
-                   n_last: int = 8, initial_rate: float = 5.0, y0: np.ndarray | None = None,
+                   n_last: int = 8, initial_rate: float | None = None, y0: np.ndarray | None = None,
                    workers: int | None = None, chunk_size: int = 64, progress: bool = False):
     """Simulate every point (in parallel threads, ``workers`` = all cores by default).
 
@@ -125,7 +125,7 @@ def simulate_batch(points: Sequence[Any] | Mapping[str, Iterable[Any]], t_end: f
     ``batch_last``; the default model: ``t1_minus_t2_j``, ``tpe_minus_t2_j`` [s],
     ``t2_boundary_j``); NaN where a run had fewer steps.
     ``y0``: initial states (n x N_STATE) instead of the model's ``initial_state`` from
-    ``initial_rate``.
+    ``initial_rate`` (None: the model's ``ModelSpec.initial_rate``).
 
     Points whose tail is ``not_converged`` at ``t_end`` are run again, alone, to ``t_end +
     period.max_extension`` (from t = 0, so that their records are those of one run).
@@ -157,7 +157,8 @@ def simulate_batch(points: Sequence[Any] | Mapping[str, Iterable[Any]], t_end: f
     vectors = [p.vector() for p in points]
     PP = np.array(vectors).reshape(n, -1 if n else 0)
     if y0 is None:
-        Y0 = np.array([spec.initial_state(p, initial_rate) for p in points]).reshape(n, n_state)
+        rate = spec.initial_rate if initial_rate is None else initial_rate
+        Y0 = np.array([spec.initial_state(p, rate) for p in points]).reshape(n, n_state)
     else:
         Y0 = np.ascontiguousarray(y0, dtype=float)
         if Y0.shape != (n, n_state):
@@ -193,8 +194,9 @@ def simulate_batch(points: Sequence[Any] | Mapping[str, Iterable[Any]], t_end: f
             statuses = [status_of(s) for s in scal[:, _SC_STATUS]]
             gaits = _classify_rows(spec, statuses, last, period, t_col)
         if period.confirm:
-            from rimless.analysis.orbits import confirm_gaits
-            gaits = confirm_gaits(points, gaits, last[:, :, :len(spec.section)], workers)
+            from rimless.hybrid.simulate import confirmation
+            gaits = confirmation("many")(points, gaits, last[:, :, :len(spec.section)],
+                                         workers)
     finally:
         if bar is not None:
             bar.close()

@@ -6,6 +6,7 @@ period detection's largest extension, refused up front (``ParameterError``)."""
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -16,7 +17,25 @@ from rimless.hybrid.params import ParameterError, finite_real, positive_real
 from rimless.hybrid.result import SimResult
 from rimless.hybrid.spec import ModelSpec, resolve
 
-__all__ = ["ENGINES", "simulate"]
+__all__ = ["ENGINES", "simulate", "install_confirmation", "confirmation"]
+
+# Confirmation by shooting is the analysis layer's: ``rimless.analysis`` installs it when it
+# is imported (``import rimless`` does), so that this layer imports nothing above it.
+_CONFIRM: dict[str, Callable[..., Any]] = {}
+
+
+def install_confirmation(one: Callable[..., Any], many: Callable[..., Any]) -> None:
+    """Install the shooting confirmation: ``one(spec, params, gait, sections) -> GaitClass``
+    and ``many(points, gaits, tails, workers) -> list[GaitClass | None]``."""
+    _CONFIRM["one"], _CONFIRM["many"] = one, many
+
+
+def confirmation(which: str) -> Callable[..., Any]:
+    """The installed confirmation ``which`` ("one" or "many")."""
+    if which not in _CONFIRM:  # importing the package (rimless/__init__) always installs it
+        raise RuntimeError("confirmation by shooting is installed by rimless.analysis, "
+                           "which `import rimless` imports; it was not installed")
+    return _CONFIRM[which]
 
 ENGINES = ("fast", "scipy")
 # Dense samples are held in memory (1 + N_STATE floats each): 10^7 samples of an 8-state
@@ -27,7 +46,7 @@ MAX_DENSE_SAMPLES = 10_000_000
 def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str | None = None,
              engine: str = "fast", solver: SolverOptions | None = None,
              period: PeriodOptions | None = None, y0: np.ndarray | None = None,
-             initial_rate: float = 5.0, dense: float | None = None) -> SimResult:
+             initial_rate: float | None = None, dense: float | None = None) -> SimResult:
     """Simulate a walker for ``t_end`` seconds.
 
     ``params``: the parameters of any registered model (the model follows from their type,
@@ -38,8 +57,8 @@ def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str 
     path, ``solve_ivp``); both give the same result object and agree to ~1e-12.
     ``solver``/``period``: integrator and period-detection settings. ``y0``: initial state
     (the model's ``state_names``); by default the model's ``initial_state`` from
-    ``initial_rate`` (the default model: the paper's double support with th1dot =
-    ``initial_rate`` [rad/s]). ``dense``: sample the trajectory every ``dense`` seconds
+    ``initial_rate`` (None: the model's ``initial_rate``; the default model: the paper's
+    double support with th1dot = ``initial_rate`` = 5 rad/s). ``dense``: sample the trajectory every ``dense`` seconds
     (off by default). Failures are returned as a status, not raised; bad input raises
     ``ParameterError``.
 
@@ -72,8 +91,8 @@ def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str 
                              f"most {MAX_DENSE_SAMPLES}; received dense={dense!r} s")
     n_state = len(spec.state_names)
     if y0 is None:
-        y0 = spec.initial_state(params, finite_real("initial_rate", initial_rate,
-                                                    "a finite number [rad/s]"))
+        rate = spec.initial_rate if initial_rate is None else initial_rate
+        y0 = spec.initial_state(params, finite_real("initial_rate", rate, "a finite number"))
     else:
         try:
             y0 = np.asarray(y0, dtype=float)
@@ -104,10 +123,7 @@ def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str 
             else res.reason
         res = dataclasses.replace(res, reason=reason, wall_time=wall + res.wall_time)
     if (period.confirm is None or period.confirm) and res.gait is not None:
-        from rimless.analysis.orbits import confirm_gait
-        from rimless.analysis.stepmap import StepMap
-
-        gait = confirm_gait(StepMap(params, spec), res.gait, res.steps.section)
+        gait = confirmation("one")(spec, params, res.gait, res.steps.section)
         res = dataclasses.replace(res, gait=gait, period=gait.period, period_reason=gait.reason)
     return res
 
