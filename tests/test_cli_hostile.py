@@ -311,8 +311,8 @@ def test_unexpected_error_is_one_line_and_keeps_finished_output(scratch, monkeyp
 
 # ---- plot-sweep --sel selects exactly or refuses -----------------------------------------
 def test_plot_sweep_selects_exactly_or_lists_the_values(tmp_path, monkeypatch, capsys):
-    from rimless.sweeps import run_sweep
     import rimless.plotting.figures as plots
+    from rimless.sweeps import run_sweep
 
     store = tmp_path / "s.zarr"
     run_sweep({"slope": [0.15, 0.2], "k": [300, 800], "c": [3.0, 4.0]}, t_end=0.3,
@@ -338,8 +338,8 @@ def test_range_syntax_includes_stop_only_within_round_off():
 
 
 def test_bifurcation_values_and_n_last_default(monkeypatch, capsys):
-    import rimless.cli as cli
     import rimless.analysis as gait
+    import rimless.cli as cli
     import rimless.sweeps as sweeps
 
     got = {}

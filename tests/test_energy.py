@@ -11,6 +11,7 @@ from rimless import Params, SolverOptions
 from rimless.models.compliant import _generated as gen
 from rimless.models.compliant.kernels import radius
 from rimless.models.compliant.oracle import CompliantWheel
+
 from conftest import step_samples
 
 TIGHT = SolverOptions(rtol=1e-11, atol=1e-11)

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 import rimless
-from rimless import Params, PeriodOptions, SolverOptions, Status
-from rimless.models.compliant.model import initial_state
+from rimless import Params, SolverOptions, Status
 from rimless.hybrid.batch import grid_points, simulate_batch
+from rimless.models.compliant.model import initial_state
 
 CASES = [dict(slope=0.18), dict(slope=0.13), dict(slope=0.13, k=800.0),
          dict(slope=0.20, rd=0.025), dict(slope=0.13, c=2.5),

@@ -1,19 +1,28 @@
 """rimless: passive dynamic walking of a rimless wheel with compliant feet."""
 
-from rimless.analysis import (Branch, CompliantStepMap, Orbit, RigidStepMap, bifurcation_diagram,
-                   continue_orbit, find_orbit, floquet, lyapunov_exponent, phase_analysis)
-from rimless.models.rigid.model import RigidParams
-from rimless.hybrid.params import ParameterError
-from rimless.models.compliant.params import Params
-from rimless.hybrid.simulate import simulate
+from rimless._version import __version__
+from rimless.analysis import (
+                   Branch,
+                   CompliantStepMap,
+                   Orbit,
+                   RigidStepMap,
+                   bifurcation_diagram,
+                   continue_orbit,
+                   find_orbit,
+                   floquet,
+                   lyapunov_exponent,
+                   phase_analysis,
+)
 from rimless.hybrid.batch import grid_points, simulate_batch
 from rimless.hybrid.options import PeriodOptions, SolverOptions
+from rimless.hybrid.params import ParameterError
 from rimless.hybrid.period import GaitClass, classify_gait, detect_period
 from rimless.hybrid.result import SimResult, StepRecords, Trajectory
+from rimless.hybrid.simulate import simulate
 from rimless.hybrid.status import Status
+from rimless.models.compliant.params import Params
+from rimless.models.rigid.model import RigidParams
 from rimless.sweeps import load_sweep, run_sweep, sweep_status
-
-from rimless._version import __version__
 
 __all__ = ["Params", "ParameterError", "simulate", "simulate_batch", "grid_points", "SolverOptions", "PeriodOptions",
            "detect_period", "classify_gait", "GaitClass", "SimResult", "StepRecords",
