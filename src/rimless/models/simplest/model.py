@@ -1,0 +1,59 @@
+"""The simplest walking model (Garcia et al. 1998) as a plug-in model: ``SPEC``.
+
+The physics (derivation, heel-strike arming, impact map) is in ``kernels``. The Poincare
+section is just after a heel strike, where phi = 2 theta and phidot = (1 - cos 2 theta)
+thetadot, so (theta, thetadot) are its free coordinates.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from rimless.hybrid.spec import EventSpec, ModelSpec
+from rimless.models.simplest.params import SimplestParams
+
+__all__ = ["SPEC", "SimplestParams", "state_from_section", "initial_state", "THETA_START"]
+
+# The stance angle of the default start [rad]: Garcia et al.'s step size on shallow slopes
+# (theta* = 0.2003 at gamma = 0.009), inside the basin of the long-period gait there.
+THETA_START = 0.2
+
+
+def state_from_section(p: SimplestParams, s: np.ndarray) -> np.ndarray:
+    """The post-heel-strike state (theta, 2 theta, thetadot, (1 - cos 2 theta) thetadot)
+    of the section point s = (theta [rad], thetadot [1/sqrt(l/g)])."""
+    th, thd = float(s[0]), float(s[1])
+    return np.array([th, 2.0 * th, thd, (1.0 - math.cos(2.0 * th)) * thd])
+
+
+def initial_state(p: SimplestParams, initial_rate: float) -> np.ndarray:
+    """A start just after a heel strike at theta = ``THETA_START`` walking forward at
+    ``initial_rate`` = -thetadot [1/sqrt(l/g)] (forward is decreasing theta)."""
+    return state_from_section(p, np.array([THETA_START, -float(initial_rate)]))
+
+
+SPEC = ModelSpec(
+    name="simplest",
+    params_type=SimplestParams,
+    kernels="rimless.models.simplest.kernels",
+    state_names=("theta", "phi", "thetadot", "phidot"),
+    section=(0, 2),
+    section_names=("theta", "thetadot"),
+    modes=("early", "late"),
+    events=(EventSpec("heel_strike"),
+            EventSpec("passed_normal"),
+            EventSpec("fell_back", "the walker fell back: the hip reached the ground behind "
+                                   "the stance foot (theta = pi/2)"),
+            EventSpec("fell_forward", "the walker fell forward: the hip reached the ground "
+                                      "before a heel strike (theta = -pi/2)")),
+    records=("energy", "impact_loss", "energy_drift"),
+    bool_records=(),
+    checks=("the stance energy changed by more than {tol:g} E_ref",),
+    initial_state=initial_state,
+    state_from_section=state_from_section,
+    batch_summaries=(("energy_drift_max", "energy_drift", "max", "all"),),
+    batch_last=("impact_loss",),
+    sources=("kernels.py",),
+)
