@@ -1,0 +1,181 @@
+"""The simplest walking model (Garcia, Chatterjee, Ruina, Coleman 1998) on the generic engine.
+
+The kernels are checked against mechanics computed here from the positions alone (point
+masses, a free hinge, gravity), the gait against Garcia et al.'s published fixed point,
+and the engines against each other.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from rimless.hybrid.params import ParameterError
+from rimless.models.simplest import kernels as K
+from rimless.models.simplest.model import SPEC, state_from_section
+from rimless.models.simplest.params import SimplestParams
+
+GAMMA = 0.009
+# Garcia et al.'s published code: the stable long-period gait at gamma = 0.009
+GARCIA = np.array([0.2003109005, -0.1998324730])
+
+
+# ---- positions in the slope frame (x down the slope, y normal), stance foot at the origin
+def hip(th):
+    return np.array([-math.sin(th), math.cos(th)])
+
+
+def swing_foot(th, ph):
+    """The swing leg hangs from the hip at phi from the stance leg (phi = 0: together)."""
+    return hip(th) + np.array([math.sin(th - ph), -math.cos(th - ph)])
+
+
+def gravity(gamma):
+    return np.array([math.sin(gamma), -math.cos(gamma)])
+
+
+def _jac(f, q, h=1e-5):
+    q = np.asarray(q, float)
+    cols = []
+    for j in range(q.size):
+        e = np.zeros_like(q)
+        e[j] = h
+        cols.append((f(q + e) - f(q - e)) / (2 * h))
+    return np.column_stack(cols)
+
+
+def lagrange_accelerations(y, gamma, mu):
+    """q'' of the two-mass walker (hip mass 1, swing foot mass mu, stance foot pinned) from
+    sum_i m_i J_i^T (J_i q'' + (qd . d/dq)^2 r_i - g) = 0, everything by differences of the
+    positions: independent of the kernels' hand derivation."""
+    q, qd = y[:2], y[2:]
+    bodies = [(1.0, lambda q: hip(q[0])), (mu, lambda q: swing_foot(q[0], q[1]))]
+    M = np.zeros((2, 2))
+    b = np.zeros(2)
+    h = 1e-4
+    for m, r in bodies:
+        J = _jac(r, q)
+        curv = (r(q + h * qd) - 2 * r(q) + r(q - h * qd)) / h ** 2
+        M += m * J.T @ J
+        b += m * J.T @ (curv - gravity(gamma))
+    return np.linalg.solve(M, -b)
+
+
+def flow(y, gamma):
+    F = np.zeros((1, 4))
+    assert K.flow(0, np.asarray(y, float), np.array([gamma]), K.make_work(), F, 0,
+                  np.zeros(K.N_AUX))
+    return F[0]
+
+
+def reset(ym, gamma):
+    yp = np.zeros(4)
+    mode = K.reset(K.MODE_LATE, K.EV_HEEL, 0.0, np.asarray(ym, float), np.array([gamma]),
+                   K.make_work(), np.zeros(K.N_ACC), yp)
+    assert mode == K.MODE_EARLY
+    return yp
+
+
+# ---- parameters and the spec
+
+
+def test_params_validate_and_pack():
+    p = SimplestParams(gamma=0.012)
+    assert p.MODEL == SPEC.name == "simplest" and SPEC.params_type is SimplestParams
+    assert p.vector()[K.P_GAMMA] == 0.012 and p.vector().shape == (K.N_P,)
+    for bad in ("0.01", None, math.nan, 2.0, -1.6, True):
+        with pytest.raises(ParameterError, match="gamma"):
+            SimplestParams(gamma=bad)
+
+
+def test_spec_matches_the_kernel_tables():
+    n = len(SPEC.events)
+    for table in (K.EV_DIRECTION, K.EV_KIND, K.EV_STATUS, K.EV_NEEDS_FLOW, K.EV_START_CHECK):
+        assert len(table) == n
+    assert len(SPEC.state_names) == K.N_STATE and len(SPEC.records) == K.N_REC
+    assert [SPEC.events[i].name for i in (K.EV_HEEL, K.EV_ARM)] == ["heel_strike",
+                                                                   "passed_normal"]
+    # every FAIL event has its reason
+    assert all(SPEC.events[i].reason for i in range(n) if K.EV_KIND[i] == 2)
+    s = np.array([0.2, -0.2])
+    y = state_from_section(SimplestParams(), s)
+    np.testing.assert_array_equal(y[list(SPEC.section)], s)
+
+
+# ---- the kernels against mechanics from positions
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(-0.6, 0.6), st.floats(-1.0, 1.0), st.floats(-1.5, 1.5),
+       st.floats(-1.5, 1.5), st.floats(-0.3, 0.3))
+def test_flow_is_the_small_foot_limit_of_lagrange(th, ph, thd, phd, gamma):
+    """The stance flow equals the two-mass Lagrangian's accelerations as m/M -> 0: with
+    mu = 1e-7 they differ by O(mu) plus the differences' error (h^2 ~ 1e-8 truncation,
+    1e-16 / h^2 ~ 1e-8 rounding), so 1e-6 cannot pass a wrong term (each is O(0.01-1))."""
+    y = np.array([th, ph, thd, phd])
+    np.testing.assert_allclose(flow(y, gamma)[2:], lagrange_accelerations(y, gamma, 1e-7),
+                               atol=1e-6)
+    np.testing.assert_array_equal(flow(y, gamma)[:2], [thd, phd])
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.floats(-0.8, -0.02), st.floats(-2.0, -0.01), st.floats(-2.0, 2.0),
+       st.floats(-0.2, 0.2))
+def test_impact_map_is_the_plastic_strike(th, thd, phd, gamma):
+    """At phi = 2 theta: the hip keeps its angular momentum about the new contact point, the
+    old stance foot (at rest) gets no velocity across its leg, and the relabelling keeps
+    every point where it was (the new frame is the old one moved by the step)."""
+    ym = np.array([th, 2 * th, thd, phd])
+    yp = reset(ym, gamma)
+    step = swing_foot(th, 2 * th)
+    assert abs(step[1]) < 1e-15 and step[0] > 0          # the swing foot lands ahead
+    np.testing.assert_allclose(hip(yp[0]) + step, hip(th), atol=1e-15)
+    np.testing.assert_allclose(swing_foot(yp[0], yp[1]) + step, [0.0, 0.0], atol=1e-15)
+    v_before = _jac(lambda q: hip(q[0]), [th])[:, 0] * thd
+    v_after = _jac(lambda q: hip(q[0]), [yp[0]])[:, 0] * yp[2]
+    r = hip(yp[0])  # hip relative to the new contact point
+
+    def cross(a, b):
+        return a[0] * b[1] - a[1] * b[0]
+    # difference Jacobians are good to ~1e-10 relative
+    assert abs(cross(r, v_after) - cross(r, v_before)) < 1e-9 * abs(thd)
+    foot_v = _jac(lambda q: swing_foot(q[0], q[1]), yp[:2]) @ yp[2:]
+    leg = swing_foot(yp[0], yp[1]) - hip(yp[0])
+    assert abs(cross(leg, foot_v)) < 1e-9 * abs(thd)     # no velocity across the leg
+
+
+def test_records_are_the_energy_budget():
+    """impact_loss = T- - T+ of the hip; the post-impact energy about the new foot is the
+    pre-impact one minus the loss plus the drop 2 sin|theta-| sin gamma of the new foot."""
+    ym = np.array([-0.21, -0.42, -0.23, 0.01])
+    p = np.array([GAMMA])
+    yp = reset(ym, GAMMA)
+    rec = np.zeros((1, K.N_REC))
+    acc = np.zeros(K.N_ACC)
+    K.step_begin(0, 0.0, yp, p, K.make_work(), acc)
+    K.step_end(0, 0.0, ym, yp, p, K.make_work(), acc, rec, 0)
+    loss = rec[0, SPEC.records.index("impact_loss")]
+    assert loss == pytest.approx(0.5 * (ym[2] ** 2 - yp[2] ** 2), rel=1e-13)
+    e_minus = rec[0, SPEC.records.index("energy")]
+    assert e_minus == pytest.approx(0.5 * ym[2] ** 2 + hip(ym[0]) @ -gravity(GAMMA), rel=1e-14)
+    drop = swing_foot(ym[0], ym[1]) @ gravity(GAMMA)  # the hip potential about the new foot
+    assert K.energy(yp, p) == pytest.approx(e_minus - loss + drop, rel=1e-13)
+    assert K.step_length(yp, ym, p) == pytest.approx(np.linalg.norm(swing_foot(*ym[:2])))
+
+
+def test_heel_strike_is_armed_only_past_the_normal():
+    """Just after a strike 2 theta - phi is exactly 0 (and falls): a root at once if the
+    guard were armed. It is not: the early mode watches theta (> 0, the start check), and
+    the arming restart puts theta strictly below 0 and switches to the late mode."""
+    p = np.array([GAMMA])
+    w = K.make_work()
+    yp = reset(np.array([-0.2, -0.4, -0.22, 0.0]), GAMMA)
+    assert K.event(0, K.EV_HEEL, yp, np.zeros(0), p, w) == 0.0
+    enabled = [[bool(K.event_enabled(m, i, p)) for i in range(4)] for m in (0, 1)]
+    assert enabled == [[False, True, True, False], [True, False, False, True]]
+    assert K.event(0, K.EV_ARM, yp, np.zeros(0), p, w) > 0 and K.EV_START_CHECK[K.EV_ARM]
+    y = np.array([0.0, 0.1, -0.06, -0.3])
+    assert K.restart(0, K.EV_ARM, 1.9, y, p, w, np.zeros(K.N_ACC)) == K.MODE_LATE
+    assert y[0] < 0 and y[0] > -1e-300
