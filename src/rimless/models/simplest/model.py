@@ -51,6 +51,7 @@ SPEC = ModelSpec(
     records=("energy", "impact_loss", "energy_drift"),
     bool_records=(),
     checks=("the stance energy changed by more than {tol:g} E_ref",),
+    check_tols=("energy",),
     initial_state=initial_state,
     state_from_section=state_from_section,
     batch_summaries=(("energy_drift_max", "energy_drift", "max", "all"),),
