@@ -179,3 +179,165 @@ def test_heel_strike_is_armed_only_past_the_normal():
     y = np.array([0.0, 0.1, -0.06, -0.3])
     assert K.restart(0, K.EV_ARM, 1.9, y, p, w, np.zeros(K.N_ACC)) == K.MODE_LATE
     assert y[0] < 0 and y[0] > -1e-300
+
+
+# ---- the gait on the engines
+
+
+def _solver(**kw):
+    from rimless.hybrid.options import SolverOptions
+
+    # the analysis tolerances; the steps are ~3.9 time units, so the 1 ms default max_step
+    # (the compliant wheel's) only costs time here
+    base = dict(rtol=1e-10, atol=1e-10, max_step=0.05, max_step_time=10.0)
+    base.update(kw)
+    return SolverOptions(**base)
+
+
+@pytest.fixture(scope="module")
+def orbit_0009():
+    from rimless.analysis.orbits import find_orbit
+    from rimless.analysis.stepmap import StepMap
+
+    return find_orbit(StepMap(SimplestParams(gamma=GAMMA)), np.array([0.2, -0.2]), tol=1e-12)
+
+
+def test_fixed_point_is_garcias(orbit_0009):
+    """Newton shooting on the step map lands on Garcia et al.'s gait to 1e-8 (their ten
+    digits; the map is integrated to 1e-10, Newton's residual is ~1e-12)."""
+    assert orbit_0009.converged, orbit_0009.reason
+    np.testing.assert_allclose(orbit_0009.fixed_point, GARCIA, rtol=0, atol=1e-8)
+
+
+def test_multipliers_are_a_stable_complex_pair(orbit_0009):
+    """|mu| = 0.5891 (0.589 published); the fourth-order differences of a map good to
+    1e-10 give the multipliers to ~1e-6, so 1e-4 is a check on the digits, not on noise."""
+    mu = orbit_0009.multipliers
+    assert mu.shape == (2,) and abs(mu[0].imag) > 0.5 and mu[0] == pytest.approx(mu[1].conjugate())
+    np.testing.assert_allclose(np.abs(mu), 0.58911, atol=1e-4)
+
+
+def test_third_multiplier_is_zero(orbit_0009):
+    """On (theta, thetadot, phidot) (phi = 2 theta on the section) the map's Jacobian has
+    rank 2 (the post-impact state depends on theta-, thetadot- only): one multiplier is 0
+    (to the differences' ~1e-6), the other two are the section map's."""
+    import rimless
+    from rimless.hybrid.options import PeriodOptions
+
+    p = SimplestParams(gamma=GAMMA)
+    s3 = orbit_0009.fixed_point.tolist() + [state_from_section(p, orbit_0009.fixed_point)[3]]
+
+    def one_step(x):
+        y0 = np.array([x[0], 2 * x[0], x[1], x[2]])
+        r = rimless.simulate(p, 10.0, y0=y0, solver=_solver(max_steps=1),
+                             period=PeriodOptions(confirm=False))
+        return r.steps.y_plus[0][[0, 2, 3]]
+    h = 1e-5
+    J = np.column_stack([(one_step(np.add(s3, h * e)) - one_step(np.subtract(s3, h * e)))
+                         / (2 * h) for e in np.eye(3)])
+    mu = sorted(np.linalg.eigvals(J), key=abs)
+    assert abs(mu[0]) < 1e-5
+    np.testing.assert_allclose(sorted(np.abs(mu[1:])), np.abs(orbit_0009.multipliers),
+                               atol=1e-4)
+
+
+def test_engines_agree():
+    """The compiled and the scipy engine take the same Dormand-Prince steps: impact times to
+    1e-9, post-impact states to 1e-8 over 4 steps from off the orbit (the spiral in),
+    the arming restart included."""
+    import rimless
+    from rimless.hybrid.options import PeriodOptions
+
+    p = SimplestParams(gamma=GAMMA)
+    y0 = state_from_section(p, np.array([0.19, -0.19]))
+    kw = dict(y0=y0, solver=_solver(rtol=1e-8, atol=1e-8, max_steps=4),
+              period=PeriodOptions(confirm=False))
+    fast = rimless.simulate(p, 40.0, engine="fast", **kw)
+    ref = rimless.simulate(p, 40.0, engine="scipy", **kw)
+    assert fast.status is ref.status is rimless.Status.OK and fast.steps.n == ref.steps.n == 4
+    np.testing.assert_allclose(fast.steps.t, ref.steps.t, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(fast.steps.y_plus, ref.steps.y_plus, rtol=0, atol=1e-8)
+    for name in SPEC.records:
+        np.testing.assert_allclose(fast.steps[name], ref.steps[name], rtol=0, atol=1e-8)
+
+
+def test_energy_is_conserved_in_stance_and_balanced_per_step(orbit_0009):
+    """Stance energy: with the step size left to the error control (max_step 10), each
+    accepted Dormand-Prince step errs by about tol (1 + |y|) at most, and the ~20 steps of a
+    walking step add up to well under that many; measured, |E - E0| <= 0.04 rtol E_ref for
+    rtol = 1e-4 .. 1e-12, so the bound 0.5 rtol E_ref has a 10x margin, and a wrong term
+    (a drift of ~1e-2) fails it. The drift scales with rtol (1000x over 3 decades, within
+    a factor 3): it is the integrator's, not the model's. On the orbit, the impact loss equals
+    the work of gravity over the step, 2 sin|theta-| sin gamma (to the orbit's 1e-10)."""
+    import rimless
+    from rimless.hybrid.options import PeriodOptions
+
+    p = SimplestParams(gamma=GAMMA)
+    y0 = state_from_section(p, np.array([0.19, -0.19]))
+    drift = {}
+    for rtol in (1e-6, 1e-9):
+        r = rimless.simulate(p, 20.0, y0=y0, solver=_solver(rtol=rtol, atol=rtol, max_step=10.0),
+                             period=PeriodOptions(confirm=False))
+        assert r.status is rimless.Status.OK and r.steps.n >= 4
+        e_ref = 0.5 * np.r_[y0[2], r.steps.y_plus[:-1, 2]] ** 2 + 1.0
+        assert np.all(r.steps["energy_drift"] <= 0.5 * rtol * e_ref)
+        drift[rtol] = r.steps["energy_drift"].max()
+    assert 300 < drift[1e-6] / drift[1e-9] < 3000
+    r = rimless.simulate(p, 12.0, y0=state_from_section(p, orbit_0009.fixed_point),
+                         solver=_solver(), period=PeriodOptions(confirm=False))
+    drop = 2 * np.abs(np.sin(r.steps.y_minus[:, 0])) * math.sin(GAMMA)
+    np.testing.assert_allclose(r.steps["impact_loss"], drop, rtol=1e-8)
+    np.testing.assert_allclose(r.steps.step_length, 2 * np.abs(np.sin(r.steps.y_minus[:, 0])))
+
+
+def test_walks_into_the_gait_from_the_default_start():
+    """From theta = 0.2, -thetadot = 0.2 the walker settles on the period-1 gait."""
+    import rimless
+
+    p = SimplestParams(gamma=GAMMA)
+    r = rimless.simulate(p, 150.0, y0=SPEC.initial_state(p, 0.2), solver=_solver())
+    assert r.status is rimless.Status.OK and r.period == 1, r.reason
+    np.testing.assert_allclose(r.steps.section[-1], GARCIA, atol=1e-6)
+
+
+def test_falls_and_bad_starts_are_statuses():
+    """Too slow to get over the top: it falls back (the hip reaches the ground); a start
+    past the normal is never armed, so it is refused as a bad start."""
+    import rimless
+    from rimless.hybrid.options import PeriodOptions
+
+    p = SimplestParams(gamma=GAMMA)
+    kw = dict(solver=_solver(), period=PeriodOptions(confirm=False))
+    back = rimless.simulate(p, 40.0, y0=state_from_section(p, np.array([0.2, -0.05])), **kw)
+    assert back.status is rimless.Status.FELL_BACK and "fell back" in back.reason
+    assert back.steps.n == 0
+    # too fast for the swing leg: the hip reaches the ground before the foot comes through
+    fwd = rimless.simulate(p, 40.0, y0=state_from_section(p, np.array([0.19, -0.21])), **kw)
+    assert fwd.status is rimless.Status.FELL_BACK and "fell forward" in fwd.reason
+    bad = rimless.simulate(p, 40.0, y0=np.array([-0.1, 0.0, -0.2, 0.0]), **kw)
+    assert bad.status is rimless.Status.BAD_START
+
+
+# ---- bifurcations (slow)
+
+
+@pytest.mark.slow
+def test_period_doubling_cascade_to_chaos():
+    """Continuation in gamma from the stable gait: the first period doubling at
+    gamma = 0.0150884, the second (on the period-2 branch) at 0.0176694, values found with
+    an independent DOP853 harness at rtol 1e-12 (differences of the multipliers ~1e-6 move
+    the crossing by ~1e-8 of gamma); then chaos: a positive Lyapunov exponent at 0.0185."""
+    from rimless.analysis.continuation import continue_orbit
+    from rimless.analysis.orbits import lyapunov_exponent
+    from rimless.analysis.stepmap import StepMap
+
+    m = StepMap(SimplestParams(gamma=GAMMA))
+    br = continue_orbit(m, "gamma", GAMMA, 0.0185, guess=GARCIA, depth=2)
+    pd1 = [b for b in br.bifurcations if b.type == "period-doubling"]
+    assert pd1 and pd1[0].value == pytest.approx(0.0150884, abs=2e-7)
+    assert br.children, "no period-2 branch switched onto"
+    pd2 = [b for b in br.children[0].bifurcations if b.type == "period-doubling"]
+    assert pd2 and pd2[0].value == pytest.approx(0.0176694, abs=2e-7)
+    lam = lyapunov_exponent(m.with_param("gamma", 0.0185), np.array([0.24, -0.235]), n=300,
+                            transient=100)
+    assert lam > 0.05
