@@ -321,12 +321,39 @@ def test_falls_and_bad_starts_are_statuses():
 # ---- bifurcations (slow)
 
 
+# The period doublings, converged: the same digits with 4th-order differences of h = 1e-5
+# and 3e-5, rtol = 1e-12 and 1e-13, max_step 0.05 and 0.001, and an independent scipy
+# DOP853 harness at rtol 1e-12 (0.01508843791, 0.01766937485).
+PD1, PD2 = 0.0150884379, 0.0176693749
+
+
+def _pd_slope(n, lo, hi, guess):
+    """gamma where the period-n orbit's multiplier crosses -1: brentq on mu_min + 1 with
+    the multipliers by 4th-order differences (h = 3e-5) of a map integrated to 1e-12."""
+    from scipy.optimize import brentq
+
+    from rimless.analysis.orbits import find_orbit, floquet
+    from rimless.analysis.stepmap import StepMap
+
+    tight = _solver(rtol=1e-12, atol=1e-12)
+    s = {"s": np.asarray(guess, float)}
+
+    def test_function(g):
+        m = StepMap(SimplestParams(gamma=g), solver=tight)
+        o = find_orbit(m, s["s"], n, tol=1e-12, multipliers=False)
+        assert o.converged, o.reason
+        s["s"] = o.fixed_point
+        return float(np.min(floquet(m, o.fixed_point, n, h=3e-5, order=4)[0].real) + 1)
+    return brentq(test_function, lo, hi, xtol=1e-12)
+
+
 @pytest.mark.slow
 def test_period_doubling_cascade_to_chaos():
-    """Continuation in gamma from the stable gait: the first period doubling at
-    gamma = 0.0150884, the second (on the period-2 branch) at 0.0176694, values found with
-    an independent DOP853 harness at rtol 1e-12 (differences of the multipliers ~1e-6 move
-    the crossing by ~1e-8 of gamma); then chaos: a positive Lyapunov exponent at 0.0185."""
+    """Continuation in gamma from the stable gait finds the first period doubling and, on
+    the period-2 branch it switches onto, the second; its multipliers come from 2nd-order
+    differences of h = 1e-4, which place them ~2e-6 off in gamma (measured 1.7e-6 and
+    1.0e-6), so 5e-6 here; refined on 4th-order multipliers they converge to 1e-9. Past
+    the cascade, a positive Lyapunov exponent (0.19 per step at gamma = 0.0185)."""
     from rimless.analysis.continuation import continue_orbit
     from rimless.analysis.orbits import lyapunov_exponent
     from rimless.analysis.stepmap import StepMap
@@ -334,10 +361,14 @@ def test_period_doubling_cascade_to_chaos():
     m = StepMap(SimplestParams(gamma=GAMMA))
     br = continue_orbit(m, "gamma", GAMMA, 0.0185, guess=GARCIA, depth=2)
     pd1 = [b for b in br.bifurcations if b.type == "period-doubling"]
-    assert pd1 and pd1[0].value == pytest.approx(0.0150884, abs=2e-7)
-    assert br.children, "no period-2 branch switched onto"
+    assert len(pd1) == 1 and pd1[0].value == pytest.approx(PD1, abs=5e-6)
+    assert len(br.children) == 1 and br.children[0].period == 2
     pd2 = [b for b in br.children[0].bifurcations if b.type == "period-doubling"]
-    assert pd2 and pd2[0].value == pytest.approx(0.0176694, abs=2e-7)
+    assert len(pd2) == 1 and pd2[0].value == pytest.approx(PD2, abs=5e-6)
+    assert _pd_slope(1, pd1[0].value - 1e-4, pd1[0].value + 1e-4,
+                     pd1[0].state) == pytest.approx(PD1, abs=1e-9)
+    assert _pd_slope(2, pd2[0].value - 1e-4, pd2[0].value + 1e-4,
+                     pd2[0].state) == pytest.approx(PD2, abs=1e-9)
     lam = lyapunov_exponent(m.with_param("gamma", 0.0185), np.array([0.24, -0.235]), n=300,
                             transient=100)
     assert lam > 0.05
