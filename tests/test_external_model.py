@@ -148,7 +148,7 @@ def hops(p: HopperParams, v0: float, n: int) -> tuple[np.ndarray, np.ndarray]:
 
 # The hopper's flight is a parabola: Dormand-Prince 5(4) and its quartic interpolant are
 # exact for it, so the landings are located to Brent's 4 eps; 1e-12 s of t ~ 30 s (a sum of
-# ~40 located roots) leaves room for that and nothing for a wrong hop.
+# ~50 located roots) leaves room for that and nothing for a wrong hop.
 T_TOL = 1e-12
 
 
@@ -156,7 +156,7 @@ def test_simulate_takes_a_model_defined_here():
     import rimless
 
     p = HopperParams()
-    r = rimless.simulate(p, 10.0, model=SPEC, y0=np.array([0.0, 1.0]))
+    r = rimless.simulate(p, 30.0, model=SPEC, y0=np.array([0.0, 1.0]))
     assert r.status is rimless.Status.OK, r.reason
     v, t = hops(p, 1.0, r.steps.n)
     np.testing.assert_allclose(r.steps.t, t, rtol=0, atol=T_TOL * 10)
