@@ -9,11 +9,9 @@ energy, so |v-| of a hop is the v+ before it: v_{k+1} = e v_k + kick, the fixed 
 v* = kick / (1 - e) with multiplier e, hop time 2 v / g.
 """
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
-import pytest
 
 from rimless.hybrid.jit import kernel
 from rimless.hybrid.params import ParamsBase, expect, positive_real

@@ -189,7 +189,7 @@ def _solver(**kw):
 
     # the analysis tolerances; the steps are ~3.9 time units, so the 1 ms default max_step
     # (the compliant wheel's) only costs time here
-    base = dict(rtol=1e-10, atol=1e-10, max_step=0.05, max_step_time=10.0)
+    base = {"rtol": 1e-10, "atol": 1e-10, "max_step": 0.05, "max_step_time": 10.0}
     base.update(kw)
     return SolverOptions(**base)
 
@@ -250,8 +250,8 @@ def test_engines_agree():
 
     p = SimplestParams(gamma=GAMMA)
     y0 = state_from_section(p, np.array([0.19, -0.19]))
-    kw = dict(y0=y0, solver=_solver(rtol=1e-8, atol=1e-8, max_steps=4),
-              period=PeriodOptions(confirm=False))
+    kw = {"y0": y0, "solver": _solver(rtol=1e-8, atol=1e-8, max_steps=4),
+          "period": PeriodOptions(confirm=False)}
     fast = rimless.simulate(p, 40.0, engine="fast", **kw)
     ref = rimless.simulate(p, 40.0, engine="scipy", **kw)
     assert fast.status is ref.status is rimless.Status.OK and fast.steps.n == ref.steps.n == 4
@@ -307,7 +307,7 @@ def test_falls_and_bad_starts_are_statuses():
     from rimless.hybrid.options import PeriodOptions
 
     p = SimplestParams(gamma=GAMMA)
-    kw = dict(solver=_solver(), period=PeriodOptions(confirm=False))
+    kw = {"solver": _solver(), "period": PeriodOptions(confirm=False)}
     back = rimless.simulate(p, 40.0, y0=state_from_section(p, np.array([0.2, -0.05])), **kw)
     assert back.status is rimless.Status.FELL_BACK and "fell back" in back.reason
     assert back.steps.n == 0

@@ -182,8 +182,7 @@ def step_begin(mode, t, y, p, work, acc):
 def note_point(mode, t, y, aux, p, work, acc, projected):
     """Track the largest |E - E0| of the step's accepted points."""
     d = abs(energy(y, p) - acc[A_E0])
-    if d > acc[A_DRIFT]:
-        acc[A_DRIFT] = d
+    acc[A_DRIFT] = max(acc[A_DRIFT], d)
 
 
 @kernel

@@ -14,7 +14,7 @@ import numpy as np
 from rimless.hybrid.spec import EventSpec, ModelSpec
 from rimless.models.simplest.params import SimplestParams
 
-__all__ = ["SPEC", "SimplestParams", "state_from_section", "initial_state", "THETA_START"]
+__all__ = ["SPEC", "THETA_START", "SimplestParams", "initial_state", "state_from_section"]
 
 # The stance angle of the default start [rad]: Garcia et al.'s step size on shallow slopes
 # (theta* = 0.2003 at gamma = 0.009), inside the basin of the long-period gait there.
@@ -56,5 +56,5 @@ SPEC = ModelSpec(
     state_from_section=state_from_section,
     batch_summaries=(("energy_drift_max", "energy_drift", "max", "all"),),
     batch_last=("impact_loss",),
-    sources=("kernels.py",),
+    sources=(),  # the kernels file is hashed always; it reads no other file
 )
