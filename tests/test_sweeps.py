@@ -19,7 +19,7 @@ from rimless import Params, load_sweep, run_sweep
 from rimless.cli import main
 from rimless.hybrid.batch import simulate_batch
 from rimless.sweeps import parse_grid, parse_values, sweep_status
-from rimless.sweeps.engine import LAST
+from rimless.sweeps.engine import Schema
 
 DATA_VARS_EXCEPT_TIME = ("status", "reason", "period", "step_period_mean", "step_speed_mean",
                          "normal_force_min", "friction_ratio_max", "t_final", "n_steps",
@@ -82,12 +82,22 @@ def test_sweep_points_equal_single_batch_rows_and_do_not_depend_on_the_grid(tmp_
             np.testing.assert_array_equal(a.th1dot_plus.values,
                                           [row[f"th1dot_plus_{j}"] for j in range(4)])
             assert float(a.step_speed_mean) == row.step_speed_mean
+            # every column of the batch frame is stored (the model's own included): the
+            # scalars as they are, the per-step fields <name>_<j> over ``last``
+            for col in row.index.difference(Params.field_names()):
+                if col in ("status", "reason", "period", "gait_class", "wall_time"):
+                    continue  # checked above (codes), or a timing
+                name, _, j = col.rpartition("_")
+                stored = a[name].values[int(j)] if j.isdigit() else a[col].values
+                np.testing.assert_array_equal(stored, np.asarray(row[col], dtype=float)
+                                              .astype(stored.dtype), err_msg=col)
             for v in DATA_VARS_EXCEPT_TIME:
                 np.testing.assert_array_equal(a[v].values, b[v].values)
     meta = ds.attrs
     assert {"spec", "rimless_version", "git_revision", "start_time"} <= set(meta)
     spec = json.loads(meta["spec"])
     assert spec["fixed"]["c"] == 4.0 and spec["t_end"] == 25.0 and spec["solver"]["rtol"] == 1e-6
+    assert spec["model"] == "compliant"  # a store of another model is never resumed here
     import xarray as xr
     opened = xr.open_zarr(tmp_path / "a.zarr", consolidated=False)
     np.testing.assert_array_equal(opened.th1dot_plus.values, ds.th1dot_plus.values)
@@ -201,7 +211,8 @@ def test_sigterm_removes_the_temporary_store(tmp_path):
 
 
 def _chunk(store, var, block):
-    return store / var / ".".join([str(block), "0"] + (["0"] if var in LAST else []))
+    last = Schema.from_attrs(json.loads((store / ".zattrs").read_text())).last
+    return store / var / ".".join([str(block), "0"] + (["0"] if var in last else []))
 
 
 def _delete(f):
@@ -415,7 +426,7 @@ def test_a_folder_that_is_not_a_store_is_left_alone(tmp_path, capsys):
 def test_interrupted_creation_leaves_nothing(tmp_path, monkeypatch):
     from rimless.sweeps import engine
 
-    def interrupted(spec):
+    def interrupted(spec, schema):
         raise KeyboardInterrupt  # Ctrl-C while the store is being made
 
     monkeypatch.setattr(engine, "_template", interrupted)

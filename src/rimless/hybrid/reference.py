@@ -45,10 +45,15 @@ class _Kernels:
     solve of n step attempts costs 6 n + 2 evaluations."""
 
     def __init__(self, spec: ModelSpec, params: Any):
+        from rimless.hybrid.compiled import engine
+
+        # the kernels through the model's compiled engine module: its cached entry points of
+        # them (each calls M.<name>), and the kernels module's tables (EV_*, N_*)
+        self.K = engine(spec)
         self.M = M = spec.kernel_module()
         self.spec = spec
         self.p = np.ascontiguousarray(params.vector(), dtype=np.float64)
-        self.work = M.make_work()
+        self.work = self.K.make_work()
         self.n = int(M.N_STATE)
         self.aux = np.zeros(M.N_AUX)
         self.acc = np.zeros(M.N_ACC)
@@ -60,7 +65,7 @@ class _Kernels:
     def rhs(self, y: np.ndarray) -> np.ndarray:
         """dy/dt at y (NaN for a singular system); leaves the flow's outputs in ``aux``."""
         y = np.ascontiguousarray(y, dtype=np.float64)
-        self.M.flow(self.mode, y, self.p, self.work, self.F, 0, self.aux)
+        self.K.flow(self.mode, y, self.p, self.work, self.F, 0, self.aux)
         return self.F[0].copy()
 
     def flow(self, t: float, y: np.ndarray) -> np.ndarray:
@@ -73,13 +78,13 @@ class _Kernels:
         """Event i at y (the flow first when the event reads its outputs)."""
         y = np.ascontiguousarray(y, dtype=np.float64)
         if self.M.EV_NEEDS_FLOW[i]:
-            self.M.flow(self.mode, y, self.p, self.work, self.F, 0, self.aux)
-        return float(self.M.event(self.mode, i, y, self.aux, self.p, self.work))
+            self.K.flow(self.mode, y, self.p, self.work, self.F, 0, self.aux)
+        return float(self.K.event(self.mode, i, y, self.aux, self.p, self.work))
 
     def note(self, t: float, y: np.ndarray, projected: bool) -> None:
         """Fold an accepted point into the step's accumulators (with the flow's outputs)."""
         self.rhs(y)
-        self.M.note_point(self.mode, float(t), y, self.aux, self.p, self.work, self.acc,
+        self.K.note_point(self.mode, float(t), y, self.aux, self.p, self.work, self.acc,
                           projected)
 
     def bad_start(self, y: np.ndarray) -> float | None:
@@ -108,7 +113,7 @@ class _StepOutcome:
     t: float
     y: np.ndarray
     event: int = -1           # the STEP event that ended the step
-    status: Status | None = None
+    status: Status = Status.OK
     reason: str = ""
     samples: list = field(default_factory=list)
 
@@ -118,16 +123,16 @@ def _fold_solve(k: _Kernels, sol, ivp_events: list[_IvpEvent], end: np.ndarray |
     """Feed one solve's accepted points and marker crossings to the kernels in time order
     (a crossing before the accepted point that closes its integration step). ``end``: the
     located terminal point (after ``on_root``), which replaces scipy's last point."""
-    M = k.M
     marks = sorted(((float(te), j, ye) for j, ev in enumerate(ivp_events) if not ev.terminal
-                    for te, ye in zip(sol.t_events[j], sol.y_events[j])), key=lambda a: a[:2])
+                    for te, ye in zip(sol.t_events[j], sol.y_events[j], strict=True)),
+                   key=lambda a: a[:2])
     ts, ys = sol.t, sol.y.T
     m = 0
     for a in range(len(ts)):
         while a > 0 and m < len(marks) and marks[m][0] <= ts[a]:
             te, j, ye = marks[m]
-            M.note_marker(k.mode, ivp_events[j].i, te, np.ascontiguousarray(ye), k.p, k.work,
-                          k.acc)
+            k.K.note_marker(k.mode, ivp_events[j].i, te, np.ascontiguousarray(ye), k.p,
+                            k.work, k.acc)
             m += 1
         last = a == len(ts) - 1
         y = end if (last and end is not None) else np.ascontiguousarray(ys[a])
@@ -142,7 +147,7 @@ def _integrate_step(k: _Kernels, t0: float, y0: np.ndarray, t_stop: float,
     samples: list = []
     t_step = t0
 
-    def finish(kind, t, y, status=None, reason="", event=-1):
+    def finish(kind, t, y, status=Status.OK, reason="", event=-1):
         return _StepOutcome(kind, t, y, event, status, reason, samples)
 
     k.left = 6 * solver.max_substeps  # step attempts of the whole step, across restarts
@@ -152,7 +157,7 @@ def _integrate_step(k: _Kernels, t0: float, y0: np.ndarray, t_stop: float,
         if not np.all(np.isfinite(k.rhs(y0))):
             return finish("failure", t0, y0, Status.NON_FINITE, reasons.non_finite_rhs(t0))
         ivp_events = [_IvpEvent(k, i) for i in range(len(M.EV_KIND))
-                      if M.event_enabled(k.mode, i, k.p)]
+                      if k.K.event_enabled(k.mode, i, k.p)]
         k.left += 2  # the first-step selection is not a step attempt
         try:
             sol = solve_ivp(k.flow, (t0, t_stop), y0, method="RK45", rtol=solver.rtol,
@@ -172,7 +177,7 @@ def _integrate_step(k: _Kernels, t0: float, y0: np.ndarray, t_stop: float,
             i = ivp_events[fired[0]].i
             kind = int(M.EV_KIND[i])
             y_end = np.ascontiguousarray(sol.y_events[fired[0]][-1], dtype=np.float64)
-            M.on_root(k.mode, i, y_end, k.p)  # the located point, e.g. on its old side
+            k.K.on_root(k.mode, i, y_end, k.p)  # the located point, e.g. on its old side
             y_last = y_end
         _fold_solve(k, sol, ivp_events, y_end, bool(fired) and kind != FAIL)
         if dense_dt is not None and sol.sol is not None:
@@ -193,7 +198,7 @@ def _integrate_step(k: _Kernels, t0: float, y0: np.ndarray, t_stop: float,
                           reasons.failure(k.spec.events[i].reason, t_last))
         # RESTART: the kernels' map of the located state, then a fresh integrator
         y0 = y_last.copy()
-        k.mode = int(M.restart(k.mode, i, t_last, y0, k.p, k.work, k.acc))
+        k.mode = int(k.K.restart(k.mode, i, t_last, y0, k.p, k.work, k.acc))
         t0 = t_last
 
 
@@ -209,7 +214,6 @@ def run_reference(spec: ModelSpec, params: Any, y0: np.ndarray, t_end: float,
     """
     wall0 = time.perf_counter()
     k = _Kernels(spec, params)
-    M = k.M
     recs: dict[str, list] = {n: [] for n in GENERIC_RECORDS + ("y_minus", "y_plus")}
     model_recs: list[np.ndarray] = []
     traj_t, traj_y, traj_k = [], [], []
@@ -232,7 +236,7 @@ def run_reference(spec: ModelSpec, params: Any, y0: np.ndarray, t_end: float,
         if t >= t_goal:
             break
         t_stop = min(t_goal, t + solver.max_step_time)
-        M.step_begin(k.mode, t, y, k.p, k.work, k.acc)
+        k.K.step_begin(k.mode, t, y, k.p, k.work, k.acc)
         out = _integrate_step(k, t, y, t_stop, solver, dense_dt)
         for st, sy in out.samples:
             traj_t.append(st)
@@ -241,7 +245,7 @@ def run_reference(spec: ModelSpec, params: Any, y0: np.ndarray, t_end: float,
         if out.kind == "failure":
             status, reason, t = out.status, out.reason, out.t
             break
-        check = int(M.step_check(k.mode, out.t, out.y, k.p, k.work, k.acc,
+        check = int(k.K.step_check(k.mode, out.t, out.y, k.p, k.work, k.acc,
                                  solver.constraint_tol, solver.energy_tol))
         if check >= 0:
             status = Status.CONSTRAINT_ERROR
@@ -258,15 +262,16 @@ def run_reference(spec: ModelSpec, params: Any, y0: np.ndarray, t_end: float,
             break
         y_minus = out.y
         y_plus = np.zeros(k.n)
-        mode_next = int(M.reset(k.mode, out.event, out.t, y_minus, k.p, k.work, k.acc, y_plus))
-        M.step_end(k.mode, out.t, y_minus, y_plus, k.p, k.work, k.acc, k.rec, 0)
+        mode_next = int(k.K.reset(k.mode, out.event, out.t, y_minus, k.p, k.work, k.acc,
+                                  y_plus))
+        k.K.step_end(k.mode, out.t, y_minus, y_plus, k.p, k.work, k.acc, k.rec, 0)
         k.mode = mode_next
         model_recs.append(k.rec[0].copy())
         if dense_dt is not None:
             traj_t.append(np.array([out.t]))
             traj_y.append(y_plus[None, :])
             traj_k.append(np.array([len(recs["t"]) + 1]))
-        length = float(M.step_length(y, y_minus, k.p))
+        length = float(k.K.step_length(y, y_minus, k.p))
         recs["t"].append(out.t)
         recs["t_start"].append(t)
         recs["step_period"].append(out.t - t)

@@ -46,10 +46,9 @@ def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str 
     The gait is classified on the trailing window (``classify_gait``); a tail that still
     contracts at ``t_end`` (``not_converged``) is run once more, from the start, to
     ``t_end + period.max_extension``. Unless ``period.confirm`` is False, a periodic or
-    not-converged gait of the default model is then confirmed by shooting
-    (``rimless.analysis.confirm_gait``), which sets ``gait.confirmed`` and the slowest
-    Floquet multiplier (other models: ``confirmed`` stays None until the step map takes
-    every model).
+    not-converged gait is then confirmed by shooting (``rimless.analysis.confirm_gait`` on
+    the model's ``StepMap``), which sets ``gait.confirmed`` and the slowest Floquet
+    multiplier.
     """
     spec = resolve(model if model is not None else params)
     params = spec.params_type() if params is None else params
@@ -91,13 +90,8 @@ def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str 
     else:
         from rimless.hybrid.reference import run_reference
 
-        if spec.numpy_model is None:
-            raise ParameterError(f"engine: the model {spec.name!r} has no scipy reference path "
-                                 f"yet, expected engine='fast', received {engine!r}")
-        numpy_model = spec.numpy_model(params)
-
         def run(t: float, opts: PeriodOptions) -> SimResult:
-            return run_reference(numpy_model, y0, t, solver, opts, dense)
+            return run_reference(spec, params, y0, t, solver, opts, dense)
     res = run(float(t_end), period)
     t_ext = float(t_end) + period.max_extension
     if res.gait is not None and res.gait.kind == "not_converged" and res.t_final < t_ext:
@@ -107,16 +101,11 @@ def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str 
         reason = reasons.extended(res.t_final) if res.reason == reasons.walked(t_ext) \
             else res.reason
         res = dataclasses.replace(res, reason=reason, wall_time=wall + res.wall_time)
-    if (period.confirm is None or period.confirm) and res.gait is not None \
-            and spec.name == _SHOOTING_MODEL:
+    if (period.confirm is None or period.confirm) and res.gait is not None:
         from rimless.analysis.orbits import confirm_gait
-        from rimless.analysis.stepmap import CompliantStepMap
+        from rimless.analysis.stepmap import StepMap
 
-        gait = confirm_gait(CompliantStepMap(params), res.gait, res.steps.section)
+        gait = confirm_gait(StepMap(params, spec), res.gait, res.steps.section)
         res = dataclasses.replace(res, gait=gait, period=gait.period, period_reason=gait.reason)
     return res
 
-
-# The one model whose step map runs on the fast engine today (the analysis layer's generic
-# step map replaces this). TODO(reference): StepMap(params, model=spec) for every model.
-_SHOOTING_MODEL = "compliant"

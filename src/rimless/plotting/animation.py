@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rimless.models.compliant.model import CompliantWheel
+from rimless.models.compliant.kernels import radius
 from rimless.hybrid.params import ParameterError
 from rimless.models.compliant.params import Params
 from rimless.hybrid.simulate import simulate
@@ -61,16 +61,14 @@ def animate(params: Params | None = None, out: str | Path = "walk.gif", seconds:
         raise ParameterError(f"start: the simulation ended at t = {res.t_final:.3g} s "
                              f"({res.status.value}), before the animation starts")
 
-    import matplotlib
+    from rimless.plotting.figures import matplotlib_module, subplots
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    matplotlib = matplotlib_module()
     from matplotlib import animation
 
-    model = CompliantWheel(params)
     p = params
     phi = p.slope
-    fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=dpi)
+    fig, ax = subplots(figsize=(6.4, 4.0), dpi=dpi)
     ax.set_aspect("equal")
     ax.set_axis_off()
     ground, = ax.plot([], [], color="saddlebrown", lw=2)
@@ -87,7 +85,7 @@ def animate(params: Params | None = None, out: str | Path = "walk.gif", seconds:
     def draw(i):
         y = tr.y[idx[i]]
         x, z, th1, th2 = y[:4]
-        _, _, r, _ = model.ankle(y)
+        r, _ = radius(th1 - th2 - math.pi / 2, p.r1, p.r2)  # the stance foot (Eq. 4)
         X, Y = _world(x, z, phi)
         ax.set_xlim(X - half * 1.6, X + half * 1.6)
         ax.set_ylim(Y - half, Y + half * 0.8)
@@ -119,8 +117,8 @@ def animate(params: Params | None = None, out: str | Path = "walk.gif", seconds:
     else:
         import imageio_ffmpeg
 
-        matplotlib.rcParams["animation.ffmpeg_path"] = imageio_ffmpeg.get_ffmpeg_exe()
-        anim.save(out, writer=animation.FFMpegWriter(fps=fps, codec="libx264",
-                                                     extra_args=["-pix_fmt", "yuv420p"]))
-    plt.close(fig)
+        # only for this save: the user's rcParams stay as they were
+        with matplotlib.rc_context({"animation.ffmpeg_path": imageio_ffmpeg.get_ffmpeg_exe()}):
+            anim.save(out, writer=animation.FFMpegWriter(fps=fps, codec="libx264",
+                                                         extra_args=["-pix_fmt", "yuv420p"]))
     return out
