@@ -180,4 +180,6 @@ def test_batch_and_sweep_take_a_model_defined_here():
     ds = rimless.run_sweep({"e": es}, model=SPEC, t_end=30.0)
     np.testing.assert_allclose(ds["step_speed_mean"].values, 0.5 * 9.81 / (2 * v_star),
                                rtol=1e-9)
-    assert [str(s) for s in ds["status"].values] == ["ok", "ok"]
+    codes = ds["status"].attrs["flag_meanings"].split()
+    assert [codes[c] for c in ds["status"].values] == ["ok", "ok"]
+    assert list(ds["period"].values) == [1, 1]
