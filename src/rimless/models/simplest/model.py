@@ -53,6 +53,8 @@ SPEC = ModelSpec(
     checks=("the stance energy changed by more than {tol:g} E_ref",),
     check_tols=("energy",),
     initial_state=initial_state,
+    # a start near the long-period gait (Garcia's thetadot* = -0.1998 at gamma = 0.009)
+    initial_rate=0.2,
     state_from_section=state_from_section,
     batch_summaries=(("energy_drift_max", "energy_drift", "max", "all"),),
     batch_last=("impact_loss",),
