@@ -16,6 +16,7 @@ import html
 import json
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -570,12 +571,19 @@ def quick_banner(cfg) -> str | None:
             "without --quick for the report to quote.")
 
 
-def _blocks(o, cfg, claims, orbits, cont, brc, uni, sens, df6, dfl):
+# The report as blocks that _md and _html render: (kind, text) for h1, h2, p and banner,
+# ("img", file, caption), ("table", header, rows).
+Block = tuple[str, str] | tuple[str, str, str] | tuple[str, list[str], list[list[Any]]]
+
+
+def _blocks(o, cfg, claims, orbits, cont, brc, uni, sens, df6, dfl) -> list[Block]:
     start, up, down = cont
     prov = o.numbers.get("provenance", {})
-    B = [("h1", "rimless: reproducing Zheng et al., Passive Rimless Wheel with Compliant Feet")]
-    if quick_banner(cfg):
-        B.append(("banner", quick_banner(cfg)))
+    B: list[Block] = [
+        ("h1", "rimless: reproducing Zheng et al., Passive Rimless Wheel with Compliant Feet")]
+    banner = quick_banner(cfg)
+    if banner:
+        B.append(("banner", banner))
     B.append(("p", f"rimless {prov.get('version', '?')}, revision {prov.get('revision', '?')}; "
                    f"command `{prov.get('command', '?')}`; {prov.get('date', '?')}."))
     B.append(("p", "Regenerated from the model with the defaults of docs/model.md (Table I, "

@@ -150,6 +150,7 @@ def gait_data(slope: float, cfg: PaperConfig, run: RunOptions = RunOptions(),
     p = Params(slope=slope) if c is None else Params(slope=slope, c=c)
     res = simulate(p, cfg.t_end, dense=1e-3, **run.kw())
     tr = res.trajectory
+    assert tr is not None, "simulate(dense=...) always samples a trajectory"
     keep = tr.t >= (cfg.transient if run.period is None else run.period.transient)
     y = tr.y[keep]
     th = y[:, 2] - y[:, 3] - math.pi / 2
@@ -195,22 +196,30 @@ def lyapunov_scan(cfg: PaperConfig, progress: bool, run: RunOptions = RunOptions
     df["class"] = frame_classes(df)
     df["sweep"] = "restart"
     half, tr = cfg.lyap_steps // 2, cfg.lyap_transient
-    lam, unc, lstat = [], [], []
+    lam: list[float] = []
+    unc: list[float] = []
+    lstat: list[str] = []
     last = cfg.n_last - 1
     for p, row in zip(pts, df.itertuples()):
         sec = np.array([getattr(row, f"{c}_{last}") for c in
                         ("th1_plus", "th1dot_plus", "th2dot_plus")])
         if row.status != "ok" or not np.all(np.isfinite(sec)):
-            lam.append(math.nan), unc.append(math.nan), lstat.append(row.status)
+            lam.append(math.nan)
+            unc.append(math.nan)
+            lstat.append(row.status)
             continue
         m = StepMap(p)
         try:
             a = lyapunov_exponent(m, sec, n=half, transient=tr)
             b = lyapunov_exponent(m, sec, n=half, transient=tr + half)
         except MapFailure as exc:
-            lam.append(math.nan), unc.append(math.nan), lstat.append(exc.status.value)
+            lam.append(math.nan)
+            unc.append(math.nan)
+            lstat.append(exc.status.value)
             continue
-        lam.append(0.5 * (a + b)), unc.append(0.5 * abs(a - b)), lstat.append("ok")
+        lam.append(0.5 * (a + b))
+        unc.append(0.5 * abs(a - b))
+        lstat.append("ok")
     df["lyapunov"] = lam
     df["lyapunov_unc"] = unc
     df["lyapunov_status"] = lstat
@@ -266,7 +275,7 @@ def feasibility(cfg: PaperConfig, df, progress: bool, run: RunOptions = RunOptio
     return from_start, on_gait
 
 
-SENSITIVITY = [
+SENSITIVITY: list[tuple[str, dict[str, Any]]] = [
     ("default (paper reading)", {}),
     ("impact_mass = post", {"impact_mass": "post"}),
     ("impact_velocity = rigid", {"impact_velocity": "rigid"}),
