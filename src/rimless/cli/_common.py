@@ -225,7 +225,8 @@ class Progress:
     analysis's own checks prints its one error line and nothing else."""
 
     def __init__(self, desc: str, unit: str = "pt"):
-        self.desc, self.unit, self.bar = desc, unit, None
+        self.desc, self.unit = desc, unit
+        self.bar: Any = None  # a tqdm bar once opened (tqdm publishes no types)
 
     def update(self, n: int = 1) -> None:
         if self.bar is None:

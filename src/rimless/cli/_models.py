@@ -77,6 +77,7 @@ def _doc_entries(cls: type) -> dict[str, tuple[str, str]]:
             continue
         text = doc[m.end():hits[i + 1].start() if i + 1 < len(hits) else len(doc)]
         unit = re.match(r"\s*(?:\[([^\]]*)\])?\s*:?\s*", text)
+        assert unit is not None, "every part of the pattern is optional: it matches any text"
         text = _first_clause(text[unit.end():].rstrip(" -,;")).replace("``", "").strip()
         if not text or text[0] in "<>=":
             before = re.split(r"[,;:.]\s|\(|``", doc[:m.start()])[-1].strip(" -")

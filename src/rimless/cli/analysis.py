@@ -187,14 +187,14 @@ def continue_(**kw: Any) -> None:
         if points:
             click.echo(f"{'branch':>6} {'period':>6} {param:>12} {keys[j]:>12} "
                        f"{'|mu1|':>10} stable")
-        for pt in points:
-            rho = max(np.hypot(*m) for m in pt["multipliers"])
-            click.echo(f"{pt['branch']:>6} {pt['period']:>6} {pt['value']:>12.6f} "
-                       f"{pt[keys[j]]:>12.6f} {rho:>10.6f} "
-                       f"{'yes' if pt['stable'] else 'no'}")
-        for b in bifs:
-            click.echo(f"{b['type']} of the period-{b['period']} branch at "
-                       f"{param} = {b['value']:.8g}")
+        for row in points:
+            rho = max(np.hypot(*m) for m in row["multipliers"])
+            click.echo(f"{row['branch']:>6} {row['period']:>6} {row['value']:>12.6f} "
+                       f"{row[keys[j]]:>12.6f} {rho:>10.6f} "
+                       f"{'yes' if row['stable'] else 'no'}")
+        for bif in bifs:
+            click.echo(f"{bif['type']} of the period-{bif['period']} branch at "
+                       f"{param} = {bif['value']:.8g}")
         click.echo(f"stopped: {br.status} ({br.reason})")
     if kw["plot"] and points:
         from rimless.plotting.figures import plot_branch
