@@ -53,6 +53,7 @@ def animate(params: Params | None = None, out: str | Path = "walk.gif", seconds:
     res = simulate(params, start + seconds + dt, dense=dt,
                    period=PeriodOptions(max_extension=0.0, confirm=False))  # gait class unused
     tr = res.trajectory
+    assert tr is not None, "simulate(dense=...) always samples a trajectory"
     # one sample per frame time (after an impact keep the post-impact state)
     times = start + dt * np.arange(int(round(seconds * fps)))
     idx = np.searchsorted(tr.t, times, side="right") - 1

@@ -356,7 +356,8 @@ def plot_sweep_maps(ds, xdim: str, ydim: str, sel: dict | None = None, path=None
         present.append("not computed")
     fail_colors = ["#d62728", "#7f0000", "#ff9896", "#c49c94", "#ad494a", "#e7969c",
                    "#843c39", "#d6616b"]
-    colors, hatches = [], []
+    colors: list[str] = []
+    hatches: list[str] = []  # the failure classes, hatched
     for n in present:
         kind = "blank" if n == "not computed" else class_kind(n)
         if kind == "period":
