@@ -40,6 +40,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from rimless.hybrid.batch import simulate_batch
 from rimless.hybrid.options import PeriodOptions, SolverOptions
@@ -56,10 +57,10 @@ REASON_WIDTH = 96
 # kind, ``failed`` for a failed run, the tail's contraction factor, and the shooting
 # confirmation, -1 where it was not run, with the slowest multiplier), before the model's
 # own columns. ``period`` 0: no period (or a failed run).
-GENERIC = {"status": np.int8, "reason": f"<U{REASON_WIDTH}", "done": np.int8,
-           "period": np.int16, "gait_class": "<U16", "contraction": np.float64,
-           "confirmed": np.int8, "multiplier_re": np.float64, "multiplier_im": np.float64,
-           "multiplier_abs": np.float64}
+GENERIC: dict[str, npt.DTypeLike] = {
+    "status": np.int8, "reason": f"<U{REASON_WIDTH}", "done": np.int8, "period": np.int16,
+    "gait_class": "<U16", "contraction": np.float64, "confirmed": np.int8,
+    "multiplier_re": np.float64, "multiplier_im": np.float64, "multiplier_abs": np.float64}
 _CONFIRM = ("confirmed", "multiplier_re", "multiplier_im", "multiplier_abs")
 _SCHEMA_ATTR = "variables"  # the store attribute that lists its Schema
 # Units of the variables whose units are known here (the store's attrs list those it has).
@@ -115,6 +116,13 @@ class Schema:
             return cls(dict(d["dtypes"]), tuple(d["last"]))
         except (KeyError, TypeError, ValueError):
             return None
+
+    @classmethod
+    def of_store(cls, attrs: Mapping[str, Any]) -> Schema:
+        """The Schema of a store ``_open_checked`` accepted (it refuses one without)."""
+        schema = cls.from_attrs(attrs)
+        assert schema is not None, "_open_checked refuses a store without its variables list"
+        return schema
 
     def to_attr(self) -> str:
         return json.dumps({"dtypes": self.dtypes, "last": list(self.last)})
@@ -461,7 +469,7 @@ def _verify_store(path: Path, ds) -> tuple[np.ndarray, list[int], set[str], str]
     shape = tuple(ds.sizes[d] for d in spec["dims"])
     chunks = tuple(spec["chunks"])
     done, damaged, unreadable = _verify(path, shape, chunks,
-                                        Schema.from_attrs(ds.attrs).hashed)
+                                        Schema.of_store(ds.attrs).hashed)
     text = ""
     if damaged:
         text = (f"store {str(path)!r}: {len(damaged)} of "
@@ -529,7 +537,7 @@ def _prepare_store(path: Path, spec: SweepSpec) -> tuple[np.ndarray, Schema]:
     done, damaged, _, text = _verify_store(path, ds)
     if damaged:
         warnings.warn(f"{text}; recomputing them", StoreDamageWarning, stacklevel=3)
-    return done, Schema.from_attrs(ds.attrs)
+    return done, Schema.of_store(ds.attrs)
 
 
 def _holder(lock_path: Path) -> str:
@@ -775,7 +783,7 @@ def _load(path: Path, stacklevel: int = 3):
     keep = xr.DataArray(done, dims=dims)
     if not done.all():
         with xr.set_options(keep_attrs=True):
-            schema = Schema.from_attrs(ds.attrs)
+            schema = Schema.of_store(ds.attrs)
             for k in schema.dtypes:
                 if k != "done":
                     ds[k] = ds[k].where(keep, schema.fill(k))
