@@ -203,10 +203,12 @@ def numba_cache(key: str, root: Path | None = None) -> Iterator[Path | None]:
     import numba
 
     d = cache_dir(key, root)
-    previous = numba.config.CACHE_DIR
+    # numba.config (py.typed) makes its options through globals() at import: mypy sees none
+    previous = numba.config.CACHE_DIR  # type: ignore[attr-defined]  # set via globals()
     if d is not None:
-        numba.config.CACHE_DIR = str(d)  # read by each dispatcher as it is created
+        # read by each dispatcher as it is created
+        numba.config.CACHE_DIR = str(d)  # type: ignore[attr-defined]  # set via globals()
     try:
         yield d
     finally:
-        numba.config.CACHE_DIR = previous
+        numba.config.CACHE_DIR = previous  # type: ignore[attr-defined]  # set via globals()

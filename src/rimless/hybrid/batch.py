@@ -63,10 +63,12 @@ def grid_points(grid: Mapping[str, Iterable[Any]], base: Any = None, *,
 def _threads(workers: int | None) -> int:
     import numba
 
-    n = numba.config.NUMBA_NUM_THREADS if workers is None else int(workers)
+    # numba.config (py.typed) makes its options through globals() at import: mypy sees none
+    cores = numba.config.NUMBA_NUM_THREADS  # type: ignore[attr-defined]  # set via globals()
+    n = cores if workers is None else int(workers)
     if n < 1:
         raise ParameterError(f"workers: expected an integer >= 1, received {workers!r}")
-    return min(n, numba.config.NUMBA_NUM_THREADS)
+    return min(n, cores)
 
 
 # run_batch's scalar outputs (the template's SC_*), then one per spec.batch_summaries entry
