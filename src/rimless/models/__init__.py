@@ -27,8 +27,10 @@ def get(model: Any) -> ModelSpec:
     ``MODEL``), or a ModelSpec itself (a model defined outside the package)."""
     if isinstance(model, ModelSpec):
         return model
-    if isinstance(model, type) and isinstance(getattr(model, "MODEL", None), str):
-        model = model.MODEL
+    if isinstance(model, type):
+        declared = getattr(model, "MODEL", None)
+        if isinstance(declared, str):
+            model = declared
     name = model if isinstance(model, str) else getattr(model, "MODEL", None)
     if not isinstance(name, str) or name not in available():
         raise ParameterError(f"model: expected one of {'|'.join(available())}, a params "
