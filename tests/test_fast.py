@@ -47,7 +47,8 @@ OPTION_CASES = [
 ]
 
 
-@pytest.mark.parametrize("kw", OPTION_CASES, ids=lambda kw: ",".join(f"{k}={v}" for k, v in kw.items()))
+@pytest.mark.parametrize("kw", OPTION_CASES,
+                         ids=lambda kw: ",".join(f"{k}={v}" for k, v in kw.items()))
 def test_fast_matches_scipy_for_every_option(kw):
     p = Params(**kw)
     ref = rimless.simulate(p, 4.0, engine="scipy", dense=5e-3)
@@ -63,7 +64,8 @@ def test_fast_matches_scipy_for_every_option(kw):
     np.testing.assert_array_equal(fast.trajectory.step, ref.trajectory.step)
 
 
-@pytest.mark.parametrize("kw", [dict(rd=0.0495, slope=0.15), dict(rd=0.049, slope=0.15, k=300.0, c=0.0),
+@pytest.mark.parametrize("kw", [dict(rd=0.0495, slope=0.15),
+                                dict(rd=0.049, slope=0.15, k=300.0, c=0.0),
                                 dict(rd=0.0495, slope=0.15, foot_position=0.3, foot_inertia=1e-5,
                                      wheel_inertia=0.003, foot_mass=0.5)])
 def test_fast_matches_scipy_across_kinks(kw):

@@ -76,9 +76,10 @@ def cases(draw):
     op = draw(st.sampled_from(["fast"] * 5 + ["scipy"] * 2 + ["orbit"] * 2))
     solver = {}
     if draw(st.integers(0, 4)) == 0:
+        # the value is drawn before the name, as in ``solver[draw(name)] = draw(value)``
+        value = draw(_HOSTILE | st.sampled_from([1e-3, 0.1, 1e-12, 1, 2 ** 63 - 1, 2 ** 64]))
         solver[draw(st.sampled_from(["rtol", "atol", "max_step", "max_step_time",
-                                     "max_steps", "max_substeps"]))] = draw(_HOSTILE | st.sampled_from(
-                                         [1e-3, 0.1, 1e-12, 1, 2 ** 63 - 1, 2 ** 64]))
+                                     "max_steps", "max_substeps"]))] = value
     if op == "scipy" and "max_substeps" not in solver:
         solver["max_substeps"] = 3000  # a stiff case stalls in ~2 s on the scipy engine
     case = {"op": op, "params": params, "solver": solver}
