@@ -61,8 +61,10 @@ def main(argv=None):
             out["dask"] = time.perf_counter() - t0
     cores = os.cpu_count() or 1
     print(f"{n} points (slope {n_slope} x k {len(ks)}), 30 s of walking each:")
-    print(f"  local, all {cores} cores : {out['local_all']:6.1f} s  ({n / out['local_all']:6.1f} points/s)")
-    print(f"  local, 1 core      : {out['local_one']:6.1f} s  ({n / out['local_one']:6.1f} points/s)"
+    print(f"  local, all {cores} cores : {out['local_all']:6.1f} s  "
+          f"({n / out['local_all']:6.1f} points/s)")
+    print(f"  local, 1 core      : {out['local_one']:6.1f} s  "
+          f"({n / out['local_one']:6.1f} points/s)"
           f"  -> speed-up {out['local_one'] / out['local_all']:.2f}x")
     print(f"  Dask LocalCluster, 2 workers: {out['dask']:6.1f} s  (overhead against local "
           f"{100 * (out['dask'] / out['local_all'] - 1):+.1f} %)")

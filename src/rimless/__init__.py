@@ -1,17 +1,19 @@
-"""rimless: passive dynamic walking of a rimless wheel with compliant feet."""
+"""rimless: passive dynamic walking of a rimless wheel with compliant feet, and other walkers
+on the same generic hybrid engine."""
 
 from rimless._version import __version__
 from rimless.analysis import (
-                   Branch,
-                   CompliantStepMap,
-                   Orbit,
-                   RigidStepMap,
-                   bifurcation_diagram,
-                   continue_orbit,
-                   find_orbit,
-                   floquet,
-                   lyapunov_exponent,
-                   phase_analysis,
+    Branch,
+    CompliantStepMap,
+    Orbit,
+    RigidStepMap,
+    StepMap,
+    bifurcation_diagram,
+    continue_orbit,
+    find_orbit,
+    floquet,
+    lyapunov_exponent,
+    phase_analysis,
 )
 from rimless.hybrid.batch import grid_points, simulate_batch
 from rimless.hybrid.options import PeriodOptions, SolverOptions
@@ -19,14 +21,19 @@ from rimless.hybrid.params import ParameterError
 from rimless.hybrid.period import GaitClass, classify_gait, detect_period
 from rimless.hybrid.result import SimResult, StepRecords, Trajectory
 from rimless.hybrid.simulate import simulate
+from rimless.hybrid.spec import EventSpec, ModelSpec
 from rimless.hybrid.status import Status
+from rimless.models import available as available_models
+from rimless.models import get as get_model
 from rimless.models.compliant.params import Params
 from rimless.models.rigid.model import RigidParams
+from rimless.models.simplest.params import SimplestParams
 from rimless.sweeps import load_sweep, run_sweep, sweep_status
 
-__all__ = ["Params", "ParameterError", "simulate", "simulate_batch", "grid_points", "SolverOptions", "PeriodOptions",
-           "detect_period", "classify_gait", "GaitClass", "SimResult", "StepRecords",
-           "Trajectory", "Status", "RigidParams",
+__all__ = ["Params", "RigidParams", "SimplestParams", "ParameterError", "simulate",
+           "simulate_batch", "grid_points", "SolverOptions", "PeriodOptions", "detect_period",
+           "classify_gait", "GaitClass", "SimResult", "StepRecords", "Trajectory", "Status",
+           "ModelSpec", "EventSpec", "get_model", "available_models", "StepMap",
            "CompliantStepMap", "RigidStepMap", "Orbit", "find_orbit", "floquet",
            "lyapunov_exponent", "continue_orbit", "Branch", "bifurcation_diagram",
            "phase_analysis", "run_sweep", "load_sweep", "sweep_status", "__version__"]

@@ -9,6 +9,8 @@ import dataclasses
 import math
 from typing import Any, ClassVar, Self
 
+import numpy as np
+
 __all__ = ["ParameterError", "ParamsBase", "finite_real", "positive_real", "bounded_int",
            "expect"]
 
@@ -78,3 +80,8 @@ class ParamsBase:
     @classmethod
     def field_names(cls) -> tuple[str, ...]:
         return tuple(f.name for f in dataclasses.fields(cls))
+
+    def vector(self) -> np.ndarray:
+        """The model kernels' runtime parameter vector p (float64; layout: the kernels'
+        ``P_*`` constants). Every model's params class defines it."""
+        raise NotImplementedError(f"{type(self).__name__}.vector")

@@ -53,14 +53,15 @@ def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str 
     ``type(params).MODEL``), or of the model ``model`` (a registered name, or the ModelSpec
     of a model defined outside the package; default params ``model.params_type()``).
     Without either: the default model (``rimless.models.DEFAULT``, ``rimless.Params()``:
-    Table I, slope 0.18). ``engine``: ``"fast"`` (compiled, the default) or ``"scipy"`` (the reference
-    path, ``solve_ivp``); both give the same result object and agree to ~1e-12.
+    Table I, slope 0.18). ``engine``: ``"fast"`` (compiled, the default) or ``"scipy"``
+    (the reference path, ``solve_ivp``); both give the same result object and agree to
+    ~1e-12.
     ``solver``/``period``: integrator and period-detection settings. ``y0``: initial state
     (the model's ``state_names``); by default the model's ``initial_state`` from
     ``initial_rate`` (None: the model's ``initial_rate``; the default model: the paper's
-    double support with th1dot = ``initial_rate`` = 5 rad/s). ``dense``: sample the trajectory every ``dense`` seconds
-    (off by default). Failures are returned as a status, not raised; bad input raises
-    ``ParameterError``.
+    double support with th1dot = ``initial_rate`` = 5 rad/s). ``dense``: sample the
+    trajectory every ``dense`` seconds (off by default). Failures are returned as a status,
+    not raised; bad input raises ``ParameterError``.
 
     The gait is classified on the trailing window (``classify_gait``); a tail that still
     contracts at ``t_end`` (``not_converged``) is run once more, from the start, to

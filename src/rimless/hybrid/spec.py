@@ -12,14 +12,16 @@ import importlib
 from collections.abc import Callable
 from dataclasses import dataclass
 from types import ModuleType
-from typing import Any, Union
+from typing import Any
 
 import numpy as np
+
+from rimless.hybrid.params import ParamsBase
 
 __all__ = ["EventSpec", "ModelSpec", "resolve"]
 
 # A batch_last entry: a record name, or (column name, record a, record b) for a - b.
-LastField = Union[str, tuple[str, str, str]]
+LastField = str | tuple[str, str, str]
 
 
 @dataclass(frozen=True)
@@ -53,7 +55,7 @@ class ModelSpec:
     """
 
     name: str
-    params_type: type
+    params_type: type[ParamsBase]
     kernels: str
     state_names: tuple[str, ...]
     section: tuple[int, ...]

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from enum import Enum
+from enum import StrEnum
 
 __all__ = ["Status"]
 
 
-class Status(str, Enum):
+class Status(StrEnum):
     """Outcome of a simulation. ``OK`` means it walked until the requested end."""
 
     OK = "ok"
@@ -21,9 +21,6 @@ class Status(str, Enum):
     CONSTRAINT_ERROR = "constraint_error"  # a model's step check (constraint drift, energy
     #                                        budget) left its tolerance (SolverOptions)
     STALLED = "stalled"            # a step used up its budget of integration steps
-
-    def __str__(self) -> str:  # so f-strings and JSON show the plain value
-        return self.value
 
     @property
     def ok(self) -> bool:

@@ -10,7 +10,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from rimless.hybrid.params import ParameterError
+from rimless.hybrid.params import ParameterError, ParamsBase
 
 __all__ = ["parse_values", "parse_grid", "load_grid_file", "grid_params", "MAX_VALUES",
            "MAX_POINTS"]
@@ -25,7 +25,7 @@ MAX_POINTS = 1_000_000  # the whole grid
 _ON_GRID = 1e-9
 
 
-def _default_type() -> type:
+def _default_type() -> type[ParamsBase]:
     """The params dataclass of the registry's default model (the compliant wheel)."""
     from rimless import models
 
@@ -59,7 +59,7 @@ def _convert(name: str, text: str, params_type: type) -> Any:
                              f"{text!r}") from None
 
 
-def parse_values(name: str, spec: Any, params_type: type | None = None) -> list:
+def parse_values(name: str, spec: Any, params_type: type[ParamsBase] | None = None) -> list:
     """Values of one grid dimension of a field of ``params_type`` (any model's params
     dataclass): ``"a:b:s"`` (a, a + s, ... up to b, b included when it is on the grid within
     round-off), ``"v1,v2"``, a single value, or a list (TOML); at most ``MAX_VALUES``
