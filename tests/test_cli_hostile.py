@@ -219,7 +219,7 @@ def test_dense_sampling_is_bounded(bounded_memory):
 @pytest.mark.parametrize("kw,field", [
     (dict(t_end=10 ** 400), "t_end"), (dict(dense=10 ** 400), "dense"),
     (dict(initial_rate=10 ** 400), "initial_rate"), (dict(initial_rate="5"), "initial_rate"),
-    (dict(initial_rate=None), "initial_rate"), (dict(y0="abc"), "y0"),
+    (dict(initial_rate=float("nan")), "initial_rate"), (dict(y0="abc"), "y0"),
     (dict(y0=[10 ** 400] * 8), "y0"), (dict(solver=3), "solver"), (dict(period=3), "period"),
 ])
 def test_simulate_api_bad_input_names_the_field(kw, field, no_engine):

@@ -101,7 +101,7 @@ def test_rigid_failures_read_the_same_on_both_engines(case):
         assert ref.reason.startswith(RIGID.events[1].reason)
     if case == "bad_start":
         g = p.l * math.cos(p.alpha) - p.l  # the guard at th = alpha
-        assert ref.reason == reasons.bad_start(g)
+        assert ref.reason == reasons.bad_start(g, RIGID.start_event)
 
 
 def test_rigid_dense_trajectory_and_period():
