@@ -1,7 +1,10 @@
 """Old engine against new: the same 40 seeded parameter sets, every number compared.
 
-    python benchmarks/compare_engines.py save FILE.npz     # on old main (before the change)
-    python benchmarks/compare_engines.py compare FILE.npz  # on the new engine
+    python benchmarks/compare_engines.py save FILE.npz [fast|scipy]     # on old main
+    python benchmarks/compare_engines.py compare FILE.npz [fast|scipy]  # on the new code
+
+(the engine defaults to fast; ``scipy`` compares the reference paths, whose arithmetic
+changed: the new one calls the compiled kernels, the old one the numpy model).
 
 The draw (seed 2026): slope in [0.05, 0.3], k in [300, 1500], c in [0, 8], rd in
 [0.025, 0.045], legs in {6, 8, 10}; 10 s runs on the fast engine, dense output off, no
@@ -29,10 +32,10 @@ def draw() -> list[dict]:
                  legs=int(rng.choice([6, 8, 10]))) for _ in range(N)]
 
 
-def run_all() -> dict[str, np.ndarray]:
+def run_all(engine: str = "fast") -> dict[str, np.ndarray]:
     out: dict[str, np.ndarray] = {}
     for i, kw in enumerate(draw()):
-        res = rimless.simulate(rimless.Params(**kw), T_END,
+        res = rimless.simulate(rimless.Params(**kw), T_END, engine=engine,
                                period=PeriodOptions(confirm=False))
         out[f"{i}/status"] = np.array(res.status.value)
         out[f"{i}/n_steps"] = np.array(res.steps.n)
@@ -41,9 +44,9 @@ def run_all() -> dict[str, np.ndarray]:
     return out
 
 
-def compare(path: str) -> int:
+def compare(path: str, engine: str = "fast") -> int:
     old = dict(np.load(path))
-    new = run_all()
+    new = run_all(engine)
     worst: dict[str, float] = {}
     bad = []
     for key, v in old.items():
@@ -76,9 +79,11 @@ def compare(path: str) -> int:
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 3 or sys.argv[1] not in ("save", "compare"):
+    if len(sys.argv) not in (3, 4) or sys.argv[1] not in ("save", "compare") or (
+            len(sys.argv) == 4 and sys.argv[3] not in ("fast", "scipy")):
         sys.exit(__doc__)
+    which = sys.argv[3] if len(sys.argv) == 4 else "fast"
     if sys.argv[1] == "save":
-        np.savez_compressed(sys.argv[2], **run_all())
+        np.savez_compressed(sys.argv[2], **run_all(which))
     else:
-        sys.exit(compare(sys.argv[2]))
+        sys.exit(compare(sys.argv[2], which))
