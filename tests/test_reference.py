@@ -301,3 +301,19 @@ def test_the_outside_model_agrees_across_engines_and_shoots_to_its_fixed_point()
     assert o.converged and o.stable
     assert o.fixed_point[0] == pytest.approx(p.b / (1 - p.e), abs=1e-9)
     assert o.multipliers[0].real == pytest.approx(p.e, abs=1e-8)
+
+
+def test_an_event_scipy_cannot_locate_is_a_status_not_an_exception():
+    """At absurd rates (1e6 rad/s) the interpolant and the step's end can disagree in the
+    sign of an event that scipy saw change sign; its root finder then raises. Found by
+    test_fuzz_2000; the run must end with a status and a reason instead."""
+    from rimless import Params, SolverOptions, simulate
+
+    p = Params(legs=4, k=20.0, foot_inertia=0.0, kink_events=False, m=9.084538349598285,
+               slope=0.045, contact="unilateral", stabilisation="baumgarte", ankle="locked",
+               c=5.0, impact_velocity="rigid", foot_mass=0.9433267349567636,
+               impact_mass="post", wheel_inertia=0.002127018667431065,
+               rd=0.037973098402587904, foot_position=0.045)
+    r = simulate(p, 0.5032102890301494, engine="scipy", initial_rate=1e6,
+                 solver=SolverOptions(max_substeps=3000))
+    assert r.status is Status.SOLVER_FAILED and "could not be located" in r.reason

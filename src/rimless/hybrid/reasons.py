@@ -4,7 +4,7 @@ from __future__ import annotations
 
 __all__ = ["walked", "extended", "budget", "no_impact", "non_finite_start", "non_finite",
            "non_finite_after_impact", "non_finite_rhs", "bad_start", "bad_after_impact",
-           "failure", "check_failed", "stalled"]
+           "failure", "check_failed", "stalled", "event_not_located"]
 
 
 def walked(t_end: float) -> str:
@@ -39,6 +39,11 @@ def non_finite_after_impact(t: float) -> str:
 
 def non_finite_rhs(t: float) -> str:
     return f"non-finite accelerations at t = {t:.6g} s (the parameters overflow the dynamics)"
+
+
+def event_not_located(t: float) -> str:
+    return (f"an event could not be located in the solve from t = {t:.6g} s (its sign on the "
+            "interpolant disagrees with the step's end: rounding at huge state values)")
 
 
 def check_failed(text: str, tol: float, t: float) -> str:

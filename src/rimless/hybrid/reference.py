@@ -166,6 +166,14 @@ def _integrate_step(k: _Kernels, t0: float, y0: np.ndarray, t_stop: float,
         except _Stalled:  # reported at the step's start, as the compiled engine does
             return finish("failure", t_step, y0, Status.STALLED,
                           reasons.stalled(solver.max_substeps, t_step))
+        except ValueError as exc:
+            # scipy saw an event change sign between two accepted points, but its root
+            # finder found the same sign at both ends on the interpolant: the step's end
+            # and the interpolant's disagree in rounding (states of huge magnitude).
+            if "different signs" not in str(exc):
+                raise
+            return finish("failure", t0, y0, Status.SOLVER_FAILED,
+                          reasons.event_not_located(t0))
         t_last, y_last = float(sol.t[-1]), np.ascontiguousarray(sol.y[:, -1])
         # the earliest terminal event at the end of the solve (the first in the kernels'
         # order among simultaneous ones)
