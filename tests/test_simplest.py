@@ -247,14 +247,13 @@ def test_engines_agree():
     the arming restart included."""
     import rimless
     from rimless.hybrid.options import PeriodOptions
-    from rimless.hybrid.reference import run_reference
 
     p = SimplestParams(gamma=GAMMA)
     y0 = state_from_section(p, np.array([0.19, -0.19]))
     solver = _solver(rtol=1e-8, atol=1e-8, max_step=10.0, max_steps=4)
     period = PeriodOptions(confirm=False)
     fast = rimless.simulate(p, 40.0, y0=y0, solver=solver, period=period)
-    ref = run_reference(SPEC, p, y0, 40.0, solver, period)
+    ref = rimless.simulate(p, 40.0, y0=y0, solver=solver, period=period, engine="scipy")
     assert fast.status is ref.status is rimless.Status.OK and fast.steps.n == ref.steps.n == 4
     np.testing.assert_allclose(fast.steps.t, ref.steps.t, rtol=0, atol=1e-9)
     np.testing.assert_allclose(fast.steps.y_plus, ref.steps.y_plus, rtol=0, atol=1e-8)
