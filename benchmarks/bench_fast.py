@@ -44,20 +44,22 @@ def _best(f, repeat, clock=time.perf_counter):
 
 
 def _count_scipy_rhs(p):
-    """Right-hand-side evaluations of one 30 s scipy run (the same steps as the fast one)."""
+    """Right-hand-side evaluations scipy asks for in one 30 s run of the scipy engine
+    (``simulate(engine="scipy")``, on the model's kernels: the same steps as the fast one)."""
     from rimless.hybrid import reference
-    from rimless.models.compliant.oracle import CompliantWheel
 
-    model = CompliantWheel(p)
     calls = [0]
-    flow = model.flow
+    flow = reference._Kernels.flow
 
-    def counted(t, y):
+    def counted(self, t, y):
         calls[0] += 1
-        return flow(t, y)
+        return flow(self, t, y)
 
-    model.flow = counted
-    reference.run_reference(model, model.initial_state(), T_END)
+    reference._Kernels.flow = counted
+    try:
+        rimless.simulate(p, T_END, engine="scipy", period=rimless.PeriodOptions(confirm=False))
+    finally:
+        reference._Kernels.flow = flow
     return calls[0]
 
 
