@@ -77,6 +77,38 @@ _EPS = float(np.finfo(float).eps)
 _OPTS = dict(cache=CACHE, error_model="numpy", nogil=True)
 
 
+def _strip(builder, typ, val):
+    """val (an array, or a tuple holding arrays) with no meminfo and no parent."""
+    if isinstance(typ, types.Array):
+        for field in (0, 1):  # meminfo, parent
+            val = builder.insert_value(
+                val, cgutils.get_null_value(builder.extract_value(val, field).type), field)
+        return val
+    if isinstance(typ, types.BaseTuple):
+        for i, t in enumerate(typ):
+            val = builder.insert_value(val, _strip(builder, t, builder.extract_value(val, i)),
+                                       i)
+    return val
+
+
+@intrinsic
+def _borrowed(typingctx, x):
+    """A borrowed view of an array (or of the arrays of a tuple): the same data, no meminfo,
+    so that numba's reference counting of it is a null test. The caller keeps the owner
+    alive (``_keep``) while the view is in use, and never returns the view."""
+    def codegen(context, builder, signature, args):
+        return _strip(builder, signature.args[0], args[0])
+    return x(x), codegen
+
+
+@intrinsic
+def _keep(typingctx, x):
+    """A use of x (it stays alive up to here)."""
+    def codegen(context, builder, signature, args):
+        return context.get_dummy_value()
+    return types.none(x), codegen
+
+
 @numba.njit(inline="always", **_OPTS)
 def dense_eval(t, t_old, hstep, y_old, Q, out):
     """scipy's RkDenseOutput: y = h Q [x, x^2, x^3, x^4] + y_old, x = (t - t_old)/h."""
@@ -328,6 +360,21 @@ def run(p, S, y_start, mode0):
         return (ST_BAD_START, END_T_END, -1, t, 0, grec[:0], rec[:0], 0, s_t[:0], s_y[:0],
                 s_k[:0], 0.0, mode)
 
+    # The loop works on borrowed views of its arrays (no meminfo): numba then has no
+    # reference count to update when an inlined kernel binds them (an atomic operation per
+    # array per call, about half the run time). ``own`` keeps the arrays alive until the end.
+    own = (work, aux, aux_new, acc_m, tmp, KS, Q, y, y_new, y_stage, y_old, y_step0, F1, ybuf,
+           y_ev, ym, yp, g, g_new, armed, roots, order, active)
+    p, S, work = _borrowed(p), _borrowed(S), _borrowed(work)
+    aux, aux_new, acc_m, tmp = _borrowed(aux), _borrowed(aux_new), _borrowed(acc_m), \
+        _borrowed(tmp)
+    KS, Q, y, y_new, y_stage = _borrowed(KS), _borrowed(Q), _borrowed(y), _borrowed(y_new), \
+        _borrowed(y_stage)
+    y_old, y_step0, F1, ybuf, y_ev = _borrowed(y_old), _borrowed(y_step0), _borrowed(F1), \
+        _borrowed(ybuf), _borrowed(y_ev)
+    ym, yp, g, g_new = _borrowed(ym), _borrowed(yp), _borrowed(g), _borrowed(g_new)
+    armed, roots, order, active = _borrowed(armed), _borrowed(roots), _borrowed(order), \
+        _borrowed(active)
     term_e = -1
     while status == ST_OK:
         if n >= max_steps:
@@ -592,6 +639,7 @@ def run(p, S, y_start, mode0):
             status, fail_t = ST_NON_FINITE, t
         elif not start_ok(mode, y, p, work, F1, aux):
             status, fail_t = ST_BAD_START, t
+    _keep(own)
     return (status, end_reason, fail_event, t, n, grec[:n], rec[:n], ns, s_t[:ns], s_y[:ns],
             s_k[:ns], fail_t, mode)
 
