@@ -375,6 +375,8 @@ def run(p, S, y_start, mode0):
     ym, yp, g, g_new = _borrowed(ym), _borrowed(yp), _borrowed(g), _borrowed(g_new)
     armed, roots, order, active = _borrowed(armed), _borrowed(roots), _borrowed(order), \
         _borrowed(active)
+    # False, typed bool: a literal False would compile note_point (and what it calls) twice
+    not_projected = mode0 != mode0
     term_e = -1
     while status == ST_OK:
         if n >= max_steps:
@@ -405,7 +407,7 @@ def run(p, S, y_start, mode0):
                 kind = 2
                 status, end_reason, fail_t = ST_NON_FINITE, END_NONFINITE_RHS, t
                 break
-            note_call(mode, t, y, aux, p, work, acc_m, False)  # the solve's start
+            note_call(mode, t, y, aux, p, work, acc_m, not_projected)  # the solve's start
             if want_dense:
                 tg = math.ceil(t / dense_dt) * dense_dt
                 ig = 0
@@ -571,7 +573,7 @@ def run(p, S, y_start, mode0):
                         KS[0, i] = KS[6, i]  # FSAL
                     for a in range(na_armed):
                         g[armed[a]] = g_new[armed[a]]
-                    M.note_point(mode, t, y, aux_new, p, work, acc_m, False)
+                    M.note_point(mode, t, y, aux_new, p, work, acc_m, not_projected)
                     bad = False
                     for i in range(N):
                         if not math.isfinite(y[i]):
@@ -591,7 +593,9 @@ def run(p, S, y_start, mode0):
                 break
             # a RESTART event (its dense sample was written above): the model's map, then
             # a fresh solve from (t, y) in the mode it returns
-            mode = M.restart(mode, term_e, t, y, p, work, acc_m)
+            # (np.int64: a model returning a constant mode would type it a literal, and
+            # every function taking the mode would compile twice)
+            mode = np.int64(M.restart(mode, term_e, t, y, p, work, acc_m))
         if kind == 2:
             break
         check = M.step_check(mode, t, y, p, work, acc_m, c_tol, e_tol)
@@ -607,7 +611,7 @@ def run(p, S, y_start, mode0):
         # ---- the reset ----------------------------------------------------------------
         for i in range(N):
             ym[i] = y[i]
-        mode_next = M.reset(mode, term_e, t, ym, p, work, acc_m, yp)
+        mode_next = np.int64(M.reset(mode, term_e, t, ym, p, work, acc_m, yp))
         if want_dense:
             s_t, s_y, s_k, ns = push_sample(s_t, s_y, s_k, ns, t, yp, n + 1)
         if n >= grec.shape[0]:
