@@ -345,12 +345,14 @@ def run(p, S, y_start, mode0):
     s_t = np.zeros(cap_s)
     s_y = np.zeros((cap_s, N))
     s_k = np.zeros(cap_s)
-    ns = 0
+    # np.int64: the counters' SSA versions before the loop would type Literal[int](0), and
+    # push_sample and _grow compile twice
+    ns = np.int64(0)
 
     mode = mode0
     status, end_reason, fail_event, fail_t = ST_OK, END_T_END, -1, 0.0
     t = 0.0
-    n = 0
+    n = np.int64(0)
     n_after = 0
     for i in range(N):
         if not math.isfinite(y[i]):
