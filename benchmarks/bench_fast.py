@@ -142,7 +142,8 @@ def figures(quick: bool) -> dict:
     in_run = fast_run / n_rhs * 1e9
     with tempfile.TemporaryDirectory() as d:
         compile_s, warm_s = _compile_seconds(d)
-    out.update(fast_ms=fast_best * 1e3, fast_run_ms=fast_run * 1e3, scipy_s=scipy_best, ratio=scipy_best / fast_best,
+    out.update(fast_ms=fast_best * 1e3, fast_run_ms=fast_run * 1e3, scipy_s=scipy_best,
+               ratio=scipy_best / fast_best,
                rhs_per_run=n_rhs, ns_per_rhs_in_run=in_run, ns_bare_rhs=bare,
                rhs_overhead=in_run / bare, cold_compile_s=compile_s, warm_start_s=warm_s)
     print(f"compliant wheel, 30 s at Table I, slope 0.18, {os.cpu_count()} cores "
@@ -184,7 +185,8 @@ def main(argv=None):
                rhs_loop_per_s=_rhs_loop_rate())
     print("30 s of walking, Table I, slope 0.18 (best of runs):")
     print(f"  fast   {out['fast_ms']:8.2f} ms   (median {out['fast_median_ms']:.2f} ms)")
-    print(f"  scipy  {out['scipy_s'] * 1e3:8.0f} ms   (median {out['scipy_median_s'] * 1e3:.0f} ms)")
+    print(f"  scipy  {out['scipy_s'] * 1e3:8.0f} ms   "
+          f"(median {out['scipy_median_s'] * 1e3:.0f} ms)")
     print(f"  ratio  {out['ratio']:8.0f}x")
     print(f"  {n_rhs} right-hand sides per run: {out['ns_per_rhs_in_run']:.0f} ns each inside "
           f"the fast run (everything included); {out['rhs_loop_per_s'] / 1e6:.2f} M/s "

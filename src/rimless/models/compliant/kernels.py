@@ -243,7 +243,7 @@ def scuff_value(y, P):
     cd, sd = math.cos(y[2] - P[P_THD]), math.sin(y[2] - P[P_THD])
     g = y[1] - l * (c1 * ca - s1 * sa) - rd * (sd * ca + cd * sa) - rd
     cj, sj = ca, sa
-    for j in range(2, int(P[P_LEGS]) - 1):
+    for _ in range(2, int(P[P_LEGS]) - 1):  # legs th1 - j alpha, j = 2 .. N-2
         cj, sj = cj * ca - sj * sa, sj * ca + cj * sa
         g = min(g, y[1] - l * (c1 * cj + s1 * sj) - rd * (sd * cj - cd * sj) - rd)
     return g
