@@ -32,22 +32,21 @@ class SolverOptions:
       ``ok``.
     - ``max_substeps`` [-]: budget of integration steps (accepted and rejected) of one
       walking step, 1 .. 10^9; a step that uses it up ends the run with status ``stalled``
-      (stiff or degenerate dynamics: huge damping or stiffness, a nearly massless foot).
+      (stiff or degenerate dynamics: huge damping or stiffness, nearly massless parts).
       The default, 20_000, is 4 times what the longest step needs at the defaults
       (max_step_time / max_step = 5000 steps of 1 ms); the fast engine spends ~0.05 s and
       the scipy engine ~15 s on it. Raise it with max_step_time / max_step.
-    - ``constraint_tol`` [-]: a run whose contact gap exceeds ``constraint_tol * l`` or
-      whose contact velocity exceeds ``constraint_tol * (l |th1dot| + sqrt(g l))`` at an
-      accepted point (10 times that at a located kink or impact, whose velocity is the
-      dense-output interpolant's) ends with status ``constraint_error``. The default 1e-5
-      is 75 times the largest error found at the paper's settings over Table I slopes
-      0.09-0.35 and a seeded 40-point random draw of (slope, k, c, rd) (1.3e-7 l, 1.3e-7
-      of the speed scale), and far below the drift of an unprojected kink (~1e-2 of the
-      speed scale).
-    - ``energy_tol`` [-]: the stance energy (kinetic + gravity + spring) cannot grow within a
-      step (damping and kinks only dissipate); growth above ``energy_tol * E_ref``,
-      E_ref = T(step start) + (m + mf) g l, ends the run with status ``constraint_error``.
-      The default 1e-4 is 100 times the energy error of the located impact state at
+    - ``constraint_tol`` [-]: the tolerance of a model's constraint checks (``step_check``,
+      relative to the model's own scales): a step that exceeds it ends the run with status
+      ``constraint_error``. For the default model (contact gap over l, contact velocity
+      over l |th1dot| + sqrt(g l); docs/model.md) the default 1e-5 is 75 times the largest
+      error found at the paper's settings over Table I slopes 0.09-0.35 and a seeded
+      40-point random draw of (slope, k, c, rd), and far below the drift of an unprojected
+      kink of its radius law (~1e-2 of the speed scale).
+    - ``energy_tol`` [-]: the tolerance of a model's energy-budget check: energy that
+      cannot grow within a step (stance dissipates) growing by more than ``energy_tol *
+      E_ref`` ends the run with status ``constraint_error``. For the default model the
+      default 1e-4 is 100 times the energy error of the located impact state at
       rtol = 1e-6 (its interpolated velocity is good to ~1e-6 of the speed).
     """
 

@@ -1,7 +1,7 @@
 """The reference hybrid simulator on scipy's ``solve_ivp`` (RK45).
 
 It drives the same model kernels as the compiled engine (the model contract:
-``ModelSpec.kernels``): flow until a terminal event (a STEP event, the heel strike; a
+``ModelSpec.kernels``): flow until a terminal event (a STEP event that ends a step; a
 FAIL; a RESTART), apply the kernels' map, and start the next solve with a fresh integrator
 (a new initial step after every map, as restarting ode45 / solve_ivp does). Events are
 located by scipy on the dense-output interpolant, never on a sampling grid. Per-step

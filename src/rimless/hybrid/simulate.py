@@ -58,8 +58,8 @@ def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str 
     ~1e-12.
     ``solver``/``period``: integrator and period-detection settings. ``y0``: initial state
     (the model's ``state_names``); by default the model's ``initial_state`` from
-    ``initial_rate`` (None: the model's ``initial_rate``; the default model: the paper's
-    double support with th1dot = ``initial_rate`` = 5 rad/s). ``dense``: sample the
+    ``initial_rate`` (None: the model's ``ModelSpec.initial_rate``; for the default model
+    the paper's start at 5 rad/s). ``dense``: sample the
     trajectory every ``dense`` seconds (off by default). Failures are returned as a status,
     not raised; bad input raises ``ParameterError``.
 
