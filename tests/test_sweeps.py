@@ -155,10 +155,18 @@ SWEEP = ["--slope", "0.08:0.32:0.001", "--k", "500,800", "--t-end", "25", "--chu
 HOOK = "RIMLESS_TEST_SIGNAL_AFTER_BLOCK"  # the sweep signals itself after that block
 
 
+def _sigint_default():
+    # A process started in the background of a non-interactive shell inherits SIGINT
+    # ignored, and Python then installs no KeyboardInterrupt handler: the sweep would
+    # ignore the SIGINT it sends itself. Restore the default, as a terminal's would be.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _cli(args, env=None, **kw):
     return subprocess.Popen([sys.executable, "-m", "rimless", "sweep", *args],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            env=None if env is None else {**os.environ, **env}, **kw)
+                            env=None if env is None else {**os.environ, **env},
+                            preexec_fn=_sigint_default, **kw)
 
 
 @pytest.fixture(scope="module")
