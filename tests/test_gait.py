@@ -374,3 +374,89 @@ def test_progress_bars(capsys):
     assert "continuing in c" in capsys.readouterr().err
     bifurcation_diagram("slope", [0.13, 0.14], mode="carry", progress=True, t_end=22.0)
     assert "carrying slope" in capsys.readouterr().err
+
+
+# ---- bifurcations on a branch: Neimark-Sacker, non-smooth points, location ------------------
+def _hopf(s, lam):
+    """The discrete Hopf normal form: (1 + lam - |s|^2) R(0.7) s. The fixed point 0 has
+    multipliers (1 + lam) e^(+-0.7 i): a complex pair leaves the unit circle at lam = 0."""
+    c, sn = math.cos(0.7), math.sin(0.7)
+    x, y = s
+    return (1 + lam - x * x - y * y) * np.array([c * x - sn * y, sn * x + c * y])
+
+
+def test_neimark_sacker_is_located():
+    br = continue_orbit(_Toy(_hopf, 2, _P(-0.2)), "lam", -0.2, 0.2, guess=np.zeros(2))
+    assert [b.type for b in br.bifurcations] == ["neimark-sacker"]
+    ns = br.bifurcations[0]
+    # the map is exact here: the location is limited by the bracket (1e-10), not by noise
+    assert ns.value == pytest.approx(0.0, abs=1e-8) and ns.accuracy < 1e-8
+    np.testing.assert_allclose(np.abs(ns.multipliers), 1.0, atol=1e-8)
+
+
+def test_neutral_saddle_is_not_a_neimark_sacker_point():
+    """Real multipliers 2 + lam and 0.5: their product passes 1 at lam = 0 (psi_ns changes
+    sign), but no complex pair leaves the circle."""
+    toy = _Toy(lambda s, lam: np.array([(2 + lam) * s[0], 0.5 * s[1]]), 2, _P(-0.2))
+    br = continue_orbit(toy, "lam", -0.2, 0.2, guess=np.zeros(2))
+    assert br.reason == "reached lam = 0.2" and br.bifurcations == []
+
+
+class _Kinked(_Toy):
+    """A piecewise-linear map continuous at x = 1, with the slope m1 below and m2 above,
+    recording the piece it used as ``kinks`` (as the wheel records its kink crossings)."""
+
+    def __init__(self, m1, m2, params=_P(0.0)):
+        self.m1, self.m2 = m1, m2
+        super().__init__(None, 1, params)
+
+    def with_params(self, params):
+        return _Kinked(self.m1, self.m2, params)
+
+    def iterate(self, s, n=1):
+        out, kinks = [], []
+        s = np.asarray(s, float)
+        for _ in range(n):
+            m = self.m1 if s[0] < 1 else self.m2
+            kinks.append(float(s[0] >= 1))
+            s = m * (s - 1) + 1 + (self.params.lam - 0.5)
+            out.append(s)
+        return MapResult(np.array(out), Status.OK, "", np.ones(n), {"kinks": np.array(kinks)})
+
+
+@pytest.mark.parametrize("m1,m2,jump", [(0.5, 0.8, None), (-0.5, -1.5, "period-doubling")])
+def test_nonsmooth_point_is_reported_instead_of_a_bifurcation(m1, m2, jump):
+    """Fixed point x = 1 + (lam - 0.5) / (1 - m): on x = 1 at lam = 0.5, where the
+    multiplier jumps from m1 to m2. From -0.5 to -1.5 the PD test function changes sign
+    there (a border collision, not a smooth period doubling): reported as nonsmooth with
+    that jump in its note, no PD and no switch."""
+    br = continue_orbit(_Kinked(m1, m2), "lam", 0.0, 1.0, guess=np.array([0.5]))
+    assert br.reason == "reached lam = 1"
+    assert [b.type for b in br.bifurcations] == ["nonsmooth"] and br.children == []
+    ns = br.bifurcations[0]
+    assert ns.value == pytest.approx(0.5, abs=1e-8)
+    assert "kinks (0,) -> (1,)" in ns.note
+    assert (jump in ns.note) if jump else ("jump" not in ns.note)
+
+
+def test_simplest_walker_bifurcations_located_to_1e8():
+    """Garcia's walker from gamma 0.009 to 0.018: the stable complex pair becomes real
+    between 0.0135 and 0.014 (issue 12), inside the unit circle, and is not flagged; the
+    first PD (0.015088437933, converged to 1e-9 by the slow test of test_simplest) and the
+    second, on the period-2 branch (0.0176693749), are located to 1e-8: fourth-order
+    multipliers of a map integrated to 1e-10 (measured 6.5e-10 and 5.6e-9 off)."""
+    from rimless.models.simplest.params import SimplestParams
+
+    m = StepMap(SimplestParams(gamma=0.009))
+    br = continue_orbit(m, "gamma", 0.009, 0.018, guess=np.array([0.2003109005, -0.1998324730]))
+    assert [b.type for b in br.bifurcations] == ["period-doubling"]
+    assert br.bifurcations[0].value == pytest.approx(0.015088437933, abs=1e-8)
+    pd2 = br.children[0].bifurcations
+    assert [b.type for b in pd2] == ["period-doubling"]
+    assert pd2[0].value == pytest.approx(0.0176693749, abs=1e-8)
+    pts = [p for p in br.points if p.value < br.bifurcations[0].value]
+    before = [p for p in pts if p.value < 0.0135]
+    after = [p for p in pts if 0.014 < p.value]
+    assert before and after and all(p.stable for p in pts)
+    assert all(abs(p.multipliers[0].imag) > 1e-3 for p in before)
+    assert all(np.all(p.multipliers.imag == 0) for p in after)

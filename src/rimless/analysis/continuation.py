@@ -7,11 +7,26 @@ central-difference Jacobian G = [DP^p - I, dF/dlam]. The branch is followed thro
 and through loss of stability.
 
 Bifurcations are sign changes of test functions along the branch:
-  fold (a real multiplier through +1):        psi_f = det(DP^p - I)
-  period doubling (a real multiplier through -1): psi_pd = det(DP^p + I)
-A complex pair contributes |mu - 1|^2 > 0 (resp. |mu + 1|^2) to these products, so a pair
-that turns real (or a Neimark-Sacker crossing) changes neither sign and is never flagged.
-Each sign change is located by regula falsi on the arclength. At a period-doubling point
+  fold (a real multiplier through +1):        psi_f = det(DP^p - I) = prod (mu_i - 1)
+  period doubling (a real multiplier through -1): psi_pd = det(DP^p + I) = prod (mu_i + 1)
+  Neimark-Sacker (a complex pair through |mu| = 1): psi_ns = prod_{i<j} (mu_i mu_j - 1)
+(psi_ns is the determinant of the bialternate product DP (.) DP - I.) A complex pair
+contributes |mu - 1|^2 > 0 (resp. |mu + 1|^2) to psi_f and psi_pd, and |mu|^2 - 1 to
+psi_ns; a pair that turns real inside the circle moves continuously through mu_1 mu_2 =
+|mu|^2 < 1, so it changes no sign and is never flagged. psi_ns also vanishes where two
+real multipliers have product 1 (a neutral saddle, no bifurcation): a sign change is an
+NS point only if the pair found there is complex. Each sign change is located by
+regula falsi (Illinois) on the arclength, every trial point re-converged at a tight
+tolerance and its multipliers from fourth-order differences, to 1e-10 (1 + |lam|) in the
+parameter (``Bifurcation.accuracy`` is the final bracket).
+
+The map is smooth only while the pattern of events in a step stays the same: the
+discrete records of the steps of the orbit (``DISCRETE_RECORDS``: kink crossings, the
+ankle leaving the linear piece, touchdowns, heel strikes in flight) are the orbit's
+``signature``. Where it changes between two points the switching point is located by
+bisection and reported as ``nonsmooth`` (with the records that change and the test
+functions that jump across it) instead of a fold or a period doubling; sign changes on
+either smooth side of it are located as usual. At a period-doubling point
 the doubled branch (a fixed point of P^2p) leaves with tangent (v, 0), v the eigenvector of
 the multiplier -1; it is computed by a corrector with the constraint v . (s - s*) = delta
 and then continued like any branch.
@@ -24,11 +39,23 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from rimless.analysis.orbits import FD_STEP, find_orbit, multiplier_columns
+from rimless.analysis.orbits import FD_STEP, find_orbit, floquet, multiplier_columns
 from rimless.analysis.stepmap import MapFailure, SectionMap, fd_columns, fd_points
 from rimless.hybrid.params import ParameterError
 
-__all__ = ["BranchPoint", "Bifurcation", "Branch", "continue_orbit"]
+__all__ = ["BranchPoint", "Bifurcation", "Branch", "continue_orbit", "bifurcation_tests",
+           "signature", "DISCRETE_RECORDS", "BIFURCATION_TYPES"]
+
+# Per-step records whose change makes the step map non-smooth (a kink or grazing event
+# appearing in the step), the names the engine's models record them under: kink
+# crossings of the compliant ankle, the ankle leaving the linear piece of Eq. 4, and the
+# contact model's touchdowns and bounding heel strikes. A model without them is smooth.
+DISCRETE_RECORDS = ("kinks", "off_linear", "touchdowns", "heel_strike_in_flight")
+# the codim-1 points of a branch, in the order of ``bifurcation_tests``
+BIFURCATION_TYPES = ("fold", "period-doubling", "neimark-sacker")
+# trial points of the location: the corrector's tolerance and the bracket it stops at
+_LOCATE_TOL = 1e-11
+_LOCATE_XTOL = 1e-10
 
 
 @dataclass(frozen=True)
@@ -40,6 +67,7 @@ class BranchPoint:
     multipliers: np.ndarray
     period: int
     orbit: np.ndarray | None = None
+    signature: tuple = ()
 
     @property
     def stable(self) -> bool:
@@ -48,11 +76,18 @@ class BranchPoint:
 
 @dataclass(frozen=True)
 class Bifurcation:
-    type: str  # "fold" | "period-doubling"
+    """A point of a branch: ``type`` one of ``BIFURCATION_TYPES`` or ``nonsmooth``;
+    ``value`` of the parameter, located to within ``accuracy`` (the half-width of the
+    final bracket, in the parameter's units); ``note``: what changes at a non-smooth
+    point."""
+
+    type: str  # "fold" | "period-doubling" | "neimark-sacker" | "nonsmooth"
     value: float
     state: np.ndarray
     multipliers: np.ndarray
     period: int
+    accuracy: float = math.nan
+    note: str = ""
 
 
 @dataclass
@@ -142,17 +177,24 @@ class _Problem:
         t = np.linalg.svd(G)[2][-1]
         return t if t @ prev >= 0 else -t
 
-    def orbit(self, v: np.ndarray) -> np.ndarray:
+    def orbit(self, v: np.ndarray) -> tuple[np.ndarray, tuple]:
+        """The p points of the orbit through v and its ``signature``."""
         u = v * self.scale
         s = u[:-1]
-        if self.p == 1:
-            return s[None, :].copy()
-        r = self.at(u[-1]).iterate(s, self.p - 1)
-        return np.vstack((s[None, :], r.states))
+        r = self.at(u[-1]).iterate(s, self.p)
+        if not r.ok:
+            raise MapFailure(r.status, r.reason)
+        return np.vstack((s[None, :], r.states[:-1])), signature(r.records)
 
     def point(self, v: np.ndarray, mu: np.ndarray) -> BranchPoint:
         u = v * self.scale
-        return BranchPoint(float(u[-1]), u[:-1].copy(), mu, self.p, self.orbit(v))
+        orbit, sig = self.orbit(v)
+        return BranchPoint(float(u[-1]), u[:-1].copy(), mu, self.p, orbit, sig)
+
+    def fine_multipliers(self, v: np.ndarray) -> np.ndarray:
+        """The multipliers from fourth-order differences (``floquet``), for locating."""
+        u = v * self.scale
+        return floquet(self.at(u[-1]), u[:-1], self.p, self.h, order=4)[0]
 
     def value(self, v: np.ndarray) -> float:
         return float(v[-1] * self.scale[-1])
@@ -162,8 +204,46 @@ class _Problem:
         return mu[np.argsort(-np.abs(mu), kind="stable")]
 
 
-def _tests(mu: np.ndarray) -> tuple[float, float]:
-    return float(np.prod(mu - 1).real), float(np.prod(mu + 1).real)
+def bifurcation_tests(mu: np.ndarray) -> tuple[float, float, float]:
+    """(psi_fold, psi_pd, psi_ns) of the multipliers mu (see the module docstring):
+    prod (mu_i - 1), prod (mu_i + 1), prod_{i<j} (mu_i mu_j - 1); real parts (the
+    products of a real matrix's spectrum are real up to round-off)."""
+    mu = np.asarray(mu, dtype=complex)
+    i, j = np.triu_indices(mu.size, 1)
+    return (float(np.prod(mu - 1).real), float(np.prod(mu + 1).real),
+            float(np.prod(mu[i] * mu[j] - 1).real))
+
+
+
+def signature(records) -> tuple:
+    """The discrete records (``DISCRETE_RECORDS``) of the steps of a run, as a tuple of
+    (name, per-step values): equal signatures mean the same pattern of events in every
+    step. () for a map without records (test maps) or without such records."""
+    if records is None:
+        return ()
+    out = []
+    for name in DISCRETE_RECORDS:
+        if name in records:
+            vals = np.asarray(records[name], dtype=float)
+            out.append((name, tuple(int(round(x)) if np.isfinite(x) else -1 for x in vals)))
+    return tuple(out)
+
+
+def _ns_pair(mu: np.ndarray) -> tuple[complex, complex]:
+    """The pair of multipliers whose product is closest to 1."""
+    i, j = np.triu_indices(mu.size, 1)
+    k = int(np.argmin(np.abs(mu[i] * mu[j] - 1)))
+    return complex(mu[i[k]]), complex(mu[j[k]])
+
+
+def _genuine(kind: str, mu: np.ndarray) -> bool:
+    """An NS sign change is a bifurcation only on a complex pair (two real multipliers
+    of product 1 are a neutral saddle); fold and PD sign changes always are (a simple
+    real multiplier through +-1: complex ones enter psi_f, psi_pd as |mu -+ 1|^2 > 0)."""
+    if kind != "neimark-sacker":
+        return True
+    a, b = _ns_pair(mu)
+    return abs(a.imag) > 1e-6 and abs(a - b.conjugate()) < 1e-6
 
 
 class _NoConvergence(Exception):
@@ -191,37 +271,75 @@ def _correct(prob: _Problem, u_pred: np.ndarray, t: np.ndarray, tol: float,
     raise _NoConvergence()
 
 
-def _locate(prob, u_a, t_a, psi_a, sigma_b, which, tol):
-    """Regula falsi (Illinois) on the arclength sigma in (0, sigma_b) for psi[which] = 0."""
-    lo, hi = 0.0, sigma_b
-    f_lo = psi_a[which]
-    # the far end again, from the same corrector as the trial points
-    u, _ = _correct(prob, u_a + hi * t_a, t_a, tol)
-    G = prob.G(u)
-    mu = prob.multipliers(G)
-    f_hi = _tests(mu)[which]
+def _trial(prob, u_a, t_a, sig, tol):
+    """The branch point at arclength sig from u_a along t_a: corrector at the tight
+    location tolerance (the map's floor permitting; else at tol)."""
+    try:
+        return _correct(prob, u_a + sig * t_a, t_a, min(tol, _LOCATE_TOL))[0]
+    except _NoConvergence:
+        return _correct(prob, u_a + sig * t_a, t_a, tol)[0]
+
+
+def _locate(prob, u_a, t_a, lo, hi, which, tol):
+    """Regula falsi (Illinois) on the arclength sigma in (lo, hi) for psi[which] = 0,
+    psi from the fourth-order multipliers of every trial point; until the bracket is
+    below _LOCATE_XTOL (1 + |lam|) in the parameter. Returns (u, mu, G, accuracy)."""
+    u_lo = _trial(prob, u_a, t_a, lo, tol) if lo > 0 else u_a
+    u_hi = _trial(prob, u_a, t_a, hi, tol)
+    f_lo = bifurcation_tests(prob.fine_multipliers(u_lo))[which]
+    mu = prob.fine_multipliers(u_hi)
+    f_hi = bifurcation_tests(mu)[which]
+    u, lam_lo, lam_hi = u_hi, prob.value(u_lo), prob.value(u_hi)
     side = 0
-    for _ in range(40):
-        if f_hi == f_lo:
+    for _ in range(60):
+        if f_hi == f_lo or abs(lam_hi - lam_lo) <= _LOCATE_XTOL * (1 + abs(lam_hi)):
             break
         sig = hi - f_hi * (hi - lo) / (f_hi - f_lo)
-        u, _ = _correct(prob, u_a + sig * t_a, t_a, tol)
-        G = prob.G(u)
-        mu = prob.multipliers(G)
-        f = _tests(mu)[which]
-        if abs(hi - lo) < 1e-10 * (1 + abs(sig)) or f == 0.0:
+        if not lo < sig < hi:
+            sig = 0.5 * (lo + hi)
+        u = _trial(prob, u_a, t_a, sig, tol)
+        mu = prob.fine_multipliers(u)
+        f = bifurcation_tests(mu)[which]
+        if f == 0.0:
+            lam_lo = lam_hi = prob.value(u)
             break
         if (f > 0) == (f_hi > 0):
-            hi, f_hi = sig, f
+            hi, f_hi, lam_hi = sig, f, prob.value(u)
             if side == -1:
                 f_lo /= 2
             side = -1
         else:
-            lo, f_lo = sig, f
+            lo, f_lo, lam_lo = sig, f, prob.value(u)
             if side == 1:
                 f_hi /= 2
             side = 1
-    return u, mu, G
+    return u, mu, prob.G(u), 0.5 * abs(lam_hi - lam_lo)
+
+
+def _kink(prob, u_a, t_a, sigma, sig_a, tol):
+    """Bisection on the arclength in (0, sigma) for the point where the orbit's signature
+    changes from sig_a: the last point before and the first after, to 1e-9 sigma."""
+    lo, hi = 0.0, sigma
+    u_lo = u_a
+    u_hi = None
+    for _ in range(32):
+        mid = 0.5 * (lo + hi)
+        u = _trial(prob, u_a, t_a, mid, tol)
+        if prob.orbit(u)[1] == sig_a:
+            lo, u_lo = mid, u
+        else:
+            hi, u_hi = mid, u
+        if hi - lo <= 1e-9 * sigma:
+            break
+    if u_hi is None:
+        u_hi = _trial(prob, u_a, t_a, hi, tol)
+    return lo, u_lo, hi, u_hi
+
+
+def _changed(a: tuple, b: tuple) -> str:
+    da, db = dict(a), dict(b)
+    return ", ".join(f"{k} {da.get(k)} -> {db.get(k)}" for k in sorted(set(da) | set(db))
+                     if da.get(k) != db.get(k))
 
 
 def continue_orbit(stepmap: SectionMap, param: str, start: float, stop: float, *,
@@ -284,7 +402,7 @@ def _follow(prob, branch, u, t, G, ds, ds_min, ds_max, max_points, tol, start, s
     lo, hi = min(start, stop), max(start, stop)
     mu = prob.multipliers(G)
     branch.points.append(prob.point(u, mu))
-    psi = _tests(mu)
+    psi = bifurcation_tests(mu)
     prev_secant = None
     visited: list[np.ndarray] = []
     while len(branch.points) < max_points:
@@ -333,17 +451,59 @@ def _follow(prob, branch, u, t, G, ds, ds_min, ds_max, max_points, tol, start, s
                              f"{prob.value(u):.6g} (cusp or non-smooth map)")
             break
         mu_new = prob.multipliers(G_new)
-        psi_new = _tests(mu_new)
+        psi_new = bifurcation_tests(mu_new)
+        try:
+            pt_new = prob.point(u_new, mu_new)
+        except MapFailure:
+            ds /= 2  # the orbit's steps fail at the new point: as a failed corrector
+            if ds < ds_min:
+                branch.status, branch.reason = "stopped", (
+                    f"step size below {ds_min:g} at {branch.param} = {prob.value(u):.6g}")
+                break
+            continue
         sigma = t @ (u_new - u)
         located = []
-        for which, kind in ((0, "fold"), (1, "period-doubling")):
-            if psi[which] * psi_new[which] < 0:
+        # the smooth pieces of the step (0, sigma): one, or two either side of a kink
+        pieces = [(0.0, psi, sigma, psi_new)]
+        sig_old = branch.points[-1].signature
+        if pt_new.signature != sig_old:
+            try:
+                a, ua, b, ub = _kink(prob, u, t, sigma, sig_old, tol)
+                mua = prob.multipliers(prob.G(ua))
+                psi_a = bifurcation_tests(mua)
+                psi_b = bifurcation_tests(prob.multipliers(prob.G(ub)))
+                lam_a, lam_b = prob.value(ua), prob.value(ub)
+                jumps = [k for w, k in enumerate(BIFURCATION_TYPES)
+                         if psi_a[w] * psi_b[w] < 0]
+                note = (f"the step's events change: {_changed(sig_old, prob.orbit(ub)[1])}"
+                        + (f"; the {', '.join(jumps)} test function(s) jump in sign across "
+                           f"it: a discontinuous bifurcation, not a smooth one" if jumps
+                           else ""))
+                uua = ua * prob.scale
+                branch.bifurcations.append(Bifurcation(
+                    "nonsmooth", 0.5 * (lam_a + lam_b), uua[:-1].copy(), mua, prob.p,
+                    0.5 * abs(lam_b - lam_a), note))
+                located.append((a, prob.point(ua, mua)))
+                pieces = [(0.0, psi, a, psi_a), (b, psi_b, sigma, psi_new)]
+            except (_NoConvergence, MapFailure, np.linalg.LinAlgError, ParameterError):
+                pieces = []  # not resolved: no smooth bifurcation claimed across it
+                branch.bifurcations.append(Bifurcation(
+                    "nonsmooth", prob.value(u_new), pt_new.state, mu_new, prob.p,
+                    abs(prob.value(u_new) - prob.value(u)),
+                    f"the step's events change: {_changed(sig_old, pt_new.signature)} "
+                    f"(not located)"))
+        for lo_s, psi_lo, hi_s, psi_hi in pieces:
+            for which, kind in enumerate(BIFURCATION_TYPES):
+                if not psi_lo[which] * psi_hi[which] < 0:
+                    continue
                 try:
-                    ub, mub, Gb = _locate(prob, u, t, psi, sigma, which, tol)
+                    ub, mub, Gb, acc = _locate(prob, u, t, lo_s, hi_s, which, tol)
                 except (_NoConvergence, MapFailure, np.linalg.LinAlgError, ParameterError):
-                    ub, mub, Gb = u_new, mu_new, G_new
+                    ub, mub, Gb, acc = u_new, mu_new, G_new, math.nan
+                if not _genuine(kind, mub):
+                    continue
                 uub = ub * prob.scale
-                bif = Bifurcation(kind, float(uub[-1]), uub[:-1].copy(), mub, prob.p)
+                bif = Bifurcation(kind, float(uub[-1]), uub[:-1].copy(), mub, prob.p, acc)
                 branch.bifurcations.append(bif)
                 located.append((float(t @ (ub - u)), prob.point(ub, mub)))
                 if kind == "period-doubling" and switch and depth > 0:
@@ -356,7 +516,7 @@ def _follow(prob, branch, u, t, G, ds, ds_min, ds_max, max_points, tol, start, s
         u, G, mu, psi = u_new, G_new, mu_new, psi_new
         prev_secant = secant
         t = t_new
-        branch.points.append(prob.point(u, mu))
+        branch.points.append(pt_new)
         if progress is not None:
             progress(1)
         if its <= 3:

@@ -138,6 +138,19 @@ class SectionMap(ABC):
         s = np.asarray(s, dtype=float)
         return fd_columns(self.evaluate(fd_points(s, h, order), n), s, h, order)
 
+    def jacobians(self, starts: np.ndarray, n: int = 1, params: Sequence[Any] | None = None,
+                  h: float = FD_STEP, order: int = 2) -> np.ndarray:
+        """D P^n at every row of ``starts`` (with ``params[i]`` for row i when given), an
+        (m, dim, dim) array: the stencils of all rows as one ``evaluate`` batch. The one
+        place, with ``jacobian``, where a map with exact Jacobians plugs in."""
+        starts = np.asarray(starts, dtype=float).reshape(-1, self.dim)
+        k = (2 if order == 2 else 4) * self.dim  # stencil points per row
+        rows = np.vstack([fd_points(s, h, order) for s in starts])
+        qs = None if params is None else [q for q in params for _ in range(k)]
+        vals = self.evaluate(rows, n, qs)
+        return np.array([fd_columns(vals[i * k:(i + 1) * k], s, h, order)
+                         for i, s in enumerate(starts)]).reshape(-1, self.dim, self.dim)
+
 
 class StepMap(SectionMap):
     """The step map of any model, on the fast engine.
