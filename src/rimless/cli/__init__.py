@@ -22,7 +22,7 @@ from rimless.cli._common import (
     N_LAST,
     one_line,
 )
-from rimless.cli.analysis import bifurcation, continue_, orbit
+from rimless.cli.analysis import bifurcation, continue2, continue_, orbit
 from rimless.cli.animate import animate
 from rimless.cli.paper import paper
 from rimless.cli.simulate import simulate
@@ -51,7 +51,8 @@ def cli() -> None:
     """
 
 
-for _command in (simulate, orbit, continue_, bifurcation, sweep, plot_sweep, paper, animate):
+for _command in (simulate, orbit, continue_, bifurcation, sweep, plot_sweep, paper, animate,
+                 continue2):
     cli.add_command(_command)
 
 

@@ -293,3 +293,78 @@ def bifurcation(**kw: Any) -> None:
     if kw["plot"]:
         from rimless.plotting.figures import plot_bifurcation
         plot_bifurcation(df, param, kw["plot"], fields=(shown, "step_period"))
+
+
+@model_command(name="continue2")
+@click.option("--param", required=True, help="the first parameter (c, k, slope, ...)")
+@click.option("--from", "start", type=float, required=True,
+              help="search the start: the branch is continued in --param from here ...")
+@click.option("--to", "stop", type=float, required=True,
+              help="... to here, and its first --kind point starts the curve")
+@click.option("--param2", required=True, help="the second parameter")
+@click.option("--from2", "lo2", type=float, required=True, help="one end of --param2's range")
+@click.option("--to2", "hi2", type=float, required=True, help="the other end")
+@click.option("--kind", type=click.Choice(["period-doubling", "fold"]),
+              default="period-doubling", show_default=True, help="the curve's bifurcation")
+@click.option("--period", type=int, default=1, show_default=True, callback=check_period,
+              help="period of the orbit (at most 10^4)")
+@click.option("--max-points", type=int, default=100, show_default=True,
+              help="most points of the curve, both directions together")
+@json_option
+@csv_option
+@plot_option
+@force_option
+def continue2(**kw: Any) -> None:
+    """Two-parameter continuation of a period-doubling or fold point.
+
+    The start is the first --kind point of the period --period branch continued in
+    --param from --from to --to at the model's --param2 value; the curve is followed in
+    both directions while --param2 stays within [--from2, --to2]. Codim-2 points on the
+    way (fold-flip, 1:2 / 1:1 resonance, the map turning non-smooth) are listed. The
+    table (--csv) has one row per curve point: both parameters, the section point and the
+    multipliers (mu1 largest, _re, _im, _abs). Exit code 1 when no start is found."""
+    from rimless.analysis import StepMap
+    from rimless.analysis.continuation2 import continue_bifurcation
+
+    spec, params = params_from(kw)
+    keys = section_keys(spec.section_names)
+    param, param2 = kw["param"], kw["param2"]
+    _check_range(params, param, kw["start"], kw["stop"])
+    _check_range(params, param2, kw["lo2"], kw["hi2"])
+    bar = None if kw["as_json"] else Progress(f"continuing the {kw['kind']} in "
+                                              f"({param}, {param2})")
+    try:
+        cv = continue_bifurcation(StepMap(params), kw["kind"], param, param2,
+                                  (kw["lo2"], kw["hi2"]), search=(kw["start"], kw["stop"]),
+                                  period=kw["period"], max_points=kw["max_points"],
+                                  progress=None if bar is None else bar.update)
+    finally:
+        if bar is not None:
+            bar.close()
+    points = [{param: p.values[0], param2: p.values[1], "period": p.period,
+               **section_dict(keys, p.state), "state": p.state.tolist(),
+               "multipliers": complex_list(p.multipliers)} for p in cv.points]
+    codim2 = [{"type": c.type, param: c.values[0], param2: c.values[1], "note": c.note,
+               "multipliers": complex_list(c.multipliers)} for c in cv.codim2]
+    if kw["csv_path"] and cv.points:
+        cv.to_pandas().to_csv(kw["csv_path"], index=False)
+    out = {"kind": cv.kind, "param": param, "param2": param2, "period": cv.period,
+           "status": cv.status, "reason": cv.reason, "points": points, "codim2": codim2,
+           "params": params.to_dict()}
+    if kw["as_json"]:
+        click.echo(json.dumps(jsonable(out)))
+    else:
+        if points:
+            click.echo(f"{param:>12} {param2:>12} {'|mu1|':>10}")
+        for p in cv.points:
+            click.echo(f"{p.values[0]:>12.6f} {p.values[1]:>12.6f} "
+                       f"{float(np.max(np.abs(p.multipliers))):>10.6f}")
+        for c in cv.codim2:
+            click.echo(f"{c.type} at {param} = {c.values[0]:.6g}, {param2} = "
+                       f"{c.values[1]:.6g} ({c.note})")
+        click.echo(f"stopped: {cv.status} ({cv.reason})")
+    if kw["plot"] and cv.points:
+        from rimless.plotting.figures import plot_curves
+        plot_curves([cv], kw["plot"])
+    if cv.status == "no_start":
+        raise AnalysisFailed(f"no start for the curve: {cv.reason}")

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["plot_branch", "plot_bifurcation", "plot_sweep_maps", "failure_strip", "period_color",
+__all__ = ["plot_branch", "plot_curves", "plot_bifurcation", "plot_sweep_maps", "failure_strip", "period_color",
            "class_kind", "save", "subplots"]
 
 _LABELS = {"slope": "slope $\\phi$ [rad]", "k": "$k$ [N/m]", "c": "$c$ [N s/m]",
@@ -77,7 +77,8 @@ def _label_clusters(points, ax, dx: float = 0.09, dy: float = 0.06):
 
 
 def _cluster_text(pts) -> str:
-    names = {"period-doubling": "PD", "fold": "fold"}
+    names = {"period-doubling": "PD", "fold": "fold", "neimark-sacker": "NS",
+             "nonsmooth": "non-smooth"}
     if len(pts) == 1:
         x, _, t = pts[0]
         return f"{names.get(t, t)} {x:.4g}"
@@ -87,6 +88,47 @@ def _cluster_text(pts) -> str:
         kinds.append(f"{n} {names.get(t, t)}{'s' if n > 1 else ''}")
     lo, hi = (f"{v:.4g}" for v in (min(x for x, _, _ in pts), max(x for x, _, _ in pts)))
     return f"{', '.join(kinds)} " + (f"at {lo}" if lo == hi else f"{lo}-{hi}")
+
+
+# branch markers: PD filled circle, fold open triangle, NS open square, non-smooth cross
+_BIF_MARKERS = {"period-doubling": "o", "fold": "^", "neimark-sacker": "s", "nonsmooth": "x"}
+# two-parameter curves: one colour per kind, codim-2 points by type
+_CURVE_STYLE = {"period-doubling": ("C3", "PD"), "fold": ("C0", "fold")}
+_CODIM2_MARKERS = {"fold-flip": "D", "1:2 resonance": "s", "1:1 resonance": "v",
+                   "nonsmooth": "x"}
+
+
+def plot_curves(curves, path=None, ax=None, swap: bool = False):
+    """Two-parameter curves (``continuation2.Curve``) in the (param, param2) plane (x =
+    param2, y = param: the slope along x, as in the paper's diagrams; ``swap`` the other
+    way), PD red, fold blue, periods in the legend, codim-2 points marked and named."""
+    own = ax is None
+    if own:
+        fig, ax = subplots(figsize=(6.0, 4.2))
+    seen: set[str] = set()
+    for cv in curves:
+        if not cv.points:
+            continue
+        v = cv.values()
+        x, y = (v[:, 0], v[:, 1]) if swap else (v[:, 1], v[:, 0])
+        col, name = _CURVE_STYLE.get(cv.kind, ("k", cv.kind))
+        lab = f"{name} of period {cv.period}"
+        ax.plot(x, y, "-", color=col, lw=1.8, label=None if lab in seen else lab)
+        seen.add(lab)
+        for c in cv.codim2:
+            cx, cy = (c.values[0], c.values[1]) if swap else (c.values[1], c.values[0])
+            ax.plot(cx, cy, _CODIM2_MARKERS.get(c.type, "o"), color="k", ms=6,
+                    label=None if c.type in seen else c.type)
+            seen.add(c.type)
+    cv0 = curves[0]
+    ax.set_xlabel(label(cv0.param if swap else cv0.param2))
+    ax.set_ylabel(label(cv0.param2 if swap else cv0.param))
+    ax.legend(fontsize=7, frameon=False)
+    ax.grid(alpha=0.3)
+    if own:
+        if path is not None:
+            save(fig, path)
+        return fig
 
 
 def plot_branch(branch, path=None, coord: int = 1, coord_name: str = "th1d", ax=None):
@@ -121,8 +163,9 @@ def plot_branch(branch, path=None, coord: int = 1, coord_name: str = "th1d", ax=
                     seen.add(lab)
                     start = i
         for b in br.bifurcations:
-            ax.plot(b.value, b.state[coord], "o" if b.type == "period-doubling" else "^",
-                    color="k", ms=6, mfc="white" if b.type == "fold" else "k")
+            mk = _BIF_MARKERS.get(b.type, "^")
+            ax.plot(b.value, b.state[coord], mk, color="k", ms=6,
+                    mfc="white" if b.type in ("fold", "neimark-sacker") else "k")
             bifs.append((float(b.value), float(b.state[coord]), b.type))
     ax.autoscale_view()
     for members in _label_clusters(bifs, ax):

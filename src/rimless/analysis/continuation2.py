@@ -1,0 +1,368 @@
+"""Two-parameter continuation of fold and period-doubling points of periodic orbits.
+
+Unknowns u = (s, a, b): a point s of a period-p orbit on the section and two parameters
+(any two fields of the model's parameters). The codim-1 curve is the solution set of
+
+    H(u) = [ P^p(s; a, b) - s ;  psi(DP^p(s; a, b)) ] = 0,
+
+psi = det(DP^p - I) = prod (mu_i - 1) for a fold, det(DP^p + I) = prod (mu_i + 1) for a
+period doubling (``bifurcation_tests``): d + 1 equations in d + 2 unknowns. Each new point
+solves H = 0 with t . (u - u_pred) = 0 by Newton (pseudo-arclength, ``continuation``'s
+corrector), in the same scaled coordinates as the one-parameter continuation. The
+Jacobian of the P^p rows is a central-difference batch of the step map; the psi row
+differentiates psi, each psi from the step map's Jacobians at the perturbed points
+(``SectionMap.jacobians``, one batch, with a 10 times larger step: psi carries the
+~1e-6 noise of a difference Jacobian, so a smaller step would amplify it); the psi of the
+residual itself comes from fourth-order differences (``floquet``). An exact step-map
+Jacobian replaces both through ``jacobian``/``jacobians`` without a change here.
+
+Codim-2 points met on the way are flagged by sign changes of a second test function
+between consecutive curve points (and placed by linear interpolation between them):
+  fold-flip: a PD curve where a multiplier also passes +1 (psi_fold changes sign), or a
+             fold curve where one passes -1 (psi_pd);
+  1:2 resonance: on a PD curve a second multiplier reaches -1 (prod over the others of
+             (mu_j + 1) changes sign); 1:1 resonance: on a fold curve a second reaches +1.
+  nonsmooth: the orbit's step signature (``continuation.signature``) changes: the curve
+             leaves the smooth piece of the map it started on; the curve stops there.
+Cusps (the fold's quadratic coefficient vanishing) are not detected.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from rimless.analysis.continuation import (
+    Bifurcation,
+    _changed,
+    _correct,
+    _NoConvergence,
+    bifurcation_tests,
+    continue_orbit,
+    signature,
+)
+from rimless.analysis.orbits import FD_STEP, floquet, multiplier_columns
+from rimless.analysis.stepmap import MapFailure, SectionMap, fd_columns, fd_points
+from rimless.hybrid.params import ParameterError
+
+__all__ = ["CurvePoint", "Codim2", "Curve", "continue_bifurcation", "CURVE_KINDS"]
+
+CURVE_KINDS = {"fold": 0, "period-doubling": 1}
+_PSI_STEP = 10  # the psi row's difference step, in units of h
+
+
+@dataclass(frozen=True)
+class CurvePoint:
+    """A point of a codim-1 curve: the two parameter ``values`` (param, param2), a point
+    ``state`` of the orbit on the section, its multipliers (fourth-order differences,
+    sorted by modulus) and the orbit's step signature."""
+
+    values: tuple[float, float]
+    state: np.ndarray
+    multipliers: np.ndarray
+    period: int
+    signature: tuple = ()
+
+
+@dataclass(frozen=True)
+class Codim2:
+    """A codim-2 point between two curve points (``type``: fold-flip, 1:2 resonance,
+    1:1 resonance, nonsmooth), at the linearly interpolated ``values``; ``note``: how
+    it was found."""
+
+    type: str
+    values: tuple[float, float]
+    state: np.ndarray
+    multipliers: np.ndarray
+    note: str = ""
+
+
+@dataclass
+class Curve:
+    """A continued fold or period-doubling curve in (param, param2): points in order
+    along it (the start somewhere inside), the codim-2 points, and why each end stopped
+    (``reason``)."""
+
+    kind: str
+    param: str
+    param2: str
+    period: int
+    coords: tuple[str, ...] = ()
+    points: list[CurvePoint] = field(default_factory=list)
+    codim2: list[Codim2] = field(default_factory=list)
+    status: str = "ok"
+    reason: str = ""
+    _prob: Any = field(default=None, repr=False, compare=False)
+
+    def values(self) -> np.ndarray:
+        """(n, 2): the curve's (param, param2) values."""
+        return np.array([p.values for p in self.points], dtype=float).reshape(-1, 2)
+
+    def at(self, value2: float, tol: float = 1e-10) -> CurvePoint:
+        """The curve's point at param2 = value2 exactly: Newton on H = 0 with b = value2,
+        from the curve point nearest in param2 (ParameterError when value2 is outside
+        the curve's param2 range; MapFailure/RuntimeError when Newton fails)."""
+        v = self.values()
+        if not v.size or not v[:, 1].min() <= value2 <= v[:, 1].max():
+            raise ParameterError(f"value2: expected {self.param2} within the curve's range "
+                                 f"[{v[:, 1].min():.6g}, {v[:, 1].max():.6g}], received "
+                                 f"{value2!r}")
+        prob = self._prob
+        i = int(np.argmin(np.abs(v[:, 1] - value2)))
+        p = self.points[i]
+        u0 = np.concatenate((p.state, [p.values[0], value2])) / prob.scale
+        n = np.zeros(u0.size)
+        n[-1] = 1.0
+        try:
+            u, _ = _correct(prob, u0, n, tol, max_iter=12, normal=n, offset=0.0, anchor=u0)
+        except _NoConvergence:
+            raise RuntimeError(f"no {self.kind} point at {self.param2} = {value2:g}") from None
+        return prob.point(u)
+
+    def to_pandas(self):
+        """One row per curve point: the two parameters, the section point (``{coord}_plus``),
+        the multipliers (``multiplier_columns``), and ``index`` along the curve."""
+        import pandas as pd
+
+        names = self.coords or tuple(f"s{j}" for j in range(len(self.points[0].state)))
+        rows = []
+        for i, p in enumerate(self.points):
+            row = {"index": i, "kind": self.kind, "period": p.period,
+                   self.param: p.values[0], self.param2: p.values[1]}
+            row.update(zip((f"{n}_plus" for n in names), map(float, p.state), strict=True))
+            row.update(multiplier_columns(p.multipliers))
+            rows.append(row)
+        return pd.DataFrame(rows)
+
+
+class _Problem2:
+    """H(v) of the module docstring in scaled coordinates v = u / scale (the section
+    coordinates over 1 + |s_i|, the parameters over their spans)."""
+
+    def __init__(self, stepmap: SectionMap, kind: str, param: str, param2: str, period: int,
+                 h: float, scale: np.ndarray):
+        self.map, self.kind, self.which = stepmap, kind, CURVE_KINDS[kind]
+        self.param, self.param2, self.p, self.h = param, param2, period, h
+        self.d = stepmap.dim
+        self.scale = np.asarray(scale, dtype=float)
+        self._cache: dict[tuple[float, float], SectionMap] = {}
+
+    def at(self, a: float, b: float) -> SectionMap:
+        key = (float(a), float(b))
+        m = self._cache.get(key)
+        if m is None:
+            if len(self._cache) > 256:
+                self._cache.clear()
+            m = self._cache[key] = self.map.with_params(
+                self.map.params.replace(**{self.param: key[0], self.param2: key[1]}))
+        return m
+
+    def _split(self, v: np.ndarray):
+        u = np.asarray(v, dtype=float) * self.scale
+        return u[:self.d], float(u[self.d]), float(u[self.d + 1])
+
+    def _psi(self, D: np.ndarray) -> float:
+        return bifurcation_tests(np.linalg.eigvals(D))[self.which]
+
+    def F(self, v: np.ndarray) -> np.ndarray:
+        s, a, b = self._split(v)
+        m = self.at(a, b)
+        r = (m(s, self.p) - s) / self.scale[:self.d]
+        return np.concatenate((r, [self._psi(m.jacobian(s, self.p, self.h, order=4))]))
+
+    def G(self, v: np.ndarray) -> np.ndarray:
+        """dH/dv: the P^p rows from one central-difference batch, the psi row from the
+        Jacobians at the points of a second, wider stencil (one ``jacobians`` batch)."""
+        def rows(pts):
+            u = pts * self.scale
+            return u[:, :self.d], [self.at(a, b).params for a, b in u[:, self.d:]]
+
+        pf = fd_points(v, self.h)
+        s, qs = rows(pf)
+        P = self.map.evaluate(s, self.p, params=qs)
+        dF = fd_columns((P - s) / self.scale[:self.d], v, self.h)
+        hp = _PSI_STEP * self.h
+        pp = fd_points(v, hp)
+        s, qs = rows(pp)
+        D = self.map.jacobians(s, self.p, params=qs, h=self.h)
+        psi = np.array([[self._psi(Dk)] for Dk in D])
+        return np.vstack((dF, fd_columns(psi, v, hp)))
+
+    def tangent(self, G: np.ndarray, prev: np.ndarray) -> np.ndarray:
+        t = np.linalg.svd(G)[2][-1]
+        return t if t @ prev >= 0 else -t
+
+    def point(self, v: np.ndarray) -> CurvePoint:
+        s, a, b = self._split(v)
+        m = self.at(a, b)
+        mu = floquet(m, s, self.p, self.h, order=4)[0]
+        r = m.iterate(s, self.p)
+        if not r.ok:
+            raise MapFailure(r.status, r.reason)
+        return CurvePoint((a, b), s.copy(), mu, self.p, signature(r.records))
+
+
+def _second_tests(kind: str, mu: np.ndarray) -> dict[str, float]:
+    """The codim-2 test functions on a curve of ``kind`` (module docstring)."""
+    mu = np.asarray(mu, dtype=complex)
+    psi = bifurcation_tests(mu)
+    crit = -1.0 if kind == "period-doubling" else 1.0
+    others = np.delete(mu, int(np.argmin(np.abs(mu - crit))))
+    if kind == "period-doubling":
+        return {"fold-flip": psi[0], "1:2 resonance": float(np.prod(others + 1).real)}
+    return {"fold-flip": psi[1], "1:1 resonance": float(np.prod(others - 1).real)}
+
+
+def _start(stepmap, kind, param, search, period, tol):
+    """The first ``kind`` point on the period-``period`` branch continued over
+    ``search`` (no branch switching)."""
+    br = continue_orbit(stepmap, param, search[0], search[1], period=period, tol=tol,
+                        switch=False)
+    for b in br.bifurcations:
+        if b.type == kind:
+            return b, br
+    return None, br
+
+
+def continue_bifurcation(stepmap: SectionMap, kind: str, param: str, param2: str,
+                         bounds2: tuple[float, float], *, start: Bifurcation | None = None,
+                         search: tuple[float, float] | None = None,
+                         bounds: tuple[float, float] | None = None, period: int = 1,
+                         ds: float | None = None, ds_min: float = 1e-6,
+                         ds_max: float | None = None, max_points: int = 100,
+                         tol: float = 1e-9, h: float = FD_STEP, progress=None) -> Curve:
+    """Follow the ``kind`` ("fold" or "period-doubling") point of the period-``period``
+    orbit in (``param``, ``param2``) while param2 stays in ``bounds2`` (and param in
+    ``bounds``, when given), in both directions from the start, ``max_points`` in all.
+
+    The start: ``start`` (a ``Bifurcation`` of that kind found by ``continue_orbit`` in
+    ``param`` at the map's param2), or the first such point on the branch continued over
+    ``search`` = (from, to) in ``param``. ``ds``: the arclength step in scaled
+    coordinates (param2 over the width of ``bounds2``, param over the width of
+    ``bounds`` or ``search``; default 1/40), adapted between ``ds_min`` and ``ds_max``
+    (default 1/15). ``progress``: a callable(n) called once per new point.
+    """
+    names = type(stepmap.params).field_names()
+    for nm in (param, param2):
+        if nm not in names:
+            raise ParameterError(f"param: expected one of {', '.join(names)}, received {nm!r}")
+    if param == param2:
+        raise ParameterError(f"param2: expected a parameter other than {param!r}, received "
+                             f"{param2!r}")
+    if kind not in CURVE_KINDS:
+        raise ParameterError(f"kind: expected one of {', '.join(CURVE_KINDS)}, received "
+                             f"{kind!r}")
+    if isinstance(max_points, bool) or not isinstance(max_points, int) or max_points < 2:
+        raise ParameterError(f"max_points: expected an integer >= 2, received {max_points!r}")
+    lo2, hi2 = sorted(float(x) for x in bounds2)
+    if not (math.isfinite(lo2) and math.isfinite(hi2)) or lo2 == hi2:
+        raise ParameterError(f"bounds2: expected two different finite values, received "
+                             f"{bounds2!r}")
+    b0 = float(getattr(stepmap.params, param2))
+    if not lo2 <= b0 <= hi2:
+        raise ParameterError(f"bounds2: expected a range holding the start's {param2} = "
+                             f"{b0:g}, received [{lo2:g}, {hi2:g}]")
+    curve = Curve(kind, param, param2, period, tuple(stepmap.coords))
+    if start is None:
+        if search is None:
+            raise ParameterError("search: expected (from, to) in param to find the start, "
+                                 "or a start, received neither")
+        start, br = _start(stepmap, kind, param, search, period, tol)
+        if start is None:
+            curve.status = "no_start"
+            curve.reason = (f"no {kind} point on the period-{period} branch over {param} in "
+                            f"[{search[0]:g}, {search[1]:g}] at {param2} = {b0:g} "
+                            f"({br.status}: {br.reason})")
+            return curve
+    if start.type != kind:
+        raise ParameterError(f"start: expected a {kind} point, received a {start.type} point")
+    period = start.period
+    curve.period = period
+    span1 = (abs(bounds[1] - bounds[0]) if bounds is not None else
+             abs(search[1] - search[0]) if search is not None else
+             max(abs(start.value), 1e-3))
+    lo1, hi1 = (sorted(bounds) if bounds is not None else (-math.inf, math.inf))
+    scale = np.concatenate((1.0 + np.abs(start.state), [span1, hi2 - lo2]))
+    prob = _Problem2(stepmap, kind, param, param2, period, h, scale)
+    curve._prob = prob
+    ds = 1 / 40 if ds is None else ds
+    ds_max = 1 / 15 if ds_max is None else ds_max
+    v0 = np.concatenate((start.state, [start.value, b0])) / scale
+    try:
+        e = np.zeros(v0.size)
+        e[-1] = 1.0
+        # onto the curve at exactly b0 (the start was located on a branch to ~1e-10)
+        v0, _ = _correct(prob, v0, e, tol, max_iter=12, normal=e, offset=0.0, anchor=v0)
+        G0 = prob.G(v0)
+        p0 = prob.point(v0)
+    except (_NoConvergence, MapFailure, np.linalg.LinAlgError) as exc:
+        curve.status = "no_start"
+        curve.reason = f"the {kind} system did not converge at the start ({exc or 'Newton'})"
+        return curve
+    t0 = prob.tangent(G0, e)
+    halves, reasons = [], []
+    budget = max_points - 1
+    for sign in (1.0, -1.0):
+        n = budget // 2 + (budget % 2 if sign > 0 else 0)
+        pts, why = _follow2(prob, curve, v0, sign * t0, G0, p0, ds, ds_min, ds_max, n, tol,
+                            (lo1, hi1), (lo2, hi2), progress)
+        halves.append(pts)
+        reasons.append(f"{'increasing' if sign > 0 else 'decreasing'} {param2}: {why}")
+    curve.points = halves[1][::-1] + [p0] + halves[0]
+    curve.reason = "; ".join(reasons)
+    curve.codim2.sort(key=lambda c: c.values[1])
+    return curve
+
+
+def _follow2(prob, curve, v, t, G, p, ds, ds_min, ds_max, n, tol, box1, box2, progress):
+    """Up to n new points from v along t; returns them and why it stopped."""
+    out: list[CurvePoint] = []
+    tests = _second_tests(prob.kind, p.multipliers)
+    while len(out) < n:
+        try:
+            v_new, its = _correct(prob, v + ds * t, t, tol, max_iter=10)
+            G_new = prob.G(v_new)
+            p_new = prob.point(v_new)
+        except (_NoConvergence, MapFailure, np.linalg.LinAlgError, ParameterError) as exc:
+            ds /= 2
+            if ds < ds_min:
+                return out, (f"step size below {ds_min:g} at ({p.values[0]:.6g}, "
+                             f"{p.values[1]:.6g})" + (f" ({exc})" if str(exc) else ""))
+            continue
+        t_new = prob.tangent(G_new, t)
+        if t_new @ t < 0.9 and ds > 4 * ds_min:
+            ds /= 2  # turned by more than ~25 degrees: retry shorter
+            continue
+        a, b = p_new.values
+        if p_new.signature != p.signature:
+            w = 0.5
+            curve.codim2.append(Codim2(
+                "nonsmooth", tuple(w * np.add(p.values, p_new.values)), p_new.state,
+                p_new.multipliers,
+                f"the step's events change: {_changed(p.signature, p_new.signature)}"))
+            return out, (f"left the smooth piece of the map between ({p.values[0]:.6g}, "
+                         f"{p.values[1]:.6g}) and ({a:.6g}, {b:.6g})")
+        if not (box1[0] <= a <= box1[1] and box2[0] <= b <= box2[1]):
+            return out, f"left the parameter box at ({a:.6g}, {b:.6g})"
+        tests_new = _second_tests(prob.kind, p_new.multipliers)
+        for name, f0 in tests.items():
+            f1 = tests_new[name]
+            if f0 * f1 < 0:
+                w = f0 / (f0 - f1)
+                curve.codim2.append(Codim2(
+                    name, tuple((1 - w) * np.array(p.values) + w * np.array(p_new.values)),
+                    (1 - w) * p.state + w * p_new.state, p_new.multipliers,
+                    "sign change of its test function, linearly interpolated between two "
+                    "curve points"))
+        out.append(p_new)
+        if progress is not None:
+            progress(1)
+        v, G, p, t, tests = v_new, G_new, p_new, t_new, tests_new
+        if its <= 3:
+            ds = min(ds * 1.5, ds_max)
+        elif its >= 7:
+            ds = max(ds / 2, ds_min)
+    return out, f"{n} points"

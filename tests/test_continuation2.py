@@ -1,0 +1,141 @@
+"""Two-parameter continuation of fold and period-doubling points (continuation2)."""
+
+import dataclasses
+import json
+import math
+
+import numpy as np
+import pytest
+
+import rimless
+from rimless import Params
+from rimless.analysis import MapResult, SectionMap, StepMap, continue_orbit
+from rimless.analysis.continuation2 import continue_bifurcation
+from rimless.cli import main
+from rimless.hybrid.status import Status
+
+
+@dataclasses.dataclass(frozen=True)
+class _P:
+    a: float = 2.5
+    b: float = 0.0
+
+    def replace(self, **kw):
+        return dataclasses.replace(self, **kw)
+
+    @classmethod
+    def field_names(cls):
+        return ("a", "b")
+
+
+class _Map(SectionMap):
+    def __init__(self, f, dim, params=_P()):
+        self.f, self.dim, self.params = f, dim, params
+        self.coords = tuple(f"s{i}" for i in range(dim))
+
+    def with_params(self, params):
+        return _Map(self.f, self.dim, params)
+
+    def iterate(self, s, n=1):
+        out = []
+        s = np.asarray(s, float)
+        for _ in range(n):
+            s = self.f(s, self.params.a, self.params.b)
+            out.append(s)
+        return MapResult(np.array(out), Status.OK, "", np.ones(n))
+
+    def guess(self, period=None):
+        return np.full(self.dim, 0.5), 1
+
+
+def _shifted_logistic(s, a, b):
+    return a * s * (1 - s) + b
+
+
+def test_pd_curve_of_the_shifted_logistic_map():
+    """x -> a x (1 - x) + b: f'(x) = -1 at x = (a + 1) / (2a), so the PD curve is
+    b = (a + 1)(3 - a) / (4a) (b = 0 at a = 3). The map is exact: the curve points lie on
+    it to the differences' accuracy (~1e-8 in a 1e-4 stencil of a quadratic: exact up to
+    round-off of 1e-16 / 1e-4; 1e-7 leaves margin)."""
+    m = _Map(_shifted_logistic, 1, _P(2.5, 0.0))
+    cv = continue_bifurcation(m, "period-doubling", "a", "b", (-0.1, 0.1), search=(2.5, 3.4),
+                              max_points=30)
+    assert cv.status == "ok" and len(cv.points) >= 10, cv.reason
+    v = cv.values()
+    np.testing.assert_allclose(v[:, 1], (v[:, 0] + 1) * (3 - v[:, 0]) / (4 * v[:, 0]),
+                               atol=1e-7)
+    assert v[:, 1].min() < -0.09 and v[:, 1].max() > 0.09  # both directions, to the box
+    assert "left the parameter box" in cv.reason
+    q = cv.at(0.05)
+    a = q.values[0]
+    assert (a + 1) * (3 - a) / (4 * a) == pytest.approx(0.05, abs=1e-9)
+    assert cv.codim2 == []  # a 1-D map has no codim-2 points of these kinds
+
+
+def _product(s, a, b):
+    """(x, y) -> (a x (1 - x), b y (1 - y)): x doubles at a = 3 for every b, while y's
+    fixed point 1 - 1/b has multiplier 2 - b: +1 at b = 1, -1 at b = 3."""
+    return np.array([a * s[0] * (1 - s[0]), b * s[1] * (1 - s[1])])
+
+
+def test_codim2_points_on_a_pd_curve():
+    """Along the PD curve a = 3 of the product map, y's multiplier passes +1 at b = 1
+    (a fold-flip point) and -1 at b = 3 (two multipliers at -1: 1:2 resonance); both
+    placed by linear interpolation between curve points (steps ~0.1 in b here)."""
+    m = _Map(_product, 2, _P(2.5, 2.0))
+    cv = continue_bifurcation(m, "period-doubling", "a", "b", (0.5, 3.5), search=(2.5, 3.4),
+                              max_points=60)
+    np.testing.assert_allclose(cv.values()[:, 0], 3.0, atol=1e-8)
+    kinds = {c.type: c.values for c in cv.codim2}
+    assert set(kinds) == {"fold-flip", "1:2 resonance"}
+    assert kinds["fold-flip"][1] == pytest.approx(1.0, abs=1e-3)
+    assert kinds["1:2 resonance"][1] == pytest.approx(3.0, abs=1e-3)
+
+
+def test_bad_input():
+    m = _Map(_shifted_logistic, 1)
+    with pytest.raises(rimless.ParameterError, match="kind: expected one of"):
+        continue_bifurcation(m, "flip", "a", "b", (-1, 1), search=(2.5, 3.4))
+    with pytest.raises(rimless.ParameterError, match="param2: expected a parameter other"):
+        continue_bifurcation(m, "fold", "a", "a", (-1, 1), search=(2.5, 3.4))
+    with pytest.raises(rimless.ParameterError, match="holding the start's b = 0"):
+        continue_bifurcation(m, "fold", "a", "b", (1, 2), search=(2.5, 3.4))
+    cv = continue_bifurcation(m, "fold", "a", "b", (-1, 1), search=(2.5, 2.9))
+    assert cv.status == "no_start" and "no fold point" in cv.reason
+
+
+# ---- the compliant wheel: the PD curve in (c, slope) through Table I's slope 0.13 -----------
+@pytest.fixture(scope="module")
+def pd_curve():
+    m = StepMap(Params(slope=0.13))
+    return continue_bifurcation(m, "period-doubling", "c", "slope", (0.115, 0.14),
+                                search=(3.2, 2.2), max_points=9)
+
+
+def test_compliant_pd_curve_agrees_with_one_parameter_continuation(pd_curve):
+    """Independent of the augmented system: at slope 0.128 the one-parameter continuation
+    in c locates its PD on the multipliers alone. Both solve the same map to ~1e-9; the
+    curve's psi comes from fourth-order differences like the location's: 1e-7 in c."""
+    assert len(pd_curve.points) == 9 and pd_curve.codim2 == []
+    for p in pd_curve.points:
+        assert np.min(np.abs(p.multipliers + 1)) < 1e-6
+    br = continue_orbit(StepMap(Params(slope=0.128)), "c", 3.0, 2.5, switch=False)
+    pd = [b for b in br.bifurcations if b.type == "period-doubling"]
+    assert len(pd) == 1
+    assert pd_curve.at(0.128).values[0] == pytest.approx(pd[0].value, abs=1e-7)
+
+
+def test_cli_continue2(tmp_path, capsys):
+    csv, plot = tmp_path / "pd.csv", tmp_path / "pd.png"
+    assert main(["continue2", "--slope", "0.13", "--param", "c", "--from", "3.2", "--to", "2.2",
+                 "--param2", "slope", "--from2", "0.125", "--to2", "0.135",
+                 "--max-points", "5", "--json", "--csv", str(csv), "--plot", str(plot)]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["kind"] == "period-doubling" and len(d["points"]) == 5
+    assert all({"c", "slope", "state", "multipliers"} <= set(p) for p in d["points"])
+    import pandas as pd
+
+    df = pd.read_csv(csv)
+    assert len(df) == 5 and {"c", "slope", "th1dot_plus", "mu1_abs"} <= set(df.columns)
+    assert plot.stat().st_size > 10_000
+    assert math.isclose(df.slope.min(), min(p["slope"] for p in d["points"]))
