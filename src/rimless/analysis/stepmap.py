@@ -138,6 +138,15 @@ class SectionMap(ABC):
         s = np.asarray(s, dtype=float)
         return fd_columns(self.evaluate(fd_points(s, h, order), n), s, h, order)
 
+    def linearize(self, s: np.ndarray, n: int = 1, h: float = FD_STEP,
+                  order: int = 2) -> tuple[np.ndarray, np.ndarray]:
+        """(P^n(s), D P^n(s)): the point and its difference stencil as one ``evaluate``
+        batch (a trajectory's step and its Jacobian in one launch; a map with exact
+        Jacobians overrides this with ``jacobian``)."""
+        s = np.asarray(s, dtype=float)
+        vals = self.evaluate(np.vstack((s[None, :], fd_points(s, h, order))), n)
+        return vals[0].copy(), fd_columns(vals[1:], s, h, order)
+
     def jacobians(self, starts: np.ndarray, n: int = 1, params: Sequence[Any] | None = None,
                   h: float = FD_STEP, order: int = 2) -> np.ndarray:
         """D P^n at every row of ``starts`` (with ``params[i]`` for row i when given), an

@@ -368,3 +368,47 @@ def continue2(**kw: Any) -> None:
         plot_curves([cv], kw["plot"])
     if cv.status == "no_start":
         raise AnalysisFailed(f"no start for the curve: {cv.reason}")
+
+
+@model_command()
+@click.option("--spectrum", is_flag=True,
+              help="the whole spectrum by the QR method (default: the largest exponent "
+                   "from two nearby trajectories)")
+@click.option("--n", "n", type=click.IntRange(2, 10**7), default=1000, show_default=True,
+              help="steps averaged")
+@click.option("--transient", "skip", type=click.IntRange(0, 10**7), default=100,
+              show_default=True, help="steps discarded first")
+@json_option
+def lyapunov(**kw: Any) -> None:
+    """Lyapunov exponents of the step map [per step], from the last section of a 30 s
+    brute-force run from the model's start. With --spectrum: all of them (QR method on
+    the step map's Jacobians), their batch-means standard errors and the Kaplan-Yorke
+    dimension. Exit 1 when the walker falls on the way."""
+    from rimless.analysis import MapFailure, StepMap, lyapunov_exponent
+    from rimless.analysis.lyapunov import lyapunov_spectrum
+
+    _, params = params_from(kw)
+    m = StepMap(params)
+    try:
+        start, _ = m.guess()
+        if kw["spectrum"]:
+            sp = lyapunov_spectrum(m, start, kw["n"], kw["skip"])
+            out = {"method": "qr", "exponents": sp.exponents.tolist(),
+                   "stderr": sp.stderr.tolist(), "kaplan_yorke": sp.kaplan_yorke}
+        else:
+            lam = lyapunov_exponent(m, start, kw["n"], kw["skip"])
+            out = {"method": "two-trajectory", "exponents": [lam], "stderr": None,
+                   "kaplan_yorke": None}
+    except MapFailure as exc:
+        raise AnalysisFailed(f"the walker failed on the way: {exc.status.value} "
+                             f"({exc.reason})") from None
+    out.update(n=kw["n"], transient=kw["skip"], start=start.tolist(),
+               coords=list(m.coords), params=params.to_dict())
+    if kw["as_json"]:
+        click.echo(json.dumps(jsonable(out)))
+    else:
+        se = out["stderr"] or [None] * len(out["exponents"])
+        for i, (x, e) in enumerate(zip(out["exponents"], se), start=1):
+            click.echo(f"lambda{i}  {x:+.6f} per step" + (f"  (+- {e:.2g})" if e else ""))
+        if kw["spectrum"]:
+            click.echo(f"Kaplan-Yorke dimension {out['kaplan_yorke']:.4f}")
