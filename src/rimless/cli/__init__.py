@@ -22,7 +22,7 @@ from rimless.cli._common import (
     N_LAST,
     one_line,
 )
-from rimless.cli.analysis import bifurcation, continue2, continue_, lyapunov, orbit
+from rimless.cli.analysis import bifurcation, continue2, continue_, design, lyapunov, orbit
 from rimless.cli.animate import animate
 from rimless.cli.paper import paper
 from rimless.cli.simulate import simulate
@@ -52,7 +52,7 @@ def cli() -> None:
 
 
 for _command in (simulate, orbit, continue_, bifurcation, sweep, plot_sweep, paper, animate,
-                 continue2, lyapunov):
+                 continue2, lyapunov, design):
     cli.add_command(_command)
 
 

@@ -412,3 +412,54 @@ def lyapunov(**kw: Any) -> None:
             click.echo(f"lambda{i}  {x:+.6f} per step" + (f"  (+- {e:.2g})" if e else ""))
         if kw["spectrum"]:
             click.echo(f"Kaplan-Yorke dimension {out['kaplan_yorke']:.4f}")
+
+
+@model_command()
+@click.option("--target", "target", required=True, metavar="NAME=VALUE",
+              help="the gait's target: speed=V [m/s], step_period=T [s] or step_length=L [m]")
+@click.option("--vary", required=True, help="the parameter to choose (slope, c, k, ...)")
+@click.option("--from", "start", type=float, default=None,
+              help="the branch is searched from here (default: half the model's value)")
+@click.option("--to", "stop", type=float, default=None,
+              help="to here (default: 1.5 times the model's value)")
+@click.option("--period", type=int, default=1, show_default=True, callback=check_period,
+              help="period of the gait (at most 10^4)")
+@json_option
+def design(**kw: Any) -> None:
+    """Inverse gait design: the value of --vary that gives the target on a branch of
+    period --period gaits (continuation over [--from, --to], then regula falsi on the
+    branch, the orbit re-converged at every trial). Every solution is listed with its
+    orbit, multipliers and stability, stable ones first. Exit 1 when none is found."""
+    from rimless.analysis import StepMap
+    from rimless.analysis.design import QUANTITIES, design_gait, parse_target
+
+    spec, params = params_from(kw)
+    keys = section_keys(spec.section_names)
+    quantity, target = parse_target(kw["target"])
+    vary = kw["vary"]
+    _check_param(params, vary)
+    v0 = float(getattr(params, vary))
+    start = 0.5 * v0 if kw["start"] is None else kw["start"]
+    stop = 1.5 * v0 if kw["stop"] is None else kw["stop"]
+    _check_range(params, vary, start, stop)
+    d = design_gait(StepMap(params), quantity, target, vary, start, stop,
+                    period=kw["period"])
+    sols = [{"value": s.value, vary: s.value, "achieved": s.achieved, "stable": s.stable,
+             "fixed_point": section_dict(keys, s.orbit.fixed_point),
+             "orbit": [section_dict(keys, o) for o in s.orbit.orbit],
+             "multipliers": complex_list(s.orbit.multipliers),
+             "spectral_radius": s.orbit.spectral_radius} for s in d.solutions]
+    out = {"quantity": quantity, "unit": QUANTITIES[quantity], "target": target,
+           "vary": vary, "from": start, "to": stop, "period": d.period, "status": d.status,
+           "reason": d.reason, "measure_range": list(d.measure_range), "solutions": sols,
+           "params": params.to_dict()}
+    if kw["as_json"]:
+        click.echo(json.dumps(jsonable(out)))
+    else:
+        click.echo(f"status  {d.status} ({d.reason})")
+        for s in sols:
+            click.echo(f"{vary} = {s['value']:.10g}: {quantity} {s['achieved']:.10g} "
+                       f"{QUANTITIES[quantity]}, {'stable' if s['stable'] else 'unstable'} "
+                       f"(spectral radius {s['spectral_radius']:.6f})")
+    if not d.solutions:
+        raise AnalysisFailed(f"no gait with {quantity} = {target:g}: {d.reason}")

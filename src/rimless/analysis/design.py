@@ -1,0 +1,167 @@
+"""Inverse gait design: the parameter value that gives a target speed, step period or
+step length on a branch of periodic gaits.
+
+The period-p branch is continued in the varied parameter over [from, to]
+(``continue_orbit``, no branch switching); at every point the gait's measure is computed
+from one run of the orbit's p steps (the engine's generic per-step records):
+
+    speed       = sum step_length / sum step_period    [m/s]  (mean over the orbit)
+    step_period = sum step_period / p                  [s]
+    step_length = sum step_length / p                  [m]
+
+Sign changes of measure - target between consecutive branch points bracket the
+solutions; each is refined by regula falsi (Illinois) on the parameter, the orbit
+re-converged by Newton at every trial value, until the measure is within ``tol`` (1 +
+|target|) of the target. Every solution comes with its orbit, multipliers and stability;
+stable ones are listed first.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+import numpy as np
+
+from rimless.analysis.continuation import continue_orbit
+from rimless.analysis.orbits import Orbit, find_orbit
+from rimless.analysis.stepmap import MapFailure, SectionMap
+from rimless.hybrid.params import ParameterError
+
+__all__ = ["QUANTITIES", "DesignSolution", "Design", "design_gait", "gait_measure",
+           "parse_target"]
+
+QUANTITIES = {"speed": "m/s", "step_period": "s", "step_length": "m"}
+
+
+def gait_measure(stepmap: SectionMap, s: np.ndarray, period: int, quantity: str) -> float:
+    """The measure (module docstring) of the period-``period`` orbit through s."""
+    r = stepmap.iterate(s, period)
+    if not r.ok:
+        raise MapFailure(r.status, r.reason)
+    T = float(np.sum(r.records["step_period"]))
+    L = float(np.sum(r.records["step_length"]))
+    return {"speed": L / T, "step_period": T / period, "step_length": L / period}[quantity]
+
+
+@dataclass(frozen=True)
+class DesignSolution:
+    """One parameter ``value`` whose gait has the measure ``achieved`` (the target to
+    ``tol``), its ``orbit`` (Newton, with multipliers)."""
+
+    value: float
+    achieved: float
+    orbit: Orbit
+
+    @property
+    def stable(self) -> bool:
+        return self.orbit.stable
+
+
+@dataclass
+class Design:
+    """The answer: ``status`` ``found`` (a stable solution), ``unstable_only``,
+    ``not_reached`` (the measure stays on one side of the target over the branch: its
+    range is ``measure_range``) or ``no_branch``; ``solutions`` stable first."""
+
+    quantity: str
+    target: float
+    param: str
+    period: int
+    status: str = "not_reached"
+    reason: str = ""
+    solutions: list[DesignSolution] = field(default_factory=list)
+    measure_range: tuple[float, float] = (math.nan, math.nan)
+
+    @property
+    def best(self) -> DesignSolution | None:
+        return self.solutions[0] if self.solutions else None
+
+
+def design_gait(stepmap: SectionMap, quantity: str, target: float, vary: str,
+                start: float, stop: float, *, period: int = 1, guess: np.ndarray | None = None,
+                tol: float = 1e-10, max_points: int = 200) -> Design:
+    """The values of ``vary`` in [start, stop] where the period-``period`` gait's
+    ``quantity`` (one of ``QUANTITIES``) equals ``target`` (module docstring); the other
+    parameters are the map's. ``guess``: a section point near the orbit at ``start``
+    (default: brute force)."""
+    if quantity not in QUANTITIES:
+        raise ParameterError(f"target: expected one of {', '.join(QUANTITIES)}, received "
+                             f"{quantity!r}")
+    if not isinstance(target, (int, float)) or not math.isfinite(target) or target <= 0:
+        raise ParameterError(f"target: expected a finite {quantity} > 0, received {target!r}")
+    out = Design(quantity, float(target), vary, period)
+    br = continue_orbit(stepmap, vary, start, stop, period=period, guess=guess,
+                        max_points=max_points, switch=False)
+    if br.status == "no_start" or len(br.points) < 2:
+        out.status, out.reason = "no_branch", f"no branch to search: {br.reason}"
+        return out
+    pts = [p for p in br.points if p.period == period]
+    q = np.array([gait_measure(stepmap.with_param(vary, p.value), p.state, period, quantity)
+                  for p in pts])
+    out.measure_range = (float(q.min()), float(q.max()))
+    g = q - target
+    for i in np.flatnonzero(g[:-1] * g[1:] <= 0):
+        a, b = pts[i], pts[i + 1]
+        if g[i] == 0 and i > 0 and g[i - 1] * g[i] <= 0:
+            continue  # a branch point exactly on the target: found from the bracket before
+        sol = _refine(stepmap, vary, period, quantity, target, a, b, g[i], g[i + 1], tol)
+        if sol is not None:
+            out.solutions.append(sol)
+    out.solutions.sort(key=lambda x: (not x.stable, x.value))
+    if not out.solutions:
+        out.reason = (f"the {quantity} of the period-{period} branch over {vary} in "
+                      f"[{start:g}, {stop:g}] ({br.reason}) ranges over "
+                      f"[{q.min():.6g}, {q.max():.6g}] {QUANTITIES[quantity]}")
+    elif out.solutions[0].stable:
+        out.status = "found"
+        out.reason = f"{len(out.solutions)} solution(s), the first stable"
+    else:
+        out.status = "unstable_only"
+        out.reason = f"{len(out.solutions)} solution(s), none stable"
+    return out
+
+
+def _refine(m, vary, period, quantity, target, a, b, ga, gb, tol):
+    """Illinois regula falsi on the parameter between two branch points."""
+    lo, hi, s_lo, s_hi = a.value, b.value, a.state, b.state
+    best = None
+    side = 0
+    for _ in range(60):
+        w = 0.5 if ga == gb else ga / (ga - gb)
+        lam = lo + w * (hi - lo)
+        mm = m.with_param(vary, lam)
+        o = find_orbit(mm, (1 - w) * s_lo + w * s_hi, period, tol=1e-11)
+        if not o.converged:
+            return None
+        try:
+            g = gait_measure(mm, o.fixed_point, period, quantity) - target
+        except MapFailure:
+            return None
+        best = DesignSolution(float(lam), g + target, o)
+        if abs(g) <= tol * (1 + abs(target)) or abs(hi - lo) <= 1e-14 * (1 + abs(lam)):
+            return best
+        if (g > 0) == (gb > 0):
+            hi, gb, s_hi = lam, g, o.fixed_point
+            if side == -1:
+                ga /= 2
+            side = -1
+        else:
+            lo, ga, s_lo = lam, g, o.fixed_point
+            if side == 1:
+                gb /= 2
+            side = 1
+    return best
+
+
+def parse_target(text: str) -> tuple[str, float]:
+    """``speed=1.0`` -> ("speed", 1.0); ParameterError on anything else."""
+    name, sep, val = str(text).partition("=")
+    try:
+        v = float(val)
+    except ValueError:
+        v = math.nan
+    if not sep or name.strip() not in QUANTITIES or not math.isfinite(v):
+        raise ParameterError(f"target: expected NAME=VALUE with NAME one of "
+                             f"{', '.join(QUANTITIES)}, received {text!r}")
+    return name.strip(), v
+
