@@ -139,3 +139,28 @@ def test_cli_continue2(tmp_path, capsys):
     assert len(df) == 5 and {"c", "slope", "th1dot_plus", "mu1_abs"} <= set(df.columns)
     assert plot.stat().st_size > 10_000
     assert math.isclose(df.slope.min(), min(p["slope"] for p in d["points"]))
+
+
+@pytest.mark.slow
+def test_plane_section_quick(tmp_path):
+    """The report's (slope, c) section on its quick grids: figures and data written, the
+    period-2 statement computed from the Table I PD curve, whose c at slope 0.13 is the
+    one-parameter continuation's period doubling there (to the 1e-7 of the agreement
+    test above; the statement prints 6 digits)."""
+    import re
+
+    from rimless.experiments.paper.plane import plane_section
+
+    md = plane_section(tmp_path, quick=True)
+    for name in ("plane_slope_c.png", "plane_slope_c.pdf", "plane_slope_c.csv",
+                 "plane_curves.csv", "plane_lyapunov.png", "plane_lyapunov.csv"):
+        assert (tmp_path / name).stat().st_size > 100, name
+    br = continue_orbit(StepMap(Params(slope=0.13)), "c", 5.0, 2.2, switch=False)
+    pd = [b.value for b in br.bifurcations if b.type == "period-doubling"][0]
+    m = re.search(r"the period-1 gait doubles at c = ([0-9.]+) N s/m", md)
+    assert m and float(m.group(1)) == pytest.approx(pd, rel=1e-5)
+    assert "lies 2.303 N s/m above it" in md and "is stable" in md
+    import pandas as pd_
+
+    classes = pd_.read_csv(tmp_path / "plane_slope_c.csv")
+    assert set(classes.k) == {500.0, 800.0} and "period-1" in set(classes["class"])

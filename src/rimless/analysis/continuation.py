@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -250,10 +251,11 @@ class _NoConvergence(Exception):
     pass
 
 
-def _correct(prob: _Problem, u_pred: np.ndarray, t: np.ndarray, tol: float,
+def _correct(prob: Any, u_pred: np.ndarray, t: np.ndarray, tol: float,
              max_iter: int = 8, normal: np.ndarray | None = None, offset: float = 0.0,
              anchor: np.ndarray | None = None):
-    """Newton on [F(u); n . (u - anchor) - offset] (n = t, anchor = u_pred by default)."""
+    """Newton on [F(u); n . (u - anchor) - offset] (n = t, anchor = u_pred by default);
+    ``prob``: any problem with F(u) and its Jacobian G(u) (``_Problem``, continuation2's)."""
     n = t if normal is None else normal
     a = u_pred if anchor is None else anchor
     u = u_pred.copy()

@@ -83,8 +83,8 @@ class Codim2:
 @dataclass
 class Curve:
     """A continued fold or period-doubling curve in (param, param2): points in order
-    along it (the start somewhere inside), the codim-2 points, and why each end stopped
-    (``reason``)."""
+    along it (the start is ``points[start_index]``), the codim-2 points, and why each
+    end stopped (``reason``)."""
 
     kind: str
     param: str
@@ -95,32 +95,52 @@ class Curve:
     codim2: list[Codim2] = field(default_factory=list)
     status: str = "ok"
     reason: str = ""
+    start_index: int = 0
     _prob: Any = field(default=None, repr=False, compare=False)
 
     def values(self) -> np.ndarray:
         """(n, 2): the curve's (param, param2) values."""
         return np.array([p.values for p in self.points], dtype=float).reshape(-1, 2)
 
-    def at(self, value2: float, tol: float = 1e-10) -> CurvePoint:
-        """The curve's point at param2 = value2 exactly: Newton on H = 0 with b = value2,
-        from the curve point nearest in param2 (ParameterError when value2 is outside
-        the curve's param2 range; MapFailure/RuntimeError when Newton fails)."""
+    def crossings(self, value2: float, tol: float = 1e-10) -> list[CurvePoint]:
+        """Every point of the curve at param2 = value2 exactly, in curve order: Newton on
+        H = 0 with b = value2 from each pair of consecutive curve points that brackets
+        value2 (a curve that turns in param2 crosses a value more than once). [] when
+        none brackets it; a bracket where Newton fails is left out."""
         v = self.values()
-        if not v.size or not v[:, 1].min() <= value2 <= v[:, 1].max():
-            raise ParameterError(f"value2: expected {self.param2} within the curve's range "
-                                 f"[{v[:, 1].min():.6g}, {v[:, 1].max():.6g}], received "
-                                 f"{value2!r}")
         prob = self._prob
-        i = int(np.argmin(np.abs(v[:, 1] - value2)))
-        p = self.points[i]
-        u0 = np.concatenate((p.state, [p.values[0], value2])) / prob.scale
-        n = np.zeros(u0.size)
-        n[-1] = 1.0
-        try:
-            u, _ = _correct(prob, u0, n, tol, max_iter=12, normal=n, offset=0.0, anchor=u0)
-        except _NoConvergence:
-            raise RuntimeError(f"no {self.kind} point at {self.param2} = {value2:g}") from None
-        return prob.point(u)
+        out: list[CurvePoint] = []
+        for i in range(len(self.points) - 1):
+            b0, b1 = v[i, 1], v[i + 1, 1]
+            if (b0 - value2) * (b1 - value2) > 0 or (b1 == value2 and i + 2 < len(v)):
+                continue  # a point exactly on value2 is taken once, as a bracket's start
+            w = 0.0 if b1 == b0 else (value2 - b0) / (b1 - b0)
+            p, q = self.points[i], self.points[i + 1]
+            u0 = np.concatenate(((1 - w) * p.state + w * q.state,
+                                 [(1 - w) * p.values[0] + w * q.values[0], value2]))
+            u0 = u0 / prob.scale
+            n = np.zeros(u0.size)
+            n[-1] = 1.0
+            for t in (tol, 1e3 * tol):  # near a codim-2 point psi's zero is ill-conditioned
+                try:
+                    u, _ = _correct(prob, u0, n, t, max_iter=12, normal=n, offset=0.0,
+                                    anchor=u0)
+                    out.append(prob.point(u))
+                    break
+                except (_NoConvergence, MapFailure, np.linalg.LinAlgError):
+                    continue
+        return out
+
+    def at(self, value2: float, tol: float = 1e-10) -> CurvePoint:
+        """The first of ``crossings(value2)``; ParameterError when the curve does not
+        reach param2 = value2."""
+        pts = self.crossings(value2, tol)
+        if not pts:
+            v = self.values()
+            rng = (f"[{v[:, 1].min():.6g}, {v[:, 1].max():.6g}]" if v.size else "(empty)")
+            raise ParameterError(f"value2: expected {self.param2} within the curve's range "
+                                 f"{rng}, received {value2!r}")
+        return pts[0]
 
     def to_pandas(self):
         """One row per curve point: the two parameters, the section point (``{coord}_plus``),
@@ -307,17 +327,18 @@ def continue_bifurcation(stepmap: SectionMap, kind: str, param: str, param2: str
     budget = max_points - 1
     for sign in (1.0, -1.0):
         n = budget // 2 + (budget % 2 if sign > 0 else 0)
-        pts, why = _follow2(prob, curve, v0, sign * t0, G0, p0, ds, ds_min, ds_max, n, tol,
+        pts, why = _follow2(prob, curve, v0, sign * t0, p0, ds, ds_min, ds_max, n, tol,
                             (lo1, hi1), (lo2, hi2), progress)
         halves.append(pts)
         reasons.append(f"{'increasing' if sign > 0 else 'decreasing'} {param2}: {why}")
     curve.points = halves[1][::-1] + [p0] + halves[0]
+    curve.start_index = len(halves[1])
     curve.reason = "; ".join(reasons)
     curve.codim2.sort(key=lambda c: c.values[1])
     return curve
 
 
-def _follow2(prob, curve, v, t, G, p, ds, ds_min, ds_max, n, tol, box1, box2, progress):
+def _follow2(prob, curve, v, t, p, ds, ds_min, ds_max, n, tol, box1, box2, progress):
     """Up to n new points from v along t; returns them and why it stopped."""
     out: list[CurvePoint] = []
     tests = _second_tests(prob.kind, p.multipliers)
@@ -360,7 +381,7 @@ def _follow2(prob, curve, v, t, G, p, ds, ds_min, ds_max, n, tol, box1, box2, pr
         out.append(p_new)
         if progress is not None:
             progress(1)
-        v, G, p, t, tests = v_new, G_new, p_new, t_new, tests_new
+        v, p, t, tests = v_new, p_new, t_new, tests_new
         if its <= 3:
             ds = min(ds * 1.5, ds_max)
         elif its >= 7:

@@ -446,7 +446,8 @@ def design(**kw: Any) -> None:
                     period=kw["period"])
     sols = [{"value": s.value, vary: s.value, "achieved": s.achieved, "stable": s.stable,
              "fixed_point": section_dict(keys, s.orbit.fixed_point),
-             "orbit": [section_dict(keys, o) for o in s.orbit.orbit],
+             "orbit": [section_dict(keys, o) for o in
+                       (s.orbit.orbit if s.orbit.orbit is not None else [s.orbit.fixed_point])],
              "multipliers": complex_list(s.orbit.multipliers),
              "spectral_radius": s.orbit.spectral_radius} for s in d.solutions]
     out = {"quantity": quantity, "unit": QUANTITIES[quantity], "target": target,

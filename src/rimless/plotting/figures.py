@@ -8,7 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["plot_branch", "plot_curves", "plot_bifurcation", "plot_sweep_maps", "failure_strip", "period_color",
+__all__ = ["plot_branch", "plot_curves", "plot_plane", "plot_lyapunov_spectrum",
+           "plot_bifurcation", "plot_sweep_maps", "failure_strip", "period_color",
            "class_kind", "save", "subplots"]
 
 _LABELS = {"slope": "slope $\\phi$ [rad]", "k": "$k$ [N/m]", "c": "$c$ [N s/m]",
@@ -98,37 +99,120 @@ _CODIM2_MARKERS = {"fold-flip": "D", "1:2 resonance": "s", "1:1 resonance": "v",
                    "nonsmooth": "x"}
 
 
-def plot_curves(curves, path=None, ax=None, swap: bool = False):
-    """Two-parameter curves (``continuation2.Curve``) in the (param, param2) plane (x =
-    param2, y = param: the slope along x, as in the paper's diagrams; ``swap`` the other
-    way), PD red, fold blue, periods in the legend, codim-2 points marked and named."""
+def plot_curves(curves, path=None, ax=None, x: str | None = None):
+    """Two-parameter curves (``continuation2.Curve``) in one plane: ``x`` names the
+    parameter along the x axis (default the first curve's param2; a curve whose params
+    are the other way round is drawn swapped), PD red, fold blue, codim-2 points marked
+    and named in the legend."""
     own = ax is None
     if own:
         fig, ax = subplots(figsize=(6.0, 4.2))
+    cv0 = curves[0]
+    x = cv0.param2 if x is None else x
+    y = cv0.param if x == cv0.param2 else cv0.param2
     seen: set[str] = set()
     for cv in curves:
         if not cv.points:
             continue
+        swap = cv.param == x  # (param, param2) = (x, y): draw columns the other way
         v = cv.values()
-        x, y = (v[:, 0], v[:, 1]) if swap else (v[:, 1], v[:, 0])
+        xs, ys = (v[:, 0], v[:, 1]) if swap else (v[:, 1], v[:, 0])
         col, name = _CURVE_STYLE.get(cv.kind, ("k", cv.kind))
         lab = f"{name} of period {cv.period}"
-        ax.plot(x, y, "-", color=col, lw=1.8, label=None if lab in seen else lab)
+        ax.plot(xs, ys, "-", color=col, lw=1.8, label=None if lab in seen else lab)
         seen.add(lab)
         for c in cv.codim2:
             cx, cy = (c.values[0], c.values[1]) if swap else (c.values[1], c.values[0])
             ax.plot(cx, cy, _CODIM2_MARKERS.get(c.type, "o"), color="k", ms=6,
                     label=None if c.type in seen else c.type)
             seen.add(c.type)
-    cv0 = curves[0]
-    ax.set_xlabel(label(cv0.param if swap else cv0.param2))
-    ax.set_ylabel(label(cv0.param2 if swap else cv0.param))
+    ax.set_xlabel(label(x))
+    ax.set_ylabel(label(y))
     ax.legend(fontsize=7, frameon=False)
     ax.grid(alpha=0.3)
     if own:
         if path is not None:
             save(fig, path)
         return fig
+
+
+# the class map's classes, in legend order, and their colours (periods as everywhere)
+def _plane_class(cls: str) -> str:
+    if cls in ("period-1", "period-2", "period-4"):
+        return cls
+    if cls.startswith("period-"):
+        return "other period"
+    if cls == "aperiodic":
+        return "aperiodic (chaos)"
+    return "walks, no period found" if cls in _WALKING else "falls / fails"
+
+
+def plot_plane(panels, path=None, c_table: float | None = None):
+    """The (slope, c) plane, one axis per panel (dicts with ``rd``, ``k``, ``classes``
+    (slope, c, class), ``pd`` and ``folds``: continuation2 curves): the class map as
+    cells, the curves over it, Table I's c dashed."""
+    matplotlib_module()
+    from matplotlib.patches import Patch
+
+    names = ["period-1", "period-2", "period-4", "other period", "aperiodic (chaos)",
+             "walks, no period found", "falls / fails"]
+    colors = [period_color(1), period_color(2), period_color(4), period_color(3), "#555555",
+              "#bbbbbb", "#f2c6c6"]
+    fig, axes = subplots(1, len(panels), figsize=(5.6 * len(panels), 4.4), squeeze=False)
+    for ax, p in zip(axes[0], panels, strict=True):
+        df = p["classes"]
+        slopes, cs = np.unique(df.slope), np.unique(df.c)
+        grid = np.full((len(cs), len(slopes)), np.nan)
+        for s, c, cls in zip(df.slope, df.c, df["class"], strict=True):
+            grid[np.searchsorted(cs, c), np.searchsorted(slopes, s)] = \
+                names.index(_plane_class(cls))
+
+        def edges(v):
+            d = np.diff(v) / 2 if len(v) > 1 else np.array([0.5])
+            return np.concatenate(([v[0] - d[0]], v[:-1] + d, [v[-1] + d[-1]]))
+        from matplotlib.colors import BoundaryNorm, ListedColormap
+        ax.pcolormesh(edges(slopes), edges(cs), grid, cmap=ListedColormap(colors),
+                      norm=BoundaryNorm(np.arange(-0.5, len(names)), len(names)), alpha=0.55)
+        curves = [cv for cv in [p["pd"], *p["folds"]] if cv.points]
+        if curves:
+            plot_curves(curves, ax=ax, x="slope")
+        if c_table is not None:
+            ax.axhline(c_table, color="k", ls="--", lw=0.8)
+        ax.set_xlim(edges(slopes)[0], edges(slopes)[-1])
+        ax.set_ylim(edges(cs)[0], edges(cs)[-1])
+        ax.set_xlabel(label("slope"))
+        ax.set_ylabel(label("c"))
+        ax.set_title(f"$r_d$ = {p['rd']:g} m, $k$ = {p['k']:g} N/m", fontsize=9)
+        present = sorted({int(v) for v in grid[np.isfinite(grid)]})
+        handles, labels = ax.get_legend_handles_labels()
+        handles += [Patch(color=colors[i], alpha=0.55) for i in present]
+        labels += [names[i] for i in present]
+        ax.legend(handles, labels, fontsize=6.5, frameon=False, loc="upper right")
+    if path is not None:
+        save(fig, path)
+    return fig
+
+
+def plot_lyapunov_spectrum(df, param: str = "slope", path=None):
+    """The largest Lyapunov exponent (``lyapunov_scan``'s lambda1) against ``param`` with
+    two standard errors, the second exponent beside it, zero marked."""
+    fig, ax = subplots(figsize=(6.0, 3.8))
+    ok = df[df.status == "ok"]
+    ax.errorbar(ok[param], ok.lambda1, yerr=2 * ok.stderr1, fmt="o-", ms=3.5, lw=1.2,
+                capsize=2, color="C3", label="$\\lambda_1$ (QR), $\\pm$ 2 s.e.")
+    if "lambda2" in ok:
+        ax.plot(ok[param], ok.lambda2, "s--", ms=3, lw=0.9, color="C0", label="$\\lambda_2$")
+    bad = df[df.status != "ok"]
+    if len(bad):
+        ax.plot(bad[param], np.zeros(len(bad)), "x", color=_FAIL_COLOR, label="falls")
+    ax.axhline(0.0, color="k", lw=0.8)
+    ax.set_xlabel(label(param))
+    ax.set_ylabel("Lyapunov exponent [1/step]")
+    ax.legend(fontsize=7, frameon=False)
+    ax.grid(alpha=0.3)
+    if path is not None:
+        save(fig, path)
+    return fig
 
 
 def plot_branch(branch, path=None, coord: int = 1, coord_name: str = "th1d", ax=None):
