@@ -424,14 +424,17 @@ class _Kinked(_Toy):
         return MapResult(np.array(out), Status.OK, "", np.ones(n), {"kinks": np.array(kinks)})
 
 
-@pytest.mark.parametrize("m1,m2,jump", [(0.5, 0.8, None), (-0.5, -1.5, "period-doubling")])
-def test_nonsmooth_point_is_reported_instead_of_a_bifurcation(m1, m2, jump):
+@pytest.mark.parametrize("m1,m2,jump,end", [(0.5, 0.8, None, 1), (-0.5, -1.5, "period-doubling", 1),
+                                            (0.5, 1.5, "fold", 0)])
+def test_nonsmooth_point_is_reported_instead_of_a_bifurcation(m1, m2, jump, end):
     """Fixed point x = 1 + (lam - 0.5) / (1 - m): on x = 1 at lam = 0.5, where the
     multiplier jumps from m1 to m2. From -0.5 to -1.5 the PD test function changes sign
-    there (a border collision, not a smooth period doubling): reported as nonsmooth with
-    that jump in its note, no PD and no switch."""
+    there (a border collision, not a smooth period doubling); from 0.5 to 1.5 the fold's
+    (both pieces' fixed points exist for lam < 0.5 only: the branch turns back at the
+    border, a border-collision fold, and runs back to lam = 0 on the other piece). Each is
+    reported as nonsmooth with that jump in its note, no PD (and no switch), no fold."""
     br = continue_orbit(_Kinked(m1, m2), "lam", 0.0, 1.0, guess=np.array([0.5]))
-    assert br.reason == "reached lam = 1"
+    assert br.reason == f"reached lam = {end}"
     assert [b.type for b in br.bifurcations] == ["nonsmooth"] and br.children == []
     ns = br.bifurcations[0]
     assert ns.value == pytest.approx(0.5, abs=1e-8)

@@ -136,7 +136,8 @@ def continue_(**kw: Any) -> None:
     """Pseudo-arclength continuation of a periodic orbit, with its bifurcation points.
 
     The table (--csv) has one row per point of every orbit on the branch (orbit_point
-    0 .. p-1) and one per bifurcation point (kind fold or period-doubling), with the
+    0 .. p-1) and one per bifurcation point (kind fold, period-doubling,
+    neimark-sacker, or nonsmooth: where the step's events change), with the
     section (the model's coordinates + _plus; the compliant wheel: th1_plus, th1dot_plus,
     th2dot_plus) and the multipliers mu1 (largest) ...
     as _re, _im and _abs columns. Exit code 1 when the branch stops at its first point.
@@ -172,6 +173,7 @@ def continue_(**kw: Any) -> None:
                       **multiplier_columns(pt.multipliers)} for j, o in enumerate(orbit_pts)]
         for x in b.bifurcations:
             bifs.append({"branch": bi, "type": x.type, "value": x.value, "period": x.period,
+                         "accuracy": x.accuracy, "note": x.note,
                          **section_dict(keys, x.state), "state": x.state.tolist(),
                          "multipliers": complex_list(x.multipliers)})
             rows.append({"branch": bi, "kind": x.type, "period": x.period, param: x.value,
