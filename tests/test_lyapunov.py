@@ -87,17 +87,19 @@ def test_spectrum_of_a_stable_orbit_is_log_of_its_multipliers(orbit013):
 
 
 def test_largest_agrees_with_the_two_trajectory_estimate():
-    """In the compliant chaotic window (rd 0.045, k 800, c 2.5, slope 0.075): the QR
-    method's largest exponent and ``lyapunov_exponent`` sample different trajectories of
-    the attractor (a chaotic map amplifies their rounding differences), so they agree to
-    their sampling error: 4 combined standard errors (both taken as the QR run's)."""
+    """In the compliant chaotic window (rd 0.045, k 800, c 2.5, slope 0.075): both methods
+    step the same trajectory (the map's batch rows are bit-identical to single runs, see
+    test_gait), so they differ only in the linearisation: a central-difference Jacobian
+    (h = 1e-4, error ~1e-6 relative) against a finite displacement d0 = 1e-6 (error
+    ~d0 |P''| / |P'|). Measured 1.1e-6 apart over 200 steps; 1e-4 here, far below the
+    exponent's sampling error (~0.05): it tests the QR method, not the sampling."""
     m = StepMap(Params(rd=0.045, k=800.0, c=2.5, slope=0.075))
     g, per = m.guess()
     assert per is None
     sp = lyapunov_spectrum(m, g, n=200, transient=10)
     two = lyapunov_exponent(m, g, n=200, transient=10)
     assert sp.largest > 0.1 and sp.exponents[1] < 0
-    assert abs(sp.largest - two) < 4 * math.sqrt(2) * sp.stderr[0]
+    assert abs(sp.largest - two) < 1e-4
 
 
 def test_scan_and_falls():
@@ -121,7 +123,9 @@ def test_cli_lyapunov_spectrum(capsys):
 @pytest.mark.slow
 def test_simplest_walker_chaos_agrees_with_the_two_trajectory_estimate():
     """Garcia's walker at gamma 0.0185 (past its period-doubling cascade): the two
-    estimates of the largest exponent (+0.20 per step) agree to their sampling error."""
+    estimates of the largest exponent (+0.198 per step over 2000 steps, 0.208 in the
+    brief's longer estimate: the sampling error is ~0.004) agree on the same trajectory
+    to the linearisations' difference, as in the compliant case above (1e-4)."""
     from rimless import SolverOptions
     from rimless.models.simplest.params import SimplestParams
 
@@ -132,4 +136,4 @@ def test_simplest_walker_chaos_agrees_with_the_two_trajectory_estimate():
     sp = lyapunov_spectrum(m, s0, n=2000, transient=100)
     two = lyapunov_exponent(m, s0, n=2000, transient=100)
     assert 0.15 < sp.largest < 0.25 and sp.exponents[1] < -1
-    assert abs(sp.largest - two) < 4 * math.sqrt(2) * sp.stderr[0]
+    assert abs(sp.largest - two) < 1e-4
