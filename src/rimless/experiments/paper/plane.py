@@ -70,7 +70,12 @@ class PlaneConfig:
 
     @property
     def curve_points(self) -> int:
-        return 14 if self.quick else 60
+        return 14 if self.quick else 40
+
+    # the curves' arclength steps (scaled: param2's range counts 1): long, since the
+    # figure needs shape, and exact values come from Newton on the curve (crossings)
+    curve_ds: float = 1 / 20
+    curve_ds_max: float = 1 / 8
 
     @property
     def lyap_step(self) -> float:
@@ -78,11 +83,11 @@ class PlaneConfig:
 
     @property
     def lyap_steps(self) -> int:
-        return 80 if self.quick else 300
+        return 80 if self.quick else 200
 
     @property
     def lyap_transient(self) -> int:
-        return 20 if self.quick else 50
+        return 20 if self.quick else 30
 
 
 def _grid(lo: float, hi: float, step: float) -> np.ndarray:
@@ -105,7 +110,8 @@ def _pd_curve(cfg: PlaneConfig, rd: float, k: float):
     m = StepMap(Params(slope=cfg.paper_slope, rd=rd, k=k))
     cv = continue_bifurcation(m, "period-doubling", "c", "slope", cfg.slopes,
                               search=(cfg.c_table, cfg.cs[0]), bounds=cfg.cs,
-                              max_points=cfg.curve_points)
+                              max_points=cfg.curve_points, ds=cfg.curve_ds,
+                              ds_max=cfg.curve_ds_max)
     return cv
 
 
@@ -120,7 +126,8 @@ def _fold_curves(cfg: PlaneConfig, rd: float, k: float, search):
     for b in (b for b in br.bifurcations if b.type == "fold"):
         mb = m.with_param("slope", b.value)
         out.append(continue_bifurcation(mb, "fold", "slope", "c", cfg.cs, start=b,
-                                        bounds=cfg.slopes, max_points=cfg.curve_points))
+                                        bounds=cfg.slopes, max_points=cfg.curve_points,
+                                        ds=cfg.curve_ds, ds_max=cfg.curve_ds_max))
     return out
 
 
