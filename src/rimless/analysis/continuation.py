@@ -349,7 +349,7 @@ def continue_orbit(stepmap: SectionMap, param: str, start: float, stop: float, *
                    ds: float | None = None, ds_min: float | None = None,
                    ds_max: float | None = None, max_points: int = 200, tol: float = 1e-9,
                    h: float = FD_STEP, switch: bool = True, depth: int = 1,
-                   progress=False) -> Branch:
+                   progress=False, until: str | None = None) -> Branch:
     """Follow the period-``period`` orbit from ``param = start`` towards ``stop``.
 
     ``guess``: a section point near the orbit at ``start`` (default: brute force).
@@ -358,7 +358,8 @@ def continue_orbit(stepmap: SectionMap, param: str, start: float, stop: float, *
     ``ds_min`` and ``ds_max`` (default 1e-7 and 1/25).
     At every period-doubling point the doubled branch is continued too (``switch``), to
     ``depth`` levels. ``progress``: True shows a tqdm bar of the points computed; a
-    callable(n_points) is called instead for every new point.
+    callable(n_points) is called instead for every new point. ``until``: a bifurcation
+    type (``BIFURCATION_TYPES`` or ``nonsmooth``): stop at the first one of it.
     """
     if not isinstance(param, str) or param not in type(stepmap.params).field_names():
         raise ParameterError(f"param: expected one of "
@@ -394,13 +395,13 @@ def continue_orbit(stepmap: SectionMap, param: str, start: float, stop: float, *
 
         with tqdm(unit="point", desc=f"continuing in {param}") as bar:
             return _follow(prob, branch, v, t, G, ds, ds_min, ds_max, max_points, tol, start,
-                           stop, switch, depth, bar.update)
+                           stop, switch, depth, bar.update, until)
     return _follow(prob, branch, v, t, G, ds, ds_min, ds_max, max_points, tol, start, stop,
-                   switch, depth, progress or None)
+                   switch, depth, progress or None, until)
 
 
 def _follow(prob, branch, u, t, G, ds, ds_min, ds_max, max_points, tol, start, stop, switch,
-            depth, progress):
+            depth, progress, until=None):
     lo, hi = min(start, stop), max(start, stop)
     mu = prob.multipliers(G)
     branch.points.append(prob.point(u, mu))
@@ -515,6 +516,9 @@ def _follow(prob, branch, u, t, G, ds, ds_min, ds_max, max_points, tol, start, s
                         branch.children.append(child)
         # the bifurcation points are points of the branch too, in arclength order
         branch.points.extend(pt for _, pt in sorted(located, key=lambda a: a[0]))
+        if until is not None and any(b.type == until for b in branch.bifurcations):
+            branch.reason = f"stopped at its first {until} point"
+            break
         u, G, mu, psi = u_new, G_new, mu_new, psi_new
         prev_secant = secant
         t = t_new

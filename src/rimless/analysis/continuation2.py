@@ -240,7 +240,7 @@ def _start(stepmap, kind, param, search, period, tol):
     """The first ``kind`` point on the period-``period`` branch continued over
     ``search`` (no branch switching)."""
     br = continue_orbit(stepmap, param, search[0], search[1], period=period, tol=tol,
-                        switch=False)
+                        switch=False, until=kind)
     for b in br.bifurcations:
         if b.type == kind:
             return b, br
