@@ -1,5 +1,6 @@
 """Parameter sweeps at scale: grids, the Zarr store, local and Dask backends."""
 
+from rimless.analysis.basins import install_sweep as _install_sweep
 from rimless.sweeps.engine import (
            StoreDamageWarning,
            Terminated,
@@ -8,6 +9,9 @@ from rimless.sweeps.engine import (
            sweep_status,
 )
 from rimless.sweeps.grid import load_grid_file, parse_grid, parse_values
+
+# basin maps (rimless.analysis.basins, a layer below) run on this sweep engine
+_install_sweep(run_sweep)
 
 __all__ = ["run_sweep", "load_sweep", "sweep_status", "StoreDamageWarning", "Terminated",
            "parse_grid", "parse_values", "load_grid_file"]

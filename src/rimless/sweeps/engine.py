@@ -159,8 +159,9 @@ class SweepSpec:
 
     def __init__(self, dims: Mapping[str, list], fixed: Mapping[str, Any], t_end: float,
                  n_last: int, solver: SolverOptions, period: PeriodOptions,
-                 chunk_points: int = 256, base: Any = None, model: Any = None):
-        if not dims:
+                 chunk_points: int = 256, base: Any = None, model: Any = None,
+                 initial: Any = None):
+        if not dims and initial is None:
             raise ParameterError("grid: expected at least one dimension with several values, "
                                  "received none")
         if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > 0):
@@ -170,7 +171,17 @@ class SweepSpec:
         if not isinstance(chunk_points, int) or chunk_points < 1:
             raise ParameterError(f"chunk_points: expected an integer >= 1, received "
                                  f"{chunk_points!r}")
-        self.dims = {k: list(v) for k, v in dims.items()}
+        # ``initial``: initial-state dimensions after the parameter ones (a basin map,
+        # ``rimless.analysis.basins.BasinGrid``): ``dims`` {name: values}, ``key()`` (its
+        # JSON for the store's spec) and ``states(model, params, coords) -> y0 rows``.
+        self.initial = initial
+        self.param_dims = {k: list(v) for k, v in dims.items()}
+        init_dims = {} if initial is None else {k: list(v) for k, v in initial.dims.items()}
+        clash = sorted(set(init_dims) & set(self.param_dims))
+        if clash:
+            raise ParameterError(f"grid: expected initial-state dimensions apart from the "
+                                 f"parameter ones, received {clash} in both")
+        self.dims = dict(self.param_dims, **init_dims)
         self.fixed = dict(fixed)
         self.t_end, self.n_last = float(t_end), n_last
         self.solver, self.period = solver, period
@@ -180,9 +191,12 @@ class SweepSpec:
         self.model = models.get(model if model is not None else
                                 base if base is not None else models.DEFAULT)
         base = self.model.params_type() if base is None else base
-        self.points = grid_params(self.dims, self.fixed, base)  # validates every point
+        # one per parameter point (validated); every initial state of it shares it
+        self.points = grid_params(self.param_dims, self.fixed, base)
         self.base = base.replace(**self.fixed)
         self.shape = tuple(len(v) for v in self.dims.values())
+        self._init_shape = tuple(len(v) for v in init_dims.values())
+        self._n_init = math.prod(self._init_shape)
         self.chunks = self._chunk_shape(chunk_points)
 
     def _chunk_shape(self, target: int) -> tuple[int, ...]:
@@ -199,15 +213,28 @@ class SweepSpec:
 
     def key(self) -> dict[str, Any]:
         base = self.base.to_dict()
-        for d in self.dims:
+        for d in self.param_dims:
             base.pop(d)
-        return {"model": self.model.name, "dims": list(self.dims), "grid": self.dims,
-                "fixed": base, "t_end": self.t_end, "n_last": self.n_last,
-                "solver": asdict(self.solver), "period": asdict(self.period),
-                "chunks": list(self.chunks)}
+        key = {"model": self.model.name, "dims": list(self.dims), "grid": self.dims,
+               "fixed": base, "t_end": self.t_end, "n_last": self.n_last,
+               "solver": asdict(self.solver), "period": asdict(self.period),
+               "chunks": list(self.chunks)}
+        if self.initial is not None:
+            key["initial"] = self.initial.key()
+        return key
 
     def block_points(self, block: tuple[slice, ...]) -> list:
-        return [self.points[i] for i in _flat_index(self.shape, block)]
+        return [self.points[i // self._n_init] for i in _flat_index(self.shape, block)]
+
+    def block_y0(self, block: tuple[slice, ...]) -> np.ndarray | None:
+        """The initial states of the block's points (None: the model's initial_state)."""
+        if self.initial is None:
+            return None
+        idx = _flat_index(self.shape, block)
+        sub = np.unravel_index(idx % self._n_init, self._init_shape)
+        coords = {d: np.asarray(v, dtype=float)[j]
+                  for (d, v), j in zip(self.initial.dims.items(), sub)}
+        return self.initial.states(self.model, self.block_points(block), coords)
 
 
 def _blocks(shape: tuple[int, ...], chunks: tuple[int, ...]) -> list[tuple[slice, ...]]:
@@ -224,11 +251,12 @@ def _flat_index(shape: tuple[int, ...], block: tuple[slice, ...]) -> np.ndarray:
 
 
 def compute_block(points: list, t_end: float, n_last: int, solver: SolverOptions,
-                  period: PeriodOptions, workers: int | None = None, model: Any = None):
+                  period: PeriodOptions, workers: int | None = None, model: Any = None,
+                  y0: np.ndarray | None = None):
     """One task: the block's points of ``model`` (a ModelSpec) on the fast batch function
-    (``simulate_batch``'s frame)."""
+    (``simulate_batch``'s frame), from ``y0`` (rows) when given."""
     return simulate_batch(points, t_end, model=model, solver=solver, period=period,
-                          n_last=n_last, workers=workers)
+                          n_last=n_last, workers=workers, y0=y0)
 
 
 def block_arrays(df, schema: Schema, n_last: int) -> dict[str, np.ndarray]:
@@ -626,7 +654,7 @@ def run_sweep(grid: Mapping[str, list], *, fixed: Mapping[str, Any] | None = Non
               store: str | Path | None = None,
               backend: str = "local", scheduler: str | None = None,
               dask_workers: int | None = None, chunk_points: int = 256,
-              workers: int | None = None, progress: bool = False):
+              workers: int | None = None, progress: bool = False, initial: Any = None):
     """Simulate every point of ``grid`` (``{name: values}``) over the ``fixed`` parameters
     of ``base`` (any model's params, which name the model; default: the model's default
     params). ``model``: a registered name or a ``ModelSpec`` (a model defined outside the
@@ -642,6 +670,11 @@ def run_sweep(grid: Mapping[str, list], *, fixed: Mapping[str, Any] | None = Non
     ``n_last`` steps, oldest first) with the variables of ``Schema``: the verdict per point
     and every column of the model's batch frame; and the number of blocks computed in this call in
     ``ds.attrs["blocks_computed"]``.
+
+    ``initial``: initial-state dimensions after the grid's (a ``BasinGrid`` of
+    ``rimless.analysis.basins``, which ``basins`` passes): every point then starts from
+    the state its coordinates give instead of the model's initial condition; ``grid`` may
+    then be empty.
     """
     if backend not in ("local", "dask"):
         raise ParameterError(f"backend: expected local|dask, received {backend!r}")
@@ -649,7 +682,7 @@ def run_sweep(grid: Mapping[str, list], *, fixed: Mapping[str, Any] | None = Non
         if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < 1):
             raise ParameterError(f"{name}: expected an integer >= 1, received {v!r}")
     spec = SweepSpec(grid, fixed or {}, t_end, n_last, solver or SolverOptions(),
-                     period or PeriodOptions(), chunk_points, base, model)
+                     period or PeriodOptions(), chunk_points, base, model, initial)
     hook = _test_signal()
     tmp = None
     if store is None:
@@ -668,7 +701,8 @@ def run_sweep(grid: Mapping[str, list], *, fixed: Mapping[str, Any] | None = Non
                 else:  # the first block's batch frame gives the store's variables
                     b = spec.blocks()[0]
                     first = (b, compute_block(spec.block_points(b), spec.t_end, spec.n_last,
-                                              spec.solver, spec.period, workers, spec.model))
+                                              spec.solver, spec.period, workers, spec.model,
+                                              spec.block_y0(b)))
                     schema = Schema.from_frame(first[1], spec.base.field_names(),
                                                spec.n_last)
                     _create_store(path, spec, schema)
@@ -716,7 +750,8 @@ def _compute(spec, schema, path, todo, backend, scheduler, dask_workers, workers
         if backend == "local":
             for b in todo:
                 finished(b, compute_block(spec.block_points(b), spec.t_end, spec.n_last,
-                                          spec.solver, spec.period, workers, spec.model))
+                                          spec.solver, spec.period, workers, spec.model,
+                                          spec.block_y0(b)))
         else:
             _run_dask(spec, todo, finished, scheduler, dask_workers)
     finally:
@@ -742,7 +777,8 @@ def _run_dask(spec, todo, finished, scheduler, dask_workers):
         futs = {}
         for b in todo:
             f = client.submit(compute_block, spec.block_points(b), spec.t_end, spec.n_last,
-                              spec.solver, spec.period, 1, spec.model, pure=False)
+                              spec.solver, spec.period, 1, spec.model, spec.block_y0(b),
+                              pure=False)
             futs[f] = b
         for f in as_completed(futs):
             finished(futs[f], f.result())
