@@ -1,0 +1,231 @@
+"""Basins of attraction (``rimless.analysis.basins``): attractor matching, the closed-form
+basin of the rigid rimless wheel, the three coexisting gaits of the compliant wheel at
+slope 0.13, c = 2, and the resumable Dask/Zarr path."""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+from rimless import ParameterError, Params, RigidParams, StepMap, find_orbit, simulate
+from rimless.analysis.basins import basin_grid, basins, identify_attractors
+
+
+# ---- matching, on made-up tails (no simulation) -----------------------------------------
+def _cycle_tail(cycle, W=24, noise=0.0, shift=0, seed=0):
+    """A tail of W steps that repeats ``cycle`` (p x d) from phase ``shift``, plus noise."""
+    cyc = np.roll(np.asarray(cycle, float), -shift, axis=0)
+    reps = np.tile(cyc, (W // len(cyc) + 1, 1))[:W]
+    return reps + noise * np.random.default_rng(seed).standard_normal(reps.shape)
+
+
+def test_cycles_match_up_to_phase_and_tolerance():
+    """One period-2 orbit reached in either phase, and within the tolerance, is one
+    attractor; a second orbit 1e-3 away is another; a period-1 tail near a point of the
+    cycle is never merged into it (different periods)."""
+    A = [[-0.21, 4.45, -9.6], [-0.29, 4.59, -13.9]]
+    B = [[-0.21, 4.451, -9.6], [-0.29, 4.59, -13.9]]  # 1e-3 away in th1dot: > MATCH_TOL
+    tails = np.stack([_cycle_tail(A), _cycle_tail(A, shift=1), _cycle_tail(A, noise=1e-7),
+                      _cycle_tail(B), _cycle_tail([A[0]])])
+    lab, att = identify_attractors(["ok"] * 5, ["periodic"] * 5, [2, 2, 2, 2, 1], tails)
+    assert [a.name for a in att] == ["period-1", "period-2 a", "period-2 b"]
+    assert lab.tolist() == [1, 1, 1, 2, 0]
+    assert [a.count for a in att] == [1, 3, 1]
+    # the representative cycle starts at its smallest first coordinate
+    np.testing.assert_allclose(att[1].cycle, [A[1], A[0]])
+    # a looser tolerance joins the two period-2 orbits
+    lab, att = identify_attractors(["ok"] * 5, ["periodic"] * 5, [2, 2, 2, 2, 1], tails,
+                                   match_tol=1e-2)
+    assert [a.name for a in att] == ["period-1", "period-2"] and lab.tolist() == [1] * 4 + [0]
+
+
+def _logistic(r, x0, n=24, burn=500):
+    x = x0
+    for _ in range(burn):
+        x = r * x * (1 - x)
+    out = []
+    for _ in range(n):
+        x = r * x * (1 - x)
+        out.append([x, 1.0])
+    return np.array(out)
+
+
+def test_aperiodic_tails_match_by_recurrence():
+    """Chaotic tails of the logistic map at r = 3.9 from different starts are one
+    attractor; the same map's band, shifted by 2 (a disjoint copy), another."""
+    tails = np.stack([_logistic(3.9, 0.2), _logistic(3.9, 0.31), _logistic(3.9, 0.77),
+                      _logistic(3.9, 0.4) + [2.0, 0.0]])
+    lab, att = identify_attractors(["ok"] * 4, ["aperiodic"] * 4, [0] * 4, tails)
+    assert [a.name for a in att] == ["aperiodic a", "aperiodic b"]
+    assert lab.tolist() == [0, 0, 0, 1]
+
+
+def test_every_failure_status_is_its_own_class_and_unsettled_tails_are_not_guessed():
+    tails = np.zeros((6, 24, 3))
+    st = ["scuffing", "fell_back", "ok", "scuffing", "ok", "ok"]
+    kind = ["failed", "failed", "not_converged", "failed", "too_short", "periodic"]
+    lab, att = identify_attractors(st, kind, [0, 0, 0, 0, 0, 1], tails)
+    assert [a.name for a in att] == ["period-1", "not converged", "too short", "fell_back",
+                                     "scuffing"]  # failures in Status order
+    assert lab.tolist() == [4, 3, 1, 4, 2, 0]
+    assert all(np.isnan(a.state).all() for a in att[1:])
+
+
+@pytest.mark.parametrize("grid,msg", [
+    ({"th1dot": [1, 2]}, "missing"),
+    ({"th1": [1, 2], "th1dot": [1, 2], "th2dot": [1, 2]}, "one or two"),
+    ({"th1": 0.1, "th1dot": 3, "th2dot": 1}, "one or two"),
+    ({"initial_rate": [4, 5], "th1": 0.2}, "alone"),
+    ({"th1": -0.2, "th1dot": [3, 3], "th2dot": 1}, "distinct"),
+    ({"th1": -0.2, "th1dot": [3, np.nan], "th2dot": 1}, "finite"),
+    ({"x": [1, 2]}, "expected names"),
+])
+def test_bad_grids_are_refused(grid, msg):
+    with pytest.raises(ParameterError, match=msg):
+        basin_grid(grid, "compliant")
+
+
+# ---- the rigid rimless wheel: closed-form basin -----------------------------------------
+def test_rigid_wheel_basin_is_the_closed_form_one():
+    """The rigid wheel pivots with thdd = (g l / (l^2 + rg^2)) sin(th + phi) from th+ =
+    -alpha/2; it passes the apex th = -phi (alpha/2 > phi) iff
+    w+^2 > w_c^2 = 2 (g l / (l^2 + rg^2)) (1 - cos(alpha/2 - phi)), else it falls back.
+    Past it, the stride map w -> eta sqrt(w^2 + K) is increasing with one fixed point w* >
+    w_c, so every w+ > w_c stays above w_c and converges to w* (multiplier eta^2): the basin
+    of the one attractor is exactly (w_c, inf) and everything below falls back."""
+    p = RigidParams()
+    W2 = p.g * p.l / (p.l ** 2 + p.rg ** 2)
+    wc = math.sqrt(2 * W2 * (1 - math.cos(p.alpha / 2 - p.slope)))
+    ws = math.sqrt(p.eta ** 2 * p.K / (1 - p.eta ** 2))
+    assert wc < ws
+    w = np.round(np.linspace(0.4, 6.0, 15), 6)  # none within 0.05 of w_c = 1.33
+    assert np.min(np.abs(w - wc)) > 0.05
+    ds = basins(p, {"thd": w})
+    names = list(ds["name"].values)
+    assert names == ["period-1", "fell_back"]
+    lab = ds["label"].values
+    assert (lab == np.where(w > wc, 0, 1)).all()
+    # the integrated tail (rtol 1e-6) and the shot orbit against the closed form
+    assert ds["state"].values[0, 0] == pytest.approx(ws, rel=1e-6)
+    assert ds["multiplier_abs"].values[0] == pytest.approx(p.eta ** 2, abs=1e-6)
+    assert ds["fraction"].values.tolist() == [np.mean(w > wc), np.mean(w < wc)]
+
+
+# ---- the compliant wheel at slope 0.13, c = 2: three coexisting gaits -------------------
+@pytest.fixture(scope="module")
+def multistable():
+    return basins(Params(slope=0.13, c=2.0),
+                  {"th1": -0.27, "th1dot": [3.6, 4.5, 5.0], "th2dot": [-12.5, -5.0]})
+
+
+def test_three_coexisting_gaits_at_slope_013_c2(multistable):
+    """Points of the (th1dot+, th2dot+) plane chosen in the three basins: each attractor's
+    cycle is an orbit of the step map at the analysis tolerances (shot by Newton from the
+    tail, within 1e-6 of it) with the tail's period as its minimal period; the one the
+    paper's start walks into is among them, and the other period-2 gait is the branch born
+    at the period doubling of the period-1 orbit (here unstable)."""
+    ds = multistable
+    assert list(ds["name"].values) == ["period-1", "period-2 a", "period-2 b"]
+    assert (ds["stable"].values == 1).all()
+    assert (ds["shot_distance"].values < 1e-6).all()
+    cyc = ds["cycle"].values
+    paper = simulate(Params(slope=0.13, c=2.0), 30.0)
+    assert paper.period == 2
+    tail = paper.steps.section[-2:]
+    d_paper = [np.max(np.abs(np.sort(cyc[a, :2, 1]) - np.sort(tail[:, 1]))) for a in (1, 2)]
+    assert min(d_paper) < 1e-5 and max(d_paper) > 1e-2
+    # the period-1 orbit this map continues from c = 5 is unstable at c = 2 (beyond the
+    # period doubling at c = 2.697): not the stable period-1 gait found here
+    m = StepMap(Params(slope=0.13, c=2.0))
+    o = find_orbit(m, np.array([-0.2757, 4.766, -10.31]), 1)
+    assert o.converged and not o.stable
+    assert abs(o.fixed_point[1] - cyc[0, 0, 1]) > 0.5
+
+
+def test_the_basin_map_holds_every_point(multistable):
+    ds = multistable
+    assert ds["label"].shape == (3, 2)
+    assert int(ds["count"].sum()) == 6 and ds["fraction"].sum() == pytest.approx(1.0)
+    assert ds["label"].values.tolist() == [[0, 1], [2, 1], [1, 1]]
+
+
+# ---- the resumable Dask / Zarr path -----------------------------------------------------
+_INTERRUPTED = textwrap.dedent("""
+    import signal, sys
+    import numpy as np
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # not inherited as ignored
+    from rimless import RigidParams
+    from rimless.analysis.basins import basins
+    try:
+        basins(RigidParams(), {"thd": np.round(np.linspace(0.4, 6.0, 40), 6)},
+               store=sys.argv[1], chunk_points=8, confirm=False, workers=1)
+    except KeyboardInterrupt:
+        sys.exit(130)
+    sys.exit(0)
+""")
+
+
+GRID40 = {"thd": np.round(np.linspace(0.4, 6.0, 40), 6)}
+
+
+def test_interrupted_basin_map_resumes_without_loss_or_duplication(tmp_path, monkeypatch):
+    """In process: a basin map interrupted (SIGINT) after its 2nd of 5 blocks resumes from
+    its Zarr store computing only the 3 blocks not done, and equals an uninterrupted run
+    point for point."""
+    store = tmp_path / "b.zarr"
+    monkeypatch.setenv("RIMLESS_TEST_SIGNAL_AFTER_BLOCK", "SIGINT:2")
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            basins(RigidParams(), GRID40, store=store, chunk_points=8, confirm=False)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    monkeypatch.delenv("RIMLESS_TEST_SIGNAL_AFTER_BLOCK")
+    from rimless.sweeps import sweep_status
+    assert sweep_status(store)["done"] == 16
+    resumed = basins(RigidParams(), GRID40, store=store, chunk_points=8, confirm=False)
+    assert resumed.attrs["blocks_computed"] == 3
+    whole = basins(RigidParams(), GRID40, chunk_points=8, confirm=False)
+    for v in ("label", "status", "period", "count", "state"):
+        np.testing.assert_array_equal(resumed[v].values, whole[v].values, err_msg=v)
+
+
+@pytest.mark.slow
+def test_interrupted_basin_map_resumes_on_dask_without_loss_or_duplication(tmp_path):
+    """A basin map interrupted (SIGINT) after its 2nd of 5 blocks is resumed on a local
+    Dask cluster of 2 workers from its Zarr store: only the 3 blocks not done are computed,
+    and the map equals an uninterrupted local run point for point."""
+    store = tmp_path / "b.zarr"
+    env = dict(os.environ, RIMLESS_TEST_SIGNAL_AFTER_BLOCK="SIGINT:2")
+    run = subprocess.run([sys.executable, "-c", _INTERRUPTED, str(store)], env=env,
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 130, run.stderr
+    from rimless.sweeps import sweep_status
+    assert sweep_status(store)["done"] == 16
+    grid = {"thd": np.round(np.linspace(0.4, 6.0, 40), 6)}
+    resumed = basins(RigidParams(), grid, store=store, chunk_points=8, confirm=False,
+                     backend="dask", dask_workers=2)
+    assert resumed.attrs["blocks_computed"] == 3
+    whole = basins(RigidParams(), grid, chunk_points=8, confirm=False)
+    for v in ("label", "status", "period", "count", "state"):
+        np.testing.assert_array_equal(resumed[v].values, whole[v].values, err_msg=v)
+    assert sweep_status(store)["done"] == 40
+    # the same arguments again: nothing left to compute
+    again = basins(RigidParams(), grid, store=store, chunk_points=8, confirm=False)
+    assert again.attrs["blocks_computed"] == 0
+
+
+def test_a_store_of_another_grid_is_refused(tmp_path):
+    store = tmp_path / "b.zarr"
+    basins(RigidParams(), {"thd": [2.0, 3.0]}, store=store, confirm=False)
+    with pytest.raises(ParameterError, match="other settings"):
+        basins(RigidParams(), {"thd": [2.0, 3.5]}, store=store, confirm=False)
+    with pytest.raises(ParameterError, match="other settings"):
+        basins(RigidParams(slope=0.1), {"thd": [2.0, 3.0]}, store=store, confirm=False)
