@@ -128,9 +128,10 @@ def multistable():
 def test_three_coexisting_gaits_at_slope_013_c2(multistable):
     """Points of the (th1dot+, th2dot+) plane chosen in the three basins: each attractor's
     cycle is an orbit of the step map at the analysis tolerances (shot by Newton from the
-    tail, within 1e-6 of it) with the tail's period as its minimal period; the one the
-    paper's start walks into is among them, and the other period-2 gait is the branch born
-    at the period doubling of the period-1 orbit (here unstable)."""
+    tail, within 1e-6 of it) with the tail's period as its minimal period; the gait the
+    paper's start walks into (simulate, independent of the grid) is period-2 b, and the
+    period-1 orbit continued from c = 5 is unstable here (past its period doubling at
+    c = 2.697), so the stable period-1 gait is another orbit."""
     ds = multistable
     assert list(ds["name"].values) == ["period-1", "period-2 a", "period-2 b"]
     assert (ds["stable"].values == 1).all()
@@ -140,9 +141,7 @@ def test_three_coexisting_gaits_at_slope_013_c2(multistable):
     assert paper.period == 2
     tail = paper.steps.section[-2:]
     d_paper = [np.max(np.abs(np.sort(cyc[a, :2, 1]) - np.sort(tail[:, 1]))) for a in (1, 2)]
-    assert min(d_paper) < 1e-5 and max(d_paper) > 1e-2
-    # the period-1 orbit this map continues from c = 5 is unstable at c = 2 (beyond the
-    # period doubling at c = 2.697): not the stable period-1 gait found here
+    assert d_paper[1] < 1e-5 and d_paper[0] > 1e-2
     m = StepMap(Params(slope=0.13, c=2.0))
     o = find_orbit(m, np.array([-0.2757, 4.766, -10.31]), 1)
     assert o.converged and not o.stable
@@ -153,7 +152,8 @@ def test_the_basin_map_holds_every_point(multistable):
     ds = multistable
     assert ds["label"].shape == (3, 2)
     assert int(ds["count"].sum()) == 6 and ds["fraction"].sum() == pytest.approx(1.0)
-    assert ds["label"].values.tolist() == [[0, 1], [2, 1], [1, 1]]
+    # a: the period-2 gait of smaller th1+ (the period-doubled branch), b: the paper's
+    assert ds["label"].values.tolist() == [[0, 2], [1, 2], [2, 2]]
 
 
 # ---- the resumable Dask / Zarr path -----------------------------------------------------
@@ -229,3 +229,66 @@ def test_a_store_of_another_grid_is_refused(tmp_path):
         basins(RigidParams(), {"thd": [2.0, 3.5]}, store=store, confirm=False)
     with pytest.raises(ParameterError, match="other settings"):
         basins(RigidParams(slope=0.1), {"thd": [2.0, 3.0]}, store=store, confirm=False)
+
+
+# ---- basin fractions against a parameter, and the command line --------------------------
+def test_rigid_basin_fractions_against_slope_follow_the_closed_form(tmp_path, capsys):
+    """``rimless basins --vary``: at every slope the period-1 fraction is the share of the
+    grid above w_c(slope) (the closed form of the rigid-wheel test above), the rest falls
+    back; the CSV holds one row per (slope, class)."""
+    import json
+
+    import pandas as pd
+
+    from rimless.cli import main
+
+    csv = tmp_path / "f.csv"
+    rc = main(["basins", "--model", "rigid", "--axis", "thd=0.4:6:0.4", "--vary",
+               "slope=0.1,0.18,0.25", "--json", "--csv", str(csv)])
+    assert rc == 0
+    out = json.loads(capsys.readouterr().out)
+    w = np.round(np.arange(1, 16) * 0.4, 6)
+    rows = {(r["slope"], r["class"]): r for r in out["rows"]}
+    for slope in (0.1, 0.18, 0.25):
+        p = RigidParams(slope=slope)
+        wc = math.sqrt(2 * p.g / p.l * (1 - math.cos(p.alpha / 2 - slope)))
+        assert np.min(np.abs(w - wc)) > 0.05
+        assert rows[(slope, "period-1")]["fraction"] == pytest.approx(np.mean(w > wc))
+        assert rows[(slope, "period-1")]["attractors"] == 1
+        assert rows[(slope, "fell_back")]["fraction"] == pytest.approx(np.mean(w < wc))
+    assert len(pd.read_csv(csv)) == 6
+
+
+def test_basins_cli_map_json_csv_plot(tmp_path, capsys):
+    import json
+
+    import pandas as pd
+
+    from rimless.cli import main
+
+    csv, png = tmp_path / "m.csv", tmp_path / "m.png"
+    rc = main(["basins", "--model", "rigid", "--axis", "thd=0.5,1,3,5", "--json", "--csv",
+               str(csv), "--plot", str(png)])
+    assert rc == 0
+    out = json.loads(capsys.readouterr().out)
+    assert [a["name"] for a in out["attractors"]] == ["period-1", "fell_back"]
+    assert [a["count"] for a in out["attractors"]] == [2, 2]
+    assert out["attractors"][0]["stable"] is True
+    df = pd.read_csv(csv)
+    assert df["attractor"].tolist() == ["fell_back", "fell_back", "period-1", "period-1"]
+    assert png.stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("args,msg", [
+    (["--axis", "th1dot=3:4:0.5"], "missing"),
+    (["--axis", "th1dot=3:4:0.5", "--fix", "th1=-0.2", "--fix", "th2dot=1:2:1"], "one value"),
+    (["--axis", "th1dot=3:4:0.5", "--fix", "th1=-0.2", "--fix", "th2dot=1", "--vary",
+      "slope=2:3:0.5"], "slope"),
+    (["--axis", "bogus=1,2"], "bogus"),
+])
+def test_basins_cli_bad_input_fails_before_work(args, msg, capsys):
+    from rimless.cli import main
+
+    assert main(["basins", *args]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error:") and msg in err

@@ -234,10 +234,12 @@ def identify_attractors(status: npt.ArrayLike, gait_class: npt.ArrayLike,
     classifier's kind; ``period``: its period (ignored unless periodic); ``tails`` (n x W x
     d): the last W section states of each point, oldest first (W >= every period). Labels
     index the returned list, which is ordered: periodic attractors by period, then by
-    basin size (largest first), aperiodic ones by basin size, then ``not_converged``,
-    ``too_short`` and the failure statuses (in ``Status`` order). Names: ``period-p``, with
-    a letter when several attractors share a period (``period-2 a``, ``period-2 b``: a the
-    largest basin), ``aperiodic`` likewise, and the kind or status for the others."""
+    their cycle (lexicographic in the section coordinates, from the phase of smallest
+    first coordinate, so that a name means the same gait on every grid), aperiodic ones by
+    basin size (largest first), then ``not_converged``, ``too_short`` and the failure
+    statuses (in ``Status`` order). Names: ``period-p``, with a letter when several
+    attractors share a period (``period-2 a``, ``period-2 b``), ``aperiodic`` likewise,
+    and the kind or status for the others."""
     if not (isinstance(match_tol, (int, float)) and math.isfinite(match_tol) and match_tol > 0):
         raise ParameterError(f"match_tol: expected a finite number > 0, received {match_tol!r}")
     tails = np.asarray(tails, dtype=float)
@@ -249,8 +251,9 @@ def identify_attractors(status: npt.ArrayLike, gait_class: npt.ArrayLike,
     per = np.asarray(period, dtype=np.int64)
     W = tails.shape[1]
     ok = status == Status.OK.value
-    groups: list[tuple[tuple[int, int, int], str, int, str, np.ndarray, np.ndarray]] = []
-    # (sort key, kind, period, status, members, cycle)
+    # (sort key, kind, period, status, members, cycle); the key's third entry only meets
+    # keys of its own kind: the cycle (periodic), or (-size, first member)
+    groups: list[tuple[tuple[int, int, tuple], str, int, str, np.ndarray, np.ndarray]] = []
 
     periodic = ok & (kind == "periodic")
     for p in sorted(set(per[periodic].tolist())):
@@ -264,7 +267,9 @@ def identify_attractors(status: npt.ArrayLike, gait_class: npt.ArrayLike,
             first = int(np.flatnonzero(left)[0])
             hit = left & (_cycle_distance(C, C[first]) <= match_tol)
             hit[first] = True
-            groups.append(((0, p, 0), "periodic", p, "ok", idx[hit], _canonical(C[first])))
+            cyc = _canonical(C[first])
+            groups.append(((0, p, tuple(cyc.ravel().tolist())), "periodic", p, "ok", idx[hit],
+                           cyc))
             left &= ~hit
 
     aper = np.flatnonzero(ok & (kind == "aperiodic"))
@@ -281,24 +286,25 @@ def identify_attractors(status: npt.ArrayLike, gait_class: npt.ArrayLike,
                 reps.append(tails[pt])
                 members.append([pt])
         for R, mem in zip(reps, members):
-            groups.append(((1, 0, 0), "aperiodic", 0, "ok", np.array(mem), R))
+            groups.append(((1, 0, (-len(mem), mem[0])), "aperiodic", 0, "ok", np.array(mem),
+                           R))
 
     d = tails.shape[2]
     for rank, k in enumerate(("not_converged", "too_short")):
         idx = np.flatnonzero(ok & (kind == k))
         if idx.size:
-            groups.append(((2, rank, 0), k, 0, "ok", idx, np.empty((0, d))))
+            groups.append(((2, rank, ()), k, 0, "ok", idx, np.empty((0, d))))
     codes = [s.value for s in Status]
     for st in set(status[~ok].tolist()):
         order = codes.index(st) if st in codes else len(codes)
-        groups.append(((3, order, 0), "failed", 0, st, np.flatnonzero(status == st),
+        groups.append(((3, order, ()), "failed", 0, st, np.flatnonzero(status == st),
                        np.empty((0, d))))
     unknown = ok & ~np.isin(kind, ["periodic", "aperiodic", "not_converged", "too_short"])
     if unknown.any():
         raise ParameterError(f"gait_class: expected classifier kinds, received "
                              f"{sorted(set(kind[unknown].tolist()))}")
 
-    groups.sort(key=lambda g: (g[0], -g[4].size, int(g[4][0])))
+    groups.sort(key=lambda g: g[0])
     labels = np.full(n, -1, dtype=np.int16)
     out: list[Attractor] = []
     for i, (_, k, p, st, m, cyc) in enumerate(groups):

@@ -24,6 +24,7 @@ from rimless.cli._common import (
 )
 from rimless.cli.analysis import bifurcation, continue_, orbit
 from rimless.cli.animate import animate
+from rimless.cli.basins import basins
 from rimless.cli.paper import paper
 from rimless.cli.simulate import simulate
 from rimless.cli.sweep import plot_sweep, sweep
@@ -53,6 +54,7 @@ def cli() -> None:
 
 for _command in (simulate, orbit, continue_, bifurcation, sweep, plot_sweep, paper, animate):
     cli.add_command(_command)
+cli.add_command(basins)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -39,6 +39,16 @@ def attractor_colors(kinds) -> tuple[list[str], list[bool]]:
     return colors, hatched
 
 
+def _edges(centres) -> np.ndarray:
+    """Cell edges around grid values (midpoints; the end cells as wide as their
+    neighbours)."""
+    c = np.asarray(centres, dtype=float)
+    if c.size == 1:
+        return np.array([c[0] - 0.5, c[0] + 0.5])
+    mid = 0.5 * (c[1:] + c[:-1])
+    return np.concatenate(([2 * c[0] - mid[0]], mid, [2 * c[-1] - mid[-1]]))
+
+
 def _legend_text(ds, i: int) -> str:
     name = str(ds["name"].values[i])
     txt = f"{name.replace('_', ' ')}: {100 * float(ds['fraction'].values[i]):.1f} %"
@@ -63,19 +73,17 @@ def plot_basins(ds, path=None, *, title: str | None = None):
     cmap = ListedColormap(colors or ["white"])
     fig, ax = subplots(1, 1, figsize=(7.2, 5.4) if len(dims) == 2 else (7.2, 2.6))
     if len(dims) == 2:
-        ydim, xdim = dims
+        xdim, ydim = dims
         lab = ds["label"].transpose(ydim, xdim).values
-        xs, ys = ds[xdim].values.astype(float), ds[ydim].values.astype(float)
+        xe, ye = _edges(ds[xdim].values), _edges(ds[ydim].values)
     else:
         xdim, ydim = dims[0], None
         lab = ds["label"].values[None, :]
-        xs, ys = ds[xdim].values.astype(float), np.array([0.0])
-    ax.pcolormesh(xs, ys, lab, cmap=cmap, vmin=-0.5, vmax=max(n_att, 1) - 0.5,
-                  shading="nearest", linewidth=0)
-    dx = np.gradient(xs) if xs.size > 1 else np.ones(1)
-    dy = np.gradient(ys) if ys.size > 1 else np.ones(1)
+        xe, ye = _edges(ds[xdim].values), np.array([0.0, 1.0])
+    ax.pcolormesh(xe, ye, lab, cmap=cmap, vmin=-0.5, vmax=max(n_att, 1) - 0.5,
+                  shading="flat", linewidth=0)
     for i, j in zip(*np.nonzero(np.isin(lab, np.flatnonzero(hatched)))):
-        ax.add_patch(Rectangle((xs[j] - dx[j] / 2, ys[i] - dy[i] / 2), dx[j], dy[i],
+        ax.add_patch(Rectangle((xe[j], ye[i]), xe[j + 1] - xe[j], ye[i + 1] - ye[i],
                                fill=False, hatch="xxx", edgecolor="0.2", lw=0))
     if ydim is not None and ydim in ds["coord"].values and xdim in ds["coord"].values:
         coords = list(ds["coord"].values)
