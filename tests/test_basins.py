@@ -292,3 +292,14 @@ def test_basins_cli_bad_input_fails_before_work(args, msg, capsys):
     assert main(["basins", *args]) == 2
     err = capsys.readouterr().err
     assert err.startswith("error:") and msg in err
+
+
+@pytest.mark.slow
+def test_the_report_section_writes_its_figure_data_and_computed_text(tmp_path):
+    from rimless.experiments.paper.basins import STEM, basins_section
+
+    md = basins_section(tmp_path, quick=True)
+    for suffix in (".png", ".pdf", ".csv", "_attractors.csv"):
+        assert (tmp_path / f"{STEM}{suffix}").stat().st_size > 0
+    assert "Quick run" in md and "multistable: 3 stable walking gaits" in md
+    assert "walks into period-2 b" in md

@@ -46,6 +46,7 @@ from rimless.hybrid.spec import ModelSpec, resolve
 from rimless.hybrid.status import Status
 
 __all__ = ["BasinGrid", "basin_grid", "basins", "basin_fractions", "identify_attractors",
+           "attractor_of",
            "Attractor", "MATCH_TOL", "RECURRENCE_FACTOR", "RATE", "install_sweep"]
 
 # Two periodic tails are one attractor when their cycles agree to MATCH_TOL (1 + |s|).
@@ -321,6 +322,26 @@ def identify_attractors(status: npt.ArrayLike, gait_class: npt.ArrayLike,
                 out[i] = Attractor(f"{base} {_letter(j)}", old.kind, old.period, old.status,
                                    old.count, old.cycle)
     return labels, out
+
+
+def attractor_of(ds, sections: npt.ArrayLike, period: int | None,
+                 match_tol: float | None = None) -> str | None:
+    """The name of the periodic attractor of the basin map ``ds`` whose cycle the last
+    ``period`` rows of ``sections`` (a run's post-impact section states, oldest first)
+    match, as ``identify_attractors`` matches (``match_tol``: the map's); None if none."""
+    if not period:
+        return None
+    tol = float(ds.attrs["match_tol"]) if match_tol is None else match_tol
+    s = np.asarray(sections, dtype=float)
+    if s.ndim != 2 or len(s) < period:
+        return None
+    cyc = s[-period:]
+    for a in range(ds.sizes["attractor"]):
+        if int(ds["attractor_period"].values[a]) == period:
+            ref = ds["cycle"].values[a, :period]
+            if _cycle_distance(cyc[None], ref)[0] <= tol:
+                return str(ds["name"].values[a])
+    return None
 
 
 def _letter(j: int) -> str:

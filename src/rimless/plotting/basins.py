@@ -85,6 +85,7 @@ def plot_basins(ds, path=None, *, title: str | None = None):
     for i, j in zip(*np.nonzero(np.isin(lab, np.flatnonzero(hatched)))):
         ax.add_patch(Rectangle((xe[j], ye[i]), xe[j + 1] - xe[j], ye[i + 1] - ye[i],
                                fill=False, hatch="xxx", edgecolor="0.2", lw=0))
+    marked = False
     if ydim is not None and ydim in ds["coord"].values and xdim in ds["coord"].values:
         coords = list(ds["coord"].values)
         for a in range(n_att):
@@ -94,6 +95,7 @@ def plot_basins(ds, path=None, *, title: str | None = None):
                 ax.plot(cyc[:, coords.index(xdim)], cyc[:, coords.index(ydim)], ls="none",
                         marker="o", ms=7, mfc=colors[a], mec="black", mew=1.2, zorder=5,
                         clip_on=False)
+                marked = True
     ax.set_xlabel(_axis_label(xdim))
     if ydim is not None:
         ax.set_ylabel(_axis_label(ydim))
@@ -101,6 +103,12 @@ def plot_basins(ds, path=None, *, title: str | None = None):
         ax.set_yticks([])
     handles = [Patch(facecolor=colors[a], edgecolor="0.3", hatch="xxx" if hatched[a] else None,
                      label=_legend_text(ds, a)) for a in range(n_att)]
+    if marked:
+        from matplotlib.lines import Line2D
+
+        handles.append(Line2D([], [], ls="none", marker="o", ms=7, mfc="white", mec="black",
+                              mew=1.2, label="the attractors' section states\n(projected "
+                                             "onto the plane)"))
     ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False,
               fontsize=8.5, title="attractor: basin fraction", title_fontsize=9)
     fixed = ds.attrs.get("fixed", "{}")
