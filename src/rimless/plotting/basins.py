@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from typing import Any
 
 import numpy as np
 
@@ -101,8 +102,9 @@ def plot_basins(ds, path=None, *, title: str | None = None):
         ax.set_ylabel(_axis_label(ydim))
     else:
         ax.set_yticks([])
-    handles = [Patch(facecolor=colors[a], edgecolor="0.3", hatch="xxx" if hatched[a] else None,
-                     label=_legend_text(ds, a)) for a in range(n_att)]
+    handles: list[Any] = [Patch(facecolor=colors[a], edgecolor="0.3",
+                                hatch="xxx" if hatched[a] else None,
+                                label=_legend_text(ds, a)) for a in range(n_att)]
     if marked:
         from matplotlib.lines import Line2D
 
