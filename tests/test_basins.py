@@ -303,3 +303,28 @@ def test_the_report_section_writes_its_figure_data_and_computed_text(tmp_path):
         assert (tmp_path / f"{STEM}{suffix}").stat().st_size > 0
     assert "Quick run" in md and "multistable: 3 stable walking gaits" in md
     assert "walks into period-2 b" in md
+
+
+def test_settle_moves_a_long_transient_onto_its_attractor():
+    """A start near the basin boundaries at slope 0.13, c = 2 that is still on a long
+    transient at 30 s (its tail passes the period-8 test; Newton finds no period-8 orbit
+    from it, so the class is not confirmed) walks into the period-2 gait of smaller th1+
+    by 200 s: ``settle`` moves it onto that attractor of the map and drops the empty
+    class; confirmed classes and their points stay."""
+    from rimless.analysis.basins import settle
+
+    th1dot = float(np.linspace(3.0, 5.5, 40)[7])
+    th2dot = float(np.linspace(-20.0, -2.0, 40)[15])
+    p = Params(slope=0.13, c=2.0)
+    ds = basins(p, {"th1": -0.27, "th1dot": [th1dot, 3.6, 4.5], "th2dot": th2dot})
+    assert list(ds["name"].values) == ["period-1", "period-2", "period-8"]
+    assert ds["stable"].values.tolist() == [1, 1, -1]
+    s = settle(ds, p)
+    assert s.attrs["rerun"] == 1 and s.attrs["settled"] == 1
+    assert list(s["name"].values) == ["period-1", "period-2"]
+    assert s["label"].values.tolist() == [1, 0, 1]
+    assert s["settled"].values.tolist() == [True, False, False]
+    assert s["count"].values.tolist() == [1, 2]
+    assert s["cycle"].values[1, 0, 0] == pytest.approx(-0.285674, abs=1e-5)
+    with pytest.raises(ParameterError, match="parameters the basin map"):
+        settle(ds, Params(slope=0.14, c=2.0))

@@ -46,7 +46,7 @@ from rimless.hybrid.spec import ModelSpec, resolve
 from rimless.hybrid.status import Status
 
 __all__ = ["BasinGrid", "basin_grid", "basins", "basin_fractions", "identify_attractors",
-           "attractor_of",
+           "attractor_of", "settle",
            "Attractor", "MATCH_TOL", "RECURRENCE_FACTOR", "RATE", "install_sweep"]
 
 # Two periodic tails are one attractor when their cycles agree to MATCH_TOL (1 + |s|).
@@ -236,7 +236,7 @@ def identify_attractors(status: npt.ArrayLike, gait_class: npt.ArrayLike,
     d): the last W section states of each point, oldest first (W >= every period). Labels
     index the returned list, which is ordered: periodic attractors by period, then by
     their cycle (lexicographic in the section coordinates, from the phase of smallest
-    first coordinate, so that a name means the same gait on every grid), aperiodic ones by
+    first coordinate: maps that find the same attractors name them alike), aperiodic ones by
     basin size (largest first), then ``not_converged``, ``too_short`` and the failure
     statuses (in ``Status`` order). Names: ``period-p``, with a letter when several
     attractors share a period (``period-2 a``, ``period-2 b``), ``aperiodic`` likewise,
@@ -382,6 +382,15 @@ def _classes(ds) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return st, ds["gait_class"].values.ravel().astype(str), ds["period"].values.ravel()
 
 
+def _spec_of(params: Any, model: Any) -> ModelSpec:
+    """The model of ``params`` (or ``model``), and params of its type."""
+    spec = resolve(model if model is not None else params)
+    if not isinstance(params, spec.params_type):
+        raise ParameterError(f"params: expected {spec.params_type.__name__} (the model "
+                             f"{spec.name!r}), received {type(params).__name__}")
+    return spec
+
+
 def _settings(t_end, solver, period, n_last):
     period = PeriodOptions() if period is None else period
     n_last = period.steps_needed if n_last is None else n_last
@@ -420,10 +429,7 @@ def basins(params: Any, grid: Mapping[str, Any], *, model: Any = None, t_end: fl
     """
     import xarray as xr
 
-    spec = resolve(model if model is not None else params)
-    if not isinstance(params, spec.params_type):
-        raise ParameterError(f"params: expected {spec.params_type.__name__} (the model "
-                             f"{spec.name!r}), received {type(params).__name__}")
+    spec = _spec_of(params, model)
     bg = basin_grid(grid, spec)
     t_end, solver, period, n_last = _settings(t_end, solver, period, n_last)
     sw = _run_sweep()(
@@ -471,8 +477,80 @@ def basins(params: Any, grid: Mapping[str, Any], *, model: Any = None, t_end: fl
         "transient": period.transient, "p_max": period.p_max, "n_last": n_last,
         "match_tol": float(match_tol), "recurrence_factor": RECURRENCE_FACTOR,
         "blocks_computed": int(sw.attrs.get("blocks_computed", 0)),
-        "label_note": "label indexes attractor; fraction = count / grid points"})
+        "label_note": "label indexes attractor; fraction = count / grid points",
+        "shot": int(bool(confirm)), "settled": 0})
     return ds
+
+
+def _confirmed(ds) -> np.ndarray:
+    """Attractors that are walking gaits Newton confirmed (stable, minimal period)."""
+    return (ds["kind"].values == "periodic") & (ds["stable"].values == 1)
+
+
+def settle(ds, params: Any, t_end: float = 200.0, *, model: Any = None,
+           solver: SolverOptions | None = None, workers: int | None = None):
+    """The basin map ``ds`` (``basins`` with ``confirm``) after running its points in
+    unconfirmed classes longer: every point whose class is not a walking gait Newton
+    confirmed (aperiodic, not converged, too short, or a periodic class whose shot failed:
+    near basin boundaries these are mostly long transients) is simulated again from its
+    start for ``t_end`` [s] (``simulate_batch``, all cores) and moved to the confirmed
+    attractor of the map its tail then matches (``attractor_of``), else left where it was
+    (a tail that settles on an attractor the map has not found stays too). Failures
+    are final and not rerun. Returns a new dataset: labels, counts and fractions updated,
+    classes left empty dropped, ``settled`` (per point: moved by the long run) and the
+    attrs ``settled`` (how many) and ``settle_t_end``."""
+    from rimless.hybrid.batch import simulate_batch
+
+    if not int(ds.attrs.get("shot", 0)):
+        raise ParameterError("ds: expected a basin map whose attractors were shot "
+                             "(basins(..., confirm=True))")
+    spec = _spec_of(params, model)
+    if json.loads(ds.attrs["params"]) != json.loads(json.dumps(params.to_dict(),
+                                                               default=str)):
+        raise ParameterError("params: expected the parameters the basin map was made with")
+    conf = _confirmed(ds)
+    kind = ds["kind"].values
+    dims = list(ds["label"].dims)
+    lab = ds["label"].values.ravel().copy()
+    redo = np.flatnonzero(~conf[lab] & (kind[lab] != "failed"))
+    moved = np.zeros(lab.size, dtype=bool)
+    if redo.size:
+        bg = BasinGrid({d: tuple(ds[d].values.tolist()) for d in dims},
+                       json.loads(ds.attrs["fixed"]))
+        sub = np.unravel_index(redo, ds["label"].shape)
+        coords = {d: ds[d].values[j] for d, j in zip(dims, sub)}
+        y0 = bg.states(spec, [params] * redo.size, coords)
+        p_max = int(ds.attrs["p_max"])
+        df = simulate_batch([params] * redo.size, t_end, model=spec, solver=solver,
+                            period=PeriodOptions(p_max=p_max), n_last=p_max, y0=y0,
+                            workers=workers)
+        names = [f"{c}_plus" for c in spec.section_names]
+        index = {str(n): a for a, n in enumerate(ds["name"].values)}
+        for r, pt in enumerate(redo):
+            row = df.iloc[r]
+            if row["status"] != Status.OK.value or row["gait_class"] != "periodic":
+                continue
+            per = int(row["period"])
+            tail = np.array([[row[f"{c}_{j}"] for c in names] for j in range(p_max)])
+            hit = attractor_of(ds, tail, per)
+            if hit is not None and conf[index[hit]]:
+                lab[pt] = index[hit]
+                moved[pt] = True
+    keep = np.flatnonzero(np.bincount(lab, minlength=ds.sizes["attractor"]) > 0)
+    new = np.full(ds.sizes["attractor"], -1, dtype=np.int16)
+    new[keep] = np.arange(keep.size)
+    out = ds.isel(attractor=keep).assign_coords(attractor=np.arange(keep.size))
+    count = np.bincount(new[lab], minlength=keep.size)
+    frac = count / lab.size
+    shape = ds["label"].shape
+    out["label"] = (dims, new[lab].reshape(shape))
+    out["settled"] = (dims, moved.reshape(shape))
+    out["count"] = ("attractor", count.astype(np.int64))
+    out["fraction"] = ("attractor", frac)
+    out["fraction_se"] = ("attractor", np.sqrt(frac * (1 - frac) / lab.size))
+    out.attrs.update({"settled": int(moved.sum()), "settle_t_end": float(t_end),
+                      "rerun": int(redo.size)})
+    return out
 
 
 def basin_fractions(params: Any, param: str, values: Sequence[float], grid: Mapping[str, Any],
@@ -493,10 +571,7 @@ def basin_fractions(params: Any, param: str, values: Sequence[float], grid: Mapp
     2 where two period-2 gaits coexist)."""
     import xarray as xr
 
-    spec = resolve(model if model is not None else params)
-    if not isinstance(params, spec.params_type):
-        raise ParameterError(f"params: expected {spec.params_type.__name__} (the model "
-                             f"{spec.name!r}), received {type(params).__name__}")
+    spec = _spec_of(params, model)
     if param not in spec.params_type.field_names():
         raise ParameterError(f"param: expected a parameter among "
                              f"{', '.join(spec.params_type.field_names())}, received {param!r}")

@@ -56,6 +56,8 @@ def _legend_text(ds, i: int) -> str:
     mu = float(ds["multiplier_abs"].values[i])
     if np.isfinite(mu):
         txt += f" (|$\\mu$| {mu:.2f})"
+    elif str(ds["kind"].values[i]) == "periodic" and int(ds.attrs.get("shot", 0)):
+        txt += " (not confirmed by shooting)"
     return txt
 
 

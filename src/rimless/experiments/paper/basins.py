@@ -19,15 +19,16 @@ from pathlib import Path
 
 import numpy as np
 
-from rimless.analysis.basins import attractor_of, basins
+from rimless.analysis.basins import attractor_of, basins, settle
 from rimless.hybrid.simulate import simulate
 from rimless.models.compliant.params import Params
 
-__all__ = ["basins_section", "SLOPE", "C", "TH1", "STEM"]
+__all__ = ["basins_section", "SLOPE", "C", "TH1", "STEM", "SETTLE"]
 
 SLOPE, C = 0.13, 2.0
 TH1 = -0.27
 STEM = "basins_slope013_c2"
+SETTLE = 200.0  # [s]: the rerun of points whose class Newton does not confirm
 
 
 def _grid(quick: bool) -> dict:
@@ -39,51 +40,62 @@ def _grid(quick: bool) -> dict:
 
 def basins_section(out_dir: str | Path, quick: bool = False, *, progress: bool = False) -> str:
     """Compute the basin map, write ``basins_slope013_c2.{png,pdf,csv}`` and
-    ``basins_slope013_c2_attractors.csv`` into ``out_dir``, and return the markdown."""
+    ``basins_slope013_c2_attractors.csv`` into ``out_dir``, and return the markdown.
+
+    The map at the defaults (30 s runs) is settled (``settle``: points in classes Newton
+    does not confirm run again for ``SETTLE`` s); the figure shows the settled map, the
+    table both."""
     from rimless.plotting.basins import plot_basins
     from rimless.plotting.figures import save
 
     out = Path(out_dir)
     params = Params(slope=SLOPE, c=C)
     grid = _grid(quick)
-    ds = basins(params, grid, progress=progress)
-    names = ds["name"].values
-    flat = ds[["label", "status", "period"]].to_dataframe().reset_index()
-    flat["attractor"] = names[flat["label"].to_numpy()]
+    raw = basins(params, grid, progress=progress)
+    fin = settle(raw, params, SETTLE)
+    names, fin_names = raw["name"].values, fin["name"].values
+    settled = {str(n): float(f) for n, f in zip(fin_names, fin["fraction"].values)}
+
+    flat = fin[["label", "status", "period"]].to_dataframe().reset_index()
+    flat["attractor"] = fin_names[flat["label"].to_numpy()]
+    flat["attractor_30s"] = names[raw["label"].values.ravel()]
     flat.to_csv(out / f"{STEM}.csv", index=False)
-    coords = [str(c) for c in ds["coord"].values]
-    table = ds[["name", "kind", "attractor_period", "count", "fraction", "fraction_se",
-                "multiplier_abs", "stable"]].to_dataframe()
+    coords = [str(c) for c in raw["coord"].values]
+    table = raw[["name", "kind", "attractor_period", "count", "fraction", "fraction_se",
+                 "multiplier_abs", "stable"]].to_dataframe()
+    table["fraction_settled"] = [settled.get(str(n), 0.0) for n in names]
     for j, c in enumerate(coords):
-        table[f"{c}_plus"] = ds["state"].values[:, j]
+        table[f"{c}_plus"] = raw["state"].values[:, j]
     table.to_csv(out / f"{STEM}_attractors.csv", index=False)
-    fig = plot_basins(ds, title=f"basins at slope {SLOPE:g} rad, c = {C:g} N s/m "
-                                f"(th1+ = {TH1:g} rad)")
+    fig = plot_basins(fin, title=f"basins at slope {SLOPE:g} rad, c = {C:g} N s/m "
+                                 f"(th1+ = {TH1:g} rad)")
     save(fig, out / f"{STEM}.png", dpi=200)
     save(fig, out / f"{STEM}.pdf")
 
-    kinds = ds["kind"].values
-    stable_walk = [a for a in range(ds.sizes["attractor"])
-                   if kinds[a] == "periodic" and ds["stable"].values[a] == 1]
-    periods = sorted({int(ds["attractor_period"].values[a]) for a in stable_walk})
+    stable_walk = [a for a in range(fin.sizes["attractor"])
+                   if fin["kind"].values[a] == "periodic" and fin["stable"].values[a] == 1]
+    periods = sorted({int(fin["attractor_period"].values[a]) for a in stable_walk})
     paper = simulate(params, 30.0)
-    landed = (attractor_of(ds, paper.steps.section, paper.period) if paper.period else None)
-    n = int(ds["label"].size)
+    landed = (attractor_of(raw, paper.steps.section, paper.period) if paper.period else None)
+    n = int(raw["label"].size)
     rows = ["| attractor | period | th1+ [rad] | th1dot+ [rad/s] | th2dot+ [rad/s] | "
-            "largest abs(multiplier) | basin fraction |", "|---|---|---|---|---|---|---|"]
-    for a in range(ds.sizes["attractor"]):
-        p = int(ds["attractor_period"].values[a])
-        st = ds["state"].values[a]
-        cells = [f"{v:.6f}" for v in st] if p else ["-"] * 3
-        mu = float(ds["multiplier_abs"].values[a])
+            "largest abs(multiplier) | basin fraction (30 s) | after settling |",
+            "|---|---|---|---|---|---|---|---|"]
+    for a in range(raw.sizes["attractor"]):
+        p = int(raw["attractor_period"].values[a])
+        cells = [f"{v:.6f}" for v in raw["state"].values[a]] if p else ["-"] * 3
+        mu = float(raw["multiplier_abs"].values[a])
         mu_txt = f"{mu:.4f}" if np.isfinite(mu) else "-"
-        frac = (f"{100 * ds['fraction'].values[a]:.1f} % "
-                f"(+- {100 * ds['fraction_se'].values[a]:.1f})")
-        rows.append(f"| {names[a]} | {p or '-'} | {' | '.join(cells)} | {mu_txt} | {frac} |")
+        if p and int(raw["stable"].values[a]) != 1:
+            mu_txt = "not confirmed (Newton finds no such orbit)"
+        frac = (f"{100 * raw['fraction'].values[a]:.1f} % "
+                f"(+- {100 * raw['fraction_se'].values[a]:.1f})")
+        rows.append(f"| {names[a]} | {p or '-'} | {' | '.join(cells)} | {mu_txt} | {frac} | "
+                    f"{100 * settled.get(str(names[a]), 0.0):.1f} % |")
     verdict = (f"multistable: {len(stable_walk)} stable walking gaits coexist (periods "
                f"{', '.join(map(str, periods))})" if len(stable_walk) > 1 else
                f"not multistable on this grid: {len(stable_walk)} stable walking gait")
-    grid_txt = (f"{ds.sizes['th1dot']} x {ds.sizes['th2dot']} = {n} initial post-impact "
+    grid_txt = (f"{raw.sizes['th1dot']} x {raw.sizes['th2dot']} = {n} initial post-impact "
                 f"states, th1dot+ {grid['th1dot'][0]:g} .. {grid['th1dot'][-1]:g} rad/s, "
                 f"th2dot+ {grid['th2dot'][0]:g} .. {grid['th2dot'][-1]:g} rad/s, th1+ = "
                 f"{TH1:g} rad")
@@ -91,15 +103,20 @@ def basins_section(out_dir: str | Path, quick: bool = False, *, progress: bool =
         f"### Basins of attraction at slope {SLOPE:g}, c = {C:g}",
         "",
         f"{'Quick run (coarse grid): ' if quick else ''}{grid_txt}; each simulated "
-        f"{ds.attrs['t_end']:g} s and classified after the {ds.attrs['transient']:g} s "
+        f"{raw.attrs['t_end']:g} s and classified after the {raw.attrs['transient']:g} s "
         "transient (a still-contracting tail extended once), its tail matched to an "
         "attractor: periodic tails by their cycle up to phase (to "
-        f"{ds.attrs['match_tol']:g} relative), failures by their status; each periodic "
-        "attractor shot by Newton on P^p at rtol = atol = 1e-10 for its multipliers.",
+        f"{raw.attrs['match_tol']:g} relative), failures by their status; each periodic "
+        "attractor shot by Newton on P^p at rtol = atol = 1e-10 for its multipliers. "
+        f"The {fin.attrs['rerun']} points in classes Newton does not confirm (aperiodic, "
+        f"not converged, or a period it finds no orbit for) were run again for {SETTLE:g} "
+        f"s: {fin.attrs['settled']} of them then walk on a confirmed attractor (long "
+        "transients near the basin boundaries) and are counted there (after settling; "
+        "the figure shows that map).",
         "",
         *rows,
         "",
-        f"Criterion: multistable when at least two attractors are walking gaits that "
+        "Criterion: multistable when at least two attractors are walking gaits that "
         f"Newton confirms stable (every abs(multiplier) < 1). Result: **{verdict}**. "
         f"The paper's initial condition (th1dot0 = 5 rad/s) walks into "
         f"{landed or 'none of them'}. Fractions are shares of the grid's points (+- the "
