@@ -601,6 +601,16 @@ def basin_fractions(params: Any, param: str, values: Sequence[float], grid: Mapp
         for a in atts:
             if cls(a) not in classes:
                 classes.append(cls(a))
+    codes = [st.value for st in Status]
+
+    def rank(c: str) -> tuple[int, int]:  # the order of identify_attractors' table
+        if c.startswith("period-"):
+            return 0, int(c.split("-", 1)[1])
+        if c in ("aperiodic", "not_converged", "too_short"):
+            return 1, ("aperiodic", "not_converged", "too_short").index(c)
+        return 2, codes.index(c) if c in codes else len(codes)
+
+    classes.sort(key=rank)
     N = math.prod(len(v) for v in bg.dims.values())
     count = np.zeros((len(vals), len(classes)), np.int64)
     n_att = np.zeros((len(vals), len(classes)), np.int64)
