@@ -13,6 +13,8 @@ import textwrap
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from rimless import ParameterError, Params, RigidParams, StepMap, find_orbit, simulate
 from rimless.analysis.basins import basin_grid, basins, identify_attractors
@@ -76,6 +78,32 @@ def test_every_failure_status_is_its_own_class_and_unsettled_tails_are_not_guess
                                      "scuffing"]  # failures in Status order
     assert lab.tolist() == [4, 3, 1, 4, 2, 0]
     assert all(np.isnan(a.state).all() for a in att[1:])
+
+
+@settings(max_examples=60, deadline=None, derandomize=True, database=None)
+@given(seed=st.integers(0, 2 ** 32 - 1), n_orbits=st.integers(1, 4), n=st.integers(1, 40))
+def test_matching_recovers_the_true_partition_whatever_the_order_and_phase(seed, n_orbits, n):
+    """Invariant: tails drawn from known cycles (periods 1-4, coordinates O(1) apart), each
+    entered at a random phase with noise far below MATCH_TOL, are partitioned exactly as
+    drawn, and shuffling the points permutes the labels with them (names and table do not
+    depend on the order of the grid)."""
+    rng = np.random.default_rng(seed)
+    periods = rng.integers(1, 5, n_orbits)
+    cycles = [rng.uniform(-5, 5, (p, 3)) for p in periods]
+    truth = rng.integers(0, n_orbits, n)
+    tails = np.stack([_cycle_tail(cycles[t], shift=int(rng.integers(0, periods[t])),
+                                  noise=1e-8, seed=int(rng.integers(1 << 30)))
+                      for t in truth])
+    kinds, per = ["periodic"] * n, periods[truth]
+    lab, att = identify_attractors(["ok"] * n, kinds, per, tails)
+    # same partition as the truth
+    pairs = {(int(a), int(b)) for a, b in zip(truth, lab)}
+    assert len(pairs) == len(set(truth.tolist())) == len(att)
+    assert len({a for a, _ in pairs}) == len({b for _, b in pairs}) == len(pairs)
+    perm = rng.permutation(n)
+    lab2, att2 = identify_attractors(["ok"] * n, kinds, per[perm], tails[perm])
+    assert [a.name for a in att2] == [a.name for a in att]
+    assert (lab2 == lab[perm]).all()
 
 
 @pytest.mark.parametrize("grid,msg", [
