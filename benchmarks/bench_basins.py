@@ -16,6 +16,7 @@ the measured grid). A busy machine inflates wall times: compare the CPU time per
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 import numpy as np
@@ -31,7 +32,7 @@ def plane(n: int) -> dict:
             "th2dot": np.linspace(-20.0, -2.0, n)}
 
 
-def timed(label: str, n_points: int, **kw) -> float:
+def timed(label: str, n_points: int, **kw) -> tuple[float, float]:
     w0, c0 = time.perf_counter(), time.process_time()
     ds = basins(PARAMS, kw.pop("grid"), confirm=False, **kw)
     wall, cpu = time.perf_counter() - w0, time.process_time() - c0
@@ -39,7 +40,7 @@ def timed(label: str, n_points: int, **kw) -> float:
                                                            ds["fraction"].values))
     print(f"{label}: {n_points} points in {wall:.2f} s wall ({n_points / wall:.1f} points/s), "
           f"{cpu:.2f} s CPU here ({1e3 * cpu / n_points:.1f} ms per point); {frac}")
-    return wall
+    return wall, cpu
 
 
 def main() -> None:
@@ -49,11 +50,16 @@ def main() -> None:
     a = ap.parse_args()
     basins(PARAMS, plane(2), confirm=False)  # warm-up: the engine loaded
     n = a.n * a.n
-    timed("1 thread ", n, grid=plane(a.n), workers=1)
-    w2 = timed("2 threads", n, grid=plane(a.n), workers=2)
+    print(f"load average at start: {os.getloadavg()[0]:.1f} (2 cores; other processes "
+          "inflate wall times)")
+    _, c1 = timed("1 thread ", n, grid=plane(a.n), workers=1)
+    w2, _ = timed("2 threads", n, grid=plane(a.n), workers=2)
     print(f"200 x 200 map on 2 threads, extrapolated from this {a.n} x {a.n} grid: "
-          f"{40_000 * w2 / n:.0f} s ({40_000 * w2 / n / 60:.1f} min)")
+          f"{40_000 * w2 / n:.0f} s ({40_000 * w2 / n / 60:.1f} min) at the measured wall rate; "
+          f"{40_000 * c1 / n / 2:.0f} s ({40_000 * c1 / n / 2 / 60:.1f} min) on 2 idle cores "
+          f"estimated from the 1-thread CPU time ({2 * n / c1:.0f} points/s)")
     timed("441 points (21 x 21), 2 threads", 441, grid=plane(21), workers=2)
+    print(f"load average at end: {os.getloadavg()[0]:.1f}")
     if a.dask:
         from distributed import Client, LocalCluster
 
