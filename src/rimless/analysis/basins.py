@@ -34,7 +34,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
@@ -478,7 +478,8 @@ def basins(params: Any, grid: Mapping[str, Any], *, model: Any = None, t_end: fl
         "match_tol": float(match_tol), "recurrence_factor": RECURRENCE_FACTOR,
         "blocks_computed": int(sw.attrs.get("blocks_computed", 0)),
         "label_note": "label indexes attractor; fraction = count / grid points",
-        "shot": int(bool(confirm)), "settled": 0})
+        "shot": int(bool(confirm)), "settled": 0,
+        "solver": json.dumps(asdict(solver)), "period_options": json.dumps(asdict(period))})
     return ds
 
 
@@ -493,7 +494,8 @@ def settle(ds, params: Any, t_end: float = 200.0, *, model: Any = None,
     unconfirmed classes longer: every point whose class is not a walking gait Newton
     confirmed (aperiodic, not converged, too short, or a periodic class whose shot failed:
     near basin boundaries these are mostly long transients) is simulated again from its
-    start for ``t_end`` [s] (``simulate_batch``, all cores) and moved to the confirmed
+    start for ``t_end`` [s] (``simulate_batch``, all cores; the map's solver and
+    classifier settings unless ``solver`` is given) and moved to the confirmed
     attractor of the map its tail then matches (``attractor_of``), else left where it was
     (a tail that settles on an attractor the map has not found stays too). Failures
     are final and not rerun. Returns a new dataset: labels, counts and fractions updated,
@@ -520,10 +522,11 @@ def settle(ds, params: Any, t_end: float = 200.0, *, model: Any = None,
         sub = np.unravel_index(redo, ds["label"].shape)
         coords = {d: ds[d].values[j] for d, j in zip(dims, sub)}
         y0 = bg.states(spec, [params] * redo.size, coords)
-        p_max = int(ds.attrs["p_max"])
+        period = PeriodOptions(**json.loads(ds.attrs["period_options"]))
+        solver = SolverOptions(**json.loads(ds.attrs["solver"])) if solver is None else solver
+        p_max = period.p_max
         df = simulate_batch([params] * redo.size, t_end, model=spec, solver=solver,
-                            period=PeriodOptions(p_max=p_max), n_last=p_max, y0=y0,
-                            workers=workers)
+                            period=period, n_last=p_max, y0=y0, workers=workers)
         names = [f"{c}_plus" for c in spec.section_names]
         index = {str(n): a for a, n in enumerate(ds["name"].values)}
         for r, pt in enumerate(redo):
