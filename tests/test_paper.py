@@ -560,3 +560,21 @@ def test_feasibility_lift_offs_only_in_the_strip():
     lifted = sorted(float(x) for ln in strip.get_lines() for x in ln.get_xdata())
     assert lifted == [0.1, 0.2, 0.2, 0.3, 0.3]
     plt.close(fig)
+
+
+def test_markdown_sections_become_report_blocks():
+    """An analysis section's Markdown renders through the report's blocks: headings,
+    paragraphs, one block per list item, pipe tables (header, separator dropped, rows) and
+    images on their own line."""
+    from rimless.experiments.paper.report import _md, markdown_blocks
+
+    text = ("## The plane\n\nfirst line\nsecond line.\n\n- a: 1\n  continued\n- b: 2\n\n"
+            "| x | y |\n|---|---|\n| 1 | 2 |\n| 3 | 4 |\n\n![the caption](plane.png)\n"
+            "### Below\ntail")
+    blocks = markdown_blocks(text)
+    assert blocks == [("h2", "The plane"), ("p", "first line second line."),
+                      ("p", "- a: 1 continued"), ("p", "- b: 2"),
+                      ("table", ["x", "y"], [["1", "2"], ["3", "4"]]),
+                      ("img", "plane.png", "the caption"), ("h3", "Below"), ("p", "tail")]
+    md = _md(blocks)
+    assert "### Below" in md and "| 3 | 4 |" in md and "![the caption](plane.png)" in md

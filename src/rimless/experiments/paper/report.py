@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["write_report", "Claim", "Check", "class_counts", "speed_jumps"]
+__all__ = ["write_report", "Claim", "Check", "class_counts", "markdown_blocks", "speed_jumps"]
 
 VERDICTS = ("reproduced", "partly", "not reproduced")
 
@@ -652,6 +652,8 @@ def _blocks(o, cfg, claims, orbits, cont, brc, uni, sens, df6, dfl) -> list[Bloc
               [[f"{r.slope}", r.variant, r.status, r.cls, f"{r.th1dot_plus:.6f}",
                 f"{r.step_period:.6f}", f"{r.step_speed:.6f}", f"{r.normal_force_min:.4f}"]
                for r in sens.rename(columns={"class": "cls"}).itertuples()]))
+    for md in o.numbers.get("sections", {}).values():  # the analysis sections (run.py)
+        B += markdown_blocks(md)
     B.append(("h2", "Run"))
     B.append(("table", ["package", "version", "revision", "command", "date"],
               [[prov.get(k, "?") for k in ("package", "version", "revision", "command",
@@ -662,6 +664,50 @@ def _blocks(o, cfg, claims, orbits, cont, brc, uni, sens, df6, dfl) -> list[Bloc
     return B
 
 
+def markdown_blocks(text: str) -> list[Block]:
+    """The blocks of a section that comes as Markdown (the analysis sections of
+    ``experiments/paper``: headings, paragraphs and lists, pipe tables, images alone on
+    their line), so that it renders into report.md and report.html like the rest."""
+    blocks: list[Block] = []
+    para: list[str] = []
+    table: list[list[str]] = []
+
+    def flush() -> None:
+        if para:
+            blocks.append(("p", " ".join(para)))
+            para.clear()
+        if table:
+            blocks.append(("table", table[0], table[2:] if len(table) > 1 else []))
+            table.clear()
+
+    for line in text.splitlines():
+        s = line.strip()
+        if s.startswith("|"):
+            if para:
+                flush()
+            table.append([c.strip() for c in s.strip("|").split("|")])
+            continue
+        if table:
+            flush()
+        if not s:
+            flush()
+        elif s.startswith("#"):
+            flush()
+            level = len(s) - len(s.lstrip("#"))
+            blocks.append(("h2" if level <= 2 else "h3", s[level:].strip()))
+        elif s.startswith("![") and s.endswith(")") and "](" in s:
+            flush()
+            cap, file = s[2:-1].split("](", 1)
+            blocks.append(("img", file, cap))
+        elif s.startswith(("- ", "* ")):
+            flush()
+            para.append(s)
+        else:
+            para.append(s)
+    flush()
+    return blocks
+
+
 def _md(blocks):
     out = []
     for b in blocks:
@@ -669,6 +715,8 @@ def _md(blocks):
             out.append(f"# {b[1]}\n")
         elif b[0] == "h2":
             out.append(f"\n## {b[1]}\n")
+        elif b[0] == "h3":
+            out.append(f"\n### {b[1]}\n")
         elif b[0] == "p":
             out.append(b[1] + "\n")
         elif b[0] == "banner":
@@ -697,7 +745,7 @@ def _html(blocks, out_dir):
     parts = ["<!DOCTYPE html><html><head><meta charset='utf-8'>",
              "<title>rimless: paper reproduction</title>", f"<style>{_CSS}</style></head><body>"]
     for b in blocks:
-        if b[0] in ("h1", "h2"):
+        if b[0] in ("h1", "h2", "h3"):
             parts.append(f"<{b[0]}>{html.escape(b[1])}</{b[0]}>")
         elif b[0] == "p":
             parts.append(f"<p>{html.escape(b[1])}</p>")

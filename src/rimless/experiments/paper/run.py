@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -305,6 +306,15 @@ def sensitivity(cfg: PaperConfig, run: RunOptions = RunOptions()):
 
 
 # ---- the whole run ---------------------------------------------------------------------------
+def _section(o: Outputs, make):
+    """Run an analysis section that writes its own files into ``o.out`` (its Markdown
+    returned), listing the files it wrote in ``o.files``."""
+    before = set(os.listdir(o.out))
+    md = make()
+    o.files += sorted(set(os.listdir(o.out)) - before)
+    return md
+
+
 def run_paper(out_dir: str | Path = "paper", quick: bool = False, progress: bool = True, *,
               period: PeriodOptions | None = None,
               solver: SolverOptions | None = None) -> Outputs:
@@ -314,6 +324,8 @@ def run_paper(out_dir: str | Path = "paper", quick: bool = False, progress: bool
     of the run (brute-force runs, sweeps, sensitivity; default: docs/model.md). Newton
     shooting, continuation and the Lyapunov scan integrate the step map with their own
     tighter solver (``gait.stepmap.ANALYSIS_SOLVER``)."""
+    from rimless.experiments.paper.basins import basins_section
+    from rimless.experiments.paper.plane import plane_section
     from rimless.experiments.paper.report import write_report
 
     cfg = PaperConfig(quick=quick)
@@ -398,6 +410,11 @@ def run_paper(out_dir: str | Path = "paper", quick: bool = False, progress: bool
 
     sens = stage("sensitivity to the open choices", lambda: sensitivity(cfg, run))
     sens.to_csv(o.path("table_sensitivity.csv"), index=False)
+    sections = o.numbers.setdefault("sections", {})
+    sections["plane"] = stage("the (slope, c) plane",
+                              lambda: _section(o, lambda: plane_section(o.out, quick)))
+    sections["basins"] = stage("basins of attraction at slope 0.13, c 2",
+                               lambda: _section(o, lambda: basins_section(o.out, quick)))
 
     o.numbers["config"] = {k: v for k, v in asdict(cfg).items()}
     o.numbers["config"].update(slope_step=cfg.slope_step, lyap_step=cfg.lyap_step,
