@@ -5,14 +5,22 @@ from rimless._version import __version__
 from rimless.analysis import (
     Branch,
     CompliantStepMap,
+    Curve,
+    Design,
+    LyapunovSpectrum,
     Orbit,
     RigidStepMap,
     StepMap,
+    basin_fractions,
+    basins,
     bifurcation_diagram,
+    continue_bifurcation,
     continue_orbit,
+    design_gait,
     find_orbit,
     floquet,
     lyapunov_exponent,
+    lyapunov_spectrum,
     phase_analysis,
 )
 from rimless.hybrid.batch import grid_points, simulate_batch
@@ -36,4 +44,6 @@ __all__ = ["Params", "RigidParams", "SimplestParams", "ParameterError", "simulat
            "ModelSpec", "EventSpec", "get_model", "available_models", "StepMap",
            "CompliantStepMap", "RigidStepMap", "Orbit", "find_orbit", "floquet",
            "lyapunov_exponent", "continue_orbit", "Branch", "bifurcation_diagram",
-           "phase_analysis", "run_sweep", "load_sweep", "sweep_status", "__version__"]
+           "phase_analysis", "basins", "basin_fractions", "continue_bifurcation", "Curve",
+           "lyapunov_spectrum", "LyapunovSpectrum", "design_gait", "Design", "run_sweep",
+           "load_sweep", "sweep_status", "__version__"]

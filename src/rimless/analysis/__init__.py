@@ -1,7 +1,11 @@
 """Gait analysis on the post-impact section: step maps, periodic orbits, continuation."""
 
+from rimless.analysis.basins import basin_fractions, basins, settle
 from rimless.analysis.bifurcation import bifurcation_diagram, classify, long_format, phase_analysis
 from rimless.analysis.continuation import Bifurcation, Branch, BranchPoint, continue_orbit
+from rimless.analysis.continuation2 import Curve, continue_bifurcation
+from rimless.analysis.design import Design, design_gait
+from rimless.analysis.lyapunov import LyapunovSpectrum, lyapunov_scan, lyapunov_spectrum
 from rimless.analysis.orbits import (
     Orbit,
     confirm_gait,
@@ -26,7 +30,9 @@ __all__ = ["StepMap", "SectionMap", "CompliantStepMap", "RigidStepMap", "MapResu
            "MapFailure", "Orbit", "find_orbit", "floquet", "confirm_gait", "confirm_gaits",
            "minimal_period", "map_jacobian", "lyapunov_exponent", "continue_orbit",
            "Branch", "BranchPoint", "Bifurcation", "bifurcation_diagram", "classify",
-           "long_format", "phase_analysis"]
+           "long_format", "phase_analysis", "basins", "basin_fractions", "settle",
+           "continue_bifurcation", "Curve", "lyapunov_spectrum", "lyapunov_scan",
+           "LyapunovSpectrum", "design_gait", "Design"]
 
 
 def _confirm_one(spec, params, gait, sections):
