@@ -21,6 +21,8 @@ class Status(StrEnum):
     CONSTRAINT_ERROR = "constraint_error"  # a model's step check (constraint drift, energy
     #                                        budget) left its tolerance (SolverOptions)
     STALLED = "stalled"            # a step used up its budget of integration steps
+    IMPACT_PULLS = "impact_pulls"  # an impact's normal impulse would pull on the ground
+    SINGULAR = "singular"          # the equations of motion became (near) singular
 
     @property
     def ok(self) -> bool:

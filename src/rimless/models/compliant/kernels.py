@@ -7,8 +7,13 @@ generic engine (``rimless.hybrid._loop``) as ``M.<name>``; the plain-Python help
 of truth), with the parameters as runtime inputs, so nothing recompiles when a parameter
 changes.
 
-State y = [x, z, th1, th2, xd, zd, th1d, th2d] in the slope frame (x downhill, z up); one
-mode (stance). Runtime parameters ``p``: layout ``P_*`` (``Params.vector``).
+State y = [x, z, th1, th2, xd, zd, th1d, th2d] in the slope frame (x downhill, z up).
+Modes (fixed indices, ``SPEC.modes``): 0 stance (single support, sticking), 1 flight,
+2 slide (single support, sliding), 3 double (double support with the trailing foot). The
+contact modes (flight, slide, touchdown; ``contact = "flight"``, finite ``mu``) are the
+functions ``flight_flow``, ``slide_flow``, ``lift_off``, ``touchdown``, ``start_slide``,
+``end_slide`` and ``contact_mode``; their equations are in ``docs/notes/contact.md``.
+Runtime parameters ``p``: layout ``P_*`` (``Params.vector``).
 """
 
 from __future__ import annotations
@@ -28,20 +33,33 @@ P_R1, P_R2, P_RD, P_K, P_C, P_ALPHA, P_B, P_THD, P_LEGS = 8, 9, 10, 11, 12, 13, 
 P_LOCKED, P_POST, P_RIGID, P_UNILATERAL, P_KINKS, P_BAUMGARTE, P_BETA = (
     17, 18, 19, 20, 21, 22, 23)
 P_CA, P_SA = 24, 25  # cos(alpha), sin(alpha)
-NP = 26
+P_FLIGHT, P_MU, P_TRAILING = 26, 27, 28  # contact = "flight" (0/1), mu (inf: no slip)
+NP = 29
+
+# ---- modes (SPEC.modes) ------------------------------------------------------------------
+MODE_STANCE, MODE_FLIGHT, MODE_SLIDE, MODE_DOUBLE = 0, 1, 2, 3
+# The free (flight) and sliding dynamics end with status ``singular`` where the reduced
+# angle block of M loses all but this fraction of its diagonal's product (det / (S00 S11),
+# 1 for orthogonal columns): the ankle's accelerations then grow as 1/det and the run would
+# stall or go non-finite; 1e-6 leaves 3 decades before the integrator's own failure.
+SINGULAR_TOL = 1e-6
 
 N_STATE = 8
 N_AUX = 2  # the ground force (tangential, normal) [N]
 
 # ---- events (SPEC.events lists the same, by name) ----------------------------------------
-EV_GUARD, EV_FELL, EV_SCUFF, EV_TH1, EV_ANKLE, EV_PE, EV_LIFT, EV_KINK0, EV_KINKPI = range(9)
-EV_DIRECTION = np.array([-1.0, -1.0, -1.0, 1.0, 0.0, -1.0, -1.0, 0.0, 0.0])
-EV_KIND = np.array([1, 2, 2, 0, 0, 0, 2, 3, 3], dtype=np.int64)  # STEP, FAIL, MARKER, RESTART
+(EV_GUARD, EV_FELL, EV_SCUFF, EV_TH1, EV_ANKLE, EV_PE, EV_LIFT, EV_KINK0, EV_KINKPI,
+ EV_LIFTOFF, EV_PULLS, EV_TOUCH, EV_SLIP, EV_STICK, EV_SINGULAR) = range(15)
+EV_DIRECTION = np.array([-1.0, -1.0, -1.0, 1.0, 0.0, -1.0, -1.0, 0.0, 0.0,
+                         -1.0, -1.0, -1.0, -1.0, -1.0, -1.0])
+# STEP, FAIL, MARKER, RESTART
+EV_KIND = np.array([1, 2, 2, 0, 0, 0, 2, 3, 3, 3, 2, 3, 3, 3, 2], dtype=np.int64)
 # FAIL statuses, in the order of rimless.hybrid.status.Status: fell_back 1, scuffing 4,
-# lift_off 6 (tests/test_model.py checks them against the enum)
-EV_STATUS = np.array([0, 1, 4, 0, 0, 0, 6, 0, 0], dtype=np.int64)
-EV_NEEDS_FLOW = np.array([False, False, False, False, False, False, True, False, False])
-EV_START_CHECK = np.array([True, False, False, False, False, False, False, False, False])
+# lift_off 6, impact_pulls 10, singular 11 (tests/test_model.py checks them against the enum)
+EV_STATUS = np.array([0, 1, 4, 0, 0, 0, 6, 0, 0, 0, 10, 0, 0, 0, 11], dtype=np.int64)
+EV_NEEDS_FLOW = np.array([False, False, False, False, False, False, True, False, False,
+                          True, False, False, True, False, False])
+EV_START_CHECK = np.array([True] + [False] * 14)
 
 # ---- per-step accumulators ---------------------------------------------------------------
 # the step's extremes of r and th, min normal force, max friction ratio, largest |gap| [m]
@@ -51,12 +69,22 @@ EV_START_CHECK = np.array([True, False, False, False, False, False, False, False
 (A_RMIN, A_RMAX, A_THMIN, A_THMAX, A_NMIN, A_FRIC, A_GAP, A_VEL, A_GAPR, A_VELR, A_E_START,
  A_E_REF, A_NKINK, A_KLOSS, A_T1, A_BEST_R, A_BEST_R_T, A_BEST_R_IDX, A_BEST_V, A_BEST_V_T,
  A_LOSS) = range(21)
-N_ACC = 21
+# the contact modes: the last lift-off time, flight time, touchdowns, heel strike in flight,
+# slip distance, friction work, touchdown loss, damping loss, and the previous accepted
+# point (time, damper power, slip speed, friction power) of their trapezoidal integrals
+(A_TLIFT, A_FLIGHT, A_NTOUCH, A_HSF, A_SLIP, A_FWORK, A_TDLOSS, A_DAMP, A_TPREV, A_PDAMP,
+ A_PSLIP, A_PFRIC) = range(21, 33)
+N_ACC = 33
 
 # ---- model record columns (SPEC.records, in this order) ----------------------------------
 (R_RMIN, R_RMAX, R_THMIN, R_THMAX, R_OFF, R_NMIN, R_FRIC, R_T1, R_T2, R_T2B, R_TPE, R_LOSS,
- R_KINKS, R_KLOSS, R_GAP, R_VEL, R_DE) = range(17)
-N_REC = 17
+ R_KINKS, R_KLOSS, R_GAP, R_VEL, R_DE, R_FLIGHT, R_NTOUCH, R_HSF, R_SLIP, R_FWORK, R_TDLOSS,
+ R_DAMP) = range(24)
+N_REC = 24
+
+# ---- the contact state of a run (work[9]): a pending impact_pulls failure (flag, th1 there)
+# and the sliding direction s = sign(v_slip) of the slide mode
+C_PULL, C_PULL_TH1, C_SIGN = 0, 1, 2
 
 
 # ---- plain functions, shared with the numpy oracle ---------------------------------------
@@ -110,9 +138,11 @@ _foot_height = kernel(foot_height, inline=True)
 @kernel
 def make_work():
     """M, h, J, Jdq (stance terms), K, x (impulse KKT system), Mo (a second mass matrix),
-    wm (radius inertia), tmp4."""
+    wm (radius inertia), tmp4; the contact state (``C_*``: the only entries that live
+    across calls, one run's), a flow row, two 4-vectors and a force pair (contact modes)."""
     return (np.zeros((4, 4)), np.zeros(4), np.zeros((2, 4)), np.zeros(2), np.zeros((7, 7)),
-            np.zeros(7), np.zeros((4, 4)), np.zeros(5), np.zeros(4))
+            np.zeros(7), np.zeros((4, 4)), np.zeros(5), np.zeros(4), np.zeros(4),
+            np.zeros((1, 8)), np.zeros(4), np.zeros(4), np.zeros(2))
 
 
 @kernel
@@ -224,9 +254,16 @@ def stance(y, P, M, h, J, Jdq, F, row, lam):
 
 @kernel(inline=True)
 def flow(mode, y, p, work, F, row, aux):
-    """Flow F[row] = [qd, qdd] of the stance (``stance``); aux = the ground force."""
-    M, h, J, Jdq = work[0], work[1], work[2], work[3]  # first: see rimless.hybrid.jit.kernel
-    ok = stance(y, p, M, h, J, Jdq, F, row, aux)
+    """Flow F[row] = [qd, qdd] of the mode: stance (``stance``), flight (``flight_flow``)
+    or slide (``slide_flow``); aux = the ground force (0 in flight)."""
+    M, h, J, Jdq, cs, qa, qb = (work[0], work[1], work[2], work[3], work[9], work[11],
+                                work[12])  # first: see rimless.hybrid.jit.kernel
+    if mode == MODE_FLIGHT:
+        ok = flight_flow(y, p, M, h, J, Jdq, qa, F, row, aux) > 0.0
+    elif mode == MODE_SLIDE:
+        ok = slide_flow(y, p, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, row, aux) > 0.0
+    else:
+        ok = stance(y, p, M, h, J, Jdq, F, row, aux)
     for i in range(4):
         F[row, i] = y[4 + i]
     return ok
@@ -253,8 +290,12 @@ def scuff_value(y, P):
 def event(mode, i, y, aux, p, work):
     """Value of event i at y: the heel-strike guard (height of the next foot, leg th1 -
     alpha), th1dot (falling back), the lowest other foot (scuffing), th1, the ankle rate,
-    dV_g/dt, the normal force (aux) and th - 0, th - pi (the kinks of Eq. 4)."""
-    tmp4 = work[8]  # first: see rimless.hybrid.jit.kernel
+    dV_g/dt, the normal force (aux) and th - 0, th - pi (the kinks of Eq. 4); the contact
+    modes' events: the normal force (lift-off), a pending pulling impulse (``pull``), the
+    stance foot's gap (touchdown), the friction cone's margin mu lam_n - |lam_t|, s v_slip
+    (the slip stops) and the conditioning of the free or sliding dynamics."""
+    tmp4, J, Mo, cs, F, qa, qb, lam = (work[8], work[2], work[6], work[9], work[10],
+                                       work[11], work[12], work[13])  # first: see jit.kernel
     if i == EV_GUARD:
         return _foot_height(y[1], y[2] - p[P_ALPHA], p[5], p[P_RD], p[P_THD])
     if i == EV_FELL:
@@ -269,21 +310,63 @@ def event(mode, i, y, aux, p, work):
         r, b = _radius(y[2] - y[3] - _HALF_PI, p[P_R1], p[P_R2])
         potential_gradient(y, r, b, p, tmp4)
         return tmp4[0] * y[4] + tmp4[1] * y[5] + tmp4[2] * y[6] + tmp4[3] * y[7]
-    if i == EV_LIFT:
+    if i == EV_LIFT or i == EV_LIFTOFF:
         return aux[1]
+    if i >= EV_PULLS:
+        return contact_event(mode, i, y, aux, p, Mo, J, cs, F, qa, qb, lam)
     at = 0.0 if i == EV_KINK0 else math.pi
     return y[2] - y[3] - _HALF_PI - at
+
+
+@kernel
+def contact_event(mode, i, y, aux, p, M, J, cs, F, qa, qb, lam):
+    """The contact modes' event values (``event``), off the default's hot path."""
+    if i == EV_PULLS:
+        return cs[C_PULL_TH1] - y[2] if cs[C_PULL] != 0.0 else 1.0
+    if i == EV_TOUCH:
+        if cs[C_PULL] != 0.0:  # the failure at this point fires first
+            return 1.0
+        r = _radius(y[2] - y[3] - _HALF_PI, p[P_R1], p[P_R2])[0]
+        return contact_gap(y, r, p)
+    if i == EV_SLIP:
+        return p[P_MU] * aux[1] - abs(aux[0])
+    if i == EV_STICK:
+        return cs[C_SIGN] * slip_velocity(y, p, J)
+    # EV_SINGULAR: the conditioning of the mode's dynamics, less its tolerance
+    h, Jdq = qb, lam  # scratch: only the conditioning is read
+    if mode == MODE_SLIDE:
+        c = slide_flow(y, p, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, 0, lam)
+    else:
+        c = flight_flow(y, p, M, h, J, Jdq, qa, F, 0, lam)
+    return c - SINGULAR_TOL
 
 
 @kernel(inline=True)
 def event_enabled(mode, i, p):
     """Lift-off only with unilateral contact; the kinks only with kink events and a free
-    ankle."""
+    ankle, on the ground without slip; the contact modes' events where they apply (flight
+    contact: lift-off from stance or slide, touchdown and conditioning in flight, the cone
+    in stance with a finite mu, the slip's end and conditioning in slide)."""
     if i == EV_LIFT:
         return p[P_UNILATERAL] != 0.0
     if i == EV_KINK0 or i == EV_KINKPI:
-        return p[P_KINKS] != 0.0 and p[P_LOCKED] == 0.0
-    return True
+        return p[P_KINKS] != 0.0 and p[P_LOCKED] == 0.0 and mode != MODE_FLIGHT \
+            and mode != MODE_SLIDE
+    if i < EV_LIFTOFF:
+        return True
+    if p[P_FLIGHT] == 0.0:
+        return False
+    if i == EV_LIFTOFF:
+        return mode == MODE_STANCE or mode == MODE_SLIDE
+    if i == EV_PULLS:
+        return True
+    if i == EV_TOUCH:
+        return mode == MODE_FLIGHT
+    if i == EV_SLIP:
+        return mode == MODE_STANCE and p[P_MU] < np.inf
+    if i == EV_STICK:
+        return mode == MODE_SLIDE
+    return mode == MODE_FLIGHT or mode == MODE_SLIDE  # EV_SINGULAR
 
 
 @kernel
@@ -300,7 +383,7 @@ def move_to_side(y, at, above):
 @kernel(inline=True)
 def on_root(mode, i, y, p):
     """A located kink: on the side of the kink it was reached from (the old piece)."""
-    if EV_KIND[i] == 3:
+    if i == EV_KINK0 or i == EV_KINKPI:
         move_to_side(y, 0.0 if i == EV_KINK0 else math.pi, not (y[6] - y[7] > 0.0))
 
 
@@ -411,10 +494,283 @@ def kink_map(y, at, P, M, J, K, x, wm, Mo):
     return e_in - kinetic(M, y[4:])
 
 
+# ---- contact modes: flight, slide, touchdown (contact = "flight"; docs/notes/contact.md) ---
+@kernel(inline=True)
+def contact_gap(y, r, P):
+    """Height of the stance foot's lowest point (its current shape, radius r) [m]:
+    z - l cos th1 - r cos th2 - r."""
+    return y[1] - P[5] * math.cos(y[2]) - r * math.cos(y[3]) - r
+
+
+@kernel(inline=True)
+def free_accel(M, f0, f1, f2, f3, out):
+    """Solve M a = f (4x4, symmetric) into out by its blocks: with A = M_xz (2x2), B the
+    hub-angle coupling and C the angle block, the Schur complement Sc = C - B^T A^-1 B gives
+    a_ang = Sc^-1 (f_ang - B^T A^-1 f_xz) and a_xz = A^-1 (f_xz - B a_ang). Returns
+    det(Sc) / (Sc00 Sc11), in (0, 1] for a regular M (0: singular, out NaN)."""
+    da = M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]
+    if not da > 0.0:
+        for i in range(4):
+            out[i] = np.nan
+        return 0.0
+    # A^-1 B (columns 2, 3) and A^-1 f_xz
+    p00 = (M[1, 1] * M[0, 2] - M[0, 1] * M[1, 2]) / da
+    p10 = (M[0, 0] * M[1, 2] - M[1, 0] * M[0, 2]) / da
+    p01 = (M[1, 1] * M[0, 3] - M[0, 1] * M[1, 3]) / da
+    p11 = (M[0, 0] * M[1, 3] - M[1, 0] * M[0, 3]) / da
+    q0 = (M[1, 1] * f0 - M[0, 1] * f1) / da
+    q1 = (M[0, 0] * f1 - M[1, 0] * f0) / da
+    s00 = M[2, 2] - (M[2, 0] * p00 + M[2, 1] * p10)
+    s01 = M[2, 3] - (M[2, 0] * p01 + M[2, 1] * p11)
+    s10 = M[3, 2] - (M[3, 0] * p00 + M[3, 1] * p10)
+    s11 = M[3, 3] - (M[3, 0] * p01 + M[3, 1] * p11)
+    g0 = f2 - (M[2, 0] * q0 + M[2, 1] * q1)
+    g1 = f3 - (M[3, 0] * q0 + M[3, 1] * q1)
+    det = s00 * s11 - s01 * s10
+    scale = s00 * s11
+    if not (det > 0.0 and scale > 0.0):
+        for i in range(4):
+            out[i] = np.nan
+        return 0.0
+    a2 = (g0 * s11 - s01 * g1) / det
+    a3 = (s00 * g1 - s10 * g0) / det
+    out[0] = q0 - (p00 * a2 + p01 * a3)
+    out[1] = q1 - (p10 * a2 + p11 * a3)
+    out[2] = a2
+    out[3] = a3
+    return det / scale
+
+
+@kernel(inline=True)
+def applied(y, P, h, r, b):
+    """The applied generalized force S u - h as four numbers (u = k (r - rd) + c b thdot,
+    Eq. 14, S = [0, 0, 1, -1]^T)."""
+    u = P[P_K] * (r - P[P_RD]) + P[P_C] * b * (y[6] - y[7])
+    return -h[0], -h[1], -h[2] + u, -h[3] - u
+
+
+@kernel(inline=True)
+def flight_flow(y, P, M, h, J, Jdq, qa, F, row, lam):
+    """Flight: M(q) qdd = S u - h(q, qd), no ground force (lam = 0). Returns the
+    conditioning det(Sc)/(Sc00 Sc11) of ``free_accel`` (0 and a NaN row: singular)."""
+    r, b = _radius(y[2] - y[3] - _HALF_PI, P[P_R1], P[P_R2])
+    stance_terms(y, r, b, P, M, h, J, Jdq)
+    f0, f1, f2, f3 = applied(y, P, h, r, b)
+    cond = free_accel(M, f0, f1, f2, f3, qa)
+    for i in range(4):
+        F[row, 4 + i] = qa[i]
+    lam[0] = 0.0
+    lam[1] = 0.0
+    return cond
+
+
+@kernel(inline=True)
+def slide_flow(y, P, s, M, h, J, Jdq, qa, qb, F, row, lam):
+    """Sliding contact: only the normal constraint, J_n qdd = -Jdot_n qd, and the Coulomb
+    force lam_t = -mu s lam_n (s = sign v_slip, v_slip = J_t qd):
+    M qdd - (J_n - mu s J_t)^T lam_n = S u - h. With qa = M^-1 (S u - h) and
+    qb = M^-1 w, w = (J_n - mu s J_t)^T: lam_n = -(Jdot_n qd + J_n qa) / (J_n qb) and
+    qdd = qa + lam_n qb. Returns min(conditioning of M, J_n qb / J_n M^-1 J_n^T): the
+    second is the sliding contact's normal "mobility"; at <= 0 the normal force is not
+    determined by the motion (Painleve), which this model does not cover."""
+    r, b = _radius(y[2] - y[3] - _HALF_PI, P[P_R1], P[P_R2])
+    stance_terms(y, r, b, P, M, h, J, Jdq)
+    f0, f1, f2, f3 = applied(y, P, h, r, b)
+    cond = free_accel(M, f0, f1, f2, f3, qa)
+    ms = P[P_MU] * s
+    # M^-1 J_n^T first (the scale of the mobility), then M^-1 w
+    free_accel(M, J[1, 0], J[1, 1], J[1, 2], J[1, 3], qb)
+    wn = J[1, 0] * qb[0] + J[1, 1] * qb[1] + J[1, 2] * qb[2] + J[1, 3] * qb[3]
+    free_accel(M, J[1, 0] - ms * J[0, 0], J[1, 1] - ms * J[0, 1], J[1, 2] - ms * J[0, 2],
+               J[1, 3] - ms * J[0, 3], qb)
+    den = J[1, 0] * qb[0] + J[1, 1] * qb[1] + J[1, 2] * qb[2] + J[1, 3] * qb[3]
+    num = Jdq[1] + J[1, 0] * qa[0] + J[1, 1] * qa[1] + J[1, 2] * qa[2] + J[1, 3] * qa[3]
+    ln = -num / den
+    for i in range(4):
+        F[row, 4 + i] = qa[i] + ln * qb[i]
+    lam[0] = -ms * ln
+    lam[1] = ln
+    mob = den / wn
+    return cond if cond < mob else mob
+
+
+@kernel(inline=True)
+def slip_velocity(y, P, J):
+    """Tangential velocity of the stance foot's contact point, v_slip = J_t qd [m/s]."""
+    r, b = _radius(y[2] - y[3] - _HALF_PI, P[P_R1], P[P_R2])
+    contact_jacobian(y, r, b, P, J)
+    return J[0, 0] * y[4] + J[0, 1] * y[5] + J[0, 2] * y[6] + J[0, 3] * y[7]
+
+
+@kernel
+def project_contact(y, P, J, tangential):
+    """Put a state that is on the ground up to drift exactly on it: z such that the gap is
+    >= 0 by at most a few ulps, zd (and xd when ``tangential``) from J qd = 0 (J = [I2 | G],
+    so the hub's rates are -G (th1d, th2d))."""
+    r, b = _radius(y[2] - y[3] - _HALF_PI, P[P_R1], P[P_R2])
+    y[1] -= contact_gap(y, r, P)
+    for _ in range(64):
+        if contact_gap(y, r, P) >= 0.0:
+            break
+        y[1] = np.nextafter(y[1], np.inf)
+    contact_jacobian(y, r, b, P, J)
+    y[5] = -(J[1, 2] * y[6] + J[1, 3] * y[7])
+    if tangential:
+        y[4] = -(J[0, 2] * y[6] + J[0, 3] * y[7])
+
+
+@kernel
+def contact_mode(y, P, work):
+    """The mode a state on the ground with no contact velocity starts in: stance when the
+    sticking force pushes and lies in the friction cone (|lam_t| <= mu lam_n), else slide
+    in the direction s = -sign(lam_t) the sticking force could not hold, else flight
+    (lam_n < 0 sticking, or sliding). Sets the slide direction (work[9][C_SIGN])."""
+    M, h, J, Jdq, cs, F, qa, qb, lam = (work[0], work[1], work[2], work[3], work[9],
+                                        work[10], work[11], work[12], work[13])
+    stance(y, P, M, h, J, Jdq, F, 0, lam)
+    if not lam[1] >= 0.0:
+        return MODE_FLIGHT
+    if abs(lam[0]) <= P[P_MU] * lam[1]:
+        return MODE_STANCE
+    cs[C_SIGN] = -1.0 if lam[0] > 0.0 else 1.0
+    return sliding_or_flight(y, P, work)
+
+
+@kernel
+def pull(y, work):
+    """A pending impact_pulls failure, fired by EV_PULLS at the next solve's start."""
+    cs = work[9]
+    cs[C_PULL] = 1.0
+    cs[C_PULL_TH1] = y[2]
+
+
+@kernel
+def enter(mode, t, y, P, work, acc):
+    """Enter ``mode`` from the ground at time t: flight notes the lift-off time and starts
+    on the ground exactly (``project_contact``); slide starts with no tangential velocity."""
+    if mode == MODE_FLIGHT:
+        acc[A_TLIFT] = t
+        project_contact(y, P, work[2], False)
+    elif mode == MODE_SLIDE:
+        project_contact(y, P, work[2], True)
+    return mode
+
+
+@kernel
+def impact_with_friction(M, J, K, x, qin, mu, out):
+    """The plastic impact with the no-slip constraint J (the impulse KKT, ``impulse_system``)
+    into out; when its impulse Lam = (Lam_t, Lam_n) leaves the cone |Lam_t| <= mu Lam_n
+    (Lam_n > 0), the sliding impact instead: M (qd+ - qd-) = (J_n - mu s J_t)^T Lam_n,
+    J_n qd+ = 0, s = -sign(Lam_t of the sticking impact). Returns (Lam_n, s): s = 0 for a
+    sticking impact; Lam_n < 0 is a pulling impulse (the caller's failure)."""
+    n = impulse_system(M, J, K, x, qin, (0.0, 0.0, 0.0, 0.0), False)
+    ok = gauss_solve(K, x, n)
+    lt, ln = x[4], x[5]
+    if not ok:
+        for i in range(4):
+            out[i] = np.nan
+        return np.nan, 0.0
+    if not (ln > 0.0 and abs(lt) > mu * ln):
+        for i in range(4):
+            out[i] = x[i]
+        return ln, 0.0
+    s = -1.0 if lt > 0.0 else 1.0
+    ms = mu * s
+    for i in range(5):
+        for j in range(5):
+            K[i, j] = 0.0
+    for i in range(4):
+        for j in range(4):
+            K[i, j] = M[i, j]
+        K[i, 4] = -(J[1, i] - ms * J[0, i])
+        K[4, i] = J[1, i]
+        x[i] = M[i, 0] * qin[0] + M[i, 1] * qin[1] + M[i, 2] * qin[2] + M[i, 3] * qin[3]
+    x[4] = 0.0
+    ok = gauss_solve(K, x, 5)
+    for i in range(4):
+        out[i] = x[i] if ok else np.nan
+    return x[4], s
+
+
+@kernel
+def lift_off(t, y, P, work, acc):
+    """The normal force reached 0 (EV_LIFTOFF): into flight, the state unchanged (up to
+    ``project_contact``'s drift correction)."""
+    return enter(MODE_FLIGHT, t, y, P, work, acc)
+
+
+@kernel
+def touchdown(t, y, P, work, acc):
+    """The stance foot's lowest point reached the ground in flight (EV_TOUCH): the plastic
+    impact at the current configuration (``impact_with_friction``), its kinetic loss into
+    touchdown_loss, then the mode the ground allows (``contact_mode``). A pulling normal
+    impulse leaves the state as it is and ends the run (impact_pulls)."""
+    M, J, K, x, cs, qa = work[0], work[2], work[4], work[5], work[9], work[11]
+    th = y[2] - y[3] - _HALF_PI
+    r, b = _radius(th, P[P_R1], P[P_R2])
+    mass_matrix(y, r, b, P, M)
+    contact_jacobian(y, r, b, P, J)
+    qin = (y[4], y[5], y[6], y[7])
+    ln, s = impact_with_friction(M, J, K, x, qin, P[P_MU], qa)
+    if not ln >= 0.0:
+        pull(y, work)
+        return MODE_FLIGHT
+    e_in = kinetic(M, y[4:])
+    for i in range(4):
+        y[4 + i] = qa[i]
+    acc[A_TDLOSS] += e_in - kinetic(M, y[4:])
+    acc[A_NTOUCH] += 1.0
+    acc[A_FLIGHT] += t - acc[A_TLIFT]
+    if s != 0.0:
+        cs[C_SIGN] = s
+        return enter(sliding_or_flight(y, P, work), t, y, P, work, acc)
+    return enter(contact_mode(y, P, work), t, y, P, work, acc)
+
+
+@kernel
+def sliding_or_flight(y, P, work):
+    """Slide in the direction work[9][C_SIGN] when its normal force pushes, else flight."""
+    M, h, J, Jdq, cs, F, qa, qb, lam = (work[0], work[1], work[2], work[3], work[9],
+                                        work[10], work[11], work[12], work[13])
+    slide_flow(y, P, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, 0, lam)
+    return MODE_SLIDE if lam[1] >= 0.0 else MODE_FLIGHT
+
+
+@kernel
+def start_slide(t, y, P, work, acc):
+    """The sticking force reached the friction cone (EV_SLIP): slide in the direction
+    s = -sign(lam_t) it cannot hold (or fly). Never back to stance here: at the located
+    point the cone's margin is 0 up to rounding, and a stance restart could fire again at
+    once."""
+    M, h, J, Jdq, cs, F, lam = (work[0], work[1], work[2], work[3], work[9], work[10],
+                                work[13])
+    project_contact(y, P, J, True)
+    stance(y, P, M, h, J, Jdq, F, 0, lam)
+    cs[C_SIGN] = -1.0 if lam[0] > 0.0 else 1.0
+    return enter(sliding_or_flight(y, P, work), t, y, P, work, acc)
+
+
+@kernel
+def end_slide(t, y, P, work, acc):
+    """The slip velocity reached 0 (EV_STICK): stick when the sticking force is in the cone,
+    else slide on in the direction it cannot hold (or fly)."""
+    project_contact(y, P, work[2], True)
+    return enter(contact_mode(y, P, work), t, y, P, work, acc)
+
+
 @kernel
 def restart(mode, i, t, y, p, work, acc):
-    """A kink (the only RESTART events): the kink map, its loss and count into acc."""
+    """A kink: the kink map, its loss and count into acc; the contact modes' switches
+    (``lift_off``, ``touchdown``, ``start_slide``, ``end_slide``)."""
     M, J, K, x, Mo, wm = work[0], work[2], work[4], work[5], work[6], work[7]
+    if i == EV_LIFTOFF:
+        return lift_off(t, y, p, work, acc)
+    if i == EV_TOUCH:
+        return touchdown(t, y, p, work, acc)
+    if i == EV_SLIP:
+        return start_slide(t, y, p, work, acc)
+    if i == EV_STICK:
+        return end_slide(t, y, p, work, acc)
     acc[A_KLOSS] += kink_map(y, 0.0 if i == EV_KINK0 else math.pi, p, M, J, K, x, wm, Mo)
     acc[A_NKINK] += 1.0
     return mode
@@ -422,10 +778,50 @@ def restart(mode, i, t, y, p, work, acc):
 
 @kernel
 def reset(mode, i, t, ym, p, work, acc, yp):
-    """Heel strike (``impact``); its loss into acc."""
+    """Heel strike (``impact``); its loss into acc. With flight contact: a heel strike in
+    flight closes the flight time; an impulse outside the friction cone is the sliding
+    impact (``impact_with_friction``), a pulling one ends the run at the next step's start
+    (impact_pulls); the next step starts in the mode the ground allows (``contact_mode``)."""
     M, J, K, x = work[0], work[2], work[4], work[5]
     acc[A_LOSS] = impact(ym, p, M, J, K, x, yp)
-    return 0
+    if p[P_FLIGHT] == 0.0:
+        return 0
+    return heel_strike_contact(mode, t, ym, p, work, acc, yp)
+
+
+@kernel
+def heel_strike_contact(mode, t, ym, P, work, acc, yp):
+    """The contact part of ``reset`` (flight contact). ``impact`` left its M, J_I and
+    solution (x = [qd+; Lam]) in work; a lock row (locked ankle) is refused by Params."""
+    M, J, K, x, cs, qa = work[0], work[2], work[4], work[5], work[9], work[11]
+    if mode == MODE_FLIGHT:
+        acc[A_FLIGHT] += t - acc[A_TLIFT]
+        acc[A_HSF] = 1.0
+    mode_next = MODE_STANCE
+    if x[5] > 0.0 and abs(x[4]) > P[P_MU] * x[5]:
+        qin = (ym[4], ym[5], ym[6], ym[6] if P[P_RIGID] != 0.0 else ym[7])
+        ln, s = impact_with_friction(M, J, K, x, qin, P[P_MU], qa)
+        e_in = 0.0
+        e_out = 0.0
+        for i in range(4):
+            yp[4 + i] = qa[i]
+            for j in range(4):
+                e_in += qin[i] * M[i, j] * qin[j]
+                e_out += qa[i] * M[i, j] * qa[j]
+        acc[A_LOSS] = 0.5 * (e_in - e_out)
+        if not ln >= 0.0:
+            pull(yp, work)
+            return MODE_STANCE
+        cs[C_SIGN] = s
+        mode_next = sliding_or_flight(yp, P, work)
+    elif not x[5] >= 0.0:
+        pull(yp, work)
+        return MODE_STANCE
+    else:
+        mode_next = contact_mode(yp, P, work)
+    if mode_next == MODE_FLIGHT:
+        project_contact(yp, P, J, False)
+    return mode_next
 
 
 @kernel
@@ -456,6 +852,11 @@ def step_begin(mode, t, y, p, work, acc):
     acc[A_BEST_R], acc[A_BEST_R_T], acc[A_BEST_R_IDX] = r0, t, 0.0
     acc[A_BEST_V] = potential(y, r0, p)
     acc[A_BEST_V_T] = t
+    acc[A_TLIFT] = t
+    acc[A_FLIGHT] = acc[A_NTOUCH] = acc[A_HSF] = acc[A_SLIP] = acc[A_FWORK] = 0.0
+    acc[A_TDLOSS] = acc[A_DAMP] = 0.0
+    acc[A_TPREV] = t
+    acc[A_PDAMP] = acc[A_PSLIP] = acc[A_PFRIC] = 0.0
 
 
 @kernel(inline=True)
@@ -500,11 +901,34 @@ def note_point(mode, t, y, aux, p, work, acc, projected):
     and its constraint residuals."""
     J = work[2]  # first: see rimless.hybrid.jit.kernel
     note_shape(y, p, acc)
-    acc[A_NMIN] = min(acc[A_NMIN], aux[1])
-    fr = abs(aux[0] / aux[1])
-    if fr > acc[A_FRIC]:
-        acc[A_FRIC] = fr
-    note_constraint(y, p, J, acc, projected)
+    if mode == MODE_STANCE:
+        acc[A_NMIN] = min(acc[A_NMIN], aux[1])
+        fr = abs(aux[0] / aux[1])
+        if fr > acc[A_FRIC]:
+            acc[A_FRIC] = fr
+        note_constraint(y, p, J, acc, projected)
+    note_contact(mode, t, y, aux, p, J, acc)
+
+
+@kernel
+def note_contact(mode, t, y, aux, p, J, acc):
+    """The contact modes' integrals, by the trapezoidal rule over the accepted points
+    (a restart's two points at one time add nothing): damping loss int c |b| thdot^2 dt,
+    slip distance int |v_slip| dt and friction work int mu lam_n |v_slip| dt (slide only);
+    the normal force's minimum in slide."""
+    b = _radius(y[2] - y[3] - _HALF_PI, p[P_R1], p[P_R2])[1]
+    thd = y[6] - y[7]
+    pd = 0.0 if p[P_LOCKED] != 0.0 else p[P_C] * abs(b) * thd * thd
+    ps, pf = 0.0, 0.0
+    if mode == MODE_SLIDE:
+        ps = abs(slip_velocity(y, p, J))
+        pf = p[P_MU] * aux[1] * ps
+        acc[A_NMIN] = min(acc[A_NMIN], aux[1])
+    dt = 0.5 * (t - acc[A_TPREV])
+    acc[A_DAMP] += dt * (pd + acc[A_PDAMP])
+    acc[A_SLIP] += dt * (ps + acc[A_PSLIP])
+    acc[A_FWORK] += dt * (pf + acc[A_PFRIC])
+    acc[A_TPREV], acc[A_PDAMP], acc[A_PSLIP], acc[A_PFRIC] = t, pd, ps, pf
 
 
 @kernel
@@ -566,6 +990,13 @@ def step_end(mode, t, ym, yp, p, work, acc, rec, row):
     rec[row, R_GAP] = acc[A_GAP]
     rec[row, R_VEL] = acc[A_VEL]
     rec[row, R_DE] = stance_energy(ym, p, work[6]) - acc[A_E_START]
+    rec[row, R_FLIGHT] = acc[A_FLIGHT]
+    rec[row, R_NTOUCH] = acc[A_NTOUCH]
+    rec[row, R_HSF] = acc[A_HSF]
+    rec[row, R_SLIP] = acc[A_SLIP]
+    rec[row, R_FWORK] = acc[A_FWORK]
+    rec[row, R_TDLOSS] = acc[A_TDLOSS]
+    rec[row, R_DAMP] = acc[A_DAMP]
 
 
 @kernel(inline=True)

@@ -64,7 +64,7 @@ SPEC = ModelSpec(
     state_names=("x", "z", "th1", "th2", "xd", "zd", "th1d", "th2d"),
     section=(2, 6, 7),
     section_names=("th1", "th1dot", "th2dot"),
-    modes=("stance",),
+    modes=("stance", "flight", "slide", "double"),
     events=(
         EventSpec("heel_strike"),
         EventSpec("fell_back", "th1dot reached 0: the wheel rolls back"),
@@ -75,12 +75,22 @@ SPEC = ModelSpec(
         EventSpec("lift_off", "the normal ground force became negative (unilateral contact)"),
         EventSpec("kink_0"),
         EventSpec("kink_pi"),
+        EventSpec("lift_off_flight"),
+        EventSpec("impact_pulls", "an impact's normal impulse would pull on the ground (a "
+                  "plastic no-slip impact needs an adhesive ground here)"),
+        EventSpec("touchdown"),
+        EventSpec("slip"),
+        EventSpec("stick"),
+        EventSpec("singular", "the flight or sliding dynamics became singular (the mass "
+                  "matrix near singular, or a sliding contact whose normal force the motion "
+                  "does not determine: Painleve)"),
     ),
     records=("r_min", "r_max", "th_min", "th_max", "off_linear", "normal_force_min",
              "friction_ratio_max", "t1", "t2", "t2_boundary", "t_pe_peak", "impact_loss",
              "kinks", "kink_loss", "constraint_gap_max", "constraint_velocity_max",
-             "stance_energy_change"),
-    bool_records=("off_linear", "t2_boundary"),
+             "stance_energy_change", "flight_time", "touchdowns", "heel_strike_in_flight",
+             "slip_distance", "friction_work", "touchdown_loss", "damping_loss"),
+    bool_records=("off_linear", "t2_boundary", "heel_strike_in_flight"),
     checks=CHECKS,
     check_tols=("constraint", "constraint", "energy"),
     initial_state=initial_state,

@@ -26,13 +26,15 @@ __all__ = [
     "IMPACT_VELOCITY",
     "MAX_LEGS",
     "STABILISATION",
+    "TRAILING",
     "Params",
 ]
 
 IMPACT_MASS = ("pre", "post")
 IMPACT_VELOCITY = ("old", "rigid")
 ANKLE = ("compliant", "locked")
-CONTACT = ("bilateral", "unilateral")
+CONTACT = ("bilateral", "unilateral", "flight")
+TRAILING = ("snap", "contact")
 STABILISATION = ("none", "baumgarte")
 
 
@@ -76,8 +78,17 @@ class Params(ParamsBase):
       literal) or ``"rigid"`` (th2dot- := th1dot-, the new foot moves with the wheel).
     - ``ankle``: ``"compliant"`` (Eqs. 4, 14) or ``"locked"`` (ankle held at the designed
       angle: a rigid arc foot of radius rd).
-    - ``contact``: ``"bilateral"`` (the paper: the ground may pull) or ``"unilateral"``
-      (a negative normal force ends the run with status ``lift_off``).
+    - ``contact``: ``"bilateral"`` (the paper: the ground may pull), ``"unilateral"``
+      (a negative normal force ends the run with status ``lift_off``) or ``"flight"`` (the
+      physical wheel: where the normal force would turn negative the wheel lifts off and
+      flies, the stance foot touching down again in a plastic impact; friction ``mu``).
+      Flight needs inertia in both angles (``foot_mass * foot_position > 0``, or
+      ``foot_inertia > 0`` and ``wheel_inertia > 0``) and a compliant ankle.
+    - ``mu`` [-]: Coulomb friction coefficient of the ground, > 0; ``inf`` (default) is no
+      slip. A finite mu needs ``contact = "flight"``: the foot slides where the sticking
+      force leaves the cone |lam_t| <= mu lam_n, and impacts respect the cone.
+    - ``trailing``: ``"snap"`` (the paper: the released trailing foot takes its designed
+      shape at once) or ``"contact"`` (the physical trailing foot).
     - ``kink_events``: where the ankle angle crosses 0 or pi the radius law changes piece and
       J and M jump; ``True`` (default) locates the crossing, applies the kink map (the
       impulsive projection onto the new piece's constraint, its kinetic loss recorded as
@@ -105,7 +116,9 @@ class Params(ParamsBase):
     impact_mass: Literal["pre", "post"] = "pre"
     impact_velocity: Literal["old", "rigid"] = "old"
     ankle: Literal["compliant", "locked"] = "compliant"
-    contact: Literal["bilateral", "unilateral"] = "bilateral"
+    contact: Literal["bilateral", "unilateral", "flight"] = "bilateral"
+    mu: float = math.inf
+    trailing: Literal["snap", "contact"] = "snap"
     kink_events: bool = True
     stabilisation: Literal["none", "baumgarte"] = "none"
     baumgarte_rate: float = 20.0
@@ -149,11 +162,28 @@ class Params(ParamsBase):
                 self.baumgarte_rate)
         for name, allowed in (("impact_mass", IMPACT_MASS), ("impact_velocity", IMPACT_VELOCITY),
                               ("ankle", ANKLE), ("contact", CONTACT),
-                              ("stabilisation", STABILISATION)):
+                              ("stabilisation", STABILISATION), ("trailing", TRAILING)):
             v = getattr(self, name)
             expect(v in allowed, name, "one of " + "|".join(allowed), v)
         expect(isinstance(self.kink_events, bool), "kink_events", "True or False",
                 self.kink_events)
+        mu_ok = isinstance(self.mu, (int, float)) and not isinstance(self.mu, bool) \
+            and not math.isnan(self.mu) and self.mu > 0
+        expect(mu_ok, "mu", "a friction coefficient > 0 (inf: no slip) [-]",
+               short_repr(self.mu))
+        expect(math.isinf(self.mu) or self.contact == "flight", "mu",
+               'mu = inf unless contact = "flight" (sliding needs the flight contact)',
+               self.mu)
+        if self.contact == "flight":
+            expect(self.ankle == "compliant", "ankle",
+                   'ankle = "compliant" with contact = "flight" (a locked ankle in flight is '
+                   "not built)", self.ankle)
+            inert = self.mf * self.foot_position > 0 or (
+                self.foot_inertia > 0 and self.wheel_inertia > 0)
+            expect(inert, "foot_mass",
+                   'inertia in both angles with contact = "flight" (foot_mass * '
+                   "foot_position > 0, or foot_inertia > 0 and wheel_inertia > 0): a "
+                   "massless foot's shape in flight is not determined", self.foot_mass)
 
     # ---- derived quantities -------------------------------------------------------------
     @property
@@ -200,6 +230,9 @@ class Params(ParamsBase):
         P[k.P_BAUMGARTE] = self.stabilisation == "baumgarte"
         P[k.P_BETA] = self.baumgarte_rate
         P[k.P_CA], P[k.P_SA] = math.cos(self.alpha), math.sin(self.alpha)
+        P[k.P_FLIGHT] = self.contact == "flight"
+        P[k.P_MU] = self.mu
+        P[k.P_TRAILING] = self.trailing == "contact"
         return P
 
     def to_dict(self) -> dict[str, Any]:
