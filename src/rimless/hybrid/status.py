@@ -23,6 +23,7 @@ class Status(StrEnum):
     STALLED = "stalled"            # a step used up its budget of integration steps
     IMPACT_PULLS = "impact_pulls"  # an impact's normal impulse would pull on the ground
     SINGULAR = "singular"          # the equations of motion became (near) singular
+    PAINLEVE = "painleve"          # a sliding contact's normal force is not determined
 
     @property
     def ok(self) -> bool:

@@ -49,17 +49,19 @@ N_AUX = 2  # the ground force (tangential, normal) [N]
 
 # ---- events (SPEC.events lists the same, by name) ----------------------------------------
 (EV_GUARD, EV_FELL, EV_SCUFF, EV_TH1, EV_ANKLE, EV_PE, EV_LIFT, EV_KINK0, EV_KINKPI,
- EV_LIFTOFF, EV_PULLS, EV_TOUCH, EV_SLIP, EV_STICK, EV_SINGULAR) = range(15)
+ EV_LIFTOFF, EV_PULLS, EV_TOUCH, EV_SLIP, EV_STICK, EV_SINGULAR, EV_PAINLEVE,
+ EV_SETTLE) = range(17)
 EV_DIRECTION = np.array([-1.0, -1.0, -1.0, 1.0, 0.0, -1.0, -1.0, 0.0, 0.0,
-                         -1.0, -1.0, -1.0, -1.0, -1.0, -1.0])
+                         -1.0, -1.0, -1.0, -1.0, -1.0, -1.0, -1.0, -1.0])
 # STEP, FAIL, MARKER, RESTART
-EV_KIND = np.array([1, 2, 2, 0, 0, 0, 2, 3, 3, 3, 2, 3, 3, 3, 2], dtype=np.int64)
+EV_KIND = np.array([1, 2, 2, 0, 0, 0, 2, 3, 3, 3, 2, 3, 3, 3, 2, 2, 3], dtype=np.int64)
 # FAIL statuses, in the order of rimless.hybrid.status.Status: fell_back 1, scuffing 4,
-# lift_off 6, impact_pulls 10, singular 11 (tests/test_model.py checks them against the enum)
-EV_STATUS = np.array([0, 1, 4, 0, 0, 0, 6, 0, 0, 0, 10, 0, 0, 0, 11], dtype=np.int64)
+# lift_off 6, impact_pulls 10, singular 11, painleve 12 (tests/test_model.py checks them
+# against the enum)
+EV_STATUS = np.array([0, 1, 4, 0, 0, 0, 6, 0, 0, 0, 10, 0, 0, 0, 11, 12, 0], dtype=np.int64)
 EV_NEEDS_FLOW = np.array([False, False, False, False, False, False, True, False, False,
-                          True, False, False, True, False, False])
-EV_START_CHECK = np.array([True] + [False] * 14)
+                          True, False, False, True, False, False, False, False])
+EV_START_CHECK = np.array([True] + [False] * 16)
 
 # ---- per-step accumulators ---------------------------------------------------------------
 # the step's extremes of r and th, min normal force, max friction ratio, largest |gap| [m]
@@ -82,8 +84,8 @@ N_ACC = 33
  R_DAMP) = range(24)
 N_REC = 24
 
-# ---- the contact state of a run (work[9]): a pending impact_pulls failure (flag, th1 there)
-# and the sliding direction s = sign(v_slip) of the slide mode
+# ---- the contact state of a run (work[9]): a pending failure (its event, 0 for none, and
+# th1 where it arose) and the sliding direction s = sign(v_slip) of the slide mode
 C_PULL, C_PULL_TH1, C_SIGN = 0, 1, 2
 
 
@@ -261,7 +263,8 @@ def flow(mode, y, p, work, F, row, aux):
     if mode == MODE_FLIGHT:
         ok = flight_flow(y, p, M, h, J, Jdq, qa, F, row, aux) > 0.0
     elif mode == MODE_SLIDE:
-        ok = slide_flow(y, p, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, row, aux) > 0.0
+        cond, mob = slide_flow(y, p, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, row, aux)
+        ok = cond > 0.0 and mob != 0.0
     else:
         ok = stance(y, p, M, h, J, Jdq, F, row, aux)
     for i in range(4):
@@ -321,24 +324,27 @@ def event(mode, i, y, aux, p, work):
 @kernel
 def contact_event(mode, i, y, aux, p, M, J, cs, F, qa, qb, lam):
     """The contact modes' event values (``event``), off the default's hot path."""
+    if cs[C_PULL] != 0.0:  # a pending failure (``pending``): it fires, nothing else does
+        return -abs(y[2] - cs[C_PULL_TH1]) if cs[C_PULL] == i else 1.0
     if i == EV_PULLS:
-        return cs[C_PULL_TH1] - y[2] if cs[C_PULL] != 0.0 else 1.0
+        return 1.0
     if i == EV_TOUCH:
-        if cs[C_PULL] != 0.0:  # the failure at this point fires first
-            return 1.0
         r = _radius(y[2] - y[3] - _HALF_PI, p[P_R1], p[P_R2])[0]
         return contact_gap(y, r, p)
     if i == EV_SLIP:
         return p[P_MU] * aux[1] - abs(aux[0])
     if i == EV_STICK:
         return cs[C_SIGN] * slip_velocity(y, p, J)
-    # EV_SINGULAR: the conditioning of the mode's dynamics, less its tolerance
-    h, Jdq = qb, lam  # scratch: only the conditioning is read
+    # EV_SINGULAR, EV_PAINLEVE: the conditioning of M, the slide's normal mobility, less
+    # their tolerance
+    h, Jdq = qb, lam  # scratch: only the returned measures are read
     if mode == MODE_SLIDE:
-        c = slide_flow(y, p, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, 0, lam)
+        cond, mob = slide_flow(y, p, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, 0, lam)
+        if i == EV_PAINLEVE:
+            return mob - SINGULAR_TOL
     else:
-        c = flight_flow(y, p, M, h, J, Jdq, qa, F, 0, lam)
-    return c - SINGULAR_TOL
+        cond = flight_flow(y, p, M, h, J, Jdq, qa, F, 0, lam)
+    return cond - SINGULAR_TOL
 
 
 @kernel(inline=True)
@@ -364,8 +370,10 @@ def event_enabled(mode, i, p):
         return mode == MODE_FLIGHT
     if i == EV_SLIP:
         return mode == MODE_STANCE and p[P_MU] < np.inf
-    if i == EV_STICK:
+    if i == EV_STICK or i == EV_PAINLEVE:
         return mode == MODE_SLIDE
+    if i == EV_SETTLE:
+        return True
     return mode == MODE_FLIGHT or mode == MODE_SLIDE  # EV_SINGULAR
 
 
@@ -572,7 +580,8 @@ def slide_flow(y, P, s, M, h, J, Jdq, qa, qb, F, row, lam):
     qb = M^-1 w, w = (J_n - mu s J_t)^T: lam_n = -(Jdot_n qd + J_n qa) / (J_n qb) and
     qdd = qa + lam_n qb. Returns min(conditioning of M, J_n qb / J_n M^-1 J_n^T): the
     second is the sliding contact's normal "mobility"; at <= 0 the normal force is not
-    determined by the motion (Painleve), which this model does not cover."""
+    determined by the motion (Painleve), which this model does not cover.
+    Returns (conditioning of M, mobility)."""
     r, b = _radius(y[2] - y[3] - _HALF_PI, P[P_R1], P[P_R2])
     stance_terms(y, r, b, P, M, h, J, Jdq)
     f0, f1, f2, f3 = applied(y, P, h, r, b)
@@ -590,8 +599,7 @@ def slide_flow(y, P, s, M, h, J, Jdq, qa, qb, F, row, lam):
         F[row, 4 + i] = qa[i] + ln * qb[i]
     lam[0] = -ms * ln
     lam[1] = ln
-    mob = den / wn
-    return cond if cond < mob else mob
+    return cond, den / wn
 
 
 @kernel(inline=True)
@@ -625,78 +633,127 @@ def contact_mode(y, P, work):
     sticking force pushes and lies in the friction cone (|lam_t| <= mu lam_n), else slide
     in the direction s = -sign(lam_t) the sticking force could not hold, else flight
     (lam_n < 0 sticking, or sliding). Sets the slide direction (work[9][C_SIGN])."""
-    M, h, J, Jdq, cs, F, qa, qb, lam = (work[0], work[1], work[2], work[3], work[9],
-                                        work[10], work[11], work[12], work[13])
+    M, h, J, Jdq, cs, F, lam = (work[0], work[1], work[2], work[3], work[9], work[10],
+                                work[13])
     stance(y, P, M, h, J, Jdq, F, 0, lam)
     if not lam[1] >= 0.0:
         return MODE_FLIGHT
     if abs(lam[0]) <= P[P_MU] * lam[1]:
         return MODE_STANCE
     cs[C_SIGN] = -1.0 if lam[0] > 0.0 else 1.0
-    return sliding_or_flight(y, P, work)
+    return sliding_or_flight(y, P, work, True)
 
 
 @kernel
-def pull(y, work):
-    """A pending impact_pulls failure, fired by EV_PULLS at the next solve's start."""
+def pending(event, y, work):
+    """A pending event: ``event`` (the FAILs EV_PULLS, EV_PAINLEVE, the RESTART EV_SETTLE)
+    fires at the next solve's start (its value is -|th1 - th1 there|, 0 at the start, < 0
+    once it moves), so that a map (restart, reset) can end the run with that event's status
+    and reason, and a step that starts in stance where the ground cannot hold the foot can
+    switch mode at once."""
     cs = work[9]
-    cs[C_PULL] = 1.0
+    cs[C_PULL] = event
     cs[C_PULL_TH1] = y[2]
 
 
 @kernel
-def enter(mode, t, y, P, work, acc):
+def enter(mode, t, y, P, work, acc, from_rest):
     """Enter ``mode`` from the ground at time t: flight notes the lift-off time and starts
-    on the ground exactly (``project_contact``); slide starts with no tangential velocity."""
+    on the ground exactly (``project_contact``); a slide from rest (``from_rest``: no slip
+    velocity up to drift) starts with none, put on the side of its direction s by ulps so
+    that the ``stick`` event starts at 0+."""
+    J, cs = work[2], work[9]
     if mode == MODE_FLIGHT:
         acc[A_TLIFT] = t
-        project_contact(y, P, work[2], False)
+        project_contact(y, P, J, False)
     elif mode == MODE_SLIDE:
-        project_contact(y, P, work[2], True)
+        project_contact(y, P, J, from_rest)
+        if from_rest:
+            for _ in range(64):
+                if cs[C_SIGN] * slip_velocity(y, P, J) >= 0.0:
+                    break
+                y[4] = np.nextafter(y[4], cs[C_SIGN] * np.inf)
     return mode
 
 
 @kernel
-def impact_with_friction(M, J, K, x, qin, mu, out):
-    """The plastic impact with the no-slip constraint J (the impulse KKT, ``impulse_system``)
-    into out; when its impulse Lam = (Lam_t, Lam_n) leaves the cone |Lam_t| <= mu Lam_n
-    (Lam_n > 0), the sliding impact instead: M (qd+ - qd-) = (J_n - mu s J_t)^T Lam_n,
-    J_n qd+ = 0, s = -sign(Lam_t of the sticking impact). Returns (Lam_n, s): s = 0 for a
-    sticking impact; Lam_n < 0 is a pulling impulse (the caller's failure)."""
-    n = impulse_system(M, J, K, x, qin, (0.0, 0.0, 0.0, 0.0), False)
-    ok = gauss_solve(K, x, n)
-    lt, ln = x[4], x[5]
-    if not ok:
+def sliding_impulse(M, J, s, mu, mw):
+    """mw = M^-1 (J_n - mu s J_t)^T, the velocity change per unit normal impulse of a
+    sliding impact in the direction s; returns its normal and tangential rates
+    (J_n mw, J_t mw)."""
+    ms = mu * s
+    free_accel(M, J[1, 0] - ms * J[0, 0], J[1, 1] - ms * J[0, 1], J[1, 2] - ms * J[0, 2],
+               J[1, 3] - ms * J[0, 3], mw)
+    return (J[1, 0] * mw[0] + J[1, 1] * mw[1] + J[1, 2] * mw[2] + J[1, 3] * mw[3],
+            J[0, 0] * mw[0] + J[0, 1] * mw[1] + J[0, 2] * mw[2] + J[0, 3] * mw[3])
+
+
+@kernel
+def sticking_impulse(M, J, K, x, v):
+    """The no-slip plastic impact from velocity v: the impulse KKT (``impulse_system``),
+    x = [qd+; Lam_t; Lam_n]. Returns False for a singular system."""
+    n = impulse_system(M, J, K, x, v, (0.0, 0.0, 0.0, 0.0), False)
+    return gauss_solve(K, x, n)
+
+
+@kernel
+def impact_with_friction(M, J, K, x, qin, mu, out, mw):
+    """The plastic impact of the foot with Jacobian J from velocity qin, into out.
+
+    No slip first (``sticking_impulse``): accepted when its impulse Lam = (Lam_t, Lam_n) lies
+    in the cone |Lam_t| <= mu Lam_n, or for any Lam when mu = inf. Else Routh's sliding
+    impact, the normal impulse P as the impact's clock: sliding in s = sign(v_t-) (or
+    -sign(Lam_t) without slip), qd(P) = qd- + P M^-1 (J_n - mu s J_t)^T, until the normal
+    velocity J_n qd reaches 0 (plastic); if the slip v_t = J_t qd stops first, from there
+    the no-slip impact if its impulse is in the cone, else sliding in the other direction.
+    Returns (total normal impulse, s): s = 0 when the impact ends sticking; the impulse is
+    < 0 for a pulling impact and NaN where sliding has no positive normal rate (Painleve)."""
+    if not sticking_impulse(M, J, K, x, qin):
         for i in range(4):
             out[i] = np.nan
         return np.nan, 0.0
-    if not (ln > 0.0 and abs(lt) > mu * ln):
+    lt, ln = x[4], x[5]
+    if not mu < np.inf or (ln >= 0.0 and abs(lt) <= mu * ln):
         for i in range(4):
             out[i] = x[i]
         return ln, 0.0
-    s = -1.0 if lt > 0.0 else 1.0
-    ms = mu * s
-    for i in range(5):
-        for j in range(5):
-            K[i, j] = 0.0
+    vt = 0.0
     for i in range(4):
-        for j in range(4):
-            K[i, j] = M[i, j]
-        K[i, 4] = -(J[1, i] - ms * J[0, i])
-        K[4, i] = J[1, i]
-        x[i] = M[i, 0] * qin[0] + M[i, 1] * qin[1] + M[i, 2] * qin[2] + M[i, 3] * qin[3]
-    x[4] = 0.0
-    ok = gauss_solve(K, x, 5)
+        out[i] = qin[i]
+        vt += J[0, i] * qin[i]
+    s = (1.0 if vt > 0.0 else -1.0) if vt != 0.0 else (-1.0 if lt > 0.0 else 1.0)
+    total = 0.0
+    for phase in range(2):
+        rn, rt = sliding_impulse(M, J, s, mu, mw)
+        if not rn > 0.0:
+            return np.nan, s
+        vn = J[1, 0] * out[0] + J[1, 1] * out[1] + J[1, 2] * out[2] + J[1, 3] * out[3]
+        vt = J[0, 0] * out[0] + J[0, 1] * out[1] + J[0, 2] * out[2] + J[0, 3] * out[3]
+        pn = -vn / rn
+        if phase == 1 or s * (vt + rt * pn) >= 0.0:
+            break
+        # the slip stops at P1 = -vt / rt, before the compression ends
+        p1 = -vt / rt
+        for i in range(4):
+            out[i] += p1 * mw[i]
+        total += p1
+        if not sticking_impulse(M, J, K, x, out):
+            return np.nan, s
+        if x[5] >= 0.0 and abs(x[4]) <= mu * x[5]:
+            for i in range(4):
+                out[i] = x[i]
+            return total + x[5], 0.0
+        s = -1.0 if x[4] > 0.0 else 1.0
     for i in range(4):
-        out[i] = x[i] if ok else np.nan
-    return x[4], s
+        out[i] += pn * mw[i]
+    return total + pn, s
 
 
 @kernel
 def lift_off(t, y, P, work, acc):
     """The normal force reached 0 (EV_LIFTOFF): into flight, the state unchanged (up to
     ``project_contact``'s drift correction)."""
-    return enter(MODE_FLIGHT, t, y, P, work, acc)
+    return enter(MODE_FLIGHT, t, y, P, work, acc, False)
 
 
 @kernel
@@ -705,15 +762,15 @@ def touchdown(t, y, P, work, acc):
     impact at the current configuration (``impact_with_friction``), its kinetic loss into
     touchdown_loss, then the mode the ground allows (``contact_mode``). A pulling normal
     impulse leaves the state as it is and ends the run (impact_pulls)."""
-    M, J, K, x, cs, qa = work[0], work[2], work[4], work[5], work[9], work[11]
+    M, J, K, x, cs, qa, qb = work[0], work[2], work[4], work[5], work[9], work[11], work[12]
     th = y[2] - y[3] - _HALF_PI
     r, b = _radius(th, P[P_R1], P[P_R2])
     mass_matrix(y, r, b, P, M)
     contact_jacobian(y, r, b, P, J)
     qin = (y[4], y[5], y[6], y[7])
-    ln, s = impact_with_friction(M, J, K, x, qin, P[P_MU], qa)
+    ln, s = impact_with_friction(M, J, K, x, qin, P[P_MU], qa, qb)
     if not ln >= 0.0:
-        pull(y, work)
+        pending(EV_PULLS if ln < 0.0 else EV_PAINLEVE, y, work)
         return MODE_FLIGHT
     e_in = kinetic(M, y[4:])
     for i in range(4):
@@ -723,16 +780,34 @@ def touchdown(t, y, P, work, acc):
     acc[A_FLIGHT] += t - acc[A_TLIFT]
     if s != 0.0:
         cs[C_SIGN] = s
-        return enter(sliding_or_flight(y, P, work), t, y, P, work, acc)
-    return enter(contact_mode(y, P, work), t, y, P, work, acc)
+        return enter(sliding_or_flight(y, P, work, False), t, y, P, work, acc, False)
+    return enter(contact_mode(y, P, work), t, y, P, work, acc, True)
 
 
 @kernel
-def sliding_or_flight(y, P, work):
-    """Slide in the direction work[9][C_SIGN] when its normal force pushes, else flight."""
+def slip_acceleration(y, J, Jdq, F):
+    """d/dt v_slip = J_t qdd + Jdot_t qd at y, for the accelerations in F[0, 4:8]."""
+    return (J[0, 0] * F[0, 4] + J[0, 1] * F[0, 5] + J[0, 2] * F[0, 6] + J[0, 3] * F[0, 7]
+            + Jdq[0])
+
+
+@kernel
+def sliding_or_flight(y, P, work, from_rest):
+    """Slide in the direction work[9][C_SIGN] when its normal force pushes, else flight. A
+    slide from rest (``from_rest``) must accelerate the slip in its own direction
+    (s dv_slip/dt > 0), else the other direction is tried; a slide with neither, or whose
+    normal mobility is not positive (Painleve), ends the run (``pending``)."""
     M, h, J, Jdq, cs, F, qa, qb, lam = (work[0], work[1], work[2], work[3], work[9],
                                         work[10], work[11], work[12], work[13])
-    slide_flow(y, P, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, 0, lam)
+    mob = slide_flow(y, P, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, 0, lam)[1]
+    if from_rest and cs[C_SIGN] * slip_acceleration(y, J, Jdq, F) < 0.0:
+        cs[C_SIGN] = -cs[C_SIGN]
+        mob = slide_flow(y, P, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, 0, lam)[1]
+        if cs[C_SIGN] * slip_acceleration(y, J, Jdq, F) < 0.0:
+            mob = 0.0
+    if not mob > SINGULAR_TOL:
+        pending(EV_PAINLEVE, y, work)
+        return MODE_SLIDE
     return MODE_SLIDE if lam[1] >= 0.0 else MODE_FLIGHT
 
 
@@ -747,7 +822,7 @@ def start_slide(t, y, P, work, acc):
     project_contact(y, P, J, True)
     stance(y, P, M, h, J, Jdq, F, 0, lam)
     cs[C_SIGN] = -1.0 if lam[0] > 0.0 else 1.0
-    return enter(sliding_or_flight(y, P, work), t, y, P, work, acc)
+    return enter(sliding_or_flight(y, P, work, False), t, y, P, work, acc, True)
 
 
 @kernel
@@ -755,7 +830,7 @@ def end_slide(t, y, P, work, acc):
     """The slip velocity reached 0 (EV_STICK): stick when the sticking force is in the cone,
     else slide on in the direction it cannot hold (or fly)."""
     project_contact(y, P, work[2], True)
-    return enter(contact_mode(y, P, work), t, y, P, work, acc)
+    return enter(contact_mode(y, P, work), t, y, P, work, acc, True)
 
 
 @kernel
@@ -771,6 +846,9 @@ def restart(mode, i, t, y, p, work, acc):
         return start_slide(t, y, p, work, acc)
     if i == EV_STICK:
         return end_slide(t, y, p, work, acc)
+    if i == EV_SETTLE:
+        work[9][C_PULL] = 0.0
+        return enter(contact_mode(y, p, work), t, y, p, work, acc, True)
     acc[A_KLOSS] += kink_map(y, 0.0 if i == EV_KINK0 else math.pi, p, M, J, K, x, wm, Mo)
     acc[A_NKINK] += 1.0
     return mode
@@ -793,14 +871,15 @@ def reset(mode, i, t, ym, p, work, acc, yp):
 def heel_strike_contact(mode, t, ym, P, work, acc, yp):
     """The contact part of ``reset`` (flight contact). ``impact`` left its M, J_I and
     solution (x = [qd+; Lam]) in work; a lock row (locked ankle) is refused by Params."""
-    M, J, K, x, cs, qa = work[0], work[2], work[4], work[5], work[9], work[11]
+    M, J, K, x, cs, qa, qb = work[0], work[2], work[4], work[5], work[9], work[11], work[12]
     if mode == MODE_FLIGHT:
         acc[A_FLIGHT] += t - acc[A_TLIFT]
         acc[A_HSF] = 1.0
-    mode_next = MODE_STANCE
-    if x[5] > 0.0 and abs(x[4]) > P[P_MU] * x[5]:
+    rest = True
+    mu = P[P_MU]
+    if mu < np.inf and not (x[5] >= 0.0 and abs(x[4]) <= mu * x[5]):
         qin = (ym[4], ym[5], ym[6], ym[6] if P[P_RIGID] != 0.0 else ym[7])
-        ln, s = impact_with_friction(M, J, K, x, qin, P[P_MU], qa)
+        ln, s = impact_with_friction(M, J, K, x, qin, mu, qa, qb)
         e_in = 0.0
         e_out = 0.0
         for i in range(4):
@@ -810,18 +889,20 @@ def heel_strike_contact(mode, t, ym, P, work, acc, yp):
                 e_out += qa[i] * M[i, j] * qa[j]
         acc[A_LOSS] = 0.5 * (e_in - e_out)
         if not ln >= 0.0:
-            pull(yp, work)
+            pending(EV_PULLS if ln < 0.0 else EV_PAINLEVE, yp, work)
             return MODE_STANCE
-        cs[C_SIGN] = s
-        mode_next = sliding_or_flight(yp, P, work)
+        if s == 0.0:
+            mode_next = contact_mode(yp, P, work)
+        else:
+            cs[C_SIGN] = s
+            rest = False
+            mode_next = sliding_or_flight(yp, P, work, False)
     elif not x[5] >= 0.0:
-        pull(yp, work)
+        pending(EV_PULLS, yp, work)
         return MODE_STANCE
     else:
         mode_next = contact_mode(yp, P, work)
-    if mode_next == MODE_FLIGHT:
-        project_contact(yp, P, J, False)
-    return mode_next
+    return enter(mode_next, t, yp, P, work, acc, rest)
 
 
 @kernel
@@ -857,6 +938,10 @@ def step_begin(mode, t, y, p, work, acc):
     acc[A_TDLOSS] = acc[A_DAMP] = 0.0
     acc[A_TPREV] = t
     acc[A_PDAMP] = acc[A_PSLIP] = acc[A_PFRIC] = 0.0
+    # a stance start (the paper's, a step map's section state) that the ground cannot hold
+    if p[P_FLIGHT] != 0.0 and mode == MODE_STANCE and work[9][C_PULL] == 0.0 \
+            and contact_mode(y, p, work) != MODE_STANCE:
+        pending(EV_SETTLE, y, work)
 
 
 @kernel(inline=True)
@@ -922,7 +1007,7 @@ def note_contact(mode, t, y, aux, p, J, acc):
     ps, pf = 0.0, 0.0
     if mode == MODE_SLIDE:
         ps = abs(slip_velocity(y, p, J))
-        pf = p[P_MU] * aux[1] * ps
+        pf = p[P_MU] * max(aux[1], 0.0) * ps  # lam_n < 0 only by rounding at a lift-off
         acc[A_NMIN] = min(acc[A_NMIN], aux[1])
     dt = 0.5 * (t - acc[A_TPREV])
     acc[A_DAMP] += dt * (pd + acc[A_PDAMP])

@@ -82,8 +82,11 @@ SPEC = ModelSpec(
         EventSpec("slip"),
         EventSpec("stick"),
         EventSpec("singular", "the flight or sliding dynamics became singular (the mass "
-                  "matrix near singular, or a sliding contact whose normal force the motion "
-                  "does not determine: Painleve)"),
+                  "matrix M(q) near singular: the ankle's accelerations diverge)"),
+        EventSpec("painleve", "a sliding contact's normal force is not determined by the "
+                  "motion (the Painleve paradox: J_n M^-1 (J_n - mu s J_t)^T <= 0, friction "
+                  "mu too large for this configuration)"),
+        EventSpec("settle"),
     ),
     records=("r_min", "r_max", "th_min", "th_max", "off_linear", "normal_force_min",
              "friction_ratio_max", "t1", "t2", "t2_boundary", "t_pe_peak", "impact_loss",
