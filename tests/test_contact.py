@@ -147,6 +147,10 @@ def test_energy_budget_closes_with_flight(mu, tol):
     assert ratios[0] / ratios[1] > 10  # h^2: 16
     if mu < math.inf:
         assert np.all(st["slip_distance"][1:] > 1e-4) and np.all(st["friction_work"] >= 0)
+        # mu = 0.6: the heel strike's no-slip impulse leaves the cone; it ends sliding
+        assert np.all(st["slip_velocity_plus"][1:] != 0)
+    else:
+        assert np.all(st["slip_velocity_plus"] == 0)
     model = CompliantWheel(p)
     assert st["stance_energy_change"][0] == pytest.approx(
         sum(model.energy(st.y_minus[0])) - sum(model.energy(res.y0)), abs=1e-12)
@@ -208,6 +212,45 @@ def test_touchdown_is_an_impulse_through_the_contact():
     T = lambda v: 0.5 * v @ M @ v  # noqa: E731
     assert acc[K.A_TDLOSS] == pytest.approx(T(y[4:]) - T(y1[4:]), rel=1e-12)
     assert acc[K.A_TDLOSS] > 0 and acc[K.A_NTOUCH] == 1
+
+
+def test_pulling_touchdown_is_refused_unless_friction_slides():
+    """A foot that reaches the ground slowly (v_n = -0.01 m/s) while sliding fast along it:
+    stopping the slip through the coupling J_t M^-1 J_n^T needs a pulling normal impulse
+    for one slip direction. With mu = inf the map leaves the state as it is and arms the
+    impact_pulls failure (its event is 0 at the state: it fires at the next solve's start);
+    with mu = 0.5 Routh's sliding impact pushes (Lam_n > 0), ends on J_n qd+ = 0 and slides
+    on, losing kinetic energy."""
+    eng = engine(SPEC)
+    res = rimless.simulate(Params(slope=0.18), t_end=0.3, dense=1e-3)
+    y0 = res.trajectory.y[np.searchsorted(res.trajectory.t, 0.2)].copy()
+    th = y0[2] - y0[3] - math.pi / 2
+    r, b = radius(th, FLIGHT.r1, FLIGHT.r2)
+    J = np.zeros((2, 4))
+    gen.contact_jacobian(y0[:4], r, b, FLIGHT.vector()[:8], J)
+    pulled = []
+    for vt in (-3.0, 3.0):
+        y = y0.copy()
+        y[4] += vt
+        y[5] -= 0.01
+        work = eng.make_work()
+        acc = np.zeros(K.N_ACC)
+        y1 = y.copy()
+        P = FLIGHT.vector()
+        mode = eng.restart(K.MODE_FLIGHT, K.EV_TOUCH, 0.2, y1, P, work, acc)
+        if work[9][K.C_PULL] == K.EV_PULLS:
+            pulled.append(vt)
+            assert mode == K.MODE_FLIGHT and np.array_equal(y1, y) and acc[K.A_NTOUCH] == 0
+            assert eng.event(mode, K.EV_PULLS, y1, np.zeros(2), P, work) == 0.0
+            Pf = Params(slope=0.18, contact="flight", mu=0.5).vector()
+            work = eng.make_work()
+            acc = np.zeros(K.N_ACC)
+            y2 = y.copy()
+            mode = eng.restart(K.MODE_FLIGHT, K.EV_TOUCH, 0.2, y2, Pf, work, acc)
+            assert work[9][K.C_PULL] == 0 and mode == K.MODE_SLIDE
+            assert abs(J[1] @ y2[4:]) < 1e-12 and abs(J[0] @ y2[4:]) > 0.1
+            assert acc[K.A_TDLOSS] > 0
+    assert len(pulled) == 1
 
 
 def test_engines_agree_with_flight():

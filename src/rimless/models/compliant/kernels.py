@@ -73,16 +73,17 @@ EV_START_CHECK = np.array([True] + [False] * 16)
  A_LOSS) = range(21)
 # the contact modes: the last lift-off time, flight time, touchdowns, heel strike in flight,
 # slip distance, friction work, touchdown loss, damping loss, and the previous accepted
-# point (time, damper power, slip speed, friction power) of their trapezoidal integrals
+# point (time, damper power, slip speed, friction power) of their trapezoidal integrals; the
+# slip velocity after the heel strike
 (A_TLIFT, A_FLIGHT, A_NTOUCH, A_HSF, A_SLIP, A_FWORK, A_TDLOSS, A_DAMP, A_TPREV, A_PDAMP,
- A_PSLIP, A_PFRIC) = range(21, 33)
-N_ACC = 33
+ A_PSLIP, A_PFRIC, A_VPLUS) = range(21, 34)
+N_ACC = 34
 
 # ---- model record columns (SPEC.records, in this order) ----------------------------------
 (R_RMIN, R_RMAX, R_THMIN, R_THMAX, R_OFF, R_NMIN, R_FRIC, R_T1, R_T2, R_T2B, R_TPE, R_LOSS,
  R_KINKS, R_KLOSS, R_GAP, R_VEL, R_DE, R_FLIGHT, R_NTOUCH, R_HSF, R_SLIP, R_FWORK, R_TDLOSS,
- R_DAMP) = range(24)
-N_REC = 24
+ R_DAMP, R_VPLUS) = range(25)
+N_REC = 25
 
 # ---- the contact state of a run (work[9]): a pending failure (its event, 0 for none, and
 # th1 where it arose) and the sliding direction s = sign(v_slip) of the slide mode
@@ -902,7 +903,11 @@ def heel_strike_contact(mode, t, ym, P, work, acc, yp):
         return MODE_STANCE
     else:
         mode_next = contact_mode(yp, P, work)
-    return enter(mode_next, t, yp, P, work, acc, rest)
+    mode_next = enter(mode_next, t, yp, P, work, acc, rest)
+    # a sliding heel strike leaves a slip velocity that the section (th1, th1d, th2d)
+    # does not hold: the record says so
+    acc[A_VPLUS] = slip_velocity(yp, P, J) if mode_next == MODE_SLIDE else 0.0
+    return mode_next
 
 
 @kernel
@@ -935,7 +940,7 @@ def step_begin(mode, t, y, p, work, acc):
     acc[A_BEST_V_T] = t
     acc[A_TLIFT] = t
     acc[A_FLIGHT] = acc[A_NTOUCH] = acc[A_HSF] = acc[A_SLIP] = acc[A_FWORK] = 0.0
-    acc[A_TDLOSS] = acc[A_DAMP] = 0.0
+    acc[A_TDLOSS] = acc[A_DAMP] = acc[A_VPLUS] = 0.0
     acc[A_TPREV] = t
     acc[A_PDAMP] = acc[A_PSLIP] = acc[A_PFRIC] = 0.0
     # a stance start (the paper's, a step map's section state) that the ground cannot hold
@@ -1082,6 +1087,7 @@ def step_end(mode, t, ym, yp, p, work, acc, rec, row):
     rec[row, R_FWORK] = acc[A_FWORK]
     rec[row, R_TDLOSS] = acc[A_TDLOSS]
     rec[row, R_DAMP] = acc[A_DAMP]
+    rec[row, R_VPLUS] = acc[A_VPLUS]
 
 
 @kernel(inline=True)
