@@ -343,6 +343,22 @@ def test_painleve_is_a_status():
     assert "Painleve" in a.reason and a.reason == b.reason
 
 
+def test_batch_summaries_of_the_contact():
+    """simulate_batch (sweeps) carries the contact records over the last steps: the
+    flight gait at 0.18 flies and touches down, the bounding gait at 0.30 strikes its heel
+    in flight, mu = 0.6 slips; the bilateral model never flies."""
+    from rimless.hybrid.batch import simulate_batch
+
+    pts = [Params(slope=0.18), Params(slope=0.18, contact="flight"),
+           Params(slope=0.30, contact="flight"), Params(slope=0.18, contact="flight", mu=0.6)]
+    df = simulate_batch(pts, t_end=30.0, workers=1)
+    assert list(df.status) == ["ok"] * 4
+    assert df.flight_time_max[0] == 0 and df.flight_time_max[1:].min() > 0.01
+    assert list(df.touchdowns_max) == [0, 1, 0, 1]
+    assert list(df.bounding) == [0, 0, 1, 0]
+    assert df.slip_distance_max[3] > 1e-3 and df.slip_distance_max[:3].max() == 0
+
+
 def test_cli_flight_and_mu(capsys):
     import json
 

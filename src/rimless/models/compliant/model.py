@@ -103,7 +103,12 @@ SPEC = ModelSpec(
                      ("friction_ratio_max", "friction_ratio_max", "max", "last"),
                      ("constraint_gap_max", "constraint_gap_max", "max", "all"),
                      ("constraint_velocity_max", "constraint_velocity_max", "max", "all"),
-                     ("off_linear", "off_linear", "max", "all")),
+                     ("off_linear", "off_linear", "max", "all"),
+                     # the contact modes (contact = "flight"), over the last steps
+                     ("flight_time_max", "flight_time", "max", "last"),
+                     ("touchdowns_max", "touchdowns", "max", "last"),
+                     ("bounding", "heel_strike_in_flight", "max", "last"),
+                     ("slip_distance_max", "slip_distance", "max", "last")),
     batch_last=(("t1_minus_t2", "t1", "t2"), ("tpe_minus_t2", "t_pe_peak", "t2"),
                 "t2_boundary"),
     sources=("_generated.py",),
