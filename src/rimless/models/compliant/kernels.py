@@ -558,7 +558,9 @@ def applied(y, P, h, r, b):
     return -h[0], -h[1], -h[2] + u, -h[3] - u
 
 
-@kernel(inline=True)
+# flight_flow and slide_flow are called, not inlined: ``flow`` is inlined into the engine's
+# stage loop, and their bodies there would enlarge the default (stance) path.
+@kernel
 def flight_flow(y, P, M, h, J, Jdq, qa, F, row, lam):
     """Flight: M(q) qdd = S u - h(q, qd), no ground force (lam = 0). Returns the
     conditioning det(Sc)/(Sc00 Sc11) of ``free_accel`` (0 and a NaN row: singular)."""
@@ -573,7 +575,7 @@ def flight_flow(y, P, M, h, J, Jdq, qa, F, row, lam):
     return cond
 
 
-@kernel(inline=True)
+@kernel
 def slide_flow(y, P, s, M, h, J, Jdq, qa, qb, F, row, lam):
     """Sliding contact: only the normal constraint, J_n qdd = -Jdot_n qd, and the Coulomb
     force lam_t = -mu s lam_n (s = sign v_slip, v_slip = J_t qd):
@@ -991,7 +993,7 @@ def note_point(mode, t, y, aux, p, work, acc, projected):
     and its constraint residuals."""
     J = work[2]  # first: see rimless.hybrid.jit.kernel
     note_shape(y, p, acc)
-    if mode == MODE_STANCE:
+    if mode != MODE_FLIGHT and mode != MODE_SLIDE:  # sticking
         acc[A_NMIN] = min(acc[A_NMIN], aux[1])
         fr = abs(aux[0] / aux[1])
         if fr > acc[A_FRIC]:
@@ -1000,7 +1002,7 @@ def note_point(mode, t, y, aux, p, work, acc, projected):
     note_contact(mode, t, y, aux, p, J, acc)
 
 
-@kernel
+@kernel(inline=True)
 def note_contact(mode, t, y, aux, p, J, acc):
     """The contact modes' integrals, by the trapezoidal rule over the accepted points
     (a restart's two points at one time add nothing): damping loss int c |b| thdot^2 dt,
