@@ -7,8 +7,10 @@ generic engine (``rimless.hybrid._loop``) as ``M.<name>``; the plain-Python help
 of truth), with the parameters as runtime inputs, so nothing recompiles when a parameter
 changes.
 
-State y = [x, z, th1, th2, xd, zd, th1d, th2d] in the slope frame (x downhill, z up); one
-mode (stance). Runtime parameters ``p``: layout ``P_*`` (``Params.vector``).
+State y = [x, z, th1, th2, xd, zd, th1d, th2d] in the slope frame (x downhill, z up).
+Modes (fixed indices): 0 stance (single support), 1 flight, 2 slide, 3 double (the
+trailing foot in contact, ``trailing.py``; only with ``Params.trailing = "contact"``).
+Runtime parameters ``p``: layout ``P_*`` (``Params.vector``).
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ import numpy as np
 
 from rimless.hybrid.jit import kernel
 from rimless.models.compliant import _generated as _gen
+from rimless.models.compliant import trailing as _tr
 
 _HALF_PI = 0.5 * math.pi
 
@@ -28,20 +31,29 @@ P_R1, P_R2, P_RD, P_K, P_C, P_ALPHA, P_B, P_THD, P_LEGS = 8, 9, 10, 11, 12, 13, 
 P_LOCKED, P_POST, P_RIGID, P_UNILATERAL, P_KINKS, P_BAUMGARTE, P_BETA = (
     17, 18, 19, 20, 21, 22, 23)
 P_CA, P_SA = 24, 25  # cos(alpha), sin(alpha)
-NP = 26
+P_TRAILING = 26  # 1: the trailing foot in contact (double support), 0: snap (the paper)
+NP = 27
+
+MODE_STANCE, MODE_FLIGHT, MODE_SLIDE, MODE_DOUBLE = 0, 1, 2, 3
 
 N_STATE = 8
 N_AUX = 2  # the ground force (tangential, normal) [N]
 
 # ---- events (SPEC.events lists the same, by name) ----------------------------------------
 EV_GUARD, EV_FELL, EV_SCUFF, EV_TH1, EV_ANKLE, EV_PE, EV_LIFT, EV_KINK0, EV_KINKPI = range(9)
-EV_DIRECTION = np.array([-1.0, -1.0, -1.0, 1.0, 0.0, -1.0, -1.0, 0.0, 0.0])
-EV_KIND = np.array([1, 2, 2, 0, 0, 0, 2, 3, 3], dtype=np.int64)  # STEP, FAIL, MARKER, RESTART
+# the trailing foot (trailing = "contact"): its normal force falling through 0 in double
+# support (released), its height in the air falling through 0 (back in contact)
+EV_TRAIL_RELEASE, EV_TRAIL_TOUCH = 9, 10
+EV_DIRECTION = np.array([-1.0, -1.0, -1.0, 1.0, 0.0, -1.0, -1.0, 0.0, 0.0, -1.0, -1.0])
+# STEP, FAIL, MARKER, RESTART
+EV_KIND = np.array([1, 2, 2, 0, 0, 0, 2, 3, 3, 3, 3], dtype=np.int64)
 # FAIL statuses, in the order of rimless.hybrid.status.Status: fell_back 1, scuffing 4,
 # lift_off 6 (tests/test_model.py checks them against the enum)
-EV_STATUS = np.array([0, 1, 4, 0, 0, 0, 6, 0, 0], dtype=np.int64)
-EV_NEEDS_FLOW = np.array([False, False, False, False, False, False, True, False, False])
-EV_START_CHECK = np.array([True, False, False, False, False, False, False, False, False])
+EV_STATUS = np.array([0, 1, 4, 0, 0, 0, 6, 0, 0, 0, 0], dtype=np.int64)
+EV_NEEDS_FLOW = np.array([False, False, False, False, False, False, True, False, False, False,
+                          False])
+EV_START_CHECK = np.array([True, False, False, False, False, False, False, False, False, False,
+                           False])
 
 # ---- per-step accumulators ---------------------------------------------------------------
 # the step's extremes of r and th, min normal force, max friction ratio, largest |gap| [m]
@@ -51,12 +63,16 @@ EV_START_CHECK = np.array([True, False, False, False, False, False, False, False
 (A_RMIN, A_RMAX, A_THMIN, A_THMAX, A_NMIN, A_FRIC, A_GAP, A_VEL, A_GAPR, A_VELR, A_E_START,
  A_E_REF, A_NKINK, A_KLOSS, A_T1, A_BEST_R, A_BEST_R_T, A_BEST_R_IDX, A_BEST_V, A_BEST_V_T,
  A_LOSS) = range(21)
-N_ACC = 21
+# the trailing foot: its contact time so far, when its current contact began (NaN: in the
+# air), the designed trailing foot's depth below the ground at the step start
+A_TCT, A_TC0, A_TPEN = 21, 22, 23
+N_ACC = 24
 
 # ---- model record columns (SPEC.records, in this order) ----------------------------------
 (R_RMIN, R_RMAX, R_THMIN, R_THMAX, R_OFF, R_NMIN, R_FRIC, R_T1, R_T2, R_T2B, R_TPE, R_LOSS,
  R_KINKS, R_KLOSS, R_GAP, R_VEL, R_DE) = range(17)
-N_REC = 17
+R_TCT, R_TPEN = 17, 18  # trailing_contact_time [s], trailing_penetration [m]
+N_REC = 19
 
 
 # ---- plain functions, shared with the numpy oracle ---------------------------------------
@@ -110,9 +126,9 @@ _foot_height = kernel(foot_height, inline=True)
 @kernel
 def make_work():
     """M, h, J, Jdq (stance terms), K, x (impulse KKT system), Mo (a second mass matrix),
-    wm (radius inertia), tmp4."""
+    wm (radius inertia), tmp4, the trailing foot's scratch and anchor (trailing.py)."""
     return (np.zeros((4, 4)), np.zeros(4), np.zeros((2, 4)), np.zeros(2), np.zeros((7, 7)),
-            np.zeros(7), np.zeros((4, 4)), np.zeros(5), np.zeros(4))
+            np.zeros(7), np.zeros((4, 4)), np.zeros(5), np.zeros(4), np.zeros(_tr.N_W))
 
 
 @kernel
@@ -162,9 +178,16 @@ def stance(y, P, M, h, J, Jdq, F, row, lam):
     The accelerations go to F[row, 4:8] (a row index, not a row view: creating views on
     the hot path costs more than the solve). Returns False for a singular system."""
     th = y[2] - y[3] - _HALF_PI
-    thd = y[6] - y[7]
     r, b = _radius(th, P[P_R1], P[P_R2])
     stance_terms(y, r, b, P, M, h, J, Jdq)
+    return stance_solve(y, P, th, r, b, M, h, J, Jdq, F, row, lam)
+
+
+@kernel(inline=True)
+def stance_solve(y, P, th, r, b, M, h, J, Jdq, F, row, lam):
+    """``stance``'s solve, from the terms M, h, J, Jdq at y (ankle angle th, radius r,
+    dr/dth b); a generalized force Q on the wheel enters as h - Q (double support)."""
+    thd = y[6] - y[7]
     locked = P[P_LOCKED] != 0.0
     c0, c1, c3 = Jdq[0], Jdq[1], 0.0
     if P[P_BAUMGARTE] != 0.0:
@@ -223,10 +246,27 @@ def stance(y, P, M, h, J, Jdq, F, row, lam):
 
 
 @kernel(inline=True)
+def double_flow(y, P, M, h, J, Jdq, W, F, row, lam):
+    """Double support: the stance with the trailing foot's generalized force
+    Q = lam_t (0, 1, G_th1, 0) (trailing.py) on the wheel; lam = the stance foot's force."""
+    th = y[2] - y[3] - _HALF_PI
+    r, b = _radius(th, P[P_R1], P[P_R2])
+    stance_terms(y, r, b, P, M, h, J, Jdq)
+    found = _tr.trailing_state(y, P, W)
+    h[1] -= W[_tr.T_LAM]
+    h[2] -= W[_tr.T_LAM] * W[_tr.T_GTH1]
+    return stance_solve(y, P, th, r, b, M, h, J, Jdq, F, row, lam) and found
+
+
+@kernel(inline=True)
 def flow(mode, y, p, work, F, row, aux):
-    """Flow F[row] = [qd, qdd] of the stance (``stance``); aux = the ground force."""
-    M, h, J, Jdq = work[0], work[1], work[2], work[3]  # first: see rimless.hybrid.jit.kernel
-    ok = stance(y, p, M, h, J, Jdq, F, row, aux)
+    """Flow F[row] = [qd, qdd] of the stance (``stance``) or of double support
+    (``double_flow``); aux = the stance foot's ground force."""
+    M, h, J, Jdq, W = work[0], work[1], work[2], work[3], work[9]  # first: see jit.kernel
+    if mode == MODE_DOUBLE:
+        ok = double_flow(y, p, M, h, J, Jdq, W, F, row, aux)
+    else:
+        ok = stance(y, p, M, h, J, Jdq, F, row, aux)
     for i in range(4):
         F[row, i] = y[4 + i]
     return ok
@@ -242,6 +282,8 @@ def scuff_value(y, P):
     c1, s1 = math.cos(y[2]), math.sin(y[2])
     cd, sd = math.cos(y[2] - P[P_THD]), math.sin(y[2] - P[P_THD])
     g = y[1] - l * (c1 * ca - s1 * sa) - rd * (sd * ca + cd * sa) - rd
+    if P[P_TRAILING] != 0.0:  # the trailing foot is a contact (EV_TRAIL_*), never a scuff
+        g = np.inf
     cj, sj = ca, sa
     for _ in range(2, int(P[P_LEGS]) - 1):  # legs th1 - j alpha, j = 2 .. N-2
         cj, sj = cj * ca - sj * sa, sj * ca + cj * sa
@@ -254,7 +296,7 @@ def event(mode, i, y, aux, p, work):
     """Value of event i at y: the heel-strike guard (height of the next foot, leg th1 -
     alpha), th1dot (falling back), the lowest other foot (scuffing), th1, the ankle rate,
     dV_g/dt, the normal force (aux) and th - 0, th - pi (the kinks of Eq. 4)."""
-    tmp4 = work[8]  # first: see rimless.hybrid.jit.kernel
+    tmp4, W = work[8], work[9]  # first: see rimless.hybrid.jit.kernel
     if i == EV_GUARD:
         return _foot_height(y[1], y[2] - p[P_ALPHA], p[5], p[P_RD], p[P_THD])
     if i == EV_FELL:
@@ -271,6 +313,11 @@ def event(mode, i, y, aux, p, work):
         return tmp4[0] * y[4] + tmp4[1] * y[5] + tmp4[2] * y[6] + tmp4[3] * y[7]
     if i == EV_LIFT:
         return aux[1]
+    if i == EV_TRAIL_RELEASE:
+        _tr.trailing_state(y, p, W)
+        return W[_tr.T_LAM]
+    if i == EV_TRAIL_TOUCH:
+        return _tr.air_height(y, p, W)
     at = 0.0 if i == EV_KINK0 else math.pi
     return y[2] - y[3] - _HALF_PI - at
 
@@ -278,9 +325,14 @@ def event(mode, i, y, aux, p, work):
 @kernel(inline=True)
 def event_enabled(mode, i, p):
     """Lift-off only with unilateral contact; the kinks only with kink events and a free
-    ankle."""
+    ankle; the trailing foot's release in double support, its touchdown in the air (single
+    support with trailing = "contact")."""
     if i == EV_LIFT:
         return p[P_UNILATERAL] != 0.0
+    if i == EV_TRAIL_RELEASE:
+        return mode == MODE_DOUBLE
+    if i == EV_TRAIL_TOUCH:
+        return mode == MODE_STANCE and p[P_TRAILING] != 0.0
     if i == EV_KINK0 or i == EV_KINKPI:
         return p[P_KINKS] != 0.0 and p[P_LOCKED] == 0.0
     return True
@@ -413,8 +465,18 @@ def kink_map(y, at, P, M, J, K, x, wm, Mo):
 
 @kernel
 def restart(mode, i, t, y, p, work, acc):
-    """A kink (the only RESTART events): the kink map, its loss and count into acc."""
-    M, J, K, x, Mo, wm = work[0], work[2], work[4], work[5], work[6], work[7]
+    """A kink: the kink map, its loss and count into acc. The trailing foot's release
+    (anchored for its relaxation in the air, trailing.release) and touchdown (a massless
+    foot: no impact): its contact time into acc."""
+    M, J, K, x, Mo, wm, W = work[0], work[2], work[4], work[5], work[6], work[7], work[9]
+    if i == EV_TRAIL_RELEASE:
+        _tr.release(y, p, W)
+        acc[A_TCT] += t - acc[A_TC0]
+        acc[A_TC0] = np.nan
+        return MODE_STANCE
+    if i == EV_TRAIL_TOUCH:
+        acc[A_TC0] = t
+        return MODE_DOUBLE
     acc[A_KLOSS] += kink_map(y, 0.0 if i == EV_KINK0 else math.pi, p, M, J, K, x, wm, Mo)
     acc[A_NKINK] += 1.0
     return mode
@@ -422,10 +484,16 @@ def restart(mode, i, t, y, p, work, acc):
 
 @kernel
 def reset(mode, i, t, ym, p, work, acc, yp):
-    """Heel strike (``impact``); its loss into acc."""
-    M, J, K, x = work[0], work[2], work[4], work[5]
+    """Heel strike (``impact``); its loss into acc. With trailing = "contact" the next step
+    begins in double support when the ground pushes on the new trailing foot (the old
+    stance foot, on the ground in its shape at the impact), else with it released."""
+    M, J, K, x, W = work[0], work[2], work[4], work[5], work[9]
     acc[A_LOSS] = impact(ym, p, M, J, K, x, yp)
-    return 0
+    if p[P_TRAILING] != 0.0:
+        _tr.trailing_state(yp, p, W)
+        if W[_tr.T_LAM] > 0.0:
+            return MODE_DOUBLE
+    return MODE_STANCE
 
 
 @kernel
@@ -439,6 +507,16 @@ def stance_energy(y, P, M):
 
 
 @kernel
+def wheel_energy(mode, y, P, M, W):
+    """``stance_energy``, plus in double support the trailing foot's spring V_s(th_t) [J]."""
+    e = stance_energy(y, P, M)
+    if mode == MODE_DOUBLE:
+        th = _tr.contact_angle(y[1], y[2], P)
+        e += _spring_potential(th, P[P_R1], P[P_R2], P[P_RD], P[P_K])
+    return e
+
+
+@kernel
 def step_begin(mode, t, y, p, work, acc):
     """The step's extremes, its start energy E0 and scale E_ref = T + (m + mf) g l, and the
     step start as the first candidate of t2 and t_pe_peak."""
@@ -446,7 +524,7 @@ def step_begin(mode, t, y, p, work, acc):
     acc[A_RMIN] = acc[A_THMIN] = acc[A_NMIN] = np.inf
     acc[A_RMAX] = acc[A_THMAX] = acc[A_FRIC] = -np.inf
     acc[A_GAP] = acc[A_VEL] = acc[A_GAPR] = acc[A_VELR] = 0.0
-    acc[A_E_START] = stance_energy(y, p, Mo)
+    acc[A_E_START] = wheel_energy(mode, y, p, Mo, work[9])
     acc[A_E_REF] = kinetic(Mo, y[4:]) + (p[0] + p[1]) * math.sqrt(p[6] * p[6] + p[7] * p[7]) \
         * p[5]
     acc[A_NKINK] = 0.0
@@ -456,6 +534,12 @@ def step_begin(mode, t, y, p, work, acc):
     acc[A_BEST_R], acc[A_BEST_R_T], acc[A_BEST_R_IDX] = r0, t, 0.0
     acc[A_BEST_V] = potential(y, r0, p)
     acc[A_BEST_V_T] = t
+    # the trailing foot: the snap's defect (its designed shape's depth), its contact
+    acc[A_TPEN] = max(0.0, -_foot_height(y[1], y[2] + p[P_ALPHA], p[5], p[P_RD], p[P_THD]))
+    acc[A_TCT] = 0.0
+    acc[A_TC0] = t if mode == MODE_DOUBLE else np.nan
+    if mode == MODE_STANCE and p[P_TRAILING] != 0.0:
+        _tr.release(y, p, work[9])  # released at the step's start (a run's first step)
 
 
 @kernel(inline=True)
@@ -533,7 +617,8 @@ def step_check(mode, t, y, p, work, acc, constraint_tol, energy_tol):
         return 0
     if acc[A_VELR] > constraint_tol:
         return 1
-    if stance_energy(y, p, work[6]) - acc[A_E_START] > energy_tol * acc[A_E_REF]:
+    if wheel_energy(mode, y, p, work[6], work[9]) - acc[A_E_START] > \
+            energy_tol * acc[A_E_REF]:
         return 2
     return -1
 
@@ -565,7 +650,12 @@ def step_end(mode, t, ym, yp, p, work, acc, rec, row):
     rec[row, R_KLOSS] = acc[A_KLOSS]
     rec[row, R_GAP] = acc[A_GAP]
     rec[row, R_VEL] = acc[A_VEL]
-    rec[row, R_DE] = stance_energy(ym, p, work[6]) - acc[A_E_START]
+    rec[row, R_DE] = wheel_energy(mode, ym, p, work[6], work[9]) - acc[A_E_START]
+    tc = acc[A_TCT]
+    if acc[A_TC0] == acc[A_TC0]:  # the heel strike came in double support
+        tc += t - acc[A_TC0]
+    rec[row, R_TCT] = tc
+    rec[row, R_TPEN] = acc[A_TPEN]
 
 
 @kernel(inline=True)

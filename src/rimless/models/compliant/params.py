@@ -26,6 +26,7 @@ __all__ = [
     "IMPACT_VELOCITY",
     "MAX_LEGS",
     "STABILISATION",
+    "TRAILING",
     "Params",
 ]
 
@@ -34,6 +35,7 @@ IMPACT_VELOCITY = ("old", "rigid")
 ANKLE = ("compliant", "locked")
 CONTACT = ("bilateral", "unilateral")
 STABILISATION = ("none", "baumgarte")
+TRAILING = ("snap", "contact")
 
 
 # Largest number of legs: the scuffing check visits every leg at every event evaluation, so
@@ -86,6 +88,13 @@ class Params(ParamsBase):
       ``constraint_error`` once the error leaves its tolerance.
     - ``stabilisation``: constraint-drift stabilisation, ``"none"`` or ``"baumgarte"``.
     - ``baumgarte_rate`` [1/s]: the Baumgarte rate beta (used only with ``"baumgarte"``).
+    - ``trailing``: the released trailing foot (the old stance foot after a heel strike).
+      ``"snap"`` (the paper): it takes its designed shape at once, which puts it up to a
+      centimetre inside the ground (recorded per step as ``trailing_penetration``).
+      ``"contact"``: it stays on the ground, a massless frictionless foot whose shape the
+      contact sets, until its normal force falls to 0 (double support, mode ``double``);
+      in the air it relaxes to its designed shape with time constant c/k, and touching the
+      ground again is double support again (``trailing.py``, docs/notes/trailing.md).
     """
 
     slope: float = 0.18
@@ -109,6 +118,7 @@ class Params(ParamsBase):
     kink_events: bool = True
     stabilisation: Literal["none", "baumgarte"] = "none"
     baumgarte_rate: float = 20.0
+    trailing: Literal["snap", "contact"] = "snap"
 
     MODEL: ClassVar[str] = "compliant"
 
@@ -149,7 +159,7 @@ class Params(ParamsBase):
                 self.baumgarte_rate)
         for name, allowed in (("impact_mass", IMPACT_MASS), ("impact_velocity", IMPACT_VELOCITY),
                               ("ankle", ANKLE), ("contact", CONTACT),
-                              ("stabilisation", STABILISATION)):
+                              ("stabilisation", STABILISATION), ("trailing", TRAILING)):
             v = getattr(self, name)
             expect(v in allowed, name, "one of " + "|".join(allowed), v)
         expect(isinstance(self.kink_events, bool), "kink_events", "True or False",
@@ -200,6 +210,7 @@ class Params(ParamsBase):
         P[k.P_BAUMGARTE] = self.stabilisation == "baumgarte"
         P[k.P_BETA] = self.baumgarte_rate
         P[k.P_CA], P[k.P_SA] = math.cos(self.alpha), math.sin(self.alpha)
+        P[k.P_TRAILING] = self.trailing == "contact"
         return P
 
     def to_dict(self) -> dict[str, Any]:
