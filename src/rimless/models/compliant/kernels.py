@@ -64,15 +64,17 @@ EV_START_CHECK = np.array([True, False, False, False, False, False, False, False
  A_E_REF, A_NKINK, A_KLOSS, A_T1, A_BEST_R, A_BEST_R_T, A_BEST_R_IDX, A_BEST_V, A_BEST_V_T,
  A_LOSS) = range(21)
 # the trailing foot: its contact time so far, when its current contact began (NaN: in the
-# air), the designed trailing foot's depth below the ground at the step start
-A_TCT, A_TC0, A_TPEN = 21, 22, 23
-N_ACC = 24
+# air), the designed trailing foot's depth below the ground at the step start, its touchdowns,
+# the step's start time
+A_TCT, A_TC0, A_TPEN, A_TTD, A_T0 = 21, 22, 23, 24, 25
+N_ACC = 26
 
 # ---- model record columns (SPEC.records, in this order) ----------------------------------
 (R_RMIN, R_RMAX, R_THMIN, R_THMAX, R_OFF, R_NMIN, R_FRIC, R_T1, R_T2, R_T2B, R_TPE, R_LOSS,
  R_KINKS, R_KLOSS, R_GAP, R_VEL, R_DE) = range(17)
-R_TCT, R_TPEN = 17, 18  # trailing_contact_time [s], trailing_penetration [m]
-N_REC = 19
+# trailing_contact_time [s], trailing_penetration [m], trailing_touchdowns [-]
+R_TCT, R_TPEN, R_TTD = 17, 18, 19
+N_REC = 20
 
 
 # ---- plain functions, shared with the numpy oracle ---------------------------------------
@@ -476,6 +478,8 @@ def restart(mode, i, t, y, p, work, acc):
         return MODE_STANCE
     if i == EV_TRAIL_TOUCH:
         acc[A_TC0] = t
+        if t > acc[A_T0]:  # (not the contact of a step started released: see step_begin)
+            acc[A_TTD] += 1.0
         return MODE_DOUBLE
     acc[A_KLOSS] += kink_map(y, 0.0 if i == EV_KINK0 else math.pi, p, M, J, K, x, wm, Mo)
     acc[A_NKINK] += 1.0
@@ -536,10 +540,15 @@ def step_begin(mode, t, y, p, work, acc):
     acc[A_BEST_V_T] = t
     # the trailing foot: the snap's defect (its designed shape's depth), its contact
     acc[A_TPEN] = max(0.0, -_foot_height(y[1], y[2] + p[P_ALPHA], p[5], p[P_RD], p[P_THD]))
-    acc[A_TCT] = 0.0
+    acc[A_TCT] = acc[A_TTD] = 0.0
     acc[A_TC0] = t if mode == MODE_DOUBLE else np.nan
+    acc[A_T0] = t
     if mode == MODE_STANCE and p[P_TRAILING] != 0.0:
-        _tr.release(y, p, work[9])  # released at the step's start (a run's first step)
+        # released at the step's start, in its contact shape (a run's first step, or the
+        # ground pulled at the heel strike): where the ground pushes, the foot touches down
+        # at once (its air height falls through 0 at the start) and the step is the one a
+        # heel strike in double support begins
+        _tr.release(y, p, work[9])
 
 
 @kernel(inline=True)
@@ -656,6 +665,7 @@ def step_end(mode, t, ym, yp, p, work, acc, rec, row):
         tc += t - acc[A_TC0]
     rec[row, R_TCT] = tc
     rec[row, R_TPEN] = acc[A_TPEN]
+    rec[row, R_TTD] = acc[A_TTD]
 
 
 @kernel(inline=True)
