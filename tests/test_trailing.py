@@ -11,6 +11,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.integrate import simpson
 from scipy.optimize import brentq
 
@@ -330,3 +332,36 @@ def test_a_foot_inside_the_ground_is_a_contact_not_a_pass():
     contact = rimless.simulate(Params(trailing="contact", **kw), 3.0)
     assert contact.status is rimless.Status.OK and contact.steps.n > 10
     assert contact.steps["trailing_contact_time"][2] > 0.0  # the step snap ends in
+
+
+def test_a_foot_that_leaves_at_once_changes_nothing():
+    """Where the ground would pull on the new trailing foot at the heel strike, it leaves at
+    once and, massless, exerts no force: seeded set 0 never has the trailing foot on the
+    ground, and its run is the snap's to the bit (the touchdown check only watches)."""
+    kw = dict(slope=0.09473370341885905, k=1067.8957988581856, c=3.738147209147881,
+              rd=0.03241001054216096, legs=8)
+    snap = rimless.simulate(Params(**kw), 3.0)
+    contact = rimless.simulate(Params(trailing="contact", **kw), 3.0)
+    assert contact.steps.n == snap.steps.n > 5
+    assert np.all(contact.steps["trailing_contact_time"] == 0.0)
+    assert snap.steps["trailing_penetration"].max() > 1e-4  # (the snap put it inside)
+    assert np.array_equal(contact.steps["y_plus"], snap.steps["y_plus"])
+
+
+@settings(max_examples=25, deadline=None, derandomize=True)
+@given(slope=st.floats(0.05, 0.3), k=st.floats(300.0, 1500.0), c=st.floats(0.0, 8.0),
+       rd=st.floats(0.025, 0.045), legs=st.sampled_from([6, 8, 10]))
+def test_double_support_records_are_consistent(slope, k, c, rd, legs):
+    """Over the random draw of benchmarks/compare_engines.py: a run with the trailing foot in
+    contact ends with a status (never raises), and its records mean what they say: the
+    contact time within the step, the touchdowns a count, the snap's depth >= 0."""
+    p = Params(slope=slope, k=k, c=c, rd=rd, legs=legs, trailing="contact")
+    res = rimless.simulate(p, 1.0)
+    assert isinstance(res.status, rimless.Status)
+    st_ = res.steps
+    if st_.n:
+        tc = st_["trailing_contact_time"]
+        assert np.all((tc >= 0.0) & (tc <= st_["step_period"]))
+        td = st_["trailing_touchdowns"]
+        assert np.all((td >= 0) & (td == np.round(td)))
+        assert np.all(st_["trailing_penetration"] >= 0.0)

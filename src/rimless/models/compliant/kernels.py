@@ -495,7 +495,7 @@ def reset(mode, i, t, ym, p, work, acc, yp):
     acc[A_LOSS] = impact(ym, p, M, J, K, x, yp)
     if p[P_TRAILING] != 0.0:
         _tr.trailing_state(yp, p, W)
-        if W[_tr.T_LAM] > 0.0:
+        if not W[_tr.T_LAM] <= 0.0:  # (a contact shape not found: the flow says non_finite)
             return MODE_DOUBLE
     return MODE_STANCE
 

@@ -34,19 +34,25 @@ Its power Q . qd = u_t d th_t/dt = -dV_s(th_t)/dt - c |rho'| (d th_t/dt)^2, so t
 energy T + V_g + V_s(stance) + V_s(th_t) is conserved with c = 0 and the trailing damper
 dissipates c |rho'| (d th_t/dt)^2 >= 0 otherwise.
 
-The trailing foot is released where lam_t falls through 0 (event ``trailing_release``);
-then u_t = 0, the torque-free state of a massless foot in the air.
+The trailing foot is released where lam_t falls through 0 (event ``trailing_release``):
+there u_t = 0, the torque-free state of a massless foot in the air, so its shape is
+continuous. In the air it relaxes (``air_height``); where it touches the ground again
+(event ``trailing_touchdown``) it is in double support again, without an impact (it has
+no mass) and with lam_t > 0 (it came down faster than the contact lets it: the damper
+pushes). A heel strike in double support releases the old trailing foot (it becomes the
+leg th1 + 2 alpha) with its spring energy V_s(th_t), as the literal impact discards the
+stance foot's (docs/model.md); the new trailing foot, the old stance foot, starts on the
+ground in its shape at the impact, in double support if lam_t > 0 there.
 """
 
 from __future__ import annotations
 
 import math
 
-from rimless.hybrid.jit import kernel
-
-# the radius law and the parameter layout are the kernels' (a cycle of imports that is safe:
-# the compiled functions resolve ``_k`` only when numba compiles them)
+# The radius law and the parameter layout are the kernels' (kernels.py imports this module
+# in turn; the cycle is safe: the compiled functions resolve ``_k`` when numba compiles them).
 import rimless.models.compliant.kernels as _k
+from rimless.hybrid.jit import kernel
 
 # trailing_state's outputs: th_t, rho, rho', G_th, G_th1, d th_t/dt, u_t, lam_t
 T_TH, T_RHO, T_DRHO, T_GTH, T_GTH1, T_THD, T_U, T_LAM = range(8)
@@ -94,11 +100,11 @@ def trailing_state(y, P, out):
 # The released foot. In the air the massless foot carries no torque, u_t = 0: on the linear
 # piece rho - rd = b (th_t - th_d), so k (th_t - th_d) + c d th_t/dt = 0 and it relaxes to
 # its designed shape, th_t = th_d + (th_rel - th_d) exp(-(k/c) tau), tau the time since the
-# release. Its touchdown is where its lowest point falls through the ground (a massless
-# foot: no impact, double support again). The engine's events see the state, not the time:
-# tau is measured on the state's own clock th1, by the trapezoidal rule
-# tau = 2 (th1 - th1_rel) / (th1d_rel + th1d) (exact for a constant th1dd; the stance's
-# th1dd changes little over the relaxation time c/k, docs/notes/trailing.md).
+# release (c/k = 10 ms at Table I). The engine's events see the state, not the time: tau is
+# measured on the state's own clock th1 (increasing in a step: th1dot > 0, else fell_back)
+# by the trapezoidal rule tau = 2 (th1 - th1_rel) / (th1d_rel + th1d), exact for a constant
+# th1dd; at Table I its error is < 0.2 % of the foot's height (tests/test_trailing.py,
+# docs/notes/trailing.md).
 # The anchor lives in the work array W (W[:N_T] is trailing_state's scratch):
 W_TH1, W_W1, W_THREL, W_GRES = N_T, N_T + 1, N_T + 2, N_T + 3
 N_W = N_T + 4
@@ -132,7 +138,12 @@ def air_height(y, P, W):
 
 @kernel
 def release(y, P, W):
-    """Anchor the released foot at state y: its shape the contact's, its clock th1."""
+    """Anchor the released foot at state y: its shape the contact's, its clock th1. A foot
+    that cannot reach the ground in any shape (a start with the hub lifted) is in the air
+    in its designed shape."""
     W[W_TH1], W[W_W1] = y[2], y[6]
-    W[W_THREL] = contact_angle(y[1], y[2], P)
-    W[W_GRES] = lowest_point(y, P, W[W_THREL])
+    th = contact_angle(y[1], y[2], P)
+    if th == th:
+        W[W_THREL], W[W_GRES] = th, lowest_point(y, P, th)
+    else:
+        W[W_THREL], W[W_GRES] = P[_k.P_THD], 0.0
