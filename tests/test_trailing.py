@@ -152,6 +152,8 @@ def test_modes_options_and_layout():
     assert Params(trailing="contact").vector()[K.P_TRAILING] == 1.0
     with pytest.raises(rimless.ParameterError, match="trailing"):
         Params(trailing="glued")
+    with pytest.raises(rimless.ParameterError, match="locked"):
+        Params(trailing="contact", ankle="locked")
     assert {"trailing_contact_time", "trailing_penetration"} <= set(SPEC.records)
 
 
@@ -296,15 +298,19 @@ def test_damping_budget_of_double_support():
 
 def test_engines_agree_with_double_support():
     """The fast and the scipy engines run the same kernels: their impact times, post-impact
-    states and double-support times agree to round-off (paper tolerances, 1 s)."""
+    states and every record (double-support times included) agree to the bounds of
+    tests/test_reference.py (paper tolerances, 0.5 s: three steps, two in double support)."""
     p = Params(trailing="contact")
     a = rimless.simulate(p, 0.5)
     b = rimless.simulate(p, 0.5, engine="scipy")
     assert a.status is b.status is rimless.Status.OK and a.steps.n == b.steps.n >= 2
-    assert a.steps["t"] == pytest.approx(b.steps["t"], abs=1e-10)
-    assert np.abs(a.steps["y_plus"] - b.steps["y_plus"]).max() < 1e-9
-    assert a.steps["trailing_contact_time"] == pytest.approx(
-        b.steps["trailing_contact_time"], abs=1e-10)
+    assert a.steps["trailing_contact_time"][1:].min() > 0.0
+    np.testing.assert_allclose(a.steps["t"], b.steps["t"], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(a.steps["y_plus"], b.steps["y_plus"], rtol=0, atol=1e-8)
+    for name in SPEC.records:
+        np.testing.assert_allclose(np.asarray(a.steps[name], float),
+                                   np.asarray(b.steps[name], float), rtol=1e-8, atol=1e-8,
+                                   err_msg=name)
 
 
 def test_a_start_on_the_section_enters_double_support():

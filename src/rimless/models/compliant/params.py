@@ -95,6 +95,7 @@ class Params(ParamsBase):
       contact sets, until its normal force falls to 0 (double support, mode ``double``);
       in the air it relaxes to its designed shape with time constant c/k, and touching the
       ground again is double support again (``trailing.py``, docs/notes/trailing.md).
+      Needs ``ankle = "compliant"``.
     """
 
     slope: float = 0.18
@@ -164,6 +165,11 @@ class Params(ParamsBase):
             expect(v in allowed, name, "one of " + "|".join(allowed), v)
         expect(isinstance(self.kink_events, bool), "kink_events", "True or False",
                 self.kink_events)
+        # A locked ankle's trailing foot is the rigid arc it was in stance: it is on the
+        # ground in its designed shape at the heel strike, and the snap is exact.
+        expect(self.trailing == "snap" or self.ankle == "compliant", "trailing",
+                'trailing="snap" with ankle="locked" (a rigid foot has no double support)',
+                self.trailing)
 
     # ---- derived quantities -------------------------------------------------------------
     @property
