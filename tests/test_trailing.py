@@ -364,6 +364,7 @@ def test_double_support_records_are_consistent(slope, k, c, rd, legs):
     p = Params(slope=slope, k=k, c=c, rd=rd, legs=legs, trailing="contact")
     res = rimless.simulate(p, 1.0)
     assert isinstance(res.status, rimless.Status)
+    assert res.status is not rimless.Status.CONSTRAINT_ERROR  # (the energy check holds too)
     st_ = res.steps
     if st_.n:
         tc = st_["trailing_contact_time"]

@@ -65,9 +65,9 @@ EV_START_CHECK = np.array([True, False, False, False, False, False, False, False
  A_LOSS) = range(21)
 # the trailing foot: its contact time so far, when its current contact began (NaN: in the
 # air), the designed trailing foot's depth below the ground at the step start, its touchdowns,
-# the step's start time
-A_TCT, A_TC0, A_TPEN, A_TTD, A_T0 = 21, 22, 23, 24, 25
-N_ACC = 26
+# the step's start time, the spring energy its touchdowns brought into the wheel's [J]
+A_TCT, A_TC0, A_TPEN, A_TTD, A_T0, A_ETD = 21, 22, 23, 24, 25, 26
+N_ACC = 27
 
 # ---- model record columns (SPEC.records, in this order) ----------------------------------
 (R_RMIN, R_RMAX, R_THMIN, R_THMAX, R_OFF, R_NMIN, R_FRIC, R_T1, R_T2, R_T2B, R_TPE, R_LOSS,
@@ -278,7 +278,11 @@ def flow(mode, y, p, work, F, row, aux):
 def scuff_value(y, P):
     """min of foot_height over the trailing leg (th1 + alpha) and legs th1 - j alpha,
     j = 2 .. N-2: the angle sums are expanded (leg angles by rotation recurrence) so that
-    two trigonometric pairs serve every leg."""
+    two trigonometric pairs serve every leg. The rule (EV_SCUFF falls through 0): a designed
+    foot that reaches the ground from above scuffs; with trailing = "snap" the trailing foot
+    starts every step inside the ground (trailing_penetration) and scuffs only once it has
+    come out and goes back in; with trailing = "contact" it is left out (it is a contact:
+    EV_TRAIL_RELEASE, EV_TRAIL_TOUCH; docs/notes/trailing.md)."""
     l, rd = P[5], P[P_RD]
     ca, sa = P[P_CA], P[P_SA]
     c1, s1 = math.cos(y[2]), math.sin(y[2])
@@ -297,7 +301,8 @@ def scuff_value(y, P):
 def event(mode, i, y, aux, p, work):
     """Value of event i at y: the heel-strike guard (height of the next foot, leg th1 -
     alpha), th1dot (falling back), the lowest other foot (scuffing), th1, the ankle rate,
-    dV_g/dt, the normal force (aux) and th - 0, th - pi (the kinks of Eq. 4)."""
+    dV_g/dt, the normal force (aux), th - 0, th - pi (the kinks of Eq. 4), the trailing
+    foot's normal force in double support and its height in the air (trailing.py)."""
     tmp4, W = work[8], work[9]  # first: see rimless.hybrid.jit.kernel
     if i == EV_GUARD:
         return _foot_height(y[1], y[2] - p[P_ALPHA], p[5], p[P_RD], p[P_THD])
@@ -480,6 +485,9 @@ def restart(mode, i, t, y, p, work, acc):
         acc[A_TC0] = t
         if t > acc[A_T0]:  # (not the contact of a step started released: see step_begin)
             acc[A_TTD] += 1.0
+        # its spring, relaxing in the air, outside the wheel's energy, joins it again
+        acc[A_ETD] += _spring_potential(_tr.contact_angle(y[1], y[2], p), p[P_R1], p[P_R2],
+                                        p[P_RD], p[P_K])
         return MODE_DOUBLE
     acc[A_KLOSS] += kink_map(y, 0.0 if i == EV_KINK0 else math.pi, p, M, J, K, x, wm, Mo)
     acc[A_NKINK] += 1.0
@@ -540,7 +548,7 @@ def step_begin(mode, t, y, p, work, acc):
     acc[A_BEST_V_T] = t
     # the trailing foot: the snap's defect (its designed shape's depth), its contact
     acc[A_TPEN] = max(0.0, -_foot_height(y[1], y[2] + p[P_ALPHA], p[5], p[P_RD], p[P_THD]))
-    acc[A_TCT] = acc[A_TTD] = 0.0
+    acc[A_TCT] = acc[A_TTD] = acc[A_ETD] = 0.0
     acc[A_TC0] = t if mode == MODE_DOUBLE else np.nan
     acc[A_T0] = t
     if mode == MODE_STANCE and p[P_TRAILING] != 0.0:
@@ -621,12 +629,14 @@ def note_marker(mode, i, t, y, p, work, acc):
 @kernel
 def step_check(mode, t, y, p, work, acc, constraint_tol, energy_tol):
     """0: the contact gap exceeded constraint_tol l; 1: the contact velocity exceeded
-    constraint_tol (l |th1dot| + sqrt(g l)); 2: E(end) - E(start) > energy_tol E_ref; -1."""
+    constraint_tol (l |th1dot| + sqrt(g l)); 2: E(end) - E(start) > energy_tol E_ref (E with
+    the trailing foot's spring while it is on the ground, less what its touchdowns brought
+    in); -1."""
     if acc[A_GAPR] > constraint_tol:
         return 0
     if acc[A_VELR] > constraint_tol:
         return 1
-    if wheel_energy(mode, y, p, work[6], work[9]) - acc[A_E_START] > \
+    if wheel_energy(mode, y, p, work[6], work[9]) - acc[A_E_START] - acc[A_ETD] > \
             energy_tol * acc[A_E_REF]:
         return 2
     return -1
