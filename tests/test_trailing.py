@@ -18,6 +18,8 @@ from scipy.optimize import brentq
 
 import rimless
 from rimless import Params, SolverOptions
+from rimless.analysis.orbits import find_orbit
+from rimless.analysis.stepmap import StepMap
 from rimless.hybrid.compiled import engine
 from rimless.hybrid.options import PeriodOptions
 from rimless.models.compliant import _generated as gen
@@ -372,3 +374,17 @@ def test_double_support_records_are_consistent(slope, k, c, rd, legs):
         td = st_["trailing_touchdowns"]
         assert np.all((td >= 0) & (td == np.round(td)))
         assert np.all(st_["trailing_penetration"] >= 0.0)
+
+
+def test_the_step_map_finds_the_double_support_gait():
+    """The step map starts every step on the section in mode stance: with the trailing foot
+    in contact its fixed point at Table I, slope 0.18, is the gait a long run settles into
+    (30 s, period 1; the run's last section to 1e-6, its own convergence), and the gait is
+    stable (the slowest multiplier's modulus 0.382 < 1)."""
+    p = Params(trailing="contact")
+    run = rimless.simulate(p, 30.0, period=NO_CONFIRM)
+    assert run.gait.period == 1
+    orbit = find_orbit(StepMap(p), run.steps["section"][-1])
+    assert np.abs(orbit.fixed_point - run.steps["section"][-1]).max() < 1e-6
+    assert orbit.fixed_point[1] == pytest.approx(5.192424, abs=1e-6)
+    assert 0.3 < np.abs(orbit.multipliers).max() < 0.5
