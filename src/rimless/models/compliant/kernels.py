@@ -13,6 +13,8 @@ Modes (fixed indices, ``SPEC.modes``): 0 stance (single support, sticking), 1 fl
 contact modes (flight, slide, touchdown; ``contact = "flight"``, finite ``mu``) are the
 functions ``flight_flow``, ``slide_flow``, ``lift_off``, ``touchdown``, ``start_slide``,
 ``end_slide`` and ``contact_mode``; their equations are in ``docs/notes/contact.md``.
+Mode 3 (double) is the trailing foot in contact (``trailing.py``; only with
+``Params.trailing = "contact"``, which the flight contact does not combine with yet).
 Runtime parameters ``p``: layout ``P_*`` (``Params.vector``).
 """
 
@@ -24,6 +26,7 @@ import numpy as np
 
 from rimless.hybrid.jit import kernel
 from rimless.models.compliant import _generated as _gen
+from rimless.models.compliant import trailing as _tr
 
 _HALF_PI = 0.5 * math.pi
 
@@ -51,17 +54,22 @@ N_AUX = 2  # the ground force (tangential, normal) [N]
 (EV_GUARD, EV_FELL, EV_SCUFF, EV_TH1, EV_ANKLE, EV_PE, EV_LIFT, EV_KINK0, EV_KINKPI,
  EV_LIFTOFF, EV_PULLS, EV_TOUCH, EV_SLIP, EV_STICK, EV_SINGULAR, EV_PAINLEVE,
  EV_SETTLE) = range(17)
+# the trailing foot (trailing = "contact"): its normal force falling through 0 in double
+# support (released), its height in the air falling through 0 (back in contact)
+EV_TRAIL_RELEASE, EV_TRAIL_TOUCH = 17, 18
 EV_DIRECTION = np.array([-1.0, -1.0, -1.0, 1.0, 0.0, -1.0, -1.0, 0.0, 0.0,
-                         -1.0, -1.0, -1.0, -1.0, -1.0, -1.0, -1.0, -1.0])
+                         -1.0, -1.0, -1.0, -1.0, -1.0, -1.0, -1.0, -1.0, -1.0, -1.0])
 # STEP, FAIL, MARKER, RESTART
-EV_KIND = np.array([1, 2, 2, 0, 0, 0, 2, 3, 3, 3, 2, 3, 3, 3, 2, 2, 3], dtype=np.int64)
+EV_KIND = np.array([1, 2, 2, 0, 0, 0, 2, 3, 3, 3, 2, 3, 3, 3, 2, 2, 3, 3, 3],
+                   dtype=np.int64)
 # FAIL statuses, in the order of rimless.hybrid.status.Status: fell_back 1, scuffing 4,
 # lift_off 6, impact_pulls 10, singular 11, painleve 12 (tests/test_model.py checks them
 # against the enum)
-EV_STATUS = np.array([0, 1, 4, 0, 0, 0, 6, 0, 0, 0, 10, 0, 0, 0, 11, 12, 0], dtype=np.int64)
+EV_STATUS = np.array([0, 1, 4, 0, 0, 0, 6, 0, 0, 0, 10, 0, 0, 0, 11, 12, 0, 0, 0],
+                     dtype=np.int64)
 EV_NEEDS_FLOW = np.array([False, False, False, False, False, False, True, False, False,
-                          True, False, False, True, False, False, False, False])
-EV_START_CHECK = np.array([True] + [False] * 16)
+                          True, False, False, True, False, False, False, False, False, False])
+EV_START_CHECK = np.array([True] + [False] * 18)
 
 # ---- per-step accumulators ---------------------------------------------------------------
 # the step's extremes of r and th, min normal force, max friction ratio, largest |gap| [m]
@@ -77,13 +85,19 @@ EV_START_CHECK = np.array([True] + [False] * 16)
 # slip velocity after the heel strike
 (A_TLIFT, A_FLIGHT, A_NTOUCH, A_HSF, A_SLIP, A_FWORK, A_TDLOSS, A_DAMP, A_TPREV, A_PDAMP,
  A_PSLIP, A_PFRIC, A_VPLUS) = range(21, 34)
-N_ACC = 34
+# the trailing foot: its contact time so far, when its current contact began (NaN: in the
+# air), the designed trailing foot's depth below the ground at the step start, its touchdowns,
+# the step's start time, the spring energy its touchdowns brought into the wheel's [J]
+A_TCT, A_TC0, A_TPEN, A_TTD, A_T0, A_ETD = 34, 35, 36, 37, 38, 39
+N_ACC = 40
 
 # ---- model record columns (SPEC.records, in this order) ----------------------------------
 (R_RMIN, R_RMAX, R_THMIN, R_THMAX, R_OFF, R_NMIN, R_FRIC, R_T1, R_T2, R_T2B, R_TPE, R_LOSS,
  R_KINKS, R_KLOSS, R_GAP, R_VEL, R_DE, R_FLIGHT, R_NTOUCH, R_HSF, R_SLIP, R_FWORK, R_TDLOSS,
  R_DAMP, R_VPLUS) = range(25)
-N_REC = 25
+# trailing_contact_time [s], trailing_penetration [m], trailing_touchdowns [-]
+R_TCT, R_TPEN, R_TTD = 25, 26, 27
+N_REC = 28
 
 # ---- the contact state of a run (work[9]): a pending failure (its event, 0 for none, and
 # th1 where it arose) and the sliding direction s = sign(v_slip) of the slide mode
@@ -142,10 +156,11 @@ _foot_height = kernel(foot_height, inline=True)
 def make_work():
     """M, h, J, Jdq (stance terms), K, x (impulse KKT system), Mo (a second mass matrix),
     wm (radius inertia), tmp4; the contact state (``C_*``: the only entries that live
-    across calls, one run's), a flow row, two 4-vectors and a force pair (contact modes)."""
+    across calls, one run's), a flow row, two 4-vectors and a force pair (contact modes);
+    the trailing foot's scratch and anchor (trailing.py)."""
     return (np.zeros((4, 4)), np.zeros(4), np.zeros((2, 4)), np.zeros(2), np.zeros((7, 7)),
             np.zeros(7), np.zeros((4, 4)), np.zeros(5), np.zeros(4), np.zeros(4),
-            np.zeros((1, 8)), np.zeros(4), np.zeros(4), np.zeros(2))
+            np.zeros((1, 8)), np.zeros(4), np.zeros(4), np.zeros(2), np.zeros(_tr.N_W))
 
 
 @kernel
@@ -195,9 +210,16 @@ def stance(y, P, M, h, J, Jdq, F, row, lam):
     The accelerations go to F[row, 4:8] (a row index, not a row view: creating views on
     the hot path costs more than the solve). Returns False for a singular system."""
     th = y[2] - y[3] - _HALF_PI
-    thd = y[6] - y[7]
     r, b = _radius(th, P[P_R1], P[P_R2])
     stance_terms(y, r, b, P, M, h, J, Jdq)
+    return stance_solve(y, P, th, r, b, M, h, J, Jdq, F, row, lam)
+
+
+@kernel(inline=True)
+def stance_solve(y, P, th, r, b, M, h, J, Jdq, F, row, lam):
+    """``stance``'s solve, from the terms M, h, J, Jdq at y (ankle angle th, radius r,
+    dr/dth b); a generalized force Q on the wheel enters as h - Q (double support)."""
+    thd = y[6] - y[7]
     locked = P[P_LOCKED] != 0.0
     c0, c1, c3 = Jdq[0], Jdq[1], 0.0
     if P[P_BAUMGARTE] != 0.0:
@@ -256,16 +278,32 @@ def stance(y, P, M, h, J, Jdq, F, row, lam):
 
 
 @kernel(inline=True)
+def double_flow(y, P, M, h, J, Jdq, W, F, row, lam):
+    """Double support: the stance with the trailing foot's generalized force
+    Q = lam_t (0, 1, G_th1, 0) (trailing.py) on the wheel; lam = the stance foot's force."""
+    th = y[2] - y[3] - _HALF_PI
+    r, b = _radius(th, P[P_R1], P[P_R2])
+    stance_terms(y, r, b, P, M, h, J, Jdq)
+    found = _tr.trailing_state(y, P, W)
+    h[1] -= W[_tr.T_LAM]
+    h[2] -= W[_tr.T_LAM] * W[_tr.T_GTH1]
+    return stance_solve(y, P, th, r, b, M, h, J, Jdq, F, row, lam) and found
+
+
+@kernel(inline=True)
 def flow(mode, y, p, work, F, row, aux):
     """Flow F[row] = [qd, qdd] of the mode: stance (``stance``), flight (``flight_flow``)
-    or slide (``slide_flow``); aux = the ground force (0 in flight)."""
-    M, h, J, Jdq, cs, qa, qb = (work[0], work[1], work[2], work[3], work[9], work[11],
-                                work[12])  # first: see rimless.hybrid.jit.kernel
+    slide (``slide_flow``) or double support (``double_flow``); aux = the (stance foot's)
+    ground force (0 in flight)."""
+    M, h, J, Jdq, cs, qa, qb, W = (work[0], work[1], work[2], work[3], work[9], work[11],
+                                   work[12], work[14])  # first: see rimless.hybrid.jit.kernel
     if mode == MODE_FLIGHT:
         ok = flight_flow(y, p, M, h, J, Jdq, qa, F, row, aux) > 0.0
     elif mode == MODE_SLIDE:
         cond, mob = slide_flow(y, p, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, row, aux)
         ok = cond > 0.0 and mob != 0.0
+    elif mode == MODE_DOUBLE:
+        ok = double_flow(y, p, M, h, J, Jdq, W, F, row, aux)
     else:
         ok = stance(y, p, M, h, J, Jdq, F, row, aux)
     for i in range(4):
@@ -277,12 +315,18 @@ def flow(mode, y, p, work, F, row, aux):
 def scuff_value(y, P):
     """min of foot_height over the trailing leg (th1 + alpha) and legs th1 - j alpha,
     j = 2 .. N-2: the angle sums are expanded (leg angles by rotation recurrence) so that
-    two trigonometric pairs serve every leg."""
+    two trigonometric pairs serve every leg. The rule (EV_SCUFF falls through 0): a designed
+    foot that reaches the ground from above scuffs; with trailing = "snap" the trailing foot
+    starts every step inside the ground (trailing_penetration) and scuffs only once it has
+    come out and goes back in; with trailing = "contact" it is left out (it is a contact:
+    EV_TRAIL_RELEASE, EV_TRAIL_TOUCH; docs/notes/trailing.md)."""
     l, rd = P[5], P[P_RD]
     ca, sa = P[P_CA], P[P_SA]
     c1, s1 = math.cos(y[2]), math.sin(y[2])
     cd, sd = math.cos(y[2] - P[P_THD]), math.sin(y[2] - P[P_THD])
     g = y[1] - l * (c1 * ca - s1 * sa) - rd * (sd * ca + cd * sa) - rd
+    if P[P_TRAILING] != 0.0:  # the trailing foot is a contact (EV_TRAIL_*), never a scuff
+        g = np.inf
     cj, sj = ca, sa
     for _ in range(2, int(P[P_LEGS]) - 1):  # legs th1 - j alpha, j = 2 .. N-2
         cj, sj = cj * ca - sj * sa, sj * ca + cj * sa
@@ -297,9 +341,11 @@ def event(mode, i, y, aux, p, work):
     dV_g/dt, the normal force (aux) and th - 0, th - pi (the kinks of Eq. 4); the contact
     modes' events: the normal force (lift-off), a pending pulling impulse (``pull``), the
     stance foot's gap (touchdown), the friction cone's margin mu lam_n - |lam_t|, s v_slip
-    (the slip stops) and the conditioning of the free or sliding dynamics."""
-    tmp4, J, Mo, cs, F, qa, qb, lam = (work[8], work[2], work[6], work[9], work[10],
-                                       work[11], work[12], work[13])  # first: see jit.kernel
+    (the slip stops) and the conditioning of the free or sliding dynamics; the trailing
+    foot's normal force in double support and its height in the air (trailing.py)."""
+    tmp4, J, Mo, cs, F, qa, qb, lam, W = (work[8], work[2], work[6], work[9], work[10],
+                                          work[11], work[12], work[13],
+                                          work[14])  # first: see jit.kernel
     if i == EV_GUARD:
         return _foot_height(y[1], y[2] - p[P_ALPHA], p[5], p[P_RD], p[P_THD])
     if i == EV_FELL:
@@ -316,6 +362,11 @@ def event(mode, i, y, aux, p, work):
         return tmp4[0] * y[4] + tmp4[1] * y[5] + tmp4[2] * y[6] + tmp4[3] * y[7]
     if i == EV_LIFT or i == EV_LIFTOFF:
         return aux[1]
+    if i == EV_TRAIL_RELEASE:
+        _tr.trailing_state(y, p, W)
+        return W[_tr.T_LAM]
+    if i == EV_TRAIL_TOUCH:
+        return _tr.air_height(y, p, W)
     if i >= EV_PULLS:
         return contact_event(mode, i, y, aux, p, Mo, J, cs, F, qa, qb, lam)
     at = 0.0 if i == EV_KINK0 else math.pi
@@ -353,9 +404,15 @@ def event_enabled(mode, i, p):
     """Lift-off only with unilateral contact; the kinks only with kink events and a free
     ankle, on the ground without slip; the contact modes' events where they apply (flight
     contact: lift-off from stance or slide, touchdown and conditioning in flight, the cone
-    in stance with a finite mu, the slip's end and conditioning in slide)."""
+    in stance with a finite mu, the slip's end and conditioning in slide); the trailing
+    foot's release in double support, its touchdown in the air (single support with
+    trailing = "contact")."""
     if i == EV_LIFT:
         return p[P_UNILATERAL] != 0.0
+    if i == EV_TRAIL_RELEASE:
+        return mode == MODE_DOUBLE
+    if i == EV_TRAIL_TOUCH:
+        return mode == MODE_STANCE and p[P_TRAILING] != 0.0
     if i == EV_KINK0 or i == EV_KINKPI:
         return p[P_KINKS] != 0.0 and p[P_LOCKED] == 0.0 and mode != MODE_FLIGHT \
             and mode != MODE_SLIDE
@@ -839,8 +896,23 @@ def end_slide(t, y, P, work, acc):
 @kernel
 def restart(mode, i, t, y, p, work, acc):
     """A kink: the kink map, its loss and count into acc; the contact modes' switches
-    (``lift_off``, ``touchdown``, ``start_slide``, ``end_slide``)."""
-    M, J, K, x, Mo, wm = work[0], work[2], work[4], work[5], work[6], work[7]
+    (``lift_off``, ``touchdown``, ``start_slide``, ``end_slide``); the trailing foot's
+    release (anchored for its relaxation in the air, trailing.release) and touchdown (a
+    massless foot: no impact): its contact time into acc."""
+    M, J, K, x, Mo, wm, W = work[0], work[2], work[4], work[5], work[6], work[7], work[14]
+    if i == EV_TRAIL_RELEASE:
+        _tr.release(y, p, W)
+        acc[A_TCT] += t - acc[A_TC0]
+        acc[A_TC0] = np.nan
+        return MODE_STANCE
+    if i == EV_TRAIL_TOUCH:
+        acc[A_TC0] = t
+        if t > acc[A_T0]:  # (not the contact of a step started released: see step_begin)
+            acc[A_TTD] += 1.0
+        # its spring, relaxing in the air, outside the wheel's energy, joins it again
+        acc[A_ETD] += _spring_potential(_tr.contact_angle(y[1], y[2], p), p[P_R1], p[P_R2],
+                                        p[P_RD], p[P_K])
+        return MODE_DOUBLE
     if i == EV_LIFTOFF:
         return lift_off(t, y, p, work, acc)
     if i == EV_TOUCH:
@@ -862,11 +934,19 @@ def reset(mode, i, t, ym, p, work, acc, yp):
     """Heel strike (``impact``); its loss into acc. With flight contact: a heel strike in
     flight closes the flight time; an impulse outside the friction cone is the sliding
     impact (``impact_with_friction``), a pulling one ends the run at the next step's start
-    (impact_pulls); the next step starts in the mode the ground allows (``contact_mode``)."""
-    M, J, K, x = work[0], work[2], work[4], work[5]
+    (impact_pulls); the next step starts in the mode the ground allows (``contact_mode``).
+    With trailing = "contact" the next step begins in double support when the ground
+    pushes on the new trailing foot (the old stance foot, on the ground in its shape at
+    the impact), else with it released."""
+    M, J, K, x, W = work[0], work[2], work[4], work[5], work[14]
     acc[A_LOSS] = impact(ym, p, M, J, K, x, yp)
+    if p[P_TRAILING] != 0.0:
+        _tr.trailing_state(yp, p, W)
+        if not W[_tr.T_LAM] <= 0.0:  # (a contact shape not found: the flow says non_finite)
+            return MODE_DOUBLE
+        return MODE_STANCE
     if p[P_FLIGHT] == 0.0:
-        return 0
+        return MODE_STANCE
     return heel_strike_contact(mode, t, ym, p, work, acc, yp)
 
 
@@ -923,6 +1003,16 @@ def stance_energy(y, P, M):
 
 
 @kernel
+def wheel_energy(mode, y, P, M, W):
+    """``stance_energy``, plus in double support the trailing foot's spring V_s(th_t) [J]."""
+    e = stance_energy(y, P, M)
+    if mode == MODE_DOUBLE:
+        th = _tr.contact_angle(y[1], y[2], P)
+        e += _spring_potential(th, P[P_R1], P[P_R2], P[P_RD], P[P_K])
+    return e
+
+
+@kernel
 def step_begin(mode, t, y, p, work, acc):
     """The step's extremes, its start energy E0 and scale E_ref = T + (m + mf) g l, and the
     step start as the first candidate of t2 and t_pe_peak."""
@@ -930,7 +1020,7 @@ def step_begin(mode, t, y, p, work, acc):
     acc[A_RMIN] = acc[A_THMIN] = acc[A_NMIN] = np.inf
     acc[A_RMAX] = acc[A_THMAX] = acc[A_FRIC] = -np.inf
     acc[A_GAP] = acc[A_VEL] = acc[A_GAPR] = acc[A_VELR] = 0.0
-    acc[A_E_START] = stance_energy(y, p, Mo)
+    acc[A_E_START] = wheel_energy(mode, y, p, Mo, work[14])
     acc[A_E_REF] = kinetic(Mo, y[4:]) + (p[0] + p[1]) * math.sqrt(p[6] * p[6] + p[7] * p[7]) \
         * p[5]
     acc[A_NKINK] = 0.0
@@ -949,6 +1039,17 @@ def step_begin(mode, t, y, p, work, acc):
     if p[P_FLIGHT] != 0.0 and mode == MODE_STANCE and work[9][C_PULL] == 0.0 \
             and contact_mode(y, p, work) != MODE_STANCE:
         pending(EV_SETTLE, y, work)
+    # the trailing foot: the snap's defect (its designed shape's depth), its contact
+    acc[A_TPEN] = max(0.0, -_foot_height(y[1], y[2] + p[P_ALPHA], p[5], p[P_RD], p[P_THD]))
+    acc[A_TCT] = acc[A_TTD] = acc[A_ETD] = 0.0
+    acc[A_TC0] = t if mode == MODE_DOUBLE else np.nan
+    acc[A_T0] = t
+    if mode == MODE_STANCE and p[P_TRAILING] != 0.0:
+        # released at the step's start, in its contact shape (a run's first step, or the
+        # ground pulled at the heel strike): where the ground pushes, the foot touches down
+        # at once (its air height falls through 0 at the start) and the step is the one a
+        # heel strike in double support begins
+        _tr.release(y, p, work[14])
 
 
 @kernel(inline=True)
@@ -1044,12 +1145,15 @@ def note_marker(mode, i, t, y, p, work, acc):
 @kernel
 def step_check(mode, t, y, p, work, acc, constraint_tol, energy_tol):
     """0: the contact gap exceeded constraint_tol l; 1: the contact velocity exceeded
-    constraint_tol (l |th1dot| + sqrt(g l)); 2: E(end) - E(start) > energy_tol E_ref; -1."""
+    constraint_tol (l |th1dot| + sqrt(g l)); 2: E(end) - E(start) > energy_tol E_ref (E with
+    the trailing foot's spring while it is on the ground, less what its touchdowns brought
+    in); -1."""
     if acc[A_GAPR] > constraint_tol:
         return 0
     if acc[A_VELR] > constraint_tol:
         return 1
-    if stance_energy(y, p, work[6]) - acc[A_E_START] > energy_tol * acc[A_E_REF]:
+    if wheel_energy(mode, y, p, work[6], work[14]) - acc[A_E_START] - acc[A_ETD] > \
+            energy_tol * acc[A_E_REF]:
         return 2
     return -1
 
@@ -1081,7 +1185,13 @@ def step_end(mode, t, ym, yp, p, work, acc, rec, row):
     rec[row, R_KLOSS] = acc[A_KLOSS]
     rec[row, R_GAP] = acc[A_GAP]
     rec[row, R_VEL] = acc[A_VEL]
-    rec[row, R_DE] = stance_energy(ym, p, work[6]) - acc[A_E_START]
+    rec[row, R_DE] = wheel_energy(mode, ym, p, work[6], work[14]) - acc[A_E_START]
+    tc = acc[A_TCT]
+    if acc[A_TC0] == acc[A_TC0]:  # the heel strike came in double support
+        tc += t - acc[A_TC0]
+    rec[row, R_TCT] = tc
+    rec[row, R_TPEN] = acc[A_TPEN]
+    rec[row, R_TTD] = acc[A_TTD]
     rec[row, R_FLIGHT] = acc[A_FLIGHT]
     rec[row, R_NTOUCH] = acc[A_NTOUCH]
     rec[row, R_HSF] = acc[A_HSF]

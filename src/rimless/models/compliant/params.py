@@ -87,8 +87,6 @@ class Params(ParamsBase):
     - ``mu`` [-]: Coulomb friction coefficient of the ground, > 0; ``inf`` (default) is no
       slip. A finite mu needs ``contact = "flight"``: the foot slides where the sticking
       force leaves the cone |lam_t| <= mu lam_n, and impacts respect the cone.
-    - ``trailing``: ``"snap"`` (the paper: the released trailing foot takes its designed
-      shape at once) or ``"contact"`` (the physical trailing foot).
     - ``kink_events``: where the ankle angle crosses 0 or pi the radius law changes piece and
       J and M jump; ``True`` (default) locates the crossing, applies the kink map (the
       impulsive projection onto the new piece's constraint, its kinetic loss recorded as
@@ -97,6 +95,14 @@ class Params(ParamsBase):
       ``constraint_error`` once the error leaves its tolerance.
     - ``stabilisation``: constraint-drift stabilisation, ``"none"`` or ``"baumgarte"``.
     - ``baumgarte_rate`` [1/s]: the Baumgarte rate beta (used only with ``"baumgarte"``).
+    - ``trailing``: the released trailing foot (the old stance foot after a heel strike).
+      ``"snap"`` (the paper): it takes its designed shape at once, which puts it up to a
+      centimetre inside the ground (recorded per step as ``trailing_penetration``).
+      ``"contact"``: it stays on the ground, a massless frictionless foot whose shape the
+      contact sets, until its normal force falls to 0 (double support, mode ``double``);
+      in the air it relaxes to its designed shape with time constant c/k, and touching the
+      ground again is double support again (``trailing.py``, docs/notes/trailing.md).
+      Needs ``ankle = "compliant"``; not combined with ``contact = "flight"`` yet.
     """
 
     slope: float = 0.18
@@ -184,6 +190,14 @@ class Params(ParamsBase):
                    'inertia in both angles with contact = "flight" (foot_mass * '
                    "foot_position > 0, or foot_inertia > 0 and wheel_inertia > 0): a "
                    "massless foot's shape in flight is not determined", self.foot_mass)
+        # A locked ankle's trailing foot is the rigid arc it was in stance: it is on the
+        # ground in its designed shape at the heel strike, and the snap is exact.
+        expect(self.trailing == "snap" or self.ankle == "compliant", "trailing",
+                'trailing="snap" with ankle="locked" (a rigid foot has no double support)',
+                self.trailing)
+        expect(self.trailing == "snap" or self.contact != "flight", "trailing",
+               'trailing="snap" with contact="flight" (double support is not combined with '
+               "flight and sliding yet)", self.trailing)
 
     # ---- derived quantities -------------------------------------------------------------
     @property
