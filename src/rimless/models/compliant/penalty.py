@@ -5,7 +5,7 @@ a constraint and switches modes at located events (lift-off, touchdown, heel str
 module is an independent model of the same wheel: all four coordinates q = (x, z, th1, th2)
 are free, and the ground acts on the stance foot's lowest point by a stiff spring-damper, so
 lift-off, flight, touchdown and the plastic impacts all happen by themselves inside one
-stiff ODE (scipy's Radau). It uses the generated mass matrix and force terms
+stiff ODE (scipy's BDF or Radau). It uses the generated mass matrix and force terms
 (``_generated``: M, h, tested on their own) and the radius law, but not the engine's stance
 solve, events or impact code. No engine uses it; ``docs/notes/penalty.md`` gives the model
 and the tolerance argument.
@@ -34,9 +34,6 @@ from rimless.models.compliant.params import Params
 __all__ = ["PenaltyResult", "PenaltyStep", "penalty_simulate", "contact_kinematics"]
 
 _HALF_PI = 0.5 * math.pi
-# A root closer than this to a segment's start is the start itself (the state the segment
-# starts from lies on the contact boundary: the paper's start, a relabelled foot) [s].
-_T_START = 1e-12
 # A start whose gap is below this touches the ground [m]: the located states of the event
 # model and of a relabel put the foot on the ground to rounding (~1e-16 m).
 _G_TOUCH = 1e-12
@@ -89,7 +86,9 @@ class PenaltyStep:
 class PenaltyResult:
     """Outcome of ``penalty_simulate``: status and reason, the steps (``PenaltyStep``), the
     accepted points ``t``, ``y`` (n x 9) with the step index ``step`` of each, and the dense
-    output (``state_at``); ``nfev`` right-hand sides and ``wall_time`` [s] measure its cost."""
+    output (``state_at``); ``lift_offs`` and ``touchdowns`` [s]: all of the run's contact
+    changes, the unfinished last step's too; ``nfev`` right-hand sides and ``wall_time`` [s]
+    measure its cost."""
 
     status: Status
     reason: str
@@ -97,6 +96,8 @@ class PenaltyResult:
     t: np.ndarray
     y: np.ndarray
     step: np.ndarray
+    lift_offs: np.ndarray
+    touchdowns: np.ndarray
     nfev: int
     wall_time: float
     _segments: list = field(default_factory=list, repr=False)
@@ -240,7 +241,7 @@ def penalty_simulate(params: Params, y0: np.ndarray, t_end: float, *, kp: float 
                      mu: float | None = None, contact: str = "unilateral",
                      impact_velocity: str | None = None, rtol: float = 1e-9,
                      atol: float = 1e-11, max_step: float = 1e-3,
-                     method: str = "Radau", max_steps: int = 1000,
+                     method: str = "BDF", max_steps: int = 1000,
                      ramp: float = 0.01) -> PenaltyResult:
     """Simulate the compliant wheel with a penalty contact from ``y0`` (8 numbers, the
     event model's state) for ``t_end`` [s].
@@ -261,7 +262,9 @@ def penalty_simulate(params: Params, y0: np.ndarray, t_end: float, *, kp: float 
     "rigid": th2dot := th1dot); the mass is then on the new foot when the contact makes the
     impact, so the event model to compare with uses ``impact_mass="post"``.
 
-    Radau (or ``method``) at ``rtol``/``atol``, steps of at most ``max_step`` [s]; the run
+    ``method`` "BDF" (default) or "Radau" (scipy's stiff solvers; they agree to ~1e-9 on the
+    paper's gaits, BDF at 2-3 times fewer right-hand sides) at ``rtol``/``atol``, steps of
+    at most ``max_step`` [s]; the run
     ends at ``t_end`` (``ok``), when th1dot reaches 0 (``fell_back``), after ``max_steps``
     relabels (``ok``), or when the solver fails (``solver_failed``).
     """
@@ -284,43 +287,41 @@ def penalty_simulate(params: Params, y0: np.ndarray, t_end: float, *, kp: float 
     expect(contact in ("unilateral", "bilateral"), "contact", "unilateral|bilateral", contact)
     iv = params.impact_velocity if impact_velocity is None else impact_velocity
     expect(iv in ("old", "rigid"), "impact_velocity", "old|rigid", iv)
+    expect(method in ("BDF", "Radau"), "method", "BDF|Radau (a stiff solver)", method)
 
     # The damping's ramp depth: a fixed fraction of the static penetration (m + mf) g / kp,
     # so that it shrinks with 1/kp like every other error of the model.
     model = _Penalty(params, kp, cp, kt, ct, mu, contact,
                      ramp * (params.m + params.mf) * params.g / kp)
 
-    def heel(t, Y):
-        return model.next_foot(t, Y)
-    heel.terminal, heel.direction = True, -1.0
+    events = [_Terminal(model.next_foot), _Terminal(lambda t, Y: Y[6])]  # heel strike, fell
 
-    def fell(t, Y):
-        return Y[6]
-    fell.terminal, fell.direction = True, -1.0
+    def in_contact(Y):
+        return contact == "bilateral" or model.forces(Y)[3] > 0.0
 
-    def indicator(t, Y):
-        return model.forces(Y)[3]
+    def ankle_piece(Y):  # 0, 1, 2: th <= 0, on (0, pi], > pi
+        th = Y[2] - Y[3] - _HALF_PI
+        return 0 if th <= 0.0 else (1 if th <= math.pi else 2)
 
-    def kink0(t, Y):
-        return Y[2] - Y[3] - _HALF_PI
-
-    def kinkpi(t, Y):
-        return Y[2] - Y[3] - _HALF_PI - math.pi
-
-    events = [heel, fell, indicator, kink0, kinkpi]
     Y = np.concatenate((y0, [0.0]))
     t0 = 0.0
     steps: list[PenaltyStep] = []
-    ts, ys, ks, segments = [], [], [], []
+    ts, ys, ks, segments = [np.empty(0)], [np.empty((0, 9))], [np.empty(0, int)], []
+    all_lifts: list[float] = []
+    all_downs: list[float] = []
     nfev = 0
     status, reason = Status.OK, ""
     wall = time.perf_counter()
     while t0 < t_end and len(steps) < max_steps:
         # Each segment in its own time from 0: after a relabel the solver's first steps
         # resolve the impact (~1e-16 s at first), below the spacing of floats near t0.
-        sol = solve_ivp(model.rhs, (0.0, t_end - t0), Y, method=method, rtol=rtol,
-                        atol=atol, max_step=max_step, events=events, dense_output=True,
-                        **({} if method in ("RK45", "RK23", "DOP853") else {"jac": model.jac}))
+        try:
+            sol = solve_ivp(model.rhs, (0.0, t_end - t0), Y, method=method, rtol=rtol,
+                            atol=atol, max_step=max_step, events=events, dense_output=True,
+                            jac=model.jac)
+        except ValueError as exc:  # an event root the dense output cannot bracket
+            status, reason = Status.SOLVER_FAILED, f"{method}: at t > {t0:.6f} s: {exc}"
+            break
         nfev += sol.nfev
         segments.append((t0, t0 + float(sol.t[-1]), sol.sol))
         ts.append(t0 + sol.t)
@@ -329,24 +330,22 @@ def penalty_simulate(params: Params, y0: np.ndarray, t_end: float, *, kp: float 
         if sol.status < 0:
             status, reason = Status.SOLVER_FAILED, f"{method}: {sol.message}"
             break
-        roots = sol.t_events[2]
-        roots = roots[roots > _T_START]
-        # The indicator's sign after each root says which way it went; the start counts as
-        # in contact when the foot touches (g <= 0), as after a heel strike or the paper's.
+        # The start counts as in contact when the foot touches (g <= 0), as after a heel
+        # strike or at the paper's start (the force is 0 there and pushes at once).
         g_start = contact_kinematics(Y, *radius(Y[2] - Y[3] - _HALF_PI, params.r1,
                                                 params.r2), params.l)[0]
-        lifts, downs = [], []
         start_contact = contact == "bilateral" or g_start <= _G_TOUCH
-        in_contact = start_contact
-        for tr in roots:
-            after = sol.sol(min(tr + 1e-9, sol.t[-1]))
-            now = model.forces(after)[3] > 0.0
-            if now != in_contact:
-                (downs if now else lifts).append(t0 + float(tr))
-                in_contact = now
+        lifts: list[float] = []
+        downs: list[float] = []
+        in_contact_end = start_contact
+        for tr, now in _switches(sol, in_contact, start_contact):
+            (downs if now else lifts).append(t0 + tr)
+            in_contact_end = bool(now)
+        all_lifts += lifts
+        all_downs += downs
         t_stop = t0 + float(sol.t[-1])
         flight = _flight_time(t0, t_stop, lifts, downs, start_contact)
-        kinks = int(sum(np.sum(sol.t_events[i] > _T_START) for i in (3, 4)))
+        kinks = len(_switches(sol, ankle_piece, ankle_piece(Y)))
         if sol.status == 1 and sol.t_events[1].size:
             status, reason = Status.FELL_BACK, f"th1dot reached 0 at t = {t_stop:.6f} s"
             break
@@ -354,11 +353,52 @@ def penalty_simulate(params: Params, y0: np.ndarray, t_end: float, *, kp: float 
             ym = sol.y_events[0][-1]
             Y = model.relabel(ym, iv == "rigid")
             steps.append(PenaltyStep(t0, t_stop, ym.copy(), Y.copy(), tuple(lifts),
-                                     tuple(downs), flight, not in_contact, kinks))
+                                     tuple(downs), flight, not in_contact_end, kinks))
         t0 = t_stop
     wall = time.perf_counter() - wall
     return PenaltyResult(status, reason, steps, np.concatenate(ts), np.vstack(ys),
-                         np.concatenate(ks), nfev, wall, segments)
+                         np.concatenate(ks), np.array(all_lifts), np.array(all_downs), nfev,
+                         wall, segments)
+
+
+class _Terminal:
+    """A terminal event for solve_ivp, crossing downwards."""
+
+    terminal = True
+    direction = -1.0
+
+    def __init__(self, fn):
+        self.fn = fn
+
+    def __call__(self, t, Y):
+        return self.fn(t, Y)
+
+
+def _switches(sol, state, start) -> list[tuple[float, object]]:
+    """Where the discrete ``state`` (a function of Y: contact or not, the ankle's piece)
+    changes along a solve, and its new value: located by bisection on the dense output
+    between the accepted points where it differs, to double precision. (Not scipy's event
+    search: a root finder needs a sign change of a continuous function on the interpolant,
+    which a kinked force or the interpolant's own error between accepted points can break.)
+    """
+    out = []
+    prev = start
+    for i in range(1, sol.t.size):
+        cur = state(sol.y[:, i])
+        if cur == prev:
+            continue
+        a, b = float(sol.t[i - 1]), float(sol.t[i])
+        for _ in range(80):
+            m = 0.5 * (a + b)
+            if m <= a or m >= b:
+                break
+            if state(sol.sol(m)) == prev:
+                a = m
+            else:
+                b = m
+        out.append((b, cur))
+        prev = cur
+    return out
 
 
 def _flight_time(t0: float, t1: float, lifts: list[float], downs: list[float],
