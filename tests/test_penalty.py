@@ -90,7 +90,7 @@ def test_elastic_penalty_conserves_energy(orbit_013):
     y0 = R.y_plus[R.n - 3]
     res = penalty_simulate(p, y0, 0.15, kp=1e5, cp=0.0, ct=0.0)
     assert res.status is rimless.Status.OK and not res.steps  # still in the stance
-    model = _Penalty(p, 1e5, 0.0, 1e5, 0.0, math.inf, "unilateral", 0.0)
+    model = _Penalty(p, 1e5, 0.0, 1e5, 0.0, math.inf, "unilateral")
     E = np.array([model.energy(y) for y in res.y])
     kin = np.array([0.5 * y[4:8] @ _mass(p, y) @ y[4:8] for y in res.y])
     assert np.abs(E - E[0]).max() < 1e-6 * (kin.max() - kin.min())

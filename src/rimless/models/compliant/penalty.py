@@ -122,13 +122,12 @@ class _Penalty:
     """The right-hand side and the contact laws (``penalty_simulate`` documents them)."""
 
     def __init__(self, params: Params, kp: float, cp: float, kt: float, ct: float, mu: float,
-                 contact: str, ramp: float):
+                 contact: str):
         p = params
         self.p = p
         self.pt = tuple(p.vector()[:8].tolist())
         self.kp, self.cp, self.kt, self.ct, self.mu = kp, cp, kt, ct, mu
         self.bilateral = contact == "bilateral"
-        self.ramp = ramp
         self.M = np.zeros((4, 4))
         self.h = np.zeros(4)
         self._J = np.zeros((2, 4))  # stance_terms fills J and Jdq too; not used here
@@ -149,10 +148,7 @@ class _Penalty:
         g, Jn, Jt = contact_kinematics(Y, r, b, p.l)
         qd = Y[4:8]
         gd, vt = float(Jn @ qd), float(Jt @ qd)
-        # The damping ramps in over the first ramp depth of penetration: the force is then
-        # continuous at a touchdown (a jump of cp |gdot| at g = 0 stalls Radau's Newton).
-        ramp = 1.0 if (self.bilateral or g <= -self.ramp) else max(0.0, -g / self.ramp)
-        push = -self.kp * g - self.cp * gd * ramp
+        push = -self.kp * g - self.cp * gd
         if self.bilateral:
             fn, active = push, True
         else:
@@ -238,11 +234,9 @@ class _Penalty:
 def penalty_simulate(params: Params, y0: np.ndarray, t_end: float, *, kp: float = 1e6,
                      cp: float | None = None, kt: float | None = None,
                      ct: float | None = None, damping_time: float = 1e-2,
-                     mu: float | None = None, contact: str = "unilateral",
-                     impact_velocity: str | None = None, rtol: float = 1e-9,
+                     mu: float | None = None, contact: str = "unilateral", rtol: float = 1e-9,
                      atol: float = 1e-11, max_step: float = 1e-3,
-                     method: str = "BDF", max_steps: int = 1000,
-                     ramp: float = 0.01) -> PenaltyResult:
+                     method: str = "BDF", max_steps: int = 1000) -> PenaltyResult:
     """Simulate the compliant wheel with a penalty contact from ``y0`` (8 numbers, the
     event model's state) for ``t_end`` [s].
 
@@ -258,14 +252,16 @@ def penalty_simulate(params: Params, y0: np.ndarray, t_end: float, *, kp: float 
     ``damping_time`` * kp and * kt: the damping grows with the stiffness, so that the
     impact tends to the plastic one as kp grows (the rebound of a linear spring-damper at
     fixed damping ratio would not vanish; docs/notes/penalty.md). The relabel at the next
-    foot's touch keeps the rates (``impact_velocity`` None: ``params.impact_velocity``,
-    "rigid": th2dot := th1dot); the mass is then on the new foot when the contact makes the
-    impact, so the event model to compare with uses ``impact_mass="post"``.
+    foot's touch keeps the rates (``params.impact_velocity = "rigid"``: th2dot := th1dot);
+    the mass is then on the new foot when the contact makes the impact, so the event model
+    to compare with has ``impact_mass = "post"`` (``params.impact_mass`` is not read).
+    The force laws are not regularised: the jump of the damping force cp |gdot| at a
+    touchdown is the plastic impact itself, and BDF steps through it (Radau too, at 2-10
+    times the right-hand sides).
 
-    ``method`` "BDF" (default) or "Radau" (scipy's stiff solvers; they agree to ~1e-9 on the
-    paper's gaits, BDF at 2-3 times fewer right-hand sides) at ``rtol``/``atol``, steps of
-    at most ``max_step`` [s]; the run
-    ends at ``t_end`` (``ok``), when th1dot reaches 0 (``fell_back``), after ``max_steps``
+    ``method`` "BDF" (default) or "Radau" (scipy's stiff solvers; they agree to ~1e-9 on
+    the paper's gaits) at ``rtol``/``atol``, steps of at most ``max_step`` [s]; the run ends
+    at ``t_end`` (``ok``), when th1dot reaches 0 (``fell_back``), after ``max_steps``
     relabels (``ok``), or when the solver fails (``solver_failed``).
     """
     if not isinstance(params, Params):
@@ -277,7 +273,6 @@ def penalty_simulate(params: Params, y0: np.ndarray, t_end: float, *, kp: float 
     positive_real("t_end", t_end, " [s]")
     positive_real("kp", kp, " [N/m]")
     positive_real("damping_time", damping_time, " [s]")
-    positive_real("ramp", ramp)
     kt = kp if kt is None else positive_real("kt", kt, " [N/m]")
     cp = damping_time * kp if cp is None else float(cp)
     ct = damping_time * kt if ct is None else float(ct)
@@ -285,14 +280,9 @@ def penalty_simulate(params: Params, y0: np.ndarray, t_end: float, *, kp: float 
     mu = float(getattr(params, "mu", math.inf)) if mu is None else float(mu)
     expect(mu > 0, "mu", "mu > 0 (inf: no slip)", mu)
     expect(contact in ("unilateral", "bilateral"), "contact", "unilateral|bilateral", contact)
-    iv = params.impact_velocity if impact_velocity is None else impact_velocity
-    expect(iv in ("old", "rigid"), "impact_velocity", "old|rigid", iv)
     expect(method in ("BDF", "Radau"), "method", "BDF|Radau (a stiff solver)", method)
 
-    # The damping's ramp depth: a fixed fraction of the static penetration (m + mf) g / kp,
-    # so that it shrinks with 1/kp like every other error of the model.
-    model = _Penalty(params, kp, cp, kt, ct, mu, contact,
-                     ramp * (params.m + params.mf) * params.g / kp)
+    model = _Penalty(params, kp, cp, kt, ct, mu, contact)
 
     events = [_Terminal(model.next_foot), _Terminal(lambda t, Y: Y[6])]  # heel strike, fell
 
@@ -351,7 +341,7 @@ def penalty_simulate(params: Params, y0: np.ndarray, t_end: float, *, kp: float 
             break
         if sol.status == 1:  # the heel strike
             ym = sol.y_events[0][-1]
-            Y = model.relabel(ym, iv == "rigid")
+            Y = model.relabel(ym, params.impact_velocity == "rigid")
             steps.append(PenaltyStep(t0, t_stop, ym.copy(), Y.copy(), tuple(lifts),
                                      tuple(downs), flight, not in_contact_end, kinks))
         t0 = t_stop
