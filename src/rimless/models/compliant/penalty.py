@@ -34,8 +34,8 @@ from rimless.models.compliant.params import Params
 __all__ = ["PenaltyResult", "PenaltyStep", "penalty_simulate", "contact_kinematics"]
 
 _HALF_PI = 0.5 * math.pi
-# A start whose gap is below this touches the ground [m]: the located states of the event
-# model and of a relabel put the foot on the ground to rounding (~1e-16 m).
+# A foot within this of the ground touches it [m]: the located states of the event model
+# and of a relabel put the foot on the ground to rounding (~1e-16 m).
 _G_TOUCH = 1e-12
 
 
@@ -133,14 +133,16 @@ class _Penalty:
         self._J = np.zeros((2, 4))  # stance_terms fills J and Jdq too; not used here
         self._Jdq = np.zeros(2)
 
-    def forces(self, Y) -> tuple[float, float, float, float, np.ndarray, np.ndarray, float, float]:
-        """(f_n, f_t, sdot, indicator, J_n, J_t, r, b) at the state Y.
+    def forces(self, Y) -> tuple[float, float, float, bool, np.ndarray, np.ndarray, float, float]:
+        """(f_n, f_t, sdot, touching, J_n, J_t, r, b) at the state Y.
 
         f_n = max(0, -kp g - cp gdot) (unilateral; no max with ``bilateral``);
         f_t = clip(-kt s - ct v_t, -mu f_n, mu f_n), zero without a normal force;
         sdot = v_t + (f_trial - f_t)/ct: the spring follows the contact point while it
         sticks and relaxes onto the friction cap (time ct/kt) while it slips or flies.
-        indicator = min(-g, -kp g - cp gdot): positive exactly while the contact pushes.
+        touching: the contact pushes, or the foot is on the ground to rounding (|g| <=
+        1e-12 m: a start on the ground, where the force is 0 until the weight presses the
+        foot in, is not a flight).
         """
         p = self.p
         th = Y[2] - Y[3] - _HALF_PI
@@ -163,7 +165,7 @@ class _Penalty:
             cap = self.mu * fn
             ft = min(max(trial, -cap), cap)
         sdot = vt + (trial - ft) / self.ct if self.ct > 0 else (vt if ft == trial else 0.0)
-        return fn, ft, sdot, min(-g, push), Jn, Jt, r, b
+        return fn, ft, sdot, active or abs(g) <= _G_TOUCH, Jn, Jt, r, b
 
     def rhs(self, t, Y):
         """M(q) qdd = S u - h + J_n^T f_n + J_t^T f_t (Eq. 1 with the penalty force for the
@@ -287,7 +289,7 @@ def penalty_simulate(params: Params, y0: np.ndarray, t_end: float, *, kp: float 
     events = [_Terminal(model.next_foot), _Terminal(lambda t, Y: Y[6])]  # heel strike, fell
 
     def in_contact(Y):
-        return contact == "bilateral" or model.forces(Y)[3] > 0.0
+        return model.forces(Y)[3]
 
     def ankle_piece(Y):  # 0, 1, 2: th <= 0, on (0, pi], > pi
         th = Y[2] - Y[3] - _HALF_PI
@@ -320,11 +322,7 @@ def penalty_simulate(params: Params, y0: np.ndarray, t_end: float, *, kp: float 
         if sol.status < 0:
             status, reason = Status.SOLVER_FAILED, f"{method}: {sol.message}"
             break
-        # The start counts as in contact when the foot touches (g <= 0), as after a heel
-        # strike or at the paper's start (the force is 0 there and pushes at once).
-        g_start = contact_kinematics(Y, *radius(Y[2] - Y[3] - _HALF_PI, params.r1,
-                                                params.r2), params.l)[0]
-        start_contact = contact == "bilateral" or g_start <= _G_TOUCH
+        start_contact = in_contact(Y)
         lifts: list[float] = []
         downs: list[float] = []
         in_contact_end = start_contact
