@@ -5,13 +5,15 @@ damping grows with kp (cp = damping_time kp), so its trajectories differ from th
 constrained (event) model's by e(kp) = C / kp + O(1/kp^2): the quasi-static penetration
 (m + mf) g / kp, the impacts' duration ~ mf / cp and their rebound ~ mf / (damping_time^2
 kp) all shrink as 1/kp (docs/notes/penalty.md). The tests therefore check the *order*: the
-error halves when kp doubles (ratio in [1.7, 2.3]: a wrong limit, a model that converges to
-something else, gives a ratio near 1), and the Richardson extrapolation 2 x(2 kp) - x(kp)
-removes most of it (below a quarter of the error at 2 kp, where an O(1/kp^2) remainder
-leaves about half of that at these kp). No tolerance is a fixed number of digits: each is
-the penalty model's own convergence.
+error halves when kp doubles (ratio in [1.7, 2.3]: a model that converges to something else
+gives a ratio near 1), and the Richardson value 2 x(2 kp) - x(kp), whose remainder is
+C2 / (2 kp^2), lies within a quarter of the error at 2 kp of the event model's value (it
+does wherever C2 / kp is small against C1, checked per case in
+benchmarks/penalty_convergence.py). No tolerance is a fixed number of digits: each is the
+penalty model's own convergence.
 """
 
+import dataclasses
 import math
 
 import numpy as np
@@ -34,9 +36,9 @@ TIGHT = SolverOptions(rtol=1e-11, atol=1e-11)
 KP = (1e5, 2e5)
 
 
-def _event_run(p, t_end, dense=None):
+def _event_run(p, t_end, dense=None, y0=None):
     return rimless.simulate(p, t_end, solver=TIGHT, period=PeriodOptions(confirm=False),
-                            dense=dense)
+                            dense=dense, y0=y0)
 
 
 def _assert_first_order(x1, x2, x_ref, what):
@@ -188,3 +190,45 @@ def test_bad_input_raises_a_parameter_error(kwargs, field):
     args = {"y0": initial_state(p), "t_end": 0.1, **kwargs}
     with pytest.raises(ParameterError, match=field):
         penalty_simulate(p, **args)
+
+
+@pytest.fixture(scope="module")
+def flight_gait():
+    """Table I, slope 0.18, contact = "flight" (no slip), impact_mass = "post": the event
+    model's periodic gait after 20 s (one flight and one touchdown per step), and the time
+    its stance lifts off after the heel strike (the unilateral model from the same state
+    stops there: the stance dynamics up to the lift-off are the same)."""
+    p = Params(slope=0.18, contact="flight", impact_mass="post")
+    R = _event_run(p, 20.0).steps
+    k = R.n - 3
+    t_lift = _event_run(dataclasses.replace(p, contact="unilateral"), 1.0, y0=R.y_plus[k])
+    assert t_lift.status is rimless.Status.LIFT_OFF
+    return p, R, k, t_lift.t_final
+
+
+def test_flight_gait_converges_to_the_event_flight_model(flight_gait):
+    """Two steps of the flight gait from the event model's post-impact state: the lift-off,
+    the flight time, the touchdown, the heel strike and the pre-impact state of the first
+    step, and the heel strike, lift-off and flight time of the second (which start from the
+    penalty's own post-impact state, so they check the touchdown's and the heel strike's
+    plastic impacts too) converge to the event model at first order in 1/kp. Measured
+    (benchmarks/penalty_convergence.py): kp x error = 207 (lift-off), 161 (flight), 369
+    (touchdown), 49 s N/m (heel strike) at kp = 1e5, nearly constant to 1.6e6."""
+    p, R, k, t_lift = flight_gait
+    assert R.touchdowns[k + 1] == 1 and not R.heel_strike_in_flight[k + 1]
+    fl, T = R.flight_time[k + 1], R.step_period[k + 1]
+    runs = [penalty_simulate(p, R.y_plus[k], 2.0 * T + 0.01, kp=kp, max_steps=2) for kp in KP]
+    obs = []
+    for res in runs:
+        assert res.status is rimless.Status.OK and len(res.steps) == 2
+        s1, s2 = res.steps
+        assert len(s1.lift_offs) == len(s1.touchdowns) == 1 and not s1.heel_strike_in_flight
+        assert len(s2.lift_offs) == len(s2.touchdowns) == 1 and not s2.heel_strike_in_flight
+        obs.append([s1.lift_offs[0], s1.flight_time, s1.touchdowns[0], s1.t,
+                    *s1.y_minus[[2, 6, 7]], s2.t - s1.t, s2.lift_offs[0] - s1.t,
+                    s2.flight_time])
+    ref = [t_lift, fl, t_lift + fl, T, *R.y_minus[k + 1, [2, 6, 7]], T, t_lift, fl]
+    names = ["lift-off", "flight", "touchdown", "heel strike", "th1-", "th1dot-", "th2dot-",
+             "period 2", "lift-off 2", "flight 2"]
+    for a, b, r, name in zip(obs[0], obs[1], ref, names):
+        _assert_first_order(a, b, r, name)
