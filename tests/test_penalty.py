@@ -232,3 +232,25 @@ def test_flight_gait_converges_to_the_event_flight_model(flight_gait):
              "period 2", "lift-off 2", "flight 2"]
     for a, b, r, name in zip(obs[0], obs[1], ref, names):
         _assert_first_order(a, b, r, name)
+
+
+@pytest.mark.slow
+def test_flight_transient_from_the_papers_start_converges():
+    """The first five steps from the paper's start with flight (slope 0.18, no slip; four
+    steps with one flight and one touchdown each): every heel-strike time and flight time
+    converges to the event flight model at first order (at kp = 2e5 and 4e5: the later
+    steps' errors carry the earlier steps' differences, and are nearer their asymptotic
+    halving there than at 1e5)."""
+    p = Params(slope=0.18, contact="flight", impact_mass="post")
+    R = _event_run(p, 1.0).steps
+    assert R.n == 5 and np.all(R.touchdowns[1:] == 1)
+    runs = [penalty_simulate(p, initial_state(p), R.t[-1] + 0.01, kp=kp, max_steps=5)
+            for kp in (2e5, 4e5)]
+    for res in runs:
+        assert len(res.steps) == 5
+        assert [len(s.touchdowns) for s in res.steps] == [int(n) for n in R.touchdowns]
+    for i in range(5):
+        _assert_first_order(runs[0].steps[i].t, runs[1].steps[i].t, R.t[i], f"heel strike {i}")
+        if i:
+            _assert_first_order(runs[0].steps[i].flight_time, runs[1].steps[i].flight_time,
+                                R.flight_time[i], f"flight {i}")
