@@ -117,8 +117,8 @@ def _trailing(p, y):
     work = _engine().make_work()
     lam = _engine().event(K.MODE_DOUBLE, K.EV_TRAIL_RELEASE, y, np.zeros(K.N_AUX),
                           p.vector(), work)
-    assert lam == work[9][tr.T_LAM]
-    return work[9].copy()
+    assert lam == work[K.WORK_TRAILING][tr.T_LAM]
+    return work[K.WORK_TRAILING].copy()
 
 
 def _air_heights(p, y_rel, ys):

@@ -102,6 +102,9 @@ N_REC = 28
 # ---- the contact state of a run (work[9]): a pending failure (its event, 0 for none, and
 # th1 where it arose) and the sliding direction s = sign(v_slip) of the slide mode
 C_PULL, C_PULL_TH1, C_SIGN = 0, 1, 2
+# the trailing foot's scratch and anchor (trailing.py) is work[WORK_TRAILING]; the kernels
+# write the literal index (a tuple of arrays is indexed by constants)
+WORK_TRAILING = 14
 
 
 # ---- plain functions, shared with the numpy oracle ---------------------------------------
