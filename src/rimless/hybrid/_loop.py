@@ -250,17 +250,22 @@ def select_initial_step(mode, t0, y0, F0, t_bound, max_step, rtol, atol, p, work
     return out
 
 
+# The growers copy by loops: a slice assignment would compile numba's shape-mismatch
+# error (its message formatting: about 4 s of a cold compile).
 @numba.njit(**_OPTS)
 def _grow(a, n_used):
     out = np.empty((2 * a.shape[0], a.shape[1]))
-    out[:n_used] = a[:n_used]
+    for i in range(n_used):
+        for j in range(a.shape[1]):
+            out[i, j] = a[i, j]
     return out
 
 
 @numba.njit(**_OPTS)
 def _grow1(a, n_used):
     out = np.empty(2 * a.shape[0])
-    out[:n_used] = a[:n_used]
+    for i in range(n_used):
+        out[i] = a[i]
     return out
 
 
