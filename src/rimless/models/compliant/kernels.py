@@ -99,6 +99,9 @@ def foot_height(z: float, th_leg: float, l: float, rd: float, th_d: float) -> fl
 stance_terms = kernel(_gen.stance_terms, inline=True)
 mass_matrix = kernel(_gen.mass_matrix)
 contact_jacobian = kernel(_gen.contact_jacobian)
+# inlined where the engine notes every accepted point (note_constraint): next to the gap's
+# cosines, so that LLVM computes each trigonometric function of th1, th2 once
+_contact_jacobian_inline = kernel(_gen.contact_jacobian, inline=True)
 potential = kernel(_gen.potential)
 potential_gradient = kernel(_gen.potential_gradient)
 radius_inertia = kernel(_gen.radius_inertia)
@@ -470,17 +473,19 @@ def note_shape(y, P, acc):
     return rr
 
 
-@kernel
+@kernel(inline=True)
 def note_constraint(y, P, J, acc, projected):
     """Fold the contact residuals at an accepted point into the step's maxima: |gap| / l
     and |J qd| / (l |th1d| + sqrt(g l)); at a located point that a map projects next the
-    velocity is the interpolant's: it counts a tenth, and not in the absolute maximum."""
+    velocity is the interpolant's: it counts a tenth, and not in the absolute maximum.
+    (Gap and J before any store into acc: y is then read once and the cosines of the gap
+    are J's, computed once.)"""
     th = y[2] - y[3] - _HALF_PI
     r, b = _radius(th, P[P_R1], P[P_R2])
     gap = abs(y[1] - P[5] * math.cos(y[2]) - r * math.cos(y[3]) - r)
+    _contact_jacobian_inline(y, r, b, P, J)
     acc[A_GAP] = max(acc[A_GAP], gap)
     acc[A_GAPR] = max(acc[A_GAPR], gap / P[5])
-    contact_jacobian(y, r, b, P, J)
     v = 0.0
     for i in range(2):
         vi = abs(J[i, 0] * y[4] + J[i, 1] * y[5] + J[i, 2] * y[6] + J[i, 3] * y[7])
