@@ -133,22 +133,44 @@ def dense_coefficients(KS, Q):
             Q[i, c] = acc
 
 
-# The model's hot functions are inlined (inline="always") where the loop calls them on
-# every step; the calls off the hot path go through these wrappers, so that each is
-# inlined once (a smaller engine compiles faster).
+# The model's hot functions (inline="always" in the model: inlined into these by numba)
+# are typed and lowered once each, in the *_hot functions; LLVM inlines those (forceinline:
+# "alwaysinline") where the loop calls them on every step, so the hot path has no call
+# overhead and numba does not compile a second copy of them into ``run`` (a cold compile
+# is mostly numba's typing and lowering, not LLVM). The calls off the hot path go
+# through the *_call wrappers (not inlined into their callers).
+_HOT = dict(_OPTS, forceinline=True)
+
+
+@numba.njit(**_HOT)
+def flow_hot(mode, y, p, work, F, row, aux):
+    return M.flow(mode, y, p, work, F, row, aux)
+
+
+@numba.njit(**_HOT)
+def event_hot(mode, e, y, aux, p, work):
+    return M.event(mode, e, y, aux, p, work)
+
+
+@numba.njit(**_HOT)
+def note_hot(mode, t, y, aux, p, work, acc, projected):
+    M.note_point(mode, t, y, aux, p, work, acc, projected)
+
+
 @numba.njit(**_OPTS)
 def flow_call(mode, y, p, work, F, row, aux):
-    return M.flow(mode, y, p, work, F, row, aux)
+    # np.int64: called with a literal row, flow_hot would be compiled a second time
+    return flow_hot(mode, y, p, work, F, np.int64(row), aux)
 
 
 @numba.njit(**_OPTS)
 def event_call(mode, e, y, aux, p, work):
-    return M.event(mode, e, y, aux, p, work)
+    return event_hot(mode, e, y, aux, p, work)
 
 
 @numba.njit(**_OPTS)
 def note_call(mode, t, y, aux, p, work, acc, projected):
-    M.note_point(mode, t, y, aux, p, work, acc, projected)
+    note_hot(mode, t, y, aux, p, work, acc, projected)
 
 
 @numba.njit(**_OPTS)
@@ -459,7 +481,7 @@ def run(p, S, y_start, mode0):
                     hs = t_new - t
                     h_try = abs(hs)
                     # stages 2..7, the 7th at y_new (b = the last row of _A; one call
-                    # site, so the model's flow is inlined once)
+                    # site, so LLVM inlines the model's flow once here)
                     for s in range(1, 7):
                         y_s = y_new if s == 6 else y_stage
                         for i in range(N):
@@ -467,7 +489,7 @@ def run(p, S, y_start, mode0):
                             for j in range(s):
                                 acc += KS[j, i] * _A[s, j]
                             y_s[i] = y[i] + acc * hs
-                        M.flow(mode, y_s, p, work, KS, s, aux_new)
+                        flow_hot(mode, y_s, p, work, KS, s, aux_new)
                     err = 0.0
                     for i in range(N):
                         acc = 0.0
@@ -508,7 +530,7 @@ def run(p, S, y_start, mode0):
                 na = 0
                 for a in range(na_armed):
                     e = armed[a]
-                    g_new[e] = M.event(mode, e, y_new, aux_new, p, work)
+                    g_new[e] = event_hot(mode, e, y_new, aux_new, p, work)
                     up = g[e] <= 0 and g_new[e] >= 0
                     down = g[e] >= 0 and g_new[e] <= 0
                     d = M.EV_DIRECTION[e]
@@ -580,7 +602,7 @@ def run(p, S, y_start, mode0):
                         KS[0, i] = KS[6, i]  # FSAL
                     for a in range(na_armed):
                         g[armed[a]] = g_new[armed[a]]
-                    M.note_point(mode, t, y, aux_new, p, work, acc_m, not_projected)
+                    note_hot(mode, t, y, aux_new, p, work, acc_m, not_projected)
                     bad = False
                     for i in range(N):
                         if not math.isfinite(y[i]):
@@ -772,7 +794,7 @@ def step_begin(mode, t, y, p, work, acc):
 
 @numba.njit(**_OPTS)
 def note_point(mode, t, y, aux, p, work, acc, projected):
-    M.note_point(mode, t, y, aux, p, work, acc, projected)
+    note_hot(mode, t, y, aux, p, work, acc, projected)
 
 
 @numba.njit(**_OPTS)
