@@ -502,6 +502,11 @@ def run(p, S, y_start, mode0):
                     if err_norm < 1:
                         if err_norm == 0:
                             factor = _MAX_FACTOR
+                        elif err_norm < 0.5 and h_try >= 0.97 * max_step:
+                            # 0.9 err^-0.2 > 1.0338: the next step is above 1.0028
+                            # max_step, which caps it, so its exact size needs no power
+                            # (one per step: 5% of a run); rejected, both give 1
+                            factor = _MAX_FACTOR
                         else:
                             factor = min(_MAX_FACTOR, _SAFETY * err_norm ** -0.2)
                         if rejected:
