@@ -37,6 +37,23 @@ def test_fast_matches_scipy_over_30s(kw, request):
     np.testing.assert_array_equal(fast.steps.off_linear, ref.steps.off_linear)
 
 
+@pytest.mark.parametrize("max_step", [5e-4, 2e-3, 1e-2])
+def test_fast_step_control_matches_scipy_where_the_cap_binds_or_not(max_step):
+    """The compiled controller skips the power of a step-size factor when the next step is
+    capped to max_step anyway (error norm < 0.5 at a step >= 0.97 max_step). At Table I,
+    3 s take 6012, 1514 and 453 steps for these max_step (6000, 1500 and 300 if all were
+    capped): the cap binds nearly always, then less and less. Either way the steps must be
+    scipy's, which the impact times (1e-9 s) and the dense samples (1e-8) show."""
+    p = Params(slope=0.18)
+    s = SolverOptions(max_step=max_step)
+    ref = rimless.simulate(p, 3.0, engine="scipy", solver=s, dense=5e-3)
+    fast = rimless.simulate(p, 3.0, engine="fast", solver=s, dense=5e-3)
+    assert ref.status is fast.status is Status.OK
+    assert ref.steps.n == fast.steps.n > 10
+    np.testing.assert_allclose(fast.steps.t, ref.steps.t, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(fast.trajectory.y, ref.trajectory.y, rtol=0, atol=1e-8)
+
+
 OPTION_CASES = [
     dict(ankle="locked"), dict(impact_mass="post", impact_velocity="rigid"),
     dict(impact_velocity="rigid"), dict(wheel_inertia=0.003, foot_position=0.5,
