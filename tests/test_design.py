@@ -56,5 +56,7 @@ def test_unreachable_target_and_bad_input(capsys):
         parse_target("speed")
     with pytest.raises(rimless.ParameterError, match="target: expected NAME=VALUE"):
         parse_target("height=1")
+    with pytest.raises(rimless.ParameterError, match="quantity: expected one of speed"):
+        design_gait(StepMap(Params()), "sped", 1.0, "slope", 0.15, 0.2)
     assert main(["design", "--target", "speed=1", "--vary", "bogus"]) == 2
     assert "param: expected one of" in capsys.readouterr().err

@@ -287,6 +287,28 @@ def test_fold_is_located_and_followed_around():
     assert min(xs) < -0.3  # it came back on the other side of the fold
 
 
+def test_a_sign_change_the_fine_multipliers_do_not_confirm_is_left_unlocated():
+    """x -> -(1 + lam) x + a x^3, a = 1e4: the fixed point 0 has multiplier -(1 + lam),
+    through -1 at lam = 0. Central differences with step h = 1e-4 see a h^2 = 1e-4 of the
+    cubic, so the second-order test function flips at lam = 1e-4, inside the first step
+    from lam = 5e-5; the fourth-order multipliers (exact for a cubic) put the PD at 0,
+    outside the range, and have one sign over that step. The sign change must not be
+    "located" at the start (as it was, with a 3.7e-11 bracket): it is kept unlocated,
+    with a NaN bracket, no branch point and no switch."""
+    a = 1e4
+    toy = _Toy(lambda s, lam: np.array([-(1 + lam) * s[0] + a * s[0] ** 3]), 1, _P(5e-5))
+    br = continue_orbit(toy, "lam", 5e-5, 0.5, guess=np.zeros(1))
+    pds = [b for b in br.bifurcations if b.type == "period-doubling"]
+    assert pds and all(math.isnan(b.bracket) for b in pds)
+    assert all(b.value > 1e-4 for b in pds) and br.children == []
+
+
+def test_until_must_be_a_bifurcation_type():
+    toy = _Toy(lambda s, lam: lam * s * (1 - s), 1, _P(2.5))
+    with pytest.raises(rimless.ParameterError, match="until: expected one of fold"):
+        continue_orbit(toy, "lam", 2.5, 3.3, guess=np.array([0.6]), until="perioddoubling")
+
+
 def test_complex_pair_turning_real_is_not_a_bifurcation():
     """s -> A(lam) s with eigenvalues 0.3 +- sqrt(lam): a complex pair for lam < 0 turns
     into two real multipliers at lam = 0, all inside the unit circle."""
@@ -390,7 +412,7 @@ def test_neimark_sacker_is_located():
     assert [b.type for b in br.bifurcations] == ["neimark-sacker"]
     ns = br.bifurcations[0]
     # the map is exact here: the location is limited by the bracket (1e-10), not by noise
-    assert ns.value == pytest.approx(0.0, abs=1e-8) and ns.accuracy < 1e-8
+    assert ns.value == pytest.approx(0.0, abs=1e-8) and ns.bracket < 1e-8
     np.testing.assert_allclose(np.abs(ns.multipliers), 1.0, atol=1e-8)
 
 

@@ -16,9 +16,15 @@ psi_ns; a pair that turns real inside the circle moves continuously through mu_1
 |mu|^2 < 1, so it changes no sign and is never flagged. psi_ns also vanishes where two
 real multipliers have product 1 (a neutral saddle, no bifurcation): a sign change is an
 NS point only if the pair found there is complex. Each sign change is located by
-regula falsi (Illinois) on the arclength, every trial point re-converged at a tight
-tolerance and its multipliers from fourth-order differences, to 1e-10 (1 + |lam|) in the
-parameter (``Bifurcation.accuracy`` is the final bracket).
+regula falsi (Illinois, ``illinois``) on the arclength, every trial point re-converged at a
+tight tolerance and its multipliers from fourth-order differences, until the bracket is
+below 1e-10 (1 + |lam|) in the parameter. ``Bifurcation.bracket`` is that final bracket's
+half-width, not the error: the error is set by the fourth-order multipliers' own error
+(measured on Garcia's walker, map integrated to 1e-10: 6.5e-10 and 5.6e-9 off the
+converged values). The sign change is re-checked with the fourth-order multipliers at
+both ends of the step; where they no longer differ in sign (the second-order test saw a
+sign change that the finer one does not) the point is kept as detected but unlocated
+(``bracket`` NaN, no branch switching there).
 
 The map is smooth only while the pattern of events in a step stays the same: the
 discrete records of the steps of the orbit (``DISCRETE_RECORDS``: kink crossings, the
@@ -45,7 +51,7 @@ from rimless.analysis.stepmap import MapFailure, SectionMap, fd_columns, fd_poin
 from rimless.hybrid.params import ParameterError
 
 __all__ = ["BranchPoint", "Bifurcation", "Branch", "continue_orbit", "bifurcation_tests",
-           "signature", "DISCRETE_RECORDS", "BIFURCATION_TYPES"]
+           "signature", "illinois", "DISCRETE_RECORDS", "BIFURCATION_TYPES"]
 
 # Per-step records whose change makes the step map non-smooth (a kink or grazing event
 # appearing in the step), the names the engine's models record them under: kink
@@ -78,16 +84,17 @@ class BranchPoint:
 @dataclass(frozen=True)
 class Bifurcation:
     """A point of a branch: ``type`` one of ``BIFURCATION_TYPES`` or ``nonsmooth``;
-    ``value`` of the parameter, located to within ``accuracy`` (the half-width of the
-    final bracket, in the parameter's units); ``note``: what changes at a non-smooth
-    point."""
+    ``value`` of the parameter; ``bracket``: the half-width of the final bracket of the
+    location, in the parameter's units (a bound on the root finder's part of the error
+    only, not on the test function's own error; NaN: detected but not located);
+    ``note``: what changes at a non-smooth point."""
 
     type: str  # "fold" | "period-doubling" | "neimark-sacker" | "nonsmooth"
     value: float
     state: np.ndarray
     multipliers: np.ndarray
     period: int
-    accuracy: float = math.nan
+    bracket: float = math.nan
     note: str = ""
 
 
@@ -282,40 +289,72 @@ def _trial(prob, u_a, t_a, sig, tol):
         return _correct(prob, u_a + sig * t_a, t_a, tol)[0]
 
 
-def _locate(prob, u_a, t_a, lo, hi, which, tol):
-    """Regula falsi (Illinois) on the arclength sigma in (lo, hi) for psi[which] = 0,
-    psi from the fourth-order multipliers of every trial point; until the bracket is
-    below _LOCATE_XTOL (1 + |lam|) in the parameter. Returns (u, mu, G, accuracy)."""
-    u_lo = _trial(prob, u_a, t_a, lo, tol) if lo > 0 else u_a
-    u_hi = _trial(prob, u_a, t_a, hi, tol)
-    f_lo = bifurcation_tests(prob.fine_multipliers(u_lo))[which]
-    mu = prob.fine_multipliers(u_hi)
-    f_hi = bifurcation_tests(mu)[which]
-    u, lam_lo, lam_hi = u_hi, prob.value(u_lo), prob.value(u_hi)
+class _Unlocated(Exception):
+    """The fourth-order test functions at the two ends of a step have the same sign."""
+
+
+def illinois(fun, lo: float, hi: float, f_lo: float, f_hi: float, item_lo: Any,
+             item_hi: Any, done, max_iter: int = 60):
+    """Regula falsi with the Illinois modification for fun(x) = 0 on the bracket (lo, hi),
+    f_lo f_hi <= 0: the trial x = hi - f_hi (hi - lo) / (f_hi - f_lo) (the midpoint where
+    that leaves the bracket or f_hi = f_lo), the kept end's f halved when the same end
+    moves twice. ``fun(x, item_lo, item_hi)`` returns (f(x), item) (any payload of the
+    trial; the bracket ends' items are passed for a starting guess) or None to give up;
+    ``done(item_lo, item_hi, last)`` (last: the latest (f, item), None before the first
+    trial) ends the search. Returns (last, item_lo, item_hi), or None when fun gave up."""
+    last = None
     side = 0
-    for _ in range(60):
-        if f_hi == f_lo or abs(lam_hi - lam_lo) <= _LOCATE_XTOL * (1 + abs(lam_hi)):
+    for _ in range(max_iter):
+        if done(item_lo, item_hi, last) or (last is not None and last[0] == 0.0):
             break
-        sig = hi - f_hi * (hi - lo) / (f_hi - f_lo)
-        if not lo < sig < hi:
-            sig = 0.5 * (lo + hi)
-        u = _trial(prob, u_a, t_a, sig, tol)
-        mu = prob.fine_multipliers(u)
-        f = bifurcation_tests(mu)[which]
-        if f == 0.0:
-            lam_lo = lam_hi = prob.value(u)
-            break
+        x = hi - f_hi * (hi - lo) / (f_hi - f_lo) if f_hi != f_lo else 0.5 * (lo + hi)
+        if not min(lo, hi) <= x <= max(lo, hi):
+            x = 0.5 * (lo + hi)
+        res = fun(x, item_lo, item_hi)
+        if res is None:
+            return None
+        last = res
+        f, item = res
         if (f > 0) == (f_hi > 0):
-            hi, f_hi, lam_hi = sig, f, prob.value(u)
+            hi, f_hi, item_hi = x, f, item
             if side == -1:
                 f_lo /= 2
             side = -1
         else:
-            lo, f_lo, lam_lo = sig, f, prob.value(u)
+            lo, f_lo, item_lo = x, f, item
             if side == 1:
                 f_hi /= 2
             side = 1
-    return u, mu, prob.G(u), 0.5 * abs(lam_hi - lam_lo)
+    return last, item_lo, item_hi
+
+
+def _locate(prob, u_a, t_a, lo, hi, which, tol):
+    """``illinois`` on the arclength sigma in (lo, hi) for psi[which] = 0, psi from the
+    fourth-order multipliers of every trial point, until the bracket is below
+    _LOCATE_XTOL (1 + |lam|) in the parameter. Returns (u, mu, G, bracket: the final
+    bracket's half-width in the parameter). _Unlocated when the fourth-order psi at the
+    ends do not differ in sign (the sign change came from the second-order ones)."""
+    u_lo = _trial(prob, u_a, t_a, lo, tol) if lo > 0 else u_a
+    u_hi = _trial(prob, u_a, t_a, hi, tol)
+    mu_lo, mu_hi = prob.fine_multipliers(u_lo), prob.fine_multipliers(u_hi)
+    f_lo, f_hi = (bifurcation_tests(m)[which] for m in (mu_lo, mu_hi))
+    if not f_lo * f_hi < 0:
+        raise _Unlocated()
+
+    def fun(sig, _a, _b):
+        u = _trial(prob, u_a, t_a, sig, tol)
+        mu = prob.fine_multipliers(u)
+        return bifurcation_tests(mu)[which], (u, mu, prob.value(u))
+
+    def done(a, b, last):
+        return abs(b[2] - a[2]) <= _LOCATE_XTOL * (1 + abs(b[2]))
+
+    ends = ((u_lo, mu_lo, prob.value(u_lo)), (u_hi, mu_hi, prob.value(u_hi)))
+    last, a, b = illinois(fun, lo, hi, f_lo, f_hi, *ends, done)
+    u, mu, lam = ends[1] if last is None else last[1]
+    if last is not None and last[0] == 0.0:
+        return u, mu, prob.G(u), 0.0
+    return u, mu, prob.G(u), 0.5 * abs(b[2] - a[2])
 
 
 def _kink(prob, u_a, t_a, sigma, sig_a, tol):
@@ -369,6 +408,9 @@ def continue_orbit(stepmap: SectionMap, param: str, start: float, stop: float, *
     if not (math.isfinite(start) and math.isfinite(stop)) or start == stop:
         raise ParameterError(f"range: expected two different finite values, received "
                              f"{start!r}, {stop!r}")
+    if until is not None and until not in (*BIFURCATION_TYPES, "nonsmooth"):
+        raise ParameterError(f"until: expected one of {', '.join(BIFURCATION_TYPES)}, "
+                             f"nonsmooth or None, received {until!r}")
     span = abs(stop - start)
     # arclength in scaled coordinates: the parameter's span counts 1
     ds = 1 / 50 if ds is None else ds
@@ -501,13 +543,16 @@ def _follow(prob, branch, u, t, G, ds, ds_min, ds_max, max_points, tol, start, s
                     continue
                 try:
                     ub, mub, Gb, acc = _locate(prob, u, t, lo_s, hi_s, which, tol)
-                except (_NoConvergence, MapFailure, np.linalg.LinAlgError, ParameterError):
+                except (_NoConvergence, MapFailure, np.linalg.LinAlgError, ParameterError,
+                        _Unlocated):
                     ub, mub, Gb, acc = u_new, mu_new, G_new, math.nan
                 if not _genuine(kind, mub):
                     continue
                 uub = ub * prob.scale
                 bif = Bifurcation(kind, float(uub[-1]), uub[:-1].copy(), mub, prob.p, acc)
                 branch.bifurcations.append(bif)
+                if math.isnan(acc):
+                    continue  # not located: no point of its own, nothing to switch at
                 located.append((float(t @ (ub - u)), prob.point(ub, mub)))
                 if kind == "period-doubling" and switch and depth > 0:
                     child = _switch(prob, bif, Gb, ds, ds_min, ds_max, max_points, tol,

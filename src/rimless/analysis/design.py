@@ -9,9 +9,9 @@ from one run of the orbit's p steps (the engine's generic per-step records):
     step_period = sum step_period / p                  [s]
     step_length = sum step_length / p                  [m]
 
-Sign changes of measure - target between consecutive branch points bracket the
-solutions; each is refined by regula falsi (Illinois) on the parameter, the orbit
-re-converged by Newton at every trial value, until the measure is within ``tol`` (1 +
+Sign changes of measure - target between consecutive branch points bracket the solutions;
+each is refined by regula falsi (Illinois, ``continuation.illinois``) on the parameter, the
+orbit re-converged by Newton at every trial value, until the measure is within ``tol`` (1 +
 |target|) of the target. Every solution comes with its orbit, multipliers and stability;
 stable ones are listed first.
 """
@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from rimless.analysis.continuation import continue_orbit
+from rimless.analysis.continuation import continue_orbit, illinois
 from rimless.analysis.orbits import Orbit, find_orbit
 from rimless.analysis.stepmap import MapFailure, SectionMap
 from rimless.hybrid.params import ParameterError
@@ -86,7 +86,7 @@ def design_gait(stepmap: SectionMap, quantity: str, target: float, vary: str,
     parameters are the map's. ``guess``: a section point near the orbit at ``start``
     (default: brute force)."""
     if quantity not in QUANTITIES:
-        raise ParameterError(f"target: expected one of {', '.join(QUANTITIES)}, received "
+        raise ParameterError(f"quantity: expected one of {', '.join(QUANTITIES)}, received "
                              f"{quantity!r}")
     if not isinstance(target, (int, float)) or not math.isfinite(target) or target <= 0:
         raise ParameterError(f"target: expected a finite {quantity} > 0, received {target!r}")
@@ -123,35 +123,28 @@ def design_gait(stepmap: SectionMap, quantity: str, target: float, vary: str,
 
 
 def _refine(m, vary, period, quantity, target, a, b, ga, gb, tol):
-    """Illinois regula falsi on the parameter between two branch points."""
-    lo, hi, s_lo, s_hi = a.value, b.value, a.state, b.state
-    best = None
-    side = 0
-    for _ in range(60):
-        w = 0.5 if ga == gb else ga / (ga - gb)
-        lam = lo + w * (hi - lo)
+    """``illinois`` on the parameter between two branch points, the orbit re-converged
+    by Newton at every trial value from the interpolation of the bracket ends' orbits."""
+
+    def fun(lam, lo, hi):
+        w = 0.0 if hi[0] == lo[0] else (lam - lo[0]) / (hi[0] - lo[0])
         mm = m.with_param(vary, lam)
-        o = find_orbit(mm, (1 - w) * s_lo + w * s_hi, period, tol=1e-11)
+        o = find_orbit(mm, (1 - w) * lo[1] + w * hi[1], period, tol=1e-11)
         if not o.converged:
             return None
         try:
             g = gait_measure(mm, o.fixed_point, period, quantity) - target
         except MapFailure:
             return None
-        best = DesignSolution(float(lam), g + target, o)
-        if abs(g) <= tol * (1 + abs(target)) or abs(hi - lo) <= 1e-14 * (1 + abs(lam)):
-            return best
-        if (g > 0) == (gb > 0):
-            hi, gb, s_hi = lam, g, o.fixed_point
-            if side == -1:
-                ga /= 2
-            side = -1
-        else:
-            lo, ga, s_lo = lam, g, o.fixed_point
-            if side == 1:
-                gb /= 2
-            side = 1
-    return best
+        return g, (float(lam), o.fixed_point, DesignSolution(float(lam), g + target, o))
+
+    def done(lo, hi, last):
+        return last is not None and (abs(last[0]) <= tol * (1 + abs(target))
+                                     or abs(hi[0] - lo[0]) <= 1e-14 * (1 + abs(last[1][0])))
+
+    res = illinois(fun, a.value, b.value, ga, gb, (a.value, a.state, None),
+                   (b.value, b.state, None), done)
+    return None if res is None or res[0] is None else res[0][1][2]
 
 
 def parse_target(text: str) -> tuple[str, float]:

@@ -173,7 +173,7 @@ def continue_(**kw: Any) -> None:
                       **multiplier_columns(pt.multipliers)} for j, o in enumerate(orbit_pts)]
         for x in b.bifurcations:
             bifs.append({"branch": bi, "type": x.type, "value": x.value, "period": x.period,
-                         "accuracy": x.accuracy, "note": x.note,
+                         "bracket": x.bracket, "note": x.note,
                          **section_dict(keys, x.state), "state": x.state.tolist(),
                          "multipliers": complex_list(x.multipliers)})
             rows.append({"branch": bi, "kind": x.type, "period": x.period, param: x.value,
