@@ -98,6 +98,9 @@ def test_bad_input():
         continue_bifurcation(m, "flip", "a", "b", (-1, 1), search=(2.5, 3.4))
     with pytest.raises(rimless.ParameterError, match="param2: expected a parameter other"):
         continue_bifurcation(m, "fold", "a", "a", (-1, 1), search=(2.5, 3.4))
+    with pytest.raises(rimless.ParameterError, match="param2: expected one of a, b, "
+                                                     "received 'bb'"):
+        continue_bifurcation(m, "fold", "a", "bb", (-1, 1), search=(2.5, 3.4))
     with pytest.raises(rimless.ParameterError, match="holding the start's b = 0"):
         continue_bifurcation(m, "fold", "a", "b", (1, 2), search=(2.5, 3.4))
     cv = continue_bifurcation(m, "fold", "a", "b", (-1, 1), search=(2.5, 2.9))
@@ -136,31 +139,45 @@ def test_cli_continue2(tmp_path, capsys):
     import pandas as pd
 
     df = pd.read_csv(csv)
-    assert len(df) == 5 and {"c", "slope", "th1dot_plus", "mu1_abs"} <= set(df.columns)
+    assert len(df) == 5 and {"c", "slope", "th1dot_plus", "mu1_abs",
+                                "spectral_radius"} <= set(df.columns)
     assert plot.stat().st_size > 10_000
     assert math.isclose(df.slope.min(), min(p["slope"] for p in d["points"]))
 
 
 @pytest.mark.slow
 def test_plane_section_quick(tmp_path):
-    """The report's (slope, c) section on its quick grids: figures and data written, the
-    period-2 statement computed from the Table I PD curve, whose c at slope 0.13 is the
-    one-parameter continuation's period doubling there (to the 1e-7 of the agreement
-    test above; the statement prints 6 digits)."""
+    """The report's (slope, c) section on its quick grids: figures and data written and
+    listed. The Table I PD curve's c printed at slope 0.10 (away from the curve's start at
+    0.13, so not the start's own number) is the one-parameter location there: the
+    period-1 orbit continued in c at slope 0.10 from 0.2 N s/m above, its PD located by
+    regula falsi on that branch (Newton's guess: the curve point nearest slope 0.10 from
+    plane_curves.csv; at c = 5 the paper's start walks on another, coexisting period-1
+    gait there, whose PD lies elsewhere). Agreement to 1e-5 relative: the statement prints
+    6 digits; both locations are converged to ~1e-8 (the agreement test above)."""
     import re
+
+    import pandas as pd_
 
     from rimless.experiments.paper.plane import plane_section
 
-    md = plane_section(tmp_path, quick=True)
+    md, files = plane_section(tmp_path, quick=True)
     for name in ("plane_slope_c.png", "plane_slope_c.pdf", "plane_slope_c.csv",
                  "plane_curves.csv", "plane_lyapunov.png", "plane_lyapunov.csv"):
         assert (tmp_path / name).stat().st_size > 100, name
-    br = continue_orbit(StepMap(Params(slope=0.13)), "c", 5.0, 2.2, switch=False)
-    pd = [b.value for b in br.bifurcations if b.type == "period-doubling"][0]
-    m = re.search(r"the period-1 gait doubles at c = ([0-9.]+) N s/m", md)
-    assert m and float(m.group(1)) == pytest.approx(pd, rel=1e-5)
-    assert "lies 2.303 N s/m above it" in md and "is stable" in md
-    import pandas as pd_
-
+        assert name in files
+    m = re.search(r"Table I \(rd 0.045, k 500\): the PD curve's c at slopes 0.1: ([0-9.]+) "
+                  r"N s/m", md)
+    assert m, md
+    c_pd = float(m.group(1))
+    cur = pd_.read_csv(tmp_path / "plane_curves.csv")
+    cur = cur[(cur.k == 500.0) & (cur.kind == "period-doubling")]
+    row = cur.iloc[int(np.argmin(np.abs(cur.slope - 0.10)))]
+    guess = np.array([row.th1_plus, row.th1dot_plus, row.th2dot_plus])
+    br = continue_orbit(StepMap(Params(slope=0.10)), "c", c_pd + 0.2, c_pd - 0.2, guess=guess,
+                        switch=False, until="period-doubling")
+    pd = [b.value for b in br.bifurcations if b.type == "period-doubling"]
+    assert pd and c_pd == pytest.approx(pd[0], rel=1e-5)
+    assert "the period-1 orbit is stable above the curve" in md
     classes = pd_.read_csv(tmp_path / "plane_slope_c.csv")
     assert set(classes.k) == {500.0, 800.0} and "period-1" in set(classes["class"])

@@ -144,7 +144,9 @@ class Curve:
 
     def to_pandas(self):
         """One row per curve point: the two parameters, the section point (``{coord}_plus``),
-        the multipliers (``multiplier_columns``), and ``index`` along the curve."""
+        ``spectral_radius`` (the largest multiplier modulus, named as in ``Orbit`` and
+        ``Branch.to_pandas``), the multipliers (``multiplier_columns``), and ``index``
+        along the curve."""
         import pandas as pd
 
         names = self.coords or tuple(f"s{j}" for j in range(len(self.points[0].state)))
@@ -153,6 +155,7 @@ class Curve:
             row = {"index": i, "kind": self.kind, "period": p.period,
                    self.param: p.values[0], self.param2: p.values[1]}
             row.update(zip((f"{n}_plus" for n in names), map(float, p.state), strict=True))
+            row["spectral_radius"] = float(np.max(np.abs(p.multipliers)))
             row.update(multiplier_columns(p.multipliers))
             rows.append(row)
         return pd.DataFrame(rows)
@@ -266,9 +269,9 @@ def continue_bifurcation(stepmap: SectionMap, kind: str, param: str, param2: str
     (default 1/15). ``progress``: a callable(n) called once per new point.
     """
     names = type(stepmap.params).field_names()
-    for nm in (param, param2):
+    for opt, nm in (("param", param), ("param2", param2)):
         if nm not in names:
-            raise ParameterError(f"param: expected one of {', '.join(names)}, received {nm!r}")
+            raise ParameterError(f"{opt}: expected one of {', '.join(names)}, received {nm!r}")
     if param == param2:
         raise ParameterError(f"param2: expected a parameter other than {param!r}, received "
                              f"{param2!r}")
