@@ -74,7 +74,7 @@ def test_every_failure_status_is_its_own_class_and_unsettled_tails_are_not_guess
     st = ["scuffing", "fell_back", "ok", "scuffing", "ok", "ok"]
     kind = ["failed", "failed", "not_converged", "failed", "too_short", "periodic"]
     lab, att = identify_attractors(st, kind, [0, 0, 0, 0, 0, 1], tails)
-    assert [a.name for a in att] == ["period-1", "not converged", "too short", "fell_back",
+    assert [a.name for a in att] == ["period-1", "not_converged", "too_short", "fell_back",
                                      "scuffing"]  # failures in Status order
     assert lab.tolist() == [4, 3, 1, 4, 2, 0]
     assert all(np.isnan(a.state).all() for a in att[1:])
@@ -121,6 +121,15 @@ def test_bad_grids_are_refused(grid, msg):
 
 
 # ---- the rigid rimless wheel: closed-form basin -----------------------------------------
+def _rigid_wc(p: RigidParams) -> float:
+    """The rigid wheel's critical post-impact rate: it pivots with thdd = W2 sin(th + phi),
+    W2 = g l / (l^2 + rg^2) (the pendulum of the hub mass and the wheel's inertia m rg^2
+    about the contact point), from th+ = -alpha/2, and passes the apex th = -phi iff
+    w+^2 > w_c^2 = 2 W2 (1 - cos(alpha/2 - phi))."""
+    W2 = p.g * p.l / (p.l ** 2 + p.rg ** 2)
+    return math.sqrt(2 * W2 * (1 - math.cos(p.alpha / 2 - p.slope)))
+
+
 def test_rigid_wheel_basin_is_the_closed_form_one():
     """The rigid wheel pivots with thdd = (g l / (l^2 + rg^2)) sin(th + phi) from th+ =
     -alpha/2; it passes the apex th = -phi (alpha/2 > phi) iff
@@ -129,8 +138,7 @@ def test_rigid_wheel_basin_is_the_closed_form_one():
     w_c, so every w+ > w_c stays above w_c and converges to w* (multiplier eta^2): the basin
     of the one attractor is exactly (w_c, inf) and everything below falls back."""
     p = RigidParams()
-    W2 = p.g * p.l / (p.l ** 2 + p.rg ** 2)
-    wc = math.sqrt(2 * W2 * (1 - math.cos(p.alpha / 2 - p.slope)))
+    wc = _rigid_wc(p)
     ws = math.sqrt(p.eta ** 2 * p.K / (1 - p.eta ** 2))
     assert wc < ws
     w = np.round(np.linspace(0.4, 6.0, 15), 6)  # none within 0.05 of w_c = 1.33
@@ -142,8 +150,28 @@ def test_rigid_wheel_basin_is_the_closed_form_one():
     assert (lab == np.where(w > wc, 0, 1)).all()
     # the integrated tail (rtol 1e-6) and the shot orbit against the closed form
     assert ds["state"].values[0, 0] == pytest.approx(ws, rel=1e-6)
-    assert ds["multiplier_abs"].values[0] == pytest.approx(p.eta ** 2, abs=1e-6)
+    assert ds["spectral_radius"].values[0] == pytest.approx(p.eta ** 2, abs=1e-6)
     assert ds["fraction"].values.tolist() == [np.mean(w > wc), np.mean(w < wc)]
+
+
+def test_a_shot_that_lands_on_another_orbit_is_not_a_confirmation():
+    """Newton from a representative 2 % off the rigid wheel's one orbit w* (a cycle no
+    tail of the map would have: the matching tolerance is 1e-4) converges to w*, 2e-2
+    away: that says nothing about the attractor, so stable is -1 and the radius NaN (it
+    was 1 with eta^2, the stability of another orbit); from w* itself it is confirmed."""
+    from rimless.analysis.basins import MATCH_TOL, Attractor, _confirm
+    from rimless.hybrid.spec import resolve
+
+    p = RigidParams()
+    ws = math.sqrt(p.eta ** 2 * p.K / (1 - p.eta ** 2))
+    spec = resolve(p)
+    off = Attractor("period-1", "periodic", 1, "ok", 1, np.array([[1.02 * ws]]))
+    rho, stable, dist = _confirm(p, spec, off, MATCH_TOL)
+    assert stable == -1 and math.isnan(rho) and dist == pytest.approx(0.02 * ws / (1 + ws),
+                                                                      rel=1e-4)
+    on = Attractor("period-1", "periodic", 1, "ok", 1, np.array([[ws]]))
+    rho, stable, dist = _confirm(p, spec, on, MATCH_TOL)
+    assert stable == 1 and rho == pytest.approx(p.eta ** 2, abs=1e-6) and dist < 1e-8
 
 
 # ---- the compliant wheel at slope 0.13, c = 2: three coexisting gaits -------------------
@@ -278,8 +306,7 @@ def test_rigid_basin_fractions_against_slope_follow_the_closed_form(tmp_path, ca
     w = np.round(np.arange(1, 16) * 0.4, 6)
     rows = {(r["slope"], r["class"]): r for r in out["rows"]}
     for slope in (0.1, 0.18, 0.25):
-        p = RigidParams(slope=slope)
-        wc = math.sqrt(2 * p.g / p.l * (1 - math.cos(p.alpha / 2 - slope)))
+        wc = _rigid_wc(RigidParams(slope=slope))
         assert np.min(np.abs(w - wc)) > 0.05
         assert rows[(slope, "period-1")]["fraction"] == pytest.approx(np.mean(w > wc))
         assert rows[(slope, "period-1")]["attractors"] == 1
@@ -302,6 +329,9 @@ def test_basins_cli_map_json_csv_plot(tmp_path, capsys):
     assert [a["name"] for a in out["attractors"]] == ["period-1", "fell_back"]
     assert [a["count"] for a in out["attractors"]] == [2, 2]
     assert out["attractors"][0]["stable"] is True
+    # settled by default as the report's section is (SETTLE = 200 s); nothing to rerun
+    # here: the period-1 class is confirmed and failures are final
+    assert out["settle_t_end"] == 200.0 and out["settled"] == 0
     df = pd.read_csv(csv)
     assert df["attractor"].tolist() == ["fell_back", "fell_back", "period-1", "period-1"]
     assert png.stat().st_size > 10_000
@@ -313,6 +343,9 @@ def test_basins_cli_map_json_csv_plot(tmp_path, capsys):
     (["--axis", "th1dot=3:4:0.5", "--fix", "th1=-0.2", "--fix", "th2dot=1", "--vary",
       "slope=2:3:0.5"], "slope"),
     (["--axis", "bogus=1,2"], "bogus"),
+    (["--model", "rigid", "--axis", "thd=1,2", "--no-shoot", "--settle", "5"],
+     "--settle: expected with --shoot"),
+    (["--model", "rigid", "--axis", "thd=1,2", "--settle", "-1"], "--settle: expected a finite"),
 ])
 def test_basins_cli_bad_input_fails_before_work(args, msg, capsys):
     from rimless.cli import main
@@ -326,9 +359,11 @@ def test_basins_cli_bad_input_fails_before_work(args, msg, capsys):
 def test_the_report_section_writes_its_figure_data_and_computed_text(tmp_path):
     from rimless.experiments.paper.basins import STEM, basins_section
 
-    md = basins_section(tmp_path, quick=True)
+    md, files = basins_section(tmp_path, quick=True)
     for suffix in (".png", ".pdf", ".csv", "_attractors.csv"):
         assert (tmp_path / f"{STEM}{suffix}").stat().st_size > 0
+        assert f"{STEM}{suffix}" in files
+    assert "rtol = 1e-10, atol = 1e-10" in md  # read from the shooting's solver
     assert "Quick run" in md and "multistable: 3 stable walking gaits" in md
     assert "walks into period-2 b" in md
 
@@ -354,5 +389,5 @@ def test_settle_moves_a_long_transient_onto_its_attractor():
     assert s["settled"].values.tolist() == [True, False, False]
     assert s["count"].values.tolist() == [1, 2]
     assert s["cycle"].values[1, 0, 0] == pytest.approx(-0.285674, abs=1e-5)
-    with pytest.raises(ParameterError, match="parameters the basin map"):
+    with pytest.raises(ParameterError, match="parameters the basin map.*received"):
         settle(ds, Params(slope=0.14, c=2.0))

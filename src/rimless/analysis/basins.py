@@ -236,11 +236,14 @@ def identify_attractors(status: npt.ArrayLike, gait_class: npt.ArrayLike,
     d): the last W section states of each point, oldest first (W >= every period). Labels
     index the returned list, which is ordered: periodic attractors by period, then by
     their cycle (lexicographic in the section coordinates, from the phase of smallest
-    first coordinate: maps that find the same attractors name them alike), aperiodic ones by
-    basin size (largest first), then ``not_converged``, ``too_short`` and the failure
-    statuses (in ``Status`` order). Names: ``period-p``, with a letter when several
-    attractors share a period (``period-2 a``, ``period-2 b``), ``aperiodic`` likewise,
-    and the kind or status for the others."""
+    first coordinate), aperiodic ones by basin size (largest first), then
+    ``not_converged``, ``too_short`` and the failure statuses (in ``Status`` order).
+    Names: ``period-p``, with a letter when several attractors of this call share a
+    period (``period-2 a``, ``period-2 b``), ``aperiodic`` likewise, and the kind
+    (``not_converged``, ``too_short``) or the status for the others. Names are local to
+    one call: a grid that finds only one of two period-2 gaits names it ``period-2``, and
+    the letters follow the gaits found; compare attractors of different maps by their
+    cycles (``attractor_of``), not by name."""
     if not (isinstance(match_tol, (int, float)) and math.isfinite(match_tol) and match_tol > 0):
         raise ParameterError(f"match_tol: expected a finite number > 0, received {match_tol!r}")
     tails = np.asarray(tails, dtype=float)
@@ -310,8 +313,7 @@ def identify_attractors(status: npt.ArrayLike, gait_class: npt.ArrayLike,
     out: list[Attractor] = []
     for i, (_, k, p, st, m, cyc) in enumerate(groups):
         labels[m] = i
-        base = (f"period-{p}" if k == "periodic" else k.replace("_", " ") if k != "failed"
-                else st)
+        base = f"period-{p}" if k == "periodic" else k if k != "failed" else st
         out.append(Attractor(base, k, p, st, int(m.size), cyc))
     # letters where several attractors share a name
     for base in {a.name for a in out}:
@@ -353,18 +355,31 @@ def _letter(j: int) -> str:
     return s
 
 
-def _confirm(params: Any, spec: ModelSpec, a: Attractor) -> tuple[float, int, float]:
+def _confirm(params: Any, spec: ModelSpec, a: Attractor,
+             match_tol: float) -> tuple[float, int, float]:
     """Newton shooting on P^p from the attractor's representative state (the analysis
-    tolerances): (largest multiplier modulus, stable 1/0 (-1: not converged to it), the
-    distance of the shot orbit from the tail's cycle, relative as in the matching)."""
+    tolerances): (spectral radius = largest multiplier modulus, stable 1/0, the distance
+    of the shot orbit from the tail's cycle, relative as in the matching). Stable -1 (and
+    NaN radius) where Newton does not converge, converges to another minimal period, or
+    lands on an orbit farther than ``match_tol`` from the tail's cycle (another orbit of
+    the same period: its stability says nothing about this attractor)."""
     from rimless.analysis.orbits import find_orbit
     from rimless.analysis.stepmap import StepMap
 
-    orb = find_orbit(StepMap(params, spec), a.cycle[0], a.period)
+    orb = find_orbit(StepMap(params, spec, _shot_solver()), a.cycle[0], a.period)
     if not orb.converged or orb.orbit is None or orb.minimal_period != a.period:
         return math.nan, -1, math.nan
     dist = float(_cycle_distance(a.cycle[None], orb.orbit)[0])
+    if not dist <= match_tol:
+        return math.nan, -1, dist
     return orb.spectral_radius, int(orb.stable), dist
+
+
+def _shot_solver() -> SolverOptions:
+    """The integrator settings of the step map ``_confirm`` shoots with."""
+    from rimless.analysis.stepmap import ANALYSIS_SOLVER
+
+    return ANALYSIS_SOLVER
 
 
 def _tails(ds, spec: ModelSpec) -> np.ndarray:
@@ -419,13 +434,14 @@ def basins(params: Any, grid: Mapping[str, Any], *, model: Any = None, t_end: fl
     state at the analysis tolerances (its largest multiplier modulus and stability).
 
     Returns an ``xarray.Dataset``: over the grid dimensions ``label`` (attractor index),
-    ``status``, ``period``; over ``attractor``: ``name``, ``kind``, ``period`` (0: none),
-    ``status``, ``count``, ``fraction`` (of all grid points), ``fraction_se`` (the
-    binomial standard error sqrt(f (1 - f) / N), as if the points were independent draws),
-    ``state`` (attractor x coord: a representative section state, NaN where none),
-    ``cycle`` (attractor x phase x coord, NaN-padded), ``multiplier_abs``, ``stable`` (1,
-    0; -1 where not shot or Newton did not return to it), ``shot_distance``; attrs: the
-    params, model, fixed coordinates and settings.
+    ``status``, ``period``; over ``attractor``: ``name``, ``kind``, ``attractor_period`` (0:
+    none), ``attractor_status``, ``count``, ``fraction`` (of all grid points),
+    ``fraction_se`` (the binomial standard error sqrt(f (1 - f) / N), as if the points were
+    independent draws), ``state`` (attractor x coord: a representative section state, NaN
+    where none), ``cycle`` (attractor x phase x coord, NaN-padded), ``spectral_radius`` (the
+    shot orbit's largest multiplier modulus), ``stable`` (1, 0; -1 where not shot or Newton
+    did not return to it: ``_confirm``), ``shot_distance``; attrs: the params, model, fixed
+    coordinates and settings (``shot_solver``: the shooting's integrator settings, JSON).
     """
     import xarray as xr
 
@@ -449,7 +465,7 @@ def basins(params: Any, grid: Mapping[str, Any], *, model: Any = None, t_end: fl
     for i, a in enumerate(atts):
         if a.kind == "periodic":
             cyc[i, :a.period] = a.cycle
-    shot = [(_confirm(params, spec, a) if confirm and a.kind == "periodic"
+    shot = [(_confirm(params, spec, a, match_tol) if confirm and a.kind == "periodic"
              else (math.nan, -1, math.nan)) for a in atts]
     frac = np.array([a.count / N for a in atts])
     ds = xr.Dataset(
@@ -465,7 +481,7 @@ def basins(params: Any, grid: Mapping[str, Any], *, model: Any = None, t_end: fl
          "fraction_se": ("attractor", np.sqrt(frac * (1 - frac) / N)),
          "state": (("attractor", "coord"), np.array([a.state for a in atts]).reshape(-1, d)),
          "cycle": (("attractor", "phase", "coord"), cyc),
-         "multiplier_abs": ("attractor", np.array([s[0] for s in shot])),
+         "spectral_radius": ("attractor", np.array([s[0] for s in shot])),
          "stable": ("attractor", np.array([s[1] for s in shot], np.int8)),
          "shot_distance": ("attractor", np.array([s[2] for s in shot]))},
         coords={**{k: np.asarray(v) for k, v in bg.dims.items()},
@@ -479,7 +495,8 @@ def basins(params: Any, grid: Mapping[str, Any], *, model: Any = None, t_end: fl
         "blocks_computed": int(sw.attrs.get("blocks_computed", 0)),
         "label_note": "label indexes attractor; fraction = count / grid points",
         "shot": int(bool(confirm)), "settled": 0,
-        "solver": json.dumps(asdict(solver)), "period_options": json.dumps(asdict(period))})
+        "solver": json.dumps(asdict(solver)), "period_options": json.dumps(asdict(period)),
+        "shot_solver": json.dumps(asdict(_shot_solver()))})
     return ds
 
 
@@ -505,11 +522,14 @@ def settle(ds, params: Any, t_end: float = 200.0, *, model: Any = None,
 
     if not int(ds.attrs.get("shot", 0)):
         raise ParameterError("ds: expected a basin map whose attractors were shot "
-                             "(basins(..., confirm=True))")
+                             "(basins(..., confirm=True)), received one made with "
+                             "confirm=False")
     spec = _spec_of(params, model)
     if json.loads(ds.attrs["params"]) != json.loads(json.dumps(params.to_dict(),
                                                                default=str)):
-        raise ParameterError("params: expected the parameters the basin map was made with")
+        raise ParameterError(f"params: expected the parameters the basin map was made with "
+                             f"({ds.attrs['params']}), received "
+                             f"{json.dumps(params.to_dict(), default=str)}")
     conf = _confirmed(ds)
     kind = ds["kind"].values
     dims = list(ds["label"].dims)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import time
 from typing import Any
 
@@ -85,6 +86,11 @@ def _grid(spec, axes: tuple[str, ...], fixed: tuple[str, ...]) -> dict[str, Any]
                    "relative (1e-4)")
 @click.option("--shoot/--no-shoot", default=True, show_default=True,
               help="shoot each periodic attractor by Newton (its multipliers)")
+@click.option("--settle", type=float, default=None, metavar="SECONDS",
+              help="rerun the points in classes Newton does not confirm for this long and "
+                   "move those that then walk on a confirmed attractor there (``settle``; "
+                   "default 200 s, as the report's basin section; 0: off; needs --shoot; "
+                   "one map only, not with --vary)")
 @click.option("--store", type=OutputPath("store"), default=None,
               help="Zarr store: created, or resumed when it exists with the same settings")
 @click.option("--chunk-points", type=int, default=256, show_default=True,
@@ -110,8 +116,9 @@ def basins(**kw: Any) -> None:
     rimless basins --slope 0.13 --fix th1=-0.27 --fix th2dot=-12 \\
         --axis th1dot=3:5.5:0.1 --vary c=1.8:2.6:0.1 --plot fractions.png
     """
-    from rimless.analysis.basins import MATCH_TOL, basin_fractions
+    from rimless.analysis.basins import MATCH_TOL, basin_fractions, settle
     from rimless.analysis.basins import basins as basin_map
+    from rimless.experiments.paper.basins import SETTLE
     from rimless.sweeps.grid import parse_values
 
     spec, params = params_from(kw)
@@ -122,6 +129,16 @@ def basins(**kw: Any) -> None:
     if kw["chunk_points"] < 1:
         raise ParameterError(f"chunk_points: expected an integer >= 1, received "
                              f"{kw['chunk_points']!r}")
+    settle_t = kw["settle"]
+    if settle_t is not None and (not math.isfinite(settle_t) or settle_t < 0):
+        raise ParameterError(f"--settle: expected a finite number of seconds >= 0, received "
+                             f"{settle_t!r}")
+    if settle_t and (kw["vary"] or not kw["shoot"]):
+        raise ParameterError(f"--settle: expected with --shoot and without --vary, received "
+                             f"--settle {settle_t:g} with "
+                             + ("--vary" if kw["vary"] else "--no-shoot"))
+    if settle_t is None:
+        settle_t = SETTLE if kw["shoot"] and not kw["vary"] else 0.0
     backend = "dask" if (kw["scheduler"] or kw["dask_workers"]) else "local"
     common = dict(model=spec, t_end=t_end, solver=solver, period=period,
                   match_tol=MATCH_TOL if kw["match_tol"] is None else kw["match_tol"],
@@ -139,6 +156,9 @@ def basins(**kw: Any) -> None:
     try:
         if vary is None:
             ds = basin_map(params, grid, confirm=kw["shoot"], **common)
+            if settle_t > 0:
+                ds = settle(ds, params, settle_t, model=spec, solver=solver,
+                            workers=kw["workers"])
         else:
             ds = basin_fractions(params, vary[0], vary[1], grid, **common)
     except KeyboardInterrupt as exc:
@@ -165,7 +185,7 @@ def _attractor_rows(spec, ds) -> list[dict[str, Any]]:
                      "fraction_se": float(ds["fraction_se"].values[a]),
                      "state": (dict(zip(keys, map(float, cyc[0]))) if p else None),
                      "cycle": cyc.tolist(),
-                     "multiplier_abs": float(ds["multiplier_abs"].values[a]),
+                     "spectral_radius": float(ds["spectral_radius"].values[a]),
                      "stable": {1: True, 0: False}.get(int(ds["stable"].values[a]))})
     return rows
 
@@ -176,7 +196,9 @@ def _report_map(spec, params, ds, seconds: float, kw) -> None:
     out = {"model": spec.name, "params": params.to_dict(),
            "grid": {d: ds[d].values.tolist() for d in dims},
            "fixed": json.loads(ds.attrs["fixed"]), "points": int(ds["label"].size),
-           "seconds": seconds, "attractors": rows, "store": kw["store"]}
+           "seconds": seconds, "attractors": rows, "store": kw["store"],
+           "settled": int(ds.attrs.get("settled", 0)),
+           "settle_t_end": ds.attrs.get("settle_t_end")}
     if kw["csv_path"]:
         names = ds["name"].values
         flat = ds[["label", "status", "period"]].to_dataframe().reset_index()
@@ -192,7 +214,7 @@ def _report_map(spec, params, ds, seconds: float, kw) -> None:
     shape = " x ".join(f"{d} {ds.sizes[d]}" for d in dims)
     click.echo(f"{out['points']} initial states ({shape}) in {seconds:.1f} s")
     for r in rows:
-        mu = (f", |mu| max {r['multiplier_abs']:.4f}" if np.isfinite(r["multiplier_abs"])
+        mu = (f", |mu| max {r['spectral_radius']:.4f}" if np.isfinite(r["spectral_radius"])
               else "")
         st = ("" if r["state"] is None else " at " + ", ".join(
             f"{k} {v:.6g}" for k, v in r["state"].items()))

@@ -53,7 +53,7 @@ def _edges(centres) -> np.ndarray:
 def _legend_text(ds, i: int) -> str:
     name = str(ds["name"].values[i])
     txt = f"{name.replace('_', ' ')}: {100 * float(ds['fraction'].values[i]):.1f} %"
-    mu = float(ds["multiplier_abs"].values[i])
+    mu = float(ds["spectral_radius"].values[i])
     if np.isfinite(mu):
         txt += f" (|$\\mu$| {mu:.2f})"
     elif str(ds["kind"].values[i]) == "periodic" and int(ds.attrs.get("shot", 0)):

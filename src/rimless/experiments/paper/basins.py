@@ -15,6 +15,7 @@ every orbit point's projection, so each basin appears around its attractor. Defa
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -38,9 +39,11 @@ def _grid(quick: bool) -> dict:
             "th2dot": np.round(np.arange(-20.0, -2.0 + d2 / 2, d2), 6)}
 
 
-def basins_section(out_dir: str | Path, quick: bool = False, *, progress: bool = False) -> str:
+def basins_section(out_dir: str | Path, quick: bool = False, *,
+                   progress: bool = False) -> tuple[str, list[str]]:
     """Compute the basin map, write ``basins_slope013_c2.{png,pdf,csv}`` and
-    ``basins_slope013_c2_attractors.csv`` into ``out_dir``, and return the markdown.
+    ``basins_slope013_c2_attractors.csv`` into ``out_dir``; return (the markdown, the
+    names of the files written).
 
     The map at the defaults (30 s runs) is settled (``settle``: points in classes Newton
     does not confirm run again for ``SETTLE`` s); the figure shows the settled map, the
@@ -62,7 +65,7 @@ def basins_section(out_dir: str | Path, quick: bool = False, *, progress: bool =
     flat.to_csv(out / f"{STEM}.csv", index=False)
     coords = [str(c) for c in raw["coord"].values]
     table = raw[["name", "kind", "attractor_period", "count", "fraction", "fraction_se",
-                 "multiplier_abs", "stable"]].to_dataframe()
+                 "spectral_radius", "stable", "shot_distance"]].to_dataframe()
     table["fraction_settled"] = [settled.get(str(n), 0.0) for n in names]
     for j, c in enumerate(coords):
         table[f"{c}_plus"] = raw["state"].values[:, j]
@@ -76,6 +79,7 @@ def basins_section(out_dir: str | Path, quick: bool = False, *, progress: bool =
                    if fin["kind"].values[a] == "periodic" and fin["stable"].values[a] == 1]
     periods = sorted({int(fin["attractor_period"].values[a]) for a in stable_walk})
     paper = simulate(params, 30.0)
+    shot = json.loads(raw.attrs["shot_solver"])
     landed = (attractor_of(raw, paper.steps.section, paper.period) if paper.period else None)
     n = int(raw["label"].size)
     rows = ["| attractor | period | th1+ [rad] | th1dot+ [rad/s] | th2dot+ [rad/s] | "
@@ -84,10 +88,12 @@ def basins_section(out_dir: str | Path, quick: bool = False, *, progress: bool =
     for a in range(raw.sizes["attractor"]):
         p = int(raw["attractor_period"].values[a])
         cells = [f"{v:.6f}" for v in raw["state"].values[a]] if p else ["-"] * 3
-        mu = float(raw["multiplier_abs"].values[a])
+        mu = float(raw["spectral_radius"].values[a])
         mu_txt = f"{mu:.4f}" if np.isfinite(mu) else "-"
-        if p and int(raw["stable"].values[a]) != 1:
-            mu_txt = "not confirmed (Newton finds no such orbit)"
+        if p and int(raw["stable"].values[a]) == 0:
+            mu_txt += " (Newton's orbit is unstable)"
+        elif p and int(raw["stable"].values[a]) == -1:
+            mu_txt = "not confirmed (Newton does not return to this cycle)"
         frac = (f"{100 * raw['fraction'].values[a]:.1f} % "
                 f"(+- {100 * raw['fraction_se'].values[a]:.1f})")
         rows.append(f"| {names[a]} | {p or '-'} | {' | '.join(cells)} | {mu_txt} | {frac} | "
@@ -107,12 +113,13 @@ def basins_section(out_dir: str | Path, quick: bool = False, *, progress: bool =
         "transient (a still-contracting tail extended once), its tail matched to an "
         "attractor: periodic tails by their cycle up to phase (to "
         f"{raw.attrs['match_tol']:g} relative), failures by their status; each periodic "
-        "attractor shot by Newton on P^p at rtol = atol = 1e-10 for its multipliers. "
-        f"The {fin.attrs['rerun']} points in classes Newton does not confirm (aperiodic, "
-        f"not converged, or a period it finds no orbit for) were run again for {SETTLE:g} "
-        f"s: {fin.attrs['settled']} of them then walk on a confirmed attractor (long "
-        "transients near the basin boundaries) and are counted there (after settling; "
-        "the figure shows that map).",
+        f"attractor shot by Newton on P^p (step map at rtol = {shot['rtol']:g}, atol = "
+        f"{shot['atol']:g}) for its multipliers. "
+        f"The {fin.attrs['rerun']} points in classes Newton does not confirm stable "
+        f"(aperiodic, not converged, or a periodic class whose shot is unstable or does "
+        f"not return to its cycle) were run again for {SETTLE:g} s: "
+        f"{fin.attrs['settled']} of them then walk on a confirmed attractor and are "
+        "counted there (after settling; the figure shows that map).",
         "",
         *rows,
         "",
@@ -126,4 +133,6 @@ def basins_section(out_dir: str | Path, quick: bool = False, *, progress: bool =
         f"![Basins at slope {SLOPE:g}, c = {C:g}]({STEM}.png)",
         "",
     ]
-    return "\n".join(lines)
+    files = [f"{STEM}.csv", f"{STEM}_attractors.csv", f"{STEM}.png", f"{STEM}.pdf"]
+    return "\n".join(lines), files
+
