@@ -136,14 +136,18 @@ def plot_curves(curves, path=None, ax=None, x: str | None = None):
         return fig
 
 
-# the class map's classes, in legend order, and their colours (periods as everywhere)
+# the class map's classes, in legend order, and their colours (periods as everywhere);
+# "aperiodic" is the classifier's "no period <= p_max within the run", not a chaos test
+_APERIODIC = "aperiodic (no period <= 8 in the run)"
+
+
 def _plane_class(cls: str) -> str:
     if cls in ("period-1", "period-2", "period-4"):
         return cls
     if cls.startswith("period-"):
         return "other period"
     if cls == "aperiodic":
-        return "aperiodic (chaos)"
+        return _APERIODIC
     return "walks, no period found" if cls in _WALKING else "falls / fails"
 
 
@@ -154,7 +158,7 @@ def plot_plane(panels, path=None, c_table: float | None = None):
     matplotlib_module()
     from matplotlib.patches import Patch
 
-    names = ["period-1", "period-2", "period-4", "other period", "aperiodic (chaos)",
+    names = ["period-1", "period-2", "period-4", "other period", _APERIODIC,
              "walks, no period found", "falls / fails"]
     colors = [period_color(1), period_color(2), period_color(4), period_color(3), "#555555",
               "#bbbbbb", "#f2c6c6"]

@@ -3,8 +3,8 @@ two-parameter continuation over a brute-force class map, and the Lyapunov spectr
 across the chaotic window.
 
 ``plane_section(out_dir, quick=False)`` computes, writes the figures (PNG + PDF) with their
-data (CSV) into ``out_dir`` and returns the section's Markdown. Two panels: Table I (rd
-0.045, k 500) and Fig. 6's rd 0.045, k 800. In each:
+data (CSV) into ``out_dir`` and returns (the section's Markdown, the names of the files it
+wrote). Two panels: Table I (rd 0.045, k 500) and Fig. 6's rd 0.045, k 800. In each:
 - the class map: every (slope, c) of a coarse grid simulated from the paper's initial
   condition (restart mode, 30 s, the gait classifier on the trailing window: period-p,
   aperiodic = no period <= 8, not converged, or the failure status); a restart map sees
@@ -12,15 +12,19 @@ data (CSV) into ``out_dir`` and returns the section's Markdown. Two panels: Tabl
   paper's start lands;
 - the PD curve of the period-1 gait, started at the first period doubling of the branch
   continued in c (from Table I's c down) at slope 0.13, continued in (c, slope)
-  over the grid's slopes; the period-1 gait is stable above it (checked at the start:
-  the branch is stable above its PD point) and doubles below;
-- where ``fold_search`` gives a slope range at Table I's c, the fold curves of the
-  period-1 gait from the folds the slope branch meets there, continued in (slope, c).
-The paper's period-2 claim at slope 0.13 becomes the position of Table I's c relative
-to the PD curve's c at that slope, with the curve's c at slopes 0.10, 0.13, 0.16.
+  over the grid's slopes. Its orientation is measured, not assumed: the period-1 orbit is
+  shot by Newton at c_pd +- ``side_dc`` on the curve's slope-0.13 crossing, and the side
+  where it is stable (if exactly one) is printed and used to compare the class map;
+- where ``fold_search`` gives a slope range at Table I's c (set by hand per panel, not
+  derived; the Markdown says so), the fold curves of the period-1 gait from the folds
+  the slope branch meets there, continued in (slope, c).
+At slope 0.13 the section states the side of the PD curve on which Table I's c lies, the
+period-1 orbit's measured stability there and the brute-force class from the paper's
+initial condition; the paper's period-2 claim itself is judged in the claims table.
 
-The Lyapunov panel: the QR spectrum (``lyapunov_scan``) at rd 0.045, k 800, c 2.5 across
-the window of Fig. 10, the largest exponent with two batch-means standard errors.
+The Lyapunov panel: the QR spectrum (``lyapunov_scan``) at rd ``lyap_rd``, k ``lyap_k``, c
+``lyap_c`` (0.045, 800, 2.5) across the window of Fig. 10, the largest exponent with two
+batch-means standard errors.
 """
 
 from __future__ import annotations
@@ -54,8 +58,13 @@ class PlaneConfig:
     paper_slope: float = 0.13
     report_slopes: tuple[float, ...] = (0.10, 0.13, 0.16)
     # slope ranges (from, to) at Table I's c where the slope branch is searched for folds,
-    # per panel (the k 800 branch snakes through folds at 0.129 and 0.149)
+    # per panel, set by hand (None: no search); the Markdown prints them
     fold_search: tuple[tuple[float, float] | None, ...] = (None, (0.14, 0.12))
+    # the offset in c from the PD point at which the period-1 orbit's stability is shot
+    # on either side [N s/m]: small against the curve's c, large against the step map's
+    # ~1e-6 multiplier noise
+    side_dc: float = 0.05
+    lyap_rd: float = 0.045
     lyap_k: float = 800.0
     lyap_c: float = 2.5
     lyap_window: tuple[float, float] = (0.06, 0.10)
@@ -94,13 +103,19 @@ def _grid(lo: float, hi: float, step: float) -> np.ndarray:
     return np.round(np.arange(lo, hi + 0.5 * step, step), 10)
 
 
-def plane_classes(cfg: PlaneConfig, rd: float, k: float):
-    """The class map of one panel: a DataFrame (slope, c, class, status, period)."""
-    slopes, cs = _grid(*cfg.slopes, cfg.slope_step), _grid(*cfg.cs, cfg.c_step)
-    pts = [Params(slope=float(s), c=float(c), rd=rd, k=k) for s in slopes for c in cs]
+def _brute_force(pts: list[Params]):
+    """Each point simulated from the paper's initial condition for 30 s and classified."""
     df = simulate_batch(pts, 30.0, n_last=16)
     df["class"] = [classify(s, p, g)
                    for s, p, g in zip(df.status, df.period, df.gait_class, strict=True)]
+    return df
+
+
+def plane_classes(cfg: PlaneConfig, rd: float, k: float):
+    """The class map of one panel: a DataFrame (slope, c, class, status, period)."""
+    slopes, cs = _grid(*cfg.slopes, cfg.slope_step), _grid(*cfg.cs, cfg.c_step)
+    df = _brute_force([Params(slope=float(s), c=float(c), rd=rd, k=k)
+                       for s in slopes for c in cs])
     df["rd"], df["k"] = rd, k
     return df[["rd", "k", "slope", "c", "class", "status", "period"]]
 
@@ -132,7 +147,8 @@ def _fold_curves(cfg: PlaneConfig, rd: float, k: float, search):
 
 
 def _c_on(cv, slope: float) -> list[float]:
-    """The PD curve's c values at ``slope`` (every crossing; [] outside the curve)."""
+    """The PD curve's c values at ``slope`` (every crossing, Newton on the curve's
+    equations; [] outside the curve)."""
     return [float(p.values[0]) for p in cv.crossings(slope)] if cv.points else []
 
 
@@ -140,26 +156,60 @@ def _fmt_cs(cs: list[float]) -> str:
     return " and ".join(f"{c:.6g}" for c in cs) + " N s/m" if cs else "not on the curve"
 
 
+def _period1(params: Params, guess: np.ndarray):
+    """The period-1 orbit near ``guess`` (Newton on the step map, its multipliers)."""
+    return find_orbit(StepMap(params), guess, 1)
+
+
+def _orientation(cfg: PlaneConfig, rd: float, k: float, cv) -> dict:
+    """The PD curve's stable side at slope ``paper_slope``: the period-1 orbit shot at
+    c_pd - side_dc and c_pd + side_dc from the curve point's state. ``side``: "above" or
+    "below" where it is stable on exactly that side, else None; with c_pd and the two
+    orbits' spectral radii (NaN where Newton fails)."""
+    pts = cv.crossings(cfg.paper_slope) if cv.points else []
+    out = {"c_pd": math.nan, "side": None, "rho": {}, "crossings": len(pts)}
+    if len(pts) != 1:
+        return out
+    c_pd, state = float(pts[0].values[0]), pts[0].state
+    out["c_pd"] = c_pd
+    stable = {}
+    for side, c in (("below", c_pd - cfg.side_dc), ("above", c_pd + cfg.side_dc)):
+        o = _period1(Params(slope=cfg.paper_slope, c=c, rd=rd, k=k), state)
+        out["rho"][side] = o.spectral_radius if o.converged else math.nan
+        stable[side] = bool(o.converged and o.stable)
+    if stable["above"] != stable["below"]:
+        out["side"] = "above" if stable["above"] else "below"
+    return out
+
+
 def plane_section(out_dir: str | Path, quick: bool = False,
-                  cfg: PlaneConfig | None = None) -> str:
+                  cfg: PlaneConfig | None = None) -> tuple[str, list[str]]:
     """Compute the section, write ``plane_slope_c.{png,pdf,csv}``,
-    ``plane_curves.csv``, ``plane_lyapunov.{png,pdf,csv}`` into ``out_dir``; return the
-    Markdown (statements computed from the data, criteria stated)."""
+    ``plane_curves.csv``, ``plane_lyapunov.{png,pdf,csv}`` into ``out_dir``; return (the
+    Markdown: statements computed from the data, criteria stated; the names of the files
+    written)."""
     from rimless.plotting.figures import plot_lyapunov_spectrum, plot_plane, save
 
     cfg = cfg or PlaneConfig(quick=quick)
     out = Path(out_dir)
     t0 = time.perf_counter()
+    files: list[str] = []
     panels = []
+    map_slopes = _grid(*cfg.slopes, cfg.slope_step)
     for (rd, k), fsearch in zip(cfg.panels, cfg.fold_search, strict=True):
         classes = plane_classes(cfg, rd, k)
         pd = _pd_curve(cfg, rd, k)
         folds = _fold_curves(cfg, rd, k, fsearch)
-        panels.append({"rd": rd, "k": k, "classes": classes, "pd": pd, "folds": folds})
+        at = {float(s): _c_on(pd, float(s))
+              for s in sorted({*map(float, map_slopes), *cfg.report_slopes})}
+        panels.append({"rd": rd, "k": k, "classes": classes, "pd": pd, "folds": folds,
+                       "fold_search": fsearch, "at": at,
+                       "orientation": _orientation(cfg, rd, k, pd)})
     import pandas as pd_
 
     pd_.concat([p["classes"] for p in panels], ignore_index=True).to_csv(
         out / "plane_slope_c.csv", index=False)
+    files.append("plane_slope_c.csv")
     rows = []
     for p in panels:
         for cv in [p["pd"], *p["folds"]]:
@@ -170,21 +220,47 @@ def plane_section(out_dir: str | Path, quick: bool = False,
                 rows.append(df)
     if rows:
         pd_.concat(rows, ignore_index=True).to_csv(out / "plane_curves.csv", index=False)
+        files.append("plane_curves.csv")
     fig = plot_plane(panels, c_table=cfg.c_table)
     for ext in ("png", "pdf"):
         save(fig, out / f"plane_slope_c.{ext}")
+        files.append(f"plane_slope_c.{ext}")
     lyap = lyapunov_scan("slope", _grid(*cfg.lyap_window, cfg.lyap_step),
-                         base=Params(k=cfg.lyap_k, c=cfg.lyap_c), n=cfg.lyap_steps,
-                         transient=cfg.lyap_transient)
+                         base=Params(rd=cfg.lyap_rd, k=cfg.lyap_k, c=cfg.lyap_c),
+                         n=cfg.lyap_steps, transient=cfg.lyap_transient)
     lyap.to_csv(out / "plane_lyapunov.csv", index=False)
+    files.append("plane_lyapunov.csv")
     fig = plot_lyapunov_spectrum(lyap, "slope")
     for ext in ("png", "pdf"):
         save(fig, out / f"plane_lyapunov.{ext}")
+        files.append(f"plane_lyapunov.{ext}")
+    table = _table_point(cfg, panels[0])
     wall = time.perf_counter() - t0
-    return _markdown(cfg, panels, lyap, wall)
+    return _markdown(cfg, panels, table, lyap, wall), files
 
 
-def _markdown(cfg: PlaneConfig, panels, lyap, wall: float) -> str:
+def _table_point(cfg: PlaneConfig, table) -> dict:
+    """Table I's (slope ``paper_slope``, c ``c_table``, the panel's rd and k): the
+    period-1 orbit (Newton from the brute-force run's last section) and the brute-force
+    class from the paper's initial condition."""
+    params = Params(slope=cfg.paper_slope, c=cfg.c_table, rd=table["rd"], k=table["k"])
+    m = StepMap(params)
+    g, _ = m.guess()
+    o = find_orbit(m, g, 1)
+    bf = _brute_force([params])
+    return {"orbit": o, "class": str(bf["class"].iloc[0])}
+
+
+def _side_text(o: dict) -> str:
+    rho = ", ".join(f"{s} (c_pd {'+' if s == 'above' else '-'} dc): "
+                    + (f"{r:.4f}" if math.isfinite(r) else "no orbit")
+                    for s, r in o["rho"].items())
+    side = (f"the period-1 orbit is stable {o['side']} the curve" if o["side"] else
+            "the period-1 orbit is not stable on exactly one side of the curve")
+    return f"{side} (spectral radius {rho})"
+
+
+def _markdown(cfg: PlaneConfig, panels, table_pt: dict, lyap, wall: float) -> str:
     slopes = _grid(*cfg.slopes, cfg.slope_step)
     cs = _grid(*cfg.cs, cfg.c_step)
     lines = ["## The (slope, c) plane", "",
@@ -192,30 +268,43 @@ def _markdown(cfg: PlaneConfig, panels, lyap, wall: float) -> str:
              f"(slope {cfg.slopes[0]:g}..{cfg.slopes[1]:g} step {cfg.slope_step:g}, c "
              f"{cfg.cs[0]:g}..{cfg.cs[1]:g} step {cfg.c_step:g}) per panel, each from the "
              "paper's initial condition (30 s, classified on the trailing window; one "
-             "attractor per cell). Curves: two-parameter continuation of the period-1 "
-             "gait's period doubling (PD, started at slope "
-             f"{cfg.paper_slope:g} on the branch continued in c) and of its folds; the "
-             "period-1 gait is stable above the PD curve and doubles below it.", "",
-             "![The (slope, c) plane](plane_slope_c.png)", ""]
+             "attractor per cell; aperiodic = no period <= 8 within the run, not a chaos "
+             "test). Curves: two-parameter continuation of the period-1 gait's period "
+             f"doubling (PD, started at slope {cfg.paper_slope:g} on the branch continued "
+             f"in c from c = {cfg.c_table:g} down) and of its folds. The PD curve's stable "
+             f"side is measured at slope {cfg.paper_slope:g} only: the period-1 orbit shot "
+             f"by Newton at c_pd - dc and c_pd + dc (dc = {cfg.side_dc:g} N s/m).",
+             "", "![The (slope, c) plane](plane_slope_c.png)", ""]
     table = panels[0]
     for p in panels:
         cv = p["pd"]
         name = (f"Table I (rd {p['rd']:g}, k {p['k']:g})" if p is table
                 else f"rd {p['rd']:g}, k {p['k']:g}")
+        fs = p["fold_search"]
+        fold_txt = (f"  Fold search: the slope branch at c = {cfg.c_table:g} over slopes "
+                    f"{fs[0]:g}..{fs[1]:g} (a range set by hand, not derived: folds outside "
+                    f"it are not searched); {len(p['folds'])} fold(s) found there."
+                    if fs is not None else
+                    "  Fold search: none for this panel (set by hand: no fold curves).")
         if not cv.points:
-            lines += [f"- {name}: no PD curve ({cv.reason}).", ""]
+            lines += [f"- {name}: no PD curve ({cv.reason}).", fold_txt, ""]
             continue
-        at = {s: _c_on(cv, s) for s in cfg.report_slopes}
         vals = cv.values()
         imax = int(np.argmax(vals[:, 0]))
+        o = p["orientation"]
         lines.append(f"- {name}: the PD curve's c at slopes "
-                     + ", ".join(f"{s:g}: {_fmt_cs(c)}" for s, c in at.items())
+                     + ", ".join(f"{s:g}: {_fmt_cs(p['at'][float(s)])}"
+                                 for s in cfg.report_slopes)
                      + f"; its largest c on the computed points is "
                        f"{vals[imax, 0]:.4g} at slope {vals[imax, 1]:.4g} (the curve "
                        f"covers slopes {vals[:, 1].min():.4g}..{vals[:, 1].max():.4g}: "
                        f"{cv.reason})."
                      + "".join(f" {c.type} at (c {c.values[0]:.4g}, slope "
-                               f"{c.values[1]:.4g})." for c in cv.codim2))
+                               f"{c.values[1]:.4g})." for c in cv.codim2)
+                     + (f" At slope {cfg.paper_slope:g}: {_side_text(o)}."
+                        if math.isfinite(o["c_pd"]) else
+                        f" At slope {cfg.paper_slope:g} the curve crosses {o['crossings']} "
+                        "times: no orientation measured."))
         for f in p["folds"]:
             if f.points:
                 v = f.values()
@@ -223,65 +312,66 @@ def _markdown(cfg: PlaneConfig, panels, lyap, wall: float) -> str:
                              f"{f.points[f.start_index].values[0]:.4g}, c {cfg.c_table:g}: "
                              f"slopes {v[:, 0].min():.4g}..{v[:, 0].max():.4g} over c "
                              f"{v[:, 1].min():.3g}..{v[:, 1].max():.3g} ({f.reason}).")
-        agree, n_cells = _map_agreement(p["classes"], cv)
-        lines.append(f"  Class map against the curve: of {n_cells} cells within the curve's "
-                     f"slopes, {agree} are period-1 exactly where they lie above it (criterion: "
-                     "period-1 above, any other class below).")
+        lines.append(fold_txt)
+        if o["side"] is not None:
+            agree, n_cells, skipped = _map_agreement(p["classes"], p["at"], o["side"])
+            lines.append(f"  Class map against the curve: of {n_cells} cells at slopes the "
+                         f"curve crosses once, {agree} are period-1 exactly where they lie "
+                         f"{o['side']} it (criterion: period-1 on the stable side measured at "
+                         f"slope {cfg.paper_slope:g}, any other class on the other; {skipped} "
+                         "cells at slopes the curve crosses 0 or several times not compared).")
         lines.append("")
-    lines += _claim(cfg, table)
+    lines += _claim(cfg, table, table_pt)
     lines += ["", "![Largest Lyapunov exponent (QR) in the chaotic window](plane_lyapunov.png)",
               "", _lyap_text(cfg, lyap), "",
               f"(section computed in {wall:.0f} s{', quick grids' if cfg.quick else ''})", ""]
     return "\n".join(lines)
 
 
-def _map_agreement(classes, cv) -> tuple[int, int]:
-    """Cells within the curve's slope range whose class is period-1 iff c lies above the
-    curve's c at their slope (linear interpolation of the curve's points, which are a
-    function of slope here: the PD curve c(slope))."""
-    if not cv.points:
-        return 0, 0
-    v = cv.values()
-    o = np.argsort(v[:, 1])
-    s_pts, c_pts = v[o, 1], v[o, 0]
-    sub = classes[(classes.slope >= s_pts[0]) & (classes.slope <= s_pts[-1])]
-    above = sub.c.to_numpy() > np.interp(sub.slope.to_numpy(), s_pts, c_pts)
-    p1 = (sub["class"] == "period-1").to_numpy()
-    return int(np.sum(above == p1)), int(len(sub))
+def _map_agreement(classes, at: dict, stable_side: str) -> tuple[int, int, int]:
+    """(agreeing, compared, skipped) cells: at a slope where the curve's crossings ``at``
+    (slope -> c values) hold exactly one c, a cell agrees when it is period-1 iff it lies
+    on ``stable_side`` ("above": larger c) of that c; cells at slopes with no or several
+    crossings are skipped (no side without a point-in-region test)."""
+    agree = n = skipped = 0
+    for s, c, cls in zip(classes.slope, classes.c, classes["class"], strict=True):
+        cs = at.get(round(float(s), 10), [])
+        if len(cs) != 1:
+            skipped += 1
+            continue
+        on_stable = (c > cs[0]) == (stable_side == "above")
+        agree += int(on_stable == (cls == "period-1"))
+        n += 1
+    return agree, n, skipped
 
 
-def _claim(cfg: PlaneConfig, table) -> list[str]:
-    """The paper's period-2 claim at slope 0.13 against the Table I PD curve."""
-    cv = table["pd"]
-    cs = _c_on(cv, cfg.paper_slope)
-    c_pd = cs[0] if len(cs) == 1 else math.nan
-    if not math.isfinite(c_pd):
-        return [f"**Period-2 at slope {cfg.paper_slope:g} (paper):** the PD curve crosses "
-                f"that slope {len(cs)} times ({_fmt_cs(cs)}); no single statement."]
-    m = StepMap(Params(slope=cfg.paper_slope, c=cfg.c_table))
-    g, _ = m.guess()
-    o = find_orbit(m, g, 1)
-    stable = o.converged and o.stable
+def _claim(cfg: PlaneConfig, table, pt: dict) -> list[str]:
+    """Table I at slope ``paper_slope`` against its PD curve: the side, the measured
+    stability, the brute-force class (facts only; the claims table judges the paper)."""
+    o = table["orientation"]
+    head = f"**Table I at slope {cfg.paper_slope:g}:** "
+    if not math.isfinite(o["c_pd"]):
+        return [head + f"the PD curve crosses that slope {o['crossings']} times "
+                f"({_fmt_cs(table['at'].get(cfg.paper_slope, []))}); no single statement."]
+    c_pd = o["c_pd"]
+    orb = pt["orbit"]
     side = "above" if cfg.c_table > c_pd else "below"
-    verdict = ("so the model's gait there is period-1, not the paper's period-2"
-               if side == "above" and stable else
-               "so the model's period-1 gait there has doubled, as the paper reports"
-               if side == "below" else "and the period-1 orbit is not stable there")
-    rho = f"{o.spectral_radius:.4f}" if o.converged else "n/a"
-    return [f"**Period-2 at slope {cfg.paper_slope:g} (paper):** the period-1 gait doubles "
-            f"at c = {c_pd:.6g} N s/m on the PD curve; Table I's c = {cfg.c_table:g} lies "
-            f"{abs(cfg.c_table - c_pd):.4g} N s/m {side} it, where the period-1 orbit is "
-            f"{'stable' if stable else 'not stable'} (spectral radius {rho}), {verdict}. "
-            f"The paper's period-2 gait at slope {cfg.paper_slope:g} needs c < {c_pd:.4g} "
-            "(criterion: the side of the PD curve on which Table I's c lies, and the "
-            "stability of the period-1 orbit at Table I)."]
+    stab = (f"{'stable' if orb.stable else 'not stable'} (spectral radius "
+            f"{orb.spectral_radius:.4f})" if orb.converged else
+            f"not found by Newton ({orb.reason})")
+    return [head + f"the PD curve's c there is {c_pd:.6g} N s/m and Table I's c = "
+            f"{cfg.c_table:g} lies {abs(cfg.c_table - c_pd):.4g} N s/m {side} it; "
+            f"{_side_text(o)}. At Table I's c the period-1 orbit is {stab}, and the "
+            f"brute-force run from the paper's initial condition (30 s) is {pt['class']}. "
+            "Coexisting gaits are not covered by this statement; the paper's period-2 "
+            "claim is judged in the claims table (III-A, period-2 at slope 0.13)."]
 
 
 def _lyap_text(cfg: PlaneConfig, lyap) -> str:
     ok = lyap[lyap.status == "ok"]
     pos = ok[ok.lambda1 > 2 * ok.stderr1]
     return (f"Lyapunov spectrum (QR method on the step map's Jacobians; {cfg.lyap_steps} "
-            f"steps after {cfg.lyap_transient}) at rd 0.045, k {cfg.lyap_k:g}, c "
+            f"steps after {cfg.lyap_transient}) at rd {cfg.lyap_rd:g}, k {cfg.lyap_k:g}, c "
             f"{cfg.lyap_c:g}, slopes {cfg.lyap_window[0]:g}..{cfg.lyap_window[1]:g} step "
             f"{cfg.lyap_step:g}: {len(ok)} of {len(lyap)} slopes walk; the largest exponent "
             f"exceeds two standard errors at {len(pos)} of them"
