@@ -145,6 +145,26 @@ def test_cli_continue2(tmp_path, capsys):
     assert math.isclose(df.slope.min(), min(p["slope"] for p in d["points"]))
 
 
+def test_plane_class_map_is_compared_per_slope_on_the_measured_side():
+    """The report's comparison of the class map with a PD curve that turns in slope
+    (slope = 0.13 - (c - 3)^2 / 100: two crossings at slope 0.12, c = 2 and 4; none at
+    0.14): with one crossing a cell agrees when it is period-1 iff on the stable side;
+    slopes with 0 or 2 crossings are skipped, not interpolated (interpolating the curve
+    sorted by slope called the period-2 cell at c 1.5 'above' it); the measured side
+    decides (a subcritical 'below' flips the verdicts)."""
+    import pandas as pd
+
+    from rimless.experiments.paper.plane import _map_agreement
+
+    cls = pd.DataFrame({"slope": [0.12, 0.12, 0.12, 0.10, 0.10, 0.14],
+                        "c": [1.5, 3.0, 4.5, 2.0, 4.5, 3.0],
+                        "class": ["period-2", "period-1", "period-1", "period-2",
+                                  "period-1", "period-1"]})
+    at = {0.12: [2.0, 4.0], 0.10: [3.0], 0.14: []}
+    assert _map_agreement(cls, at, "above") == (2, 2, 4)
+    assert _map_agreement(cls, at, "below") == (0, 2, 4)
+
+
 @pytest.mark.slow
 def test_plane_section_quick(tmp_path):
     """The report's (slope, c) section on its quick grids: figures and data written and
