@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -307,11 +306,10 @@ def sensitivity(cfg: PaperConfig, run: RunOptions = RunOptions()):
 
 # ---- the whole run ---------------------------------------------------------------------------
 def _section(o: Outputs, make):
-    """Run an analysis section that writes its own files into ``o.out`` (its Markdown
-    returned), listing the files it wrote in ``o.files``."""
-    before = set(os.listdir(o.out))
-    md = make()
-    o.files += sorted(set(os.listdir(o.out)) - before)
+    """Run an analysis section that writes its own files into ``o.out`` and returns
+    (Markdown, file names): the files join ``o.files``, the Markdown is returned."""
+    md, files = make()
+    o.files += [f for f in files if f not in o.files]
     return md
 
 
