@@ -652,6 +652,7 @@ def _blocks(o, cfg, claims, orbits, cont, brc, uni, sens, df6, dfl) -> list[Bloc
               [[f"{r.slope}", r.variant, r.status, r.cls, f"{r.th1dot_plus:.6f}",
                 f"{r.step_period:.6f}", f"{r.step_speed:.6f}", f"{r.normal_force_min:.4f}"]
                for r in sens.rename(columns={"class": "cls"}).itertuples()]))
+    B += o.numbers.get("physical", {}).get("blocks", [])  # experiments/paper/physical.py
     B.append(("h2", "Run"))
     B.append(("table", ["package", "version", "revision", "command", "date"],
               [[prov.get(k, "?") for k in ("package", "version", "revision", "command",

@@ -314,6 +314,7 @@ def run_paper(out_dir: str | Path = "paper", quick: bool = False, progress: bool
     of the run (brute-force runs, sweeps, sensitivity; default: docs/model.md). Newton
     shooting, continuation and the Lyapunov scan integrate the step map with their own
     tighter solver (``gait.stepmap.ANALYSIS_SOLVER``)."""
+    from rimless.experiments.paper.physical import run_physical
     from rimless.experiments.paper.report import write_report
 
     cfg = PaperConfig(quick=quick)
@@ -398,6 +399,7 @@ def run_paper(out_dir: str | Path = "paper", quick: bool = False, progress: bool
 
     sens = stage("sensitivity to the open choices", lambda: sensitivity(cfg, run))
     sens.to_csv(o.path("table_sensitivity.csv"), index=False)
+    stage("the physical wheel", lambda: run_physical(o, cfg, run, gaits, sweep, progress))
 
     o.numbers["config"] = {k: v for k, v in asdict(cfg).items()}
     o.numbers["config"].update(slope_step=cfg.slope_step, lyap_step=cfg.lyap_step,

@@ -1,0 +1,256 @@
+"""Figures of the report's section "The physical wheel" (``experiments/paper/physical.py``)
+and what the animation needs to show flight and slip: the stance foot's clearance above the
+ground and the contact point's slip velocity, per sampled state."""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+
+from rimless.models.compliant.kernels import radius
+from rimless.plotting.figures import class_kind, failure_strip, subplots
+
+__all__ = ["clearance", "slip_velocity", "flight_mask", "slide_mask", "spans",
+           "fig_physical_gait", "fig_physical_fig6", "fig_physical_fig5", "REGIME_COLORS"]
+
+REGIME_COLORS = {"ground": "#4c72b0", "flight": "#55a868", "bounding": "#c44e52"}
+FAILED_COLOR = "0.82"
+FLIGHT_SHADE = "#8fd18f"
+SLIDE_SHADE = "#f2b35e"
+
+
+def _radius(y: np.ndarray, p) -> np.ndarray:
+    return np.array([radius(v, p.r1, p.r2)[0] for v in y[:, 2] - y[:, 3] - math.pi / 2])
+
+
+def clearance(y: np.ndarray, p) -> np.ndarray:
+    """Height of the stance foot's lowest point above the ground [m] per state (rows of y):
+    z - l cos th1 - r cos th2 - r, r from the ankle angle (Eq. 4); 0 on the ground."""
+    y = np.atleast_2d(y)
+    r = _radius(y, p)
+    return y[:, 1] - p.l * np.cos(y[:, 2]) - r * np.cos(y[:, 3]) - r
+
+
+def slip_velocity(y: np.ndarray, p) -> np.ndarray:
+    """Tangential velocity of the stance foot's contact point [m/s] per state: the first row
+    of the contact Jacobian times qdot, d/dt xo - r d/dt th2 (0 while it rolls)."""
+    from rimless.models.compliant import _generated as gen
+
+    y = np.atleast_2d(y)
+    r = _radius(y, p)
+    J = np.zeros((2, 4))
+    pv = p.vector()[:8]
+    out = np.empty(y.shape[0])
+    for i in range(y.shape[0]):
+        gen.contact_jacobian(y[i, :4], r[i], p.b, pv, J)
+        out[i] = J[0] @ y[i, 4:]
+    return out
+
+
+def _mode_mask(tr, name: str):
+    mode = getattr(tr, "mode", None)
+    if mode is None:
+        return None
+    from rimless.models.compliant.model import SPEC
+
+    return np.asarray(mode) == SPEC.modes.index(name) if name in SPEC.modes else None
+
+
+def flight_mask(tr, p, solver=None) -> np.ndarray:
+    """Samples of a trajectory in flight: from its ``mode`` where it carries one, else a
+    stance-foot clearance above the contact gap the engine accepts on the ground
+    (``SolverOptions.constraint_tol`` times l, the contact-gap check)."""
+    m = _mode_mask(tr, "flight")
+    if m is not None:
+        return m
+    from rimless.hybrid.options import SolverOptions
+
+    return clearance(tr.y, p) > (solver or SolverOptions()).constraint_tol * p.l
+
+
+def slide_mask(tr, p, solver=None) -> np.ndarray:
+    """Samples of a trajectory that slide on the ground: from its ``mode`` where it carries
+    one, else on the ground (not ``flight_mask``) with a contact-point slip velocity above
+    the contact-velocity check's tolerance (constraint_tol (l |th1dot| + sqrt(g l)))."""
+    m = _mode_mask(tr, "slide")
+    if m is not None:
+        return m
+    from rimless.hybrid.options import SolverOptions
+
+    tol = (solver or SolverOptions()).constraint_tol * (p.l * np.abs(tr.y[:, 6])
+                                                        + math.sqrt(p.g * p.l))
+    return ~flight_mask(tr, p, solver) & (np.abs(slip_velocity(tr.y, p)) > tol)
+
+
+def spans(t: np.ndarray, mask: np.ndarray) -> list[tuple[float, float]]:
+    """The (start, end) times of each run of consecutive True samples."""
+    m = np.r_[False, np.asarray(mask, bool), False]
+    d = np.diff(m.astype(int))
+    a, b = np.flatnonzero(d == 1), np.flatnonzero(d == -1) - 1
+    return [(float(t[i]), float(t[j])) for i, j in zip(a, b)]
+
+
+def _shade(ax, t, fl, sl) -> None:
+    for a, b in spans(t, fl):
+        ax.axvspan(a, b, color=FLIGHT_SHADE, alpha=0.45, lw=0)
+    for a, b in spans(t, sl):
+        ax.axvspan(a, b, color=SLIDE_SHADE, alpha=0.45, lw=0)
+
+
+def fig_physical_gait(res: dict, slope: float, transient: float, window: float = 1.0):
+    """Fig. 3's gait per contact (rows): th1dot and the stance foot's clearance over the
+    last ``window`` s, flight (green) and sliding (orange) shaded; ``res``: contact label ->
+    SimResult with a trajectory."""
+    from matplotlib.patches import Patch
+
+    n = len(res)
+    fig, ax = subplots(n, 2, figsize=(11.0, 1.9 * n + 0.9), sharex="col", squeeze=False)
+    for i, (lab, r) in enumerate(res.items()):
+        tr = r.trajectory
+        if tr is None or tr.t.size == 0:
+            ax[i, 0].text(0.5, 0.5, f"{lab}: no trajectory ({r.status.value})",
+                          transform=ax[i, 0].transAxes, ha="center")
+            continue
+        keep = tr.t >= max(tr.t[-1] - window, min(transient, tr.t[-1]))
+        t, y = tr.t[keep], tr.y[keep]
+        mode = getattr(tr, "mode", None)  # the kept samples, their mode where there is one
+        sub = SimpleNamespace(t=t, y=y, mode=None if mode is None else np.asarray(mode)[keep])
+        fl, sl = flight_mask(sub, r.params), slide_mask(sub, r.params)
+        for a in ax[i]:
+            _shade(a, t, fl, sl)
+            a.grid(alpha=0.3)
+        ax[i, 0].plot(t, y[:, 6], lw=1.0, color="tab:green")
+        ax[i, 1].plot(t, clearance(y, r.params) * 1e3, lw=1.0, color="tab:brown")
+        ax[i, 0].set_ylabel("$\\dot\\theta_1$ [rad/s]", fontsize=8)
+        ax[i, 1].set_ylabel("foot clearance [mm]", fontsize=8)
+        st = r.status.value if r.status.value != "ok" else \
+            (f"period-{r.period}" if r.period else "walks, no period")
+        share = float(fl.mean()) if fl.size else 0.0
+        ax[i, 0].set_title(f"{lab}: {st}; {share * 100:.1f} % of these samples in flight",
+                           fontsize=9, loc="left")
+    for a in ax[-1]:
+        a.set_xlabel("time $t$ [s]")
+    fig.legend([Patch(color=FLIGHT_SHADE, alpha=0.45), Patch(color=SLIDE_SHADE, alpha=0.45)],
+               ["flight", "sliding"], loc="lower center", ncol=2, fontsize=8, frameon=False)
+    fig.suptitle(f"Fig. 3's gait (slope {slope} rad, Table I) with a ground that only "
+                 f"pushes: the last {window:g} s", fontsize=11)
+    fig.tight_layout(rect=(0, 0.04, 1, 0.97))
+    return fig
+
+
+def _regime_color(reg: str) -> str:
+    return REGIME_COLORS.get(reg, FAILED_COLOR)
+
+
+def fig_physical_fig6(data: dict, cfg):
+    """The Fig. 6 line per contact (columns): (a) th1dot+ of the last steps coloured by the
+    contact regime, slipping points ringed; (b) flight fraction and bounding share;
+    (c) failures in a strip. ``data``: contact label -> the section's frame."""
+    from matplotlib.lines import Line2D
+
+    n = len(data)
+    fig, ax = subplots(3, n, figsize=(3.4 * n + 0.6, 7.6), sharex=True, squeeze=False,
+                       gridspec_kw={"height_ratios": [3, 2, 0.9]})
+    rows_all = sorted({s for d in data.values() for s in d.status if s != "ok"})
+    for j, (lab, d) in enumerate(data.items()):
+        cols = [c for c in d.columns if c.startswith("th1dot_plus_")]
+        walk = d[d.status == "ok"]
+        for reg, grp in walk.groupby("regime"):
+            ax[0, j].plot(np.repeat(grp.slope.to_numpy(), len(cols)),
+                          grp[cols].to_numpy().ravel(), ".", ms=2.2, color=_regime_color(reg))
+        slip = walk[walk.slips]
+        ax[0, j].plot(slip.slope, slip[cols].to_numpy().mean(axis=1), "o", mfc="none",
+                      ms=6, color="k", lw=0.6)
+        ax[0, j].set_title(lab, fontsize=10)
+        ax[1, j].plot(walk.slope, walk.flight_fraction, "-o", ms=2.5, lw=0.9,
+                      color=REGIME_COLORS["flight"], label="flight fraction")
+        ax[1, j].plot(walk.slope, walk.bounding_share, "s", ms=2.5,
+                      color=REGIME_COLORS["bounding"], label="share of heel strikes in flight")
+        ax[1, j].set_ylim(-0.05, 1.05)
+        bad = d[d.status != "ok"]
+        failure_strip(ax[2, j], bad.slope, bad.status, rows=rows_all or None)
+        if not rows_all:
+            ax[2, j].set_yticks([])
+            ax[2, j].text(0.5, 0.5, "no failures", transform=ax[2, j].transAxes,
+                          ha="center", va="center", fontsize=7)
+        ax[2, j].set_xlabel("slope $\\phi$ [rad]")
+        for a in ax[:2, j]:
+            a.grid(alpha=0.3)
+        if j:
+            ax[2, j].set_yticklabels([])
+    ax[0, 0].set_ylabel("$\\dot\\theta_1^+$ [rad/s]\n(last steps)")
+    ax[1, 0].set_ylabel("share of the step")
+    ax[1, 0].legend(fontsize=7, frameon=False, loc="upper left")
+    handles = [Line2D([], [], ls="", marker="o", ms=4, color=c) for c in REGIME_COLORS.values()]
+    labels = ["on the ground", "with flight", "bounding (heel strike in flight)"]
+    handles.append(Line2D([], [], ls="", marker="o", mfc="none", ms=6, color="k"))
+    labels.append("slips (mean of the last steps)")
+    fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=8, frameon=False)
+    fig.suptitle(f"The Fig. 6 line ($r_d$ = {cfg.fig6_rd} m, k = {cfg.fig6_k:g} N/m, c = "
+                 f"{cfg.c_table:g}) per contact, every point from the paper's start",
+                 fontsize=11)
+    fig.tight_layout(rect=(0, 0.04, 1, 0.97))
+    return fig
+
+
+def _class_mark(cls: str) -> str:
+    """The text of a map cell: the period above 1, ``a`` aperiodic, ``n`` not converged,
+    ``s`` too short; nothing for period-1 and failures (their colour says it)."""
+    if class_kind(cls) == "period":
+        p = int(cls.split("-", 1)[1])
+        return "" if p == 1 else str(p)
+    return {"aperiodic": "a", "not_converged": "n", "too_short": "s"}.get(cls, "")
+
+
+def fig_physical_fig5(data: dict, cfg):
+    """The Fig. 5 sweep's contact regimes per contact (panels): rows (r_d, k), columns the
+    slopes; colour = regime (failures grey), a cross where it slips, the period in the cell
+    where it is above 1 (``a`` aperiodic, ``n`` not converged)."""
+    from matplotlib.colors import ListedColormap
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    n = len(data)
+    nc = 2 if n > 1 else 1
+    nr = math.ceil(n / nc)
+    fig, ax = subplots(nr, nc, figsize=(6.6 * nc, 3.4 * nr + 0.8), squeeze=False)
+    cats = list(REGIME_COLORS) + ["failed"]
+    cmap = ListedColormap([REGIME_COLORS[c] for c in REGIME_COLORS] + [FAILED_COLOR])
+    pairs = [(rd, k) for rd in cfg.rds for k in cfg.ks]
+    for a, (lab, d) in zip(ax.flat, data.items()):
+        slopes = np.unique(d.slope.to_numpy())
+        img = np.full((len(pairs), slopes.size), np.nan)
+        for r, (rd, k) in enumerate(pairs):
+            sub = d[np.isclose(d.rd, rd) & np.isclose(d.k, k)]
+            for row in sub.itertuples():
+                c = int(np.searchsorted(slopes, row.slope))
+                reg = row.regime if row.regime in REGIME_COLORS else "failed"
+                img[r, c] = cats.index(reg)
+                mark = _class_mark(sub.loc[row.Index, "class"])
+                if mark:
+                    a.text(slopes[c], r, mark, ha="center", va="center", fontsize=4.5,
+                           color="w")
+                if row.slips:
+                    a.plot(slopes[c], r, "x", ms=3.5, color="k", mew=0.7)
+        step = float(np.diff(slopes).min()) if slopes.size > 1 else 0.01
+        a.imshow(img, aspect="auto", cmap=cmap, vmin=-0.5, vmax=len(cats) - 0.5,
+                 interpolation="nearest", origin="lower",
+                 extent=(slopes[0] - step / 2, slopes[-1] + step / 2, -0.5, len(pairs) - 0.5))
+        a.set_yticks(range(len(pairs)), [f"$r_d$ {rd:g}, k {k:g}" for rd, k in pairs],
+                     fontsize=6)
+        a.set_title(lab, fontsize=10)
+        a.set_xlabel("slope $\\phi$ [rad]")
+    for a in list(ax.flat)[n:]:
+        a.set_axis_off()
+    handles: list = [Patch(color=REGIME_COLORS[c]) for c in REGIME_COLORS]
+    handles += [Patch(color=FAILED_COLOR), Line2D([], [], ls="", marker="x", color="k")]
+    labels = ["walks on the ground", "walks with flight", "bounding (heel strike in flight)",
+              "falls or fails"]
+    labels.append("slips")
+    fig.legend(handles, labels, loc="lower center", ncol=5, fontsize=8, frameon=False)
+    fig.suptitle("The Fig. 5 sweep per contact: regime of the last steps (digits: period > 1; "
+                 "a: aperiodic; n: not converged)", fontsize=11)
+    fig.tight_layout(rect=(0, 0.05, 1, 0.96))
+    return fig
