@@ -109,7 +109,9 @@ def test_section_says_when_the_physical_contact_is_unavailable(tmp_path, monkeyp
 
     monkeypatch.setattr(ph, "availability", lambda: "no flight mode in this build")
     o = Outputs(tmp_path)
-    out = ph.run_physical(o, PaperConfig(quick=True), RunOptions())
+    # the quick path on Table I's curve only (r_d 0.045, k 500), to keep the test short
+    cfg = PaperConfig(quick=True, rds=(0.045,), ks=(500.0,))
+    out = ph.run_physical(o, cfg, RunOptions())
     assert out["available"] is False
     text = (tmp_path / "physical.md").read_text()
     assert "unavailable: no flight mode in this build" in text
@@ -165,7 +167,7 @@ def test_fig5_map_cells_follow_the_regimes():
     d.loc[1, "class"] = "period-2"
     fig = fig_physical_fig5({"a": d}, cfg)
     img = fig.axes[0].get_images()[0].get_array()
-    assert list(np.asarray(img)[0]) == [0, 1, 2, 3]  # ground, flight, bounding, failed
+    assert list(np.asarray(img)[0]) == [0, 1, 2, 3]  # ground, flight, bounding, fell
     assert [t.get_text() for t in fig.axes[0].texts] == ["2"]
     crosses = [ln for ln in fig.axes[0].get_lines() if ln.get_marker() == "x"]
     assert [list(np.round(ln.get_xdata(), 6)) for ln in crosses] == [[0.166667]]
@@ -241,7 +243,9 @@ def test_quick_section_writes_its_files_and_verdicts(tmp_path):
     from rimless.experiments.paper.run import Outputs, PaperConfig, RunOptions
 
     o = Outputs(tmp_path)
-    out = ph.run_physical(o, PaperConfig(quick=True), RunOptions())
+    # the quick path on Table I's curve only (r_d 0.045, k 500), to keep the test short
+    cfg = PaperConfig(quick=True, rds=(0.045,), ks=(500.0,))
+    out = ph.run_physical(o, cfg, RunOptions())
     assert out["available"]
     for stem in ("physical_gait_slope018", "physical_fig6", "physical_fig5"):
         assert (tmp_path / f"{stem}.png").stat().st_size > 30_000

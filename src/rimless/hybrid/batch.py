@@ -125,7 +125,8 @@ def simulate_batch(points: Sequence[Any] | Mapping[str, Iterable[Any]], t_end: f
     the ``ModelSpec.last_fields`` of the last steps, ``<field>_j`` (the post-impact section
     ``<name>_plus_j``, ``step_period_j`` [s], ``step_speed_j`` [m/s], then the model's
     ``batch_last``; the default model: ``t1_minus_t2_j``, ``tpe_minus_t2_j`` [s],
-    ``t2_boundary_j``); NaN where a run had fewer steps.
+    ``t2_boundary_j``, ``flight_time_j`` [s], ``touchdowns_j``, ``heel_strike_in_flight_j``,
+    ``slip_distance_j`` [m]); NaN where a run had fewer steps.
     ``y0``: initial states (n x N_STATE) instead of the model's ``initial_state`` from
     ``initial_rate`` (None: the model's ``ModelSpec.initial_rate``).
 

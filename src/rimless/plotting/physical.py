@@ -17,6 +17,11 @@ __all__ = ["clearance", "slip_velocity", "flight_mask", "slide_mask", "spans",
 
 REGIME_COLORS = {"ground": "#4c72b0", "flight": "#55a868", "bounding": "#c44e52"}
 FAILED_COLOR = "0.82"
+FELL_COLOR = "0.45"
+# the failures that are the wheel falling (rolling back, another foot hitting the ground);
+# every other status is the model or the integrator unable to go on (impact_pulls,
+# stalled, solver_failed, constraint_error, ...), drawn apart
+FELL = ("fell_back", "scuffing")
 FLIGHT_SHADE = "#8fd18f"
 SLIDE_SHADE = "#f2b35e"
 
@@ -99,21 +104,22 @@ def _shade(ax, t, fl, sl) -> None:
         ax.axvspan(a, b, color=SLIDE_SHADE, alpha=0.45, lw=0)
 
 
-def fig_physical_gait(res: dict, slope: float, transient: float, window: float = 1.0):
+def fig_physical_gait(res: dict, slope: float, window: float = 1.0):
     """Fig. 3's gait per contact (rows): th1dot and the stance foot's clearance over the
-    last ``window`` s, flight (green) and sliding (orange) shaded; ``res``: contact label ->
-    SimResult with a trajectory."""
+    last ``window`` s of each run (of a run that fell, the last before its end), flight
+    (green) and sliding (orange) shaded; ``res``: contact label -> SimResult with a
+    trajectory."""
     from matplotlib.patches import Patch
 
     n = len(res)
-    fig, ax = subplots(n, 2, figsize=(11.0, 1.9 * n + 0.9), sharex="col", squeeze=False)
+    fig, ax = subplots(n, 2, figsize=(11.0, 1.9 * n + 0.9), squeeze=False)
     for i, (lab, r) in enumerate(res.items()):
         tr = r.trajectory
         if tr is None or tr.t.size == 0:
             ax[i, 0].text(0.5, 0.5, f"{lab}: no trajectory ({r.status.value})",
                           transform=ax[i, 0].transAxes, ha="center")
             continue
-        keep = tr.t >= max(tr.t[-1] - window, min(transient, tr.t[-1]))
+        keep = tr.t >= tr.t[-1] - window
         t, y = tr.t[keep], tr.y[keep]
         mode = getattr(tr, "mode", None)  # the kept samples, their mode where there is one
         sub = SimpleNamespace(t=t, y=y, mode=None if mode is None else np.asarray(mode)[keep])
@@ -122,20 +128,26 @@ def fig_physical_gait(res: dict, slope: float, transient: float, window: float =
             _shade(a, t, fl, sl)
             a.grid(alpha=0.3)
         ax[i, 0].plot(t, y[:, 6], lw=1.0, color="tab:green")
-        ax[i, 1].plot(t, clearance(y, r.params) * 1e3, lw=1.0, color="tab:brown")
+        h = clearance(y, r.params) * 1e3
+        ax[i, 1].plot(t, h, lw=1.0, color="tab:brown")
+        # on the ground the clearance is the constraint drift (~1e-9 mm): one scale for all
+        ax[i, 1].set_ylim(-0.05, max(0.2, 1.1 * float(np.max(h))))
+        for a in ax[i]:
+            a.set_xlim(t[0], max(t[-1], t[0] + 1e-3))
         ax[i, 0].set_ylabel("$\\dot\\theta_1$ [rad/s]", fontsize=8)
         ax[i, 1].set_ylabel("foot clearance [mm]", fontsize=8)
         st = r.status.value if r.status.value != "ok" else \
             (f"period-{r.period}" if r.period else "walks, no period")
         share = float(fl.mean()) if fl.size else 0.0
-        ax[i, 0].set_title(f"{lab}: {st}; {share * 100:.1f} % of these samples in flight",
+        ax[i, 0].set_title(f"{lab}: {st}; {share * 100:.1f} % of these samples in flight"
+                           + (f" (the run ended at {tr.t[-1]:.2f} s)" if not r.ok else ""),
                            fontsize=9, loc="left")
     for a in ax[-1]:
         a.set_xlabel("time $t$ [s]")
     fig.legend([Patch(color=FLIGHT_SHADE, alpha=0.45), Patch(color=SLIDE_SHADE, alpha=0.45)],
                ["flight", "sliding"], loc="lower center", ncol=2, fontsize=8, frameon=False)
     fig.suptitle(f"Fig. 3's gait (slope {slope} rad, Table I) with a ground that only "
-                 f"pushes: the last {window:g} s", fontsize=11)
+                 f"pushes: the last {window:g} s of each run", fontsize=11)
     fig.tight_layout(rect=(0, 0.04, 1, 0.97))
     return fig
 
@@ -151,7 +163,8 @@ def fig_physical_fig6(data: dict, cfg):
     from matplotlib.lines import Line2D
 
     n = len(data)
-    fig, ax = subplots(3, n, figsize=(3.4 * n + 0.6, 7.6), sharex=True, squeeze=False,
+    fig, ax = subplots(3, n, figsize=(3.4 * n + 0.6, 7.6), sharex=True, sharey="row",
+                       squeeze=False,
                        gridspec_kw={"height_ratios": [3, 2, 0.9]})
     rows_all = sorted({s for d in data.values() for s in d.status if s != "ok"})
     for j, (lab, d) in enumerate(data.items()):
@@ -178,8 +191,6 @@ def fig_physical_fig6(data: dict, cfg):
         ax[2, j].set_xlabel("slope $\\phi$ [rad]")
         for a in ax[:2, j]:
             a.grid(alpha=0.3)
-        if j:
-            ax[2, j].set_yticklabels([])
     ax[0, 0].set_ylabel("$\\dot\\theta_1^+$ [rad/s]\n(last steps)")
     ax[1, 0].set_ylabel("share of the step")
     ax[1, 0].legend(fontsize=7, frameon=False, loc="upper left")
@@ -206,8 +217,9 @@ def _class_mark(cls: str) -> str:
 
 def fig_physical_fig5(data: dict, cfg):
     """The Fig. 5 sweep's contact regimes per contact (panels): rows (r_d, k), columns the
-    slopes; colour = regime (failures grey), a cross where it slips, the period in the cell
-    where it is above 1 (``a`` aperiodic, ``n`` not converged)."""
+    slopes; colour = regime (falls dark grey, other failures light grey), a cross where it
+    slips, the period in the cell where it is above 1 (``a`` aperiodic, ``n`` not
+    converged)."""
     from matplotlib.colors import ListedColormap
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
@@ -216,8 +228,8 @@ def fig_physical_fig5(data: dict, cfg):
     nc = 2 if n > 1 else 1
     nr = math.ceil(n / nc)
     fig, ax = subplots(nr, nc, figsize=(6.6 * nc, 3.4 * nr + 0.8), squeeze=False)
-    cats = list(REGIME_COLORS) + ["failed"]
-    cmap = ListedColormap([REGIME_COLORS[c] for c in REGIME_COLORS] + [FAILED_COLOR])
+    cats = list(REGIME_COLORS) + ["fell", "stopped"]
+    cmap = ListedColormap([REGIME_COLORS[c] for c in REGIME_COLORS] + [FELL_COLOR, FAILED_COLOR])
     pairs = [(rd, k) for rd in cfg.rds for k in cfg.ks]
     for a, (lab, d) in zip(ax.flat, data.items()):
         slopes = np.unique(d.slope.to_numpy())
@@ -226,7 +238,8 @@ def fig_physical_fig5(data: dict, cfg):
             sub = d[np.isclose(d.rd, rd) & np.isclose(d.k, k)]
             for row in sub.itertuples():
                 c = int(np.searchsorted(slopes, row.slope))
-                reg = row.regime if row.regime in REGIME_COLORS else "failed"
+                reg = row.regime if row.regime in REGIME_COLORS else \
+                    ("fell" if row.regime in FELL else "stopped")
                 img[r, c] = cats.index(reg)
                 mark = _class_mark(sub.loc[row.Index, "class"])
                 if mark:
@@ -245,12 +258,14 @@ def fig_physical_fig5(data: dict, cfg):
     for a in list(ax.flat)[n:]:
         a.set_axis_off()
     handles: list = [Patch(color=REGIME_COLORS[c]) for c in REGIME_COLORS]
-    handles += [Patch(color=FAILED_COLOR), Line2D([], [], ls="", marker="x", color="k")]
+    handles += [Patch(color=FELL_COLOR), Patch(color=FAILED_COLOR),
+                Line2D([], [], ls="", marker="x", color="k")]
     labels = ["walks on the ground", "walks with flight", "bounding (heel strike in flight)",
-              "falls or fails"]
+              "falls (" + ", ".join(s.replace("_", " ") for s in FELL) + ")",
+              "stops: the model or solver cannot go on (other statuses)"]
     labels.append("slips")
-    fig.legend(handles, labels, loc="lower center", ncol=5, fontsize=8, frameon=False)
+    fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=8, frameon=False)
     fig.suptitle("The Fig. 5 sweep per contact: regime of the last steps (digits: period > 1; "
                  "a: aperiodic; n: not converged)", fontsize=11)
-    fig.tight_layout(rect=(0, 0.05, 1, 0.96))
+    fig.tight_layout(rect=(0, 0.07, 1, 0.96))
     return fig

@@ -57,7 +57,7 @@ class PhysicalConfig:
 
     @property
     def fig6_step(self) -> float:
-        return 0.025 if self.quick else 0.005
+        return 0.05 if self.quick else 0.005
 
 
 def variant_label(mu: float) -> str:
@@ -164,6 +164,9 @@ def gait_summary(res, label: str) -> dict[str, Any]:
     else:
         row.update(flight_fraction=0.0, bounding_share=0.0, slip_max=0.0, touchdowns_mean=0.0,
                    friction_work=0.0)
+    g = res.gait
+    row["multiplier_abs"] = abs(g.multiplier) if g is not None and g.multiplier is not None \
+        else math.nan
     row.update(th1dot_plus=float(np.mean(st.th1dot_plus[sl])),
                step_period=float(np.mean(st.step_period[sl])),
                step_speed=float(np.mean(st.step_speed[sl])),
@@ -196,7 +199,8 @@ def verdict_survives(bil: dict, phys: dict) -> Verdict:
     ok = phys["status"] == "ok" and phys["class"] == bil["class"] == "period-1"
     ev = f"bilateral: {bil['class']}; {phys['contact']}: {phys['class']}"
     if phys["status"] == "ok":
-        ev += (f", flight fraction {phys['flight_fraction']:.4f}, post-impact th1dot "
+        ev += (f", slowest |multiplier| {phys.get('multiplier_abs', math.nan):.4g}, flight "
+               f"fraction {phys['flight_fraction']:.4f}, post-impact th1dot "
                f"{phys['th1dot_plus']:.6f} rad/s, step period {phys['step_period']:.6f} s, "
                f"speed {phys['step_speed']:.6f} m/s")
     return Verdict("Does the period-1 gait of Fig. 3 (Table I, slope 0.18) survive?",
@@ -208,7 +212,8 @@ def verdict_survives(bil: dict, phys: dict) -> Verdict:
 def verdict_flight(phys: dict) -> Verdict:
     """The Fig. 3 gait leaves the ground when its flight fraction is above 0."""
     f = phys.get("flight_fraction", math.nan)
-    return Verdict("Does the wheel leave the ground in the Fig. 3 gait?", phys["contact"],
+    return Verdict("Does the physical wheel walk at Fig. 3's slope with time in the air?",
+                   phys["contact"],
                    _yes(phys["status"] == "ok" and f > 0),
                    "yes when the physical run walks and the time in flight over its last "
                    "period is above 0", f"flight fraction {f:.4g}, status {phys['status']}")
@@ -231,6 +236,7 @@ def verdict_unchanged(bil, phys, lo: float, hi: float, n_last: int, tol: float,
     same = list(b["class"]) == list(f["class"]) and len(b) == len(f) > 0
     walks = bool((f.status == "ok").all())
     ground = bool((f.flight_fraction == 0).all())
+    slips = bool((f.slip_max > 0).any()) if "slip_max" in f else False
     ok = same and walks and ground and worst <= tol
     slopes = ", ".join(f"{v:g}" for v in f.slope)
     return Verdict(f"Are the gaits at slopes {lo:g}-{hi:g} (Table I) unchanged?", contact,
@@ -240,7 +246,7 @@ def verdict_unchanged(bil, phys, lo: float, hi: float, n_last: int, tol: float,
                    f"sections of the last {n_last} steps equal the bilateral ones to "
                    f"{tol:g} (relative)",
                    f"slopes {slopes}; same classes: {_yes(same)}; no flight: {_yes(ground)}; "
-                   f"largest section difference {worst:.2g}")
+                   f"slips: {_yes(slips)}; largest section difference {worst:.2g}")
 
 
 def _onset(df, sel) -> str:
@@ -401,7 +407,7 @@ def run_physical(o, cfg, run, gaits: dict | None = None, sweep=None, progress: b
     rows = [gait_summary(r, lab) for lab, r in res.items()]
     gtab = pd.DataFrame(rows)
     gtab.to_csv(o.path("physical_gait_slope018.csv"), index=False)
-    _save_fig(fig_physical_gait(res, slope, cfg.transient), o, "physical_gait_slope018")
+    _save_fig(fig_physical_gait(res, slope), o, "physical_gait_slope018")
 
     data = sweeps(cfg, pcfg, run, sweep, progress)
     tab = table(data)
@@ -463,15 +469,16 @@ def section_blocks(cfg, pcfg, gtab, verdicts, count_rows) -> list:
         ("table", ["contact", "status", "class", "th1dot+ [rad/s]", "step period [s]",
                    "speed [m/s]", "flight fraction", "touchdowns / step", "bounding share",
                    "max slip [m]", "friction work [J]", "min normal force [N]",
-                   "max friction demand"],
+                   "max friction demand", "slowest multiplier modulus"],
          [[r.contact, r.status, r.cls, _f(r.th1dot_plus, ".6f"), _f(r.step_period, ".6f"),
            _f(r.step_speed, ".6f"), _f(r.flight_fraction), _f(r.touchdowns_mean),
            _f(r.bounding_share), _f(r.slip_max), _f(r.friction_work),
-           _f(r.normal_force_min), _f(r.friction_ratio_max)]
+           _f(r.normal_force_min), _f(r.friction_ratio_max), _f(r.multiplier_abs)]
           for r in gtab.rename(columns={"class": "cls"}).reindex(
               columns=["contact", "status", "cls", "th1dot_plus", "step_period", "step_speed",
                        "flight_fraction", "touchdowns_mean", "bounding_share", "slip_max",
-                       "friction_work", "normal_force_min", "friction_ratio_max"]
+                       "friction_work", "normal_force_min", "friction_ratio_max",
+                       "multiplier_abs"]
           ).itertuples()]),
         ("table", COUNT_HEADER, count_rows),
         ("img", "physical_gait_slope018.png", "The physical wheel: Fig. 3's gait (slope 0.18, "

@@ -101,6 +101,7 @@ SPEC = ModelSpec(
                      ("constraint_velocity_max", "constraint_velocity_max", "max", "all"),
                      ("off_linear", "off_linear", "max", "all")),
     batch_last=(("t1_minus_t2", "t1", "t2"), ("tpe_minus_t2", "t_pe_peak", "t2"),
-                "t2_boundary"),
+                "t2_boundary", "flight_time", "touchdowns", "heel_strike_in_flight",
+                "slip_distance"),
     sources=("_generated.py",),
 )
