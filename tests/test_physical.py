@@ -4,16 +4,20 @@ drawing on states placed off the ground or sliding, and the section's quick run 
 where this build has the physical contact."""
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pandas as pd
 import pytest
 
 from rimless.experiments.paper import physical as ph
+from rimless.hybrid.options import PeriodOptions
 from rimless.hybrid.result import Trajectory
 from rimless.models.compliant.params import Params
 
 AVAILABLE = ph.availability()
+# runs too short for a gait class: no extension, no confirmation (as the animation runs)
+SHORT = PeriodOptions(max_extension=0.0, confirm=False)
 needs_flight = pytest.mark.skipif(AVAILABLE is not None, reason=str(AVAILABLE))
 
 
@@ -187,7 +191,7 @@ def _trajectory(lift=0.0, slide=0.0):
     60-69 given a hub velocity ``slide`` [m/s] along the slope (the contact point slips)."""
     from rimless.hybrid.simulate import simulate
 
-    tr = simulate(Params(), 1.0, dense=0.01).trajectory
+    tr = simulate(Params(), 1.0, dense=0.01, period=SHORT).trajectory
     y = tr.y.copy()
     y[40:50, 1] += lift
     y[60:70, 4] += slide
@@ -226,41 +230,56 @@ def test_animation_marks_a_flight_shorter_than_a_frame():
     from rimless.hybrid.simulate import simulate
     from rimless.plotting.animation import scene
 
-    tr = simulate(Params(), 1.0, dense=0.01).trajectory
+    tr = simulate(Params(), 1.0, dense=0.01, period=SHORT).trajectory
     y = tr.y.copy()
     y[41:44, 1] += 1e-3
     fig, draw, art = scene(Params(), Trajectory(tr.t, y, tr.step), np.array([36, 40, 44, 48]))
-    colors = []
+    seen = []
     for i in range(4):
         draw(i)
-        colors.append((art["feet"][0].get_color(), len(art["gap"].get_xdata())))
-    assert colors == [("tab:red", 0), ("tab:red", 0), ("tab:green", 0), ("tab:red", 0)]
+        seen.append((art["feet"][0].get_color(), len(art["gap"].get_xdata()),
+                     art["state"].get_text()))
+    assert seen == [("tab:red", 0, ""), ("tab:red", 0, ""),
+                    ("tab:green", 0, "flew since the last frame"), ("tab:red", 0, "")]
 
 
 # ---- with the physical contact ---------------------------------------------------------------
-@needs_flight
-def test_quick_section_writes_its_files_and_verdicts(tmp_path):
-    from rimless.experiments.paper.run import Outputs, PaperConfig, RunOptions
-
-    o = Outputs(tmp_path)
-    # the quick path on Table I's curve only (r_d 0.045, k 500), to keep the test short
-    cfg = PaperConfig(quick=True, rds=(0.045,), ks=(500.0,))
-    out = ph.run_physical(o, cfg, RunOptions())
+def _check_section(tmp_path, out, mus):
     assert out["available"]
     for stem in ("physical_gait_slope018", "physical_fig6", "physical_fig5"):
         assert (tmp_path / f"{stem}.png").stat().st_size > 30_000
         assert (tmp_path / f"{stem}.pdf").read_bytes()[:5] == b"%PDF-"
     tab = pd.read_csv(tmp_path / "physical_table.csv")
     assert set(ph.TABLE_COLUMNS) <= set(tab.columns)
-    assert set(tab.contact) == {ph.BILATERAL} | {ph.variant_label(m)
-                                                 for m in ph.PhysicalConfig().mus}
+    assert set(tab.contact) == {ph.BILATERAL} | {ph.variant_label(m) for m in mus}
     assert (tab[tab.contact == ph.BILATERAL].flight_fraction.dropna() == 0).all()
     gait = pd.read_csv(tmp_path / "physical_gait_slope018.csv")
-    assert len(gait) == 4
+    assert len(gait) == 1 + len(mus)
     answers = {v["answer"] for v in out["verdicts"]}
-    assert answers <= {"yes", "no"} and len(out["verdicts"]) == 15
+    assert answers <= {"yes", "no"} and len(out["verdicts"]) == 5 * len(mus)
     md = (tmp_path / "physical.md").read_text()
-    assert all(v["criterion"] in md for v in out["verdicts"])
+    assert all(v["criterion"] in md and v["evidence"] in md for v in out["verdicts"])
+
+
+@needs_flight
+def test_small_section_writes_its_files_and_verdicts(tmp_path):
+    """The section on three slopes of Table I's curve, one friction coefficient."""
+    from rimless.experiments.paper.run import Outputs, PaperConfig, RunOptions
+
+    cfg = PaperConfig(quick=True, slope_min=0.1, slope_max=0.2, rds=(0.045,), ks=(500.0,))
+    out = ph.run_physical(Outputs(tmp_path), cfg, RunOptions(),
+                          pcfg=ph.PhysicalConfig(quick=True, mus=(1.0,)))
+    _check_section(tmp_path, out, (1.0,))
+
+
+@pytest.mark.slow
+@needs_flight
+def test_quick_section_writes_its_files_and_verdicts(tmp_path):
+    """The section as ``rimless paper --quick`` runs it."""
+    from rimless.experiments.paper.run import Outputs, PaperConfig, RunOptions
+
+    out = ph.run_physical(Outputs(tmp_path), PaperConfig(quick=True), RunOptions())
+    _check_section(tmp_path, out, ph.PhysicalConfig().mus)
 
 
 @needs_flight
@@ -271,8 +290,8 @@ def test_animation_of_the_physical_wheel_shows_its_flight(tmp_path):
     from rimless.plotting.animation import scene
 
     p = Params(contact="flight")
-    tr = simulate(p, 1.0, dense=2e-3).trajectory
-    idx = np.arange(0, tr.t.size, 20)
+    tr = simulate(p, 0.5, dense=2e-3, period=SHORT).trajectory  # two steps, each flies
+    idx = np.arange(0, tr.t.size, 10)
     fig, draw, art = scene(p, tr, idx)
     texts = []
     for i in range(idx.size):
@@ -280,3 +299,26 @@ def test_animation_of_the_physical_wheel_shows_its_flight(tmp_path):
         texts.append(art["state"].get_text())
     assert any(t.startswith("in flight") for t in texts)
     assert any(t == "" for t in texts)
+
+
+@needs_flight
+@pytest.mark.parametrize("mu", [math.inf, 1.0])
+def test_flight_seen_from_the_states_matches_the_flight_record(mu):
+    """The figures and the animation see flight from the sampled states (clearance and
+    normal contact velocity, plotting.physical.flight_mask); the contact model counts it in
+    its events (record flight_time). Over the gait after the transient both shares of the
+    time in the air agree to the sampling: each flight's two ends are each located to one
+    sample interval dt, so per step the sampled share can be off by 2 dt / step period."""
+    from rimless.hybrid.simulate import simulate
+    from rimless.plotting.physical import flight_mask
+
+    dt = 2e-3
+    p = Params(contact="flight") if math.isinf(mu) else Params(contact="flight", mu=mu)
+    r = simulate(p, 25.0, dense=dt)
+    tr, s = r.trajectory, r.steps
+    keep = tr.t >= 20.0
+    first = int(np.searchsorted(s.t, 20.0))
+    recorded = s.flight_time[first:].sum() / s.step_period[first:].sum()
+    assert recorded > 0.1  # the gait flies: the comparison is not vacuous
+    sampled = flight_mask(SimpleNamespace(t=tr.t[keep], y=tr.y[keep], mode=None), p).mean()
+    assert abs(sampled - recorded) <= 2 * dt / s.step_period[first:].mean()

@@ -44,7 +44,11 @@ def _check_animation(kw: dict[str, Any]) -> None:
                    f"{MAX_ANIMATION_TIME:g} s)")
 @force_option
 def animate(**kw: Any) -> None:
-    """Animate the walker (all legs and feet, the slope, the contact point, the time)."""
+    """Animate the walker (all legs and feet, the slope, the contact point, the time).
+
+    With the physical contact (--contact flight, --mu) the stance foot turns green in
+    flight and orange while it slides, the sliding contact point leaves a trace, and a
+    timeline below marks every flight and slide."""
     from rimless.plotting.animation import animate as run
 
     _, params = params_from(kw)

@@ -198,8 +198,13 @@ def scene(p: Params, tr, idx: np.ndarray, dpi: int = 100, solver=None):
         hub.set_data([X], [Y])
         stamp.set_text(f"t = {sub.t[i]:6.2f} s   r = {r * 1e3:5.2f} mm")
         cursor.set_xdata([sub.t[i], sub.t[i]])
-        state.set_text({"flight": f"in flight (foot {max(gap_mm[i], 0.0):.3f} mm above the "
-                                  "ground)", "sliding": "sliding"}.get(what, ""))
+        if airborne[i]:
+            msg = f"in flight (foot {max(gap_mm[i], 0.0):.3f} mm above the ground)"
+        elif flying[i]:
+            msg = "flew since the last frame"
+        else:
+            msg = "sliding" if sliding[i] else ""
+        state.set_text(msg)
         state.set_color(colors[what])
         return [ground, trace, hub, contact, gap, stamp, state, cursor, *legs, *feet]
 

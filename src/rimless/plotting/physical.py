@@ -12,7 +12,7 @@ import numpy as np
 from rimless.models.compliant.kernels import radius
 from rimless.plotting.figures import class_kind, failure_strip, subplots
 
-__all__ = ["clearance", "slip_velocity", "flight_mask", "slide_mask", "spans",
+__all__ = ["clearance", "contact_velocity", "slip_velocity", "flight_mask", "slide_mask", "spans",
            "fig_physical_gait", "fig_physical_fig6", "fig_physical_fig5", "REGIME_COLORS"]
 
 REGIME_COLORS = {"ground": "#4c72b0", "flight": "#55a868", "bounding": "#c44e52"}
@@ -38,20 +38,26 @@ def clearance(y: np.ndarray, p) -> np.ndarray:
     return y[:, 1] - p.l * np.cos(y[:, 2]) - r * np.cos(y[:, 3]) - r
 
 
-def slip_velocity(y: np.ndarray, p) -> np.ndarray:
-    """Tangential velocity of the stance foot's contact point [m/s] per state: the first row
-    of the contact Jacobian times qdot, d/dt xo - r d/dt th2 (0 while it rolls)."""
+def contact_velocity(y: np.ndarray, p) -> np.ndarray:
+    """Velocity of the stance foot's contact point [m/s] per state (rows: tangential,
+    normal): the contact Jacobian times qdot, (d/dt xo - r d/dt th2, d/dt zo - d/dt r);
+    both 0 while it rolls on the ground, the tangential one alone while it slides."""
     from rimless.models.compliant import _generated as gen
 
     y = np.atleast_2d(y)
     r = _radius(y, p)
     J = np.zeros((2, 4))
     pv = p.vector()[:8]
-    out = np.empty(y.shape[0])
+    out = np.empty((y.shape[0], 2))
     for i in range(y.shape[0]):
         gen.contact_jacobian(y[i, :4], r[i], p.b, pv, J)
-        out[i] = J[0] @ y[i, 4:]
+        out[i] = J @ y[i, 4:]
     return out
+
+
+def slip_velocity(y: np.ndarray, p) -> np.ndarray:
+    """Tangential velocity of the stance foot's contact point [m/s] per state."""
+    return contact_velocity(y, p)[:, 0]
 
 
 def _mode_mask(tr, name: str):
@@ -63,30 +69,36 @@ def _mode_mask(tr, name: str):
     return np.asarray(mode) == SPEC.modes.index(name) if name in SPEC.modes else None
 
 
+def _tols(tr, p, solver):
+    """The engine's own ground-contact tolerances (its contact-gap and contact-velocity
+    checks, ``SolverOptions.constraint_tol`` times l and l |th1dot| + sqrt(g l))."""
+    from rimless.hybrid.options import SolverOptions
+
+    tol = (solver or SolverOptions()).constraint_tol
+    return tol * p.l, tol * (p.l * np.abs(tr.y[:, 6]) + math.sqrt(p.g * p.l))
+
+
 def flight_mask(tr, p, solver=None) -> np.ndarray:
-    """Samples of a trajectory in flight: from its ``mode`` where it carries one, else a
-    stance-foot clearance above the contact gap the engine accepts on the ground
-    (``SolverOptions.constraint_tol`` times l, the contact-gap check)."""
+    """Samples of a trajectory in flight: from its ``mode`` where it carries one, else off
+    the ground by more than the contact gap the engine accepts, or moving towards or away
+    from it (a normal contact velocity above the contact-velocity tolerance: the first
+    sample after a lift-off, the last one before a touchdown)."""
     m = _mode_mask(tr, "flight")
     if m is not None:
         return m
-    from rimless.hybrid.options import SolverOptions
-
-    return clearance(tr.y, p) > (solver or SolverOptions()).constraint_tol * p.l
+    gap, vel = _tols(tr, p, solver)
+    return (clearance(tr.y, p) > gap) | (np.abs(contact_velocity(tr.y, p)[:, 1]) > vel)
 
 
 def slide_mask(tr, p, solver=None) -> np.ndarray:
     """Samples of a trajectory that slide on the ground: from its ``mode`` where it carries
-    one, else on the ground (not ``flight_mask``) with a contact-point slip velocity above
-    the contact-velocity check's tolerance (constraint_tol (l |th1dot| + sqrt(g l)))."""
+    one, else on the ground (not ``flight_mask``) with a tangential contact velocity above
+    the contact-velocity tolerance."""
     m = _mode_mask(tr, "slide")
     if m is not None:
         return m
-    from rimless.hybrid.options import SolverOptions
-
-    tol = (solver or SolverOptions()).constraint_tol * (p.l * np.abs(tr.y[:, 6])
-                                                        + math.sqrt(p.g * p.l))
-    return ~flight_mask(tr, p, solver) & (np.abs(slip_velocity(tr.y, p)) > tol)
+    _, vel = _tols(tr, p, solver)
+    return ~flight_mask(tr, p, solver) & (np.abs(slip_velocity(tr.y, p)) > vel)
 
 
 def spans(t: np.ndarray, mask: np.ndarray) -> list[tuple[float, float]]:
