@@ -119,6 +119,7 @@ def test_section_says_when_the_physical_contact_is_unavailable(tmp_path, monkeyp
     assert out["available"] is False
     text = (tmp_path / "physical.md").read_text()
     assert "unavailable: no flight mode in this build" in text
+    assert '"available": false' in (tmp_path / "physical.json").read_text()
     assert o.numbers["physical"]["blocks"][0][0] == "h2"
 
 
@@ -259,6 +260,9 @@ def _check_section(tmp_path, out, mus):
     assert answers <= {"yes", "no"} and len(out["verdicts"]) == 5 * len(mus)
     md = (tmp_path / "physical.md").read_text()
     assert all(v["criterion"] in md and v["evidence"] in md for v in out["verdicts"])
+    import json
+    saved = json.loads((tmp_path / "physical.json").read_text())
+    assert [v["answer"] for v in saved["verdicts"]] == [v["answer"] for v in out["verdicts"]]
 
 
 @needs_flight

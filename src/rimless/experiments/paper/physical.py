@@ -379,7 +379,7 @@ def _gait_run(slope: float, kw: dict, cfg, run):
 def run_physical(o, cfg, run, gaits: dict | None = None, sweep=None, progress: bool = False,
                  pcfg: PhysicalConfig | None = None) -> dict[str, Any]:
     """Run the section into ``o`` (the paper's ``Outputs``): figures, ``physical_table.csv``,
-    ``physical_gait_slope018.csv``, ``physical.md``; its report blocks in
+    ``physical_gait_slope018.csv``, ``physical.md``, ``physical.json``; its report blocks in
     ``o.numbers["physical"]["blocks"]``. ``cfg``/``run``: the paper's config and run
     options; ``gaits``/``sweep``: the paper's Fig. 3 gait and Fig. 5 sweep, reused for the
     bilateral side where given. Returns the section's numbers."""
@@ -434,9 +434,16 @@ def run_physical(o, cfg, run, gaits: dict | None = None, sweep=None, progress: b
 
 
 def _finish(o, result) -> None:
+    """Write physical.md (the section alone) and physical.json (its verdicts and gait rows)
+    and hand the blocks to the report."""
+    import json
+
     from rimless.experiments.paper.report import _md
 
     o.path("physical.md").write_text(_md(result["blocks"]))
+    with open(o.path("physical.json"), "w") as fh:
+        json.dump({k: v for k, v in result.items() if k != "blocks"}, fh, indent=1,
+                  default=float)
     o.numbers["physical"] = result
 
 
