@@ -199,8 +199,8 @@ def verdict_survives(bil: dict, phys: dict) -> Verdict:
     ok = phys["status"] == "ok" and phys["class"] == bil["class"] == "period-1"
     ev = f"bilateral: {bil['class']}; {phys['contact']}: {phys['class']}"
     if phys["status"] == "ok":
-        ev += (f", slowest |multiplier| {phys.get('multiplier_abs', math.nan):.4g}, flight "
-               f"fraction {phys['flight_fraction']:.4f}, post-impact th1dot "
+        ev += (f", slowest multiplier modulus {phys.get('multiplier_abs', math.nan):.4g}, "
+               f"flight fraction {phys['flight_fraction']:.4f}, post-impact th1dot "
                f"{phys['th1dot_plus']:.6f} rad/s, step period {phys['step_period']:.6f} s, "
                f"speed {phys['step_speed']:.6f} m/s")
     return Verdict("Does the period-1 gait of Fig. 3 (Table I, slope 0.18) survive?",
