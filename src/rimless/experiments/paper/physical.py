@@ -122,18 +122,12 @@ def regime(status: str, flight_fraction: float, bounding_share: float) -> str:
     return "flight" if flight_fraction > 0 else "ground"
 
 
-def summarize_frame(df, n_last: int, physical: bool):
+def summarize_frame(df, n_last: int):
     """A batch frame's rows with the section's columns added (``flight_fraction``,
-    ``bounding_share``, ``slip_max``, ``touchdowns_mean``, ``regime``, ``slips``); the
-    bilateral model never leaves the ground (zeros)."""
-    if physical:
-        s = step_summary(_cols(df, "step_period", n_last), _cols(df, "flight_time", n_last),
-                         _cols(df, "heel_strike_in_flight", n_last),
-                         _cols(df, "slip_distance", n_last), _cols(df, "touchdowns", n_last))
-    else:
-        T = _cols(df, "step_period", n_last)
-        z = np.where(np.isfinite(T), 0.0, np.nan)
-        s = step_summary(T, z, z, z, z)
+    ``bounding_share``, ``slip_max``, ``touchdowns_mean``, ``regime``, ``slips``)."""
+    s = step_summary(_cols(df, "step_period", n_last), _cols(df, "flight_time", n_last),
+                     _cols(df, "heel_strike_in_flight", n_last),
+                     _cols(df, "slip_distance", n_last), _cols(df, "touchdowns", n_last))
     out = df.copy()
     for k, v in s.items():
         out[k] = v
@@ -144,7 +138,8 @@ def summarize_frame(df, n_last: int, physical: bool):
 
 
 def gait_summary(res, label: str) -> dict[str, Any]:
-    """One row of the gait table from a simulation: over the last max(period, 1) steps."""
+    """One row of the gait table from a simulation: over the last max(period, 1) steps (of
+    a run that failed, its last step)."""
     from rimless.experiments.paper.run import gait_label
 
     st = res.steps
@@ -154,16 +149,11 @@ def gait_summary(res, label: str) -> dict[str, Any]:
     if st.n == 0:
         return row
     sl = slice(-p, None)
-    if "flight_time" in st:
-        s = step_summary(st.step_period[None, sl], st.flight_time[None, sl],
-                         st.heel_strike_in_flight[None, sl], st.slip_distance[None, sl],
-                         st.touchdowns[None, sl])
-        row.update({k: float(v[0]) for k, v in s.items()})
-        row["friction_work"] = float(np.mean(st.friction_work[sl])) \
-            if "friction_work" in st else math.nan
-    else:
-        row.update(flight_fraction=0.0, bounding_share=0.0, slip_max=0.0, touchdowns_mean=0.0,
-                   friction_work=0.0)
+    s = step_summary(st.step_period[None, sl], st.flight_time[None, sl],
+                     st.heel_strike_in_flight[None, sl], st.slip_distance[None, sl],
+                     st.touchdowns[None, sl])
+    row.update({k: float(v[0]) for k, v in s.items()})
+    row["friction_work"] = float(np.mean(st.friction_work[sl]))
     g = res.gait
     row["multiplier_abs"] = abs(g.multiplier) if g is not None and g.multiplier is not None \
         else math.nan
@@ -324,10 +314,10 @@ def sweeps(cfg, pcfg: PhysicalConfig, run, sweep=None, progress: bool = False):
         bil = _reuse(sweep, pts)
         if bil is None:
             bil = _batch(pts, {}, cfg, run, progress)
-        out[fig] = {BILATERAL: summarize_frame(bil, cfg.n_last, physical=False)}
+        out[fig] = {BILATERAL: summarize_frame(bil, cfg.n_last)}
         for mu in pcfg.mus:
             df = _batch(pts, variant_kw(mu), cfg, run, progress)
-            out[fig][variant_label(mu)] = summarize_frame(df, cfg.n_last, physical=True)
+            out[fig][variant_label(mu)] = summarize_frame(df, cfg.n_last)
     return out
 
 
