@@ -45,9 +45,9 @@ def test_regime(status, f, b, expected):
 
 
 # ---- verdicts, both ways ---------------------------------------------------------------------
-def _gait(contact="flight, no slip", status="ok", cls="period-1", f=0.05):
+def _gait(contact="flight, no slip", status="ok", cls="period-1", f=0.05, rho=0.5):
     return {"contact": contact, "status": status, "class": cls, "flight_fraction": f,
-            "th1dot_plus": 5.0, "step_period": 0.2, "step_speed": 1.0}
+            "th1dot_plus": 5.0, "step_period": 0.2, "step_speed": 1.0, "multiplier_abs": rho}
 
 
 @pytest.mark.parametrize("phys,bil_cls,answer", [
@@ -55,6 +55,8 @@ def _gait(contact="flight, no slip", status="ok", cls="period-1", f=0.05):
     (_gait(cls="period-2"), "period-1", "no"),
     (_gait(status="impact_pulls", cls="impact_pulls"), "period-1", "no"),
     (_gait(), "period-2", "no"),  # the bilateral gait is no period-1 gait to survive
+    (_gait(rho=1.2), "period-1", "no"),  # period-1 in the run, unstable as an orbit
+    (_gait(rho=math.nan), "period-1", "no"),  # no Newton orbit
 ])
 def test_verdict_survives(phys, bil_cls, answer):
     v = ph.verdict_survives(_gait(ph.BILATERAL, cls=bil_cls, f=0.0), phys)

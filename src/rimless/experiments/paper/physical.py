@@ -137,6 +137,21 @@ def summarize_frame(df, n_last: int):
     return out
 
 
+def _slowest_multiplier(res) -> float:
+    """Largest |Floquet multiplier| of the Newton orbit from the run's last section (the
+    step map at the analysis tolerances), NaN when the run has no period or Newton does not
+    converge."""
+    from rimless.analysis import MapFailure, StepMap, find_orbit
+
+    if not res.ok or not res.period:
+        return math.nan
+    try:
+        orb = find_orbit(StepMap(res.params), res.steps.section[-1], res.period)
+    except MapFailure:
+        return math.nan
+    return float(np.max(np.abs(orb.multipliers))) if orb.converged else math.nan
+
+
 def gait_summary(res, label: str) -> dict[str, Any]:
     """One row of the gait table from a simulation: over the last max(period, 1) steps (of
     a run that failed, its last step)."""
@@ -154,9 +169,7 @@ def gait_summary(res, label: str) -> dict[str, Any]:
                      st.touchdowns[None, sl])
     row.update({k: float(v[0]) for k, v in s.items()})
     row["friction_work"] = float(np.mean(st.friction_work[sl]))
-    g = res.gait
-    row["multiplier_abs"] = abs(g.multiplier) if g is not None and g.multiplier is not None \
-        else math.nan
+    row["multiplier_abs"] = _slowest_multiplier(res)
     row.update(th1dot_plus=float(np.mean(st.th1dot_plus[sl])),
                step_period=float(np.mean(st.step_period[sl])),
                step_speed=float(np.mean(st.step_speed[sl])),
@@ -184,9 +197,10 @@ def _yes(b: bool) -> str:
 
 
 def verdict_survives(bil: dict, phys: dict) -> Verdict:
-    """Fig. 3's gait survives when the physical run walks in the bilateral run's class and
-    that class is period-1."""
-    ok = phys["status"] == "ok" and phys["class"] == bil["class"] == "period-1"
+    """Fig. 3's gait survives when the physical run walks in the bilateral run's class, that
+    class is period-1, and the physical orbit is stable (every |multiplier| < 1)."""
+    rho = phys.get("multiplier_abs", math.nan)
+    ok = phys["status"] == "ok" and phys["class"] == bil["class"] == "period-1" and rho < 1
     ev = f"bilateral: {bil['class']}; {phys['contact']}: {phys['class']}"
     if phys["status"] == "ok":
         ev += (f", slowest multiplier modulus {phys.get('multiplier_abs', math.nan):.4g}, "
@@ -195,8 +209,9 @@ def verdict_survives(bil: dict, phys: dict) -> Verdict:
                f"speed {phys['step_speed']:.6f} m/s")
     return Verdict("Does the period-1 gait of Fig. 3 (Table I, slope 0.18) survive?",
                    phys["contact"], _yes(ok),
-                   "yes when the bilateral gait is period-1 and the physical run from the same "
-                   "start walks period-1 too (status ok)", ev)
+                   "yes when the bilateral gait is period-1, the physical run from the same "
+                   "start walks period-1 too (status ok) and the Newton orbit from its last "
+                   "state has every multiplier modulus below 1", ev)
 
 
 def verdict_flight(phys: dict) -> Verdict:
