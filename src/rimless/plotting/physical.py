@@ -187,11 +187,12 @@ def fig_physical_fig6(data: dict, cfg):
                           grp[cols].to_numpy().ravel(), ".", ms=2.2, color=_regime_color(reg))
         slip = walk[walk.slips]
         ax[0, j].plot(slip.slope, slip[cols].to_numpy().mean(axis=1), "o", mfc="none",
-                      ms=6, color="k", lw=0.6)
+                      ms=5, color="k", mew=0.6, ls="")
         ax[0, j].set_title(lab, fontsize=10)
-        ax[1, j].plot(walk.slope, walk.flight_fraction, "-o", ms=2.5, lw=0.9,
+        on = d.status == "ok"  # the line breaks where the wheel does not walk
+        ax[1, j].plot(d.slope, d.flight_fraction.where(on), "-o", ms=2.5, lw=0.9,
                       color=REGIME_COLORS["flight"], label="flight fraction")
-        ax[1, j].plot(walk.slope, walk.bounding_share, "s", ms=2.5,
+        ax[1, j].plot(d.slope, d.bounding_share.where(on), "s", ms=2.5, ls="",
                       color=REGIME_COLORS["bounding"], label="share of heel strikes in flight")
         ax[1, j].set_ylim(-0.05, 1.05)
         bad = d[d.status != "ok"]
