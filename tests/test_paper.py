@@ -76,7 +76,9 @@ def test_reports_exist_and_list_every_claim(paper_dir):
     md = (paper_dir / "report.md").read_text()
     html = (paper_dir / "report.html").read_text()
     assert len(md) > 3000 and len(html) > 100_000  # figures embedded
-    assert html.count("data:image/png;base64,") == len(STEMS)
+    from rimless.experiments.paper import physical  # its section's figures, where it ran
+    extra = len(physical.FIGURES) if physical.availability() is None else 0
+    assert html.count("data:image/png;base64,") == len(STEMS) + extra
     claims = json.loads((paper_dir / "claims.json").read_text())["claims"]
     sections = {c["section"] for c in claims}
     assert sections == {"III-A", "III-B", "III-C"}

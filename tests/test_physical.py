@@ -249,7 +249,7 @@ def test_animation_marks_a_flight_shorter_than_a_frame():
 # ---- with the physical contact ---------------------------------------------------------------
 def _check_section(tmp_path, out, mus):
     assert out["available"]
-    for stem in ("physical_gait_slope018", "physical_fig6", "physical_fig5"):
+    for stem in ph.FIGURES:
         assert (tmp_path / f"{stem}.png").stat().st_size > 30_000
         assert (tmp_path / f"{stem}.pdf").read_bytes()[:5] == b"%PDF-"
     tab = pd.read_csv(tmp_path / "physical_table.csv")
@@ -262,6 +262,7 @@ def _check_section(tmp_path, out, mus):
     assert answers <= {"yes", "no"} and len(out["verdicts"]) == 5 * len(mus)
     md = (tmp_path / "physical.md").read_text()
     assert all(v["criterion"] in md and v["evidence"] in md for v in out["verdicts"])
+    assert [f"{s}.png" for s in ph.FIGURES] == [b[1] for b in out["blocks"] if b[0] == "img"]
     import json
     saved = json.loads((tmp_path / "physical.json").read_text())
     assert [v["answer"] for v in saved["verdicts"]] == [v["answer"] for v in out["verdicts"]]

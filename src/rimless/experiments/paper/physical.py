@@ -30,9 +30,11 @@ from rimless.models.compliant.params import Params
 
 __all__ = ["PhysicalConfig", "Verdict", "availability", "step_summary", "run_physical",
            "verdict_survives", "verdict_unchanged", "verdict_bounding", "verdict_slips",
-           "verdict_flight", "BILATERAL"]
+           "verdict_flight", "BILATERAL", "FIGURES"]
 
 BILATERAL = "bilateral (paper)"
+# the section's figures (PNG and PDF each), in the order the report shows them
+FIGURES = ("physical_gait_slope018", "physical_fig6", "physical_fig5")
 # The per-step records of the physical contact the section reads (the contact model's).
 FLIGHT_RECORDS = ("flight_time", "touchdowns", "heel_strike_in_flight", "slip_distance")
 
@@ -385,9 +387,10 @@ def run_physical(o, cfg, run, gaits: dict | None = None, sweep=None, progress: b
                  pcfg: PhysicalConfig | None = None) -> dict[str, Any]:
     """Run the section into ``o`` (the paper's ``Outputs``): figures, ``physical_table.csv``,
     ``physical_gait_slope018.csv``, ``physical.md``, ``physical.json``; its report blocks in
-    ``o.numbers["physical"]["blocks"]``. ``cfg``/``run``: the paper's config and run
-    options; ``gaits``/``sweep``: the paper's Fig. 3 gait and Fig. 5 sweep, reused for the
-    bilateral side where given. Returns the section's numbers."""
+    ``o.numbers["physical"]["blocks"]``, the same as Markdown in ``["markdown"]`` (what
+    ``run_paper`` files under ``o.numbers["sections"]``). ``cfg``/``run``: the paper's
+    config and run options; ``gaits``/``sweep``: the paper's Fig. 3 gait and Fig. 5 sweep,
+    reused for the bilateral side where given. Returns the section's numbers."""
     pcfg = pcfg or PhysicalConfig(quick=cfg.quick)
     why = availability()
     slope = cfg.gait_slopes[0]
@@ -445,10 +448,11 @@ def _finish(o, result) -> None:
 
     from rimless.experiments.paper.report import _md
 
-    o.path("physical.md").write_text(_md(result["blocks"]))
+    result["markdown"] = _md(result["blocks"])
+    o.path("physical.md").write_text(result["markdown"])
     with open(o.path("physical.json"), "w") as fh:
-        json.dump({k: v for k, v in result.items() if k != "blocks"}, fh, indent=1,
-                  default=float)
+        json.dump({k: v for k, v in result.items() if k not in ("blocks", "markdown")}, fh,
+                  indent=1, default=float)
     o.numbers["physical"] = result
 
 

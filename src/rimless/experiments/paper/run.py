@@ -399,7 +399,8 @@ def run_paper(out_dir: str | Path = "paper", quick: bool = False, progress: bool
 
     sens = stage("sensitivity to the open choices", lambda: sensitivity(cfg, run))
     sens.to_csv(o.path("table_sensitivity.csv"), index=False)
-    stage("the physical wheel", lambda: run_physical(o, cfg, run, gaits, sweep, progress))
+    o.numbers.setdefault("sections", {})["physical"] = stage(
+        "the physical wheel", lambda: run_physical(o, cfg, run, gaits, sweep, progress)["markdown"])
 
     o.numbers["config"] = {k: v for k, v in asdict(cfg).items()}
     o.numbers["config"].update(slope_step=cfg.slope_step, lyap_step=cfg.lyap_step,
