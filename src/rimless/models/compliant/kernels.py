@@ -73,16 +73,17 @@ EV_START_CHECK = np.array([True] + [False] * 16)
  A_LOSS) = range(21)
 # the contact modes: the last lift-off time, flight time, touchdowns, heel strike in flight,
 # slip distance, friction work, touchdown loss, damping loss, and the previous accepted
-# point (time, damper power, slip speed, friction power) of their trapezoidal integrals
+# point (time, damper power, slip speed, friction power) of their trapezoidal integrals; the
+# slip velocity after the heel strike
 (A_TLIFT, A_FLIGHT, A_NTOUCH, A_HSF, A_SLIP, A_FWORK, A_TDLOSS, A_DAMP, A_TPREV, A_PDAMP,
- A_PSLIP, A_PFRIC) = range(21, 33)
-N_ACC = 33
+ A_PSLIP, A_PFRIC, A_VPLUS) = range(21, 34)
+N_ACC = 34
 
 # ---- model record columns (SPEC.records, in this order) ----------------------------------
 (R_RMIN, R_RMAX, R_THMIN, R_THMAX, R_OFF, R_NMIN, R_FRIC, R_T1, R_T2, R_T2B, R_TPE, R_LOSS,
  R_KINKS, R_KLOSS, R_GAP, R_VEL, R_DE, R_FLIGHT, R_NTOUCH, R_HSF, R_SLIP, R_FWORK, R_TDLOSS,
- R_DAMP) = range(24)
-N_REC = 24
+ R_DAMP, R_VPLUS) = range(25)
+N_REC = 25
 
 # ---- the contact state of a run (work[9]): a pending failure (its event, 0 for none, and
 # th1 where it arose) and the sliding direction s = sign(v_slip) of the slide mode
@@ -557,7 +558,9 @@ def applied(y, P, h, r, b):
     return -h[0], -h[1], -h[2] + u, -h[3] - u
 
 
-@kernel(inline=True)
+# flight_flow and slide_flow are called, not inlined: ``flow`` is inlined into the engine's
+# stage loop, and their bodies there would enlarge the default (stance) path.
+@kernel
 def flight_flow(y, P, M, h, J, Jdq, qa, F, row, lam):
     """Flight: M(q) qdd = S u - h(q, qd), no ground force (lam = 0). Returns the
     conditioning det(Sc)/(Sc00 Sc11) of ``free_accel`` (0 and a NaN row: singular)."""
@@ -572,7 +575,7 @@ def flight_flow(y, P, M, h, J, Jdq, qa, F, row, lam):
     return cond
 
 
-@kernel(inline=True)
+@kernel
 def slide_flow(y, P, s, M, h, J, Jdq, qa, qb, F, row, lam):
     """Sliding contact: only the normal constraint, J_n qdd = -Jdot_n qd, and the Coulomb
     force lam_t = -mu s lam_n (s = sign v_slip, v_slip = J_t qd):
@@ -902,7 +905,11 @@ def heel_strike_contact(mode, t, ym, P, work, acc, yp):
         return MODE_STANCE
     else:
         mode_next = contact_mode(yp, P, work)
-    return enter(mode_next, t, yp, P, work, acc, rest)
+    mode_next = enter(mode_next, t, yp, P, work, acc, rest)
+    # a sliding heel strike leaves a slip velocity that the section (th1, th1d, th2d)
+    # does not hold: the record says so
+    acc[A_VPLUS] = slip_velocity(yp, P, J) if mode_next == MODE_SLIDE else 0.0
+    return mode_next
 
 
 @kernel
@@ -935,7 +942,7 @@ def step_begin(mode, t, y, p, work, acc):
     acc[A_BEST_V_T] = t
     acc[A_TLIFT] = t
     acc[A_FLIGHT] = acc[A_NTOUCH] = acc[A_HSF] = acc[A_SLIP] = acc[A_FWORK] = 0.0
-    acc[A_TDLOSS] = acc[A_DAMP] = 0.0
+    acc[A_TDLOSS] = acc[A_DAMP] = acc[A_VPLUS] = 0.0
     acc[A_TPREV] = t
     acc[A_PDAMP] = acc[A_PSLIP] = acc[A_PFRIC] = 0.0
     # a stance start (the paper's, a step map's section state) that the ground cannot hold
@@ -986,7 +993,7 @@ def note_point(mode, t, y, aux, p, work, acc, projected):
     and its constraint residuals."""
     J = work[2]  # first: see rimless.hybrid.jit.kernel
     note_shape(y, p, acc)
-    if mode == MODE_STANCE:
+    if mode != MODE_FLIGHT and mode != MODE_SLIDE:  # sticking
         acc[A_NMIN] = min(acc[A_NMIN], aux[1])
         fr = abs(aux[0] / aux[1])
         if fr > acc[A_FRIC]:
@@ -995,7 +1002,7 @@ def note_point(mode, t, y, aux, p, work, acc, projected):
     note_contact(mode, t, y, aux, p, J, acc)
 
 
-@kernel
+@kernel(inline=True)
 def note_contact(mode, t, y, aux, p, J, acc):
     """The contact modes' integrals, by the trapezoidal rule over the accepted points
     (a restart's two points at one time add nothing): damping loss int c |b| thdot^2 dt,
@@ -1082,6 +1089,7 @@ def step_end(mode, t, ym, yp, p, work, acc, rec, row):
     rec[row, R_FWORK] = acc[A_FWORK]
     rec[row, R_TDLOSS] = acc[A_TDLOSS]
     rec[row, R_DAMP] = acc[A_DAMP]
+    rec[row, R_VPLUS] = acc[A_VPLUS]
 
 
 @kernel(inline=True)
