@@ -463,13 +463,13 @@ def _f(v, fmt: str = ".4g") -> str:
 def section_blocks(cfg, pcfg, gtab, verdicts, count_rows) -> list:
     """The section as report blocks (``report._md``/``_html`` render them)."""
     n_yes = sum(v.answer == "yes" for v in verdicts)
-    mus = ", ".join(variant_label(m) for m in pcfg.mus)
+    mus = ", ".join("inf (no slip)" if math.isinf(m) else f"{m:g}" for m in pcfg.mus)
     return [
         ("h2", "The physical wheel: flight, touchdowns and friction"),
         ("p", "The paper's ground holds the foot and may pull on it. Here the same wheel runs "
               "on a ground that only pushes (`--contact flight`): the foot lifts off where "
               "the normal force would turn negative, touches down plastically, and slides "
-              f"where the friction demand exceeds mu ({mus}), beside the paper's bilateral "
+              f"where the friction demand exceeds mu (mu = {mus}), beside the paper's bilateral "
               "model, from the paper's start, for "
               f"{cfg.t_end:g} s, the last {cfg.n_last} steps kept. Grids: the Fig. 5 sweep "
               f"every {pcfg.fig5_step:g} rad and the Fig. 6 line every {pcfg.fig6_step:g} "
