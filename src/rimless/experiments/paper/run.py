@@ -323,6 +323,7 @@ def run_paper(out_dir: str | Path = "paper", quick: bool = False, progress: bool
     shooting, continuation and the Lyapunov scan integrate the step map with their own
     tighter solver (``gait.stepmap.ANALYSIS_SOLVER``)."""
     from rimless.experiments.paper.basins import basins_section
+    from rimless.experiments.paper.physical import run_physical
     from rimless.experiments.paper.plane import plane_section
     from rimless.experiments.paper.report import write_report
 
@@ -409,6 +410,9 @@ def run_paper(out_dir: str | Path = "paper", quick: bool = False, progress: bool
     sens = stage("sensitivity to the open choices", lambda: sensitivity(cfg, run))
     sens.to_csv(o.path("table_sensitivity.csv"), index=False)
     sections = o.numbers.setdefault("sections", {})
+    sections["physical"] = stage(
+        "the physical wheel",
+        lambda: run_physical(o, cfg, run, gaits, sweep, progress)["markdown"])
     sections["plane"] = stage("the (slope, c) plane",
                               lambda: _section(o, lambda: plane_section(o.out, quick)))
     sections["basins"] = stage("basins of attraction at slope 0.13, c 2",

@@ -113,6 +113,7 @@ SPEC = ModelSpec(
                      ("bounding", "heel_strike_in_flight", "max", "last"),
                      ("slip_distance_max", "slip_distance", "max", "last")),
     batch_last=(("t1_minus_t2", "t1", "t2"), ("tpe_minus_t2", "t_pe_peak", "t2"),
-                "t2_boundary"),
+                "t2_boundary", "flight_time", "touchdowns", "heel_strike_in_flight",
+                "slip_distance"),
     sources=("_generated.py", "trailing.py"),
 )
