@@ -78,7 +78,13 @@ def test_reports_exist_and_list_every_claim(paper_dir):
     assert len(md) > 3000 and len(html) > 100_000  # figures embedded
     from rimless.experiments.paper import physical  # its section's figures, where it ran
     extra = len(physical.FIGURES) if physical.availability() is None else 0
-    assert html.count("data:image/png;base64,") == len(STEMS) + extra
+    # the paper's figures, the physical wheel's, the (slope, c) plane and its Lyapunov
+    # panel, the basin map: each embedded once, each one the Markdown shows
+    n_img = html.count("data:image/png;base64,")
+    assert n_img == len(STEMS) + extra + 3
+    assert n_img == md.count("![")
+    for stem in ("plane_slope_c", "plane_lyapunov", "basins_slope013_c2"):
+        assert f"]({stem}.png)" in md and (paper_dir / f"{stem}.png").is_file()
     claims = json.loads((paper_dir / "claims.json").read_text())["claims"]
     sections = {c["section"] for c in claims}
     assert sections == {"III-A", "III-B", "III-C"}
