@@ -577,8 +577,8 @@ def test_markdown_sections_become_report_blocks():
     from rimless.experiments.paper.report import _md, markdown_blocks
 
     text = ("## The plane\n\nfirst line\nsecond line.\n\n- a: 1\n  continued\n- b: 2\n\n"
-            "| x | y |\n|---|---|\n| 1 | 2 |\n| 3 | 4 |\n\n![the caption](plane.png)\n"
-            "### Below\ntail")
+            "| x | y |\n|---|---|\n| 1 | 2 |\n| 3 | 4 |\n\n![the caption](plane.png)\n\n"
+            "*the caption*\n\n### Below\ntail")
     blocks = markdown_blocks(text)
     assert blocks == [("h2", "The plane"), ("p", "first line second line."),
                       ("p", "- a: 1 continued"), ("p", "- b: 2"),

@@ -653,7 +653,10 @@ def _blocks(o, cfg, claims, orbits, cont, brc, uni, sens, df6, dfl) -> list[Bloc
                 f"{r.step_period:.6f}", f"{r.step_speed:.6f}", f"{r.normal_force_min:.4f}"]
                for r in sens.rename(columns={"class": "cls"}).itertuples()]))
     for md in o.numbers.get("sections", {}).values():  # the analysis sections (run.py)
-        B += markdown_blocks(md)
+        sec = markdown_blocks(md)
+        if sec and sec[0][0] == "h3":  # each section is a chapter of the report
+            sec[0] = ("h2", sec[0][1])
+        B += sec
     B.append(("h2", "Run"))
     B.append(("table", ["package", "version", "revision", "command", "date"],
               [[prov.get(k, "?") for k in ("package", "version", "revision", "command",
@@ -699,6 +702,8 @@ def markdown_blocks(text: str) -> list[Block]:
             flush()
             cap, file = s[2:-1].split("](", 1)
             blocks.append(("img", file, cap))
+        elif blocks and blocks[-1][0] == "img" and not para and s == f"*{blocks[-1][2]}*":
+            continue  # the image's caption line: the img block renders its caption
         elif s.startswith(("- ", "* ")):
             flush()
             para.append(s)
