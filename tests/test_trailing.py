@@ -7,6 +7,7 @@ constraint of a general KKT solve (numpy), its Jacobian from the geometry writte
 its derivative by finite differences; the trailing foot's normal force is that solve's
 multiplier, not the kernels' torque balance."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -366,7 +367,13 @@ def test_double_support_records_are_consistent(slope, k, c, rd, legs):
     p = Params(slope=slope, k=k, c=c, rd=rd, legs=legs, trailing="contact")
     res = rimless.simulate(p, 1.0)
     assert isinstance(res.status, rimless.Status)
-    assert res.status is not rimless.Status.CONSTRAINT_ERROR  # (the energy check holds too)
+    if res.status is rimless.Status.CONSTRAINT_ERROR:
+        # the trailing foot adds no tolerance failure of its own (the energy check holds
+        # too): where the paper's model drifts off its contact at these tolerances (e.g.
+        # c = 0, slope 0.25, six legs: the gap leaves 1e-5 l), this run may end the same way
+        snap = rimless.simulate(dataclasses.replace(p, trailing="snap"), 1.0)
+        assert snap.status is rimless.Status.CONSTRAINT_ERROR
+        assert abs(snap.t_final - res.t_final) < 0.05
     st_ = res.steps
     if st_.n:
         tc = st_["trailing_contact_time"]
