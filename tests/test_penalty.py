@@ -4,7 +4,7 @@ The penalty model replaces the contact constraint by a spring-damper of stiffnes
 damping grows with kp (cp = damping_time kp), so its trajectories differ from the
 constrained (event) model's by e(kp) = C / kp + O(1/kp^2): the quasi-static penetration
 (m + mf) g / kp, the impacts' duration ~ mf / cp and their rebound ~ mf / (damping_time^2
-kp) all shrink as 1/kp (docs/notes/penalty.md). The tests therefore check the *order*: the
+kp) all shrink as 1/kp (docs/model.md). The tests therefore check the *order*: the
 error halves when kp doubles (ratio in [1.7, 2.3]: a model that converges to something else
 gives a ratio near 1), and the Richardson value 2 x(2 kp) - x(kp), whose remainder is
 C2 / (2 kp^2), lies within a quarter of the error at 2 kp of the event model's value (it

@@ -101,7 +101,7 @@ class Params(ParamsBase):
       ``"contact"``: it stays on the ground, a massless frictionless foot whose shape the
       contact sets, until its normal force falls to 0 (double support, mode ``double``);
       in the air it relaxes to its designed shape with time constant c/k, and touching the
-      ground again is double support again (``trailing.py``, docs/notes/trailing.md).
+      ground again is double support again (``trailing.py``; docs/model.md, "The trailing foot").
       Needs ``ankle = "compliant"``; not combined with ``contact = "flight"`` yet.
     """
 

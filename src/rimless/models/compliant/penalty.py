@@ -7,7 +7,7 @@ are free, and the ground acts on the stance foot's lowest point by a stiff sprin
 lift-off, flight, touchdown and the plastic impacts all happen by themselves inside one
 stiff ODE (scipy's BDF or Radau). It uses the generated mass matrix and force terms
 (``_generated``: M, h, tested on their own) and the radius law, but not the engine's stance
-solve, events or impact code. No engine uses it; ``docs/notes/penalty.md`` gives the model
+solve, events or impact code. No engine uses it; docs/model.md gives the model
 and the tolerance argument.
 
 State Y = [x, z, th1, th2, xd, zd, th1d, th2d, s], s [m] the stretch of the tangential
@@ -253,7 +253,7 @@ def penalty_simulate(params: Params, y0: np.ndarray, t_end: float, *, kp: float 
     ``kp`` [N/m], ``kt`` [N/m] (default kp); ``cp``, ``ct`` [N s/m] default to
     ``damping_time`` * kp and * kt: the damping grows with the stiffness, so that the
     impact tends to the plastic one as kp grows (the rebound of a linear spring-damper at
-    fixed damping ratio would not vanish; docs/notes/penalty.md). The relabel at the next
+    fixed damping ratio would not vanish; docs/model.md). The relabel at the next
     foot's touch keeps the rates (``params.impact_velocity = "rigid"``: th2dot := th1dot);
     the mass is then on the new foot when the contact makes the impact, so the event model
     to compare with has ``impact_mass = "post"`` (``params.impact_mass`` is not read).
