@@ -59,7 +59,9 @@ def _summary(res, section_names) -> str:
             lines.append(f"radius range     [{s.r_min[-p:].min():.6f}, "
                          f"{s.r_max[-p:].max():.6f}] m")
         if "normal_force_min" in s:
-            low = s.normal_force_min[-p:].min()
+            # at the printed precision: a flight's lift-off is located where the force is 0
+            # to round-off (-1e-13 N), which is not a pulling ground
+            low = float(f"{s.normal_force_min[-p:].min():.6f}") + 0.0
             lines.append(f"min normal force {low:.6f} N"
                          + ("  (the ground pulls on the foot)" if low < 0 else ""))
         lines += [f"last {name + '+':<12}" + " ".join(f"{v:.6f}" for v in
