@@ -16,6 +16,7 @@ as plain Python (the scipy reference path) and under ``numba.njit`` (the fast pa
 
 from __future__ import annotations
 
+import re
 import sys
 from pathlib import Path
 from typing import Any
@@ -127,6 +128,30 @@ PARAM_NAMES = {names!r}
 ''')
 
 
+# The ``*_trig`` variants read cos/sin of th1 and th2 from ``tr`` = (cos th1, sin th1,
+# cos th2, sin th2) instead of calling them: the same expressions, CSE and printing order, so
+# their results are bit-identical to the plain functions' for the values these calls give.
+_TRIG = {"math.cos(th1)": "tr[0]", "math.sin(th1)": "tr[1]", "math.cos(th2)": "tr[2]",
+         "math.sin(th2)": "tr[3]"}
+
+
+def _trig_variant(src: str, name: str) -> str:
+    """The text of ``name``'s variant taking ``tr`` (``_TRIG``) for its angles."""
+    head, body = src.split("\n", 1)
+    args = head[head.index("(") + 1:head.index(")")].split(", ")
+    args = ["tr"] + [a for a in args if a != "q"]
+    for call, ref in _TRIG.items():
+        body = body.replace(call, ref)
+    lines = [ln for ln in body.split("\n")
+             if ln not in ("    th1 = q[2]", "    th2 = q[3]", "    th1 = y[2]", "    th2 = y[3]")]
+    body = "\n".join(lines)
+    if re.search(r"\bth[12]\b|\bq\[", body):  # an angle outside cos/sin (or a coordinate)
+        raise ValueError(f"{name}: not a function of the angles' cos/sin alone")
+    doc_end = body.index('"""', body.index('"""') + 3) + 3
+    body = (body[:doc_end - 3] + " (cos/sin of th1, th2 from tr)" + body[doc_end - 3:])
+    return f"def {name}_trig({', '.join(args)}):\n" + body
+
+
 def _emit(name, doc, args, unpack, outputs, exprs, returns_scalar=False):
     """Emit one function: CSE over all outputs, assignments into the out arrays."""
     flat: list[Any] = []  # the sympy expressions
@@ -182,6 +207,7 @@ def generate_source() -> str:
         "Fill M (4x4), h (4), J (2x4) and Jdq = Jdot qd (2) in place (Eqs. 1, 8, 10).",
         ["y", "r", "b", "p", "M", "h", "J", "Jdq"],
         unpack(ex, yn, pn), ["M", "h", "J", "Jdq"], ex))
+    parts.append(_trig_variant(parts[-1], "stance_terms"))
     ex = [d["M"]]
     parts.append(_emit(
         "mass_matrix", "Fill the mass matrix M (4x4) in place.",
@@ -190,6 +216,7 @@ def generate_source() -> str:
     parts.append(_emit(
         "contact_jacobian", "Fill the contact Jacobian J (2x4) in place (Eq. 8).",
         ["q", "r", "b", "p", "J"], unpack(ex, qn, pn), ["J"], ex))
+    parts.append(_trig_variant(parts[-1], "contact_jacobian"))
     ex = [d["V"]]
     parts.append(_emit(
         "potential", "Gravity potential energy of hub and foot mass [J].",
@@ -198,6 +225,7 @@ def generate_source() -> str:
     parts.append(_emit(
         "potential_gradient", "Fill dV/dq (4) in place.",
         ["q", "r", "b", "p", "out"], unpack(ex, qn, pn), ["out"], ex))
+    parts.append(_trig_variant(parts[-1], "potential_gradient"))
     ex = [sp.Matrix([*d["w"], *d["mu"]])]
     parts.append(_emit(
         "radius_inertia",

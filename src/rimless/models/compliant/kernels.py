@@ -105,6 +105,7 @@ C_PULL, C_PULL_TH1, C_SIGN = 0, 1, 2
 # the trailing foot's scratch and anchor (trailing.py) is work[WORK_TRAILING]; the kernels
 # write the literal index (a tuple of arrays is indexed by constants)
 WORK_TRAILING = 14
+WORK_TRIG = 15  # the trig cache (``trig``)
 
 
 # ---- plain functions, shared with the numpy oracle ---------------------------------------
@@ -145,13 +146,14 @@ def foot_height(z: float, th_leg: float, l: float, rd: float, th_d: float) -> fl
 
 # ---- compiled terms ----------------------------------------------------------------------
 stance_terms = kernel(_gen.stance_terms, inline=True)
+_stance_terms_trig = kernel(_gen.stance_terms_trig, inline=True)
 mass_matrix = kernel(_gen.mass_matrix)
 contact_jacobian = kernel(_gen.contact_jacobian)
-# inlined where the engine notes every accepted point (note_constraint): next to the gap's
-# cosines, so that LLVM computes each trigonometric function of th1, th2 once
-_contact_jacobian_inline = kernel(_gen.contact_jacobian, inline=True)
+# where the engine notes every accepted point (note_constraint), from the trig cache
+_contact_jacobian_trig = kernel(_gen.contact_jacobian_trig, inline=True)
 potential = kernel(_gen.potential)
 potential_gradient = kernel(_gen.potential_gradient)
+_potential_gradient_trig = kernel(_gen.potential_gradient_trig)
 radius_inertia = kernel(_gen.radius_inertia)
 _radius = kernel(radius, inline=True)
 _spring_potential = kernel(spring_potential)
@@ -163,10 +165,35 @@ def make_work():
     """M, h, J, Jdq (stance terms), K, x (impulse KKT system), Mo (a second mass matrix),
     wm (radius inertia), tmp4; the contact state (``C_*``: the only entries that live
     across calls, one run's), a flow row, two 4-vectors and a force pair (contact modes);
-    the trailing foot's scratch and anchor (trailing.py)."""
+    the trailing foot's scratch and anchor (trailing.py); the trig cache (``trig``, its key
+    NaN: empty)."""
     return (np.zeros((4, 4)), np.zeros(4), np.zeros((2, 4)), np.zeros(2), np.zeros((7, 7)),
             np.zeros(7), np.zeros((4, 4)), np.zeros(5), np.zeros(4), np.zeros(4),
-            np.zeros((1, 8)), np.zeros(4), np.zeros(4), np.zeros(2), np.zeros(_tr.N_W))
+            np.zeros((1, 8)), np.zeros(4), np.zeros(4), np.zeros(2), np.zeros(_tr.N_W),
+            np.full(6, np.nan))
+
+
+@kernel(inline=True)
+def trig_fill(y, tc):
+    """(cos th1, sin th1, cos th2, sin th2) at y, stored in the trig cache tc = [th1, th2,
+    the four] (work[WORK_TRIG]). Branch-free: the stance flow calls it at every stage (a
+    branch there makes numba count the references of every array the flow uses after it,
+    where they are not borrowed: 3x the bare right-hand side's cost)."""
+    c1, s1, c2, s2 = math.cos(y[2]), math.sin(y[2]), math.cos(y[3]), math.sin(y[3])
+    tc[0], tc[1], tc[2], tc[3], tc[4], tc[5] = y[2], y[3], c1, s1, c2, s2
+    return c1, s1, c2, s2
+
+
+@kernel(inline=True)
+def trig(y, tc):
+    """(cos th1, sin th1, cos th2, sin th2) at y, from the trig cache tc (``trig_fill``) when
+    it holds these exact angles, else computed (and stored): the events and notes at an
+    accepted point (the FSAL stage's y_new, whose stance flow filled it) read it instead of
+    computing them again. Keyed on the exact angles, so a hit returns the very values a
+    computation would."""
+    if tc[0] != y[2] or tc[1] != y[3]:
+        trig_fill(y, tc)
+    return tc[2], tc[3], tc[4], tc[5]
 
 
 @kernel
@@ -202,7 +229,7 @@ def gauss_solve(K, x, n):
 
 
 @kernel(inline=True)
-def stance(y, P, M, h, J, Jdq, F, row, lam):
+def stance(y, P, M, h, J, Jdq, F, row, lam, tc):
     """Stance accelerations qdd and ground force lam = (tangential, normal).
 
     The KKT system [M, -A^T; A, 0][qdd; lam] = [S u - h; -Adot qd] (A = J, plus the row
@@ -214,10 +241,11 @@ def stance(y, P, M, h, J, Jdq, F, row, lam):
     (R_a - R_xz G) a = G^T h_xz - h_a + (S u)_a + R_xz c, R = M_a - G^T M_xz (2 x 2).
     A locked ankle adds a1 - a2 = -c3; summing the angle rows removes its reaction.
     The accelerations go to F[row, 4:8] (a row index, not a row view: creating views on
-    the hot path costs more than the solve). Returns False for a singular system."""
+    the hot path costs more than the solve). Returns False for a singular system. The
+    angles' cos/sin are left in the trig cache tc (``trig_fill``)."""
     th = y[2] - y[3] - _HALF_PI
     r, b = _radius(th, P[P_R1], P[P_R2])
-    stance_terms(y, r, b, P, M, h, J, Jdq)
+    _stance_terms_trig(trig_fill(y, tc), y, r, b, P, M, h, J, Jdq)
     return stance_solve(y, P, th, r, b, M, h, J, Jdq, F, row, lam)
 
 
@@ -301,8 +329,8 @@ def flow(mode, y, p, work, F, row, aux):
     """Flow F[row] = [qd, qdd] of the mode: stance (``stance``), flight (``flight_flow``)
     slide (``slide_flow``) or double support (``double_flow``); aux = the (stance foot's)
     ground force (0 in flight)."""
-    M, h, J, Jdq, cs, qa, qb, W = (work[0], work[1], work[2], work[3], work[9], work[11],
-                                   work[12], work[14])  # first: see rimless.hybrid.jit.kernel
+    M, h, J, Jdq, cs, qa, qb, W, tc = (work[0], work[1], work[2], work[3], work[9], work[11],
+                                       work[12], work[14], work[15])  # first: see jit.kernel
     if mode == MODE_FLIGHT:
         ok = flight_flow(y, p, M, h, J, Jdq, qa, F, row, aux) > 0.0
     elif mode == MODE_SLIDE:
@@ -311,24 +339,25 @@ def flow(mode, y, p, work, F, row, aux):
     elif mode == MODE_DOUBLE:
         ok = double_flow(y, p, M, h, J, Jdq, W, F, row, aux)
     else:
-        ok = stance(y, p, M, h, J, Jdq, F, row, aux)
+        ok = stance(y, p, M, h, J, Jdq, F, row, aux, tc)
     for i in range(4):
         F[row, i] = y[4 + i]
     return ok
 
 
 @kernel(inline=True)
-def scuff_value(y, P):
+def scuff_value(y, P, tc):
     """min of foot_height over the trailing leg (th1 + alpha) and legs th1 - j alpha,
     j = 2 .. N-2: the angle sums are expanded (leg angles by rotation recurrence) so that
     two trigonometric pairs serve every leg. The rule (EV_SCUFF falls through 0): a designed
     foot that reaches the ground from above scuffs; with trailing = "snap" the trailing foot
     starts every step inside the ground (trailing_penetration) and scuffs only once it has
     come out and goes back in; with trailing = "contact" it is left out (it is a contact:
-    EV_TRAIL_RELEASE, EV_TRAIL_TOUCH; docs/notes/trailing.md)."""
+    EV_TRAIL_RELEASE, EV_TRAIL_TOUCH; docs/notes/trailing.md). cos/sin th1 from the trig
+    cache tc."""
     l, rd = P[5], P[P_RD]
     ca, sa = P[P_CA], P[P_SA]
-    c1, s1 = math.cos(y[2]), math.sin(y[2])
+    c1, s1 = trig(y, tc)[:2]
     cd, sd = math.cos(y[2] - P[P_THD]), math.sin(y[2] - P[P_THD])
     g = y[1] - l * (c1 * ca - s1 * sa) - rd * (sd * ca + cd * sa) - rd
     if P[P_TRAILING] != 0.0:  # the trailing foot is a contact (EV_TRAIL_*), never a scuff
@@ -349,22 +378,22 @@ def event(mode, i, y, aux, p, work):
     stance foot's gap (touchdown), the friction cone's margin mu lam_n - |lam_t|, s v_slip
     (the slip stops) and the conditioning of the free or sliding dynamics; the trailing
     foot's normal force in double support and its height in the air (trailing.py)."""
-    tmp4, J, Mo, cs, F, qa, qb, lam, W = (work[8], work[2], work[6], work[9], work[10],
-                                          work[11], work[12], work[13],
-                                          work[14])  # first: see jit.kernel
+    tmp4, J, Mo, cs, F, qa, qb, lam, W, tc = (work[8], work[2], work[6], work[9], work[10],
+                                              work[11], work[12], work[13], work[14],
+                                              work[15])  # first: see jit.kernel
     if i == EV_GUARD:
         return _foot_height(y[1], y[2] - p[P_ALPHA], p[5], p[P_RD], p[P_THD])
     if i == EV_FELL:
         return y[6]
     if i == EV_SCUFF:
-        return scuff_value(y, p)
+        return scuff_value(y, p, tc)
     if i == EV_TH1:
         return y[2]
     if i == EV_ANKLE:
         return y[6] - y[7]
     if i == EV_PE:
         r, b = _radius(y[2] - y[3] - _HALF_PI, p[P_R1], p[P_R2])
-        potential_gradient(y, r, b, p, tmp4)
+        _potential_gradient_trig(trig(y, tc), r, b, p, tmp4)
         return tmp4[0] * y[4] + tmp4[1] * y[5] + tmp4[2] * y[6] + tmp4[3] * y[7]
     if i == EV_LIFT or i == EV_LIFTOFF:
         return aux[1]
@@ -699,9 +728,9 @@ def contact_mode(y, P, work):
     sticking force pushes and lies in the friction cone (|lam_t| <= mu lam_n), else slide
     in the direction s = -sign(lam_t) the sticking force could not hold, else flight
     (lam_n < 0 sticking, or sliding). Sets the slide direction (work[9][C_SIGN])."""
-    M, h, J, Jdq, cs, F, lam = (work[0], work[1], work[2], work[3], work[9], work[10],
-                                work[13])
-    stance(y, P, M, h, J, Jdq, F, 0, lam)
+    M, h, J, Jdq, cs, F, lam, tc = (work[0], work[1], work[2], work[3], work[9], work[10],
+                                    work[13], work[15])
+    stance(y, P, M, h, J, Jdq, F, 0, lam, tc)
     if not lam[1] >= 0.0:
         return MODE_FLIGHT
     if abs(lam[0]) <= P[P_MU] * lam[1]:
@@ -883,10 +912,10 @@ def start_slide(t, y, P, work, acc):
     s = -sign(lam_t) it cannot hold (or fly). Never back to stance here: at the located
     point the cone's margin is 0 up to rounding, and a stance restart could fire again at
     once."""
-    M, h, J, Jdq, cs, F, lam = (work[0], work[1], work[2], work[3], work[9], work[10],
-                                work[13])
+    M, h, J, Jdq, cs, F, lam, tc = (work[0], work[1], work[2], work[3], work[9], work[10],
+                                    work[13], work[15])
     project_contact(y, P, J, True)
-    stance(y, P, M, h, J, Jdq, F, 0, lam)
+    stance(y, P, M, h, J, Jdq, F, 0, lam, tc)
     cs[C_SIGN] = -1.0 if lam[0] > 0.0 else 1.0
     return enter(sliding_or_flight(y, P, work, False), t, y, P, work, acc, True)
 
@@ -1071,16 +1100,16 @@ def note_shape(y, P, acc):
 
 
 @kernel(inline=True)
-def note_constraint(y, P, J, acc, projected):
+def note_constraint(y, P, J, tc, acc, projected):
     """Fold the contact residuals at an accepted point into the step's maxima: |gap| / l
     and |J qd| / (l |th1d| + sqrt(g l)); at a located point that a map projects next the
     velocity is the interpolant's: it counts a tenth, and not in the absolute maximum.
-    (Gap and J before any store into acc: y is then read once and the cosines of the gap
-    are J's, computed once.)"""
+    (The angles' cos/sin from the trig cache tc; gap and J before any store into acc.)"""
     th = y[2] - y[3] - _HALF_PI
     r, b = _radius(th, P[P_R1], P[P_R2])
-    gap = abs(y[1] - P[5] * math.cos(y[2]) - r * math.cos(y[3]) - r)
-    _contact_jacobian_inline(y, r, b, P, J)
+    tr = trig(y, tc)
+    gap = abs(y[1] - P[5] * tr[0] - r * tr[2] - r)
+    _contact_jacobian_trig(tr, r, b, P, J)
     acc[A_GAP] = max(acc[A_GAP], gap)
     acc[A_GAPR] = max(acc[A_GAPR], gap / P[5])
     v = 0.0
@@ -1100,14 +1129,14 @@ def note_constraint(y, P, J, acc, projected):
 def note_point(mode, t, y, aux, p, work, acc, projected):
     """An accepted point: its shape, its ground force (min normal, max |tangential/normal|)
     and its constraint residuals."""
-    J = work[2]  # first: see rimless.hybrid.jit.kernel
+    J, tc = work[2], work[15]  # first: see rimless.hybrid.jit.kernel
     note_shape(y, p, acc)
     if mode != MODE_FLIGHT and mode != MODE_SLIDE:  # sticking
         acc[A_NMIN] = min(acc[A_NMIN], aux[1])
         fr = abs(aux[0] / aux[1])
         if fr > acc[A_FRIC]:
             acc[A_FRIC] = fr
-        note_constraint(y, p, J, acc, projected)
+        note_constraint(y, p, J, tc, acc, projected)
     note_contact(mode, t, y, aux, p, J, acc)
 
 
