@@ -347,6 +347,7 @@ def run(p, S, y_start, mode0):
     aux_new = np.zeros(NAUX)
     acc_m = np.zeros(NACC)
     tmp = np.zeros(N)
+    dy = np.zeros(N)  # a step's stage sums
     KS = np.zeros((7, N))
     Q = np.zeros((N, 4))
     y = y_start.copy()
@@ -392,11 +393,11 @@ def run(p, S, y_start, mode0):
     # The loop works on borrowed views of its arrays (no meminfo): numba then has no
     # reference count to update when an inlined kernel binds them (an atomic operation per
     # array per call, about half the run time). ``own`` keeps the arrays alive until the end.
-    own = (work, aux, aux_new, acc_m, tmp, KS, Q, y, y_new, y_stage, y_old, y_step0, F1, ybuf,
+    own = (work, aux, aux_new, acc_m, tmp, dy, KS, Q, y, y_new, y_stage, y_old, y_step0, F1, ybuf,
            y_ev, ym, yp, g, g_new, armed, roots, order, active)
     p, S, work = _borrowed(p), _borrowed(S), _borrowed(work)
-    aux, aux_new, acc_m, tmp = _borrowed(aux), _borrowed(aux_new), _borrowed(acc_m), \
-        _borrowed(tmp)
+    aux, aux_new, acc_m, tmp, dy = _borrowed(aux), _borrowed(aux_new), _borrowed(acc_m), \
+        _borrowed(tmp), _borrowed(dy)
     KS, Q, y, y_new, y_stage = _borrowed(KS), _borrowed(Q), _borrowed(y), _borrowed(y_new), \
         _borrowed(y_stage)
     y_old, y_step0, F1, ybuf, y_ev = _borrowed(y_old), _borrowed(y_step0), _borrowed(F1), \
@@ -482,21 +483,29 @@ def run(p, S, y_start, mode0):
                     h_try = abs(hs)
                     # stages 2..7, the 7th at y_new (b = the last row of _A; one call
                     # site, so LLVM inlines the model's flow once here)
+                    # (the sums over the stages j outside the loops over i: each component
+                    # adds in scipy's order, and the loops over i vectorize)
                     for s in range(1, 7):
                         y_s = y_new if s == 6 else y_stage
                         for i in range(N):
-                            acc = 0.0
-                            for j in range(s):
-                                acc += KS[j, i] * _A[s, j]
-                            y_s[i] = y[i] + acc * hs
+                            dy[i] = 0.0
+                        for j in range(s):
+                            a_sj = _A[s, j]
+                            for i in range(N):
+                                dy[i] += KS[j, i] * a_sj
+                        for i in range(N):
+                            y_s[i] = y[i] + dy[i] * hs
                         flow_hot(mode, y_s, p, work, KS, s, aux_new)
+                    for i in range(N):
+                        dy[i] = 0.0
+                    for j in range(7):
+                        e_j = _E[j]
+                        for i in range(N):
+                            dy[i] += KS[j, i] * e_j
                     err = 0.0
                     for i in range(N):
-                        acc = 0.0
-                        for j in range(7):
-                            acc += KS[j, i] * _E[j]
                         sc = atol + max(abs(y[i]), abs(y_new[i])) * rtol
-                        v = acc * hs / sc
+                        v = dy[i] * hs / sc
                         err += v * v
                     err_norm = math.sqrt(err) / _SQRT_N
                     if err_norm < 1:
