@@ -81,6 +81,21 @@ def test_fast_matches_scipy_for_every_option(kw):
     np.testing.assert_array_equal(fast.trajectory.step, ref.trajectory.step)
 
 
+def test_dense_samples_through_buffer_growth():
+    """The fast engine reserves a solve's samples at its start (the buffers start at 1024
+    and grow there, never inside the integration loop): 3 s at 1 ms is about 3000
+    samples, so they grow at least twice, and every sample still matches scipy's (same
+    grid, same interpolant: 1e-9 s, 1e-8 as in test_fast_matches_scipy_for_every_option)."""
+    p = Params()
+    ref = rimless.simulate(p, 3.0, engine="scipy", dense=1e-3)
+    fast = rimless.simulate(p, 3.0, engine="fast", dense=1e-3)
+    assert fast.trajectory.t.shape == ref.trajectory.t.shape
+    assert fast.trajectory.t.size > 2 * 1024
+    np.testing.assert_allclose(fast.trajectory.t, ref.trajectory.t, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(fast.trajectory.y, ref.trajectory.y, rtol=0, atol=1e-8)
+    np.testing.assert_array_equal(fast.trajectory.step, ref.trajectory.step)
+
+
 @pytest.mark.parametrize("kw", [dict(rd=0.0495, slope=0.15),
                                 dict(rd=0.049, slope=0.15, k=300.0, c=0.0),
                                 dict(rd=0.0495, slope=0.15, foot_position=0.3, foot_inertia=1e-5,
@@ -217,8 +232,9 @@ def test_changed_callee_source_recompiles(tmp_path):
     key1, fast1, ref1 = run()
     gen = pkg / "models" / "compliant" / "_generated.py"
     text = gen.read_text()
-    assert text.count("    M[0, 0] = t0\n") >= 1  # the first one is in stance_terms
-    gen.write_text(text.replace("    M[0, 0] = t0\n", "    M[0, 0] = 1.5*t0\n", 1))
+    # in stance_terms and its variant stance_terms_trig (which the flow calls), mass_matrix
+    assert text.count("    M[0, 0] = t0\n") >= 2
+    gen.write_text(text.replace("    M[0, 0] = t0\n", "    M[0, 0] = 1.5*t0\n"))
     key2, fast2, ref2 = run()
     assert key2 != key1
     assert abs(ref2 - ref1) > 1e-6          # the edit changes the physics ...

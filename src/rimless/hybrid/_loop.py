@@ -275,8 +275,8 @@ def select_initial_step(mode, t0, y0, F0, t_bound, max_step, rtol, atol, p, work
 # The growers copy by loops: a slice assignment would compile numba's shape-mismatch
 # error (its message formatting: about 4 s of a cold compile).
 @numba.njit(**_OPTS)
-def _grow(a, n_used):
-    out = np.empty((2 * a.shape[0], a.shape[1]))
+def _grow(a, n_used, size):
+    out = np.empty((size, a.shape[1]))
     for i in range(n_used):
         for j in range(a.shape[1]):
             out[i, j] = a[i, j]
@@ -284,25 +284,35 @@ def _grow(a, n_used):
 
 
 @numba.njit(**_OPTS)
-def _grow1(a, n_used):
-    out = np.empty(2 * a.shape[0])
+def _grow1(a, n_used, size):
+    out = np.empty(size)
     for i in range(n_used):
         out[i] = a[i]
     return out
 
 
 @numba.njit(**_OPTS)
+def reserve_samples(s_t, s_y, s_k, ns, need):
+    """The sample buffers with room for ``need`` more samples (grown at least twofold).
+    The run reserves a solve's samples at its start, so that the buffers are not
+    reassigned inside the integration loop: a reassigned array there is reference
+    counted (two atomic operations each) on every Runge-Kutta step, dense output or not."""
+    if ns + need > s_t.shape[0]:
+        size = max(2 * s_t.shape[0], ns + need)
+        s_y = _grow(s_y, ns, size)
+        s_t = _grow1(s_t, ns, size)
+        s_k = _grow1(s_k, ns, size)
+    return s_t, s_y, s_k
+
+
+@numba.njit(**_OPTS)
 def push_sample(s_t, s_y, s_k, ns, t, y, k):
-    """Append a dense sample, growing the buffers by doubling when full."""
-    if ns >= s_t.shape[0]:
-        s_y = _grow(s_y, ns)
-        s_t = _grow1(s_t, ns)
-        s_k = _grow1(s_k, ns)
+    """Append a dense sample (into the room ``reserve_samples`` made)."""
     s_t[ns] = t
     for i in range(N):
         s_y[ns, i] = y[i]
     s_k[ns] = k
-    return s_t, s_y, s_k, ns + 1
+    return ns + 1
 
 
 @numba.njit(**_OPTS)
@@ -441,6 +451,11 @@ def run(p, S, y_start, mode0):
             if want_dense:
                 tg = math.ceil(t / dense_dt) * dense_dt
                 ig = 0
+                # this solve's samples: those at tg + i dense_dt < t_stop (at most
+                # (t_stop - tg) / dense_dt + 2 with rounding), its closing sample and the
+                # reset's; 8 covers the last three with room to spare
+                s_t, s_y, s_k = reserve_samples(s_t, s_y, s_k, ns,
+                                                int(max(0.0, t_stop - tg) / dense_dt) + 8)
             h_abs = select_initial_step(mode, t, y, KS, t_stop, max_step, rtol, atol, p, work,
                                         aux_new, y_new, F1, tmp)
             na_armed = 0
@@ -592,7 +607,7 @@ def run(p, S, y_start, mode0):
                             dense_coefficients(KS, Q)
                             q_ready = True
                         dense_eval(ts_, t_old, hs, y_old, Q, ybuf)
-                        s_t, s_y, s_k, ns = push_sample(s_t, s_y, s_k, ns, ts_, ybuf, n)
+                        ns = push_sample(s_t, s_y, s_k, ns, ts_, ybuf, n)
                         ig += 1
                 if term_e >= 0:
                     # the located point is an accepted point of the solve
@@ -629,7 +644,7 @@ def run(p, S, y_start, mode0):
                     break
             if want_dense and status != ST_STALLED:
                 # every solve closes with its last point, as in the reference
-                s_t, s_y, s_k, ns = push_sample(s_t, s_y, s_k, ns, t, y, n)
+                ns = push_sample(s_t, s_y, s_k, ns, t, y, n)
             if kind == 1 or kind == 2 or kind == 3:
                 break
             if status != ST_OK:
@@ -656,10 +671,10 @@ def run(p, S, y_start, mode0):
             ym[i] = y[i]
         mode_next = np.int64(M.reset(mode, term_e, t, ym, p, work, acc_m, yp))
         if want_dense:
-            s_t, s_y, s_k, ns = push_sample(s_t, s_y, s_k, ns, t, yp, n + 1)
+            ns = push_sample(s_t, s_y, s_k, ns, t, yp, n + 1)
         if n >= grec.shape[0]:
-            grec = _grow(grec, n)
-            rec = _grow(rec, n)
+            grec = _grow(grec, n, 2 * n)
+            rec = _grow(rec, n, 2 * n)
         length = M.step_length(y_step0, ym, p)
         grec[n, G_T] = t
         grec[n, G_T_START] = t_step0

@@ -166,11 +166,11 @@ def make_work():
     wm (radius inertia), tmp4; the contact state (``C_*``: the only entries that live
     across calls, one run's), a flow row, two 4-vectors and a force pair (contact modes);
     the trailing foot's scratch and anchor (trailing.py); the trig cache (``trig``,
-    ``design_trig``; its keys NaN: empty)."""
+    ``design_trig``, ``velocity_scale``; its keys NaN: empty)."""
     return (np.zeros((4, 4)), np.zeros(4), np.zeros((2, 4)), np.zeros(2), np.zeros((7, 7)),
             np.zeros(7), np.zeros((4, 4)), np.zeros(5), np.zeros(4), np.zeros(4),
             np.zeros((1, 8)), np.zeros(4), np.zeros(4), np.zeros(2), np.zeros(_tr.N_W),
-            np.full(9, np.nan))
+            np.full(13, np.nan))
 
 
 @kernel(inline=True)
@@ -202,6 +202,15 @@ def design_trig(P, tc):
     if tc[6] != P[P_THD]:
         tc[6], tc[7], tc[8] = P[P_THD], math.cos(P[P_THD]), math.sin(P[P_THD])
     return tc[7], tc[8]
+
+
+@kernel(inline=True)
+def velocity_scale(P, tc):
+    """sqrt(g l) [m/s], kept in the trig cache tc[9:13] (keyed on l, gx, gz: once a run)."""
+    if tc[9] != P[5] or tc[10] != P[6] or tc[11] != P[7]:
+        tc[9], tc[10], tc[11] = P[5], P[6], P[7]
+        tc[12] = math.sqrt(math.sqrt(P[6] * P[6] + P[7] * P[7]) * P[5])
+    return tc[12]
 
 
 @kernel
@@ -1126,8 +1135,7 @@ def note_constraint(y, P, J, tc, acc, projected):
     for i in range(2):
         vi = abs(J[i, 0] * y[4] + J[i, 1] * y[5] + J[i, 2] * y[6] + J[i, 3] * y[7])
         v = max(v, vi)
-    grav = math.sqrt(P[6] * P[6] + P[7] * P[7])
-    rel = v / (P[5] * abs(y[6]) + math.sqrt(grav * P[5]))
+    rel = v / (P[5] * abs(y[6]) + velocity_scale(P, tc))
     if projected:
         acc[A_VELR] = max(acc[A_VELR], 0.1 * rel)
     else:
