@@ -166,11 +166,11 @@ def make_work():
     wm (radius inertia), tmp4; the contact state (``C_*``: the only entries that live
     across calls, one run's), a flow row, two 4-vectors and a force pair (contact modes);
     the trailing foot's scratch and anchor (trailing.py); the trig cache (``trig``,
-    ``design_trig``, ``velocity_scale``; its keys NaN: empty)."""
+    ``velocity_scale``; its keys NaN: empty)."""
     return (np.zeros((4, 4)), np.zeros(4), np.zeros((2, 4)), np.zeros(2), np.zeros((7, 7)),
             np.zeros(7), np.zeros((4, 4)), np.zeros(5), np.zeros(4), np.zeros(4),
             np.zeros((1, 8)), np.zeros(4), np.zeros(4), np.zeros(2), np.zeros(_tr.N_W),
-            np.full(13, np.nan))
+            np.full(10, np.nan))
 
 
 @kernel(inline=True)
@@ -197,20 +197,12 @@ def trig(y, tc):
 
 
 @kernel(inline=True)
-def design_trig(P, tc):
-    """(cos th_d, sin th_d), kept in the trig cache tc[6:9] (keyed on th_d: once a run)."""
-    if tc[6] != P[P_THD]:
-        tc[6], tc[7], tc[8] = P[P_THD], math.cos(P[P_THD]), math.sin(P[P_THD])
-    return tc[7], tc[8]
-
-
-@kernel(inline=True)
 def velocity_scale(P, tc):
-    """sqrt(g l) [m/s], kept in the trig cache tc[9:13] (keyed on l, gx, gz: once a run)."""
-    if tc[9] != P[5] or tc[10] != P[6] or tc[11] != P[7]:
-        tc[9], tc[10], tc[11] = P[5], P[6], P[7]
-        tc[12] = math.sqrt(math.sqrt(P[6] * P[6] + P[7] * P[7]) * P[5])
-    return tc[12]
+    """sqrt(g l) [m/s], kept in the trig cache tc[6:10] (keyed on l, gx, gz: once a run)."""
+    if tc[6] != P[5] or tc[7] != P[6] or tc[8] != P[7]:
+        tc[6], tc[7], tc[8] = P[5], P[6], P[7]
+        tc[9] = math.sqrt(math.sqrt(P[6] * P[6] + P[7] * P[7]) * P[5])
+    return tc[9]
 
 
 @kernel
@@ -365,26 +357,26 @@ def flow(mode, y, p, work, F, row, aux):
 @kernel(inline=True)
 def scuff_value(y, P, tc):
     """min of foot_height over the trailing leg (th1 + alpha) and legs th1 - j alpha,
-    j = 2 .. N-2. With sin(leg - th_d) expanded, foot_height = z - u cos(leg) - w sin(leg)
-    - rd, u = l - rd sin th_d, w = rd cos th_d; the legs' cos/sin by rotation of th1's
-    (recurrence in alpha), so th1's trigonometric pair (trig cache tc) serves every leg. The
-    rule (EV_SCUFF falls through 0): a designed
-    foot that reaches the ground from above scuffs; with trailing = "snap" the trailing foot
-    starts every step inside the ground (trailing_penetration) and scuffs only once it has
-    come out and goes back in; with trailing = "contact" it is left out (it is a contact:
-    EV_TRAIL_RELEASE, EV_TRAIL_TOUCH; docs/notes/trailing.md)."""
-    rd = P[P_RD]
+    j = 2 .. N-2: the angle sums are expanded (leg angles by rotation recurrence) so that
+    two trigonometric pairs serve every leg (th1's from the trig cache tc). The rule
+    (EV_SCUFF falls through 0): a designed foot that reaches the ground from above scuffs;
+    with trailing = "snap" the trailing foot starts every step inside the ground
+    (trailing_penetration) and scuffs only once it has come out and goes back in; with
+    trailing = "contact" it is left out (it is a contact: EV_TRAIL_RELEASE,
+    EV_TRAIL_TOUCH; docs/notes/trailing.md)."""
+    l, rd = P[5], P[P_RD]
     ca, sa = P[P_CA], P[P_SA]
     c1, s1 = trig(y, tc)[:2]
-    cd, sd = design_trig(P, tc)
-    u, w = P[5] - rd * sd, rd * cd
-    g = y[1] - u * (c1 * ca - s1 * sa) - w * (s1 * ca + c1 * sa) - rd
+    # (not expanded: the trailing foot's height at the start of a step is 0 up to rounding,
+    # and expanding it changes the rounding, which decides whether EV_SCUFF fires there)
+    cd, sd = math.cos(y[2] - P[P_THD]), math.sin(y[2] - P[P_THD])
+    g = y[1] - l * (c1 * ca - s1 * sa) - rd * (sd * ca + cd * sa) - rd
     if P[P_TRAILING] != 0.0:  # the trailing foot is a contact (EV_TRAIL_*), never a scuff
         g = np.inf
     cj, sj = ca, sa
     for _ in range(2, int(P[P_LEGS]) - 1):  # legs th1 - j alpha, j = 2 .. N-2
         cj, sj = cj * ca - sj * sa, sj * ca + cj * sa
-        g = min(g, y[1] - u * (c1 * cj + s1 * sj) - w * (s1 * cj - c1 * sj) - rd)
+        g = min(g, y[1] - l * (c1 * cj + s1 * sj) - rd * (sd * cj - cd * sj) - rd)
     return g
 
 
