@@ -346,3 +346,17 @@ def test_a_cold_start_says_it_compiles_once(tmp_path):
         and lines[0].endswith(" s, once per machine"), first.stderr
     second = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=env)
     assert second.returncode == 0 and second.stderr == "", second.stderr
+
+
+def test_threads_asking_at_once_get_one_engine():
+    """Threads that ask for a model's engine at the same time (a scan over parameters on a
+    thread pool) share one build: it sets numba's process-wide cache folder while the
+    dispatchers are made, so two builds at once could cache into the wrong folder."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from rimless.models import get
+
+    spec = dataclasses.replace(get("simplest"))  # a new spec object: built afresh here
+    with ThreadPoolExecutor(4) as pool:
+        modules = list(pool.map(lambda _: compiled.engine(spec), range(4)))
+    assert all(m is modules[0] for m in modules)

@@ -23,6 +23,7 @@ import os
 import shutil
 import sys
 import tempfile
+import threading
 import types
 from pathlib import Path
 from typing import Any
@@ -101,6 +102,9 @@ def _import(path: Path, name: str) -> types.ModuleType:
     return module
 
 
+_BUILD_LOCK = threading.Lock()
+
+
 def _write(path: Path, text: str) -> None:
     """Write atomically (a unique temporary name, then a rename), unless already there."""
     try:
@@ -121,6 +125,16 @@ def engine(spec: ModelSpec) -> types.ModuleType:
     got = _built.get(id(spec))
     if got is not None and got[0] is spec:
         return got[1]
+    # one build at a time: the build sets numba's process-wide cache folder while the
+    # engine's dispatchers are made, and threads (a scan over parameters) may ask at once
+    with _BUILD_LOCK:
+        got = _built.get(id(spec))
+        if got is not None and got[0] is spec:
+            return got[1]
+        return _build(spec)
+
+
+def _build(spec: ModelSpec) -> types.ModuleType:
     spec.kernel_module()  # importable at all (ImportError otherwise)
     kfile = _kernels_file(spec)
     name = spec.name

@@ -12,7 +12,7 @@ Modes (fixed indices, ``SPEC.modes``): 0 stance (single support, sticking), 1 fl
 2 slide (single support, sliding), 3 double (double support with the trailing foot). The
 contact modes (flight, slide, touchdown; ``contact = "flight"``, finite ``mu``) are the
 functions ``flight_flow``, ``slide_flow``, ``lift_off``, ``touchdown``, ``start_slide``,
-``end_slide`` and ``contact_mode``; their equations are in ``docs/notes/contact.md``.
+``end_slide`` and ``contact_mode``; their equations are in ``docs/model.md``.
 Mode 3 (double) is the trailing foot in contact (``trailing.py``; only with
 ``Params.trailing = "contact"``, which the flight contact does not combine with yet).
 Runtime parameters ``p``: layout ``P_*`` (``Params.vector``).
@@ -363,7 +363,7 @@ def scuff_value(y, P, tc):
     with trailing = "snap" the trailing foot starts every step inside the ground
     (trailing_penetration) and scuffs only once it has come out and goes back in; with
     trailing = "contact" it is left out (it is a contact: EV_TRAIL_RELEASE,
-    EV_TRAIL_TOUCH; docs/notes/trailing.md)."""
+    EV_TRAIL_TOUCH; docs/model.md, "The trailing foot")."""
     l, rd = P[5], P[P_RD]
     ca, sa = P[P_CA], P[P_SA]
     c1, s1 = trig(y, tc)[:2]
@@ -606,7 +606,7 @@ def kink_map(y, at, P, M, J, K, x, wm, Mo):
     return e_in - kinetic(M, y[4:])
 
 
-# ---- contact modes: flight, slide, touchdown (contact = "flight"; docs/notes/contact.md) ---
+# ---- contact modes: flight, slide, touchdown (contact = "flight"; docs/model.md) ----------
 @kernel(inline=True)
 def contact_gap(y, r, P):
     """Height of the stance foot's lowest point (its current shape, radius r) [m]:

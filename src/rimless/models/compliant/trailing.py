@@ -104,7 +104,7 @@ def trailing_state(y, P, out):
 # measured on the state's own clock th1 (increasing in a step: th1dot > 0, else fell_back)
 # by the trapezoidal rule tau = 2 (th1 - th1_rel) / (th1d_rel + th1d), exact for a constant
 # th1dd; at Table I its error is < 0.2 % of the foot's height (tests/test_trailing.py,
-# docs/notes/trailing.md).
+# docs/model.md, "The trailing foot").
 # The anchor lives in the work array W (W[:N_T] is trailing_state's scratch):
 W_TH1, W_W1, W_THREL, W_GRES = N_T, N_T + 1, N_T + 2, N_T + 3
 N_W = N_T + 4
