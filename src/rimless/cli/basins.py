@@ -25,7 +25,7 @@ from rimless.cli._common import (
     write_csv,
 )
 from rimless.cli._models import model_command, params_from
-from rimless.cli.sweep import _check_dask_workers, _check_scheduler
+from rimless.cli.sweep import backend_options
 from rimless.hybrid.params import ParameterError, ParamsBase
 
 
@@ -93,13 +93,7 @@ def _grid(spec, axes: tuple[str, ...], fixed: tuple[str, ...]) -> dict[str, Any]
                    "one map only, not with --vary)")
 @click.option("--store", type=OutputPath("store"), default=None,
               help="Zarr store: created, or resumed when it exists with the same settings")
-@click.option("--chunk-points", type=int, default=256, show_default=True,
-              help="points per task (and per Zarr chunk)")
-@click.option("--workers", type=int, default=None, help="threads of the local backend (all)")
-@click.option("--scheduler", default=None, callback=_check_scheduler,
-              help="address tcp://HOST:PORT of an existing Dask scheduler")
-@click.option("--dask-workers", type=int, default=None, callback=_check_dask_workers,
-              help="start a local Dask cluster with this many worker processes")
+@backend_options
 @json_option
 @csv_option
 @plot_option

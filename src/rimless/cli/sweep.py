@@ -65,6 +65,24 @@ def _check_dask_workers(ctx, param, value: int | None) -> int | None:
     return value
 
 
+def backend_options(f):
+    """The sweep engine's backend options (a sweep, a basin map): --chunk-points,
+    --workers, --scheduler, --dask-workers."""
+    for opt in reversed((
+            click.option("--chunk-points", type=int, default=256, show_default=True,
+                         help="points per task (and per Zarr chunk)"),
+            click.option("--workers", type=int, default=None,
+                         help="threads of the local backend (all)"),
+            click.option("--scheduler", default=None, callback=_check_scheduler,
+                         help="address tcp://HOST:PORT of an existing Dask scheduler"),
+            click.option("--dask-workers", type=int, default=None,
+                         callback=_check_dask_workers,
+                         help="start a local Dask cluster with this many worker processes "
+                              "(at most 4 per core)"))):
+        f = opt(f)
+    return f
+
+
 # [settings] keys of a grid file, and the sweep options that override them
 _SETTINGS = ("n_last", "confirm") + tuple(key for _, key, _, _, _ in ANALYSIS_OPTIONS)
 
@@ -79,14 +97,7 @@ _SETTINGS = ("n_last", "confirm") + tuple(key for _, key, _, _, _ in ANALYSIS_OP
 @click.option("--store", type=OutputPath("store"),
               help="Zarr store (a folder): created, or resumed when it exists with the same "
                    "settings")
-@click.option("--chunk-points", type=int, default=256, show_default=True,
-              help="points per task (and per Zarr chunk)")
-@click.option("--workers", type=int, default=None, help="threads of the local backend (all)")
-@click.option("--scheduler", default=None, callback=_check_scheduler,
-              help="address tcp://HOST:PORT of an existing Dask scheduler")
-@click.option("--dask-workers", type=int, default=None, callback=_check_dask_workers,
-              help="start a local Dask cluster with this many worker processes (at most "
-                   "4 per core)")
+@backend_options
 @click.option("--status", "status_store", type=click.Path(file_okay=False), default=None,
               help="only print how many points of STORE are done")
 @click.option("--json", "as_json", is_flag=True, help="print the summary as JSON")
