@@ -33,6 +33,7 @@ import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -167,7 +168,8 @@ def _orientation(cfg: PlaneConfig, rd: float, k: float, cv) -> dict:
     "below" where it is stable on exactly that side, else None; with c_pd and the two
     orbits' spectral radii (NaN where Newton fails)."""
     pts = cv.crossings(cfg.paper_slope) if cv.points else []
-    out = {"c_pd": math.nan, "side": None, "rho": {}, "crossings": len(pts)}
+    rho: dict[str, float] = {}
+    out: dict[str, Any] = {"c_pd": math.nan, "side": None, "rho": rho, "crossings": len(pts)}
     if len(pts) != 1:
         return out
     c_pd, state = float(pts[0].values[0]), pts[0].state
@@ -175,7 +177,7 @@ def _orientation(cfg: PlaneConfig, rd: float, k: float, cv) -> dict:
     stable = {}
     for side, c in (("below", c_pd - cfg.side_dc), ("above", c_pd + cfg.side_dc)):
         o = _period1(Params(slope=cfg.paper_slope, c=c, rd=rd, k=k), state)
-        out["rho"][side] = o.spectral_radius if o.converged else math.nan
+        rho[side] = o.spectral_radius if o.converged else math.nan
         stable[side] = bool(o.converged and o.stable)
     if stable["above"] != stable["below"]:
         out["side"] = "above" if stable["above"] else "below"

@@ -654,8 +654,9 @@ def _blocks(o, cfg, claims, orbits, cont, brc, uni, sens, df6, dfl) -> list[Bloc
                for r in sens.rename(columns={"class": "cls"}).itertuples()]))
     for md in o.numbers.get("sections", {}).values():  # the analysis sections (run.py)
         sec = markdown_blocks(md)
-        if sec and sec[0][0] == "h3":  # each section is a chapter of the report
-            sec[0] = ("h2", sec[0][1])
+        first = sec[0] if sec else None
+        if first is not None and first[0] == "h3":  # each section is a chapter of the report
+            sec[0] = ("h2", str(first[1]))
         B += sec
     B.append(("h2", "Run"))
     B.append(("table", ["package", "version", "revision", "command", "date"],
@@ -702,7 +703,8 @@ def markdown_blocks(text: str) -> list[Block]:
             flush()
             cap, file = s[2:-1].split("](", 1)
             blocks.append(("img", file, cap))
-        elif blocks and blocks[-1][0] == "img" and not para and s == f"*{blocks[-1][2]}*":
+        elif (blocks and blocks[-1][0] == "img" and len(blocks[-1]) == 3 and not para
+              and s == f"*{blocks[-1][2]}*"):  # an img block is (kind, file, caption)
             continue  # the image's caption line: the img block renders its caption
         elif s.startswith(("- ", "* ")):
             flush()
