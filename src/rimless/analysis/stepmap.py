@@ -5,7 +5,10 @@ with a status. ``StepMap`` is the one map of every model (``ModelSpec``): sectio
 coordinates from ``spec.section``, the full post-impact state from
 ``spec.state_from_section``, the steps on the fast engine at the analysis tolerances
 (rtol = atol = 1e-10: finite differences need a map that is smooth to well below their
-step). Its finite-difference Jacobian runs the perturbed starts as one parallel batch.
+step). Its Jacobian is exact by default (``jacobian_method="variational"``: the
+variational equations and saltation matrices of ``rimless.hybrid.tangent``, one run of
+the tangent engine per point); ``"differences"`` runs the perturbed starts of a central
+difference as one parallel batch.
 """
 
 from __future__ import annotations
@@ -23,7 +26,8 @@ from rimless.hybrid.params import ParameterError
 from rimless.hybrid.status import Status
 
 __all__ = ["SectionMap", "StepMap", "MapResult", "MapFailure", "CompliantStepMap",
-           "RigidStepMap", "ANALYSIS_SOLVER", "FD_STEP", "fd_points", "fd_columns"]
+           "RigidStepMap", "ANALYSIS_SOLVER", "FD_STEP", "JACOBIAN_METHODS", "fd_points",
+           "fd_columns"]
 
 ANALYSIS_SOLVER = SolverOptions(rtol=1e-10, atol=1e-10)
 
@@ -31,6 +35,11 @@ ANALYSIS_SOLVER = SolverOptions(rtol=1e-10, atol=1e-10)
 # central difference has error ~1e-10/h + h^2 |P'''|: h = 1e-4 balances the two (~1e-6),
 # and the fourth-order stencil used for the multipliers brings the truncation to ~h^4.
 FD_STEP = 1e-4
+
+# How a StepMap's Jacobian is computed: "variational" (exact: the tangent engine), or
+# "differences" (central differences of the map, ``fd_points``). The first is the default:
+# benchmarks/bench_jacobian.py measures both (the closing notes quote the figures).
+JACOBIAN_METHODS = ("variational", "differences")
 
 
 class MapFailure(RuntimeError):
@@ -167,10 +176,14 @@ class StepMap(SectionMap):
     ``params``: the model's parameters (the model is ``type(params).MODEL``); ``model``: a
     registered name or a ``ModelSpec`` (for a model defined outside the package; default
     parameters are then ``spec.params_type()``). Neither: the compliant wheel at its
-    defaults. ``solver``: the map's integrator settings (default ``ANALYSIS_SOLVER``)."""
+    defaults. ``solver``: the map's integrator settings (default ``ANALYSIS_SOLVER``).
+    ``jacobian_method``: "variational" (exact, the default) or "differences"
+    (``JACOBIAN_METHODS``); with "variational" the ``h`` and ``order`` arguments of the
+    Jacobian methods are not used."""
 
     def __init__(self, params: Any = None, model: Any = None,
-                 solver: SolverOptions = ANALYSIS_SOLVER):
+                 solver: SolverOptions = ANALYSIS_SOLVER,
+                 jacobian_method: str = "variational"):
         from rimless import models
 
         self.spec = models.get(model if model is not None else
@@ -180,13 +193,90 @@ class StepMap(SectionMap):
             raise ParameterError(f"params: expected {self.spec.params_type.__name__} for the "
                                  f"{self.spec.name} model, received "
                                  f"{type(self.params).__name__}")
+        if jacobian_method not in JACOBIAN_METHODS:
+            raise ParameterError(f"jacobian_method: expected one of "
+                                 f"{', '.join(JACOBIAN_METHODS)}, received {jacobian_method!r}")
         self.solver = solver
+        self.jacobian_method = jacobian_method
         self._p = self.params.vector()
         self.dim = len(self.spec.section)
         self.coords = tuple(self.spec.section_names)
 
     def with_params(self, params: Any) -> StepMap:
-        return StepMap(params, self.spec, self.solver)
+        return StepMap(params, self.spec, self.solver, self.jacobian_method)
+
+    def section_tangent(self, s: np.ndarray) -> np.ndarray:
+        """V = d full_state / d s (N x dim): the fourth-order central difference, step
+        eps^(1/5) (1 + |s_i|) (truncation and rounding both ~1e-13 for the models' closed
+        forms of ``state_from_section``)."""
+        s = np.asarray(s, dtype=float)
+        h = float(np.finfo(float).eps) ** 0.2
+        pts = fd_points(s, h, 4)
+        return fd_columns(np.array([self.full_state(q) for q in pts]), s, h, 4)
+
+    def variational(self, s: np.ndarray, n: int = 1) -> tuple[np.ndarray, np.ndarray]:
+        """(P^n(s), D P^n(s)) by the tangent engine (``rimless.hybrid.tangent``): one run of
+        n steps from s with the columns V = ``section_tangent(s)``, D P^n = the section rows
+        of the columns after the last reset. Its trajectory is the map's own, bit for bit.
+        MapFailure when the map fails (with the status and reason of ``iterate``) or the
+        columns turn non-finite."""
+        from rimless.hybrid.fast import pack_solver
+        from rimless.hybrid.tangent import variational_run
+
+        s = np.asarray(s, dtype=float)
+        solver, period, bound = self._setup(n)
+        eng, out = variational_run(self.spec, self.params, self.full_state(s),
+                                   self.section_tangent(s),
+                                   pack_solver(solver, period, bound, None))
+        st, m, grec = out[0], out[4], out[5]
+        if st != 0 or m < n:
+            r = self.iterate(s, n)
+            raise MapFailure(r.status, r.reason)
+        nb = len(self.spec.state_names)
+        z = grec[m - 1, eng.G_YP:eng.G_YP + nb * (1 + self.dim)]
+        sec = list(self.spec.section)
+        D = z[nb:].reshape(self.dim, nb).T[sec, :]
+        if not np.all(np.isfinite(D)):
+            raise MapFailure(Status.NON_FINITE, "the variational equations turned non-finite "
+                             "(the step map itself is finite here: its Jacobian is not "
+                             "defined, e.g. at a grazing event)")
+        return z[sec].copy(), np.ascontiguousarray(D)
+
+    def jacobian(self, s: np.ndarray, n: int = 1, h: float = FD_STEP,
+                 order: int = 2) -> np.ndarray:
+        if self.jacobian_method == "differences":
+            return super().jacobian(s, n, h, order)
+        return self.variational(s, n)[1]
+
+    def linearize(self, s: np.ndarray, n: int = 1, h: float = FD_STEP,
+                  order: int = 2) -> tuple[np.ndarray, np.ndarray]:
+        if self.jacobian_method == "differences":
+            return super().linearize(s, n, h, order)
+        return self.variational(s, n)
+
+    def jacobians(self, starts: np.ndarray, n: int = 1, params: Sequence[Any] | None = None,
+                  h: float = FD_STEP, order: int = 2) -> np.ndarray:
+        """With "variational": one tangent run per row, the rows on numba's threads (the
+        engine releases the GIL)."""
+        if self.jacobian_method == "differences":
+            return super().jacobians(starts, n, params, h, order)
+        import numba
+
+        starts = np.asarray(starts, dtype=float).reshape(-1, self.dim)
+        maps = [self] * len(starts) if params is None else [self.with_params(q)
+                                                             for q in params]
+        if len(starts) == 0:
+            return np.empty((0, self.dim, self.dim))
+        work = list(zip(maps, starts, strict=True))
+        threads = min(numba.get_num_threads(), len(work))
+        if threads <= 1:
+            out = [m.variational(x, n)[1] for m, x in work]
+        else:
+            from concurrent.futures import ThreadPoolExecutor
+
+            with ThreadPoolExecutor(threads) as pool:
+                out = list(pool.map(lambda mx: mx[0].variational(mx[1], n)[1], work))
+        return np.array(out).reshape(-1, self.dim, self.dim)
 
     def full_state(self, s: np.ndarray) -> np.ndarray:
         """The post-impact state whose section coordinates are s (``spec.state_from_section``)."""
@@ -282,12 +372,14 @@ class StepMap(SectionMap):
 class CompliantStepMap(StepMap):
     """``StepMap`` of the compliant wheel (its default parameters when none)."""
 
-    def __init__(self, params: Any = None, solver: SolverOptions = ANALYSIS_SOLVER):
-        super().__init__(params, "compliant", solver)
+    def __init__(self, params: Any = None, solver: SolverOptions = ANALYSIS_SOLVER,
+                 jacobian_method: str = "variational"):
+        super().__init__(params, "compliant", solver, jacobian_method)
 
 
 class RigidStepMap(StepMap):
     """``StepMap`` of the rigid rimless wheel (its default parameters when none)."""
 
-    def __init__(self, params: Any = None, solver: SolverOptions = ANALYSIS_SOLVER):
-        super().__init__(params, "rigid", solver)
+    def __init__(self, params: Any = None, solver: SolverOptions = ANALYSIS_SOLVER,
+                 jacobian_method: str = "variational"):
+        super().__init__(params, "rigid", solver, jacobian_method)

@@ -41,6 +41,10 @@ END_T_END, END_BUDGET, END_EXTENDED, END_FAILED_START_NONFINITE, END_NONFINITE_R
 EV_MARKER, EV_STEP, EV_FAIL, EV_RESTART = 0, 1, 2, 3
 
 N = M.N_STATE
+# the components the step-size control and the initial step see: all of them, unless the
+# model says fewer (a tangent model, rimless.hybrid.tangent: its variational columns ride
+# on the base model's steps, so that its trajectory is the base model's, bit for bit)
+NERR = getattr(M, "N_ERR", N)
 NEV = M.EV_KIND.shape[0]
 NAUX = M.N_AUX
 NACC = M.N_ACC
@@ -50,7 +54,7 @@ G_T, G_T_START, G_PERIOD, G_LENGTH, G_SPEED = 0, 1, 2, 3, 4
 G_YM = 5
 G_YP = 5 + N
 NG = 5 + 2 * N
-_SQRT_N = math.sqrt(float(N))
+_SQRT_N = math.sqrt(float(NERR))
 
 # Dormand-Prince 5(4) tableau and scipy's quartic dense output (the optimum c6 variant).
 _A = np.array([
@@ -184,7 +188,7 @@ def event_at(mode, e, y, p, work, F1, aux):
 @numba.njit(**_OPTS)
 def rms_norm(v):
     s = 0.0
-    for i in range(N):
+    for i in range(NERR):
         s += v[i] * v[i]
     return math.sqrt(s) / _SQRT_N
 
@@ -242,10 +246,10 @@ def select_initial_step(mode, t0, y0, F0, t_bound, max_step, rtol, atol, p, work
     interval = abs(t_bound - t0)
     if interval == 0.0:
         return 0.0
-    for i in range(N):
+    for i in range(NERR):
         tmp[i] = y0[i] / (atol + abs(y0[i]) * rtol)
     d0 = rms_norm(tmp)
-    for i in range(N):
+    for i in range(NERR):
         tmp[i] = F0[0, i] / (atol + abs(y0[i]) * rtol)
     d1 = rms_norm(tmp)
     if d0 < 1e-5 or d1 < 1e-5:
@@ -258,7 +262,7 @@ def select_initial_step(mode, t0, y0, F0, t_bound, max_step, rtol, atol, p, work
     for i in range(N):
         y1[i] = y0[i] + h0 * F0[0, i]
     flow_call(mode, y1, p, work, F1, 0, aux)
-    for i in range(N):
+    for i in range(NERR):
         tmp[i] = (F1[0, i] - F0[0, i]) / (atol + abs(y0[i]) * rtol)
     d2 = rms_norm(tmp) / h0
     if d1 <= 1e-15 and d2 <= 1e-15:
@@ -518,7 +522,7 @@ def run(p, S, y_start, mode0):
                         for i in range(N):
                             dy[i] += KS[j, i] * e_j
                     err = 0.0
-                    for i in range(N):
+                    for i in range(NERR):
                         sc = atol + max(abs(y[i]), abs(y_new[i])) * rtol
                         v = dy[i] * hs / sc
                         err += v * v

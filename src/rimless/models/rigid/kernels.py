@@ -49,6 +49,18 @@ def flow(mode, y, p, work, F, row, aux):
 
 
 @kernel
+def flow_jacobian(mode, y, p, work, A):
+    """A = d flow / d y (the tangent model's exact variational flow): thd' = 1 in the th
+    row, d thdd / d th = (m g l / I_c) cos(th + phi)."""
+    for i in range(N_STATE):
+        for j in range(N_STATE):
+            A[i, j] = 0.0
+    A[1, 2] = 1.0
+    A[2, 1] = p[P_W2] * math.cos(y[1] + p[P_SLOPE])
+    return True
+
+
+@kernel
 def event(mode, i, y, aux, p, work):
     """Event 0: height of the next foot (leg th - alpha) above the ground,
     l cos(th) - l cos(th - alpha) [m], zero from above at th = alpha/2; event 1: thd."""

@@ -125,6 +125,25 @@ def flow(mode, y, p, work, F, row, aux):
     return True
 
 
+@kernel
+def flow_jacobian(mode, y, p, work, A):
+    """A = d flow / d y (optional in the contract: the tangent model's exact variational
+    flow, rimless.hybrid.tangent). With s, c = sin, cos(theta - gamma):
+    d theta''/d theta = c; d phi''/d theta = sin(phi) s + c,
+    d phi''/d phi = cos(phi) (thetadot^2 - c), d phi''/d thetadot = 2 sin(phi) thetadot."""
+    s, c = math.sin(y[TH] - p[P_GAMMA]), math.cos(y[TH] - p[P_GAMMA])
+    for i in range(N_STATE):
+        for j in range(N_STATE):
+            A[i, j] = 0.0
+    A[TH, THD] = 1.0
+    A[PH, PHD] = 1.0
+    A[THD, TH] = c
+    A[PHD, TH] = math.sin(y[PH]) * s + c
+    A[PHD, PH] = math.cos(y[PH]) * (y[THD] * y[THD] - c)
+    A[PHD, THD] = 2.0 * math.sin(y[PH]) * y[THD]
+    return True
+
+
 @kernel(inline=True)
 def event(mode, i, y, aux, p, work):
     """Event values: heel strike 2 theta - phi; arming theta; falls pi/2 -/+ theta."""

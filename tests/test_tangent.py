@@ -1,0 +1,142 @@
+"""Exact step-map Jacobians (rimless.hybrid.tangent): the variational equations with the
+saltation matrix at every reset and RESTART map, against the closed form of the rigid
+wheel, the model's analytic flow Jacobian against the differences of its flow, and
+converged finite differences of the map on orbits of two models (one with flight, whose
+lift-off and touchdown are RESTART maps, the touchdown a velocity jump)."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from rimless import Params, RigidParams
+from rimless.analysis import MapFailure, StepMap, find_orbit
+from rimless.analysis.stepmap import ANALYSIS_SOLVER
+from rimless.hybrid.params import ParameterError
+from rimless.hybrid.tangent import tangent_spec
+from rimless.models import get
+from rimless.models.simplest.params import SimplestParams
+
+# Converged finite differences: the map integrated to 1e-12 (so that its integration error
+# over a stencil step, ~1e-12 / h, is ~1e-9 at h = 3e-4 and smooth in s), the fourth-order
+# stencil (truncation ~h^4 |P^(5)| ~ 1e-14 |P^(5)|). Measured against the variational
+# Jacobian at these orbits: multipliers within 4e-10 (compliant, slope 0.18), 7e-10
+# (simplest walker, gamma 0.009, with h = 3e-5: its map is far more curved, the h = 3e-4
+# truncation is 7e-6 there). Bound: 1e-8, the issue's figure.
+TIGHT = dataclasses.replace(ANALYSIS_SOLVER, rtol=1e-12, atol=1e-12)
+AGREE = 1e-8
+
+
+def _mu(D):
+    return np.sort_complex(np.linalg.eigvals(D))
+
+
+def _orbit(params, model, period, guess=None):
+    m = StepMap(params, model)
+    g = m.guess(period)[0] if guess is None else np.asarray(guess, float)
+    orb = find_orbit(m, g, period)
+    assert orb.converged and orb.minimal_period == period, orb.reason
+    return orb
+
+
+def _converged_fd(params, model, s, period, h):
+    return StepMap(params, model, TIGHT, "differences").jacobian(s, period, h=h, order=4)
+
+
+def test_rigid_wheel_multiplier_is_the_closed_form():
+    """w -> eta sqrt(w^2 + K): dP/dw = eta^2 at the fixed point (rimless.models.rigid),
+    from the variational equations with the model's analytic flow Jacobian and with the
+    differences of its flow. The map is integrated to 1e-10 relative: the multiplier of
+    the integrated map differs from the closed form by about that."""
+    p = RigidParams(slope=0.18, rg=0.1)
+    w = np.sqrt(p.eta ** 2 * p.K / (1 - p.eta ** 2))
+    m = StepMap(p, "rigid")
+    for how in ("analytic", "differences"):
+        D = _jacobian_with(m, np.array([w]), 1, how)
+        assert D.shape == (1, 1)
+        assert D[0, 0] == pytest.approx(p.eta ** 2, abs=1e-9)
+    assert np.array_equal(m.jacobian(np.array([w])), _jacobian_with(m, np.array([w]), 1,
+                                                                     "analytic"))
+
+
+def test_simplest_walker_variational_agrees_with_converged_differences():
+    """Garcia's gait at gamma = 0.009: the analytic flow Jacobian and the differences of
+    the flow give the same D P (two derivations of A(x)), and both give the multipliers of
+    the converged finite differences of the map."""
+    p = SimplestParams(gamma=0.009)
+    orb = _orbit(p, "simplest", 1, [0.2, -0.2])
+    s = orb.fixed_point
+    m = StepMap(p, "simplest")
+    _, D = m.variational(s)
+    Dd = _jacobian_with(m, s, 1, "differences")
+    # both are the integrated variational equations; the flow differences (fourth order,
+    # step 7e-4 relative) carry ~1e-12 of relative error per evaluation
+    assert np.max(np.abs(D - Dd)) < 1e-9 * np.max(np.abs(D))
+    Dfd = _converged_fd(p, "simplest", s, 1, 3e-5)
+    assert np.max(np.abs(_mu(D) - _mu(Dfd))) < AGREE
+    assert abs(abs(_mu(D)[0]) - 0.589) < 5e-4  # Garcia's complex pair, |mu| about 0.59
+
+
+def _jacobian_with(m, s, n, how):
+    """D P^n by the tangent engine whose flow derivative is ``how``."""
+    from rimless.hybrid.fast import pack_solver
+    from rimless.hybrid.tangent import variational_run
+
+    solver, period, bound = m._setup(n)
+    eng, out = variational_run(m.spec, m.params, m.full_state(s), m.section_tangent(s),
+                               pack_solver(solver, period, bound, None), how)
+    grec, k = out[5], out[4]
+    nb = len(m.spec.state_names)
+    z = grec[k - 1, eng.G_YP:eng.G_YP + nb * (1 + m.dim)]
+    return z[nb:].reshape(m.dim, nb).T[list(m.spec.section), :]
+
+
+@pytest.mark.parametrize("kw, period, h", [
+    (dict(), 1, 3e-4),                            # Table I, slope 0.18
+    (dict(slope=0.13, c=2.5), 2, 3e-4),           # the period-2 gait of Fig. 4's panel
+    (dict(contact="flight"), 1, 3e-4),            # the physical wheel: flight each step
+])
+def test_compliant_variational_agrees_with_converged_differences(kw, period, h):
+    p = Params(**kw)
+    orb = _orbit(p, "compliant", period)
+    s = orb.fixed_point
+    m = StepMap(p, "compliant")
+    Ps, D = m.variational(s, period)
+    # the tangent engine's trajectory is the map's own, bit for bit (only x enters its
+    # step-size control)
+    assert np.array_equal(Ps, m(s, period))
+    Dfd = _converged_fd(p, "compliant", s, period, h)
+    assert np.max(np.abs(_mu(D) - _mu(Dfd))) < AGREE
+    # and the matrix itself, relative to its largest entry
+    assert np.max(np.abs(D - Dfd)) < 1e-7 * np.max(np.abs(D))
+    if kw.get("contact") == "flight":
+        rec = m.iterate(s).records
+        assert rec["flight_time"][0] > 0 and rec["touchdowns"][0] == 1  # restarts crossed
+
+
+def test_jacobian_methods_and_errors():
+    m = StepMap(SimplestParams(), "simplest")
+    assert m.jacobian_method == "variational"
+    assert m.with_param("gamma", 0.01).jacobian_method == "variational"
+    d = StepMap(SimplestParams(), "simplest", jacobian_method="differences")
+    assert d.with_param("gamma", 0.01).jacobian_method == "differences"
+    with pytest.raises(ParameterError, match="jacobian_method: expected one of"):
+        StepMap(SimplestParams(), "simplest", jacobian_method="exact")
+    with pytest.raises(ParameterError, match="declares no flow_jacobian"):
+        tangent_spec(get("compliant"), "analytic")
+    with pytest.raises(ParameterError, match="flow_derivative: expected one of"):
+        tangent_spec(get("simplest"), "symbolic")
+    # a start that falls: the map's own status and reason
+    with pytest.raises(MapFailure) as exc:
+        m.variational(np.array([0.2, 0.5]))
+    plain = m.iterate(np.array([0.2, 0.5]))
+    assert exc.value.status == plain.status and exc.value.reason == plain.reason
+
+
+def test_jacobians_rows_match_single_jacobians():
+    m = StepMap(SimplestParams(gamma=0.009), "simplest")
+    starts = np.array([[0.2, -0.2], [0.201, -0.199], [0.199, -0.2005]])
+    qs = [m.params, m.params.replace(gamma=0.0095), m.params]
+    J = m.jacobians(starts, params=qs)
+    for s, q, Jk in zip(starts, qs, J, strict=True):
+        assert np.array_equal(Jk, m.with_params(q).jacobian(s))
