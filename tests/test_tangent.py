@@ -69,8 +69,8 @@ def test_simplest_walker_variational_agrees_with_converged_differences():
     m = StepMap(p, "simplest")
     _, D = m.variational(s)
     Dd = _jacobian_with(m, s, 1, "differences")
-    # both are the integrated variational equations; the flow differences (fourth order,
-    # step 7e-4 relative) carry ~1e-12 of relative error per evaluation
+    # both are the integrated variational equations; the flow differences (second order,
+    # step eps^(1/3) = 6e-6 relative) carry ~4e-11 of relative error per evaluation
     assert np.max(np.abs(D - Dd)) < 1e-9 * np.max(np.abs(D))
     Dfd = _converged_fd(p, "simplest", s, 1, 3e-5)
     assert np.max(np.abs(_mu(D) - _mu(Dfd))) < AGREE

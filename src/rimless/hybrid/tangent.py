@@ -37,7 +37,10 @@ __all__ = ["TANGENT_TEMPLATE", "FLOW_DERIVATIVES", "tangent_spec", "variational_
 _HERE = Path(__file__).resolve().parent
 TANGENT_TEMPLATE = _HERE / "_tangent.py"
 # how the variational flow A(x) Phi is formed: the model's analytic flow_jacobian, or a
-# fourth-order central difference of its compiled flow along each column
+# central difference of its compiled flow along each column. The stencils (the flow's, the
+# events' and the maps') are second order (``ORDER`` in the header): measured by
+# benchmarks/bench_jacobian.py, the fourth order cost 1.4x the time and agreed no better
+# with converged differences of the map (8e-10 in the multipliers either way)
 FLOW_DERIVATIVES = ("analytic", "differences")
 _built: dict[tuple[int, str], tuple[ModelSpec, ModelSpec]] = {}
 _LOCK = threading.Lock()
@@ -66,7 +69,7 @@ def _header(spec: ModelSpec, key: str, analytic: bool) -> str:
             f"# sources' key {key}), the header, then rimless/hybrid/_tangent.py. Do not edit.\n"
             f"import numpy as np\n\nimport {spec.kernels} as B\n"
             f"from rimless.hybrid.jit import kernel\n\n"
-            f"K = {len(spec.section)}\nORDER = 4\nANALYTIC = {analytic}\n\n"
+            f"K = {len(spec.section)}\nORDER = 2\nANALYTIC = {analytic}\n\n"
             + _work_copy(spec) + "\n\n")
 
 
