@@ -80,16 +80,111 @@ def _product(s, a, b):
 
 def test_codim2_points_on_a_pd_curve():
     """Along the PD curve a = 3 of the product map, y's multiplier passes +1 at b = 1
-    (a fold-flip point) and -1 at b = 3 (two multipliers at -1: 1:2 resonance); both
-    placed by linear interpolation between curve points (steps ~0.1 in b here)."""
+    (fold-flip) and -1 at b = 3 (two multipliers at -1: 1:2 resonance). The 1:2 point is
+    located on the curve (1e-8: the map is a polynomial, its differences exact to
+    round-off). The fold-flip is y's transcritical crossing (y = 0 meets y = 1 - 1/b):
+    there the curve's system is singular (the y row of P - s and its parameter derivatives
+    all vanish), a trial point fails, and it stays flagged, interpolated between two curve
+    points (steps ~0.1 in b: 1e-3 here) with NaN brackets."""
     m = _Map(_product, 2, _P(2.5, 2.0))
     cv = continue_bifurcation(m, "period-doubling", "a", "b", (0.5, 3.5), search=(2.5, 3.4),
                               max_points=60)
     np.testing.assert_allclose(cv.values()[:, 0], 3.0, atol=1e-8)
-    kinds = {c.type: c.values for c in cv.codim2}
+    kinds = {c.type: c for c in cv.codim2}
     assert set(kinds) == {"fold-flip", "1:2 resonance"}
-    assert kinds["fold-flip"][1] == pytest.approx(1.0, abs=1e-3)
-    assert kinds["1:2 resonance"][1] == pytest.approx(3.0, abs=1e-3)
+    ff, r12 = kinds["fold-flip"], kinds["1:2 resonance"]
+    assert ff.values[1] == pytest.approx(1.0, abs=1e-3)
+    assert np.isnan(ff.bracket).all() and not ff.located and "not located" in ff.note
+    assert r12.located and max(r12.bracket) < 1e-8
+    np.testing.assert_allclose(r12.values, (3.0, 3.0), atol=1e-8)
+
+
+# closed-form codim-2 points of polynomial maps (``_Map``: params a, b), each located on
+# its curve to 1e-8: the maps are polynomials of degree <= 3, so the fourth-order
+# Jacobians and the normal-form stencils (exact to degree 5 and 6) are exact to round-off
+def _cusp(s, a, b):
+    """x -> x + a + b x - x^3 (y -> y / 2 + x^2 tilts the eigenvector): folds where
+    b = 3 x^2, a = -2 x^3; the quadratic coefficient is -3 x (times a positive factor):
+    the cusp is at x = 0, (a, b) = (0, 0)."""
+    x, y = s
+    return np.array([x + a + b * x - x ** 3, 0.5 * y + x ** 2])
+
+
+def _bt(s, a, b):
+    """(x, y) -> (x + y, y + a + b y + x^2 + x y): the fold curve is a = 0 (x = y = 0)
+    with DP = [[1, 1], [0, 1 + b]]: 1:1 resonance (a Jordan block) at b = 0, fold-flip at
+    b = -2. The quadratic coefficient is -1/b there: a pole at the 1:1 point, not a cusp."""
+    x, y = s
+    return np.array([x + y, y + a + b * y + x ** 2 + x * y])
+
+
+def _gflip(s, a, b):
+    """(x, y) -> (-(1 + a) x + y + b x^3, y / 2 + x^2): the origin doubles at a = 0 for
+    every b. With q = (1, 0), p = (1, -2/3), B(q, q) = (0, 2), (I - A)^-1 B(q, q) = (2, 4),
+    B(q, (2, 4)) = (0, 4), C(q, q, q) = (6 b, 0): c = b - 4/3 (Kuznetsov's formula)."""
+    x, y = s
+    return np.array([-(1 + a) * x + y + b * x ** 3, 0.5 * y + x ** 2])
+
+
+def _gflip1(s, a, b):
+    """x -> -(1 + a) x + x^2 + b x^3 (second coordinate inert): f(f(x)) = x - 2 (1 + b)
+    x^3 + O(x^4) at a = 0 (by hand), so the flip turns subcritical at b = -1."""
+    x, y = s
+    return np.array([-(1 + a) * x + x ** 2 + b * x ** 3, 0.25 * y])
+
+
+def _jordan12(s, a, b):
+    """The origin with DP = [[-1 + b, 1], [a, -1]]: the PD curve is a = 0, the other
+    multiplier -1 + b: 1:2 resonance (a Jordan block) at b = 0, where the cubic
+    coefficient has its pole."""
+    x, y = s
+    return np.array([(-1 + b) * x + y + x ** 2, a * x - y + x * y])
+
+
+def _foldflip(s, a, b):
+    """(x, y) -> (x + b - x^2, -(1 + a) y + y^2 + x y): y = 0, x = +-sqrt(b), y's
+    multiplier -(1 + a) + x: the PD curve is a = x, b = x^2, through x's fold at
+    (a, b) = (0, 0): a fold-flip point, where the curve turns back in b."""
+    x, y = s
+    return np.array([x + b - x ** 2, -(1 + a) * y + y ** 2 + x * y])
+
+
+def _curve(f, p, kind, bounds2, search, guess, n=60):
+    m = _Map(f, 2, p)
+    br = continue_orbit(m, "a", *search, guess=np.array(guess, float), switch=False,
+                        until=kind)
+    start = [b for b in br.bifurcations if b.type == kind][0]
+    return continue_bifurcation(m, kind, "a", "b", bounds2, start=start, bounds=(-1.5, 1.5),
+                                max_points=n)
+
+
+@pytest.mark.parametrize("f, p, kind, bounds2, search, guess, expected", [
+    (_cusp, _P(-0.4, 1.0), "fold", (-0.5, 1.5), (-0.2, -0.6), (0.6, 0.7),
+     {"cusp": (0.0, 0.0)}),
+    (_bt, _P(-0.5, 1.0), "fold", (-3.0, 1.5), (-0.5, 0.5), (0.7, 0.0),
+     {"1:1 resonance": (0.0, 0.0), "fold-flip": (0.0, -2.0)}),
+    (_gflip, _P(-0.5, 2.0), "period-doubling", (0.0, 3.0), (-0.5, 0.5), (0.0, 0.0),
+     {"generalized flip": (0.0, 4 / 3)}),
+    (_gflip1, _P(-0.5, 0.0), "period-doubling", (-2.0, 1.0), (-0.5, 0.5), (0.0, 0.0),
+     {"generalized flip": (0.0, -1.0)}),
+    (_jordan12, _P(-0.5, 1.0), "period-doubling", (-1.0, 1.5), (-0.5, 0.5), (0.0, 0.0),
+     {"1:2 resonance": (0.0, 0.0)}),
+    (_foldflip, _P(0.3, 0.5), "period-doubling", (-1.0, 1.0), (0.3, 1.0), (0.7, 0.0),
+     {"fold-flip": (0.0, 0.0)}),
+], ids=["cusp", "1:1-and-fold-flip", "generalized-flip", "generalized-flip-1d",
+        "1:2-resonance", "fold-flip-on-pd"])
+def test_codim2_points_located_in_closed_form(f, p, kind, bounds2, search, guess, expected):
+    """Exactly the expected codim-2 points (none at the normal-form coefficients' poles:
+    1:1 for the cusp test, 1:2 and fold-flip for the generalized flip's), each located on
+    the curve to 1e-8 with a final bracket below 1e-8."""
+    cv = _curve(f, p, kind, bounds2, search, guess)
+    assert cv.status == "ok", cv.reason
+    found = {c.type: c for c in cv.codim2}
+    assert sorted(c.type for c in cv.codim2) == sorted(expected), cv.codim2
+    for name, where in expected.items():
+        c = found[name]
+        assert c.located and max(c.bracket) < 1e-8, (name, c.bracket)
+        np.testing.assert_allclose(c.values, where, atol=1e-8)
 
 
 def test_bad_input():

@@ -16,15 +16,42 @@ differentiates psi, each psi from the step map's Jacobians at the perturbed poin
 residual itself comes from fourth-order differences (``floquet``). An exact step-map
 Jacobian replaces both through ``jacobian``/``jacobians`` without a change here.
 
-Codim-2 points met on the way are flagged by sign changes of a second test function
-between consecutive curve points (and placed by linear interpolation between them):
+Codim-2 points met on the way are detected by sign changes of a second test function
+between consecutive curve points, all from the fourth-order Jacobian D = DP^p of the point
+(``floquet``) and, for the normal-form coefficients, directional differences of P^p:
   fold-flip: a PD curve where a multiplier also passes +1 (psi_fold changes sign), or a
              fold curve where one passes -1 (psi_pd);
-  1:2 resonance: on a PD curve a second multiplier reaches -1 (prod over the others of
-             (mu_j + 1) changes sign); 1:1 resonance: on a fold curve a second reaches +1.
+  1:2 resonance: on a PD curve a second multiplier reaches -1; 1:1 resonance: on a fold
+             curve a second reaches +1. Test: e_{d-1}(D + I) (resp. e_{d-1}(D - I)), the
+             sum of the principal (d-1)-minors; on the curve one factor mu_i -+ 1 is zero,
+             so it equals prod_{j != i} (mu_j +- 1), but it is a polynomial in D's entries
+             (no eigenvalue of a near-defective matrix, whose error is sqrt(noise), enters);
+  cusp:      on a fold curve, the fold's quadratic normal-form coefficient
+             a = <p, B(q, q)> / 2 (MatCont's cusp test) changes sign; q, p the right and left
+             eigenvectors of D for the multiplier 1, |q| = 1, <p, q> = 1, B(q, q) = D^2P^p(q, q);
+             q is oriented continuously along the curve (a changes sign with q);
+  generalized flip: on a PD curve, the flip's cubic normal-form coefficient
+             c = <p, C(q, q, q)> / 6 + <p, B(q, (I - D)^{-1} B(q, q))> / 2 (Kuznetsov,
+             Elements of Applied Bifurcation Theory, sec. 5.4 and 8.7; q, p for the multiplier
+             -1, normalised as above) changes sign: the period doubling turns from super- to
+             subcritical;
   nonsmooth: the orbit's step signature (``continuation.signature``) changes: the curve
              leaves the smooth piece of the map it started on; the curve stops there.
-Cusps (the fold's quadratic coefficient vanishing) are not detected.
+All of it runs in the scaled coordinates (a similarity transform: multipliers unchanged,
+the normal-form coefficients' signs unchanged). a and c have poles where <p, q> -> 0 (a
+Jordan block: 1:1 on a fold curve, 1:2 on a PD curve) and c where I - D is singular
+(fold-flip): a sign change there is that point, not a cusp or generalized flip. It is not
+reported when the resonance's own test changes sign on the same step, or when the located
+point's |coefficient| exceeds both ends' (a pole, not a root).
+
+Each sign change is located (``_locate2``): regula falsi (``illinois``) on the arclength of
+the step from the earlier point along its tangent, every trial point re-solved on the
+curve's system H = 0 (``continuation._trial``: the corrector at 1e-11), its test functions
+recomputed, until the trial points bracketing the root are within 1e-10 of each other in
+the scaled coordinates. ``Codim2.bracket`` is that final bracket's half-width in each
+parameter (a bound on the root finder's part of the error only; the test function's own
+error, from the difference Jacobian's ~1e-9 and the normal-form coefficients' differences,
+adds to it). A point whose location fails keeps its linear interpolation and NaN brackets.
 """
 
 from __future__ import annotations
@@ -40,18 +67,40 @@ from rimless.analysis.continuation import (
     _changed,
     _correct,
     _NoConvergence,
+    _trial,
     bifurcation_tests,
     continue_orbit,
+    illinois,
     signature,
 )
 from rimless.analysis.orbits import FD_STEP, floquet, multiplier_columns
 from rimless.analysis.stepmap import MapFailure, SectionMap, fd_columns, fd_points
 from rimless.hybrid.params import ParameterError
 
-__all__ = ["CurvePoint", "Codim2", "Curve", "continue_bifurcation", "CURVE_KINDS"]
+__all__ = ["CurvePoint", "Codim2", "Curve", "continue_bifurcation", "CURVE_KINDS",
+           "CODIM2_TYPES"]
 
 CURVE_KINDS = {"fold": 0, "period-doubling": 1}
+# the codim-2 points each kind of curve tests for (module docstring), and nonsmooth
+CODIM2_TYPES = {"fold": ("fold-flip", "1:1 resonance", "cusp"),
+                "period-doubling": ("fold-flip", "1:2 resonance", "generalized flip")}
+# normal-form coefficients, and the resonances whose poles they share (module docstring)
+_POLES = {"cusp": ("1:1 resonance",), "generalized flip": ("fold-flip", "1:2 resonance")}
 _PSI_STEP = 10  # the psi row's difference step, in units of h
+# The normal-form coefficients' directional differences: step eps along a unit vector of
+# the scaled coordinates, fourth-order stencils
+#   f2 ~ (-f(2) + 16 f(1) - 30 f(0) + 16 f(-1) - f(-2)) / (12 eps^2),  error eps^4 f^(6) / 90,
+#   f3 ~ (-f(3) + 8 f(2) - 13 f(1) + 13 f(-1) - 8 f(-2) + f(-3)) / (8 eps^3),
+#                                                                  error 7 eps^4 f^(7) / 120.
+# The map is integrated to 1e-10, and its noise delta is that size (the h = 1e-4
+# difference Jacobians carry ~1e-6 = delta / h), so the stencils' noise is 64 delta /
+# (12 eps^2) and 44 delta / (8 eps^3): eps = 2e-2 gives 1.3e-6 for B and 7e-5 for C
+# against truncation ~2e-9 |f^(6)| and ~1e-8 |f^(7)|, both well below coefficients of
+# order 1e-2 and more (a smaller eps trades truncation for noise: 1e-2 makes C's noise
+# 5.5e-4). Polynomials of degree <= 5 (B) and <= 6 (C) are differenced exactly.
+_NF_STEP = 2e-2
+# the codim-2 location: the scaled distance of the bracketing trial points it stops at
+_CODIM2_XTOL = 1e-10
 
 
 @dataclass(frozen=True)
@@ -69,15 +118,24 @@ class CurvePoint:
 
 @dataclass(frozen=True)
 class Codim2:
-    """A codim-2 point between two curve points (``type``: fold-flip, 1:2 resonance,
-    1:1 resonance, nonsmooth), at the linearly interpolated ``values``; ``note``: how
-    it was found."""
+    """A codim-2 point between two curve points (``type``: one of ``CODIM2_TYPES`` of the
+    curve's kind, or nonsmooth) at ``values`` (param, param2), with the orbit's ``state``
+    and ``multipliers`` there. ``bracket``: the half-widths in (param, param2) of the final
+    bracket of its location on the curve (module docstring; a bound on the root finder's
+    part of the error only), NaN where it was not located (``values`` then interpolated
+    linearly between the two curve points); for nonsmooth, half the step between the two
+    curve points whose signatures differ. ``note``: how it was found."""
 
     type: str
     values: tuple[float, float]
     state: np.ndarray
     multipliers: np.ndarray
     note: str = ""
+    bracket: tuple[float, float] = (math.nan, math.nan)
+
+    @property
+    def located(self) -> bool:
+        return bool(np.all(np.isfinite(self.bracket))) and self.type != "nonsmooth"
 
 
 @dataclass
@@ -125,7 +183,7 @@ class Curve:
                 try:
                     u, _ = _correct(prob, u0, n, t, max_iter=12, normal=n, offset=0.0,
                                     anchor=u0)
-                    out.append(prob.point(u))
+                    out.append(prob.point(u)[0])
                     break
                 except (_NoConvergence, MapFailure, np.linalg.LinAlgError):
                     continue
@@ -218,25 +276,78 @@ class _Problem2:
         t = np.linalg.svd(G)[2][-1]
         return t if t @ prev >= 0 else -t
 
-    def point(self, v: np.ndarray) -> CurvePoint:
+    def point(self, v: np.ndarray, q_ref: np.ndarray | None = None):
+        """(the curve point at v, its codim-2 test functions (``_tests``), the oriented
+        eigenvector q they used)."""
         s, a, b = self._split(v)
         m = self.at(a, b)
-        mu = floquet(m, s, self.p, self.h, order=4)[0]
+        mu, D = floquet(m, s, self.p, self.h, order=4)
         r = m.iterate(s, self.p)
         if not r.ok:
             raise MapFailure(r.status, r.reason)
-        return CurvePoint((a, b), s.copy(), mu, self.p, signature(r.records))
+        tests, q = self._tests(m, s, mu, D, q_ref)
+        return CurvePoint((a, b), s.copy(), mu, self.p, signature(r.records)), tests, q
 
+    def _second(self, m: SectionMap, s: np.ndarray, dirs: list[np.ndarray],
+                third: bool = False) -> tuple[list[np.ndarray], np.ndarray | None]:
+        """In scaled coordinates y = s / scale: D^2 Q(u, u) for every u of ``dirs``
+        (Q(y) = P^p(scale y) / scale), and D^3 Q(u0, u0, u0) when ``third``; the stencils of
+        ``_NF_STEP`` along u / |u|, one ``evaluate`` batch."""
+        sc, e = self.scale[:self.d], _NF_STEP
+        ks = (1, -1, 2, -2, 3, -3) if third else (1, -1, 2, -2)
+        units = [u / nrm if (nrm := np.linalg.norm(u)) > 0 else u for u in dirs]
+        rows = [s] + [s + k * e * sc * u for u in units for k in ks]
+        f = self.map.evaluate(np.array(rows), self.p, params=[m.params] * len(rows)) / sc
+        n, out = len(ks), []
+        for i, u in enumerate(dirs):
+            g = f[1 + i * n:1 + (i + 1) * n]
+            d2 = (-(g[2] + g[3]) + 16 * (g[0] + g[1]) - 30 * f[0]) / (12 * e * e)
+            out.append(d2 * float(u @ u))
+        c3 = None
+        if third:
+            g = f[1:1 + n]
+            c3 = ((-(g[4] - g[5]) + 8 * (g[2] - g[3]) - 13 * (g[0] - g[1])) / (8 * e ** 3)
+                  * float(np.linalg.norm(dirs[0])) ** 3)
+        return out, c3
 
-def _second_tests(kind: str, mu: np.ndarray) -> dict[str, float]:
-    """The codim-2 test functions on a curve of ``kind`` (module docstring)."""
-    mu = np.asarray(mu, dtype=complex)
-    psi = bifurcation_tests(mu)
-    crit = -1.0 if kind == "period-doubling" else 1.0
-    others = np.delete(mu, int(np.argmin(np.abs(mu - crit))))
-    if kind == "period-doubling":
-        return {"fold-flip": psi[0], "1:2 resonance": float(np.prod(others + 1).real)}
-    return {"fold-flip": psi[1], "1:1 resonance": float(np.prod(others - 1).real)}
+    def _tests(self, m: SectionMap, s: np.ndarray, mu: np.ndarray, D: np.ndarray,
+               q_ref: np.ndarray | None):
+        """(the codim-2 test functions of the module docstring at the curve point s, with
+        multipliers mu and D = DP^p; q: the unit eigenvector of the multiplier +-1 in
+        scaled coordinates, oriented along q_ref when given, else its largest component
+        positive)."""
+        psi = bifurcation_tests(mu)
+        crit = -1.0 if self.kind == "period-doubling" else 1.0
+        A = D * self.scale[None, :self.d] / self.scale[:self.d, None]  # S^-1 D S
+        M = A - crit * np.eye(self.d)
+        minors = (1.0 if self.d == 1 else
+                  float(sum(np.linalg.det(np.delete(np.delete(M, i, 0), i, 1))
+                            for i in range(self.d))))
+        lam, V = np.linalg.eig(A)
+        q = np.real(V[:, int(np.argmin(np.abs(lam - crit)))])
+        q = q / np.linalg.norm(q)
+        ref = q_ref if q_ref is not None else np.sign(q[int(np.argmax(np.abs(q)))]) * q
+        if q @ ref < 0:
+            q = -q
+        lam_t, W = np.linalg.eig(A.T)
+        w = np.real(W[:, int(np.argmin(np.abs(lam_t - crit)))])
+        pq = float(w @ q)  # exactly 0 only on an exact Jordan block: no coefficient (NaN)
+        pv = w / pq if pq != 0 else None
+        if self.kind == "fold":
+            (bqq,), _ = self._second(m, s, [q])
+            return {"fold-flip": psi[1], "1:1 resonance": minors,
+                    "cusp": math.nan if pv is None else 0.5 * float(pv @ bqq)}, q
+        (bqq,), cqqq = self._second(m, s, [q], third=True)
+        try:
+            r = np.linalg.solve(np.eye(self.d) - A, bqq)
+        except np.linalg.LinAlgError:  # exactly at a fold-flip: c's pole
+            pv = None
+        if pv is None:
+            c = math.nan
+        else:
+            bp, bm = self._second(m, s, [q + r, q - r])[0]
+            c = float(pv @ cqqq) / 6 + float(pv @ (0.25 * (bp - bm))) / 2
+        return {"fold-flip": psi[0], "1:2 resonance": minors, "generalized flip": c}, q
 
 
 def _start(stepmap, kind, param, search, period, tol):
@@ -320,7 +431,7 @@ def continue_bifurcation(stepmap: SectionMap, kind: str, param: str, param2: str
         # onto the curve at exactly b0 (the start was located on a branch to ~1e-10)
         v0, _ = _correct(prob, v0, e, tol, max_iter=12, normal=e, offset=0.0, anchor=v0)
         G0 = prob.G(v0)
-        p0 = prob.point(v0)
+        p0, tests0, q0 = prob.point(v0)
     except (_NoConvergence, MapFailure, np.linalg.LinAlgError) as exc:
         curve.status = "no_start"
         curve.reason = f"the {kind} system did not converge at the start ({exc or 'Newton'})"
@@ -330,8 +441,8 @@ def continue_bifurcation(stepmap: SectionMap, kind: str, param: str, param2: str
     budget = max_points - 1
     for sign in (1.0, -1.0):
         n = budget // 2 + (budget % 2 if sign > 0 else 0)
-        pts, why = _follow2(prob, curve, v0, sign * t0, p0, ds, ds_min, ds_max, n, tol,
-                            (lo1, hi1), (lo2, hi2), progress)
+        pts, why = _follow2(prob, curve, v0, sign * t0, (p0, tests0, q0), ds, ds_min,
+                            ds_max, n, tol, (lo1, hi1), (lo2, hi2), progress)
         halves.append(pts)
         reasons.append(f"{'increasing' if sign > 0 else 'decreasing'} {param2}: {why}")
     curve.points = halves[1][::-1] + [p0] + halves[0]
@@ -341,15 +452,16 @@ def continue_bifurcation(stepmap: SectionMap, kind: str, param: str, param2: str
     return curve
 
 
-def _follow2(prob, curve, v, t, p, ds, ds_min, ds_max, n, tol, box1, box2, progress):
-    """Up to n new points from v along t; returns them and why it stopped."""
+def _follow2(prob, curve, v, t, start, ds, ds_min, ds_max, n, tol, box1, box2, progress):
+    """Up to n new points from v along t (``start``: the point at v, its tests and q);
+    returns them and why it stopped."""
     out: list[CurvePoint] = []
-    tests = _second_tests(prob.kind, p.multipliers)
+    p, tests, q = start
     while len(out) < n:
         try:
             v_new, its = _correct(prob, v + ds * t, t, tol, max_iter=10)
             G_new = prob.G(v_new)
-            p_new = prob.point(v_new)
+            p_new, tests_new, q_new = prob.point(v_new, q)
         except (_NoConvergence, MapFailure, np.linalg.LinAlgError, ParameterError) as exc:
             ds /= 2
             if ds < ds_min:
@@ -362,31 +474,70 @@ def _follow2(prob, curve, v, t, p, ds, ds_min, ds_max, n, tol, box1, box2, progr
             continue
         a, b = p_new.values
         if p_new.signature != p.signature:
-            w = 0.5
             curve.codim2.append(Codim2(
-                "nonsmooth", tuple(w * np.add(p.values, p_new.values)), p_new.state,
+                "nonsmooth", tuple(0.5 * np.add(p.values, p_new.values)), p_new.state,
                 p_new.multipliers,
-                f"the step's events change: {_changed(p.signature, p_new.signature)}"))
+                f"the step's events change: {_changed(p.signature, p_new.signature)}",
+                tuple(0.5 * np.abs(np.subtract(p_new.values, p.values)))))
             return out, (f"left the smooth piece of the map between ({p.values[0]:.6g}, "
                          f"{p.values[1]:.6g}) and ({a:.6g}, {b:.6g})")
         if not (box1[0] <= a <= box1[1] and box2[0] <= b <= box2[1]):
             return out, f"left the parameter box at ({a:.6g}, {b:.6g})"
-        tests_new = _second_tests(prob.kind, p_new.multipliers)
-        for name, f0 in tests.items():
-            f1 = tests_new[name]
-            if f0 * f1 < 0:
-                w = f0 / (f0 - f1)
-                curve.codim2.append(Codim2(
-                    name, tuple((1 - w) * np.array(p.values) + w * np.array(p_new.values)),
-                    (1 - w) * p.state + w * p_new.state, p_new.multipliers,
-                    "sign change of its test function, linearly interpolated between two "
-                    "curve points"))
+        changed = [k for k, f0 in tests.items() if f0 * tests_new[k] < 0]
+        for name in changed:
+            if any(r in changed for r in _POLES.get(name, ())):
+                continue  # the coefficient's pole at that resonance, not a root
+            c2 = _locate2(prob, v, t, v_new, name, (p, tests, q), (p_new, tests_new, q_new),
+                          tol)
+            if c2 is not None:
+                curve.codim2.append(c2)
         out.append(p_new)
         if progress is not None:
             progress(1)
-        v, p, t, tests = v_new, p_new, t_new, tests_new
+        v, p, t, tests, q = v_new, p_new, t_new, tests_new, q_new
         if its <= 3:
             ds = min(ds * 1.5, ds_max)
         elif its >= 7:
             ds = max(ds / 2, ds_min)
     return out, f"{n} points"
+
+
+def _locate2(prob, v_a, t_a, v_b, name, end_a, end_b, tol) -> Codim2 | None:
+    """The root of the test function ``name`` between the curve points v_a (arclength 0
+    along t_a) and v_b (``end_a``, ``end_b``: their (point, tests, q)):
+    ``illinois`` on the arclength, each trial re-solved on H = 0 (module docstring).
+    Unlocated (a trial failing): the linear interpolation, NaN brackets. None: a normal-form
+    coefficient's sign change that is a pole (|coefficient| at the located point above
+    both ends')."""
+    q_a = end_a[2]
+
+    def fun(sig, _lo, _hi):
+        try:
+            u = _trial(prob, v_a, t_a, sig, tol)
+            pt, tests, _ = prob.point(u, q_a)
+        except (_NoConvergence, MapFailure, np.linalg.LinAlgError, ParameterError):
+            return None
+        return tests[name], (u, pt, tests)
+
+    def done(lo, hi, last):
+        return float(np.max(np.abs(hi[0] - lo[0]))) <= _CODIM2_XTOL
+
+    (p, tests, _), (p_new, tests_new, _) = end_a, end_b
+    f0, f1 = tests[name], tests_new[name]
+    ends = ((v_a, p, tests), (v_b, p_new, tests_new))
+    res = illinois(fun, 0.0, float(t_a @ (v_b - v_a)), f0, f1, *ends, done)
+    if res is None:
+        w = f0 / (f0 - f1)
+        return Codim2(name, tuple((1 - w) * np.array(p.values) + w * np.array(p_new.values)),
+                      (1 - w) * p.state + w * p_new.state, p_new.multipliers,
+                      "sign change of its test function; not located (a trial point "
+                      "failed): linearly interpolated between two curve points")
+    last, lo, hi = res
+    u, pt, tst = ends[1] if last is None else last[1]
+    if name in _POLES and abs(tst[name]) > min(abs(f0), abs(f1)):
+        return None
+    half = (0.0, 0.0) if last is not None and last[0] == 0.0 else tuple(
+        0.5 * abs(x - y) for x, y in zip(hi[1].values, lo[1].values, strict=True))
+    return Codim2(name, pt.values, pt.state, pt.multipliers,
+                  "sign change of its test function, located on the curve by regula "
+                  "falsi", half)
