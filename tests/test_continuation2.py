@@ -240,6 +240,48 @@ def test_cli_continue2(tmp_path, capsys):
     assert math.isclose(df.slope.min(), min(p["slope"] for p in d["points"]))
 
 
+def test_cli_continue2_lists_located_codim2_points(tmp_path, capsys, monkeypatch):
+    """The command's codim-2 output (JSON, CSV rows, text): the curve replaced by the
+    product map's (one located 1:2 point, one unlocated fold-flip), as any model's
+    curve would come back; the bracket is reported per parameter, null where unlocated."""
+    import rimless.analysis.continuation2 as c2
+
+    cv = continue_bifurcation(_Map(_product3, 3, _P(2.5, 2.0)), "period-doubling", "a", "b",
+                              (0.5, 3.5), search=(2.5, 3.4), max_points=60)
+    cv.param, cv.param2 = "c", "slope"  # named as the command's
+    monkeypatch.setattr(c2, "continue_bifurcation", lambda *a, **k: cv)
+    csv = tmp_path / "cv.csv"
+    args = ["continue2", "--param", "c", "--from", "3.2", "--to", "2.2", "--param2", "slope",
+            "--from2", "0.1", "--to2", "0.2"]
+    assert main(args + ["--json", "--csv", str(csv)]) == 0
+    d = json.loads(capsys.readouterr().out)
+    got = {c["type"]: c for c in d["codim2"]}
+    assert set(got) == {"fold-flip", "1:2 resonance"}
+    r12, ff = got["1:2 resonance"], got["fold-flip"]
+    assert r12["located"] and r12["c"] == pytest.approx(3.0, abs=1e-8)
+    assert r12["slope"] == pytest.approx(3.0, abs=1e-8)
+    assert 0 <= r12["bracket"]["c"] < 1e-8 and 0 <= r12["bracket"]["slope"] < 1e-8
+    assert not ff["located"] and ff["bracket"] == {"c": None, "slope": None}
+    assert {"th1_plus", "th1dot_plus", "th2dot_plus", "state"} <= set(r12)
+    import pandas as pd
+
+    df = pd.read_csv(csv)
+    rows = df[df.codim2.notna()]
+    assert sorted(rows.codim2) == ["1:2 resonance", "fold-flip"]
+    assert len(df) == len(cv.points) + 2 and rows["index"].isna().all()
+    assert rows.set_index("codim2").loc["1:2 resonance", "bracket_slope"] < 1e-8
+    assert main(args) == 0
+    text = capsys.readouterr().out
+    assert "1:2 resonance at c = 3" in text and "fold-flip at c = 3" in text
+    assert "not located" in text
+
+
+def _product3(s, a, b):
+    """The product map with a third, inert coordinate (the compliant wheel's section has
+    three)."""
+    return np.concatenate((_product(s[:2], a, b), [0.5 * s[2]]))
+
+
 def test_plane_class_map_is_compared_per_slope_on_the_measured_side():
     """The report's comparison of the class map with a PD curve that turns in slope
     (slope = 0.13 - (c - 3)^2 / 100: two crossings at slope 0.12, c = 2 and 4; none at

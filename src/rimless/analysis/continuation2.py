@@ -200,18 +200,27 @@ class Curve:
                                  f"{rng}, received {value2!r}")
         return pts[0]
 
-    def to_pandas(self):
+    def to_pandas(self, codim2: bool = False):
         """One row per curve point: the two parameters, the section point (``{coord}_plus``),
         ``spectral_radius`` (the largest multiplier modulus, named as in ``Orbit`` and
         ``Branch.to_pandas``), the multipliers (``multiplier_columns``), and ``index``
-        along the curve."""
+        along the curve. ``codim2``: then one row per codim-2 point (``index`` NaN), with
+        columns ``codim2`` (its type; empty on curve points) and ``bracket_{param}``,
+        ``bracket_{param2}`` (``Codim2.bracket``; NaN on curve points)."""
         import pandas as pd
 
         names = self.coords or tuple(f"s{j}" for j in range(len(self.points[0].state)))
         rows = []
-        for i, p in enumerate(self.points):
-            row = {"index": i, "kind": self.kind, "period": p.period,
+        items = [(i, p, None) for i, p in enumerate(self.points)]
+        if codim2:
+            items += [(math.nan, c, c) for c in self.codim2]
+        for i, p, c in items:
+            row = {"index": i, "kind": self.kind, "period": self.period,
                    self.param: p.values[0], self.param2: p.values[1]}
+            if codim2:
+                row.update({"codim2": "" if c is None else c.type,
+                            f"bracket_{self.param}": math.nan if c is None else c.bracket[0],
+                            f"bracket_{self.param2}": math.nan if c is None else c.bracket[1]})
             row.update(zip((f"{n}_plus" for n in names), map(float, p.state), strict=True))
             row["spectral_radius"] = float(np.max(np.abs(p.multipliers)))
             row.update(multiplier_columns(p.multipliers))

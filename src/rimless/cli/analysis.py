@@ -312,6 +312,10 @@ def bifurcation(**kw: Any) -> None:
               help="period of the orbit (at most 10^4)")
 @click.option("--max-points", type=int, default=100, show_default=True,
               help="most points of the curve, both directions together")
+@click.option("--ds", type=click.FloatRange(min=0, min_open=True), default=None,
+              help="first arclength step, scaled (--param2's range counts 1)  [default: 1/40]")
+@click.option("--ds-max", type=click.FloatRange(min=0, min_open=True), default=None,
+              help="largest arclength step, scaled  [default: 1/15]")
 @json_option
 @csv_option
 @plot_option
@@ -322,9 +326,13 @@ def continue2(**kw: Any) -> None:
     The start is the first --kind point of the period --period branch continued in
     --param from --from to --to at the model's --param2 value; the curve is followed in
     both directions while --param2 stays within [--from2, --to2]. Codim-2 points on the
-    way (fold-flip, 1:2 / 1:1 resonance, the map turning non-smooth) are listed. The
-    table (--csv) has one row per curve point: both parameters, the section point and the
-    multipliers (mu1 largest, _re, _im, _abs). Exit code 1 when no start is found."""
+    way (fold-flip, 1:2 / 1:1 resonance, cusp, generalized flip, the map turning
+    non-smooth) are listed, each located on the curve with its final bracket's half-width
+    in both parameters (NaN / null where not located). The table (--csv) has one row per
+    curve point: both parameters, the section point and the multipliers (mu1 largest,
+    _re, _im, _abs); then one row per codim-2 point (its type in column codim2, the
+    brackets in bracket_<param>, bracket_<param2>). Exit code 1 when no start is
+    found."""
     from rimless.analysis import StepMap
     from rimless.analysis.continuation2 import continue_bifurcation
 
@@ -339,6 +347,7 @@ def continue2(**kw: Any) -> None:
         cv = continue_bifurcation(StepMap(params), kw["kind"], param, param2,
                                   (kw["lo2"], kw["hi2"]), search=(kw["start"], kw["stop"]),
                                   period=kw["period"], max_points=kw["max_points"],
+                                  ds=kw["ds"], ds_max=kw["ds_max"],
                                   progress=None if bar is None else bar.update)
     finally:
         if bar is not None:
@@ -347,9 +356,12 @@ def continue2(**kw: Any) -> None:
                **section_dict(keys, p.state), "state": p.state.tolist(),
                "multipliers": complex_list(p.multipliers)} for p in cv.points]
     codim2 = [{"type": c.type, param: c.values[0], param2: c.values[1], "note": c.note,
-               "multipliers": complex_list(c.multipliers)} for c in cv.codim2]
+               "multipliers": complex_list(c.multipliers), "located": c.located,
+               "bracket": {param: c.bracket[0], param2: c.bracket[1]},
+               **section_dict(keys, c.state), "state": c.state.tolist()}
+              for c in cv.codim2]
     if kw["csv_path"] and cv.points:
-        cv.to_pandas().to_csv(kw["csv_path"], index=False)
+        cv.to_pandas(codim2=True).to_csv(kw["csv_path"], index=False)
     out = {"kind": cv.kind, "param": param, "param2": param2, "period": cv.period,
            "status": cv.status, "reason": cv.reason, "points": points, "codim2": codim2,
            "params": params.to_dict()}
@@ -362,8 +374,10 @@ def continue2(**kw: Any) -> None:
             click.echo(f"{p.values[0]:>12.6f} {p.values[1]:>12.6f} "
                        f"{float(np.max(np.abs(p.multipliers))):>10.6f}")
         for c in cv.codim2:
-            click.echo(f"{c.type} at {param} = {c.values[0]:.6g}, {param2} = "
-                       f"{c.values[1]:.6g} ({c.note})")
+            where = (f"+- {c.bracket[0]:.2g}, +- {c.bracket[1]:.2g}" if c.located else
+                     "not located" if c.type != "nonsmooth" else "between two curve points")
+            click.echo(f"{c.type} at {param} = {c.values[0]:.10g}, {param2} = "
+                       f"{c.values[1]:.10g} ({where}; {c.note})")
         click.echo(f"stopped: {cv.status} ({cv.reason})")
     if kw["plot"] and cv.points:
         from rimless.plotting.figures import plot_curves

@@ -96,7 +96,7 @@ _BIF_MARKERS = {"period-doubling": "o", "fold": "^", "neimark-sacker": "s", "non
 # two-parameter curves: one colour per kind, codim-2 points by type
 _CURVE_STYLE = {"period-doubling": ("C3", "PD"), "fold": ("C0", "fold")}
 _CODIM2_MARKERS = {"fold-flip": "D", "1:2 resonance": "s", "1:1 resonance": "v",
-                   "nonsmooth": "x"}
+                   "cusp": "P", "generalized flip": "*", "nonsmooth": "x"}
 
 
 def plot_curves(curves, path=None, ax=None, x: str | None = None):
@@ -123,9 +123,12 @@ def plot_curves(curves, path=None, ax=None, x: str | None = None):
         seen.add(lab)
         for c in cv.codim2:
             cx, cy = (c.values[0], c.values[1]) if swap else (c.values[1], c.values[0])
+            # located points filled, unlocated (interpolated) ones open
+            lab = c.type if c.located or c.type == "nonsmooth" else f"{c.type} (not located)"
             ax.plot(cx, cy, _CODIM2_MARKERS.get(c.type, "o"), color="k", ms=6,
-                    label=None if c.type in seen else c.type)
-            seen.add(c.type)
+                    mfc="k" if c.located or c.type == "nonsmooth" else "none",
+                    label=None if lab in seen else lab)
+            seen.add(lab)
     ax.set_xlabel(label(x))
     ax.set_ylabel(label(y))
     ax.legend(fontsize=7, frameon=False)
