@@ -223,6 +223,31 @@ def test_compliant_pd_curve_agrees_with_one_parameter_continuation(pd_curve):
     assert pd_curve.at(0.128).values[0] == pytest.approx(pd[0].value, abs=1e-7)
 
 
+@pytest.mark.slow
+def test_compliant_1to2_point_is_the_same_from_two_curves():
+    """The compliant wheel's period-1 PD curve meets a 1:2 resonance near c 0.906,
+    slope 0.161 (Table I's rd, k). Two different curves reach it: the report's, continued
+    in (c, slope) from slope 0.13, and the one continued in (slope, c) from c 2.5. Each
+    locates the point by its own sequence of trial points on its own parametrisation; they
+    agree to 1e-7 (measured ~1e-9 apart: the test function's noise through the difference
+    Jacobians; 1e-7 leaves a factor 100). At the point two multipliers are -1: within
+    1e-4 (a Jordan block splits them by the square root of the Jacobian's ~1e-9 noise)."""
+    a = continue_bifurcation(StepMap(Params(slope=0.13)), "period-doubling", "c", "slope",
+                             (0.05, 0.25), search=(5.0, 0.5), bounds=(0.5, 6.0),
+                             max_points=40, ds=1 / 20, ds_max=1 / 8)
+    b = continue_bifurcation(StepMap(Params(c=2.5)), "period-doubling", "slope", "c",
+                             (0.5, 2.8), search=(0.10, 0.20), max_points=100)
+    pa = [c for c in a.codim2 if c.type == "1:2 resonance" and c.values[1] > 0.15]
+    pb = [c for c in b.codim2 if c.type == "1:2 resonance" and c.values[0] > 0.15]
+    assert len(pa) == 1 and len(pb) == 1, (a.codim2, b.codim2)
+    (pa,), (pb,) = pa, pb
+    assert pa.located and pb.located
+    assert pa.values[0] == pytest.approx(pb.values[1], abs=1e-7)  # c
+    assert pa.values[1] == pytest.approx(pb.values[0], abs=1e-7)  # slope
+    for c in (pa, pb):
+        assert np.sort(np.abs(c.multipliers + 1))[1] < 1e-4
+
+
 def test_cli_continue2(tmp_path, capsys):
     csv, plot = tmp_path / "pd.csv", tmp_path / "pd.png"
     assert main(["continue2", "--slope", "0.13", "--param", "c", "--from", "3.2", "--to", "2.2",

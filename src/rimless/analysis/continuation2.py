@@ -107,13 +107,16 @@ _CODIM2_XTOL = 1e-10
 class CurvePoint:
     """A point of a codim-1 curve: the two parameter ``values`` (param, param2), a point
     ``state`` of the orbit on the section, its multipliers (fourth-order differences,
-    sorted by modulus) and the orbit's step signature."""
+    sorted by modulus), the orbit's step signature and ``tests``: the values of the
+    codim-2 test functions there (``CODIM2_TYPES`` of the curve's kind; module
+    docstring)."""
 
     values: tuple[float, float]
     state: np.ndarray
     multipliers: np.ndarray
     period: int
     signature: tuple = ()
+    tests: dict = field(default_factory=dict, compare=False)
 
 
 @dataclass(frozen=True)
@@ -211,7 +214,8 @@ class Curve:
 
         names = self.coords or tuple(f"s{j}" for j in range(len(self.points[0].state)))
         rows = []
-        items = [(i, p, None) for i, p in enumerate(self.points)]
+        items: list[tuple[float, Any, Codim2 | None]] = [
+            (i, p, None) for i, p in enumerate(self.points)]
         if codim2:
             items += [(math.nan, c, c) for c in self.codim2]
         for i, p, c in items:
@@ -295,7 +299,7 @@ class _Problem2:
         if not r.ok:
             raise MapFailure(r.status, r.reason)
         tests, q = self._tests(m, s, mu, D, q_ref)
-        return CurvePoint((a, b), s.copy(), mu, self.p, signature(r.records)), tests, q
+        return CurvePoint((a, b), s.copy(), mu, self.p, signature(r.records), tests), tests, q
 
     def _second(self, m: SectionMap, s: np.ndarray, dirs: list[np.ndarray],
                 third: bool = False) -> tuple[list[np.ndarray], np.ndarray | None]:
@@ -351,7 +355,7 @@ class _Problem2:
             r = np.linalg.solve(np.eye(self.d) - A, bqq)
         except np.linalg.LinAlgError:  # exactly at a fold-flip: c's pole
             pv = None
-        if pv is None:
+        if pv is None or cqqq is None:
             c = math.nan
         else:
             bp, bm = self._second(m, s, [q + r, q - r])[0]

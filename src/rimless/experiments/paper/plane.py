@@ -275,7 +275,14 @@ def _markdown(cfg: PlaneConfig, panels, table_pt: dict, lyap, wall: float) -> st
              f"doubling (PD, started at slope {cfg.paper_slope:g} on the branch continued "
              f"in c from c = {cfg.c_table:g} down) and of its folds. The PD curve's stable "
              f"side is measured at slope {cfg.paper_slope:g} only: the period-1 orbit shot "
-             f"by Newton at c_pd - dc and c_pd + dc (dc = {cfg.side_dc:g} N s/m).",
+             f"by Newton at c_pd - dc and c_pd + dc (dc = {cfg.side_dc:g} N s/m). "
+             "Codim-2 points on the curves: a sign change between consecutive curve points "
+             "of a second test function (fold-flip: the other of det(DP - I), det(DP + I); "
+             "1:2 / 1:1 resonance: a second multiplier at -1 / +1; cusp: the fold's "
+             "quadratic normal-form coefficient; generalized flip: the PD's cubic one), "
+             "located on the curve by regula falsi and given with the final bracket's "
+             "half-width in each parameter (a bound on the root finder's part of the error "
+             "only; 'not located' where a trial point failed).",
              "", "![The (slope, c) plane](plane_slope_c.png)", ""]
     table = panels[0]
     for p in panels:
@@ -301,8 +308,7 @@ def _markdown(cfg: PlaneConfig, panels, table_pt: dict, lyap, wall: float) -> st
                        f"{vals[imax, 0]:.4g} at slope {vals[imax, 1]:.4g} (the curve "
                        f"covers slopes {vals[:, 1].min():.4g}..{vals[:, 1].max():.4g}: "
                        f"{cv.reason})."
-                     + "".join(f" {c.type} at (c {c.values[0]:.4g}, slope "
-                               f"{c.values[1]:.4g})." for c in cv.codim2)
+                     + _codim2_text(cv)
                      + (f" At slope {cfg.paper_slope:g}: {_side_text(o)}."
                         if math.isfinite(o["c_pd"]) else
                         f" At slope {cfg.paper_slope:g} the curve crosses {o['crossings']} "
@@ -313,7 +319,8 @@ def _markdown(cfg: PlaneConfig, panels, table_pt: dict, lyap, wall: float) -> st
                 lines.append(f"  Fold curve from the fold at slope "
                              f"{f.points[f.start_index].values[0]:.4g}, c {cfg.c_table:g}: "
                              f"slopes {v[:, 0].min():.4g}..{v[:, 0].max():.4g} over c "
-                             f"{v[:, 1].min():.3g}..{v[:, 1].max():.3g} ({f.reason}).")
+                             f"{v[:, 1].min():.3g}..{v[:, 1].max():.3g} ({f.reason})."
+                             + _codim2_text(f))
         lines.append(fold_txt)
         if o["side"] is not None:
             agree, n_cells, skipped = _map_agreement(p["classes"], p["at"], o["side"])
@@ -328,6 +335,22 @@ def _markdown(cfg: PlaneConfig, panels, table_pt: dict, lyap, wall: float) -> st
               "", _lyap_text(cfg, lyap), "",
               f"(section computed in {wall:.0f} s{', quick grids' if cfg.quick else ''})", ""]
     return "\n".join(lines)
+
+
+def _codim2_text(cv) -> str:
+    """The codim-2 points of a curve, each with its location and bracket (or 'none')."""
+    def one(c) -> str:
+        where = ", ".join(f"{n} {x:.6g}" for n, x in zip((cv.param, cv.param2), c.values,
+                                                         strict=True))
+        if c.located:
+            acc = "+- " + ", ".join(f"{b:.1g}" for b in c.bracket)
+        else:
+            acc = ("between two curve points" if c.type == "nonsmooth" else
+                   "not located, interpolated between two curve points")
+        return f"{c.type} at ({where}; {acc})"
+    if not cv.codim2:
+        return " Codim-2 points on it: none."
+    return " Codim-2 points on it: " + "; ".join(one(c) for c in cv.codim2) + "."
 
 
 def _map_agreement(classes, at: dict, stable_side: str) -> tuple[int, int, int]:
