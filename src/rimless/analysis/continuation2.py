@@ -46,10 +46,10 @@ point's |coefficient| exceeds both ends' (a pole, not a root).
 
 Each sign change is located (``_locate2``): regula falsi (``illinois``) on the arclength of
 the step from the earlier point along its tangent, every trial point re-solved on the
-curve's system H = 0 (``continuation._trial``: the corrector at 1e-11), its test functions
-recomputed, until the trial points bracketing the root are within 1e-10 of each other in
-the scaled coordinates. ``Codim2.bracket`` is that final bracket's half-width in each
-parameter (a bound on the root finder's part of the error only; the test function's own
+curve's system H = 0 (the corrector at the curve's tolerance: psi's ~1e-9 noise keeps a
+tighter one from converging), its test functions recomputed, until the bracket is below
+1e-10 in the arclength (scaled coordinates). ``Codim2.bracket`` is the half-distance of the
+final bracket's two trial points in each parameter (a bound on the root finder's part of the error only; the test function's own
 error, from the difference Jacobian's ~1e-9 and the normal-form coefficients' differences,
 adds to it). A point whose location fails keeps its linear interpolation and NaN brackets.
 """
@@ -67,7 +67,6 @@ from rimless.analysis.continuation import (
     _changed,
     _correct,
     _NoConvergence,
-    _trial,
     bifurcation_tests,
     continue_orbit,
     illinois,
@@ -99,7 +98,7 @@ _PSI_STEP = 10  # the psi row's difference step, in units of h
 # order 1e-2 and more (a smaller eps trades truncation for noise: 1e-2 makes C's noise
 # 5.5e-4). Polynomials of degree <= 5 (B) and <= 6 (C) are differenced exactly.
 _NF_STEP = 2e-2
-# the codim-2 location: the scaled distance of the bracketing trial points it stops at
+# the codim-2 location: the bracket in the (scaled) arclength it stops at
 _CODIM2_XTOL = 1e-10
 
 
@@ -391,6 +390,8 @@ def continue_bifurcation(stepmap: SectionMap, kind: str, param: str, param2: str
     coordinates (param2 over the width of ``bounds2``, param over the width of
     ``bounds`` or ``search``; default 1/40), adapted between ``ds_min`` and ``ds_max``
     (default 1/15). ``progress``: a callable(n) called once per new point.
+    ``Curve.codim2``: the codim-2 points met (``CODIM2_TYPES``, nonsmooth), each located
+    on the curve with its bracket (module docstring), in order of param2.
     """
     names = type(stepmap.params).field_names()
     for opt, nm in (("param", param), ("param2", param2)):
@@ -526,19 +527,20 @@ def _locate2(prob, v_a, t_a, v_b, name, end_a, end_b, tol) -> Codim2 | None:
 
     def fun(sig, _lo, _hi):
         try:
-            u = _trial(prob, v_a, t_a, sig, tol)
+            u = _correct(prob, v_a + sig * t_a, t_a, tol, max_iter=10)[0]
             pt, tests, _ = prob.point(u, q_a)
         except (_NoConvergence, MapFailure, np.linalg.LinAlgError, ParameterError):
             return None
-        return tests[name], (u, pt, tests)
+        return tests[name], (sig, pt, tests)
 
     def done(lo, hi, last):
-        return float(np.max(np.abs(hi[0] - lo[0]))) <= _CODIM2_XTOL
+        return abs(hi[0] - lo[0]) <= _CODIM2_XTOL
 
     (p, tests, _), (p_new, tests_new, _) = end_a, end_b
     f0, f1 = tests[name], tests_new[name]
-    ends = ((v_a, p, tests), (v_b, p_new, tests_new))
-    res = illinois(fun, 0.0, float(t_a @ (v_b - v_a)), f0, f1, *ends, done)
+    sigma = float(t_a @ (v_b - v_a))
+    ends = ((0.0, p, tests), (sigma, p_new, tests_new))
+    res = illinois(fun, 0.0, sigma, f0, f1, *ends, done)
     if res is None:
         w = f0 / (f0 - f1)
         return Codim2(name, tuple((1 - w) * np.array(p.values) + w * np.array(p_new.values)),
@@ -546,7 +548,7 @@ def _locate2(prob, v_a, t_a, v_b, name, end_a, end_b, tol) -> Codim2 | None:
                       "sign change of its test function; not located (a trial point "
                       "failed): linearly interpolated between two curve points")
     last, lo, hi = res
-    u, pt, tst = ends[1] if last is None else last[1]
+    _, pt, tst = ends[1] if last is None else last[1]
     if name in _POLES and abs(tst[name]) > min(abs(f0), abs(f1)):
         return None
     half = (0.0, 0.0) if last is not None and last[0] == 0.0 else tuple(
