@@ -49,9 +49,10 @@ the step from the earlier point along its tangent, every trial point re-solved o
 curve's system H = 0 (the corrector at the curve's tolerance: psi's ~1e-9 noise keeps a
 tighter one from converging), its test functions recomputed, until the bracket is below
 1e-10 in the arclength (scaled coordinates). ``Codim2.bracket`` is the half-distance of the
-final bracket's two trial points in each parameter (a bound on the root finder's part of the error only; the test function's own
-error, from the difference Jacobian's ~1e-9 and the normal-form coefficients' differences,
-adds to it). A point whose location fails keeps its linear interpolation and NaN brackets.
+final bracket's two trial points in each parameter (a bound on the root finder's part of
+the error only; the test function's own error, from the difference Jacobian's ~1e-9 and
+the normal-form coefficients' differences, adds to it). A point whose location fails
+keeps its linear interpolation and NaN brackets.
 """
 
 from __future__ import annotations
@@ -94,9 +95,10 @@ _PSI_STEP = 10  # the psi row's difference step, in units of h
 # The map is integrated to 1e-10, and its noise delta is that size (the h = 1e-4
 # difference Jacobians carry ~1e-6 = delta / h), so the stencils' noise is 64 delta /
 # (12 eps^2) and 44 delta / (8 eps^3): eps = 2e-2 gives 1.3e-6 for B and 7e-5 for C
-# against truncation ~2e-9 |f^(6)| and ~1e-8 |f^(7)|, both well below coefficients of
-# order 1e-2 and more (a smaller eps trades truncation for noise: 1e-2 makes C's noise
-# 5.5e-4). Polynomials of degree <= 5 (B) and <= 6 (C) are differenced exactly.
+# against truncation ~2e-9 |f^(6)| and ~1e-8 |f^(7)|, both well below the coefficients'
+# scale (on the report's compliant-wheel curves |a| >= 2.3 and |c| >= 0.7 at every point;
+# a smaller eps trades truncation for noise: 1e-2 makes C's noise 5.5e-4). Polynomials of
+# degree <= 5 (B) and <= 6 (C) are differenced exactly.
 _NF_STEP = 2e-2
 # the codim-2 location: the bracket in the (scaled) arclength it stops at
 _CODIM2_XTOL = 1e-10
