@@ -361,5 +361,6 @@ def test_plane_section_quick(tmp_path):
     pd = [b.value for b in br.bifurcations if b.type == "period-doubling"]
     assert pd and c_pd == pytest.approx(pd[0], rel=1e-5)
     assert "the period-1 orbit is stable above the curve" in md
+    assert md.count("Codim-2 points on it:") >= 2  # each panel's PD curve lists them
     classes = pd_.read_csv(tmp_path / "plane_slope_c.csv")
     assert set(classes.k) == {500.0, 800.0} and "period-1" in set(classes["class"])
