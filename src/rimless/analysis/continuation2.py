@@ -92,14 +92,18 @@ _PSI_STEP = 10  # the psi row's difference step, in units of h
 #   f2 ~ (-f(2) + 16 f(1) - 30 f(0) + 16 f(-1) - f(-2)) / (12 eps^2),  error eps^4 f^(6) / 90,
 #   f3 ~ (-f(3) + 8 f(2) - 13 f(1) + 13 f(-1) - 8 f(-2) + f(-3)) / (8 eps^3),
 #                                                                  error 7 eps^4 f^(7) / 120.
-# The map is integrated to 1e-10, and its noise delta is that size (the h = 1e-4
-# difference Jacobians carry ~1e-6 = delta / h), so the stencils' noise is 64 delta /
-# (12 eps^2) and 44 delta / (8 eps^3): eps = 2e-2 gives 1.3e-6 for B and 7e-5 for C
-# against truncation ~2e-9 |f^(6)| and ~1e-8 |f^(7)|, both well below the coefficients'
-# scale (on the report's compliant-wheel curves |a| >= 2.3 and |c| >= 0.7 at every point;
-# a smaller eps trades truncation for noise: 1e-2 makes C's noise 5.5e-4). Polynomials of
-# degree <= 5 (B) and <= 6 (C) are differenced exactly.
-_NF_STEP = 2e-2
+# With the map integrated to 1e-10 its noise delta is at most that (the h = 1e-4
+# difference Jacobians carry ~1e-6 = delta / h): the stencils' noise is at most
+# 64 delta / (12 eps^2) and 44 delta / (8 eps^3). Measured on the compliant wheel (the
+# report's curves' starts: the k 800 fold, Table I's PD at slope 0.13), eps = 5e-3, 1e-2,
+# 2e-2, 4e-2 give a = -2.713888, -2.713874, -2.713654, -2.710362 and c = 1.32148,
+# 1.32118, 1.31697, 1.28388: the differences shrink 16-fold per halving (truncation,
+# eps^4), with no sign of noise even at 5e-3. eps = 1e-2: truncation ~1.5e-5 in a and
+# ~3e-4 in c (relative 1e-5 and 2e-4; |a| >= 2.3 and |c| >= 0.7 on those curves), noise
+# below 5e-6 and 5.5e-4, and the stencil stays within 3e-2 of the orbit (a kink of the
+# map within the stencil would spoil it). Polynomials of degree <= 5 (B) and <= 6 (C) are
+# differenced exactly.
+_NF_STEP = 1e-2
 # the codim-2 location: the bracket in the (scaled) arclength it stops at
 _CODIM2_XTOL = 1e-10
 
