@@ -3,7 +3,9 @@
 Unknowns u = (s, lam): a point s of a period-p orbit on the section and the parameter.
 F(u) = P^p(s; lam) - s = 0 defines a curve; each new point solves F = 0 together with
 t . (u - u_pred) = 0 (t the unit tangent, u_pred = u + ds t) by Newton with a
-central-difference Jacobian G = [DP^p - I, dF/dlam]. The branch is followed through folds
+central-difference Jacobian G = [DP^p - I, dF/dlam] (one batch: the parameter's column
+needs the differences anyway; the test functions and multipliers use the map's own
+Jacobian, exact for a StepMap). The branch is followed through folds
 and through loss of stability.
 
 Bifurcations are sign changes of test functions along the branch:

@@ -11,13 +11,13 @@ solves H = 0 with t . (u - u_pred) = 0 by Newton (pseudo-arclength, ``continuati
 corrector), in the same scaled coordinates as the one-parameter continuation. The
 Jacobian of the P^p rows is a central-difference batch of the step map; the psi row
 differentiates psi, each psi from the step map's Jacobians at the perturbed points
-(``SectionMap.jacobians``, one batch, with a 10 times larger step: psi carries the
-~1e-6 noise of a difference Jacobian, so a smaller step would amplify it); the psi of the
-residual itself comes from fourth-order differences (``floquet``). An exact step-map
-Jacobian replaces both through ``jacobian``/``jacobians`` without a change here.
+(``SectionMap.jacobians``, with a 10 times larger step: chosen for the ~1e-6 noise of a
+difference Jacobian, which a smaller step would amplify; a StepMap's Jacobians are exact
+by default, ~1e-9); the psi of the residual itself comes from the point's Jacobian
+(``floquet``: exact, or fourth-order differences with ``jacobian_method="differences"``).
 
 Codim-2 points met on the way are detected by sign changes of a second test function
-between consecutive curve points, all from the fourth-order Jacobian D = DP^p of the point
+between consecutive curve points, all from the Jacobian D = DP^p of the point
 (``floquet``) and, for the normal-form coefficients, directional differences of P^p:
   fold-flip: a PD curve where a multiplier also passes +1 (psi_fold changes sign), or a
              fold curve where one passes -1 (psi_pd);

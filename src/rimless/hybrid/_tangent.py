@@ -13,8 +13,9 @@ N (1 + k)). Between events the columns follow the variational equation
 
 integrated by the same Runge-Kutta stages as x. A is the model's own ``flow_jacobian``
 when it declares one (and the header chose it), else A Phi is a central difference of
-the compiled flow along each column (``ORDER``: 2, relative error ~eps^(2/3) = 4e-11). Only x enters the step-size control (``N_ERR``), so
-x follows the base model's steps bit for bit.
+the compiled flow along each column (``ORDER``: 2, relative error ~eps^(2/3) = 4e-11).
+Only x enters the step-size control (``N_ERR``), so x follows the base model's steps bit
+for bit.
 
 At an event e that maps the state (a STEP's reset, a RESTART's map R) the columns jump by
 the saltation matrix,

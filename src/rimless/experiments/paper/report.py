@@ -187,8 +187,11 @@ def _jump_txt(js, most: int = 6) -> str:
 
 
 # ---- the claims, each a function of its data -------------------------------------------------
-# Uncertainty of a Floquet multiplier: the fourth-order finite differences of the step map
-# integrated to 1e-10 (gait.orbits.FD_STEP), about 1e-6.
+# Uncertainty of a Floquet multiplier. The multipliers are the exact Jacobian's (the
+# variational equations, rimless.hybrid.tangent), within 1e-8 of converged finite
+# differences (tests/test_tangent.py); the bound stays that of the fourth-order finite
+# differences of the map integrated to 1e-10 (FD_STEP), about 1e-6, which the verdicts
+# were written with: a wider band only makes a verdict near |mu| = 1 more cautious.
 MU_UNC = 1e-6
 
 
