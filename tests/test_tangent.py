@@ -140,3 +140,24 @@ def test_jacobians_rows_match_single_jacobians():
     J = m.jacobians(starts, params=qs)
     for s, q, Jk in zip(starts, qs, J, strict=True):
         assert np.array_equal(Jk, m.with_params(q).jacobian(s))
+
+
+def test_cli_orbit_jacobian_option(capsys):
+    """``--jacobian``: both methods give Garcia's gait and its multipliers (to the
+    differences' accuracy), and the JSON says which was used; a wrong name is refused."""
+    import json
+
+    from rimless.cli import main
+
+    outs = {}
+    for how in ("variational", "differences"):
+        assert main(["orbit", "--model", "simplest", "--gamma", "0.009", "--t-end", "150",
+                     "--jacobian", how, "--json"]) == 0
+        outs[how] = json.loads(capsys.readouterr().out)
+        assert outs[how]["jacobian"] == how
+    mv = np.array(outs["variational"]["multipliers"])
+    md = np.array(outs["differences"]["multipliers"])
+    # the differences' multipliers (fourth order, h = 1e-4) are within 1e-7 here
+    assert np.max(np.abs(np.sort(mv[:, 1]) - np.sort(md[:, 1]))) < 1e-6
+    assert main(["orbit", "--model", "simplest", "--jacobian", "exact"]) == 2
+    assert "exact" in capsys.readouterr().err

@@ -123,6 +123,16 @@ def json_option(f: Callable) -> Callable:
     return click.option("--json", "as_json", is_flag=True, help="print one JSON object")(f)
 
 
+def jacobian_option(f: Callable) -> Callable:
+    """``--jacobian``: how the step map's Jacobians are made (``StepMap.jacobian_method``)."""
+    from rimless.analysis.stepmap import JACOBIAN_METHODS
+
+    return click.option("--jacobian", "jacobian_method", type=click.Choice(JACOBIAN_METHODS),
+                        default=JACOBIAN_METHODS[0], show_default=True,
+                        help="the step map's Jacobians: exact (the variational equations "
+                             "and saltation matrices) or central differences")(f)
+
+
 # Options of every command that classifies gaits: (option, key, type, default, help).
 ANALYSIS_OPTIONS: list[tuple[str, str, Any, Any, str]] = [
     ("--t-end", "t_end", float, 30.0, "simulated time [s]"),

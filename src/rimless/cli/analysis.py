@@ -18,6 +18,7 @@ from rimless.cli._common import (
     complex_list,
     csv_option,
     force_option,
+    jacobian_option,
     json_option,
     jsonable,
     n_last_option,
@@ -49,6 +50,7 @@ def _check_range(params, name: str, start: float, stop: float) -> None:
               help="period p of the orbit, at most 10^4, p steps per map evaluation "
                    "(default: the period the brute-force run settles on)")
 @analysis_options(confirm=None)
+@jacobian_option
 @json_option
 @csv_option
 @force_option
@@ -63,10 +65,10 @@ def orbit(**kw: Any) -> None:
     spec, params = params_from(kw)
     keys = section_keys(spec.section_names)
     t_end, solver, period = analysis_from(kw)
-    m = StepMap(params)
+    m = StepMap(params, jacobian_method=kw["jacobian_method"])
     out: dict[str, Any] = {"period": kw["period"], "coords": list(keys),
                            "fixed_point": None, "multipliers": [], "stable": False,
-                           "params": params.to_dict()}
+                           "jacobian": kw["jacobian_method"], "params": params.to_dict()}
     run = m.brute_force(t_end, solver, period)
     gait = run.gait
     out["brute_force"] = (f"{run.status.value}: " + (gait.describe(run.t_final) if gait
@@ -128,6 +130,7 @@ def _orbit_csv(path: str | None, out: dict[str, Any]) -> None:
               help="period of the orbit (at most 10^4)")
 @click.option("--max-points", type=int, default=200, show_default=True,
               help="most points per branch")
+@jacobian_option
 @json_option
 @csv_option
 @plot_option
@@ -152,7 +155,8 @@ def continue_(**kw: Any) -> None:
     _check_range(params, param, kw["start"], kw["stop"])
     bar = None if kw["as_json"] else Progress(f"continuation in {param}")
     try:
-        br = continue_orbit(StepMap(params), param, kw["start"], kw["stop"],
+        br = continue_orbit(StepMap(params, jacobian_method=kw["jacobian_method"]), param,
+                            kw["start"], kw["stop"],
                             period=kw["period"], max_points=kw["max_points"],
                             progress=None if bar is None else bar.update)
     finally:
@@ -316,6 +320,7 @@ def bifurcation(**kw: Any) -> None:
               help="first arclength step, scaled (--param2's range counts 1)  [default: 1/40]")
 @click.option("--ds-max", type=click.FloatRange(min=0, min_open=True), default=None,
               help="largest arclength step, scaled  [default: 1/15]")
+@jacobian_option
 @json_option
 @csv_option
 @plot_option
@@ -344,7 +349,8 @@ def continue2(**kw: Any) -> None:
     bar = None if kw["as_json"] else Progress(f"continuing the {kw['kind']} in "
                                               f"({param}, {param2})")
     try:
-        cv = continue_bifurcation(StepMap(params), kw["kind"], param, param2,
+        cv = continue_bifurcation(StepMap(params, jacobian_method=kw["jacobian_method"]),
+                                  kw["kind"], param, param2,
                                   (kw["lo2"], kw["hi2"]), search=(kw["start"], kw["stop"]),
                                   period=kw["period"], max_points=kw["max_points"],
                                   ds=kw["ds"], ds_max=kw["ds_max"],
@@ -394,6 +400,7 @@ def continue2(**kw: Any) -> None:
               help="steps averaged")
 @click.option("--transient", "skip", type=click.IntRange(0, 10**7), default=100,
               show_default=True, help="steps discarded first")
+@jacobian_option
 @json_option
 def lyapunov(**kw: Any) -> None:
     """Lyapunov exponents of the step map [per step], from the last section of a 30 s
@@ -404,7 +411,7 @@ def lyapunov(**kw: Any) -> None:
     from rimless.analysis.lyapunov import lyapunov_spectrum
 
     _, params = params_from(kw)
-    m = StepMap(params)
+    m = StepMap(params, jacobian_method=kw["jacobian_method"])
     try:
         start, _ = m.guess()
         if kw["spectrum"]:
@@ -419,7 +426,8 @@ def lyapunov(**kw: Any) -> None:
         raise AnalysisFailed(f"the walker failed on the way: {exc.status.value} "
                              f"({exc.reason})") from None
     out.update(n=kw["n"], transient=kw["skip"], start=start.tolist(),
-               coords=list(m.coords), params=params.to_dict())
+               coords=list(m.coords), jacobian=kw["jacobian_method"],
+               params=params.to_dict())
     if kw["as_json"]:
         click.echo(json.dumps(jsonable(out)))
     else:
@@ -440,6 +448,7 @@ def lyapunov(**kw: Any) -> None:
               help="to here (default: 1.5 times the model's value)")
 @click.option("--period", type=int, default=1, show_default=True, callback=check_period,
               help="period of the gait (at most 10^4)")
+@jacobian_option
 @json_option
 def design(**kw: Any) -> None:
     """Inverse gait design: the value of --vary that gives the target on a branch of
@@ -458,7 +467,8 @@ def design(**kw: Any) -> None:
     start = 0.5 * v0 if kw["start"] is None else kw["start"]
     stop = 1.5 * v0 if kw["stop"] is None else kw["stop"]
     _check_range(params, vary, start, stop)
-    d = design_gait(StepMap(params), quantity, target, vary, start, stop,
+    d = design_gait(StepMap(params, jacobian_method=kw["jacobian_method"]), quantity,
+                    target, vary, start, stop,
                     period=kw["period"])
     sols = [{"value": s.value, vary: s.value, "achieved": s.achieved, "stable": s.stable,
              "fixed_point": section_dict(keys, s.orbit.fixed_point),
