@@ -29,6 +29,11 @@ from rimless.models.compliant import _generated as _gen
 from rimless.models.compliant import trailing as _tr
 
 _HALF_PI = 0.5 * math.pi
+# Constant arguments of the called (not inlined) kernels: numba compiles a called kernel
+# once per signature, and a literal 0 or True is a signature of its own (Literal[int](0)),
+# so each would compile another copy; these globals type as plain int64 and bool.
+_ROW0 = np.int64(0)
+_TRUE, _FALSE = np.bool_(True), np.bool_(False)
 
 # ---- layout of the runtime parameter vector (Params.vector) -----------------------------
 # 0..7 are the generated functions' vector (_generated.PARAM_NAMES).
@@ -145,7 +150,10 @@ def foot_height(z: float, th_leg: float, l: float, rd: float, th_d: float) -> fl
 
 
 # ---- compiled terms ----------------------------------------------------------------------
-stance_terms = kernel(_gen.stance_terms, inline=True)
+# the stance flow inlines the trig variant; the other modes (flight, slide, double) call
+# stance_terms, one compiled copy (each inlined copy is typed and lowered again: about 2 s
+# of a cold compile)
+stance_terms = kernel(_gen.stance_terms)
 _stance_terms_trig = kernel(_gen.stance_terms_trig, inline=True)
 mass_matrix = kernel(_gen.mass_matrix)
 contact_jacobian = kernel(_gen.contact_jacobian)
@@ -256,6 +264,11 @@ def stance(y, P, M, h, J, Jdq, F, row, lam, tc):
     r, b = _radius(th, P[P_R1], P[P_R2])
     _stance_terms_trig(trig_fill(y, tc), y, r, b, P, M, h, J, Jdq)
     return stance_solve(y, P, th, r, b, M, h, J, Jdq, F, row, lam)
+
+
+# ``stance`` where a mode switch needs its force (contact_mode, start_slide): called, one
+# compiled copy (inlined, each caller would type and lower the whole stance solve again)
+_stance_cold = kernel(stance.py_func)
 
 
 @kernel(inline=True)
@@ -437,11 +450,11 @@ def contact_event(mode, i, y, aux, p, M, J, cs, F, qa, qb, lam):
     # their tolerance
     h, Jdq = qb, lam  # scratch: only the returned measures are read
     if mode == MODE_SLIDE:
-        cond, mob = slide_flow(y, p, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, 0, lam)
+        cond, mob = slide_flow(y, p, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, _ROW0, lam)
         if i == EV_PAINLEVE:
             return mob - SINGULAR_TOL
     else:
-        cond = flight_flow(y, p, M, h, J, Jdq, qa, F, 0, lam)
+        cond = flight_flow(y, p, M, h, J, Jdq, qa, F, _ROW0, lam)
     return cond - SINGULAR_TOL
 
 
@@ -741,13 +754,13 @@ def contact_mode(y, P, work):
     (lam_n < 0 sticking, or sliding). Sets the slide direction (work[9][C_SIGN])."""
     M, h, J, Jdq, cs, F, lam, tc = (work[0], work[1], work[2], work[3], work[9], work[10],
                                     work[13], work[15])
-    stance(y, P, M, h, J, Jdq, F, 0, lam, tc)
+    _stance_cold(y, P, M, h, J, Jdq, F, _ROW0, lam, tc)
     if not lam[1] >= 0.0:
         return MODE_FLIGHT
     if abs(lam[0]) <= P[P_MU] * lam[1]:
         return MODE_STANCE
     cs[C_SIGN] = -1.0 if lam[0] > 0.0 else 1.0
-    return sliding_or_flight(y, P, work, True)
+    return sliding_or_flight(y, P, work, _TRUE)
 
 
 @kernel
@@ -771,7 +784,7 @@ def enter(mode, t, y, P, work, acc, from_rest):
     J, cs = work[2], work[9]
     if mode == MODE_FLIGHT:
         acc[A_TLIFT] = t
-        project_contact(y, P, J, False)
+        project_contact(y, P, J, _FALSE)
     elif mode == MODE_SLIDE:
         project_contact(y, P, J, from_rest)
         if from_rest:
@@ -798,8 +811,8 @@ def sliding_impulse(M, J, s, mu, mw):
 def sticking_impulse(M, J, K, x, v):
     """The no-slip plastic impact from velocity v: the impulse KKT (``impulse_system``),
     x = [qd+; Lam_t; Lam_n]. Returns False for a singular system."""
-    n = impulse_system(M, J, K, x, v, (0.0, 0.0, 0.0, 0.0), False)
-    return gauss_solve(K, x, n)
+    n = impulse_system(M, J, K, x, v, (0.0, 0.0, 0.0, 0.0), _FALSE)
+    return gauss_solve(K, x, np.int64(n))  # (n folds to a literal 6: another copy)
 
 
 @kernel
@@ -843,7 +856,8 @@ def impact_with_friction(M, J, K, x, qin, mu, out, mw):
         for i in range(4):
             out[i] += p1 * mw[i]
         total += p1
-        if not sticking_impulse(M, J, K, x, out):
+        # (a tuple, as in the first call: one compiled copy of sticking_impulse)
+        if not sticking_impulse(M, J, K, x, (out[0], out[1], out[2], out[3])):
             return np.nan, s
         if x[5] >= 0.0 and abs(x[4]) <= mu * x[5]:
             for i in range(4):
@@ -859,7 +873,7 @@ def impact_with_friction(M, J, K, x, qin, mu, out, mw):
 def lift_off(t, y, P, work, acc):
     """The normal force reached 0 (EV_LIFTOFF): into flight, the state unchanged (up to
     ``project_contact``'s drift correction)."""
-    return enter(MODE_FLIGHT, t, y, P, work, acc, False)
+    return enter(np.int64(MODE_FLIGHT), t, y, P, work, acc, _FALSE)
 
 
 @kernel
@@ -876,7 +890,7 @@ def touchdown(t, y, P, work, acc):
     qin = (y[4], y[5], y[6], y[7])
     ln, s = impact_with_friction(M, J, K, x, qin, P[P_MU], qa, qb)
     if not ln >= 0.0:
-        pending(EV_PULLS if ln < 0.0 else EV_PAINLEVE, y, work)
+        pending(np.int64(EV_PULLS if ln < 0.0 else EV_PAINLEVE), y, work)
         return MODE_FLIGHT
     e_in = kinetic(M, y[4:])
     for i in range(4):
@@ -886,8 +900,8 @@ def touchdown(t, y, P, work, acc):
     acc[A_FLIGHT] += t - acc[A_TLIFT]
     if s != 0.0:
         cs[C_SIGN] = s
-        return enter(sliding_or_flight(y, P, work, False), t, y, P, work, acc, False)
-    return enter(contact_mode(y, P, work), t, y, P, work, acc, True)
+        return enter(sliding_or_flight(y, P, work, _FALSE), t, y, P, work, acc, _FALSE)
+    return enter(contact_mode(y, P, work), t, y, P, work, acc, _TRUE)
 
 
 @kernel
@@ -905,14 +919,14 @@ def sliding_or_flight(y, P, work, from_rest):
     normal mobility is not positive (Painleve), ends the run (``pending``)."""
     M, h, J, Jdq, cs, F, qa, qb, lam = (work[0], work[1], work[2], work[3], work[9],
                                         work[10], work[11], work[12], work[13])
-    mob = slide_flow(y, P, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, 0, lam)[1]
+    mob = slide_flow(y, P, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, _ROW0, lam)[1]
     if from_rest and cs[C_SIGN] * slip_acceleration(y, J, Jdq, F) < 0.0:
         cs[C_SIGN] = -cs[C_SIGN]
-        mob = slide_flow(y, P, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, 0, lam)[1]
+        mob = slide_flow(y, P, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, _ROW0, lam)[1]
         if cs[C_SIGN] * slip_acceleration(y, J, Jdq, F) < 0.0:
             mob = 0.0
     if not mob > SINGULAR_TOL:
-        pending(EV_PAINLEVE, y, work)
+        pending(np.int64(EV_PAINLEVE), y, work)
         return MODE_SLIDE
     return MODE_SLIDE if lam[1] >= 0.0 else MODE_FLIGHT
 
@@ -925,18 +939,18 @@ def start_slide(t, y, P, work, acc):
     once."""
     M, h, J, Jdq, cs, F, lam, tc = (work[0], work[1], work[2], work[3], work[9], work[10],
                                     work[13], work[15])
-    project_contact(y, P, J, True)
-    stance(y, P, M, h, J, Jdq, F, 0, lam, tc)
+    project_contact(y, P, J, _TRUE)
+    _stance_cold(y, P, M, h, J, Jdq, F, _ROW0, lam, tc)
     cs[C_SIGN] = -1.0 if lam[0] > 0.0 else 1.0
-    return enter(sliding_or_flight(y, P, work, False), t, y, P, work, acc, True)
+    return enter(sliding_or_flight(y, P, work, _FALSE), t, y, P, work, acc, _TRUE)
 
 
 @kernel
 def end_slide(t, y, P, work, acc):
     """The slip velocity reached 0 (EV_STICK): stick when the sticking force is in the cone,
     else slide on in the direction it cannot hold (or fly)."""
-    project_contact(y, P, work[2], True)
-    return enter(contact_mode(y, P, work), t, y, P, work, acc, True)
+    project_contact(y, P, work[2], _TRUE)
+    return enter(contact_mode(y, P, work), t, y, P, work, acc, _TRUE)
 
 
 @kernel
@@ -969,7 +983,7 @@ def restart(mode, i, t, y, p, work, acc):
         return end_slide(t, y, p, work, acc)
     if i == EV_SETTLE:
         work[9][C_PULL] = 0.0
-        return enter(contact_mode(y, p, work), t, y, p, work, acc, True)
+        return enter(contact_mode(y, p, work), t, y, p, work, acc, _TRUE)
     acc[A_KLOSS] += kink_map(y, 0.0 if i == EV_KINK0 else math.pi, p, M, J, K, x, wm, Mo)
     acc[A_NKINK] += 1.0
     return mode
@@ -1018,16 +1032,16 @@ def heel_strike_contact(mode, t, ym, P, work, acc, yp):
                 e_out += qa[i] * M[i, j] * qa[j]
         acc[A_LOSS] = 0.5 * (e_in - e_out)
         if not ln >= 0.0:
-            pending(EV_PULLS if ln < 0.0 else EV_PAINLEVE, yp, work)
+            pending(np.int64(EV_PULLS if ln < 0.0 else EV_PAINLEVE), yp, work)
             return MODE_STANCE
         if s == 0.0:
             mode_next = contact_mode(yp, P, work)
         else:
             cs[C_SIGN] = s
             rest = False
-            mode_next = sliding_or_flight(yp, P, work, False)
+            mode_next = sliding_or_flight(yp, P, work, _FALSE)
     elif not x[5] >= 0.0:
-        pending(EV_PULLS, yp, work)
+        pending(np.int64(EV_PULLS), yp, work)
         return MODE_STANCE
     else:
         mode_next = contact_mode(yp, P, work)
@@ -1084,7 +1098,7 @@ def step_begin(mode, t, y, p, work, acc):
     # a stance start (the paper's, a step map's section state) that the ground cannot hold
     if p[P_FLIGHT] != 0.0 and mode == MODE_STANCE and work[9][C_PULL] == 0.0 \
             and contact_mode(y, p, work) != MODE_STANCE:
-        pending(EV_SETTLE, y, work)
+        pending(np.int64(EV_SETTLE), y, work)
     # the trailing foot: the snap's defect (its designed shape's depth), its contact
     acc[A_TPEN] = max(0.0, -_foot_height(y[1], y[2] + p[P_ALPHA], p[5], p[P_RD], p[P_THD]))
     acc[A_TCT] = acc[A_TTD] = acc[A_ETD] = 0.0
