@@ -2,18 +2,18 @@
 
     NUMBA_NUM_THREADS=2 .venv/bin/python benchmarks/bench_jacobian.py [--repeat 20] [--json F]
 
-On four orbits of two models (the simplest walker at gamma 0.009; the compliant wheel at
-Table I, slope 0.18; its period-2 gait at slope 0.13, c 2.5; the physical wheel with
-flight at slope 0.18), in one run: the time of one D P^p by the tangent engine
-(``StepMap.variational``: one serial run) and by central differences (``jacobian`` with
-``jacobian_method="differences"``: order 2, as Newton uses it, and order 4, as the Floquet
-multipliers use it; the stencil as one parallel batch on numba's threads), best of
-``--repeat`` in wall time and in CPU time (the CPU of every thread: a difference batch on
-two threads costs its CPU twice over its wall time), engines compiled and warm first, and
-their ratios; and the agreement of the
-multipliers with converged finite differences (the map integrated to 1e-12, fourth-order
-stencil, step ``h_conv``) and with the default differences (1e-10, h = 1e-4, order 4).
-A busy machine inflates the times: the ratios of one run are what to compare.
+On five orbits of two models (the simplest walker at gamma 0.009; the compliant wheel at
+Table I, slope 0.18; its period-2 gait at slope 0.13, c 2.5; the physical wheel with flight
+at slope 0.18; a gait crossing a kink of the radius law every step), in one run: the time
+of one D P^p by the tangent engine (``StepMap.variational``: one serial run) and by central
+differences (``jacobian`` with ``jacobian_method="differences"``: order 2, as Newton uses
+it, and order 4, as the Floquet multipliers use it; the stencil as one parallel batch on
+numba's threads), best of ``--repeat`` in wall time and in CPU time (the CPU of every
+thread: a difference batch on two threads costs its CPU twice over its wall time), engines
+compiled and warm first, and their ratios; and the agreement of the multipliers with
+converged finite differences (the map integrated to 1e-12, 1e-13 across the kink, fourth-
+order stencil, step ``h_conv``) and with the default differences (1e-10, h = 1e-4, order
+4). A busy machine inflates the times: the ratios of one run are what to compare.
 """
 
 from __future__ import annotations
@@ -38,7 +38,11 @@ CASES = [  # label, params, model, period, guess, converged-difference step
     ("compliant slope 0.13 c 2.5 (P2)", Params(slope=0.13, c=2.5), "compliant", 2, None,
      3e-4),
     ("compliant flight slope 0.18", Params(contact="flight"), "compliant", 1, None, 3e-4),
+    ("compliant kink each step (rd 0.0499, slope 0.2)", Params(rd=0.0499, slope=0.2),
+     "compliant", 1, None, 3e-4),
 ]
+# the converged differences' tolerance: 1e-12, and 1e-13 across a kink (tests/test_tangent.py)
+TIGHTER = dataclasses.replace(ANALYSIS_SOLVER, rtol=1e-13, atol=1e-13)
 
 
 def best(f, repeat: int) -> tuple[float, float]:
@@ -66,7 +70,8 @@ def case(label, params, model, period, guess, h_conv, repeat) -> dict:
     Dv = mv.jacobian(s, period)
     D2 = md.jacobian(s, period)
     D4 = md.jacobian(s, period, order=4)
-    Dc = StepMap(params, model, TIGHT, "differences").jacobian(s, period, h=h_conv, order=4)
+    tight = TIGHTER if "kink" in label else TIGHT
+    Dc = StepMap(params, model, tight, "differences").jacobian(s, period, h=h_conv, order=4)
     (tv, cv), (t2, c2), (t4, c4) = (best(lambda: mv.jacobian(s, period), repeat),
                                     best(lambda: md.jacobian(s, period), repeat),
                                     best(lambda: md.jacobian(s, period, order=4), repeat))

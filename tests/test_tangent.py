@@ -2,7 +2,8 @@
 saltation matrix at every reset and RESTART map, against the closed form of the rigid
 wheel, the model's analytic flow Jacobian against the differences of its flow, and
 converged finite differences of the map on orbits of two models (one with flight, whose
-lift-off and touchdown are RESTART maps, the touchdown a velocity jump)."""
+lift-off and touchdown are RESTART maps, the touchdown a velocity jump; one crossing a kink
+of the foot's radius law every step, where the flow jumps)."""
 
 import dataclasses
 
@@ -24,6 +25,11 @@ from rimless.models.simplest.params import SimplestParams
 # (simplest walker, gamma 0.009, with h = 3e-5: its map is far more curved, the h = 3e-4
 # truncation is 7e-6 there). Bound: 1e-8, the issue's figure.
 TIGHT = dataclasses.replace(ANALYSIS_SOLVER, rtol=1e-12, atol=1e-12)
+# Across a kink (located, then the kink map) the differences of the map need 1e-13: at
+# 1e-12 their multipliers still scatter by 2e-8 .. 3e-7 between steps 1e-3 and 1e-4, at
+# 1e-13 by 5e-9 (measured), while the variational Jacobian moves by 3e-10 from 1e-10 to
+# 1e-13.
+TIGHTER = dataclasses.replace(ANALYSIS_SOLVER, rtol=1e-13, atol=1e-13)
 AGREE = 1e-8
 
 
@@ -39,8 +45,8 @@ def _orbit(params, model, period, guess=None):
     return orb
 
 
-def _converged_fd(params, model, s, period, h):
-    return StepMap(params, model, TIGHT, "differences").jacobian(s, period, h=h, order=4)
+def _converged_fd(params, model, s, period, h, solver=TIGHT):
+    return StepMap(params, model, solver, "differences").jacobian(s, period, h=h, order=4)
 
 
 def test_rigid_wheel_multiplier_is_the_closed_form():
@@ -91,12 +97,13 @@ def _jacobian_with(m, s, n, how):
     return z[nb:].reshape(m.dim, nb).T[list(m.spec.section), :]
 
 
-@pytest.mark.parametrize("kw, period, h", [
-    (dict(), 1, 3e-4),                            # Table I, slope 0.18
-    (dict(slope=0.13, c=2.5), 2, 3e-4),           # the period-2 gait of Fig. 4's panel
-    (dict(contact="flight"), 1, 3e-4),            # the physical wheel: flight each step
+@pytest.mark.parametrize("kw, period, h, solver", [
+    (dict(), 1, 3e-4, TIGHT),                     # Table I, slope 0.18
+    (dict(slope=0.13, c=2.5), 2, 3e-4, TIGHT),    # the period-2 gait of Fig. 4's panel
+    (dict(contact="flight"), 1, 3e-4, TIGHT),     # the physical wheel: flight each step
+    (dict(rd=0.0499, slope=0.2), 1, 3e-4, TIGHTER),  # a kink of the radius law each step
 ])
-def test_compliant_variational_agrees_with_converged_differences(kw, period, h):
+def test_compliant_variational_agrees_with_converged_differences(kw, period, h, solver):
     p = Params(**kw)
     orb = _orbit(p, "compliant", period)
     s = orb.fixed_point
@@ -105,13 +112,17 @@ def test_compliant_variational_agrees_with_converged_differences(kw, period, h):
     # the tangent engine's trajectory is the map's own, bit for bit (only x enters its
     # step-size control)
     assert np.array_equal(Ps, m(s, period))
-    Dfd = _converged_fd(p, "compliant", s, period, h)
+    Dfd = _converged_fd(p, "compliant", s, period, h, solver)
     assert np.max(np.abs(_mu(D) - _mu(Dfd))) < AGREE
     # and the matrix itself, relative to its largest entry
     assert np.max(np.abs(D - Dfd)) < 1e-7 * np.max(np.abs(D))
+    rec = m.iterate(s).records
     if kw.get("contact") == "flight":
-        rec = m.iterate(s).records
         assert rec["flight_time"][0] > 0 and rec["touchdowns"][0] == 1  # restarts crossed
+    if "rd" in kw:
+        # the kink map (a RESTART with a velocity jump) and a flow that jumps there: the
+        # stencil of the flow straddles it right after the restart (the one-sided rule)
+        assert rec["kinks"][0] == 1 and rec["kink_loss"][0] > 0
 
 
 def test_jacobian_methods_and_errors():

@@ -70,6 +70,10 @@ else:
     _W = np.array([8.0 / 12.0, -8.0 / 12.0, -1.0 / 12.0, 1.0 / 12.0])
     H_REL = _EPS ** 0.2
 NC = _C.shape[0]
+NR = 2 + NC * K  # stencil rows of the flow: f(x), the columns' points, one spare
+# A jump in the flow's stencil: the one-sided differences disagree by more than this part
+# of their size (smooth: by ~d |f''| / |f'| ~ 1e-5; across a jump: by about all of it)
+JUMP = 0.25
 
 # work rows of the state scratch Y
 _YB, _YQ, _YM, _YR, _FM, _FP, _YA, _YB2 = range(8)
@@ -101,7 +105,7 @@ def make_work():
     """(the model's work, a copy of it for the maps' differences, the state scratch Y,
     stencil rows FF, aux scratch, saved accumulators, the moved columns W, their images
     RW, the time shifts tau, the flow Jacobian A)."""
-    return (B.make_work(), B.make_work(), np.zeros((8, NB)), np.zeros((NC + 1, NB)),
+    return (B.make_work(), B.make_work(), np.zeros((8, NB)), np.zeros((NR, NB)),
             np.zeros((2, _NAUX1)), np.zeros(_NACC1), np.zeros((K, NB)), np.zeros((K, NB)),
             np.zeros(K), np.zeros((NB, NB)))
 
@@ -143,25 +147,62 @@ def _step(y, v, o):
 @kernel
 def _flow_fd(mode, y, yb, yq, p, wb, F, row, FF, ax, aux, A):
     """F[row, N:] = A(x) Phi by the stencil of the base flow along each column; then the
-    base flow at x itself, last, so that the work arrays and aux hold x's own."""
+    base flow at x itself, last, so that the work arrays and aux hold x's own.
+
+    A flow that jumps inside the stencil (a kink of the model's flow, where a RESTART
+    event switches it, straddled by a stage point within the step of it) would give
+    (f+ - f-) / 2d: there the two one-sided differences f(x + d v) - f(x) and
+    f(x) - f(x - d v) disagree by O(1) instead of O(d), and the derivative is taken on
+    the side that has no jump (the smaller of the two; second order, one more point)."""
     ok = True
     for k in range(K):
         o = NB * (1 + k)
         d = _step(yb, y, o)
         if d == 0.0 or d != d:
-            for i in range(NB):
-                F[row, o + i] = 0.0 if d == 0.0 else np.nan
             continue
         for j in range(NC):
             for i in range(NB):
                 yq[i] = yb[i] + _C[j] * d * y[o + i]
-            ok = _bflow(mode, yq, p, wb, FF, np.int64(j + 1), ax) and ok
+            ok = _bflow(mode, yq, p, wb, FF, np.int64(1 + NC * k + j), ax) and ok
+    ok = _bflow(mode, yb, p, wb, FF, np.int64(0), aux) and ok
+    redo = False
+    for k in range(K):
+        o = NB * (1 + k)
+        r = 1 + NC * k  # rows: f(x + d v), f(x - d v) (, f(x + 2 d v), f(x - 2 d v))
+        d = _step(yb, y, o)
+        if d == 0.0 or d != d:
+            for i in range(NB):
+                F[row, o + i] = 0.0 if d == 0.0 else np.nan
+            continue
+        fwd = 0.0
+        bwd = 0.0
+        gap = 0.0
+        for i in range(NB):
+            a = FF[r, i] - FF[0, i]
+            b = FF[0, i] - FF[r + 1, i]
+            fwd = max(fwd, abs(a))
+            bwd = max(bwd, abs(b))
+            gap = max(gap, abs(a - b))
+        if gap > JUMP * (fwd + bwd):
+            # one-sided, on the smooth side: (+-)(-3 f(x) + 4 f(x +- d v) - f(x +- 2 d v)) / 2d
+            sg = 1.0 if fwd < bwd else -1.0
+            for i in range(NB):
+                yq[i] = yb[i] + 2.0 * sg * d * y[o + i]
+            ok = _bflow(mode, yq, p, wb, FF, np.int64(NR - 1), ax) and ok
+            near = r if sg > 0 else r + 1
+            for i in range(NB):
+                F[row, o + i] = sg * (-3.0 * FF[0, i] + 4.0 * FF[near, i]
+                                      - FF[NR - 1, i]) / (2.0 * d)
+            redo = True
+            continue
         for i in range(NB):
             s = 0.0
             for j in range(NC):
-                s += _W[j] * FF[j + 1, i]
+                s += _W[j] * FF[r + j, i]
             F[row, o + i] = s / d
-    return _bflow(mode, yb, p, wb, FF, np.int64(0), aux) and ok
+    if redo:  # the base flow last again
+        ok = _bflow(mode, yb, p, wb, FF, np.int64(0), aux) and ok
+    return ok
 
 
 @kernel
