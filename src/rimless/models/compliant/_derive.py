@@ -129,8 +129,9 @@ PARAM_NAMES = {names!r}
 
 
 # The ``*_trig`` variants read cos/sin of th1 and th2 from ``tr`` = (cos th1, sin th1,
-# cos th2, sin th2) instead of calling them: the same expressions, CSE and printing order, so
-# their results are bit-identical to the plain functions' for the values these calls give.
+# cos th2, sin th2) instead of calling them (the engine's trig cache); the plain function
+# computes the four values and calls its variant, so each expression is emitted once and the
+# plain results are those of the same floating-point operations as before the split.
 _TRIG = {"math.cos(th1)": "tr[0]", "math.sin(th1)": "tr[1]", "math.cos(th2)": "tr[2]",
          "math.sin(th2)": "tr[3]"}
 
@@ -150,6 +151,18 @@ def _trig_variant(src: str, name: str) -> str:
     doc_end = body.index('"""', body.index('"""') + 3) + 3
     body = (body[:doc_end - 3] + " (cos/sin of th1, th2 from tr)" + body[doc_end - 3:])
     return f"def {name}_trig({', '.join(args)}):\n" + body
+
+
+def _split_trig(src: str, name: str) -> list[str]:
+    """``name`` (emitted in ``src``) as two functions: ``name_trig`` with the body
+    (``_trig_variant``), and ``name`` computing the angles' cos/sin and calling it."""
+    head, body = src.split("\n", 1)
+    args = head[head.index("(") + 1:head.index(")")].split(", ")
+    v = args[0]  # the state or coordinates, th1 = v[2], th2 = v[3]
+    tr = ", ".join(f"math.{f}({v}[{i}])" for i in (2, 3) for f in ("cos", "sin"))
+    call = ", ".join(a for a in args if a != "q")
+    doc = body.split("\n", 1)[0]
+    return [f"{head}\n{doc}\n    {name}_trig(({tr}), {call})\n", _trig_variant(src, name)]
 
 
 def _emit(name, doc, args, unpack, outputs, exprs, returns_scalar=False):
@@ -207,7 +220,7 @@ def generate_source() -> str:
         "Fill M (4x4), h (4), J (2x4) and Jdq = Jdot qd (2) in place (Eqs. 1, 8, 10).",
         ["y", "r", "b", "p", "M", "h", "J", "Jdq"],
         unpack(ex, yn, pn), ["M", "h", "J", "Jdq"], ex))
-    parts.append(_trig_variant(parts[-1], "stance_terms"))
+    parts[-1:] = _split_trig(parts[-1], "stance_terms")
     ex = [d["M"]]
     parts.append(_emit(
         "mass_matrix", "Fill the mass matrix M (4x4) in place.",
@@ -216,7 +229,7 @@ def generate_source() -> str:
     parts.append(_emit(
         "contact_jacobian", "Fill the contact Jacobian J (2x4) in place (Eq. 8).",
         ["q", "r", "b", "p", "J"], unpack(ex, qn, pn), ["J"], ex))
-    parts.append(_trig_variant(parts[-1], "contact_jacobian"))
+    parts[-1:] = _split_trig(parts[-1], "contact_jacobian")
     ex = [d["V"]]
     parts.append(_emit(
         "potential", "Gravity potential energy of hub and foot mass [J].",
@@ -225,7 +238,7 @@ def generate_source() -> str:
     parts.append(_emit(
         "potential_gradient", "Fill dV/dq (4) in place.",
         ["q", "r", "b", "p", "out"], unpack(ex, qn, pn), ["out"], ex))
-    parts.append(_trig_variant(parts[-1], "potential_gradient"))
+    parts[-1:] = _split_trig(parts[-1], "potential_gradient")
     ex = [sp.Matrix([*d["w"], *d["mu"]])]
     parts.append(_emit(
         "radius_inertia",

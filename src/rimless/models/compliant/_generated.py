@@ -15,92 +15,7 @@ PARAM_NAMES = ('m', 'mf', 's', 'Iw', 'If', 'l', 'gx', 'gz')
 
 def stance_terms(y, r, b, p, M, h, J, Jdq):
     """Fill M (4x4), h (4), J (2x4) and Jdq = Jdot qd (2) in place (Eqs. 1, 8, 10)."""
-    th1 = y[2]
-    th2 = y[3]
-    th1d = y[6]
-    th2d = y[7]
-    m = p[0]
-    mf = p[1]
-    s = p[2]
-    Iw = p[3]
-    If = p[4]
-    l = p[5]
-    gx = p[6]
-    gz = p[7]
-    t0 = m + mf
-    t1 = math.cos(th1)
-    t2 = l*t1
-    t3 = math.sin(th2)
-    t4 = b*t3
-    t5 = s*t4
-    t6 = -mf*(t2 + t5)
-    t7 = math.cos(th2)
-    t8 = r*t7
-    t9 = mf*s
-    t10 = t9*(t4 - t8)
-    t11 = math.sin(th1)
-    t12 = l*t11
-    t13 = -t12
-    t14 = b*t7
-    t15 = s*t14
-    t16 = -mf*(t13 + t15)
-    t17 = r*t3
-    t18 = t14 + t17
-    t19 = t18*t9
-    t20 = b**2
-    t21 = s**2
-    t22 = -t1*t3 + t11*t7
-    t23 = b*l
-    t24 = t22*t23
-    t25 = 2*s
-    t26 = t1*t7 + t11*t3
-    t27 = l*r
-    t28 = t9*(-s*t20 + t24 + t26*t27)
-    t29 = th1d**2
-    t30 = th1d*th2d
-    t31 = 2*t30
-    t32 = t14*t31
-    t33 = th2d**2
-    t34 = t2*t29
-    t35 = t33*t8
-    t36 = mf*t5
-    t37 = 2*t33
-    t38 = b*t33
-    t39 = r*t38
-    t40 = t23*t26
-    t41 = t29*t40
-    t42 = t22*t27
-    t43 = b*t30
-    M[0, 0] = t0
-    M[0, 1] = 0
-    M[0, 2] = t6
-    M[0, 3] = t10
-    M[1, 0] = 0
-    M[1, 1] = t0
-    M[1, 2] = t16
-    M[1, 3] = t19
-    M[2, 0] = t6
-    M[2, 1] = t16
-    M[2, 2] = Iw + mf*(l**2 + t20*t21 - t24*t25)
-    M[2, 3] = t28
-    M[3, 0] = t10
-    M[3, 1] = t19
-    M[3, 2] = t28
-    M[3, 3] = If + mf*t21*(r**2 + t20)
-    h[0] = 2*b*mf*s*t33*t7 - gx*m - gx*mf + l*mf*t11*t29 + mf*r*s*t3*t33 - t32*t9
-    h[1] = gz*m + gz*mf + mf*t34 + t31*t36 + t35*t9 - t36*t37
-    h[2] = mf*(gx*t2 + gx*t5 + gz*t12 - gz*t15 - l*t25*t26*t38 + s*t33*t42 - s*t41 - t21*t39 + t25*t30*t40)
-    h[3] = t9*(-gx*t4 + gx*t8 + gz*t14 + gz*t17 + r*t25*t43 - s*t39 - t29*t42 + t41)
-    J[0, 0] = 1
-    J[0, 1] = 0
-    J[0, 2] = -t2 - t4
-    J[0, 3] = b*t3 - r - t8
-    J[1, 0] = 0
-    J[1, 1] = 1
-    J[1, 2] = -b - t13 - t14
-    J[1, 3] = b + t18
-    Jdq[0] = t12*t29 + t14*t37 + t17*t33 - t32 + t38 - t43
-    Jdq[1] = t31*t4 + t34 + t35 - t37*t4
+    stance_terms_trig((math.cos(y[2]), math.sin(y[2]), math.cos(y[3]), math.sin(y[3])), y, r, b, p, M, h, J, Jdq)
 
 
 def stance_terms_trig(tr, y, r, b, p, M, h, J, Jdq):
@@ -237,20 +152,7 @@ def mass_matrix(q, r, b, p, M):
 
 def contact_jacobian(q, r, b, p, J):
     """Fill the contact Jacobian J (2x4) in place (Eq. 8)."""
-    th1 = q[2]
-    th2 = q[3]
-    l = p[5]
-    t0 = math.sin(th2)
-    t1 = math.cos(th2)
-    t2 = b*t1 + b
-    J[0, 0] = 1
-    J[0, 1] = 0
-    J[0, 2] = -b*t0 - l*math.cos(th1)
-    J[0, 3] = b*t0 - r*t1 - r
-    J[1, 0] = 0
-    J[1, 1] = 1
-    J[1, 2] = l*math.sin(th1) - t2
-    J[1, 3] = r*t0 + t2
+    contact_jacobian_trig((math.cos(q[2]), math.sin(q[2]), math.cos(q[3]), math.sin(q[3])), r, b, p, J)
 
 
 def contact_jacobian_trig(tr, r, b, p, J):
@@ -287,23 +189,7 @@ def potential(q, r, p):
 
 def potential_gradient(q, r, b, p, out):
     """Fill dV/dq (4) in place."""
-    th1 = q[2]
-    th2 = q[3]
-    m = p[0]
-    mf = p[1]
-    s = p[2]
-    l = p[5]
-    gx = p[6]
-    gz = p[7]
-    t0 = m + mf
-    t1 = math.sin(th2)
-    t2 = b*t1
-    t3 = math.cos(th2)
-    t4 = b*t3
-    out[0] = -gx*t0
-    out[1] = gz*t0
-    out[2] = mf*(gx*(l*math.cos(th1) + s*t2) - gz*(-l*math.sin(th1) + s*t4))
-    out[3] = -mf*s*(gx*(-r*t3 + t2) - gz*(r*t1 + t4))
+    potential_gradient_trig((math.cos(q[2]), math.sin(q[2]), math.cos(q[3]), math.sin(q[3])), r, b, p, out)
 
 
 def potential_gradient_trig(tr, r, b, p, out):

@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba.extending import register_jitable
 
 from rimless.hybrid.jit import kernel
 from rimless.models.compliant import _generated as _gen
@@ -145,6 +146,11 @@ def foot_height(z: float, th_leg: float, l: float, rd: float, th_d: float) -> fl
 
 
 # ---- compiled terms ----------------------------------------------------------------------
+# A plain generated function computes cos/sin and calls its ``_trig`` variant, a plain
+# function too: registered, the call compiles to the variant inlined (the same code as one
+# body, no call in the hot path).
+for _f in (_gen.stance_terms_trig, _gen.contact_jacobian_trig, _gen.potential_gradient_trig):
+    register_jitable(inline="always")(_f)
 stance_terms = kernel(_gen.stance_terms, inline=True)
 _stance_terms_trig = kernel(_gen.stance_terms_trig, inline=True)
 mass_matrix = kernel(_gen.mass_matrix)
