@@ -1,17 +1,21 @@
 """A model defined outside the package runs on every fast entry point.
 
-Everything the engine needs is in this file: the params dataclass, the kernels (this
-module's own functions, so ``SPEC.kernels`` is this module's name) and the ``ModelSpec``,
-passed as ``model=SPEC``. The model is a kicked hopper, chosen because every number of it
-is known in closed form: a point mass in free flight (z'' = -g) that lands at z = 0 with
-speed v- and leaves with v+ = e |v-| + kick, advancing ``stride`` per hop. Flight conserves
-energy, so |v-| of a hop is the v+ before it: v_{k+1} = e v_k + kick, the fixed point
-v* = kick / (1 - e) with multiplier e, hop time 2 v / g.
+Everything the engine needs is outside the package: the params dataclass, the kernels
+(this module's own functions and the do-nothing ones the test files' toy models share,
+imported from ``toy_kernels.py``; ``SPEC.kernels`` is this module's name) and the
+``ModelSpec``, passed as ``model=SPEC``. The model is a kicked hopper, chosen because every
+number of it is known in closed form: a point mass in free flight (z'' = -g) that lands at
+z = 0 with speed v- and leaves with v+ = e |v-| + kick, advancing ``stride`` per hop.
+Flight conserves energy, so |v-| of a hop is the v+ before it: v_{k+1} = e v_k + kick, the
+fixed point v* = kick / (1 - e) with multiplier e, hop time 2 v / g.
 """
 
 from dataclasses import dataclass
 
 import numpy as np
+from toy_kernels import make_work, note_point, on_root  # noqa: F401 (the engine reads M.<name>)
+from toy_kernels import no_check as step_check  # noqa: F401
+from toy_kernels import same_mode as restart  # noqa: F401
 
 from rimless.hybrid.jit import kernel
 from rimless.hybrid.params import ParamsBase, expect, positive_real
@@ -50,11 +54,6 @@ EV_NEEDS_FLOW = np.array([False])
 EV_START_CHECK = np.array([False])           # a hop starts on the ground, z = 0
 
 
-@kernel
-def make_work():
-    return (np.zeros(1),)
-
-
 @kernel(inline=True)
 def flow(mode, y, p, work, F, row, aux):
     F[row, 0] = y[1]
@@ -73,16 +72,6 @@ def event_enabled(mode, i, p):
 
 
 @kernel
-def on_root(mode, i, y, p):
-    pass
-
-
-@kernel
-def restart(mode, i, t, y, p, work, acc):
-    return mode
-
-
-@kernel
 def reset(mode, i, t, ym, p, work, acc, yp):
     yp[0] = 0.0
     yp[1] = p[P_E] * abs(ym[1]) + p[P_KICK]
@@ -94,19 +83,9 @@ def step_begin(mode, t, y, p, work, acc):
     pass
 
 
-@kernel(inline=True)
-def note_point(mode, t, y, aux, p, work, acc, projected):
-    pass
-
-
 @kernel
 def note_marker(mode, i, t, y, p, work, acc):
     pass
-
-
-@kernel
-def step_check(mode, t, y, p, work, acc, constraint_tol, energy_tol):
-    return -1
 
 
 @kernel
@@ -133,7 +112,7 @@ SPEC = ModelSpec(
     state_names=("z", "v"), section=(1,), section_names=("v",), modes=("flight",),
     events=(EventSpec("landing"),), records=("landing_speed",), bool_records=(), checks=(),
     initial_state=initial_state, state_from_section=state_from_section,
-    sources=())
+    sources=("toy_kernels.py",))
 
 
 def hops(p: HopperParams, v0: float, n: int) -> tuple[np.ndarray, np.ndarray]:

@@ -9,6 +9,11 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from toy_kernels import apex_begin as step_begin  # noqa: F401 (the engine reads M.<name>)
+from toy_kernels import apex_marker as note_marker  # noqa: F401
+from toy_kernels import make_work, note_point, on_root  # noqa: F401
+from toy_kernels import no_check as step_check  # noqa: F401
+from toy_kernels import no_length as step_length  # noqa: F401
 
 from rimless import models
 from rimless.hybrid import reasons
@@ -172,11 +177,6 @@ EV_START_CHECK = np.array([False, False, False])
 
 
 @kernel
-def make_work():
-    return (np.zeros(1),)
-
-
-@kernel
 def flow(mode, y, p, work, F, row, aux):
     F[row, 0] = y[1]
     F[row, 1] = -p[0] - (p[1] * y[0] if mode == 1 else 0.0)
@@ -191,11 +191,6 @@ def event(mode, i, y, aux, p, work):
 @kernel
 def event_enabled(mode, i, p):
     return (i == 1) == (mode == 1)  # touch and apex in flight, leave on the spring
-
-
-@kernel
-def on_root(mode, i, y, p):
-    pass
 
 
 @kernel
@@ -214,35 +209,9 @@ def reset(mode, i, t, ym, p, work, acc, yp):
 
 
 @kernel
-def step_begin(mode, t, y, p, work, acc):
-    acc[0] = np.nan
-    acc[1] = np.nan
-
-
-@kernel
-def note_point(mode, t, y, aux, p, work, acc, projected):
-    pass
-
-
-@kernel
-def note_marker(mode, i, t, y, p, work, acc):
-    acc[0] = y[0]
-
-
-@kernel
-def step_check(mode, t, y, p, work, acc, constraint_tol, energy_tol):
-    return -1
-
-
-@kernel
 def step_end(mode, t, ym, yp, p, work, acc, rec, row):
     rec[row, 0] = acc[0]
     rec[row, 1] = t - acc[1]
-
-
-@kernel
-def step_length(y_start, ym, p):
-    return 0.0
 
 
 HOP = ModelSpec(
@@ -250,6 +219,7 @@ HOP = ModelSpec(
     section=(1,), section_names=("v",), modes=("flight", "spring"),
     events=(EventSpec("touch"), EventSpec("leave"), EventSpec("apex")),
     records=("apex", "contact_time"), bool_records=(), checks=(),
+    sources=("toy_kernels.py",),
     initial_state=lambda p, rate: np.array([0.0, rate]),
     state_from_section=lambda p, s: np.array([0.0, float(s[0])]))
 TIGHT = SolverOptions(rtol=1e-12, atol=1e-12, max_steps=6)

@@ -19,6 +19,12 @@ from typing import ClassVar
 
 import numpy as np
 import pytest
+from toy_kernels import apex_begin as step_begin  # noqa: F401 (the engine reads M.<name>)
+from toy_kernels import apex_marker as note_marker  # noqa: F401
+from toy_kernels import make_work, note_point, on_root  # noqa: F401
+from toy_kernels import no_check as step_check  # noqa: F401
+from toy_kernels import no_length as step_length  # noqa: F401
+from toy_kernels import same_mode as restart  # noqa: F401
 
 import rimless
 from rimless.hybrid.batch import simulate_batch
@@ -56,11 +62,6 @@ EV_START_CHECK = np.array([False, False, False])
 
 
 @kernel
-def make_work():
-    return (np.zeros(1),)
-
-
-@kernel
 def flow(mode, y, p, work, F, row, aux):
     F[row, 0] = y[1]
     F[row, 1] = -p[0]
@@ -83,16 +84,6 @@ def event_enabled(mode, i, p):
 
 
 @kernel
-def on_root(mode, i, y, p):
-    pass
-
-
-@kernel
-def restart(mode, i, t, y, p, work, acc):
-    return mode
-
-
-@kernel
 def reset(mode, i, t, ym, p, work, acc, yp):
     yp[0] = 0.0
     yp[1] = -p[1] * ym[1]
@@ -101,35 +92,9 @@ def reset(mode, i, t, ym, p, work, acc, yp):
 
 
 @kernel
-def step_begin(mode, t, y, p, work, acc):
-    acc[0] = np.nan
-    acc[1] = np.nan
-
-
-@kernel
-def note_point(mode, t, y, aux, p, work, acc, projected):
-    pass
-
-
-@kernel
-def note_marker(mode, i, t, y, p, work, acc):
-    acc[0] = y[0]
-
-
-@kernel
-def step_check(mode, t, y, p, work, acc, constraint_tol, energy_tol):
-    return -1
-
-
-@kernel
 def step_end(mode, t, ym, yp, p, work, acc, rec, row):
     rec[row, 0] = acc[0]
     rec[row, 1] = acc[1]
-
-
-@kernel
-def step_length(y_start, ym, p):
-    return 0.0
 
 
 def _initial_state(p: BallParams, rate: float) -> np.ndarray:
@@ -140,7 +105,7 @@ SPEC = ModelSpec(
     name="ball", params_type=BallParams, kernels=__name__, state_names=("z", "v"),
     section=(1,), section_names=("v",), modes=("flight",),
     events=(EventSpec("floor"), EventSpec("apex"), EventSpec("sank", "the ball sank")),
-    records=("apex", "impact_speed"), bool_records=(), checks=(),
+    records=("apex", "impact_speed"), bool_records=(), checks=(), sources=("toy_kernels.py",),
     initial_state=_initial_state, state_from_section=lambda p, s: np.array([0.0, s[0]]),
     batch_summaries=(("apex_min", "apex", "min", "all"),
                      ("speed_max", "impact_speed", "max", "last")),
