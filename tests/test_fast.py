@@ -203,43 +203,49 @@ def test_batch_rejects_bad_input():
 
 @pytest.mark.slow
 def test_changed_callee_source_recompiles(tmp_path):
-    """End to end, in fresh processes: edit the generated stance terms (a module the kernel
-    only calls into) in a copy of the package; the fast engine must pick the edit up (a new
-    cache key, and the same answer as the reference path of the edited model), not load the
-    stale compiled code."""
+    """End to end, in fresh processes: edit a module the kernels only call into (a file of
+    the spec's ``sources``, which numba's own cache would not notice) in a copy of a model
+    outside the package; the fast engine must pick the edit up (a new cache key, the edited
+    answer), not load the stale compiled code. The model is test_tiny_model's ball (two
+    cold compiles of a small engine, not of the compliant wheel's); the edit doubles the
+    apex that its callee ``toy_kernels.apex_marker`` records, so the new apex is exactly
+    twice the old (a product by 2 is exact). That the compliant wheel's ``sources`` list
+    every module its kernels call into is test_cache.test_source_list_is_complete."""
+    import os
     import shutil
     import subprocess
     import sys
     from pathlib import Path
 
-    src = Path(rimless.__file__).parent
-    pkg = tmp_path / "site" / "rimless"
-    shutil.copytree(src, pkg, ignore=shutil.ignore_patterns("__pycache__"))
-    code = ("import pathlib, rimless; from rimless.hybrid.compiled import engine; "
-            "from rimless.models import get; "
-            "f = rimless.simulate(rimless.Params(), 1.0, engine='fast'); "
-            "s = rimless.simulate(rimless.Params(), 1.0, engine='scipy'); "
-            "key = pathlib.Path(engine(get('compliant')).__file__).parent.name; "
-            "print(key, repr(float(f.steps.t[-1])), repr(float(s.steps.t[-1])))")
-    env = {"PYTHONPATH": str(tmp_path / "site"), "RIMLESS_CACHE_DIR": str(tmp_path / "cache"),
-           "PATH": "/usr/bin:/bin", "HOME": str(tmp_path)}
+    tests = Path(__file__).parent
+    site = tmp_path / "site"
+    site.mkdir()
+    for name in ("test_tiny_model.py", "toy_kernels.py"):
+        shutil.copy(tests / name, site / name)
+    code = ("import pathlib, rimless, test_tiny_model as m; "
+            "from rimless.hybrid.compiled import engine; "
+            "r = rimless.simulate(m.BallParams(e=0.9), 6.0, model=m.SPEC); "
+            "key = pathlib.Path(engine(m.SPEC).__file__).parent.name; "
+            "print(key, r.engine, r.steps.n, repr(float(r.steps.apex[-1])))")
+    package_root = Path(rimless.__file__).resolve().parents[1]
+    env = {"PYTHONPATH": f"{site}{os.pathsep}{package_root}",
+           "RIMLESS_CACHE_DIR": str(tmp_path / "cache"), "PATH": "/usr/bin:/bin",
+           "HOME": str(tmp_path)}
 
     def run():
         out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
                              text=True, check=True, cwd=tmp_path).stdout.split()
-        return out[0], float(out[1]), float(out[2])
+        assert out[1] == "fast" and out[2] == "11"
+        return out[0], float(out[3])
 
-    key1, fast1, ref1 = run()
-    gen = pkg / "models" / "compliant" / "_generated.py"
-    text = gen.read_text()
-    # in stance_terms and its variant stance_terms_trig (which the flow calls), mass_matrix
-    assert text.count("    M[0, 0] = t0\n") >= 2
-    gen.write_text(text.replace("    M[0, 0] = t0\n", "    M[0, 0] = 1.5*t0\n"))
-    key2, fast2, ref2 = run()
+    key1, apex1 = run()
+    callee = site / "toy_kernels.py"
+    text = callee.read_text()
+    assert text.count("    acc[0] = y[0]\n") == 1
+    callee.write_text(text.replace("    acc[0] = y[0]\n", "    acc[0] = 2.0 * y[0]\n"))
+    key2, apex2 = run()
     assert key2 != key1
-    assert abs(ref2 - ref1) > 1e-6          # the edit changes the physics ...
-    assert fast2 == pytest.approx(ref2, abs=1e-9)  # ... and the fast engine follows it
-    assert fast1 == pytest.approx(ref1, abs=1e-9)
+    assert apex1 > 0.0 and apex2 == 2.0 * apex1
 
 
 @pytest.mark.slow
