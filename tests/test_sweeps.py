@@ -296,20 +296,21 @@ def _chunk_files(store):
                   if p.is_file() and not p.name.startswith("."))
 
 
-def _corrupt_one_byte(data, small, tmp_path):
-    """Any byte of any chunk (data, checksums or coordinates) altered: loading refuses the
-    store, or names the block as damaged and reads it as not done, or reads exactly the
-    data that were written. Never other data as done, never another exception."""
+def _check_corrupted(small, tmp_path, name, offset, mask):
+    """Byte ``offset`` of chunk ``name`` (data, checksums or coordinates) XOR ``mask``:
+    loading refuses the store, or names the block as damaged and reads it as not done, or
+    reads exactly the data that were written. Never other data as done, never another
+    exception."""
     import shutil
     import tempfile
     import warnings
 
     ref_store, ref = small
-    store = Path(tempfile.mkdtemp(dir=tmp_path)) / "s.zarr"  # one per example
+    store = Path(tempfile.mkdtemp(dir=tmp_path)) / "s.zarr"  # one per case
     shutil.copytree(ref_store, store)
-    f = store / data.draw(st.sampled_from(_chunk_files(ref_store)))
+    f = store / name
     b = bytearray(f.read_bytes())
-    b[data.draw(st.integers(0, len(b) - 1))] ^= data.draw(st.integers(1, 255))
+    b[offset] ^= mask
     f.write_bytes(bytes(b))
     try:
         with warnings.catch_warnings(record=True):
@@ -325,21 +326,41 @@ def _corrupt_one_byte(data, small, tmp_path):
         np.testing.assert_array_equal(ds[d].values, ref[d].values)
 
 
-_CORRUPT = dict(deadline=None, derandomize=True,
-                suppress_health_check=[HealthCheck.function_scoped_fixture])
-
-
-@settings(max_examples=12, **_CORRUPT)
+@settings(max_examples=12, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(data=st.data())
 def test_no_corrupted_byte_is_read_as_a_result(data, small, tmp_path):
-    _corrupt_one_byte(data, small, tmp_path)
+    """Any byte of any chunk, any change (a seeded draw)."""
+    name = data.draw(st.sampled_from(_chunk_files(small[0])))
+    size = (small[0] / name).stat().st_size
+    _check_corrupted(small, tmp_path, name, data.draw(st.integers(0, size - 1)),
+                     data.draw(st.integers(1, 255)))
+
+
+# One chunk of every kind the store holds: a per-point float and string variable, the done
+# flags, the checksums, a last-steps array, the status (int8, written only where it is not
+# the fill value "ok"), the grid and last-step coordinates (uncompressed: raw values). In
+# each, the lowest bit of every field of the blosc frame's 16-byte header (version, codec
+# version, flags, type size, the raw, block and compressed sizes: a size off by one is the
+# subtle case), and the lowest and highest bits of the payload's first, middle and last byte.
+# 104 loads (0.3 s of CPU each), against the 400 random ones this replaced: the seeded draw
+# of test_no_corrupted_byte_is_read_as_a_result keeps looking at other bytes and values.
+_KINDS = ("th1dot_plus", "reason", "done", "checksum", "step_period", "status", "slope",
+          "last")
+_FLIPS = tuple((at, 0x01) for at in (0, 1, 2, 3, 4, 8, 12)) + tuple(
+    (at, mask) for at in (16, "middle", "last") for mask in (0x01, 0x80))
 
 
 @pytest.mark.slow
-@settings(max_examples=400, **_CORRUPT)
-@given(data=st.data())
-def test_no_corrupted_byte_is_read_as_a_result_many(data, small, tmp_path):
-    _corrupt_one_byte(data, small, tmp_path)
+@pytest.mark.parametrize("kind", _KINDS)
+def test_no_corrupted_byte_of_any_kind_is_read_as_a_result(kind, small, tmp_path):
+    names = [n for n in _chunk_files(small[0]) if n.split("/")[0] == kind]
+    name = names[len(names) // 2]  # a block in the middle (the only one where there is one)
+    size = (small[0] / name).stat().st_size
+    assert size > 17, name  # a header and a payload of more than one byte
+    for at, mask in _FLIPS:
+        offset = {"middle": (16 + size) // 2, "last": size - 1}.get(at, at)
+        _check_corrupted(small, tmp_path, name, offset, mask)
 
 
 def test_a_lost_checksum_chunk_makes_its_block_not_done(small, tmp_path):
