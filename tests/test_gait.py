@@ -8,6 +8,7 @@ import math
 import numba
 import numpy as np
 import pytest
+from toy_maps import ToyMap, ToyParams
 
 import rimless
 from rimless import Params, RigidParams, SolverOptions
@@ -16,7 +17,6 @@ from rimless.analysis import (
     MapFailure,
     MapResult,
     RigidStepMap,
-    SectionMap,
     StepMap,
     bifurcation_diagram,
     continue_orbit,
@@ -227,41 +227,14 @@ def test_brute_force_agrees_with_continuation(branch_c, map013):
 
 # ---- continuation on maps with known answers --------------------------------------------------
 @dataclasses.dataclass(frozen=True)
-class _P:
+class _P(ToyParams):
     lam: float = 0.0
-
-    def replace(self, **kw):
-        return dataclasses.replace(self, **kw)
-
-    @classmethod
-    def field_names(cls):
-        return ("lam",)
-
-
-class _Toy(SectionMap):
-    def __init__(self, f, dim, params=_P()):
-        self.f, self.dim, self.params = f, dim, params
-        self.coords = tuple(f"s{i}" for i in range(dim))
-
-    def with_params(self, params):
-        return _Toy(self.f, self.dim, params)
-
-    def iterate(self, s, n=1):
-        out = []
-        s = np.asarray(s, float)
-        for _ in range(n):
-            s = self.f(s, self.params.lam)
-            out.append(s)
-        return MapResult(np.array(out), Status.OK, "", np.ones(n))
-
-    def guess(self, period=None):
-        return np.zeros(self.dim), 1
 
 
 def test_logistic_map_period_doubling_and_switch():
     """x -> lam x (1 - x): the fixed point 1 - 1/lam has multiplier 2 - lam, so it doubles
     at lam = 3; the 2-cycle is x = ((lam+1) +- sqrt((lam+1)(lam-3))) / (2 lam)."""
-    toy = _Toy(lambda s, lam: lam * s * (1 - s), 1, _P(2.5))
+    toy = ToyMap(lambda s, lam: lam * s * (1 - s), 1, _P(2.5))
     br = continue_orbit(toy, "lam", 2.5, 3.3, guess=np.array([0.6]))
     pd = [b for b in br.bifurcations if b.type == "period-doubling"]
     assert len(pd) == 1 and pd[0].value == pytest.approx(3.0, abs=1e-6)
@@ -278,7 +251,7 @@ def test_logistic_map_period_doubling_and_switch():
 def test_fold_is_located_and_followed_around():
     """x -> x + lam - x^2: fixed points x = +-sqrt(lam), multiplier 1 - 2x: +1 at the fold
     lam = 0, where the branch turns back."""
-    toy = _Toy(lambda s, lam: s + lam - s * s, 1, _P(0.25))
+    toy = ToyMap(lambda s, lam: s + lam - s * s, 1, _P(0.25))
     # heading for lam = -0.5, the branch meets the fold at 0 and comes back up to 0.25
     br = continue_orbit(toy, "lam", 0.25, -0.5, guess=np.array([0.5]))
     folds = [b for b in br.bifurcations if b.type == "fold"]
@@ -296,7 +269,7 @@ def test_a_sign_change_the_fine_multipliers_do_not_confirm_is_left_unlocated():
     "located" at the start (as it was, with a 3.7e-11 bracket): it is kept unlocated,
     with a NaN bracket, no branch point and no switch."""
     a = 1e4
-    toy = _Toy(lambda s, lam: np.array([-(1 + lam) * s[0] + a * s[0] ** 3]), 1, _P(5e-5))
+    toy = ToyMap(lambda s, lam: np.array([-(1 + lam) * s[0] + a * s[0] ** 3]), 1, _P(5e-5))
     br = continue_orbit(toy, "lam", 5e-5, 0.5, guess=np.zeros(1))
     pds = [b for b in br.bifurcations if b.type == "period-doubling"]
     assert pds and all(math.isnan(b.bracket) for b in pds)
@@ -304,7 +277,7 @@ def test_a_sign_change_the_fine_multipliers_do_not_confirm_is_left_unlocated():
 
 
 def test_until_must_be_a_bifurcation_type():
-    toy = _Toy(lambda s, lam: lam * s * (1 - s), 1, _P(2.5))
+    toy = ToyMap(lambda s, lam: lam * s * (1 - s), 1, _P(2.5))
     with pytest.raises(rimless.ParameterError, match="until: expected one of fold"):
         continue_orbit(toy, "lam", 2.5, 3.3, guess=np.array([0.6]), until="perioddoubling")
 
@@ -312,7 +285,7 @@ def test_until_must_be_a_bifurcation_type():
 def test_complex_pair_turning_real_is_not_a_bifurcation():
     """s -> A(lam) s with eigenvalues 0.3 +- sqrt(lam): a complex pair for lam < 0 turns
     into two real multipliers at lam = 0, all inside the unit circle."""
-    toy = _Toy(lambda s, lam: np.array([0.3 * s[0] + s[1], lam * s[0] + 0.3 * s[1]]), 2,
+    toy = ToyMap(lambda s, lam: np.array([0.3 * s[0] + s[1], lam * s[0] + 0.3 * s[1]]), 2,
                _P(-0.2))
     br = continue_orbit(toy, "lam", -0.2, 0.2, guess=np.array([0.01, 0.0]))
     assert br.points[-1].value == pytest.approx(0.2)
@@ -408,7 +381,7 @@ def _hopf(s, lam):
 
 
 def test_neimark_sacker_is_located():
-    br = continue_orbit(_Toy(_hopf, 2, _P(-0.2)), "lam", -0.2, 0.2, guess=np.zeros(2))
+    br = continue_orbit(ToyMap(_hopf, 2, _P(-0.2)), "lam", -0.2, 0.2, guess=np.zeros(2))
     assert [b.type for b in br.bifurcations] == ["neimark-sacker"]
     ns = br.bifurcations[0]
     # the map is exact here: the location is limited by the bracket (1e-10), not by noise
@@ -419,12 +392,12 @@ def test_neimark_sacker_is_located():
 def test_neutral_saddle_is_not_a_neimark_sacker_point():
     """Real multipliers 2 + lam and 0.5: their product passes 1 at lam = 0 (psi_ns changes
     sign), but no complex pair leaves the circle."""
-    toy = _Toy(lambda s, lam: np.array([(2 + lam) * s[0], 0.5 * s[1]]), 2, _P(-0.2))
+    toy = ToyMap(lambda s, lam: np.array([(2 + lam) * s[0], 0.5 * s[1]]), 2, _P(-0.2))
     br = continue_orbit(toy, "lam", -0.2, 0.2, guess=np.zeros(2))
     assert br.reason == "reached lam = 0.2" and br.bifurcations == []
 
 
-class _Kinked(_Toy):
+class _Kinked(ToyMap):
     """A piecewise-linear map continuous at x = 1, with the slope m1 below and m2 above,
     recording the piece it used as ``kinks`` (as the wheel records its kink crossings)."""
 

@@ -6,49 +6,24 @@ import math
 
 import numpy as np
 import pytest
+from toy_maps import ToyMap, ToyParams
 
 import rimless
 from rimless import Params
-from rimless.analysis import MapResult, SectionMap, StepMap, find_orbit, lyapunov_exponent
+from rimless.analysis import StepMap, find_orbit, lyapunov_exponent
 from rimless.analysis.lyapunov import lyapunov_scan, lyapunov_spectrum
 from rimless.cli import main
-from rimless.hybrid.status import Status
 
 
 @dataclasses.dataclass(frozen=True)
-class _P:
+class _P(ToyParams):
     a: float = 1.4
     b: float = 0.3
 
-    def replace(self, **kw):
-        return dataclasses.replace(self, **kw)
 
-    @classmethod
-    def field_names(cls):
-        return ("a", "b")
-
-
-class _Henon(SectionMap):
+def _henon(params=_P()):
     """(x, y) -> (1 - a x^2 + y, b x): det DP = -b at every point."""
-
-    dim, coords = 2, ("x", "y")
-
-    def __init__(self, params=_P()):
-        self.params = params
-
-    def with_params(self, params):
-        return _Henon(params)
-
-    def iterate(self, s, n=1):
-        out = []
-        x, y = s
-        for _ in range(n):
-            x, y = 1 - self.params.a * x * x + y, self.params.b * x
-            out.append((x, y))
-        return MapResult(np.array(out), Status.OK, "", np.ones(n))
-
-    def guess(self, period=None):
-        return np.array([0.1, 0.1]), None
+    return ToyMap(lambda s, a, b: np.array([1 - a * s[0] * s[0] + s[1], b * s[0]]), 2, params)
 
 
 def test_henon_spectrum():
@@ -57,7 +32,7 @@ def test_henon_spectrum():
     but for ~1e-16 / 1e-4 relative), so 1e-9. The largest is 0.41922 (Sprott, Chaos and
     Time-Series Analysis, 2003); an estimate over n steps is within a few of its
     batch-means standard errors of it (5 here, plus 1e-3 for the reference's digits)."""
-    sp = lyapunov_spectrum(_Henon(), np.array([0.1, 0.1]), n=4000, transient=100)
+    sp = lyapunov_spectrum(_henon(), np.array([0.1, 0.1]), n=4000, transient=100)
     assert sp.exponents.sum() == pytest.approx(math.log(0.3), abs=1e-9)
     assert abs(sp.largest - 0.41922) < 5 * sp.stderr[0] + 1e-3
     assert 0 < sp.stderr[0] < 0.02
@@ -109,7 +84,7 @@ def test_scan_and_falls():
     assert list(df.status) == ["ok", "fell_back"] and "rolls back" in df.reason[1]
     assert df.lambda1[0] < 0 and math.isnan(df.lambda1[1])
     with pytest.raises(rimless.ParameterError, match="n: expected an integer >= 2"):
-        lyapunov_spectrum(_Henon(), np.zeros(2), n=1)
+        lyapunov_spectrum(_henon(), np.zeros(2), n=1)
 
 
 def test_cli_lyapunov_spectrum(capsys):
