@@ -253,14 +253,22 @@ def test_pulling_touchdown_is_refused_unless_friction_slides():
     assert len(pulled) == 1
 
 
-def test_engines_agree_with_flight():
-    """Fast and scipy engines on a run with flights and touchdowns: impact times to 1e-9 s
-    and post-impact states to 1e-8 at rtol = atol = 1e-10 (as for the default model)."""
-    a = rimless.simulate(FLIGHT, t_end=0.7, solver=TIGHT)
-    b = rimless.simulate(FLIGHT, t_end=0.7, solver=TIGHT, engine="scipy")
-    assert a.status is b.status is Status.OK and a.steps.n == b.steps.n >= 3
+def _engines_agree(p, t_end, n_min):
+    """Fast and scipy engines at rtol = atol = 1e-10 (as for the default model): both ok,
+    the same steps (at least ``n_min``), impact times to 1e-9 s, post-impact states to
+    1e-8. Returns both results."""
+    a = rimless.simulate(p, t_end=t_end, solver=TIGHT)
+    b = rimless.simulate(p, t_end=t_end, solver=TIGHT, engine="scipy")
+    assert a.status is b.status is Status.OK and a.steps.n == b.steps.n >= n_min
     assert np.abs(a.steps.t - b.steps.t).max() < 1e-9
     assert np.abs(a.steps.y_plus - b.steps.y_plus).max() < 1e-8
+    return a, b
+
+
+def test_engines_agree_with_flight():
+    """Fast and scipy engines on a run with flights and touchdowns (``_engines_agree``),
+    flight times to 1e-9 s, the same touchdowns."""
+    a, b = _engines_agree(FLIGHT, 0.7, 3)
     assert np.abs(a.steps["flight_time"] - b.steps["flight_time"]).max() < 1e-9
     assert np.array_equal(a.steps["touchdowns"], b.steps["touchdowns"])
 
@@ -322,13 +330,9 @@ def test_friction_mu_1_slips_within_the_cone():
 
 @pytest.mark.parametrize("mu", [0.6, 1.0])
 def test_engines_agree_with_friction(mu):
-    """Both engines with slip, stick, flight and touchdowns: impact times to 1e-9 s."""
-    p = Params(slope=0.18, contact="flight", mu=mu)
-    a = rimless.simulate(p, t_end=0.5, solver=TIGHT)
-    b = rimless.simulate(p, t_end=0.5, solver=TIGHT, engine="scipy")
-    assert a.status is b.status is Status.OK and a.steps.n == b.steps.n >= 2
-    assert np.abs(a.steps.t - b.steps.t).max() < 1e-9
-    assert np.abs(a.steps.y_plus - b.steps.y_plus).max() < 1e-8
+    """Both engines with slip, stick, flight and touchdowns (``_engines_agree``), slip
+    distances to 1e-9 m."""
+    a, b = _engines_agree(Params(slope=0.18, contact="flight", mu=mu), 0.5, 2)
     assert np.abs(a.steps["slip_distance"] - b.steps["slip_distance"]).max() < 1e-9
 
 
