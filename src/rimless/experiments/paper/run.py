@@ -161,24 +161,25 @@ def gait_data(slope: float, cfg: PaperConfig, run: RunOptions = RunOptions(),
 
 
 # ---- Figs. 5 and 6 ---------------------------------------------------------------------------
-def sweep_data(cfg: PaperConfig, progress: bool, run: RunOptions = RunOptions()):
-    """Every (rd, k, slope) of Fig. 5 from the paper's initial condition, on all cores."""
-    pts = [Params(rd=rd, k=k, slope=float(s)) for rd in cfg.rds for k in cfg.ks
-           for s in cfg.slopes()]
+def _restart_sweep(cfg: PaperConfig, pts, progress: bool, run: RunOptions):
+    """Each point of ``pts`` from the paper's initial condition, classified: a "restart"
+    sweep (not continued from the previous point's gait)."""
     df = simulate_batch(pts, cfg.t_end, n_last=cfg.n_last, progress=progress, **run.kw())
     df["class"] = frame_classes(df)
     df["sweep"] = "restart"
     return df
+
+
+def sweep_data(cfg: PaperConfig, progress: bool, run: RunOptions = RunOptions()):
+    """Every (rd, k, slope) of Fig. 5 from the paper's initial condition, on all cores."""
+    return _restart_sweep(cfg, [Params(rd=rd, k=k, slope=float(s)) for rd in cfg.rds
+                                for k in cfg.ks for s in cfg.slopes()], progress, run)
 
 
 def diagram_low_c(cfg: PaperConfig, progress: bool, run: RunOptions = RunOptions()):
     """The Fig. 6 diagram (r_d, k of Fig. 6) at the damping ``c_low``."""
-    pts = [Params(rd=cfg.fig6_rd, k=cfg.fig6_k, c=cfg.c_low, slope=float(s))
-           for s in cfg.slopes()]
-    df = simulate_batch(pts, cfg.t_end, n_last=cfg.n_last, progress=progress, **run.kw())
-    df["class"] = frame_classes(df)
-    df["sweep"] = "restart"
-    return df
+    return _restart_sweep(cfg, [Params(rd=cfg.fig6_rd, k=cfg.fig6_k, c=cfg.c_low,
+                                       slope=float(s)) for s in cfg.slopes()], progress, run)
 
 
 def lyapunov_scan(cfg: PaperConfig, progress: bool, run: RunOptions = RunOptions()):
