@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba.extending import register_jitable
 
 from rimless.hybrid.jit import kernel
 from rimless.models.compliant import _generated as _gen
@@ -150,6 +151,11 @@ def foot_height(z: float, th_leg: float, l: float, rd: float, th_d: float) -> fl
 
 
 # ---- compiled terms ----------------------------------------------------------------------
+# A plain generated function computes cos/sin and calls its ``_trig`` variant, a plain
+# function too: registered, the call compiles to the variant inlined (the same code as one
+# body, no call in the hot path).
+for _f in (_gen.stance_terms_trig, _gen.contact_jacobian_trig, _gen.potential_gradient_trig):
+    register_jitable(inline="always")(_f)
 # the stance flow inlines the trig variant; the other modes (flight, slide, double) call
 # stance_terms, one compiled copy (each inlined copy is typed and lowered again: about 2 s
 # of a cold compile)
