@@ -18,11 +18,9 @@ under a top-level name (``_rimless_tangent_<model>_<key>``) by which the engine 
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
 import sys
 import tempfile
 import threading
-import types
 from pathlib import Path
 from typing import Any
 
@@ -73,20 +71,11 @@ def _header(spec: ModelSpec, key: str, analytic: bool) -> str:
             + _work_copy(spec) + "\n\n")
 
 
-def _import(path: Path, name: str) -> types.ModuleType:
-    loader_spec = importlib.util.spec_from_file_location(name, path)
-    assert loader_spec is not None and loader_spec.loader is not None
-    module = importlib.util.module_from_spec(loader_spec)
-    sys.modules[name] = module
-    loader_spec.loader.exec_module(module)
-    return module
-
-
 def tangent_spec(spec: ModelSpec, flow_derivative: str | None = None) -> ModelSpec:
     """The tangent model of ``spec`` (memoized). ``flow_derivative``: "analytic" (the
     model's ``flow_jacobian``; refused when it has none) or "differences"; None: analytic
     when the model declares it."""
-    from rimless.hybrid.compiled import _kernels_file, engine_sources
+    from rimless.hybrid.compiled import _import, _kernels_file, _write, engine_sources
 
     module = spec.kernel_module()
     has = hasattr(module, "flow_jacobian")
@@ -117,10 +106,7 @@ def tangent_spec(spec: ModelSpec, flow_derivative: str | None = None) -> ModelSp
         d = _cache.cache_dir(key) if kfile is not None else None
         folder = d if d is not None else Path(tempfile.mkdtemp(prefix="rimless-tangent-"))
         path = folder / f"tangent_{spec.name}.py"
-        if not path.exists() or path.read_text() != text:
-            tmp = path.with_suffix(f".{threading.get_ident()}.tmp")
-            tmp.write_text(text)
-            tmp.replace(path)
+        _write(path, text)
         if name not in sys.modules:
             _import(path, name)
         n = len(spec.state_names)
