@@ -441,8 +441,9 @@ def test_simplest_walker_bifurcations_located_to_1e8():
     """Garcia's walker from gamma 0.009 to 0.018: the stable complex pair becomes real
     between 0.0135 and 0.014 (issue 12), inside the unit circle, and is not flagged; the
     first PD (0.015088437933, converged to 1e-9 by the slow test of test_simplest) and the
-    second, on the period-2 branch (0.0176693749), are located to 1e-8: fourth-order
-    multipliers of a map integrated to 1e-10 (measured 6.5e-10 and 5.6e-9 off)."""
+    second, on the period-2 branch (0.0176693749), are located to 1e-8: exact multipliers
+    of a map integrated to 1e-10 (measured 1.6e-11 and 4.0e-11 off; 6.5e-10 and 5.6e-9
+    with fourth-order differences)."""
     from rimless.models.simplest.params import SimplestParams
 
     m = StepMap(SimplestParams(gamma=0.009))

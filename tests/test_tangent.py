@@ -166,9 +166,39 @@ def test_cli_orbit_jacobian_option(capsys):
                      "--jacobian", how, "--json"]) == 0
         outs[how] = json.loads(capsys.readouterr().out)
         assert outs[how]["jacobian"] == how
-    mv = np.array(outs["variational"]["multipliers"])
-    md = np.array(outs["differences"]["multipliers"])
+    mv, md = (np.sort_complex([complex(re, im) for re, im in outs[k]["multipliers"]])
+              for k in ("variational", "differences"))
     # the differences' multipliers (fourth order, h = 1e-4) are within 1e-7 here
-    assert np.max(np.abs(np.sort(mv[:, 1]) - np.sort(md[:, 1]))) < 1e-6
+    assert np.max(np.abs(mv - md)) < 1e-6
+    assert outs["variational"]["jacobian_note"] is None
     assert main(["orbit", "--model", "simplest", "--jacobian", "exact"]) == 2
     assert "exact" in capsys.readouterr().err
+
+
+def test_parameters_the_tangent_model_cannot_differentiate_fall_back_to_differences():
+    """trailing = "contact": the trailing foot's touchdown event reads an anchor set from
+    the state in work, which the variational equations do not see (the compliant model's
+    ``tangent_limit``): the map says so and uses differences, whose Jacobian it then is."""
+    p = Params(trailing="contact")
+    m = StepMap(p)
+    assert m.jacobian_requested == "variational" and m.jacobian_method == "differences"
+    assert "trailing='contact'" in m.jacobian_note
+    assert m.with_param("slope", 0.17).jacobian_method == "differences"
+    assert StepMap(Params()).jacobian_note is None
+    s = m.guess()[0]
+    assert np.array_equal(m.jacobian(s), StepMap(p, jacobian_method="differences")
+                          .jacobian(s))
+
+
+def test_non_finite_columns_are_a_map_failure_of_their_own():
+    """A tangent run stopped by its columns while the map itself is fine: NON_FINITE with
+    its own reason, not the map's ok."""
+    from rimless.hybrid.status import Status
+
+    m = StepMap(SimplestParams(gamma=0.009), "simplest")
+    s = np.array([0.2003109, -0.1998325])
+    m.section_tangent = lambda s: np.full((4, 2), np.nan)  # type: ignore[method-assign]
+    with pytest.raises(MapFailure) as exc:
+        m.variational(s)
+    assert exc.value.status is Status.NON_FINITE
+    assert "variational equations turned non-finite" in exc.value.reason

@@ -4,8 +4,9 @@ Unknowns u = (s, lam): a point s of a period-p orbit on the section and the para
 F(u) = P^p(s; lam) - s = 0 defines a curve; each new point solves F = 0 together with
 t . (u - u_pred) = 0 (t the unit tangent, u_pred = u + ds t) by Newton with a
 central-difference Jacobian G = [DP^p - I, dF/dlam] (one batch: the parameter's column
-needs the differences anyway; the test functions and multipliers use the map's own
-Jacobian, exact for a StepMap). The branch is followed through folds
+needs the differences anyway). The test functions at the branch points come from G's
+multipliers (second-order differences, computed anyway); a sign change is located with the
+map's own Jacobian (``floquet``: exact for a StepMap). The branch is followed through folds
 and through loss of stability.
 
 Bifurcations are sign changes of test functions along the branch:
@@ -202,7 +203,8 @@ class _Problem:
         return BranchPoint(float(u[-1]), u[:-1].copy(), mu, self.p, orbit, sig)
 
     def fine_multipliers(self, v: np.ndarray) -> np.ndarray:
-        """The multipliers from fourth-order differences (``floquet``), for locating."""
+        """The multipliers of the map's own Jacobian (``floquet``: exact for a StepMap,
+        fourth-order differences for other maps), for locating."""
         u = v * self.scale
         return floquet(self.at(u[-1]), u[:-1], self.p, self.h, order=4)[0]
 

@@ -40,6 +40,8 @@ FD_STEP = 1e-4
 # "differences" (central differences of the map, ``fd_points``). The first is the default:
 # benchmarks/bench_jacobian.py measures both (the closing notes quote the figures).
 JACOBIAN_METHODS = ("variational", "differences")
+_COLUMNS_NOT_FINITE = ("the variational equations turned non-finite (the step map itself is "
+                       "finite here: its Jacobian is not defined, e.g. at a grazing event)")
 
 
 class MapFailure(RuntimeError):
@@ -179,7 +181,10 @@ class StepMap(SectionMap):
     defaults. ``solver``: the map's integrator settings (default ``ANALYSIS_SOLVER``).
     ``jacobian_method``: "variational" (exact, the default) or "differences"
     (``JACOBIAN_METHODS``); with "variational" the ``h`` and ``order`` arguments of the
-    Jacobian methods are not used."""
+    Jacobian methods are not used. Where the model's ``tangent_limit`` says the tangent
+    model cannot differentiate these parameters, the map uses "differences" and
+    ``jacobian_note`` says why (``jacobian_method`` is the method used,
+    ``jacobian_requested`` the one asked for)."""
 
     def __init__(self, params: Any = None, model: Any = None,
                  solver: SolverOptions = ANALYSIS_SOLVER,
@@ -197,13 +202,17 @@ class StepMap(SectionMap):
             raise ParameterError(f"jacobian_method: expected one of "
                                  f"{', '.join(JACOBIAN_METHODS)}, received {jacobian_method!r}")
         self.solver = solver
-        self.jacobian_method = jacobian_method
+        self.jacobian_requested = jacobian_method
+        limit = self.spec.tangent_limit
+        self.jacobian_note = (limit(self.params) if limit is not None and
+                              jacobian_method == "variational" else None)
+        self.jacobian_method = "differences" if self.jacobian_note else jacobian_method
         self._p = self.params.vector()
         self.dim = len(self.spec.section)
         self.coords = tuple(self.spec.section_names)
 
     def with_params(self, params: Any) -> StepMap:
-        return StepMap(params, self.spec, self.solver, self.jacobian_method)
+        return StepMap(params, self.spec, self.solver, self.jacobian_requested)
 
     def section_tangent(self, s: np.ndarray) -> np.ndarray:
         """V = d full_state / d s (N x dim): the fourth-order central difference, step
@@ -231,15 +240,16 @@ class StepMap(SectionMap):
         st, m, grec = out[0], out[4], out[5]
         if st != 0 or m < n:
             r = self.iterate(s, n)
-            raise MapFailure(r.status, r.reason)
+            if not r.ok:
+                raise MapFailure(r.status, r.reason)
+            # the map itself is fine: the tangent run stopped on its columns
+            raise MapFailure(Status.NON_FINITE, _COLUMNS_NOT_FINITE)
         nb = len(self.spec.state_names)
         z = grec[m - 1, eng.G_YP:eng.G_YP + nb * (1 + self.dim)]
         sec = list(self.spec.section)
         D = z[nb:].reshape(self.dim, nb).T[sec, :]
         if not np.all(np.isfinite(D)):
-            raise MapFailure(Status.NON_FINITE, "the variational equations turned non-finite "
-                             "(the step map itself is finite here: its Jacobian is not "
-                             "defined, e.g. at a grazing event)")
+            raise MapFailure(Status.NON_FINITE, _COLUMNS_NOT_FINITE)
         return z[sec].copy(), np.ascontiguousarray(D)
 
     def jacobian(self, s: np.ndarray, n: int = 1, h: float = FD_STEP,

@@ -68,7 +68,8 @@ def orbit(**kw: Any) -> None:
     m = StepMap(params, jacobian_method=kw["jacobian_method"])
     out: dict[str, Any] = {"period": kw["period"], "coords": list(keys),
                            "fixed_point": None, "multipliers": [], "stable": False,
-                           "jacobian": kw["jacobian_method"], "params": params.to_dict()}
+                           "jacobian": m.jacobian_method, "jacobian_note": m.jacobian_note,
+                           "params": params.to_dict()}
     run = m.brute_force(t_end, solver, period)
     gait = run.gait
     out["brute_force"] = (f"{run.status.value}: " + (gait.describe(run.t_final) if gait
@@ -426,7 +427,8 @@ def lyapunov(**kw: Any) -> None:
         raise AnalysisFailed(f"the walker failed on the way: {exc.status.value} "
                              f"({exc.reason})") from None
     out.update(n=kw["n"], transient=kw["skip"], start=start.tolist(),
-               coords=list(m.coords), jacobian=kw["jacobian_method"],
+               coords=list(m.coords), jacobian=m.jacobian_method,
+               jacobian_note=m.jacobian_note,
                params=params.to_dict())
     if kw["as_json"]:
         click.echo(json.dumps(jsonable(out)))

@@ -289,6 +289,11 @@ def _jump(step, mode, e, t, yin, p, work, acc, yout):
                                           work[5], work[6], work[7], work[8])
     ym, yq, yr, fm, fp = Y[_YM], Y[_YQ], Y[_YR], Y[_FM], Y[_FP]
     ax = AX[1]
+    # the work arrays and accumulators as the event left them: every evaluation of the map
+    # (the stencil's and the real one) starts from them
+    work_copy(wb, ws)
+    for i in range(N_ACC):
+        ACC[i] = acc[i]
     _base(yin, ym)
     _bflow(mode, ym, p, wb, FF, np.int64(0), ax)
     for i in range(NB):
@@ -301,11 +306,9 @@ def _jump(step, mode, e, t, yin, p, work, acc, yout):
         TAU[k] = tau
         for i in range(NB):
             W[k, i] = yin[o + i] - tau * fm[i]
-    # R_x W by the stencil of the map, restoring the work arrays and accumulators after
-    # every evaluation (the map records into them)
-    work_copy(wb, ws)
-    for i in range(N_ACC):
-        ACC[i] = acc[i]
+    # R_x W by the stencil of the map, restoring the work arrays and accumulators before
+    # every evaluation (the flow and the event above wrote scratch; the map records)
+    work_copy(ws, wb)
     for k in range(K):
         d = _step(ym, W[k], np.int64(0))
         for j in range(NC if d != 0.0 else 0):

@@ -47,6 +47,9 @@ class ModelSpec:
     ``initial_state(params, initial_rate) -> y0``; ``state_from_section(params, s) -> y``;
     ``initial_rate``: the default of ``initial_state``'s rate (the model's units), used by
     every entry point when none is given.
+    ``tangent_limit(params)``: why the tangent model (``rimless.hybrid.tangent``) cannot
+    differentiate the map at these parameters, or None when it can (no function: always
+    can); the step map then uses finite differences and says why.
     ``batch_summaries``: (column, record, "min"|"max", "last"|"all") columns of a batch.
     ``batch_last``: the per-step fields a batch keeps for the last steps (besides the
     section, step period and speed): a record name, or (column, a, b) for a - b.
@@ -72,6 +75,7 @@ class ModelSpec:
     sources: tuple[str, ...] = ()
     check_tols: tuple[str, ...] = ()
     initial_rate: float = 5.0
+    tangent_limit: Callable[[Any], str | None] | None = None
 
     def kernel_module(self) -> ModuleType:
         """The kernels module (imported)."""

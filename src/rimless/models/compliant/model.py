@@ -51,6 +51,18 @@ def state_from_section(p: Params, s: np.ndarray) -> np.ndarray:
     return np.array([0.0, z, th1, th2, xd, zd, w1, w2])
 
 
+def tangent_limit(p: Params) -> str | None:
+    """The parameter sets whose step map the tangent model cannot differentiate: with
+    trailing = "contact" the trailing foot's touchdown event reads its anchor in work
+    (set from the state by step_begin and the release map), a dependence on the state that
+    the tangent model does not see (docs/adding-a-model.md, rule 5)."""
+    if p.trailing == "contact":
+        return ("trailing='contact': the trailing foot's touchdown event reads an anchor "
+                "that step_begin and the release set from the state, which the variational "
+                "equations do not differentiate")
+    return None
+
+
 # What each tolerance check of a step measures (the index is step_check's result).
 CHECKS = ("the contact gap exceeded {tol:g} l",
           "the contact velocity exceeded {tol:g} (l |th1dot| + sqrt(g l))",
@@ -116,4 +128,5 @@ SPEC = ModelSpec(
                 "t2_boundary", "flight_time", "touchdowns", "heel_strike_in_flight",
                 "slip_distance"),
     sources=("_generated.py", "trailing.py"),
+    tangent_limit=tangent_limit,
 )
