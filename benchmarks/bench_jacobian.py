@@ -61,7 +61,7 @@ def mu(D: np.ndarray) -> np.ndarray:
 
 
 def case(label, params, model, period, guess, h_conv, repeat) -> dict:
-    mv = StepMap(params, model)
+    mv = StepMap(params, model, jacobian_method="variational")
     md = StepMap(params, model, jacobian_method="differences")
     g = mv.guess(period)[0] if guess is None else np.asarray(guess, float)
     orb = find_orbit(mv, g, period)

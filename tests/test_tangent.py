@@ -56,7 +56,7 @@ def test_rigid_wheel_multiplier_is_the_closed_form():
     the integrated map differs from the closed form by about that."""
     p = RigidParams(slope=0.18, rg=0.1)
     w = np.sqrt(p.eta ** 2 * p.K / (1 - p.eta ** 2))
-    m = StepMap(p, "rigid")
+    m = StepMap(p, "rigid", jacobian_method="variational")
     for how in ("analytic", "differences"):
         D = _jacobian_with(m, np.array([w]), 1, how)
         assert D.shape == (1, 1)
@@ -126,8 +126,16 @@ def test_compliant_variational_agrees_with_converged_differences(kw, period, h, 
 
 
 def test_jacobian_methods_and_errors():
-    m = StepMap(SimplestParams(), "simplest")
-    assert m.jacobian_method == "variational"
+    """"auto" (the default): exact where order 4 is asked for (the multipliers), the
+    order-2 difference batch otherwise (Newton's steps, the Lyapunov QR)."""
+    m = StepMap(SimplestParams(gamma=0.009), "simplest")
+    assert m.jacobian_method == "auto" and m.exact(4) and not m.exact(2)
+    assert m.with_param("gamma", 0.01).jacobian_method == "auto"
+    s = np.array([0.2003109, -0.1998325])
+    v = StepMap(SimplestParams(gamma=0.009), "simplest", jacobian_method="variational")
+    assert np.array_equal(m.jacobian(s, order=4), v.jacobian(s))
+    assert np.array_equal(m.jacobian(s), d_map(m).jacobian(s))
+    m = StepMap(SimplestParams(), "simplest", jacobian_method="variational")
     assert m.with_param("gamma", 0.01).jacobian_method == "variational"
     d = StepMap(SimplestParams(), "simplest", jacobian_method="differences")
     assert d.with_param("gamma", 0.01).jacobian_method == "differences"
@@ -144,8 +152,12 @@ def test_jacobian_methods_and_errors():
     assert exc.value.status == plain.status and exc.value.reason == plain.reason
 
 
+def d_map(m):
+    return StepMap(m.params, m.spec, m.solver, "differences")
+
+
 def test_jacobians_rows_match_single_jacobians():
-    m = StepMap(SimplestParams(gamma=0.009), "simplest")
+    m = StepMap(SimplestParams(gamma=0.009), "simplest", jacobian_method="variational")
     starts = np.array([[0.2, -0.2], [0.201, -0.199], [0.199, -0.2005]])
     qs = [m.params, m.params.replace(gamma=0.0095), m.params]
     J = m.jacobians(starts, params=qs)
@@ -171,6 +183,9 @@ def test_cli_orbit_jacobian_option(capsys):
     # the differences' multipliers (fourth order, h = 1e-4) are within 1e-7 here
     assert np.max(np.abs(mv - md)) < 1e-6
     assert outs["variational"]["jacobian_note"] is None
+    assert main(["orbit", "--model", "simplest", "--gamma", "0.009", "--t-end", "150",
+                 "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["jacobian"] == "auto"
     assert main(["orbit", "--model", "simplest", "--jacobian", "exact"]) == 2
     assert "exact" in capsys.readouterr().err
 
@@ -181,7 +196,7 @@ def test_parameters_the_tangent_model_cannot_differentiate_fall_back_to_differen
     ``tangent_limit``): the map says so and uses differences, whose Jacobian it then is."""
     p = Params(trailing="contact")
     m = StepMap(p)
-    assert m.jacobian_requested == "variational" and m.jacobian_method == "differences"
+    assert m.jacobian_requested == "auto" and m.jacobian_method == "differences"
     assert "trailing='contact'" in m.jacobian_note
     assert m.with_param("slope", 0.17).jacobian_method == "differences"
     assert StepMap(Params()).jacobian_note is None

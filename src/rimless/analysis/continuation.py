@@ -6,7 +6,8 @@ t . (u - u_pred) = 0 (t the unit tangent, u_pred = u + ds t) by Newton with a
 central-difference Jacobian G = [DP^p - I, dF/dlam] (one batch: the parameter's column
 needs the differences anyway). The test functions at the branch points come from G's
 multipliers (second-order differences, computed anyway); a sign change is located with the
-map's own Jacobian (``floquet``: exact for a StepMap). The branch is followed through folds
+map's own Jacobian (``floquet``: exact for a StepMap, unless it is told "differences").
+The branch is followed through folds
 and through loss of stability.
 
 Bifurcations are sign changes of test functions along the branch:
@@ -203,8 +204,8 @@ class _Problem:
         return BranchPoint(float(u[-1]), u[:-1].copy(), mu, self.p, orbit, sig)
 
     def fine_multipliers(self, v: np.ndarray) -> np.ndarray:
-        """The multipliers of the map's own Jacobian (``floquet``: exact for a StepMap,
-        fourth-order differences for other maps), for locating."""
+        """The multipliers of the map's own fourth-order Jacobian (``floquet``: exact for a
+        StepMap unless it is told "differences"), for locating."""
         u = v * self.scale
         return floquet(self.at(u[-1]), u[:-1], self.p, self.h, order=4)[0]
 

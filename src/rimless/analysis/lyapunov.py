@@ -6,9 +6,9 @@ R_k made positive), the exponents are
     lambda_i = (1/n) sum_{k=1..n} log R_k[i, i]      [per step],
 
 in decreasing order (Benettin et al. 1980; Eckmann and Ruelle 1985). The Jacobians come
-from the step map (``SectionMap.linearize``: exact for a ``StepMap``, the variational
-equations of ``rimless.hybrid.tangent``; central differences with
-``jacobian_method="differences"`` or for other maps), so the spectrum is the section
+from the step map (``SectionMap.linearize``: second-order central differences, one batch,
+by default; exact with a ``StepMap`` told ``jacobian_method="variational"``, the
+variational equations of ``rimless.hybrid.tangent``), so the spectrum is the section
 map's: d exponents for d section coordinates. Their sum is the mean log |det DP|, the
 map's mean contraction of section volume. ``lyapunov_exponent`` (orbits) estimates the
 largest one from two nearby trajectories instead: the two agree on a chaotic attractor to

@@ -66,8 +66,9 @@ class Orbit:
 
 def floquet(stepmap: SectionMap, s: np.ndarray, period: int = 1, h: float = FD_STEP,
             order: int = 4) -> tuple[np.ndarray, np.ndarray]:
-    """(multipliers sorted by decreasing modulus, DP^p) at s (``stepmap.jacobian``: exact
-    for a StepMap by default; ``h`` and ``order`` are the differences' otherwise)."""
+    """(multipliers sorted by decreasing modulus, DP^p) at s (``stepmap.jacobian`` with
+    ``order`` 4: exact for a StepMap unless it is told "differences"; ``h`` and ``order``
+    are the differences' otherwise)."""
     D = stepmap.jacobian(s, period, h, order)
     mu = np.linalg.eigvals(D)
     return mu[np.argsort(-np.abs(mu), kind="stable")], D
@@ -75,9 +76,9 @@ def floquet(stepmap: SectionMap, s: np.ndarray, period: int = 1, h: float = FD_S
 
 def find_orbit(stepmap: SectionMap, guess: np.ndarray, period: int = 1, *, tol: float = 1e-10,
                max_iter: int = 20, h: float = FD_STEP, multipliers: bool = True) -> Orbit:
-    """Newton shooting on F(s) = P^p(s) - s with the map's Jacobian (a StepMap's is exact
-    by default; central differences, step ``h``, for other maps or with
-    ``jacobian_method="differences"``).
+    """Newton shooting on F(s) = P^p(s) - s with the map's second-order Jacobian (central
+    differences, step ``h``, one batch; exact for a StepMap told "variational"); the
+    multipliers from ``floquet`` (exact by default).
 
     Converged when the residual |F|_inf and the last Newton step are below ``tol`` (1 +
     |s|), or when the residual stops decreasing below 100 tol (the integration floor).

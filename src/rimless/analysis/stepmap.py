@@ -5,10 +5,15 @@ with a status. ``StepMap`` is the one map of every model (``ModelSpec``): sectio
 coordinates from ``spec.section``, the full post-impact state from
 ``spec.state_from_section``, the steps on the fast engine at the analysis tolerances
 (rtol = atol = 1e-10: finite differences need a map that is smooth to well below their
-step). Its Jacobian is exact by default (``jacobian_method="variational"``: the
-variational equations and saltation matrices of ``rimless.hybrid.tangent``, one run of
-the tangent engine per point); ``"differences"`` runs the perturbed starts of a central
-difference as one parallel batch.
+step). Its Jacobian is exact (``jacobian_method="variational"``: the variational
+equations and saltation matrices of ``rimless.hybrid.tangent``, one run of the tangent
+engine per point) or central differences (``"differences"``: the perturbed starts as one
+parallel batch). The default, ``"auto"``, takes the faster of the two for each use, as
+measured by benchmarks/bench_jacobian.py on 2 cores: the exact Jacobian where a
+fourth-order difference is asked for (the multipliers, the bifurcation test functions;
+as fast on two threads, 2-3x faster on one, and 100-1000x more accurate), the
+second-order difference batch for Newton's steps and the Lyapunov QR (twice as fast on
+two threads, as fast on one; ~1e-7 is accurate enough there).
 """
 
 from __future__ import annotations
@@ -36,10 +41,10 @@ ANALYSIS_SOLVER = SolverOptions(rtol=1e-10, atol=1e-10)
 # and the fourth-order stencil used for the multipliers brings the truncation to ~h^4.
 FD_STEP = 1e-4
 
-# How a StepMap's Jacobian is computed: "variational" (exact: the tangent engine), or
-# "differences" (central differences of the map, ``fd_points``). The first is the default:
-# benchmarks/bench_jacobian.py measures both (the closing notes quote the figures).
-JACOBIAN_METHODS = ("variational", "differences")
+# How a StepMap's Jacobian is computed: "variational" (exact: the tangent engine),
+# "differences" (central differences of the map, ``fd_points``), or "auto" (the default:
+# exact where order 4 is asked for, differences for order 2; the module docstring).
+JACOBIAN_METHODS = ("auto", "variational", "differences")
 _COLUMNS_NOT_FINITE = ("the variational equations turned non-finite (the step map itself is "
                        "finite here: its Jacobian is not defined, e.g. at a grazing event)")
 
@@ -179,16 +184,16 @@ class StepMap(SectionMap):
     registered name or a ``ModelSpec`` (for a model defined outside the package; default
     parameters are then ``spec.params_type()``). Neither: the compliant wheel at its
     defaults. ``solver``: the map's integrator settings (default ``ANALYSIS_SOLVER``).
-    ``jacobian_method``: "variational" (exact, the default) or "differences"
-    (``JACOBIAN_METHODS``); with "variational" the ``h`` and ``order`` arguments of the
-    Jacobian methods are not used. Where the model's ``tangent_limit`` says the tangent
-    model cannot differentiate these parameters, the map uses "differences" and
-    ``jacobian_note`` says why (``jacobian_method`` is the method used,
-    ``jacobian_requested`` the one asked for)."""
+    ``jacobian_method``: "auto" (the default: exact where ``order`` 4 is asked for,
+    differences of ``order`` 2 otherwise; the module docstring), "variational" (exact
+    everywhere: ``h`` and ``order`` are not used) or "differences" (``JACOBIAN_METHODS``).
+    Where the model's ``tangent_limit`` says the tangent model cannot differentiate these
+    parameters, the map uses "differences" and ``jacobian_note`` says why
+    (``jacobian_method`` is the method used, ``jacobian_requested`` the one asked for)."""
 
     def __init__(self, params: Any = None, model: Any = None,
                  solver: SolverOptions = ANALYSIS_SOLVER,
-                 jacobian_method: str = "variational"):
+                 jacobian_method: str = "auto"):
         from rimless import models
 
         self.spec = models.get(model if model is not None else
@@ -205,7 +210,7 @@ class StepMap(SectionMap):
         self.jacobian_requested = jacobian_method
         limit = self.spec.tangent_limit
         self.jacobian_note = (limit(self.params) if limit is not None and
-                              jacobian_method == "variational" else None)
+                              jacobian_method != "differences" else None)
         self.jacobian_method = "differences" if self.jacobian_note else jacobian_method
         self._p = self.params.vector()
         self.dim = len(self.spec.section)
@@ -252,23 +257,28 @@ class StepMap(SectionMap):
             raise MapFailure(Status.NON_FINITE, _COLUMNS_NOT_FINITE)
         return z[sec].copy(), np.ascontiguousarray(D)
 
+    def exact(self, order: int = 2) -> bool:
+        """Whether a Jacobian asked for with this difference ``order`` is the exact one."""
+        return self.jacobian_method == "variational" or (self.jacobian_method == "auto"
+                                                         and order == 4)
+
     def jacobian(self, s: np.ndarray, n: int = 1, h: float = FD_STEP,
                  order: int = 2) -> np.ndarray:
-        if self.jacobian_method == "differences":
+        if not self.exact(order):
             return super().jacobian(s, n, h, order)
         return self.variational(s, n)[1]
 
     def linearize(self, s: np.ndarray, n: int = 1, h: float = FD_STEP,
                   order: int = 2) -> tuple[np.ndarray, np.ndarray]:
-        if self.jacobian_method == "differences":
+        if not self.exact(order):
             return super().linearize(s, n, h, order)
         return self.variational(s, n)
 
     def jacobians(self, starts: np.ndarray, n: int = 1, params: Sequence[Any] | None = None,
                   h: float = FD_STEP, order: int = 2) -> np.ndarray:
-        """With "variational": one tangent run per row, the rows on numba's threads (the
-        engine releases the GIL)."""
-        if self.jacobian_method == "differences":
+        """Exact: one tangent run per row, the rows on numba's threads (the engine releases
+        the GIL)."""
+        if not self.exact(order):
             return super().jacobians(starts, n, params, h, order)
         import numba
 
@@ -383,7 +393,7 @@ class CompliantStepMap(StepMap):
     """``StepMap`` of the compliant wheel (its default parameters when none)."""
 
     def __init__(self, params: Any = None, solver: SolverOptions = ANALYSIS_SOLVER,
-                 jacobian_method: str = "variational"):
+                 jacobian_method: str = "auto"):
         super().__init__(params, "compliant", solver, jacobian_method)
 
 
@@ -391,5 +401,5 @@ class RigidStepMap(StepMap):
     """``StepMap`` of the rigid rimless wheel (its default parameters when none)."""
 
     def __init__(self, params: Any = None, solver: SolverOptions = ANALYSIS_SOLVER,
-                 jacobian_method: str = "variational"):
+                 jacobian_method: str = "auto"):
         super().__init__(params, "rigid", solver, jacobian_method)

@@ -129,8 +129,11 @@ def jacobian_option(f: Callable) -> Callable:
 
     return click.option("--jacobian", "jacobian_method", type=click.Choice(JACOBIAN_METHODS),
                         default=JACOBIAN_METHODS[0], show_default=True,
-                        help="the step map's Jacobians: exact (the variational equations "
-                             "and saltation matrices) or central differences")(f)
+                        help="the step map's Jacobians: auto (exact for the multipliers "
+                             "and bifurcation tests, central differences for Newton's steps "
+                             "and the Lyapunov QR: the faster of the two for each, measured), "
+                             "variational (exact: the variational equations and saltation "
+                             "matrices) or differences")(f)
 
 
 # Options of every command that classifies gaits: (option, key, type, default, help).
