@@ -52,8 +52,8 @@ def test_spectrum_of_a_stable_orbit_is_log_of_its_multipliers(orbit013):
     """On a fixed point every J_k is DP: the QR iteration aligns the frame with its
     eigenvectors at the rate |mu_2 / mu_1| = 0.53 per step (and 0.48 for the third),
     ~1e-11 after the 40 steps of the transient, so every step then gives log |mu_i|
-    exactly, up to the differences: the second-order Jacobian and the fourth-order
-    multipliers differ by ~1e-6 (test_gait); 1e-5."""
+    exactly: the spectrum's Jacobians and the multipliers are the same exact ones (the
+    bound 1e-5 covers the differences' ~1e-6 too, with jacobian_method="differences")."""
     m, o = orbit013
     sp = lyapunov_spectrum(m, o.fixed_point, n=60, transient=40)
     np.testing.assert_allclose(sp.exponents, np.log(np.abs(o.multipliers)), atol=1e-5)
@@ -63,11 +63,11 @@ def test_spectrum_of_a_stable_orbit_is_log_of_its_multipliers(orbit013):
 
 def test_largest_agrees_with_the_two_trajectory_estimate():
     """In the compliant chaotic window (rd 0.045, k 800, c 2.5, slope 0.075): both methods
-    step the same trajectory (the map's batch rows are bit-identical to single runs, see
-    test_gait), so they differ only in the linearisation: a central-difference Jacobian
-    (h = 1e-4, error ~1e-6 relative) against a finite displacement d0 = 1e-6 (error
-    ~d0 |P''| / |P'|). Measured 1.1e-6 apart over 200 steps; 1e-4 here, far below the
-    exponent's sampling error (~0.05): it tests the QR method, not the sampling."""
+    step the same trajectory (the tangent run's is the map's own, bit for bit, see
+    test_tangent), so they differ only in the linearisation: the exact Jacobian against a
+    finite displacement d0 = 1e-6 (error ~d0 |P''| / |P'|). Measured 1.1e-6 apart over
+    200 steps with the differences; 1e-4 here, far below the exponent's sampling error
+    (~0.05): it tests the QR method, not the sampling."""
     m = StepMap(Params(rd=0.045, k=800.0, c=2.5, slope=0.075))
     g, per = m.guess()
     assert per is None

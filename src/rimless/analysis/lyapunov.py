@@ -6,10 +6,10 @@ R_k made positive), the exponents are
     lambda_i = (1/n) sum_{k=1..n} log R_k[i, i]      [per step],
 
 in decreasing order (Benettin et al. 1980; Eckmann and Ruelle 1985). The Jacobians come
-from the step map (``SectionMap.linearize``: second-order central differences, one batch,
-by default; exact with a ``StepMap`` told ``jacobian_method="variational"``, the
-variational equations of ``rimless.hybrid.tangent``), so the spectrum is the section
-map's: d exponents for d section coordinates. Their sum is the mean log |det DP|, the
+from the step map (``SectionMap.linearize`` asked for its accurate Jacobian, order 4:
+exact for a ``StepMap`` unless it is told "differences", the variational equations of
+``rimless.hybrid.tangent``; fourth-order differences for other maps), so the spectrum is
+the section map's: d exponents for d section coordinates. Their sum is the mean log |det DP|, the
 map's mean contraction of section volume. ``lyapunov_exponent`` (orbits) estimates the
 largest one from two nearby trajectories instead: the two agree on a chaotic attractor to
 their sampling error.
@@ -83,7 +83,7 @@ def lyapunov_spectrum(stepmap: SectionMap, s0: np.ndarray, n: int = 1000,
     Q = np.eye(stepmap.dim)
     logs = np.empty((n, stepmap.dim))
     for k in range(-transient, n):
-        s, J = stepmap.linearize(s, 1, h)
+        s, J = stepmap.linearize(s, 1, h, order=4)  # the accurate one: exact for a StepMap
         Q, R = np.linalg.qr(J @ Q)
         d = np.diag(R)
         # the sign of R's diagonal is a choice of Q's column signs: make it positive

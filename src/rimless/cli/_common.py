@@ -129,9 +129,9 @@ def jacobian_option(f: Callable) -> Callable:
 
     return click.option("--jacobian", "jacobian_method", type=click.Choice(JACOBIAN_METHODS),
                         default=JACOBIAN_METHODS[0], show_default=True,
-                        help="the step map's Jacobians: auto (exact for the multipliers "
-                             "and bifurcation tests, central differences for Newton's steps "
-                             "and the Lyapunov QR: the faster of the two for each, measured), "
+                        help="the step map's Jacobians: auto (exact for the multipliers, "
+                             "the bifurcation tests and the Lyapunov QR, central differences "
+                             "for Newton's steps: the faster of the two for each, measured), "
                              "variational (exact: the variational equations and saltation "
                              "matrices) or differences")(f)
 
