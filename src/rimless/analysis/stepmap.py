@@ -8,8 +8,8 @@ coordinates from ``spec.section``, the full post-impact state from
 step). Its Jacobian is exact (``jacobian_method="variational"``: the variational
 equations and saltation matrices of ``rimless.hybrid.tangent``, one run of the tangent
 engine per point) or central differences (``"differences"``: the perturbed starts as one
-parallel batch). The default, ``"auto"``, takes the faster of the two for each use, as
-measured by benchmarks/bench_jacobian.py on 2 cores: the exact Jacobian where a
+parallel batch). The default, ``"auto"``, chooses per use from what
+benchmarks/bench_jacobian.py measured on 2 cores: the exact Jacobian where a
 fourth-order difference is asked for (the multipliers, the bifurcation test functions,
 the Lyapunov QR; 0.8-1.35x as fast on two threads, 2-3x faster on one, and 100-1000x more
 accurate), the second-order difference batch for Newton's steps (twice as fast on two

@@ -131,7 +131,7 @@ def jacobian_option(f: Callable) -> Callable:
                         default=JACOBIAN_METHODS[0], show_default=True,
                         help="the step map's Jacobians: auto (exact for the multipliers, "
                              "the bifurcation tests and the Lyapunov QR, central differences "
-                             "for Newton's steps: the faster of the two for each, measured), "
+                             "for Newton's steps: chosen per use from measurements), "
                              "variational (exact: the variational equations and saltation "
                              "matrices) or differences")(f)
 
