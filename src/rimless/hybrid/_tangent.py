@@ -13,7 +13,7 @@ N (1 + k)). Between events the columns follow the variational equation
 
 integrated by the same Runge-Kutta stages as x. A is the model's own ``flow_jacobian``
 when it declares one (and the header chose it), else A Phi is a central difference of
-the compiled flow along each column (``ORDER``: 2, relative error ~eps^(2/3) = 4e-11).
+the compiled flow along each column (second order, relative error ~eps^(2/3) = 4e-11).
 Only x enters the step-size control (``N_ERR``), so x follows the base model's steps bit
 for bit.
 
@@ -40,7 +40,7 @@ new flow by the time tau; the flow is autonomous, so the next event's state, and
 later section, is the same with or without it.
 """
 # ruff: noqa: F821
-# (B, K, ORDER, ANALYTIC and work_copy come from the generated header)
+# (B, K, ANALYTIC and work_copy come from the generated header)
 
 import math
 
@@ -57,18 +57,14 @@ EV_NEEDS_FLOW, EV_START_CHECK = B.EV_NEEDS_FLOW, B.EV_START_CHECK
 _NAUX1, _NACC1 = max(N_AUX, 1), max(N_ACC, 1)
 
 # The central stencil along a direction: offsets _C (in steps d) and weights _W (the
-# derivative is sum_j _W[j] f(x + _C[j] d v) / d). The step: the largest relative change of
-# any component is H_REL, which balances the truncation (d^2 f'''/6, or d^4 f^(5)/30 for
-# the fourth-order stencil) against rounding (eps |f| / d): eps^(1/3) and eps^(1/5).
+# derivative is sum_j _W[j] f(x + _C[j] d v) / d), second order (a fourth-order stencil
+# measured 1.4x slower and no more accurate: rimless.hybrid.tangent). The step: the largest
+# relative change of any component is H_REL = eps^(1/3), which balances the truncation
+# (d^2 |f'''| / 6) against rounding (eps |f| / d).
 _EPS = float(np.finfo(float).eps)
-if ORDER == 2:
-    _C = np.array([1.0, -1.0])
-    _W = np.array([0.5, -0.5])
-    H_REL = _EPS ** (1.0 / 3.0)
-else:
-    _C = np.array([1.0, -1.0, 2.0, -2.0])
-    _W = np.array([8.0 / 12.0, -8.0 / 12.0, -1.0 / 12.0, 1.0 / 12.0])
-    H_REL = _EPS ** 0.2
+_C = np.array([1.0, -1.0])
+_W = np.array([0.5, -0.5])
+H_REL = _EPS ** (1.0 / 3.0)
 NC = _C.shape[0]
 NR = 2 + NC * K  # stencil rows of the flow: f(x), the columns' points, one spare
 # A jump in the flow's stencil: the one-sided differences disagree by more than this part
@@ -168,7 +164,7 @@ def _flow_fd(mode, y, yb, yq, p, wb, F, row, FF, ax, aux, A):
     redo = False
     for k in range(K):
         o = NB * (1 + k)
-        r = 1 + NC * k  # rows: f(x + d v), f(x - d v) (, f(x + 2 d v), f(x - 2 d v))
+        r = 1 + NC * k  # rows: f(x + d v), f(x - d v)
         d = _step(yb, y, o)
         if d == 0.0 or d != d:
             for i in range(NB):

@@ -37,7 +37,7 @@ _HERE = Path(__file__).resolve().parent
 TANGENT_TEMPLATE = _HERE / "_tangent.py"
 # how the variational flow A(x) Phi is formed: the model's analytic flow_jacobian, or a
 # central difference of its compiled flow along each column. The stencils (the flow's, the
-# events' and the maps') are second order (``ORDER`` in the header): measured by
+# events' and the maps') are second order (_tangent.py's _C, _W): measured by
 # benchmarks/bench_jacobian.py, the fourth order cost 1.4x the time and agreed no better
 # with converged differences of the map (8e-10 in the multipliers either way)
 FLOW_DERIVATIVES = ("analytic", "differences")
@@ -65,10 +65,10 @@ def _work_copy(spec: ModelSpec) -> str:
 
 def _generated(spec: ModelSpec, analytic: bool) -> str:
     """The generated part of the tangent module after its first comment line (all of what
-    it depends on besides the sources: the kernels' name, K, ORDER, ANALYTIC, work_copy)."""
+    it depends on besides the sources: the kernels' name, K, ANALYTIC, work_copy)."""
     return (f"import numpy as np\n\nimport {spec.kernels} as B\n"
             f"from rimless.hybrid.jit import kernel\n\n"
-            f"K = {len(spec.section)}\nORDER = 2\nANALYTIC = {analytic}\n\n"
+            f"K = {len(spec.section)}\nANALYTIC = {analytic}\n\n"
             + _work_copy(spec) + "\n\n")
 
 
