@@ -135,7 +135,7 @@ def test_key_changes_with_every_source(tmp_path):
         dst = tmp_path / f"{i}_{src.name}"
         dst.write_bytes(src.read_bytes())
         copies.append(dst)
-    head = compiled.header(COMPLIANT)
+    head = compiled.generated(COMPLIANT)
     key = _cache.source_key(tuple(copies), head)
     assert key == Path(eng.__file__).parent.name  # same bytes, same key
     for c in copies:
@@ -143,8 +143,10 @@ def test_key_changes_with_every_source(tmp_path):
         c.write_bytes(original + b"\n# changed\n")
         assert _cache.source_key(tuple(copies), head) != key
         c.write_bytes(original)
-    other = compiled.header(dataclasses.replace(COMPLIANT, section=(2, 6)))
+    other = compiled.generated(dataclasses.replace(COMPLIANT, section=(2, 6)))
     assert _cache.source_key(tuple(copies), other) != key
+    # the generated crossings are part of the key (a change of their generator's output)
+    assert _cache.source_key(tuple(copies), compiled.header(COMPLIANT)) != key
     assert _cache.source_key(tuple(copies), head) == key
 
 

@@ -16,7 +16,9 @@ event, or the step's time bound.
 Nothing is allocated inside the integration loop: all work arrays are made once per run;
 the record buffers grow by doubling when full. Only the events a model arms with these
 parameters (``M.event_enabled``) are evaluated, and a flow-reading event at an accepted
-point reads the FSAL stage's aux (no extra flow call).
+point reads the FSAL stage's aux (no extra flow call). At an accepted point the events are
+evaluated by ``crossings_hot``, which ``rimless.hybrid.compiled`` generates after this text
+from the model's event table (one block per event, its index a constant).
 """
 # ruff: noqa: F821, FURB136, PLR1730, C408
 # (M, the ST_* codes and the tables come from the generated header; the conditional
@@ -137,6 +139,53 @@ def dense_coefficients(KS, Q):
             Q[i, c] = acc
 
 
+# The stage sums, written out per stage: each is straight-line code over the components
+# (a loop over the stages j with a bound that varies stored every partial sum back into
+# an array). Each component adds in the same order as before, that of scipy's K^T a (from
+# 0.0, j ascending, the zero entries included): the same bits.
+_A10 = _A[1, 0]
+_A20, _A21 = _A[2, 0], _A[2, 1]
+_A30, _A31, _A32 = _A[3, 0], _A[3, 1], _A[3, 2]
+_A40, _A41, _A42, _A43 = _A[4, 0], _A[4, 1], _A[4, 2], _A[4, 3]
+_A50, _A51, _A52, _A53, _A54 = _A[5, 0], _A[5, 1], _A[5, 2], _A[5, 3], _A[5, 4]
+_A60, _A61, _A62, _A63, _A64, _A65 = _A[6, 0], _A[6, 1], _A[6, 2], _A[6, 3], _A[6, 4], \
+    _A[6, 5]
+_E0, _E1, _E2, _E3, _E4, _E5, _E6 = _E[0], _E[1], _E[2], _E[3], _E[4], _E[5], _E[6]
+
+
+@numba.njit(inline="always", **_OPTS)
+def stage_state(s, y, KS, h, out):
+    """out = y + h sum_j a_sj K_j, the state of stage s (1..6) of the step from y."""
+    if s == 1:
+        for i in range(N):
+            out[i] = y[i] + (0.0 + KS[0, i] * _A10) * h
+    elif s == 2:
+        for i in range(N):
+            out[i] = y[i] + (0.0 + KS[0, i] * _A20 + KS[1, i] * _A21) * h
+    elif s == 3:
+        for i in range(N):
+            out[i] = y[i] + (0.0 + KS[0, i] * _A30 + KS[1, i] * _A31 + KS[2, i] * _A32) * h
+    elif s == 4:
+        for i in range(N):
+            out[i] = y[i] + (0.0 + KS[0, i] * _A40 + KS[1, i] * _A41 + KS[2, i] * _A42
+                             + KS[3, i] * _A43) * h
+    elif s == 5:
+        for i in range(N):
+            out[i] = y[i] + (0.0 + KS[0, i] * _A50 + KS[1, i] * _A51 + KS[2, i] * _A52
+                             + KS[3, i] * _A53 + KS[4, i] * _A54) * h
+    else:
+        for i in range(N):
+            out[i] = y[i] + (0.0 + KS[0, i] * _A60 + KS[1, i] * _A61 + KS[2, i] * _A62
+                             + KS[3, i] * _A63 + KS[4, i] * _A64 + KS[5, i] * _A65) * h
+
+
+@numba.njit(inline="always", **_OPTS)
+def error_sum(KS, i):
+    """sum_j e_j K_j[i], the error estimate of component i over h."""
+    return (0.0 + KS[0, i] * _E0 + KS[1, i] * _E1 + KS[2, i] * _E2 + KS[3, i] * _E3
+            + KS[4, i] * _E4 + KS[5, i] * _E5 + KS[6, i] * _E6)
+
+
 # The model's hot functions (inline="always" in the model: inlined into these by numba)
 # are typed and lowered once each, in the *_hot functions; LLVM inlines those (forceinline:
 # "alwaysinline") where the loop calls them on every step, so the hot path has no call
@@ -183,6 +232,16 @@ def event_at(mode, e, y, p, work, F1, aux):
     if M.EV_NEEDS_FLOW[e]:
         flow_call(mode, y, p, work, F1, 0, aux)
     return event_call(mode, e, y, aux, p, work)
+
+
+@numba.njit(inline="always", **_OPTS)
+def binade(t):
+    """[2^(k-1), 2^k) holding t > 0, where the spacing of numbers is that at t; an empty
+    interval for t = 0 or a t not finite."""
+    if t > 0.0 and t < np.inf:
+        e = math.frexp(t)[1]
+        return math.ldexp(0.5, e), math.ldexp(1.0, e)
+    return 1.0, 0.0
 
 
 @numba.njit(**_OPTS)
@@ -348,6 +407,7 @@ def run(p, S, y_start, mode0):
     max_substeps = S[S_MAX_SUBSTEPS]
     c_tol, e_tol = S[S_CONSTRAINT_TOL], S[S_ENERGY_TOL]
     rtol, atol, max_step = S[S_RTOL], S[S_ATOL], S[S_MAX_STEP]
+    err_bound = 0.19 * NERR * atol * atol
     t_end, transient = S[S_T_END], S[S_TRANSIENT]
     steps_needed = int(S[S_STEPS_NEEDED])
     max_steps = int(S[S_MAX_STEPS])
@@ -361,13 +421,11 @@ def run(p, S, y_start, mode0):
     aux_new = np.zeros(NAUX)
     acc_m = np.zeros(NACC)
     tmp = np.zeros(N)
-    dy = np.zeros(N)  # a step's stage sums
     KS = np.zeros((7, N))
     Q = np.zeros((N, 4))
     y = y_start.copy()
     y_new = np.zeros(N)
     y_stage = np.zeros(N)
-    y_old = np.zeros(N)
     y_step0 = np.zeros(N)
     F1 = np.zeros((1, N))
     ybuf = np.zeros(N)
@@ -377,6 +435,7 @@ def run(p, S, y_start, mode0):
     g = np.zeros(NEV)
     g_new = np.zeros(NEV)
     armed = np.zeros(NEV, dtype=np.int64)  # the indices of the armed events
+    armed_mask = np.zeros(NEV, dtype=np.bool_)  # the same, as flags (crossings_hot)
     roots = np.zeros(NEV)
     order = np.zeros(NEV, dtype=np.int64)
     active = np.zeros(NEV, dtype=np.int64)
@@ -407,18 +466,19 @@ def run(p, S, y_start, mode0):
     # The loop works on borrowed views of its arrays (no meminfo): numba then has no
     # reference count to update when an inlined kernel binds them (an atomic operation per
     # array per call, about half the run time). ``own`` keeps the arrays alive until the end.
-    own = (work, aux, aux_new, acc_m, tmp, dy, KS, Q, y, y_new, y_stage, y_old, y_step0, F1, ybuf,
-           y_ev, ym, yp, g, g_new, armed, roots, order, active)
+    own = (work, aux, aux_new, acc_m, tmp, KS, Q, y, y_new, y_stage, y_step0, F1, ybuf,
+           y_ev, ym, yp, g, g_new, armed, armed_mask, roots, order, active)
     p, S, work = _borrowed(p), _borrowed(S), _borrowed(work)
-    aux, aux_new, acc_m, tmp, dy = _borrowed(aux), _borrowed(aux_new), _borrowed(acc_m), \
-        _borrowed(tmp), _borrowed(dy)
+    aux, aux_new, acc_m, tmp = _borrowed(aux), _borrowed(aux_new), _borrowed(acc_m), \
+        _borrowed(tmp)
     KS, Q, y, y_new, y_stage = _borrowed(KS), _borrowed(Q), _borrowed(y), _borrowed(y_new), \
         _borrowed(y_stage)
-    y_old, y_step0, F1, ybuf, y_ev = _borrowed(y_old), _borrowed(y_step0), _borrowed(F1), \
-        _borrowed(ybuf), _borrowed(y_ev)
+    y_step0, F1, ybuf, y_ev = _borrowed(y_step0), _borrowed(F1), _borrowed(ybuf), \
+        _borrowed(y_ev)
     ym, yp, g, g_new = _borrowed(ym), _borrowed(yp), _borrowed(g), _borrowed(g_new)
-    armed, roots, order, active = _borrowed(armed), _borrowed(roots), _borrowed(order), \
-        _borrowed(active)
+    armed, armed_mask, roots, order, active = _borrowed(armed), _borrowed(armed_mask), \
+        _borrowed(roots), _borrowed(order), _borrowed(active)
+    ms_lo, ms_hi, min_step = 1.0, 0.0, 0.0  # min_step's binade [ms_lo, ms_hi): none yet
     # False, typed bool: a literal False would compile note_point (and what it calls) twice
     not_projected = mode0 != mode0
     term_e = -1
@@ -464,7 +524,8 @@ def run(p, S, y_start, mode0):
                                         aux_new, y_new, F1, tmp)
             na_armed = 0
             for e in range(NEV):
-                if M.event_enabled(mode, e, p):
+                armed_mask[e] = M.event_enabled(mode, e, p)
+                if armed_mask[e]:
                     armed[na_armed] = e
                     na_armed += 1
                     # a flow-reading event reads the start's own flow (aux)
@@ -475,7 +536,10 @@ def run(p, S, y_start, mode0):
                     kind = 3
                     break
                 # ---- RK45 step (scipy's controller) ------------------------------------
-                min_step = 10 * abs(np.nextafter(t, np.inf) - t)
+                if not (ms_lo <= t < ms_hi):
+                    # the spacing of numbers is constant on [2^(k-1), 2^k): once per binade
+                    min_step = 10 * abs(np.nextafter(t, np.inf) - t)
+                    ms_lo, ms_hi = binade(t)
                 if h_abs > max_step:
                     h_try = max_step
                 elif h_abs < min_step:
@@ -502,29 +566,28 @@ def run(p, S, y_start, mode0):
                     h_try = abs(hs)
                     # stages 2..7, the 7th at y_new (b = the last row of _A; one call
                     # site, so LLVM inlines the model's flow once here)
-                    # (the sums over the stages j outside the loops over i: each component
-                    # adds in scipy's order, and the loops over i vectorize)
                     for s in range(1, 7):
                         y_s = y_new if s == 6 else y_stage
-                        for i in range(N):
-                            dy[i] = 0.0
-                        for j in range(s):
-                            a_sj = _A[s, j]
-                            for i in range(N):
-                                dy[i] += KS[j, i] * a_sj
-                        for i in range(N):
-                            y_s[i] = y[i] + dy[i] * hs
+                        stage_state(s, y, KS, hs, y_s)
                         flow_hot(mode, y_s, p, work, KS, s, aux_new)
-                    for i in range(N):
-                        dy[i] = 0.0
-                    for j in range(7):
-                        e_j = _E[j]
-                        for i in range(N):
-                            dy[i] += KS[j, i] * e_j
+                    if h_try >= 0.97 * max_step:
+                        # the usual capped step, decided without a division or a root: the
+                        # scale is >= atol, so the norm's squared sum is at most
+                        # sum (e_i h)^2 / atol^2; below 0.19 NERR (0.2 less a margin far
+                        # above rounding) the norm is below 0.4473, where the branch below
+                        # gives _MAX_FACTOR (or 1 after a rejection): the same step sizes
+                        ub = 0.0
+                        for i in range(NERR):
+                            v = error_sum(KS, i) * hs
+                            ub += v * v
+                        if ub < err_bound:
+                            h_try *= 1.0 if rejected else _MAX_FACTOR
+                            accepted = True
+                            continue
                     err = 0.0
                     for i in range(NERR):
                         sc = atol + max(abs(y[i]), abs(y_new[i])) * rtol
-                        v = dy[i] * hs / sc
+                        v = error_sum(KS, i) * hs / sc
                         err += v * v
                     err_norm = math.sqrt(err) / _SQRT_N
                     if err_norm < 1:
@@ -556,20 +619,9 @@ def run(p, S, y_start, mode0):
                     status, fail_t = ST_SOLVER_FAILED, t
                     break
                 h_abs = h_try
-                t_old = t
-                for i in range(N):
-                    y_old[i] = y[i]
+                t_old = t  # (y stays the step's start until the step is taken)
                 # ---- events on this step (the FSAL stage's aux is y_new's) -------------
-                na = 0
-                for a in range(na_armed):
-                    e = armed[a]
-                    g_new[e] = event_hot(mode, e, y_new, aux_new, p, work)
-                    up = g[e] <= 0 and g_new[e] >= 0
-                    down = g[e] >= 0 and g_new[e] <= 0
-                    d = M.EV_DIRECTION[e]
-                    if (up and d > 0) or (down and d < 0) or ((up or down) and d == 0):
-                        active[na] = e
-                        na += 1
+                na = crossings_hot(mode, y_new, aux_new, p, work, armed_mask, g, g_new, active)
                 term_t = np.inf
                 term_e = -1
                 if na > 0:
@@ -577,7 +629,7 @@ def run(p, S, y_start, mode0):
                     for a in range(na):
                         e = active[a]
                         roots[a] = brent_event(mode, e, t_old, t_new, g[e], g_new[e], t_old, hs,
-                                               y_old, Q, p, work, F1, aux, ybuf)
+                                               y, Q, p, work, F1, aux, ybuf)
                     # chronological order; stop at the first terminal event
                     for a in range(na):
                         order[a] = a
@@ -591,7 +643,7 @@ def run(p, S, y_start, mode0):
                     for a in range(na):
                         e = active[order[a]]
                         te = roots[order[a]]
-                        dense_eval(te, t_old, hs, y_old, Q, ybuf)
+                        dense_eval(te, t_old, hs, y, Q, ybuf)
                         if M.EV_KIND[e] == EV_MARKER:
                             M.note_marker(mode, e, te, ybuf, p, work, acc_m)
                         else:
@@ -610,7 +662,7 @@ def run(p, S, y_start, mode0):
                         if not q_ready:
                             dense_coefficients(KS, Q)
                             q_ready = True
-                        dense_eval(ts_, t_old, hs, y_old, Q, ybuf)
+                        dense_eval(ts_, t_old, hs, y, Q, ybuf)
                         ns = push_sample(s_t, s_y, s_k, ns, ts_, ybuf, n)
                         ig += 1
                 if term_e >= 0:
@@ -633,8 +685,8 @@ def run(p, S, y_start, mode0):
                     for i in range(N):
                         y[i] = y_new[i]
                         KS[0, i] = KS[6, i]  # FSAL
-                    for a in range(na_armed):
-                        g[armed[a]] = g_new[armed[a]]
+                    for e in range(NEV):  # (an unarmed event's g is never read)
+                        g[e] = g_new[e]
                     note_hot(mode, t, y, aux_new, p, work, acc_m, not_projected)
                     bad = False
                     for i in range(N):

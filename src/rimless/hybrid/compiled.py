@@ -74,8 +74,45 @@ def engine_sources(spec: ModelSpec, kernels_file: Path) -> tuple[Path, ...]:
     return (TEMPLATE, _JIT) + tuple(dict.fromkeys(p.resolve() for p in model))
 
 
+def crossings(spec: ModelSpec) -> str:
+    """The generated ``crossings_hot``, after the template (it uses the template's names):
+    the armed events at an accepted point, one block per event with its index a constant,
+    so that LLVM folds the model's ``event`` to that event's branch and the direction test
+    to the one the event needs, where a loop over the armed events dispatched on the index
+    and tested all three directions for every event. Returns how many events crossed;
+    their indices go to ``active`` in event order, as that loop wrote them."""
+    test = {1: "g[{e}] <= 0 and v >= 0", -1: "g[{e}] >= 0 and v <= 0",
+            0: "(g[{e}] <= 0 and v >= 0) or (g[{e}] >= 0 and v <= 0)"}
+    directions = spec.kernel_module().EV_DIRECTION
+    lines = ["", "", "# ---- GENERATED from the model's event table (compiled.crossings)",
+             "# (the indices typed int64, not literals: one signature of event_hot)"]
+    lines += [f"_EV_{e} = np.int64({e})" for e in range(len(directions))]
+    lines += ["", "", "@numba.njit(**_HOT)",
+              "def crossings_hot(mode, y, aux, p, work, armed_mask, g, g_new, active):",
+              '    """The armed events\' values at the accepted point y (aux: its flow\'s) into',
+              "    g_new; the indices of those that crossed since g, in their direction, into",
+              '    active. Returns their number."""',
+              "    na = 0"]
+    for e, d in enumerate(directions):
+        sign = 1 if d > 0 else -1 if d < 0 else 0
+        lines += [f"    if armed_mask[{e}]:",
+                  f"        v = event_hot(mode, _EV_{e}, y, aux, p, work)",
+                  f"        g_new[{e}] = v",
+                  f"        if {test[sign].format(e=e)}:",
+                  f"            active[na] = {e}",
+                  "            na += 1"]
+    lines.append("    return na")
+    return "\n".join(lines) + "\n"
+
+
+def generated(spec: ModelSpec) -> str:
+    """The generated parts of the engine module (the header and the crossings), which its
+    cache key covers besides the sources."""
+    return header(spec) + crossings(spec)
+
+
 def engine_text(spec: ModelSpec, cache: bool) -> str:
-    return header(spec) + f"CACHE = {cache}\n\n" + TEMPLATE.read_text()
+    return header(spec) + f"CACHE = {cache}\n\n" + TEMPLATE.read_text() + crossings(spec)
 
 
 def _kernels_file(spec: ModelSpec) -> Path | None:
@@ -139,7 +176,7 @@ def _build(spec: ModelSpec) -> types.ModuleType:
     kfile = _kernels_file(spec)
     name = spec.name
     if kfile is not None:
-        key = _cache.source_key(engine_sources(spec, kfile), header(spec))
+        key = _cache.source_key(engine_sources(spec, kfile), generated(spec))
         with _cache.numba_cache(key) as d:
             if d is not None:
                 path = d / f"engine_{name}.py"
