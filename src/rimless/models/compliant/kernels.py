@@ -43,7 +43,9 @@ P_LOCKED, P_POST, P_RIGID, P_UNILATERAL, P_KINKS, P_BAUMGARTE, P_BETA = (
     17, 18, 19, 20, 21, 22, 23)
 P_CA, P_SA = 24, 25  # cos(alpha), sin(alpha)
 P_FLIGHT, P_MU, P_TRAILING = 26, 27, 28  # contact = "flight" (0/1), mu (inf: no slip)
-NP = 29
+P_CAD, P_SAD = 29, 30  # cos(alpha + th_d), sin(alpha + th_d): the guard from the trig cache
+P_CTD, P_STD = 31, 32  # cos(th_d), sin(th_d): the scuff's feet from the trig cache
+NP = 33
 
 # ---- modes (SPEC.modes) ------------------------------------------------------------------
 MODE_STANCE, MODE_FLIGHT, MODE_SLIDE, MODE_DOUBLE = 0, 1, 2, 3
@@ -79,10 +81,11 @@ EV_START_CHECK = np.array([True] + [False] * 18)
 
 # ---- per-step accumulators ---------------------------------------------------------------
 # the step's extremes of r and th, min normal force, max friction ratio, largest |gap| [m]
-# and |J qd| [m/s] and the same relative to their scales (step_check); the step's start
+# and |J qd| [m/s], the latter relative to its scale (step_check; the gap's relative
+# maximum is A_GAP / l; the slot A_SPARE is not used); the step's start
 # energy and its scale; kinks and their loss; t1; the candidates for t2 (largest r, where,
 # which candidate: 0 start, 1 interior extremum, 2 impact) and t_pe_peak; the impact loss
-(A_RMIN, A_RMAX, A_THMIN, A_THMAX, A_NMIN, A_FRIC, A_GAP, A_VEL, A_GAPR, A_VELR, A_E_START,
+(A_RMIN, A_RMAX, A_THMIN, A_THMAX, A_NMIN, A_FRIC, A_GAP, A_VEL, A_SPARE, A_VELR, A_E_START,
  A_E_REF, A_NKINK, A_KLOSS, A_T1, A_BEST_R, A_BEST_R_T, A_BEST_R_IDX, A_BEST_V, A_BEST_V_T,
  A_LOSS) = range(21)
 # the contact modes: the last lift-off time, flight time, touchdowns, heel strike in flight,
@@ -373,11 +376,19 @@ def flow(mode, y, p, work, F, row, aux):
     return ok
 
 
+# Where the trailing foot's height is within this of 0 [m], ``scuff_value`` computes it
+# with cos/sin of th1 - th_d called afresh (far above the angle sums' rounding, 1e-16 m)
+SCUFF_EXACT = 1e-9
+
+
 @kernel(inline=True)
 def scuff_value(y, P, tc):
     """min of foot_height over the trailing leg (th1 + alpha) and legs th1 - j alpha,
     j = 2 .. N-2: the angle sums are expanded (leg angles by rotation recurrence) so that
-    two trigonometric pairs serve every leg (th1's from the trig cache tc). The rule
+    th1's cos/sin from the trig cache tc serve every leg, with cos/sin(th1 - th_d) by the
+    angle difference. The trailing foot's height within SCUFF_EXACT of 0 is computed from
+    cos/sin(th1 - th_d) themselves, as before the expansion: at the start of a step it is 0
+    up to rounding, and the rounding decides whether EV_SCUFF fires there. The rule
     (EV_SCUFF falls through 0): a designed foot that reaches the ground from above scuffs;
     with trailing = "snap" the trailing foot starts every step inside the ground
     (trailing_penetration) and scuffs only once it has come out and goes back in; with
@@ -386,10 +397,12 @@ def scuff_value(y, P, tc):
     l, rd = P[5], P[P_RD]
     ca, sa = P[P_CA], P[P_SA]
     c1, s1 = trig(y, tc)[:2]
-    # (not expanded: the trailing foot's height at the start of a step is 0 up to rounding,
-    # and expanding it changes the rounding, which decides whether EV_SCUFF fires there)
-    cd, sd = math.cos(y[2] - P[P_THD]), math.sin(y[2] - P[P_THD])
+    cd = c1 * P[P_CTD] + s1 * P[P_STD]
+    sd = s1 * P[P_CTD] - c1 * P[P_STD]
     g = y[1] - l * (c1 * ca - s1 * sa) - rd * (sd * ca + cd * sa) - rd
+    if abs(g) < SCUFF_EXACT:
+        ce, se = math.cos(y[2] - P[P_THD]), math.sin(y[2] - P[P_THD])
+        g = y[1] - l * (c1 * ca - s1 * sa) - rd * (se * ca + ce * sa) - rd
     if P[P_TRAILING] != 0.0:  # the trailing foot is a contact (EV_TRAIL_*), never a scuff
         g = np.inf
     cj, sj = ca, sa
@@ -397,6 +410,19 @@ def scuff_value(y, P, tc):
         cj, sj = cj * ca - sj * sa, sj * ca + cj * sa
         g = min(g, y[1] - l * (c1 * cj + s1 * sj) - rd * (sd * cj - cd * sj) - rd)
     return g
+
+
+@kernel(inline=True)
+def guard_value(y, P, tc):
+    """``foot_height`` of the next leg (th_leg = th1 - alpha) from th1's cos/sin in the trig
+    cache tc: cos(th1 - alpha) = c1 cos(alpha) + s1 sin(alpha) and sin(th1 - alpha - th_d) =
+    s1 cos(alpha + th_d) - c1 sin(alpha + th_d). At an accepted point the FSAL stage's flow
+    has filled the cache, so the guard, evaluated at every accepted point, calls no cos or
+    sin (two calls of the C library were a third of the engine's cost over the bare flow);
+    it differs from ``foot_height`` by rounding only (tests/test_model.py)."""
+    c1, s1 = trig(y, tc)[:2]
+    return y[1] - P[5] * (c1 * P[P_CA] + s1 * P[P_SA]) \
+        - P[P_RD] * (s1 * P[P_CAD] - c1 * P[P_SAD]) - P[P_RD]
 
 
 @kernel(inline=True)
@@ -412,7 +438,7 @@ def event(mode, i, y, aux, p, work):
                                               work[11], work[12], work[13], work[14],
                                               work[15])  # first: see jit.kernel
     if i == EV_GUARD:
-        return _foot_height(y[1], y[2] - p[P_ALPHA], p[5], p[P_RD], p[P_THD])
+        return guard_value(y, p, tc)
     if i == EV_FELL:
         return y[6]
     if i == EV_SCUFF:
@@ -1085,7 +1111,7 @@ def step_begin(mode, t, y, p, work, acc):
     Mo = work[6]
     acc[A_RMIN] = acc[A_THMIN] = acc[A_NMIN] = np.inf
     acc[A_RMAX] = acc[A_THMAX] = acc[A_FRIC] = -np.inf
-    acc[A_GAP] = acc[A_VEL] = acc[A_GAPR] = acc[A_VELR] = 0.0
+    acc[A_GAP] = acc[A_VEL] = acc[A_VELR] = 0.0
     acc[A_E_START] = wheel_energy(mode, y, p, Mo, work[14])
     acc[A_E_REF] = kinetic(Mo, y[4:]) + (p[0] + p[1]) * math.sqrt(p[6] * p[6] + p[7] * p[7]) \
         * p[5]
@@ -1120,29 +1146,28 @@ def step_begin(mode, t, y, p, work, acc):
 
 @kernel(inline=True)
 def note_shape(y, P, acc):
-    """Fold the ankle angle and radius at y into the step's extremes; returns r."""
+    """Fold the ankle angle and radius at y into the step's extremes; returns (r, dr/dth)."""
     th = y[2] - y[3] - _HALF_PI
-    rr = _radius(th, P[P_R1], P[P_R2])[0]
+    rr, b = _radius(th, P[P_R1], P[P_R2])
     acc[A_RMIN] = min(acc[A_RMIN], rr)
     acc[A_RMAX] = max(acc[A_RMAX], rr)
     acc[A_THMIN] = min(acc[A_THMIN], th)
     acc[A_THMAX] = max(acc[A_THMAX], th)
-    return rr
+    return rr, b
 
 
 @kernel(inline=True)
-def note_constraint(y, P, J, tc, acc, projected):
-    """Fold the contact residuals at an accepted point into the step's maxima: |gap| / l
-    and |J qd| / (l |th1d| + sqrt(g l)); at a located point that a map projects next the
-    velocity is the interpolant's: it counts a tenth, and not in the absolute maximum.
-    (The angles' cos/sin from the trig cache tc; gap and J before any store into acc.)"""
-    th = y[2] - y[3] - _HALF_PI
-    r, b = _radius(th, P[P_R1], P[P_R2])
+def note_constraint(y, r, b, P, J, tc, acc, projected):
+    """Fold the contact residuals at an accepted point (radius r, dr/dth b) into the step's
+    maxima: |gap| and |J qd| / (l |th1d| + sqrt(g l)); at a located point that a map
+    projects next the velocity is the interpolant's: it counts a tenth, and not in the
+    absolute maximum. (The angles' cos/sin from the trig cache tc; gap and J before any
+    store into acc. The relative gap is max |gap| / l, ``step_check``: a rounded division
+    by l > 0 is monotone, so it is the maximum of |gap| / l, without a division per point.)"""
     tr = trig(y, tc)
     gap = abs(y[1] - P[5] * tr[0] - r * tr[2] - r)
     _contact_jacobian_trig(tr, r, b, P, J)
     acc[A_GAP] = max(acc[A_GAP], gap)
-    acc[A_GAPR] = max(acc[A_GAPR], gap / P[5])
     v = 0.0
     for i in range(2):
         vi = abs(J[i, 0] * y[4] + J[i, 1] * y[5] + J[i, 2] * y[6] + J[i, 3] * y[7])
@@ -1160,23 +1185,22 @@ def note_point(mode, t, y, aux, p, work, acc, projected):
     """An accepted point: its shape, its ground force (min normal, max |tangential/normal|)
     and its constraint residuals."""
     J, tc = work[2], work[15]  # first: see rimless.hybrid.jit.kernel
-    note_shape(y, p, acc)
+    r, b = note_shape(y, p, acc)
     if mode != MODE_FLIGHT and mode != MODE_SLIDE:  # sticking
         acc[A_NMIN] = min(acc[A_NMIN], aux[1])
         fr = abs(aux[0] / aux[1])
         if fr > acc[A_FRIC]:
             acc[A_FRIC] = fr
-        note_constraint(y, p, J, tc, acc, projected)
-    note_contact(mode, t, y, aux, p, J, acc)
+        note_constraint(y, r, b, p, J, tc, acc, projected)
+    note_contact(mode, t, y, aux, b, p, J, acc)
 
 
 @kernel(inline=True)
-def note_contact(mode, t, y, aux, p, J, acc):
+def note_contact(mode, t, y, aux, b, p, J, acc):
     """The contact modes' integrals, by the trapezoidal rule over the accepted points
-    (a restart's two points at one time add nothing): damping loss int c |b| thdot^2 dt,
-    slip distance int |v_slip| dt and friction work int mu lam_n |v_slip| dt (slide only);
-    the normal force's minimum in slide."""
-    b = _radius(y[2] - y[3] - _HALF_PI, p[P_R1], p[P_R2])[1]
+    (a restart's two points at one time add nothing; b = dr/dth at y): damping loss
+    int c |b| thdot^2 dt, slip distance int |v_slip| dt and friction work
+    int mu lam_n |v_slip| dt (slide only); the normal force's minimum in slide."""
     thd = y[6] - y[7]
     pd = 0.0 if p[P_LOCKED] != 0.0 else p[P_C] * abs(b) * thd * thd
     ps, pf = 0.0, 0.0
@@ -1199,7 +1223,7 @@ def note_marker(mode, i, t, y, p, work, acc):
         if acc[A_T1] != acc[A_T1]:
             acc[A_T1] = t
     elif i == EV_ANKLE:
-        rr = note_shape(y, p, acc)
+        rr = note_shape(y, p, acc)[0]
         if rr > acc[A_BEST_R]:
             acc[A_BEST_R], acc[A_BEST_R_T], acc[A_BEST_R_IDX] = rr, t, 1.0
     else:  # EV_PE
@@ -1215,7 +1239,7 @@ def step_check(mode, t, y, p, work, acc, constraint_tol, energy_tol):
     constraint_tol (l |th1dot| + sqrt(g l)); 2: E(end) - E(start) > energy_tol E_ref (E with
     the trailing foot's spring while it is on the ground, less what its touchdowns brought
     in); -1."""
-    if acc[A_GAPR] > constraint_tol:
+    if acc[A_GAP] / p[5] > constraint_tol:
         return 0
     if acc[A_VELR] > constraint_tol:
         return 1

@@ -244,6 +244,9 @@ class Params(ParamsBase):
         P[k.P_BAUMGARTE] = self.stabilisation == "baumgarte"
         P[k.P_BETA] = self.baumgarte_rate
         P[k.P_CA], P[k.P_SA] = math.cos(self.alpha), math.sin(self.alpha)
+        P[k.P_CAD], P[k.P_SAD] = (math.cos(self.alpha + self.th_d),
+                                  math.sin(self.alpha + self.th_d))
+        P[k.P_CTD], P[k.P_STD] = math.cos(self.th_d), math.sin(self.th_d)
         P[k.P_FLIGHT] = self.contact == "flight"
         P[k.P_MU] = self.mu
         P[k.P_TRAILING] = self.trailing == "contact"
