@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import importlib
 import importlib.util
+import sys
 from typing import Any
 
 from rimless.hybrid.params import ParameterError
@@ -32,6 +33,9 @@ def get(model: Any) -> ModelSpec:
         if isinstance(declared, str):
             model = declared
     name = model if isinstance(model, str) else getattr(model, "MODEL", None)
+    loaded = sys.modules.get(f"rimless.models.{name}.model") if name in MODELS else None
+    if loaded is not None and getattr(loaded, "SPEC", None) is not None:
+        return loaded.SPEC  # (every simulate asks: the search of available() is 1% of a run)
     if not isinstance(name, str) or name not in available():
         raise ParameterError(f"model: expected one of {'|'.join(available())}, a params "
                              f"object of one, or a ModelSpec, received {model!r:.60}")
