@@ -39,7 +39,7 @@ CASES = [  # label, params, model, period, guess, converged-difference step
      3e-4),
     ("compliant flight slope 0.18", Params(contact="flight"), "compliant", 1, None, 3e-4),
     ("compliant kink each step (rd 0.0499, slope 0.2)", Params(rd=0.0499, slope=0.2),
-     "compliant", 1, None, 3e-4),
+     "compliant", 1, None, 1e-3),  # (the map's noise there: tests/test_tangent.py)
 ]
 # the converged differences' tolerance: 1e-12, and 1e-13 across a kink (tests/test_tangent.py)
 TIGHTER = dataclasses.replace(ANALYSIS_SOLVER, rtol=1e-13, atol=1e-13)

@@ -26,9 +26,15 @@ from rimless.models.simplest.params import SimplestParams
 # truncation is 7e-6 there). Bound: 1e-8, the issue's figure.
 TIGHT = dataclasses.replace(ANALYSIS_SOLVER, rtol=1e-12, atol=1e-12)
 # Across a kink (located, then the kink map) the differences of the map need 1e-13: at
-# 1e-12 their multipliers still scatter by 2e-8 .. 3e-7 between steps 1e-3 and 1e-4, at
-# 1e-13 by 5e-9 (measured), while the variational Jacobian moves by 3e-10 from 1e-10 to
-# 1e-13.
+# 1e-12 their multipliers still scatter by 2e-8 .. 3e-7 between steps 1e-3 and 1e-4, while
+# the variational Jacobian moves by 2e-10 from 1e-10 to 1e-13. Even at 1e-13 the map
+# itself is noisy there: 5e-11 in th2dot (the residual of a quadratic fit over 41 points
+# 1e-7 apart; the same on the engine before and after the guard and scuff were rewritten
+# from the trig cache), which the differences divide by the step: at h = 3e-4 and 1e-4
+# their multipliers moved by 5e-8 when only the last bits of the guard changed, at
+# h = 1e-3 by 4.5e-9. The kink orbit's reference therefore uses h = 1e-3 (its fourth-order
+# truncation, h^4 |P^(5)|, is still far below: the h = 1e-3 and 3e-4 references agree to
+# the noise).
 TIGHTER = dataclasses.replace(ANALYSIS_SOLVER, rtol=1e-13, atol=1e-13)
 AGREE = 1e-8
 
@@ -101,7 +107,7 @@ def _jacobian_with(m, s, n, how):
     (dict(), 1, 3e-4, TIGHT),                     # Table I, slope 0.18
     (dict(slope=0.13, c=2.5), 2, 3e-4, TIGHT),    # the period-2 gait of Fig. 4's panel
     (dict(contact="flight"), 1, 3e-4, TIGHT),     # the physical wheel: flight each step
-    (dict(rd=0.0499, slope=0.2), 1, 3e-4, TIGHTER),  # a kink of the radius law each step
+    (dict(rd=0.0499, slope=0.2), 1, 1e-3, TIGHTER),  # a kink of the radius law each step
 ])
 def test_compliant_variational_agrees_with_converged_differences(kw, period, h, solver):
     p = Params(**kw)
