@@ -12,7 +12,8 @@ numba's threads), best of ``--repeat`` in wall time and in CPU time (the CPU of 
 thread: a difference batch on two threads costs its CPU twice over its wall time), engines
 compiled and warm first, and their ratios; and the agreement of the multipliers with
 converged finite differences (the map integrated to 1e-12, 1e-13 across the kink, fourth-
-order stencil, step ``h_conv``) and with the default differences (1e-10, h = 1e-4, order
+order stencil, step ``h_conv``, or the mean over a tuple of steps at the kink, where the
+map's own noise needs it) and with the default differences (1e-10, h = 1e-4, order
 4). A busy machine inflates the times: the ratios of one run are what to compare.
 """
 
@@ -39,7 +40,7 @@ CASES = [  # label, params, model, period, guess, converged-difference step
      3e-4),
     ("compliant flight slope 0.18", Params(contact="flight"), "compliant", 1, None, 3e-4),
     ("compliant kink each step (rd 0.0499, slope 0.2)", Params(rd=0.0499, slope=0.2),
-     "compliant", 1, None, 1e-3),  # (the map's noise there: tests/test_tangent.py)
+     "compliant", 1, None, (0.8e-3, 0.9e-3, 1e-3, 1.1e-3, 1.2e-3)),  # tests/test_tangent.py
 ]
 # the converged differences' tolerance: 1e-12, and 1e-13 across a kink (tests/test_tangent.py)
 TIGHTER = dataclasses.replace(ANALYSIS_SOLVER, rtol=1e-13, atol=1e-13)
@@ -71,7 +72,9 @@ def case(label, params, model, period, guess, h_conv, repeat) -> dict:
     D2 = md.jacobian(s, period)
     D4 = md.jacobian(s, period, order=4)
     tight = TIGHTER if "kink" in label else TIGHT
-    Dc = StepMap(params, model, tight, "differences").jacobian(s, period, h=h_conv, order=4)
+    mc = StepMap(params, model, tight, "differences")
+    steps = h_conv if isinstance(h_conv, tuple) else (h_conv,)  # a tuple: their mean
+    Dc = np.mean([mc.jacobian(s, period, h=h, order=4) for h in steps], axis=0)
     (tv, cv), (t2, c2), (t4, c4) = (best(lambda: mv.jacobian(s, period), repeat),
                                     best(lambda: md.jacobian(s, period), repeat),
                                     best(lambda: md.jacobian(s, period, order=4), repeat))

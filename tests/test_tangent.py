@@ -30,11 +30,13 @@ TIGHT = dataclasses.replace(ANALYSIS_SOLVER, rtol=1e-12, atol=1e-12)
 # the variational Jacobian moves by 2e-10 from 1e-10 to 1e-13. Even at 1e-13 the map
 # itself is noisy there: 5e-11 in th2dot (the residual of a quadratic fit over 41 points
 # 1e-7 apart; the same on the engine before and after the guard and scuff were rewritten
-# from the trig cache), which the differences divide by the step: at h = 3e-4 and 1e-4
-# their multipliers moved by 5e-8 when only the last bits of the guard changed, at
-# h = 1e-3 by 4.5e-9. The kink orbit's reference therefore uses h = 1e-3 (its fourth-order
-# truncation, h^4 |P^(5)|, is still far below: the h = 1e-3 and 3e-4 references agree to
-# the noise).
+# from the trig cache), which the differences divide by the step: one step's multipliers
+# scatter by up to 1.4e-8 (h = 8e-4 .. 1.2e-3, on this orbit and on orbits moved by 1e-9),
+# and moved by 5e-8 at h = 3e-4 when only the last bits of the guard changed. The kink
+# orbit's reference is therefore the mean of the differences at five steps (KINK_STEPS):
+# their noise is independent, their fourth-order truncation (h^4 |P^(5)|) far below it;
+# measured 5e-10 .. 3e-9 from the variational multipliers on those orbits.
+KINK_STEPS = (0.8e-3, 0.9e-3, 1e-3, 1.1e-3, 1.2e-3)
 TIGHTER = dataclasses.replace(ANALYSIS_SOLVER, rtol=1e-13, atol=1e-13)
 AGREE = 1e-8
 
@@ -52,7 +54,11 @@ def _orbit(params, model, period, guess=None):
 
 
 def _converged_fd(params, model, s, period, h, solver=TIGHT):
-    return StepMap(params, model, solver, "differences").jacobian(s, period, h=h, order=4)
+    """Fourth-order differences of the map at step h, or their mean over the steps of a
+    tuple h (KINK_STEPS)."""
+    m = StepMap(params, model, solver, "differences")
+    steps = h if isinstance(h, tuple) else (h,)
+    return np.mean([m.jacobian(s, period, h=x, order=4) for x in steps], axis=0)
 
 
 def test_rigid_wheel_multiplier_is_the_closed_form():
@@ -107,7 +113,7 @@ def _jacobian_with(m, s, n, how):
     (dict(), 1, 3e-4, TIGHT),                     # Table I, slope 0.18
     (dict(slope=0.13, c=2.5), 2, 3e-4, TIGHT),    # the period-2 gait of Fig. 4's panel
     (dict(contact="flight"), 1, 3e-4, TIGHT),     # the physical wheel: flight each step
-    (dict(rd=0.0499, slope=0.2), 1, 1e-3, TIGHTER),  # a kink of the radius law each step
+    (dict(rd=0.0499, slope=0.2), 1, KINK_STEPS, TIGHTER),  # a kink of the radius law each step
 ])
 def test_compliant_variational_agrees_with_converged_differences(kw, period, h, solver):
     p = Params(**kw)
