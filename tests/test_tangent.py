@@ -21,7 +21,7 @@ from rimless.models.simplest.params import SimplestParams
 # Converged finite differences: the map integrated to 1e-12 (so that its integration error
 # over a stencil step, ~1e-12 / h, is ~1e-9 at h = 3e-4 and smooth in s), the fourth-order
 # stencil (truncation ~h^4 |P^(5)| ~ 1e-14 |P^(5)|). Measured against the variational
-# Jacobian at these orbits: multipliers within 4e-10 (compliant, slope 0.18), 7e-10
+# Jacobian at these orbits: multipliers within 1e-9 (compliant, slope 0.18), 6e-10
 # (simplest walker, gamma 0.009, with h = 3e-5: its map is far more curved, the h = 3e-4
 # truncation is 7e-6 there). Bound: 1e-8, the figure.
 TIGHT = dataclasses.replace(ANALYSIS_SOLVER, rtol=1e-12, atol=1e-12)
