@@ -418,8 +418,9 @@ def guard_value(y, P, tc):
     cache tc: cos(th1 - alpha) = c1 cos(alpha) + s1 sin(alpha) and sin(th1 - alpha - th_d) =
     s1 cos(alpha + th_d) - c1 sin(alpha + th_d). At an accepted point the FSAL stage's flow
     has filled the cache, so the guard, evaluated at every accepted point, calls no cos or
-    sin (two calls of the C library were a third of the engine's cost over the bare flow);
-    it differs from ``foot_height`` by rounding only (tests/test_model.py)."""
+    sin (its two calls of the C library were 2 ns of a right-hand side's 34 ns over the
+    bare flow in a run); it differs from ``foot_height`` by rounding only
+    (tests/test_event_values.py)."""
     c1, s1 = trig(y, tc)[:2]
     return y[1] - P[5] * (c1 * P[P_CA] + s1 * P[P_SA]) \
         - P[P_RD] * (s1 * P[P_CAD] - c1 * P[P_SAD]) - P[P_RD]
