@@ -32,7 +32,9 @@ TIGHT = dataclasses.replace(ANALYSIS_SOLVER, rtol=1e-12, atol=1e-12)
 # 1e-7 apart; the same on the engine before and after the guard and scuff were rewritten
 # from the trig cache), which the differences divide by the step: one step's multipliers
 # scatter by up to 1.4e-8 (h = 8e-4 .. 1.2e-3, on this orbit and on orbits moved by 1e-9),
-# and moved by 5e-8 at h = 3e-4 when only the last bits of the guard changed. The kink
+# and moved by 5e-8 at h = 3e-4 when only the last bits of the guard changed (re-measured
+# on the engine before that change: 1.3e-9, 7.8e-9, 1.8e-8 at h = 1e-3, 3e-4, 1e-4 against
+# the variational multipliers, not the 5e-9 scatter once noted here). The kink
 # orbit's reference is therefore the mean of the differences at five steps (KINK_STEPS):
 # their noise is independent, their fourth-order truncation (h^4 |P^(5)|) far below it;
 # measured 5e-10 .. 3e-9 from the variational multipliers on those orbits.

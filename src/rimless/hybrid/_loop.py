@@ -240,7 +240,8 @@ def binade(t):
     interval for t = 0 or a t not finite."""
     if t > 0.0 and t < np.inf:
         e = math.frexp(t)[1]
-        return math.ldexp(0.5, e), math.ldexp(1.0, e)
+        if e < 1024:  # (the top binade: nextafter of the largest number is inf)
+            return math.ldexp(0.5, e), math.ldexp(1.0, e)
     return 1.0, 0.0
 
 
@@ -407,7 +408,8 @@ def run(p, S, y_start, mode0):
     max_substeps = S[S_MAX_SUBSTEPS]
     c_tol, e_tol = S[S_CONSTRAINT_TOL], S[S_ENERGY_TOL]
     rtol, atol, max_step = S[S_RTOL], S[S_ATOL], S[S_MAX_STEP]
-    err_bound = 0.19 * NERR * atol * atol
+    # (0, the bound never taken, where atol^2 would lose digits to underflow)
+    err_bound = 0.19 * NERR * atol * atol if atol > 1e-100 else 0.0
     t_end, transient = S[S_T_END], S[S_TRANSIENT]
     steps_needed = int(S[S_STEPS_NEEDED])
     max_steps = int(S[S_MAX_STEPS])
@@ -434,8 +436,7 @@ def run(p, S, y_start, mode0):
     yp = np.zeros(N)
     g = np.zeros(NEV)
     g_new = np.zeros(NEV)
-    armed = np.zeros(NEV, dtype=np.int64)  # the indices of the armed events
-    armed_mask = np.zeros(NEV, dtype=np.bool_)  # the same, as flags (crossings_hot)
+    armed_mask = np.zeros(NEV, dtype=np.bool_)  # the armed events (crossings_hot)
     roots = np.zeros(NEV)
     order = np.zeros(NEV, dtype=np.int64)
     active = np.zeros(NEV, dtype=np.int64)
@@ -467,7 +468,7 @@ def run(p, S, y_start, mode0):
     # reference count to update when an inlined kernel binds them (an atomic operation per
     # array per call, about half the run time). ``own`` keeps the arrays alive until the end.
     own = (work, aux, aux_new, acc_m, tmp, KS, Q, y, y_new, y_stage, y_step0, F1, ybuf,
-           y_ev, ym, yp, g, g_new, armed, armed_mask, roots, order, active)
+           y_ev, ym, yp, g, g_new, armed_mask, roots, order, active)
     p, S, work = _borrowed(p), _borrowed(S), _borrowed(work)
     aux, aux_new, acc_m, tmp = _borrowed(aux), _borrowed(aux_new), _borrowed(acc_m), \
         _borrowed(tmp)
@@ -476,8 +477,8 @@ def run(p, S, y_start, mode0):
     y_step0, F1, ybuf, y_ev = _borrowed(y_step0), _borrowed(F1), _borrowed(ybuf), \
         _borrowed(y_ev)
     ym, yp, g, g_new = _borrowed(ym), _borrowed(yp), _borrowed(g), _borrowed(g_new)
-    armed, armed_mask, roots, order, active = _borrowed(armed), _borrowed(armed_mask), \
-        _borrowed(roots), _borrowed(order), _borrowed(active)
+    armed_mask, roots, order, active = _borrowed(armed_mask), _borrowed(roots), \
+        _borrowed(order), _borrowed(active)
     ms_lo, ms_hi, min_step = 1.0, 0.0, 0.0  # min_step's binade [ms_lo, ms_hi): none yet
     # False, typed bool: a literal False would compile note_point (and what it calls) twice
     not_projected = mode0 != mode0
@@ -522,12 +523,9 @@ def run(p, S, y_start, mode0):
                                                 int(max(0.0, t_stop - tg) / dense_dt) + 8)
             h_abs = select_initial_step(mode, t, y, KS, t_stop, max_step, rtol, atol, p, work,
                                         aux_new, y_new, F1, tmp)
-            na_armed = 0
             for e in range(NEV):
                 armed_mask[e] = M.event_enabled(mode, e, p)
                 if armed_mask[e]:
-                    armed[na_armed] = e
-                    na_armed += 1
                     # a flow-reading event reads the start's own flow (aux)
                     g[e] = event_call(mode, e, y, aux, p, work)
             solve_done = False

@@ -33,7 +33,8 @@ def get(model: Any) -> ModelSpec:
         if isinstance(declared, str):
             model = declared
     name = model if isinstance(model, str) else getattr(model, "MODEL", None)
-    loaded = sys.modules.get(f"rimless.models.{name}.model") if name in MODELS else None
+    loaded = (sys.modules.get(f"rimless.models.{name}.model")
+              if isinstance(name, str) and name in MODELS else None)
     if loaded is not None and getattr(loaded, "SPEC", None) is not None:
         return loaded.SPEC  # (every simulate asks: the search of available() is 1% of a run)
     if not isinstance(name, str) or name not in available():
