@@ -82,23 +82,23 @@ EV_START_CHECK = np.array([True] + [False] * 18)
 # ---- per-step accumulators ---------------------------------------------------------------
 # the step's extremes of r and th, min normal force, max friction ratio, largest |gap| [m]
 # and |J qd| [m/s], the latter relative to its scale (step_check; the gap's relative
-# maximum is A_GAP / l; the slot A_SPARE is not used); the step's start
+# maximum is A_GAP / l); the step's start
 # energy and its scale; kinks and their loss; t1; the candidates for t2 (largest r, where,
 # which candidate: 0 start, 1 interior extremum, 2 impact) and t_pe_peak; the impact loss
-(A_RMIN, A_RMAX, A_THMIN, A_THMAX, A_NMIN, A_FRIC, A_GAP, A_VEL, A_SPARE, A_VELR, A_E_START,
- A_E_REF, A_NKINK, A_KLOSS, A_T1, A_BEST_R, A_BEST_R_T, A_BEST_R_IDX, A_BEST_V, A_BEST_V_T,
- A_LOSS) = range(21)
+(A_RMIN, A_RMAX, A_THMIN, A_THMAX, A_NMIN, A_FRIC, A_GAP, A_VEL, A_VELR, A_E_START, A_E_REF,
+ A_NKINK, A_KLOSS, A_T1, A_BEST_R, A_BEST_R_T, A_BEST_R_IDX, A_BEST_V, A_BEST_V_T,
+ A_LOSS) = range(20)
 # the contact modes: the last lift-off time, flight time, touchdowns, heel strike in flight,
 # slip distance, friction work, touchdown loss, damping loss, and the previous accepted
 # point (time, damper power, slip speed, friction power) of their trapezoidal integrals; the
 # slip velocity after the heel strike
 (A_TLIFT, A_FLIGHT, A_NTOUCH, A_HSF, A_SLIP, A_FWORK, A_TDLOSS, A_DAMP, A_TPREV, A_PDAMP,
- A_PSLIP, A_PFRIC, A_VPLUS) = range(21, 34)
+ A_PSLIP, A_PFRIC, A_VPLUS) = range(20, 33)
 # the trailing foot: its contact time so far, when its current contact began (NaN: in the
 # air), the designed trailing foot's depth below the ground at the step start, its touchdowns,
 # the step's start time, the spring energy its touchdowns brought into the wheel's [J]
-A_TCT, A_TC0, A_TPEN, A_TTD, A_T0, A_ETD = 34, 35, 36, 37, 38, 39
-N_ACC = 40
+A_TCT, A_TC0, A_TPEN, A_TTD, A_T0, A_ETD = 33, 34, 35, 36, 37, 38
+N_ACC = 39
 
 # ---- model record columns (SPEC.records, in this order) ----------------------------------
 (R_RMIN, R_RMAX, R_THMIN, R_THMAX, R_OFF, R_NMIN, R_FRIC, R_T1, R_T2, R_T2B, R_TPE, R_LOSS,
@@ -382,6 +382,14 @@ SCUFF_EXACT = 1e-9
 
 
 @kernel(inline=True)
+def _trailing_height(z, c1, s1, cd, sd, P):
+    """``foot_height`` of the trailing leg (th1 + alpha) from cos/sin of th1 and of
+    th1 - th_d, by the angle sums."""
+    ca, sa, rd = P[P_CA], P[P_SA], P[P_RD]
+    return z - P[5] * (c1 * ca - s1 * sa) - rd * (sd * ca + cd * sa) - rd
+
+
+@kernel(inline=True)
 def scuff_value(y, P, tc):
     """min of foot_height over the trailing leg (th1 + alpha) and legs th1 - j alpha,
     j = 2 .. N-2: the angle sums are expanded (leg angles by rotation recurrence) so that
@@ -399,10 +407,10 @@ def scuff_value(y, P, tc):
     c1, s1 = trig(y, tc)[:2]
     cd = c1 * P[P_CTD] + s1 * P[P_STD]
     sd = s1 * P[P_CTD] - c1 * P[P_STD]
-    g = y[1] - l * (c1 * ca - s1 * sa) - rd * (sd * ca + cd * sa) - rd
+    g = _trailing_height(y[1], c1, s1, cd, sd, P)
     if abs(g) < SCUFF_EXACT:
-        ce, se = math.cos(y[2] - P[P_THD]), math.sin(y[2] - P[P_THD])
-        g = y[1] - l * (c1 * ca - s1 * sa) - rd * (se * ca + ce * sa) - rd
+        g = _trailing_height(y[1], c1, s1, math.cos(y[2] - P[P_THD]),
+                             math.sin(y[2] - P[P_THD]), P)
     if P[P_TRAILING] != 0.0:  # the trailing foot is a contact (EV_TRAIL_*), never a scuff
         g = np.inf
     cj, sj = ca, sa
