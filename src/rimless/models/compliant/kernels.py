@@ -413,10 +413,14 @@ def scuff_value(y, P, tc):
                              math.sin(y[2] - P[P_THD]), P)
     if P[P_TRAILING] != 0.0:  # the trailing foot is a contact (EV_TRAIL_*), never a scuff
         g = np.inf
+    # leg th1 - j alpha: l cos(.) + rd sin(. - th_d) = cj u + sj v, with cj, sj = cos, sin
+    # (j alpha) and u, v the terms of th1 itself (u = l c1 + rd sd, v = l s1 - rd cd): two
+    # products a leg, not four (it matters for many legs: the loop is O(N) per evaluation)
+    u, v, z0 = l * c1 + rd * sd, l * s1 - rd * cd, y[1] - rd
     cj, sj = ca, sa
     for _ in range(2, int(P[P_LEGS]) - 1):  # legs th1 - j alpha, j = 2 .. N-2
         cj, sj = cj * ca - sj * sa, sj * ca + cj * sa
-        g = min(g, y[1] - l * (c1 * cj + s1 * sj) - rd * (sd * cj - cd * sj) - rd)
+        g = min(g, z0 - (cj * u + sj * v))
     return g
 
 
