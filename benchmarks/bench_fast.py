@@ -1,13 +1,14 @@
 """Fast path against the scipy path, measured in one run (not a timed test).
 
-    .venv/bin/python benchmarks/bench_fast.py [--quick] [--figures] [--json FILE]
+    .venv/bin/python benchmarks/bench_fast.py [--quick] [--figures] [--cases] [--json FILE]
 
 Measures, after warm-up: wall time per 30 s of walking at Table I, slope 0.18, for both
 engines and their ratio; right-hand-side evaluations per second (the compiled stance solve
 in a loop, and the effective rate inside a full simulation); batch throughput on 1 thread,
 on all threads, and on processes (one single-threaded batch per core) for comparison; the
 peak memory of a 10,000-point batch; and the cold start (compile into an empty cache) and
-warm start (load from the cache) of a fresh process.
+warm start (load from the cache) of a fresh process. ``--cases``: the in-run cost of a
+right-hand side against the bare one on other parameter sets than the figures' case.
 """
 
 from __future__ import annotations
@@ -157,13 +158,44 @@ def figures(quick: bool) -> dict:
     return out
 
 
+# other cases than the figures' (Table I at slope 0.18), for the in-run figure
+CASES = [dict(slope=0.25), dict(slope=0.15, c=4.0), dict(slope=0.13, k=800.0),
+         dict(slope=0.2, legs=6), dict(slope=0.2), dict(slope=0.2, legs=10)]
+
+
+def cases():
+    """The in-run cost of a right-hand side (``simulate`` without the confirmation, CPU
+    time, best of 20) against the bare compiled one, on CASES."""
+    run = rimless.PeriodOptions(confirm=False)
+    bare = 1e9 / _rhs_loop_rate()
+    out = {"ns_bare_rhs": bare}
+    print(f"bare compiled right-hand side {bare:.1f} ns; in a 30 s run (no confirmation):")
+    for kw in CASES:
+        p = Params(**kw)
+        rimless.simulate(p, T_END, engine="fast", period=run)
+        best, _ = _best(lambda: rimless.simulate(p, T_END, engine="fast", period=run), 20,
+                        time.process_time)
+        ns = best / _count_scipy_rhs(p) * 1e9
+        out[repr(kw)] = ns
+        print(f"  {kw}: {ns:.1f} ns, {ns / bare:.2f}x")
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer repeats, 2,000-point memory batch")
     ap.add_argument("--figures", action="store_true",
                     help="only the issue's three figures (ratio, in-run RHS cost, compile)")
+    ap.add_argument("--cases", action="store_true",
+                    help="only the in-run right-hand-side cost on other parameter sets")
     ap.add_argument("--json", help="write the figures to this file")
     args = ap.parse_args(argv)
+    if args.cases:
+        out = cases()
+        if args.json:
+            with open(args.json, "w") as fh:
+                json.dump(out, fh, indent=2)
+        return out
     if args.figures:
         out = figures(args.quick)
         if args.json:
