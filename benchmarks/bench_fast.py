@@ -173,8 +173,8 @@ def cases():
     for kw in CASES:
         p = Params(**kw)
         rimless.simulate(p, T_END, engine="fast", period=run)
-        best, _ = _best(lambda: rimless.simulate(p, T_END, engine="fast", period=run), 20,
-                        time.process_time)
+        best, _ = _best(lambda p=p: rimless.simulate(p, T_END, engine="fast", period=run),
+                        20, time.process_time)
         ns = best / _count_scipy_rhs(p) * 1e9
         out[repr(kw)] = ns
         print(f"  {kw}: {ns:.1f} ns, {ns / bare:.2f}x")
