@@ -68,6 +68,28 @@ def test_guard_and_scuff_equal_the_oracle_to_rounding(th1, th2, z, legs, rd):
     assert abs(_event(K.EV_SCUFF, y, p) - _scuff_direct(y, p)) < ROUNDING
 
 
+@settings(max_examples=120, deadline=None)
+@given(th1=st.floats(-1.6, 1.6), z=st.floats(0.3, 1.2), rd=st.floats(0.025, 0.045),
+       legs=st.sampled_from([3, 4, 5, 6, 7, 8, 9, 12, 40, 1000]))
+def test_scuff_legs_are_the_lowest_of_every_leg(th1, z, rd, legs):
+    """The legs j = 2 .. N-2 alone (trailing = "contact" leaves the trailing foot out of the
+    scuff): their lowest foot, which the kernel takes from the two end legs j = 2, N-2 when
+    the lowest direction psi is within alpha of th1's (|th1| up to 1.6 rad here, beyond
+    alpha for N >= 4, reaches the loop over all legs too), against foot_height of every leg
+    from cos/sin of its own angle. This fails if either end leg were left out (th1 < 0
+    makes j = N-2 the lowest, th1 > 0 j = 2) or the candidates were taken where |psi| >
+    alpha. Tolerance: the rotation recurrence of the loop rounds once per leg, so ROUNDING
+    grows with N (1000 legs: 1e-12 m)."""
+    p = Params(legs=legs, rd=rd, trailing="contact")
+    y = _state(th1, 0.0, z)
+    heights = [foot_height(z, th1 - j * p.alpha, p.l, p.rd, p.th_d) for j in range(2, legs - 1)]
+    got = _event(K.EV_SCUFF, y, p)
+    if not heights:  # three legs: none besides the stance, trailing and next ones
+        assert got == np.inf
+        return
+    assert abs(got - min(heights)) < ROUNDING * max(1.0, legs / 10)
+
+
 @settings(max_examples=60, deadline=None)
 @given(th1=st.floats(-0.5, 0.2), height=st.floats(-5e-10, 5e-10))
 def test_trailing_foot_near_the_ground_is_computed_directly(th1, height):

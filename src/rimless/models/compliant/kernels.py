@@ -392,11 +392,13 @@ def _trailing_height(z, c1, s1, cd, sd, P):
 @kernel(inline=True)
 def scuff_value(y, P, tc):
     """min of foot_height over the trailing leg (th1 + alpha) and legs th1 - j alpha,
-    j = 2 .. N-2: the angle sums are expanded (leg angles by rotation recurrence) so that
-    th1's cos/sin from the trig cache tc serve every leg, with cos/sin(th1 - th_d) by the
-    angle difference. The trailing foot's height within SCUFF_EXACT of 0 is computed from
-    cos/sin(th1 - th_d) themselves, as before the expansion: at the start of a step it is 0
-    up to rounding, and the rounding decides whether EV_SCUFF fires there. The rule
+    j = 2 .. N-2: the angle sums are expanded so that th1's cos/sin from the trig cache tc
+    serve every leg, with cos/sin(th1 - th_d) by the angle difference; of the legs j, the
+    two end ones when the lowest direction is within alpha of th1's (the nearest to the
+    ground, below), else all by rotation recurrence. The trailing foot's height within
+    SCUFF_EXACT of 0 is computed from cos/sin(th1 - th_d) themselves, as before the
+    expansion: at the start of a step it is 0 up to rounding, and the rounding decides
+    whether EV_SCUFF fires there. The rule
     (EV_SCUFF falls through 0): a designed foot that reaches the ground from above scuffs;
     with trailing = "snap" the trailing foot starts every step inside the ground
     (trailing_penetration) and scuffs only once it has come out and goes back in; with
@@ -415,10 +417,21 @@ def scuff_value(y, P, tc):
         g = np.inf
     # leg th1 - j alpha: l cos(.) + rd sin(. - th_d) = cj u + sj v, with cj, sj = cos, sin
     # (j alpha) and u, v the terms of th1 itself (u = l c1 + rd sd, v = l s1 - rd cd): two
-    # products a leg, not four (it matters for many legs: the loop is O(N) per evaluation)
+    # products a leg, not four
     u, v, z0 = l * c1 + rd * sd, l * s1 - rd * cd, y[1] - rd
+    legs = int(P[P_LEGS])
+    if legs >= 4 and u > 0.0 and u * sa >= abs(v) * ca:
+        # (u, v) = R (cos psi, sin psi) with |psi| <= alpha: cj u + sj v = R cos(j alpha -
+        # psi) is largest (the foot lowest) at the leg angle nearest psi, and of the legs
+        # j alpha in [2 alpha, 2 pi - 2 alpha] those are the ends j = 2 and N - 2 (the
+        # others are >= 3 alpha - |psi| away, the ends 2 alpha -+ psi): two legs, not N - 3
+        c2, s2 = ca * ca - sa * sa, sa * ca + ca * sa
+        g = min(g, z0 - (c2 * u + s2 * v))
+        if legs > 4:  # cos, sin((N - 2) alpha) = cos 2 alpha, -sin 2 alpha
+            g = min(g, z0 - (c2 * u - s2 * v))
+        return g
     cj, sj = ca, sa
-    for _ in range(2, int(P[P_LEGS]) - 1):  # legs th1 - j alpha, j = 2 .. N-2
+    for _ in range(2, legs - 1):  # legs th1 - j alpha, j = 2 .. N-2
         cj, sj = cj * ca - sj * sa, sj * ca + cj * sa
         g = min(g, z0 - (cj * u + sj * v))
     return g

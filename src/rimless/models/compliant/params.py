@@ -38,8 +38,9 @@ TRAILING = ("snap", "contact")
 STABILISATION = ("none", "baumgarte")
 
 
-# Largest number of legs: the scuffing check visits every leg at every event evaluation, so
-# a run costs O(N); beyond 1000 legs (alpha < 0.36 degrees) the wheel is a rim.
+# Largest number of legs: beyond 1000 legs (alpha < 0.36 degrees) the wheel is a rim. (The
+# scuffing check looks at the two legs nearest the ground while the lowest direction is
+# within alpha of the stance leg, the usual case, and at every leg otherwise: O(N) there.)
 MAX_LEGS = 1000
 
 
@@ -58,8 +59,7 @@ class Params(ParamsBase):
     - ``k`` [N/m]: stiffness of the compliance law u = k (r - rd) + c rdot (Eq. 14). Default 500.
     - ``c`` [N s/m]: viscosity of the same law. Default 5.
     - ``legs`` [-]: number of legs, 3 <= N <= 1000; inter-leg angle alpha = 2 pi / N.
-      Default 8. (The scuffing check visits every leg at every event evaluation, so a run
-      costs O(N); beyond 1000 legs, alpha < 0.36 degrees, the wheel is a rim.)
+      Default 8. (Beyond 1000 legs, alpha < 0.36 degrees, the wheel is a rim.)
     - ``g`` [m/s^2]: gravitational acceleration. Default 9.81.
 
     Open choices of the paper (each a documented option, defaults = "paper" reading):
@@ -143,7 +143,7 @@ class Params(ParamsBase):
                 "legs", "an integer", short_repr(self.legs))
         expect(self.legs >= 3, "legs", "legs >= 3", short_repr(self.legs))
         expect(self.legs <= MAX_LEGS, "legs",
-                f"legs <= {MAX_LEGS} (each run costs O(legs); beyond that the wheel is a rim)",
+                f"legs <= {MAX_LEGS} (beyond that the wheel is a rim)",
                 short_repr(self.legs))
         expect(self.m > 0, "m", "m > 0 [kg]", self.m)
         expect(self.l > 0, "l", "l > 0 [m]", self.l)
