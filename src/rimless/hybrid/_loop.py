@@ -81,18 +81,6 @@ _SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 10.0
 _EPS = float(np.finfo(float).eps)
 
 _OPTS = dict(cache=CACHE, error_model="numpy", nogil=True)
-# The model's hot functions (inline="always" in the model: inlined into these by numba)
-# are typed and lowered once each, in the *_hot functions; LLVM inlines those (forceinline:
-# "alwaysinline") where the loop calls them on every step, so the hot path has no call
-# overhead and numba does not compile a second copy of them into ``run`` (a cold compile
-# is mostly numba's typing and lowering, not LLVM). The calls off the hot path go
-# through the *_call wrappers (not inlined into their callers).
-_HOT = dict(_OPTS, forceinline=True)
-# The engine's own multiply-adds (the stage sums, the error estimate) fused (one rounding
-# where there were two): 4% of a run. Only on functions that call no model code: numba
-# compiles a callee with its caller's fastmath flags, and the model's flow in a run must be
-# the very code that ``flow`` is bare (the two are compared, benchmarks/bench_fast.py).
-_FMA = dict(_HOT, fastmath={"contract"})
 
 
 def _strip(builder, typ, val):
@@ -153,8 +141,8 @@ def dense_coefficients(KS, Q):
 
 # The stage sums, written out per stage: each is straight-line code over the components
 # (a loop over the stages j with a bound that varies stored every partial sum back into
-# an array). Each component adds in scipy's order (K^T a, j ascending), the tableau's zero
-# entries left out (K_j * 0 adds a zero) and each multiply-add fused (_FMA).
+# an array). Each component adds in the same order as before, that of scipy's K^T a (from
+# 0.0, j ascending, the zero entries included): the same bits.
 _A10 = _A[1, 0]
 _A20, _A21 = _A[2, 0], _A[2, 1]
 _A30, _A31, _A32 = _A[3, 0], _A[3, 1], _A[3, 2]
@@ -165,60 +153,46 @@ _A60, _A61, _A62, _A63, _A64, _A65 = _A[6, 0], _A[6, 1], _A[6, 2], _A[6, 3], _A[
 _E0, _E1, _E2, _E3, _E4, _E5, _E6 = _E[0], _E[1], _E[2], _E[3], _E[4], _E[5], _E[6]
 
 
-@numba.njit(**_FMA)
+@numba.njit(inline="always", **_OPTS)
 def stage_state(s, y, KS, h, out):
     """out = y + h sum_j a_sj K_j, the state of stage s (1..6) of the step from y."""
     if s == 1:
         for i in range(N):
-            out[i] = y[i] + (KS[0, i] * _A10) * h
+            out[i] = y[i] + (0.0 + KS[0, i] * _A10) * h
     elif s == 2:
         for i in range(N):
-            out[i] = y[i] + (KS[0, i] * _A20 + KS[1, i] * _A21) * h
+            out[i] = y[i] + (0.0 + KS[0, i] * _A20 + KS[1, i] * _A21) * h
     elif s == 3:
         for i in range(N):
-            out[i] = y[i] + (KS[0, i] * _A30 + KS[1, i] * _A31 + KS[2, i] * _A32) * h
+            out[i] = y[i] + (0.0 + KS[0, i] * _A30 + KS[1, i] * _A31 + KS[2, i] * _A32) * h
     elif s == 4:
         for i in range(N):
-            out[i] = y[i] + (KS[0, i] * _A40 + KS[1, i] * _A41 + KS[2, i] * _A42
+            out[i] = y[i] + (0.0 + KS[0, i] * _A40 + KS[1, i] * _A41 + KS[2, i] * _A42
                              + KS[3, i] * _A43) * h
     elif s == 5:
         for i in range(N):
-            out[i] = y[i] + (KS[0, i] * _A50 + KS[1, i] * _A51 + KS[2, i] * _A52
+            out[i] = y[i] + (0.0 + KS[0, i] * _A50 + KS[1, i] * _A51 + KS[2, i] * _A52
                              + KS[3, i] * _A53 + KS[4, i] * _A54) * h
     else:
         for i in range(N):
-            out[i] = y[i] + (KS[0, i] * _A60 + KS[2, i] * _A62
+            out[i] = y[i] + (0.0 + KS[0, i] * _A60 + KS[1, i] * _A61 + KS[2, i] * _A62
                              + KS[3, i] * _A63 + KS[4, i] * _A64 + KS[5, i] * _A65) * h
-
-
-@numba.njit(**_FMA)
-def error_bound_sq(KS, hs):
-    """sum_i (h sum_j e_j K_j[i])^2, the squared error estimate unscaled (the capped-step
-    test in ``run``)."""
-    ub = 0.0
-    for i in range(NERR):
-        v = error_sum(KS, i) * hs
-        ub += v * v
-    return ub
-
-
-@numba.njit(**_FMA)
-def error_norm_sq(KS, y, y_new, hs, rtol, atol):
-    """sum_i (h sum_j e_j K_j[i] / sc_i)^2, sc_i = atol + max(|y_i|, |y_new_i|) rtol: NERR
-    times the squared RMS error norm (scipy's)."""
-    err = 0.0
-    for i in range(NERR):
-        sc = atol + max(abs(y[i]), abs(y_new[i])) * rtol
-        v = error_sum(KS, i) * hs / sc
-        err += v * v
-    return err
 
 
 @numba.njit(inline="always", **_OPTS)
 def error_sum(KS, i):
     """sum_j e_j K_j[i], the error estimate of component i over h."""
-    return (KS[0, i] * _E0 + KS[2, i] * _E2 + KS[3, i] * _E3
+    return (0.0 + KS[0, i] * _E0 + KS[1, i] * _E1 + KS[2, i] * _E2 + KS[3, i] * _E3
             + KS[4, i] * _E4 + KS[5, i] * _E5 + KS[6, i] * _E6)
+
+
+# The model's hot functions (inline="always" in the model: inlined into these by numba)
+# are typed and lowered once each, in the *_hot functions; LLVM inlines those (forceinline:
+# "alwaysinline") where the loop calls them on every step, so the hot path has no call
+# overhead and numba does not compile a second copy of them into ``run`` (a cold compile
+# is mostly numba's typing and lowering, not LLVM). The calls off the hot path go
+# through the *_call wrappers (not inlined into their callers).
+_HOT = dict(_OPTS, forceinline=True)
 
 
 @numba.njit(**_HOT)
@@ -600,12 +574,19 @@ def run(p, S, y_start, mode0):
                         # sum (e_i h)^2 / atol^2; below 0.19 NERR (0.2 less a margin far
                         # above rounding) the norm is below 0.4473, where the branch below
                         # gives _MAX_FACTOR (or 1 after a rejection): the same step sizes
-                        ub = error_bound_sq(KS, hs)
+                        ub = 0.0
+                        for i in range(NERR):
+                            v = error_sum(KS, i) * hs
+                            ub += v * v
                         if ub < err_bound:
                             h_try *= 1.0 if rejected else _MAX_FACTOR
                             accepted = True
                             continue
-                    err = error_norm_sq(KS, y, y_new, hs, rtol, atol)
+                    err = 0.0
+                    for i in range(NERR):
+                        sc = atol + max(abs(y[i]), abs(y_new[i])) * rtol
+                        v = error_sum(KS, i) * hs / sc
+                        err += v * v
                     err_norm = math.sqrt(err) / _SQRT_N
                     if err_norm < 1:
                         if err_norm == 0:
