@@ -108,6 +108,21 @@ def _borrowed(typingctx, x):
 
 
 @intrinsic
+def _fma(typingctx, a, b, c):
+    """a b + c with one rounding (llvm.fma: IEEE fusedMultiplyAdd, the same bits whatever
+    code surrounds it; a fastmath "contract" flag instead lets LLVM pick which product of a
+    sum to fuse, and two compilations of one function could round differently)."""
+    sig = types.float64(types.float64, types.float64, types.float64)
+
+    def codegen(context, builder, signature, args):
+        d = ir.DoubleType()
+        fn = builder.module.declare_intrinsic("llvm.fma", [d], ir.FunctionType(d, [d, d, d]))
+        return builder.call(fn, [context.cast(builder, v, t, types.float64)
+                                 for v, t in zip(args, signature.args)])
+    return sig, codegen
+
+
+@intrinsic
 def _keep(typingctx, x):
     """A use of x (it stays alive up to here)."""
     def codegen(context, builder, signature, args):
@@ -141,8 +156,8 @@ def dense_coefficients(KS, Q):
 
 # The stage sums, written out per stage: each is straight-line code over the components
 # (a loop over the stages j with a bound that varies stored every partial sum back into
-# an array). Each component adds in the same order as before, that of scipy's K^T a (from
-# 0.0, j ascending, the zero entries included): the same bits.
+# an array). Each component adds in scipy's order (K^T a, j ascending), the tableau's zero
+# entries left out (K_j * 0 adds a zero), each multiply-add fused (_fma): 4% of a run.
 _A10 = _A[1, 0]
 _A20, _A21 = _A[2, 0], _A[2, 1]
 _A30, _A31, _A32 = _A[3, 0], _A[3, 1], _A[3, 2]
@@ -158,32 +173,35 @@ def stage_state(s, y, KS, h, out):
     """out = y + h sum_j a_sj K_j, the state of stage s (1..6) of the step from y."""
     if s == 1:
         for i in range(N):
-            out[i] = y[i] + (0.0 + KS[0, i] * _A10) * h
+            out[i] = _fma(KS[0, i] * _A10, h, y[i])
     elif s == 2:
         for i in range(N):
-            out[i] = y[i] + (0.0 + KS[0, i] * _A20 + KS[1, i] * _A21) * h
+            out[i] = _fma(_fma(KS[1, i], _A21, KS[0, i] * _A20), h, y[i])
     elif s == 3:
         for i in range(N):
-            out[i] = y[i] + (0.0 + KS[0, i] * _A30 + KS[1, i] * _A31 + KS[2, i] * _A32) * h
+            acc = _fma(KS[1, i], _A31, KS[0, i] * _A30)
+            out[i] = _fma(_fma(KS[2, i], _A32, acc), h, y[i])
     elif s == 4:
         for i in range(N):
-            out[i] = y[i] + (0.0 + KS[0, i] * _A40 + KS[1, i] * _A41 + KS[2, i] * _A42
-                             + KS[3, i] * _A43) * h
+            acc = _fma(KS[2, i], _A42, _fma(KS[1, i], _A41, KS[0, i] * _A40))
+            out[i] = _fma(_fma(KS[3, i], _A43, acc), h, y[i])
     elif s == 5:
         for i in range(N):
-            out[i] = y[i] + (0.0 + KS[0, i] * _A50 + KS[1, i] * _A51 + KS[2, i] * _A52
-                             + KS[3, i] * _A53 + KS[4, i] * _A54) * h
+            acc = _fma(KS[2, i], _A52, _fma(KS[1, i], _A51, KS[0, i] * _A50))
+            acc = _fma(KS[4, i], _A54, _fma(KS[3, i], _A53, acc))
+            out[i] = _fma(acc, h, y[i])
     else:
         for i in range(N):
-            out[i] = y[i] + (0.0 + KS[0, i] * _A60 + KS[1, i] * _A61 + KS[2, i] * _A62
-                             + KS[3, i] * _A63 + KS[4, i] * _A64 + KS[5, i] * _A65) * h
+            acc = _fma(KS[3, i], _A63, _fma(KS[2, i], _A62, KS[0, i] * _A60))
+            acc = _fma(KS[5, i], _A65, _fma(KS[4, i], _A64, acc))
+            out[i] = _fma(acc, h, y[i])
 
 
 @numba.njit(inline="always", **_OPTS)
 def error_sum(KS, i):
     """sum_j e_j K_j[i], the error estimate of component i over h."""
-    return (0.0 + KS[0, i] * _E0 + KS[1, i] * _E1 + KS[2, i] * _E2 + KS[3, i] * _E3
-            + KS[4, i] * _E4 + KS[5, i] * _E5 + KS[6, i] * _E6)
+    acc = _fma(KS[3, i], _E3, _fma(KS[2, i], _E2, KS[0, i] * _E0))
+    return _fma(KS[6, i], _E6, _fma(KS[5, i], _E5, _fma(KS[4, i], _E4, acc)))
 
 
 # The model's hot functions (inline="always" in the model: inlined into these by numba)
