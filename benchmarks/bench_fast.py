@@ -190,14 +190,8 @@ def main(argv=None):
                     help="only the in-run right-hand-side cost on other parameter sets")
     ap.add_argument("--json", help="write the figures to this file")
     args = ap.parse_args(argv)
-    if args.cases:
-        out = cases()
-        if args.json:
-            with open(args.json, "w") as fh:
-                json.dump(out, fh, indent=2)
-        return out
-    if args.figures:
-        out = figures(args.quick)
+    if args.cases or args.figures:
+        out = cases() if args.cases else figures(args.quick)
         if args.json:
             with open(args.json, "w") as fh:
                 json.dump(out, fh, indent=2)
