@@ -64,8 +64,9 @@ def _count_scipy_rhs(p):
     return calls[0]
 
 
-def _rhs_loop_rate(n=2_000_000):
-    """The bare compiled right-hand side (the model's kernel ``flow``) called in a loop."""
+def _bare_loop():
+    """The bare compiled right-hand side (the model's kernel ``flow``) called in a loop:
+    a function of the number of calls."""
     import numba
 
     from rimless.models.compliant import kernels as k
@@ -86,12 +87,41 @@ def _rhs_loop_rate(n=2_000_000):
     p = Params()
     y, P = initial_state(p), p.vector()
     loop(y.copy(), P, 10)
+    return lambda n: loop(y.copy(), P, n)
+
+
+def _rhs_loop_rate(n=2_000_000):
+    """Calls per second of the bare compiled right-hand side (CPU time, best of 5: the
+    machine may be shared)."""
+    loop = _bare_loop()
     best = math.inf
-    for _ in range(5):  # CPU time, best of 5: the machine may be shared
+    for _ in range(5):
         t0 = time.process_time()
-        loop(y.copy(), P, n)
+        loop(n)
         best = min(best, time.process_time() - t0)
     return n / best
+
+
+def _in_run_costs(params, rounds=10, n_bare=400_000):
+    """ns per right-hand side: (bare, [in a 30 s run of each params]), in alternation: each
+    round times the bare loop once and each run (``simulate`` without the confirmation)
+    best of 3; each figure is its minimum over the rounds (CPU time). On a shared machine a
+    slow spell then slows both figures' rounds alike instead of one figure alone."""
+    loop = _bare_loop()
+    run = rimless.PeriodOptions(confirm=False)
+    n_rhs = [_count_scipy_rhs(p) for p in params]
+    for p in params:
+        rimless.simulate(p, T_END, engine="fast", period=run)
+    bare, in_run = math.inf, [math.inf] * len(params)
+    for _ in range(rounds):
+        t0 = time.process_time()
+        loop(n_bare)
+        bare = min(bare, (time.process_time() - t0) / n_bare)
+        for j, p in enumerate(params):
+            best, _ = _best(lambda p=p: rimless.simulate(p, T_END, engine="fast", period=run),
+                            3, time.process_time)
+            in_run[j] = min(in_run[j], best / n_rhs[j])
+    return bare * 1e9, [x * 1e9 for x in in_run]
 
 
 def _batch_worker(slopes):
@@ -132,19 +162,16 @@ def figures(quick: bool) -> dict:
     p = Params(slope=0.18)
     out = {}
     cpu = time.process_time  # single-threaded CPU time: stable on a shared machine
-    run = rimless.PeriodOptions(confirm=False)  # the run itself, without the shooting
     rimless.simulate(p, T_END, engine="fast")
     fast_best, _ = _best(lambda: rimless.simulate(p, T_END, engine="fast"), 20, cpu)
-    fast_run, _ = _best(lambda: rimless.simulate(p, T_END, engine="fast", period=run), 20, cpu)
     scipy_best, _ = _best(lambda: rimless.simulate(p, T_END, engine="scipy"), 1 if quick else 3,
                           cpu)
     n_rhs = _count_scipy_rhs(p)
-    bare = 1e9 / _rhs_loop_rate()
-    in_run = fast_run / n_rhs * 1e9
+    bare, (in_run,) = _in_run_costs([p], 4 if quick else 10)
     with tempfile.TemporaryDirectory() as d:
         compile_s, warm_s = _compile_seconds(d)
-    out.update(fast_ms=fast_best * 1e3, fast_run_ms=fast_run * 1e3, scipy_s=scipy_best,
-               ratio=scipy_best / fast_best,
+    out.update(fast_ms=fast_best * 1e3, fast_run_ms=in_run * n_rhs * 1e-6,
+               scipy_s=scipy_best, ratio=scipy_best / fast_best,
                rhs_per_run=n_rhs, ns_per_rhs_in_run=in_run, ns_bare_rhs=bare,
                rhs_overhead=in_run / bare, cold_compile_s=compile_s, warm_start_s=warm_s)
     print(f"compliant wheel, 30 s at Table I, slope 0.18, {os.cpu_count()} cores "
@@ -164,18 +191,12 @@ CASES = [dict(slope=0.25), dict(slope=0.15, c=4.0), dict(slope=0.13, k=800.0),
 
 
 def cases():
-    """The in-run cost of a right-hand side (``simulate`` without the confirmation, CPU
-    time, best of 20) against the bare compiled one, on CASES."""
-    run = rimless.PeriodOptions(confirm=False)
-    bare = 1e9 / _rhs_loop_rate()
+    """The in-run cost of a right-hand side (``simulate`` without the confirmation)
+    against the bare compiled one, on CASES, measured in alternation (``_in_run_costs``)."""
+    bare, in_run = _in_run_costs([Params(**kw) for kw in CASES])
     out = {"ns_bare_rhs": bare}
     print(f"bare compiled right-hand side {bare:.1f} ns; in a 30 s run (no confirmation):")
-    for kw in CASES:
-        p = Params(**kw)
-        rimless.simulate(p, T_END, engine="fast", period=run)
-        best, _ = _best(lambda p=p: rimless.simulate(p, T_END, engine="fast", period=run),
-                        20, time.process_time)
-        ns = best / _count_scipy_rhs(p) * 1e9
+    for kw, ns in zip(CASES, in_run):
         out[repr(kw)] = ns
         print(f"  {kw}: {ns:.1f} ns, {ns / bare:.2f}x")
     return out
