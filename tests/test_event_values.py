@@ -116,8 +116,9 @@ def test_the_identities_do_round_differently():
 
 def test_crossings_are_generated_per_event_with_its_direction():
     """One block per event, with the event's index a constant and the test of its own
-    direction (EV_DIRECTION: +1 rising, -1 falling, 0 either way)."""
-    text = compiled.crossings(SPEC)
+    direction (EV_DIRECTION: +1 rising, -1 falling, 0 either way); the solve start's
+    evaluation (events_start) one block per event too."""
+    text, start = compiled.crossings(SPEC).split("def events_start(")
     blocks = text.split("    if armed_mask[")[1:]
     assert len(blocks) == K.EV_DIRECTION.shape[0]
     for e, (block, d) in enumerate(zip(blocks, K.EV_DIRECTION)):
@@ -126,3 +127,9 @@ def test_crossings_are_generated_per_event_with_its_direction():
         assert (rising, falling) == {1.0: (True, False), -1.0: (False, True),
                                      0.0: (True, True)}[float(d)]
     assert "crossings_hot" in compiled.engine_text(SPEC, False)
+    # at a solve's start: every event's arming and value, its index a constant
+    for e in range(K.EV_DIRECTION.shape[0]):
+        assert f"armed_mask[{e}] = M.event_enabled(mode, _EV_{e}, p)" in start
+        assert f"g[{e}] = event_hot(mode, _EV_{e}, y, aux, p, work)" in start
+    assert "events_start(mode, y, aux, p, work, armed_mask, g)" in compiled.engine_text(
+        SPEC, False)

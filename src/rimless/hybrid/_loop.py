@@ -17,8 +17,9 @@ Nothing is allocated inside the integration loop: all work arrays are made once 
 the record buffers grow by doubling when full. Only the events a model arms with these
 parameters (``M.event_enabled``) are evaluated, and a flow-reading event at an accepted
 point reads the FSAL stage's aux (no extra flow call). At an accepted point the events are
-evaluated by ``crossings_hot``, which ``rimless.hybrid.compiled`` generates after this text
-from the model's event table (one block per event, its index a constant).
+evaluated by ``crossings_hot``, and at a solve's start by ``events_start``, which
+``rimless.hybrid.compiled`` generates after this text from the model's event table (one
+block per event, its index a constant).
 """
 # ruff: noqa: F821, FURB136, PLR1730, C408
 # (M, the ST_* codes and the tables come from the generated header; the conditional
@@ -313,7 +314,12 @@ def brent_event(mode, e, a, b, fa, fb, t_old, hstep, y_old, Q, p, work, F1, aux,
         else:
             xcur += delta if sbis > 0 else -delta
         dense_eval(xcur, t_old, hstep, y_old, Q, ybuf)
-        fcur = event_at(mode, e, ybuf, p, work, F1, aux)
+        # ``event_at`` with the event inlined: ~10 evaluations a root, a few roots a step;
+        # through its two calls out of line (each passing the work arrays) a run took 6%
+        # longer (slope 0.18; 8% with 10 legs, whose steps are shorter)
+        if M.EV_NEEDS_FLOW[e]:
+            flow_call(mode, ybuf, p, work, F1, 0, aux)
+        fcur = event_hot(mode, e, ybuf, aux, p, work)
     return xcur
 
 
@@ -541,11 +547,8 @@ def run(p, S, y_start, mode0):
                                                 int(max(0.0, t_stop - tg) / dense_dt) + 8)
             h_abs = select_initial_step(mode, t, y, KS, t_stop, max_step, rtol, atol, p, work,
                                         aux_new, y_new, F1, tmp)
-            for e in range(NEV):
-                armed_mask[e] = M.event_enabled(mode, e, p)
-                if armed_mask[e]:
-                    # a flow-reading event reads the start's own flow (aux)
-                    g[e] = event_call(mode, e, y, aux, p, work)
+            # the armed events and their values (a flow-reading one reads the start's aux)
+            events_start(mode, y, aux, p, work, armed_mask, g)
             solve_done = False
             while not solve_done:
                 if t == t_stop:

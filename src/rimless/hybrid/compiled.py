@@ -75,12 +75,14 @@ def engine_sources(spec: ModelSpec, kernels_file: Path) -> tuple[Path, ...]:
 
 
 def crossings(spec: ModelSpec) -> str:
-    """The generated ``crossings_hot``, after the template (it uses the template's names):
-    the armed events at an accepted point, one block per event with its index a constant,
-    so that LLVM folds the model's ``event`` to that event's branch and the direction test
-    to the one the event needs, where a loop over the armed events dispatched on the index
-    and tested all three directions for every event. Returns how many events crossed;
-    their indices go to ``active`` in event order, as that loop wrote them."""
+    """The generated ``crossings_hot`` and ``events_start``, after the template (they use
+    the template's names). ``crossings_hot``: the armed events at an accepted point, one
+    block per event with its index a constant, so that LLVM folds the model's ``event`` to
+    that event's branch and the direction test to the one the event needs, where a loop
+    over the armed events dispatched on the index and tested all three directions for every
+    event. Returns how many events crossed; their indices go to ``active`` in event order,
+    as that loop wrote them. ``events_start``: at a solve's start, the armed events and
+    their values, the same way."""
     test = {1: "g[{e}] <= 0 and v >= 0", -1: "g[{e}] >= 0 and v <= 0",
             0: "(g[{e}] <= 0 and v >= 0) or (g[{e}] >= 0 and v <= 0)"}
     directions = spec.kernel_module().EV_DIRECTION
@@ -102,6 +104,16 @@ def crossings(spec: ModelSpec) -> str:
                   f"            active[na] = {e}",
                   "            na += 1"]
     lines.append("    return na")
+    # the same, once per solve start: a loop over the events, calling each out of line
+    # (event_call, passing the work arrays), took 1-2% of a run
+    lines += ["", "", "@numba.njit(**_OPTS)",
+              "def events_start(mode, y, aux, p, work, armed_mask, g):",
+              '    """At a solve\'s start: which events are armed (armed_mask) and their',
+              '    values at y into g."""']
+    for e in range(len(directions)):
+        lines += [f"    armed_mask[{e}] = M.event_enabled(mode, _EV_{e}, p)",
+                  f"    if armed_mask[{e}]:",
+                  f"        g[{e}] = event_hot(mode, _EV_{e}, y, aux, p, work)"]
     return "\n".join(lines) + "\n"
 
 
