@@ -187,7 +187,8 @@ def figures(quick: bool) -> dict:
 
 # other cases than the figures' (Table I at slope 0.18), for the in-run figure
 CASES = [dict(slope=0.25), dict(slope=0.15, c=4.0), dict(slope=0.13, k=800.0),
-         dict(slope=0.2, legs=6), dict(slope=0.2), dict(slope=0.2, legs=10)]
+         dict(slope=0.2, legs=6), dict(slope=0.2), dict(slope=0.2, legs=10),
+         dict(slope=0.2, legs=12), dict(slope=0.2, legs=16)]  # more legs: shorter steps
 
 
 def cases():
