@@ -103,7 +103,8 @@ def _rhs_loop_rate(n=2_000_000):
 
 
 def _in_run_costs(params, rounds=10, n_bare=400_000):
-    """ns per right-hand side: (bare, [in a 30 s run of each params]), in alternation: each
+    """ns per right-hand side: (bare, [in a 30 s run of each params], [right-hand sides per
+    run, ``_count_scipy_rhs``]), in alternation: each
     round times the bare loop once and each run (``simulate`` without the confirmation)
     best of 3; each figure is its minimum over the rounds (CPU time). On a shared machine a
     slow spell then slows both figures' rounds alike instead of one figure alone."""
@@ -121,7 +122,7 @@ def _in_run_costs(params, rounds=10, n_bare=400_000):
             best, _ = _best(lambda p=p: rimless.simulate(p, T_END, engine="fast", period=run),
                             3, time.process_time)
             in_run[j] = min(in_run[j], best / n_rhs[j])
-    return bare * 1e9, [x * 1e9 for x in in_run]
+    return bare * 1e9, [x * 1e9 for x in in_run], n_rhs
 
 
 def _batch_worker(slopes):
@@ -166,8 +167,7 @@ def figures(quick: bool) -> dict:
     fast_best, _ = _best(lambda: rimless.simulate(p, T_END, engine="fast"), 20, cpu)
     scipy_best, _ = _best(lambda: rimless.simulate(p, T_END, engine="scipy"), 1 if quick else 3,
                           cpu)
-    n_rhs = _count_scipy_rhs(p)
-    bare, (in_run,) = _in_run_costs([p], 4 if quick else 10)
+    bare, (in_run,), (n_rhs,) = _in_run_costs([p], 4 if quick else 10)
     with tempfile.TemporaryDirectory() as d:
         compile_s, warm_s = _compile_seconds(d)
     out.update(fast_ms=fast_best * 1e3, fast_run_ms=in_run * n_rhs * 1e-6,
@@ -194,7 +194,7 @@ CASES = [dict(slope=0.25), dict(slope=0.15, c=4.0), dict(slope=0.13, k=800.0),
 def cases():
     """The in-run cost of a right-hand side (``simulate`` without the confirmation)
     against the bare compiled one, on CASES, measured in alternation (``_in_run_costs``)."""
-    bare, in_run = _in_run_costs([Params(**kw) for kw in CASES])
+    bare, in_run, _ = _in_run_costs([Params(**kw) for kw in CASES])
     out = {"ns_bare_rhs": bare}
     print(f"bare compiled right-hand side {bare:.1f} ns; in a 30 s run (no confirmation):")
     for kw, ns in zip(CASES, in_run):

@@ -245,12 +245,15 @@ def note_call(mode, t, y, aux, p, work, acc, projected):
     note_hot(mode, t, y, aux, p, work, acc, projected)
 
 
-@numba.njit(**_OPTS)
+@numba.njit(**_HOT)
 def event_at(mode, e, y, p, work, F1, aux):
-    """Value of event e at y, after a flow evaluation when the event reads aux."""
+    """Value of event e at y, after a flow evaluation when the event reads aux. Inlined
+    with the event (event_hot) where it is called: Brent's method calls it ~10 times a
+    root, a few roots a step, and through two calls out of line (each passing the work
+    arrays) a run took 6% longer (slope 0.18; 8% with 10 legs, whose steps are shorter)."""
     if M.EV_NEEDS_FLOW[e]:
         flow_call(mode, y, p, work, F1, 0, aux)
-    return event_call(mode, e, y, aux, p, work)
+    return event_hot(mode, e, y, aux, p, work)
 
 
 @numba.njit(inline="always", **_OPTS)
@@ -314,12 +317,7 @@ def brent_event(mode, e, a, b, fa, fb, t_old, hstep, y_old, Q, p, work, F1, aux,
         else:
             xcur += delta if sbis > 0 else -delta
         dense_eval(xcur, t_old, hstep, y_old, Q, ybuf)
-        # ``event_at`` with the event inlined: ~10 evaluations a root, a few roots a step;
-        # through its two calls out of line (each passing the work arrays) a run took 6%
-        # longer (slope 0.18; 8% with 10 legs, whose steps are shorter)
-        if M.EV_NEEDS_FLOW[e]:
-            flow_call(mode, ybuf, p, work, F1, 0, aux)
-        fcur = event_hot(mode, e, ybuf, aux, p, work)
+        fcur = event_at(mode, e, ybuf, p, work, F1, aux)
     return xcur
 
 
