@@ -209,8 +209,10 @@ def error_sum(KS, i):
 # are typed and lowered once each, in the *_hot functions; LLVM inlines those (forceinline:
 # "alwaysinline") where the loop calls them on every step, so the hot path has no call
 # overhead and numba does not compile a second copy of them into ``run`` (a cold compile
-# is mostly numba's typing and lowering, not LLVM). The calls off the hot path go
-# through the *_call wrappers (not inlined into their callers).
+# is mostly numba's typing and lowering, not LLVM). The model's per-step kernels are called
+# through such copies too (``_hot_of``); the flow off the RK loop (a solve's start, a root)
+# goes through ``flow_call`` (not inlined: one more copy of the flow would add LLVM time,
+# and the call is a small part of a step).
 _HOT = dict(_OPTS, forceinline=True)
 
 
@@ -229,6 +231,24 @@ def note_hot(mode, t, y, aux, p, work, acc, projected):
     M.note_point(mode, t, y, aux, p, work, acc, projected)
 
 
+def _hot_of(kernel):
+    """A copy of the model's kernel compiled to be inlined by LLVM (``_HOT``). The per-step
+    calls of ``run`` go through these: an out-of-line call passes the work tuple's arrays
+    as some hundred flattened arguments (about 250 instructions a call), and some 15 such
+    calls a hybrid step took 14% of a run with 16 legs (75 against 64 ns a right-hand
+    side), 6% at the benchmark's 8 legs. Python callers use the same copies (below), so
+    each is typed and lowered once."""
+    return numba.njit(**_HOT)(getattr(kernel, "py_func", kernel))
+
+
+step_begin_hot = _hot_of(M.step_begin)
+step_check_hot = _hot_of(M.step_check)
+step_end_hot = _hot_of(M.step_end)
+reset_hot = _hot_of(M.reset)
+note_marker_hot = _hot_of(M.note_marker)
+on_root_hot = _hot_of(M.on_root)
+
+
 @numba.njit(**_OPTS)
 def flow_call(mode, y, p, work, F, row, aux):
     # np.int64: called with a literal row, flow_hot would be compiled a second time
@@ -238,11 +258,6 @@ def flow_call(mode, y, p, work, F, row, aux):
 @numba.njit(**_OPTS)
 def event_call(mode, e, y, aux, p, work):
     return event_hot(mode, e, y, aux, p, work)
-
-
-@numba.njit(**_OPTS)
-def note_call(mode, t, y, aux, p, work, acc, projected):
-    note_hot(mode, t, y, aux, p, work, acc, projected)
 
 
 @numba.njit(**_HOT)
@@ -275,7 +290,7 @@ def rms_norm(v):
     return math.sqrt(s) / _SQRT_N
 
 
-@numba.njit(**_OPTS)
+@numba.njit(**_HOT)
 def brent_event(mode, e, a, b, fa, fb, t_old, hstep, y_old, Q, p, work, F1, aux, ybuf):
     """Root of event e on the dense output in [a, b] (fa, fb its values at the ends):
     Brent's method with xtol = rtol = 4 eps, as scipy's brentq in solve_ivp."""
@@ -321,7 +336,7 @@ def brent_event(mode, e, a, b, fa, fb, t_old, hstep, y_old, Q, p, work, F1, aux,
     return xcur
 
 
-@numba.njit(**_OPTS)
+@numba.njit(**_HOT)
 def select_initial_step(mode, t0, y0, F0, t_bound, max_step, rtol, atol, p, work, aux, y1,
                         F1, tmp):
     """scipy.integrate._ivp.common.select_initial_step for order 4, direction +1."""
@@ -401,7 +416,7 @@ def push_sample(s_t, s_y, s_k, ns, t, y, k):
     return ns + 1
 
 
-@numba.njit(**_OPTS)
+@numba.njit(**_HOT)
 def start_ok(mode, y, p, work, F1, aux):
     """No EV_START_CHECK event is <= 0 at y."""
     for e in range(NEV):
@@ -518,7 +533,7 @@ def run(p, S, y_start, mode0):
         t_step0 = t
         for i in range(N):
             y_step0[i] = y[i]
-        M.step_begin(mode, t, y, p, work, acc_m)
+        step_begin_hot(mode, t, y, p, work, acc_m)
         attempts = 0.0
         kind = 0  # 0 running, 1 step (reset), 2 failure, 3 end (t_stop)
         tg, ig, hs, t_old = 0.0, 0, 0.0, t
@@ -534,7 +549,7 @@ def run(p, S, y_start, mode0):
                 kind = 2
                 status, end_reason, fail_t = ST_NON_FINITE, END_NONFINITE_RHS, t
                 break
-            note_call(mode, t, y, aux, p, work, acc_m, not_projected)  # the solve's start
+            note_hot(mode, t, y, aux, p, work, acc_m, not_projected)  # the solve's start
             if want_dense:
                 tg = math.ceil(t / dense_dt) * dense_dt
                 ig = 0
@@ -662,7 +677,7 @@ def run(p, S, y_start, mode0):
                         te = roots[order[a]]
                         dense_eval(te, t_old, hs, y, Q, ybuf)
                         if M.EV_KIND[e] == EV_MARKER:
-                            M.note_marker(mode, e, te, ybuf, p, work, acc_m)
+                            note_marker_hot(mode, e, te, ybuf, p, work, acc_m)
                         else:
                             term_t, term_e = te, e
                             for i in range(N):
@@ -687,10 +702,10 @@ def run(p, S, y_start, mode0):
                     for i in range(N):
                         y[i] = y_ev[i]
                     t = term_t
-                    M.on_root(mode, term_e, y, p)
+                    on_root_hot(mode, term_e, y, p)
                     flow_call(mode, y, p, work, F1, 0, aux)
                     # a reset or restart projects the velocity next: not checked as such
-                    note_call(mode, t, y, aux, p, work, acc_m, M.EV_KIND[term_e] != EV_FAIL)
+                    note_hot(mode, t, y, aux, p, work, acc_m, M.EV_KIND[term_e] != EV_FAIL)
                     solve_done = True
                     if M.EV_KIND[term_e] == EV_STEP:
                         kind = 1
@@ -729,7 +744,7 @@ def run(p, S, y_start, mode0):
             mode = np.int64(M.restart(mode, term_e, t, y, p, work, acc_m))
         if kind == 2:
             break
-        check = M.step_check(mode, t, y, p, work, acc_m, c_tol, e_tol)
+        check = step_check_hot(mode, t, y, p, work, acc_m, c_tol, e_tol)
         if check >= 0:
             status, end_reason, fail_t = ST_CONSTRAINT_ERROR, END_CHECK + check, t
         if kind == 3:
@@ -742,7 +757,7 @@ def run(p, S, y_start, mode0):
         # ---- the reset ----------------------------------------------------------------
         for i in range(N):
             ym[i] = y[i]
-        mode_next = np.int64(M.reset(mode, term_e, t, ym, p, work, acc_m, yp))
+        mode_next = np.int64(reset_hot(mode, term_e, t, ym, p, work, acc_m, yp))
         if want_dense:
             ns = push_sample(s_t, s_y, s_k, ns, t, yp, n + 1)
         if n >= grec.shape[0]:
@@ -757,7 +772,7 @@ def run(p, S, y_start, mode0):
         for i in range(N):
             grec[n, G_YM + i] = ym[i]
             grec[n, G_YP + i] = yp[i]
-        M.step_end(mode, t, ym, yp, p, work, acc_m, rec, n)
+        step_end_hot(mode, t, ym, yp, p, work, acc_m, rec, n)
         n += 1
         if t >= transient:
             n_after += 1
@@ -871,7 +886,7 @@ event = event_call
 
 @numba.njit(**_OPTS)
 def reset(mode, i, t, ym, p, work, acc, yp):
-    return M.reset(mode, i, t, ym, p, work, acc, yp)
+    return reset_hot(mode, i, t, ym, p, work, acc, yp)
 
 
 @numba.njit(**_OPTS)
@@ -886,12 +901,12 @@ def event_enabled(mode, i, p):
 
 @numba.njit(**_OPTS)
 def on_root(mode, i, y, p):
-    M.on_root(mode, i, y, p)
+    on_root_hot(mode, i, y, p)
 
 
 @numba.njit(**_OPTS)
 def step_begin(mode, t, y, p, work, acc):
-    M.step_begin(mode, t, y, p, work, acc)
+    step_begin_hot(mode, t, y, p, work, acc)
 
 
 @numba.njit(**_OPTS)
@@ -901,17 +916,17 @@ def note_point(mode, t, y, aux, p, work, acc, projected):
 
 @numba.njit(**_OPTS)
 def note_marker(mode, i, t, y, p, work, acc):
-    M.note_marker(mode, i, t, y, p, work, acc)
+    note_marker_hot(mode, i, t, y, p, work, acc)
 
 
 @numba.njit(**_OPTS)
 def step_check(mode, t, y, p, work, acc, constraint_tol, energy_tol):
-    return M.step_check(mode, t, y, p, work, acc, constraint_tol, energy_tol)
+    return step_check_hot(mode, t, y, p, work, acc, constraint_tol, energy_tol)
 
 
 @numba.njit(**_OPTS)
 def step_end(mode, t, ym, yp, p, work, acc, rec, row):
-    M.step_end(mode, t, ym, yp, p, work, acc, rec, row)
+    step_end_hot(mode, t, ym, yp, p, work, acc, rec, row)
 
 
 @numba.njit(**_OPTS)

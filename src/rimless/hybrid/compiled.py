@@ -105,8 +105,8 @@ def crossings(spec: ModelSpec) -> str:
                   "            na += 1"]
     lines.append("    return na")
     # the same, once per solve start: a loop over the events, calling each out of line
-    # (event_call, passing the work arrays), took 1-2% of a run
-    lines += ["", "", "@numba.njit(**_OPTS)",
+    # (event_call, passing the work arrays), took 1-2% of a run; inlined into run (_HOT)
+    lines += ["", "", "@numba.njit(**_HOT)",
               "def events_start(mode, y, aux, p, work, armed_mask, g):",
               '    """At a solve\'s start: which events are armed (armed_mask) and their',
               '    values at y into g."""']
