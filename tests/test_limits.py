@@ -70,6 +70,9 @@ def test_rigid_arc_foot(impact_mass, impact_velocity, rd, slope, engine):
     ratios = s.y_plus[:, 6] / s.y_minus[:, 6]
     expected = np.array([_arc_ratio(p, ym) for ym in s.y_minus])
     np.testing.assert_allclose(ratios, expected, rtol=1e-9)
+    # r is constant: t2 is a step boundary (the ankle rate, 0 up to rounding, locates no
+    # extremum; its sign changes once picked t2 by rounding)
+    assert s.t2_boundary.all()
     # The two impact readings differ measurably, so the check tells them apart.
     other = p.replace(impact_mass="post" if impact_mass == "pre" else "pre")
     assert abs(_arc_ratio(other, s.y_minus[-1]) - expected[-1]) > 1e-3

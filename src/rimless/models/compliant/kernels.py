@@ -523,9 +523,13 @@ def event_enabled(mode, i, p):
     contact: lift-off from stance or slide, touchdown and conditioning in flight, the cone
     in stance with a finite mu, the slip's end and conditioning in slide); the trailing
     foot's release in double support, its touchdown in the air (single support with
-    trailing = "contact")."""
+    trailing = "contact"). The ankle rate's marker (an interior extremum of r) only with a
+    free ankle: a locked ankle's rate is 0 up to rounding, whose sign changes made it fire
+    at accepted points all along the step (14% of a run) and pick t2 by rounding."""
     if i == EV_LIFT:
         return p[P_UNILATERAL] != 0.0
+    if i == EV_ANKLE:
+        return p[P_LOCKED] == 0.0
     if i == EV_TRAIL_RELEASE:
         return mode == MODE_DOUBLE
     if i == EV_TRAIL_TOUCH:
