@@ -44,9 +44,11 @@ def _best(f, repeat, clock=time.perf_counter):
     return min(times), statistics.median(times)
 
 
-def _count_scipy_rhs(p):
+def _count_scipy_rhs(p, by_mode=None):
     """Right-hand-side evaluations scipy asks for in one 30 s run of the scipy engine
-    (``simulate(engine="scipy")``, on the model's kernels: the same steps as the fast one)."""
+    (``simulate(engine="scipy")``, on the model's kernels: the same steps as the fast one).
+    by_mode (a dict), when given, gets {mode: [count, a state of that mode]}, the state
+    the middle of that mode's first 2,000 calls."""
     from rimless.hybrid import reference
 
     calls = [0]
@@ -54,6 +56,11 @@ def _count_scipy_rhs(p):
 
     def counted(self, t, y):
         calls[0] += 1
+        if by_mode is not None:
+            entry = by_mode.setdefault(int(self.mode), [0, None])
+            entry[0] += 1
+            if entry[0] == 1000:
+                entry[1] = np.array(y, dtype=float)
         return flow(self, t, y)
 
     reference._Kernels.flow = counted
@@ -64,28 +71,42 @@ def _count_scipy_rhs(p):
     return calls[0]
 
 
-def _bare_loop():
+def _bare_loop(p=None, mode=0, y=None):
     """The bare compiled right-hand side (the model's kernel ``flow``) called in a loop:
-    a function of the number of calls."""
+    a function of the number of calls. By default the stance flow at Table I's start; else
+    the flow of ``mode`` with params p at state y. The mode is a constant of the compiled
+    loop (numba freezes a closure variable): the flow's dispatch on it folds away. The
+    arrays are borrowed as in the engine (``_borrowed``: no reference counting where the
+    flow passes them to a kernel it calls, as the flight and sliding flows do)."""
     import numba
 
+    from rimless.hybrid import compiled
     from rimless.models.compliant import kernels as k
-    from rimless.models.compliant.model import initial_state
+    from rimless.models.compliant.model import SPEC, initial_state
+
+    mode = int(mode)
+    eng = compiled.engine(SPEC)
+    borrowed, keep = eng._borrowed, eng._keep
 
     @numba.njit
     def loop(y, P, n):
         work = k.make_work()
         aux = np.zeros(k.N_AUX)
         F = np.zeros((7, 8))
+        own = (work, aux, F, y, P)
+        work, aux, F, yb, Pb = borrowed(work), borrowed(aux), borrowed(F), borrowed(y), \
+            borrowed(P)
         s = 0.0
         for i in range(n):
-            y[6] += 1e-9  # a new state every call
-            k.flow(0, y, P, work, F, i % 7, aux)
+            yb[6] += 1e-9  # a new state every call
+            k.flow(mode, yb, Pb, work, F, i % 7, aux)
             s += F[i % 7, 6]
+        keep(own)
         return s
 
-    p = Params()
-    y, P = initial_state(p), p.vector()
+    p = Params() if p is None else p
+    y = initial_state(p) if y is None else np.array(y, dtype=float)
+    P = p.vector()
     loop(y.copy(), P, 10)
     return lambda n: loop(y.copy(), P, n)
 
@@ -123,6 +144,37 @@ def _in_run_costs(params, rounds=10, n_bare=400_000):
                             3, time.process_time)
             in_run[j] = min(in_run[j], best / n_rhs[j])
     return bare * 1e9, [x * 1e9 for x in in_run], n_rhs
+
+
+def _in_run_costs_by_mode(params, rounds=8, n_bare=400_000):
+    """As ``_in_run_costs``, for runs that visit several modes (flight, sliding, double
+    support), whose flows cost more or less than the stance flow: each run's bare figure is
+    the bare flow of every mode it visits (``_bare_loop`` at a state scipy's run visited in
+    that mode, with the same params), weighted by the right-hand sides scipy's run asks in
+    that mode. Returns ([bare], [in_run], [right-hand sides per run], [{mode: share}])."""
+    run = rimless.PeriodOptions(confirm=False)
+    loops, weights, n_rhs, shares = [], [], [], []
+    for p in params:
+        by_mode: dict = {}
+        n_rhs.append(_count_scipy_rhs(p, by_mode))
+        modes = sorted(by_mode)
+        loops.append([_bare_loop(p, m, by_mode[m][1]) for m in modes])
+        weights.append([by_mode[m][0] / n_rhs[-1] for m in modes])
+        shares.append({m: round(w, 3) for m, w in zip(modes, weights[-1])})
+        rimless.simulate(p, T_END, engine="fast", period=run)
+    bare = [[math.inf] * len(ls) for ls in loops]
+    in_run = [math.inf] * len(params)
+    for _ in range(rounds):
+        for j, p in enumerate(params):
+            for m, loop in enumerate(loops[j]):
+                t0 = time.process_time()
+                loop(n_bare)
+                bare[j][m] = min(bare[j][m], (time.process_time() - t0) / n_bare)
+            best, _ = _best(lambda p=p: rimless.simulate(p, T_END, engine="fast", period=run),
+                            3, time.process_time)
+            in_run[j] = min(in_run[j], best / n_rhs[j])
+    weighted = [sum(w * b for w, b in zip(ws, bs)) * 1e9 for ws, bs in zip(weights, bare)]
+    return weighted, [x * 1e9 for x in in_run], n_rhs, shares
 
 
 def _batch_worker(slopes):
@@ -191,15 +243,38 @@ CASES = [dict(slope=0.25), dict(slope=0.15, c=4.0), dict(slope=0.13, k=800.0),
          dict(slope=0.2, legs=12), dict(slope=0.2, legs=16)]  # more legs: shorter steps
 
 
+# the model's options, on the default's slope 0.2: runs with other modes (flight and
+# sliding, double support) or other flows (Baumgarte terms, a locked ankle)
+OPTION_CASES = [dict(slope=0.2, ankle="locked"), dict(slope=0.2, stabilisation="baumgarte"),
+                dict(slope=0.2, contact="unilateral", k=800.0),
+                dict(slope=0.2, contact="flight", mu=0.6), dict(slope=0.2, trailing="contact")]
+
+
 def cases():
     """The in-run cost of a right-hand side (``simulate`` without the confirmation)
-    against the bare compiled one, on CASES, measured in alternation (``_in_run_costs``)."""
+    against the bare compiled one, on CASES, measured in alternation (``_in_run_costs``);
+    then on OPTION_CASES, each against the bare flows of its own modes and params
+    (``_in_run_costs_by_mode``)."""
     bare, in_run, _ = _in_run_costs([Params(**kw) for kw in CASES])
     out = {"ns_bare_rhs": bare}
     print(f"bare compiled right-hand side {bare:.1f} ns; in a 30 s run (no confirmation):")
     for kw, ns in zip(CASES, in_run):
         out[repr(kw)] = ns
         print(f"  {kw}: {ns:.1f} ns, {ns / bare:.2f}x")
+    ok = []
+    for kw in OPTION_CASES:
+        r = rimless.simulate(Params(**kw), T_END, period=rimless.PeriodOptions(confirm=False))
+        if r.status.value == "ok":
+            ok.append(kw)
+        else:
+            print(f"  {kw}: left out, the run ends {r.status.value} ({r.reason})")
+    bares, in_runs, _, shares = _in_run_costs_by_mode([Params(**kw) for kw in ok])
+    print("the model's options, each against the bare flows of the modes it visits "
+          "(weighted by their right-hand sides: mode shares):")
+    for kw, b, ns, sh in zip(ok, bares, in_runs, shares):
+        out[repr(kw)] = dict(ns_in_run=ns, ns_bare_rhs=b, mode_shares=sh)
+        print(f"  {kw}: {ns:.1f} ns against {b:.1f} ns bare, {ns / b:.2f}x (modes {sh}; "
+              f"{ns / bare:.2f}x the stance figure)")
     return out
 
 
