@@ -246,7 +246,7 @@ CASES = [dict(slope=0.25), dict(slope=0.15, c=4.0), dict(slope=0.13, k=800.0),
 # the model's options, on the default's slope 0.2: runs with other modes (flight and
 # sliding, double support) or other flows (Baumgarte terms, a locked ankle)
 OPTION_CASES = [dict(slope=0.2, ankle="locked"), dict(slope=0.2, stabilisation="baumgarte"),
-                dict(slope=0.2, contact="unilateral", k=800.0),
+                dict(slope=0.2, contact="flight"),
                 dict(slope=0.2, contact="flight", mu=0.6), dict(slope=0.2, trailing="contact")]
 
 
