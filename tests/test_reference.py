@@ -273,17 +273,20 @@ def test_the_outside_model_agrees_across_engines_and_shoots_to_its_fixed_point()
     assert o.multipliers[0].real == pytest.approx(p.e, abs=1e-8)
 
 
-def test_an_event_scipy_cannot_locate_is_a_status_not_an_exception():
-    """At absurd rates (1e6 rad/s) the interpolant and the step's end can disagree in the
-    sign of an event that scipy saw change sign; its root finder then raises. Found by
-    test_fuzz_2000; the run must end with a status and a reason instead."""
-    from rimless import Params, SolverOptions, simulate
+def test_an_event_scipy_cannot_locate_is_a_status_not_an_exception(monkeypatch):
+    """scipy can see an event change sign between two accepted points and then find the
+    same sign at both ends on the interpolant (rounding: test_fuzz_2000 found it at 1e6
+    rad/s, in the noise of a locked ankle's rate, whose marker is no longer armed); its
+    root finder then raises. The run must end with a status and a reason instead: the
+    root finder solve_ivp calls (scipy.optimize.brentq, imported at each call) is made to
+    raise as it does there."""
+    import scipy.optimize
 
-    p = Params(legs=4, k=20.0, foot_inertia=0.0, kink_events=False, m=9.084538349598285,
-               slope=0.045, contact="unilateral", stabilisation="baumgarte", ankle="locked",
-               c=5.0, impact_velocity="rigid", foot_mass=0.9433267349567636,
-               impact_mass="post", wheel_inertia=0.002127018667431065,
-               rd=0.037973098402587904, foot_position=0.045)
-    r = simulate(p, 0.5032102890301494, engine="scipy", initial_rate=1e6,
-                 solver=SolverOptions(max_substeps=3000))
+    from rimless import Params, simulate
+
+    def no_root(*args, **kwargs):
+        raise ValueError("f(a) and f(b) must have different signs")
+
+    monkeypatch.setattr(scipy.optimize, "brentq", no_root)
+    r = simulate(Params(), 1.0, engine="scipy")
     assert r.status is Status.SOLVER_FAILED and "could not be located" in r.reason
