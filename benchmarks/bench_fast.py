@@ -1,6 +1,7 @@
 """Fast path against the scipy path, measured in one run (not a timed test).
 
-    .venv/bin/python benchmarks/bench_fast.py [--quick] [--figures] [--cases] [--json FILE]
+    .venv/bin/python benchmarks/bench_fast.py [--quick] [--figures] [--cases] [--models]
+        [--json FILE]
 
 Measures, after warm-up: wall time per 30 s of walking at Table I, slope 0.18, for both
 engines and their ratio; right-hand-side evaluations per second (the compiled stance solve
@@ -8,7 +9,8 @@ in a loop, and the effective rate inside a full simulation); batch throughput on
 on all threads, and on processes (one single-threaded batch per core) for comparison; the
 peak memory of a 10,000-point batch; and the cold start (compile into an empty cache) and
 warm start (load from the cache) of a fresh process. ``--cases``: the in-run cost of a
-right-hand side against the bare one on other parameter sets than the figures' case.
+right-hand side against the bare one on other parameter sets than the figures' case and
+on the model's options; ``--models``: the same for the simplest walker and the rigid wheel.
 """
 
 from __future__ import annotations
@@ -44,7 +46,7 @@ def _best(f, repeat, clock=time.perf_counter):
     return min(times), statistics.median(times)
 
 
-def _count_scipy_rhs(p, by_mode=None):
+def _count_scipy_rhs(p, by_mode=None, model=None):
     """Right-hand-side evaluations scipy asks for in one 30 s run of the scipy engine
     (``simulate(engine="scipy")``, on the model's kernels: the same steps as the fast one).
     by_mode (a dict), when given, gets {mode: [count, a state of that mode]}, the state
@@ -65,42 +67,48 @@ def _count_scipy_rhs(p, by_mode=None):
 
     reference._Kernels.flow = counted
     try:
-        rimless.simulate(p, T_END, engine="scipy", period=rimless.PeriodOptions(confirm=False))
+        rimless.simulate(p, T_END, model=model, engine="scipy",
+                         period=rimless.PeriodOptions(confirm=False))
     finally:
         reference._Kernels.flow = flow
     return calls[0]
 
 
-def _bare_loop(p=None, mode=0, y=None):
+def _bare_loop(p=None, mode=0, y=None, model=None):
     """The bare compiled right-hand side (the model's kernel ``flow``) called in a loop:
-    a function of the number of calls. By default the stance flow at Table I's start; else
-    the flow of ``mode`` with params p at state y. The mode is a constant of the compiled
+    a function of the number of calls. By default the compliant wheel's stance flow at
+    Table I's start; else the flow of ``mode`` of ``model`` (a ModelSpec; the compliant
+    wheel by default) with params p at state y. The mode is a constant of the compiled
     loop (numba freezes a closure variable): the flow's dispatch on it folds away. The
     arrays are borrowed as in the engine (``_borrowed``: no reference counting where the
     flow passes them to a kernel it calls, as the flight and sliding flows do)."""
     import numba
 
     from rimless.hybrid import compiled
-    from rimless.models.compliant import kernels as k
     from rimless.models.compliant.model import SPEC, initial_state
 
+    spec = SPEC if model is None else model
+    k = spec.kernel_module()
     mode = int(mode)
-    eng = compiled.engine(SPEC)
+    n_state, n_aux = k.N_STATE, max(k.N_AUX, 1)
+    # the component nudged every call: the compliant wheel's th1dot, else the last one
+    vary = 6 if spec is SPEC else n_state - 1
+    eng = compiled.engine(spec)
     borrowed, keep = eng._borrowed, eng._keep
 
     @numba.njit
     def loop(y, P, n):
         work = k.make_work()
-        aux = np.zeros(k.N_AUX)
-        F = np.zeros((7, 8))
+        aux = np.zeros(n_aux)
+        F = np.zeros((7, n_state))
         own = (work, aux, F, y, P)
         work, aux, F, yb, Pb = borrowed(work), borrowed(aux), borrowed(F), borrowed(y), \
             borrowed(P)
         s = 0.0
         for i in range(n):
-            yb[6] += 1e-9  # a new state every call
+            yb[vary] += 1e-9  # a new state every call
             k.flow(mode, yb, Pb, work, F, i % 7, aux)
-            s += F[i % 7, 6]
+            s += F[i % 7, vary]
         keep(own)
         return s
 
@@ -146,22 +154,26 @@ def _in_run_costs(params, rounds=10, n_bare=400_000):
     return bare * 1e9, [x * 1e9 for x in in_run], n_rhs
 
 
-def _in_run_costs_by_mode(params, rounds=8, n_bare=400_000):
+def _in_run_costs_by_mode(params, rounds=8, n_bare=400_000, model=None):
     """As ``_in_run_costs``, for runs that visit several modes (flight, sliding, double
     support), whose flows cost more or less than the stance flow: each run's bare figure is
     the bare flow of every mode it visits (``_bare_loop`` at a state scipy's run visited in
     that mode, with the same params), weighted by the right-hand sides scipy's run asks in
-    that mode. Returns ([bare], [in_run], [right-hand sides per run], [{mode: share}])."""
+    that mode. Returns ([bare], [in_run], [right-hand sides per run], [{mode: share}]).
+    model: the ModelSpec (or name) of the params (the compliant wheel by default)."""
+    import rimless.models
+
+    spec = rimless.models.get(model) if isinstance(model, str) else model
     run = rimless.PeriodOptions(confirm=False)
     loops, weights, n_rhs, shares = [], [], [], []
     for p in params:
         by_mode: dict = {}
-        n_rhs.append(_count_scipy_rhs(p, by_mode))
+        n_rhs.append(_count_scipy_rhs(p, by_mode, spec))
         modes = sorted(by_mode)
-        loops.append([_bare_loop(p, m, by_mode[m][1]) for m in modes])
+        loops.append([_bare_loop(p, m, by_mode[m][1], spec) for m in modes])
         weights.append([by_mode[m][0] / n_rhs[-1] for m in modes])
         shares.append({m: round(w, 3) for m, w in zip(modes, weights[-1])})
-        rimless.simulate(p, T_END, engine="fast", period=run)
+        rimless.simulate(p, T_END, model=spec, engine="fast", period=run)
     bare = [[math.inf] * len(ls) for ls in loops]
     in_run = [math.inf] * len(params)
     for _ in range(rounds):
@@ -170,8 +182,8 @@ def _in_run_costs_by_mode(params, rounds=8, n_bare=400_000):
                 t0 = time.process_time()
                 loop(n_bare)
                 bare[j][m] = min(bare[j][m], (time.process_time() - t0) / n_bare)
-            best, _ = _best(lambda p=p: rimless.simulate(p, T_END, engine="fast", period=run),
-                            3, time.process_time)
+            best, _ = _best(lambda p=p: rimless.simulate(p, T_END, model=spec, engine="fast",
+                                                         period=run), 3, time.process_time)
             in_run[j] = min(in_run[j], best / n_rhs[j])
     weighted = [sum(w * b for w, b in zip(ws, bs)) * 1e9 for ws, bs in zip(weights, bare)]
     return weighted, [x * 1e9 for x in in_run], n_rhs, shares
@@ -278,6 +290,28 @@ def cases():
     return out
 
 
+# the other two models on the engine, at their benchmark-like gaits
+MODEL_CASES = [("simplest", dict(gamma=0.009)), ("rigid", {})]
+
+
+def models():
+    """The in-run cost of a right-hand side against the bare compiled one for the other
+    models (``_in_run_costs_by_mode``: each against its own flow, at a state its run
+    visits)."""
+    import rimless.models
+
+    out = {}
+    print("the other models, 30 s runs (no confirmation), each against its own bare flow:")
+    for name, kw in MODEL_CASES:
+        spec = rimless.models.get(name)
+        p = spec.params_type(**kw)
+        (bare,), (ns,), (n_rhs,), _ = _in_run_costs_by_mode([p], model=spec)
+        out[name] = dict(params=kw, ns_in_run=ns, ns_bare_rhs=bare, rhs_per_run=n_rhs)
+        print(f"  {name} {kw}: {n_rhs} right-hand sides, {ns:.1f} ns each in the run "
+              f"against {bare:.1f} ns bare, {ns / bare:.2f}x")
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer repeats, 2,000-point memory batch")
@@ -285,10 +319,12 @@ def main(argv=None):
                     help="only the issue's three figures (ratio, in-run RHS cost, compile)")
     ap.add_argument("--cases", action="store_true",
                     help="only the in-run right-hand-side cost on other parameter sets")
+    ap.add_argument("--models", action="store_true",
+                    help="only the in-run right-hand-side cost of the other models")
     ap.add_argument("--json", help="write the figures to this file")
     args = ap.parse_args(argv)
-    if args.cases or args.figures:
-        out = cases() if args.cases else figures(args.quick)
+    if args.cases or args.figures or args.models:
+        out = cases() if args.cases else models() if args.models else figures(args.quick)
         if args.json:
             with open(args.json, "w") as fh:
                 json.dump(out, fh, indent=2)
