@@ -49,8 +49,8 @@ def _best(f, repeat, clock=time.perf_counter):
 def _count_scipy_rhs(p, by_mode=None, model=None):
     """Right-hand-side evaluations scipy asks for in one 30 s run of the scipy engine
     (``simulate(engine="scipy")``, on the model's kernels: the same steps as the fast one).
-    by_mode (a dict), when given, gets {mode: [count, a state of that mode]}, the state
-    the middle of that mode's first 2,000 calls."""
+    by_mode (a dict), when given, gets {mode: [count, a state of that mode]}: the state of
+    that mode's 1,000th call (its first, for a mode called fewer times)."""
     from rimless.hybrid import reference
 
     calls = [0]
@@ -61,7 +61,7 @@ def _count_scipy_rhs(p, by_mode=None, model=None):
         if by_mode is not None:
             entry = by_mode.setdefault(int(self.mode), [0, None])
             entry[0] += 1
-            if entry[0] == 1000:
+            if entry[0] == 1 or entry[0] == 1000:
                 entry[1] = np.array(y, dtype=float)
         return flow(self, t, y)
 
@@ -78,7 +78,8 @@ def _bare_loop(p=None, mode=0, y=None, model=None):
     """The bare compiled right-hand side (the model's kernel ``flow``) called in a loop:
     a function of the number of calls. By default the compliant wheel's stance flow at
     Table I's start; else the flow of ``mode`` of ``model`` (a ModelSpec; the compliant
-    wheel by default) with params p at state y. The mode is a constant of the compiled
+    wheel by default; then p and y are needed) with params p at state y. The mode is a
+    constant of the compiled
     loop (numba freezes a closure variable): the flow's dispatch on it folds away. The
     arrays are borrowed as in the engine (``_borrowed``: no reference counting where the
     flow passes them to a kernel it calls, as the flight and sliding flows do)."""
@@ -88,6 +89,8 @@ def _bare_loop(p=None, mode=0, y=None, model=None):
     from rimless.models.compliant.model import SPEC, initial_state
 
     spec = SPEC if model is None else model
+    if spec is not SPEC and (p is None or y is None):
+        raise ValueError("_bare_loop: another model than the compliant wheel needs p and y")
     k = spec.kernel_module()
     mode = int(mode)
     n_state, n_aux = k.N_STATE, max(k.N_AUX, 1)
@@ -131,27 +134,33 @@ def _rhs_loop_rate(n=2_000_000):
     return n / best
 
 
+def _alternating_minima(loops, runs, rounds, n_bare):
+    """Each round times every bare loop once (n_bare calls) and every run best of 3 (CPU
+    time); each figure is its minimum over the rounds. On a shared machine a slow spell
+    then slows both kinds of figure alike instead of one alone. Returns ([s per call of
+    each loop], [s per run])."""
+    bare, best_run = [math.inf] * len(loops), [math.inf] * len(runs)
+    for _ in range(rounds):
+        for j, loop in enumerate(loops):
+            t0 = time.process_time()
+            loop(n_bare)
+            bare[j] = min(bare[j], (time.process_time() - t0) / n_bare)
+        for j, f in enumerate(runs):
+            best_run[j] = min(best_run[j], _best(f, 3, time.process_time)[0])
+    return bare, best_run
+
+
 def _in_run_costs(params, rounds=10, n_bare=400_000):
     """ns per right-hand side: (bare, [in a 30 s run of each params], [right-hand sides per
-    run, ``_count_scipy_rhs``]), in alternation: each
-    round times the bare loop once and each run (``simulate`` without the confirmation)
-    best of 3; each figure is its minimum over the rounds (CPU time). On a shared machine a
-    slow spell then slows both figures' rounds alike instead of one figure alone."""
-    loop = _bare_loop()
+    run, ``_count_scipy_rhs``]): the bare loop and each run (``simulate`` without the
+    confirmation) in alternation (``_alternating_minima``)."""
     run = rimless.PeriodOptions(confirm=False)
     n_rhs = [_count_scipy_rhs(p) for p in params]
     for p in params:
         rimless.simulate(p, T_END, engine="fast", period=run)
-    bare, in_run = math.inf, [math.inf] * len(params)
-    for _ in range(rounds):
-        t0 = time.process_time()
-        loop(n_bare)
-        bare = min(bare, (time.process_time() - t0) / n_bare)
-        for j, p in enumerate(params):
-            best, _ = _best(lambda p=p: rimless.simulate(p, T_END, engine="fast", period=run),
-                            3, time.process_time)
-            in_run[j] = min(in_run[j], best / n_rhs[j])
-    return bare * 1e9, [x * 1e9 for x in in_run], n_rhs
+    runs = [lambda p=p: rimless.simulate(p, T_END, engine="fast", period=run) for p in params]
+    (bare,), best = _alternating_minima([_bare_loop()], runs, rounds, n_bare)
+    return bare * 1e9, [b / n * 1e9 for b, n in zip(best, n_rhs)], n_rhs
 
 
 def _in_run_costs_by_mode(params, rounds=8, n_bare=400_000, model=None):
@@ -174,19 +183,14 @@ def _in_run_costs_by_mode(params, rounds=8, n_bare=400_000, model=None):
         weights.append([by_mode[m][0] / n_rhs[-1] for m in modes])
         shares.append({m: round(w, 3) for m, w in zip(modes, weights[-1])})
         rimless.simulate(p, T_END, model=spec, engine="fast", period=run)
-    bare = [[math.inf] * len(ls) for ls in loops]
-    in_run = [math.inf] * len(params)
-    for _ in range(rounds):
-        for j, p in enumerate(params):
-            for m, loop in enumerate(loops[j]):
-                t0 = time.process_time()
-                loop(n_bare)
-                bare[j][m] = min(bare[j][m], (time.process_time() - t0) / n_bare)
-            best, _ = _best(lambda p=p: rimless.simulate(p, T_END, model=spec, engine="fast",
-                                                         period=run), 3, time.process_time)
-            in_run[j] = min(in_run[j], best / n_rhs[j])
-    weighted = [sum(w * b for w, b in zip(ws, bs)) * 1e9 for ws, bs in zip(weights, bare)]
-    return weighted, [x * 1e9 for x in in_run], n_rhs, shares
+    runs = [lambda p=p: rimless.simulate(p, T_END, model=spec, engine="fast", period=run)
+            for p in params]
+    flat, best = _alternating_minima([lp for ls in loops for lp in ls], runs, rounds, n_bare)
+    weighted, i = [], 0
+    for ws in weights:  # each run's loops, in order, in the flat list
+        weighted.append(sum(w * b for w, b in zip(ws, flat[i:i + len(ws)])) * 1e9)
+        i += len(ws)
+    return weighted, [b / n * 1e9 for b, n in zip(best, n_rhs)], n_rhs, shares
 
 
 def _batch_worker(slopes):
