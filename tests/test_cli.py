@@ -93,9 +93,12 @@ def test_options_come_from_the_dataclass_fields():
     opts = {o.name: o for o in value_options(_Toy)}
     assert list(opts) == [f.name for f in dataclasses.fields(_Toy)]
     assert opts["span"].opts == ["--span"] and opts["span"].type is click.FLOAT
-    assert opts["span"].default == 1.0 and opts["span"].help == "leg span [m]"
-    assert opts["legs"].type is click.INT and opts["legs"].help == "number of legs"
+    # a field's help is the first sentence of its own bullet (its bounds with it), a
+    # choice's the whole bullet (every choice explained)
+    assert opts["span"].default == 1.0 and opts["span"].help == "leg span, at most 2 [m]"
+    assert opts["legs"].type is click.INT and opts["legs"].help == "number of legs, >= 3"
     assert list(opts["kind"].type.choices) == ["a", "b"]
+    assert opts["kind"].help == '"a" (first) or "b" (second)'
     assert opts["locked"].is_flag and opts["locked"].secondary_opts == ["--no-locked"]
     assert opts["extra"].default is None and opts["extra"].help == "extra mass [kg]"
     assert [o.name for o in grid_options(_Toy)] == list(opts)

@@ -126,28 +126,64 @@ def option_name(field: str) -> str:
     return "--" + field.replace("_", "-")
 
 
-def _first_clause(text: str) -> str:
-    """``text`` up to its first ", " or "; " outside brackets, or the end of its sentence."""
+def _first_clause(text: str, sentence: bool = False) -> str:
+    """``text`` up to its first ", " or "; " outside brackets, or the end of its sentence
+    (``sentence``: the end of its first sentence)."""
     depth = 0
     for i, ch in enumerate(text):
         depth += (ch in "([") - (ch in ")]")
-        if depth == 0 and text[i:i + 2] in (", ", "; ") and i:
+        if not sentence and depth == 0 and text[i:i + 2] in (", ", "; ") and i:
             return text[:i]
         if depth == 0 and ch == "." and re.match(r"\.(\s+[A-Z`(]|\s*$)", text[i:]):
             return text[:i]
     return text
 
 
+def _bullets(doc: str, names: list[str]) -> dict[str, str]:
+    """``field -> text`` of the docstring's bullets that open with the field's name
+    (``- ``name`` [unit]: text``, continued on the lines indented under it), whitespace
+    joined: a field's own entry, never a mention of it inside another's."""
+    out: dict[str, str] = {}
+    current: str | None = None
+    indent = 0
+    for line in doc.splitlines():
+        m = re.match(r"(\s*)- ``(\w+)``(.*)", line)
+        if m and m.group(2) in names:
+            current, indent = m.group(2), len(m.group(1))
+            out.setdefault(current, "")
+            out[current] = m.group(3) if not out[current] else out[current]
+            continue
+        if current is not None and line.strip() and len(line) - len(line.lstrip()) > indent:
+            out[current] += " " + line.strip()
+        else:
+            current = None
+    return {k: " ".join(v.split()) for k, v in out.items()}
+
+
 def _doc_entries(cls: type) -> dict[str, tuple[str, str]]:
-    """``field -> (unit, text)`` from the class docstring: the first mention ````name````
-    of each field, an optional ``[unit]`` after it, and the first clause after that
-    (``- ``slope`` [rad]: slope angle phi, in (-pi/2, pi/2). Default ..`` gives
-    ``("rad", "slope angle phi")``). A clause that is only a bound (``hub mass ``m`` [kg]
-    > 0``) takes the words before the name."""
-    doc = " ".join((cls.__doc__ or "").split())
+    """``field -> (unit, text)`` from the class docstring.
+
+    A field's own bullet (``- ``slope`` [rad]: slope angle phi, in (-pi/2, pi/2). Default
+    ..`` gives ``("rad", "slope angle phi, in (-pi/2, pi/2)")``, its first sentence; a
+    field with choices, a ``Literal``, keeps the whole bullet, which explains each
+    choice); else the first mention ````name```` of the field, an optional ``[unit]``
+    after it, and the first clause after that. A clause that is only a bound (``hub mass
+    ``m`` [kg] > 0``) takes the words before the name."""
+    raw = cls.__doc__ or ""
+    doc = " ".join(raw.split())
     names = [f.name for f in dataclasses.fields(cls)]
-    hits = list(re.finditer("``(" + "|".join(map(re.escape, names)) + ")``", doc))
+    hints = typing.get_type_hints(cls)
+    choices = {n for n in names if Literal in (typing.get_origin(hints[n]),
+                                               *map(typing.get_origin,
+                                                    typing.get_args(hints[n])))}
     out: dict[str, tuple[str, str]] = {}
+    for name, text in _bullets(raw, names).items():
+        unit = re.match(r"\s*(?:\[([^\]]*)\])?\s*:?\s*", text)
+        assert unit is not None, "every part of the pattern is optional: it matches any text"
+        body = text[unit.end():].rstrip(" -,;")
+        body = body if name in choices else _first_clause(body, sentence=True)
+        out[name] = (unit.group(1) or "", body.replace("``", "").strip().rstrip("."))
+    hits = list(re.finditer("``(" + "|".join(map(re.escape, names)) + ")``", doc))
     for i, m in enumerate(hits):
         if m.group(1) in out:
             continue
@@ -197,7 +233,8 @@ def value_options(cls: type) -> list[click.Option]:
         if flag:
             decl += "/--no-" + decl[2:]
         opts.append(click.Option([decl, f.name], type=None if flag else typ,
-                                 default=f.default, show_default=f.default is not None,
+                                 default=f.default,
+                                 show_default=True if f.default is not None else "None",
                                  help=field_help(cls, f)))
     return opts
 

@@ -92,10 +92,10 @@ def orbit(**kw: Any) -> None:
                            "params": params.to_dict()}
     run = m.brute_force(t_end, solver, period, start=start)
     gait = run.gait
-    out["brute_force"] = (f"{run.status.value}: " + (gait.describe(run.t_final) if gait
-                                                      else run.reason))
-    p = kw["period"] or (gait.candidate if gait else None)
-    if run.steps.n == 0 or (gait is None and kw["period"] is None):
+    out["brute_force"] = (f"{run.status.value}: " + (run.reason if gait.kind == "failed"
+                                                      else gait.describe(run.t_final)))
+    p = kw["period"] or gait.candidate
+    if run.steps.n == 0 or (gait.kind == "failed" and kw["period"] is None):
         out.update(status="no_start", reason=f"the brute-force run failed ({run.reason})"
                    + ("; give --period to search from its last step" if run.steps.n else ""))
     elif p is None:
@@ -272,7 +272,10 @@ def _diagram_values(params, param: str, spec: str | None, start: float | None,
 @click.option("--mode", type=click.Choice(["restart", "carry"]), default="restart",
               show_default=True, help="restart from the model's start, or carry the last state")
 @click.option("--direction", type=click.Choice(["forward", "backward", "both"]),
-              default="forward", show_default=True, help="sweep direction(s) with --mode carry")
+              default="forward", show_default=True,
+              help="with --mode carry, the order the values are swept in: forward (from the "
+                   "first value to the last), backward (from the last to the first) or both "
+                   "(each, as two sweeps: coexisting gaits show as hysteresis)")
 @json_option
 @csv_option
 @plot_option
@@ -326,14 +329,18 @@ def bifurcation(**kw: Any) -> None:
 @model_command(name="continue2")
 @click.option("--param", required=True, help="the first parameter (c, k, slope, ...)")
 @click.option("--from", "start", type=float, required=True,
-              help="search the start: the branch is continued in --param from here ...")
+              help="the start's search: the branch is continued in --param from this value "
+                   "to --to")
 @click.option("--to", "stop", type=float, required=True,
-              help="... to here, and its first --kind point starts the curve")
+              help="the end of the start's search: the first --kind point between --from and "
+                   "here starts the curve")
 @click.option("--param2", required=True, help="the second parameter")
 @click.option("--from2", "lo2", type=float, required=True, help="one end of --param2's range")
 @click.option("--to2", "hi2", type=float, required=True, help="the other end")
 @click.option("--kind", type=click.Choice(["period-doubling", "fold"]),
-              default="period-doubling", show_default=True, help="the curve's bifurcation")
+              default="period-doubling", show_default=True,
+              help="the curve's bifurcation: period-doubling (a multiplier at -1) or fold "
+                   "(a multiplier at +1)")
 @click.option("--period", type=int, default=1, show_default=True, callback=check_period,
               help="period of the orbit (at most 10^4)")
 @click.option("--max-points", type=int, default=100, show_default=True,

@@ -19,9 +19,12 @@ MAX_LEGS = 1000
 class RigidParams(ParamsBase):
     """Rigid rimless wheel (SI units).
 
-    ``slope`` phi [rad] in (-pi/2, pi/2), hub mass ``m`` [kg] > 0, leg length ``l`` [m] > 0,
-    ``legs`` N in [3, 1000] (inter-leg angle alpha = 2 pi / N), ``rg`` radius of gyration of
-    the wheel about the hub [m] >= 0, ``g`` [m/s^2] > 0.
+    - ``slope`` [rad]: slope angle phi, in (-pi/2, pi/2).
+    - ``m`` [kg]: hub mass, > 0.
+    - ``l`` [m]: leg length, > 0.
+    - ``legs`` [-]: number of legs N, in [3, 1000] (inter-leg angle alpha = 2 pi / N).
+    - ``rg`` [m]: radius of gyration of the wheel about the hub, >= 0.
+    - ``g`` [m/s^2]: gravitational acceleration, > 0.
     """
 
     MODEL = "rigid"
