@@ -487,7 +487,7 @@ class StepMap(SectionMap):
         r = self.brute_force(start=start)
         if r.steps.n == 0:
             raise MapFailure(r.status, r.reason)
-        return r.steps.section[-1].copy(), (r.gait.candidate if r.gait is not None else None)
+        return r.steps.section[-1].copy(), r.gait.candidate
 
 
 # Thin aliases kept for the package's public names (rimless.CompliantStepMap and

@@ -9,14 +9,17 @@ from typing import Any
 import click
 
 from rimless.cli._common import (
+    PLOT_SUFFIXES,
+    OutputPath,
     analysis_from,
     analysis_options,
+    force_option,
     jsonable,
     section_keys,
     start_from,
     start_option,
 )
-from rimless.cli._models import model_command, params_from, spec_value
+from rimless.cli._models import ModelDefault, model_command, params_from, spec_value
 from rimless.hybrid.params import ParameterError
 
 
@@ -56,7 +59,7 @@ def _summary(res, spec) -> str:
     section_names = spec.section_names
     t_unit, l_unit = spec_value(spec, "time_unit", "s"), spec_value(spec, "length_unit", "m")
     s = res.steps
-    gait = res.gait.describe(res.t_final) if res.gait is not None else "none (the run failed)"
+    gait = res.gait.describe(res.t_final)
     lines = [f"status           {res.status.value}  ({res.reason})",
              f"gait             {gait}",
              f"                 {res.period_reason}"]
@@ -99,10 +102,21 @@ def _summary(res, spec) -> str:
 @click.option("--engine", type=click.Choice(["fast", "scipy"]), default="fast",
               show_default=True, help="integrator: fast (compiled) or scipy (reference path)")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
+@click.option("--dense", type=float, default=None, metavar="DT", cls=ModelDefault,
+              help="sample the trajectory every DT [{unit}] (for --csv and --plot)  "
+                   "[default: not sampled]")
+@click.option("--csv", "csv_path", type=OutputPath("file", (".csv",)),
+              help="write the sampled trajectory here (.csv: t, step and one column per "
+                   "state, units in the header); needs --dense")
+@click.option("--plot", type=OutputPath("file", PLOT_SUFFIXES),
+              help="plot the sampled trajectory here (.png, .pdf or .svg: one panel per "
+                   "state); needs --dense")
+@force_option
 def simulate(**kw: Any) -> None:
     """Simulate from the model's start (its initial state at --initial-rate: the compliant
     wheel's is the paper's double support) or from --start, and summarise the gait. The
-    durations are in the model's time unit, their defaults the model's."""
+    durations are in the model's time unit, their defaults the model's. With --dense DT
+    the trajectory is sampled every DT, written by --csv and plotted by --plot."""
     from rimless.analysis.confirmed import simulate as run
 
     spec, params = params_from(kw)
@@ -110,11 +124,38 @@ def simulate(**kw: Any) -> None:
     if start is not None and kw["initial_rate"] is not None:
         raise ParameterError("--start and --initial-rate: expected one of them, received "
                              "both")
+    if kw["dense"] is None and (kw["csv_path"] or kw["plot"]):
+        raise ParameterError("--csv and --plot write the sampled trajectory: expected --dense "
+                             "DT with them (e.g. --dense 0.001)")
     t_end, solver, period = analysis_from(kw, spec)
     y0 = None if start is None else spec.state_from_section(params, start)
     res = run(params, t_end, model=spec, engine=kw["engine"], solver=solver, period=period,
-              initial_rate=kw["initial_rate"], y0=y0)
+              initial_rate=kw["initial_rate"], y0=y0, dense=kw["dense"])
+    tr = res.trajectory
+    if kw["csv_path"] and tr is not None:
+        write_trajectory_csv(tr, kw["csv_path"])
+    if kw["plot"] and tr is not None:
+        from rimless.plotting.figures import plot_trajectory
+
+        plot_trajectory(tr, kw["plot"], title=f"{spec.name}: {res.status.value}, "
+                        f"{res.gait.describe(res.t_final)}")
     if kw["as_json"]:
         click.echo(json.dumps(result_to_dict(res, spec.section_names)))
     else:
         click.echo(_summary(res, spec))
+        if kw["dense"] is not None:
+            t_unit = spec_value(spec, "time_unit", "s")
+            n = 0 if tr is None else len(tr.t)
+            click.echo(f"trajectory       {n} samples every {kw['dense']:g} {t_unit}"
+                       + "".join(f"; {what} {p}" for what, p in
+                                 (("written to", kw["csv_path"]), ("plotted in", kw["plot"]))
+                                 if p and tr is not None))
+
+
+def write_trajectory_csv(tr, path: str) -> None:
+    """The trajectory as CSV: ``t``, ``step`` and one column per state, each header with
+    its unit in brackets (``th1dot [rad/s]``), so that the file says what it holds."""
+    df = tr.to_pandas()
+    units = df.attrs.get("units", {})
+    df.columns = [f"{c} [{units[c]}]" if units.get(c) else c for c in df.columns]
+    df.to_csv(path, index=False)

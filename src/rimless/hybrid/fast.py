@@ -10,7 +10,7 @@ import numpy as np
 from rimless.hybrid import compiled, reasons
 from rimless.hybrid._layout import End, Solver
 from rimless.hybrid.options import PeriodOptions, SolverOptions
-from rimless.hybrid.period import classify_gait
+from rimless.hybrid.period import GaitClass, classify_gait
 from rimless.hybrid.result import GENERIC_RECORDS, SimResult, StepRecords, Trajectory
 from rimless.hybrid.spec import ModelSpec
 from rimless.hybrid.status import Outcome, Status
@@ -107,11 +107,13 @@ def run_fast(spec: ModelSpec, params: Any, y0: np.ndarray, t_end: float,
     start_value = (float(eng.first_start_value(mode0, y0, p)) if status is Status.BAD_START
                    else None)
     steps = records_from(spec, grec, rec)
-    gait = classify_gait(steps.t, steps.section, period) if status is Status.OK else None
-    per, p_reason = (gait.period, gait.reason) if gait else (None, f"no period: {status.value}")
+    gait = (classify_gait(steps.t, steps.section, period) if status is Status.OK
+            else GaitClass.failed(status.value))
+    per, p_reason = gait.period, gait.reason
     traj = None
     if dense is not None and ns:
-        traj = Trajectory(s_t.copy(), s_y.copy(), s_k.astype(np.int64))
+        traj = Trajectory(s_t.copy(), s_y.copy(), s_k.astype(np.int64), spec.state_names,
+                          spec.state_units, spec.time_unit)
     return SimResult(status=status,
                      reason=reason_for(spec, status, end, fe, t_final, fail_t, t_end, solver,
                                        start_value),

@@ -17,7 +17,7 @@ from rimless.hybrid.params import ParameterError
 
 __all__ = ["GaitClass", "classify_gait", "detect_period", "KINDS"]
 
-KINDS = ("periodic", "aperiodic", "not_converged", "too_short")
+KINDS = ("periodic", "aperiodic", "not_converged", "too_short", "failed")
 
 # A difference counts as contracting only if its fitted factor per step is below RHO_MAX:
 # slower contraction gains less than a decade in 2e4 steps (over an hour of walking), far
@@ -54,8 +54,10 @@ class GaitClass:
 
     ``kind``: ``periodic`` (period ``period``), ``aperiodic`` (settled, no period <= p_max),
     ``not_converged`` (the tail still contracts), ``too_short`` (fewer than the window's
-    steps after the transient). ``contraction``: the fitted contraction factor per step of
-    the tail's differences |s_{k+p} - s_k| (None when no difference contracts).
+    steps after the transient), ``failed`` (the run fell or failed: no gait to classify;
+    ``GaitClass.failed``: a result's ``gait`` is always one of these). ``contraction``: the
+    fitted contraction factor per step of the tail's differences |s_{k+p} - s_k| (None
+    when no difference contracts).
     ``candidate``: the period the tail converges towards (not_converged) or has (periodic).
     ``confirmed``: the shooting confirmation (None when not run); ``multiplier``: the
     slowest (largest-modulus) Floquet multiplier of P^period of the orbit shooting found.
@@ -73,6 +75,11 @@ class GaitClass:
         if self.kind not in KINDS:
             raise ParameterError(f"kind: expected one of {', '.join(KINDS)}, received "
                                  f"{self.kind!r}")
+
+    @classmethod
+    def failed(cls, status: object) -> GaitClass:
+        """The class of a run that ended with ``status`` (not ``ok``): no gait, no period."""
+        return cls("failed", None, None, f"no period: {status}")
 
     def with_(self, **kw) -> GaitClass:
         """A copy with the fields ``kw`` changed."""
@@ -95,6 +102,8 @@ class GaitClass:
                          + (", converging slowly" if abs(mu) >= SLOW_MULTIPLIER else ""))
         if self.kind == "periodic":
             head = f"period {self.period}"
+        elif self.kind == "failed":
+            return f"no gait ({self.reason.removeprefix('no period: ')}: the run failed)"
         elif self.kind == "not_converged":
             head = "not converged"
             c = (f"contraction {self.contraction:.4g} per step" if self.contraction is not None

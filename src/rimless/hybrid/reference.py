@@ -22,7 +22,7 @@ from scipy.integrate import solve_ivp
 
 from rimless.hybrid import reasons
 from rimless.hybrid.options import PeriodOptions, SolverOptions
-from rimless.hybrid.period import classify_gait
+from rimless.hybrid.period import GaitClass, classify_gait
 from rimless.hybrid.result import GENERIC_RECORDS, SimResult, StepRecords, Trajectory
 from rimless.hybrid.spec import EventKind, ModelSpec
 from rimless.hybrid.status import Outcome, Status
@@ -384,11 +384,13 @@ def run_reference(spec: ModelSpec, params: Any, y0: np.ndarray, t_end: float,
     for j, name in enumerate(spec.record_names):
         data[name] = table[:, j].astype(bool) if name in spec.bool_records else table[:, j]
     steps = StepRecords(data, spec.state_names, spec.section_names)
-    gait = classify_gait(data["t"], steps.section, period) if status is Status.OK else None
-    p, p_reason = (gait.period, gait.reason) if gait else (None, f"no period: {status.value}")
+    gait = (classify_gait(data["t"], steps.section, period) if status is Status.OK
+            else GaitClass.failed(status.value))
+    p, p_reason = gait.period, gait.reason
     traj = None
     if dense_dt is not None and traj_t:
-        traj = Trajectory(np.concatenate(traj_t), np.vstack(traj_y), np.concatenate(traj_k))
+        traj = Trajectory(np.concatenate(traj_t), np.vstack(traj_y), np.concatenate(traj_k),
+                          spec.state_names, spec.state_units, spec.time_unit)
     return SimResult(status=status, reason=reason, period=p, period_reason=p_reason,
                      params=params, steps=steps, y0=np.asarray(y0, dtype=float),
                      t_final=t, engine="scipy", solver=solver, trajectory=traj,

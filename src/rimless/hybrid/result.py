@@ -99,29 +99,103 @@ class StepRecords(Mapping[str, np.ndarray]):
 
 @dataclass(frozen=True)
 class Trajectory:
-    """A sampled trajectory.
+    """A sampled trajectory, its columns named by the model's state names.
 
     An impact appears as two samples at the same time: the pre-impact state closes step k,
-    the post-impact state opens step k + 1.
+    the post-impact state opens step k + 1. A state's column by name: ``traj["th1"]`` or
+    ``traj.th1``; as a table ``to_pandas()``, as a dataset with units ``to_xarray()``.
 
     Attributes
     ----------
     t : ndarray
-        The sample times [the model's time unit].
+        The sample times [``time_unit``].
     y : ndarray
-        The states (n x N_STATE).
+        The states (n x N_STATE), column j named ``names[j]``.
     step : ndarray
         The index of the step each sample belongs to (the step ending at impact k has
         index k).
+    names : tuple of str
+        The state names (``ModelSpec.state_names``); ``y0``, ``y1`` ... where not given.
+    units : mapping of str to str
+        The unit of each state by name (``ModelSpec.state_units``).
+    time_unit : str
+        The unit of ``t`` (``ModelSpec.time_unit``).
     """
 
     t: np.ndarray
     y: np.ndarray
     step: np.ndarray
+    names: tuple[str, ...] = ()
+    units: Mapping[str, str] = field(default_factory=dict)
+    time_unit: str = "s"
+
+    def __post_init__(self) -> None:
+        width = self.y.shape[1] if self.y.ndim == 2 else 0
+        names = tuple(self.names)[:width]
+        names += tuple(f"y{j}" for j in range(len(names), width))
+        object.__setattr__(self, "names", names)
+        object.__setattr__(self, "units", dict(self.units))
 
     def __repr__(self) -> str:
         span = f", t = {self.t[0]:.6g} .. {self.t[-1]:.6g}" if len(self.t) else ""
         return f"Trajectory({len(self.t)} samples{span})"
+
+    @property
+    def columns(self) -> tuple[str, ...]:
+        """The columns of ``to_pandas``: ``t``, ``step``, then the states by name."""
+        return ("t", "step", *self.names)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        """The column ``name``: ``t``, ``step`` or a state (``traj["th1dot"]``)."""
+        if name in ("t", "step"):
+            return getattr(self, name)
+        try:
+            return self.y[:, self.names.index(name)]
+        except ValueError:
+            raise KeyError(f"{name!r}: expected one of {', '.join(self.columns)}") from None
+
+    def __getattr__(self, name: str) -> np.ndarray:
+        if name.startswith("_") or name not in self.__dict__.get("names", ()):
+            raise AttributeError(name)
+        return self[name]
+
+    def unit(self, name: str) -> str:
+        """The unit of the column ``name`` ("" for ``step`` and a state without one)."""
+        return self.time_unit if name == "t" else "" if name == "step" else \
+            self.units.get(name, "")
+
+    def to_pandas(self):
+        """A DataFrame, one row per sample: ``t``, ``step`` and one column per state.
+
+        The units by column in ``df.attrs["units"]`` (pandas keeps no units of its own).
+        """
+        import pandas as pd
+
+        df = pd.DataFrame({"t": self.t, "step": self.step,
+                           **{n: self.y[:, j] for j, n in enumerate(self.names)}})
+        df.attrs["units"] = {c: self.unit(c) for c in self.columns if self.unit(c)}
+        return df
+
+    def to_xarray(self):
+        """An ``xarray.Dataset`` over ``sample``: each state a variable with its ``units``.
+
+        ``t`` (with its units) and ``step`` are coordinates over ``sample`` (``t`` is not
+        a dimension of its own: an impact gives two samples at one time).
+        """
+        from rimless._optional import require
+
+        xr = require("xarray", "sweeps")
+        ds = xr.Dataset({n: ("sample", self.y[:, j]) for j, n in enumerate(self.names)},
+                        coords={"t": ("sample", self.t), "step": ("sample", self.step)})
+        ds["t"].attrs.update(units=self.time_unit, long_name="time")
+        ds["step"].attrs["long_name"] = "index of the step the sample belongs to"
+        for n in self.names:
+            ds[n].attrs["long_name"] = n
+            if self.units.get(n):
+                ds[n].attrs["units"] = self.units[n]
+        ds.attrs["note"] = ("an impact is two samples at one time: the pre-impact state "
+                            "closes step k, the post-impact state opens step k + 1")
+        return ds
 
 
 def _num(v: float) -> str:
@@ -267,8 +341,8 @@ class SimResult:
         The dense samples, when asked for.
     wall_time : float
         The run's wall-clock time [s].
-    gait : GaitClass or None
-        The gait class (None when the walker failed).
+    gait : GaitClass
+        The gait class (kind ``failed`` when the walker fell or the run failed).
     feasibility : Feasibility or None
         The physical feasibility verdict of the gait's steps (``simulate`` sets it; None for
         a model that declares no checks, or a run without a completed step).

@@ -136,14 +136,14 @@ def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str 
             return run_reference(spec, params, y0, t, solver, opts, dense)
     res = run(float(t_end), period)
     t_ext = float(t_end) + period.max_extension
-    if res.gait is not None and res.gait.kind == "not_converged" and res.t_final < t_ext:
+    if res.gait.kind == "not_converged" and res.t_final < t_ext:
         # the tail still contracts: once more, from t = 0 (one run's records), to the bound
         wall = res.wall_time
         res = run(t_ext, dataclasses.replace(period, max_extension=0.0))
         reason = reasons.extended(res.t_final) if res.reason == reasons.walked(t_ext) \
             else res.reason
         res = dataclasses.replace(res, reason=reason, wall_time=wall + res.wall_time)
-    if confirm is not None and period.confirm is not False and res.gait is not None:
+    if confirm is not None and period.confirm is not False and res.gait.kind != "failed":
         gait = confirm.gait(spec, params, res.gait, res.steps.section,
                             tail_tol=max(period.tol, solver.rtol, solver.atol))
         res = dataclasses.replace(res, gait=gait, period=gait.period, period_reason=gait.reason)

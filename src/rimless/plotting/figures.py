@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["plot_branch", "plot_curves", "plot_plane", "plot_lyapunov_spectrum",
-           "plot_bifurcation", "plot_sweep_maps", "failure_strip", "period_color",
-           "class_kind", "save", "subplots"]
+           "plot_trajectory", "plot_bifurcation", "plot_sweep_maps", "failure_strip",
+           "period_color", "class_kind", "save", "subplots"]
 
 _LABELS = {"slope": "slope $\\phi$ [rad]", "k": "$k$ [N/m]", "c": "$c$ [N s/m]",
            "rd": "$r_d$ [m]", "m": "$m$ [kg]", "l": "$l$ [m]", "r1": "$r_1$ [m]",
@@ -541,6 +541,51 @@ def plot_sweep_maps(ds, xdim: str, ydim: str, sel: dict | None = None, path=None
             a.set_yticks(ys, [f"{v:g}" for v in sub[ydim].values])
     if sel:
         fig.suptitle(", ".join(f"{k} = {v:g}" for k, v in sel.items()), fontsize=10)
+    fig.tight_layout()
+    if path is not None:
+        save(fig, path)
+    return fig
+
+
+def plot_trajectory(traj, path=None, names=None, *, title: str | None = None):
+    """A sampled trajectory against time, one panel per state.
+
+    Parameters
+    ----------
+    traj : Trajectory
+        ``simulate(..., dense=dt).trajectory``: its columns named by the model's states,
+        their units on the axis labels.
+    path : str or path, optional
+        Write the figure here (PNG, PDF or SVG by the suffix, 200 dpi).
+    names : sequence of str, optional
+        The states to plot (default: every state), in this order.
+    title : str, optional
+        The figure's title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure; impacts (two samples at one time) are drawn as dotted vertical lines.
+    """
+    names = list(traj.names if names is None else names)
+    if not names:
+        raise ValueError("names: expected at least one state of the trajectory, received none")
+    for n in names:
+        traj[n]  # a KeyError naming the columns there are
+    fig, axes = subplots(len(names), 1, figsize=(7.0, 1.6 + 1.25 * len(names)), sharex=True,
+                         squeeze=False)
+    t = np.asarray(traj.t)
+    impacts = t[1:][np.diff(np.asarray(traj.step)) != 0] if len(t) > 1 else t[:0]
+    for ax, n in zip(axes[:, 0], names):
+        ax.plot(t, traj[n], lw=1.0, color="C0")
+        for ti in impacts:
+            ax.axvline(ti, color="0.75", lw=0.5, ls=":", zorder=0)
+        unit = traj.unit(n)
+        ax.set_ylabel(f"{n} [{unit}]" if unit else n)
+        ax.grid(alpha=0.3, lw=0.4)
+    axes[-1, 0].set_xlabel(f"t [{traj.time_unit}]")
+    if title:
+        fig.suptitle(title)
     fig.tight_layout()
     if path is not None:
         save(fig, path)

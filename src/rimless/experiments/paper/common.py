@@ -24,7 +24,7 @@ def grid(lo: float, hi: float, step: float) -> np.ndarray:
 def gait_label(res) -> str:
     """The class of one simulation in the sweep vocabulary (``period-p``, the walking class
     without a period, or the failure status)."""
-    return classify(res.status.value, res.period, res.gait.kind if res.gait else None)
+    return classify(res.status.value, res.period, res.gait.kind)
 
 
 def batch_classes(res) -> list[str]:

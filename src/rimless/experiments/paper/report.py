@@ -473,7 +473,7 @@ def claim_pe_peak(dpe_table, T_table, dpe_low, T_low, c_table: float, c_low: flo
 
 # ---- from the run to the claims --------------------------------------------------------------
 def _summary(res) -> str:
-    gait = f"{res.gait.describe(res.t_final)}; " if res.gait is not None else ""
+    gait = f"{res.gait.describe(res.t_final)}; " if res.gait.kind != "failed" else ""
     return (gait + f"th1dot+ = {res.steps.th1dot_plus[-1]:.6f} rad/s, step period "
             f"{res.last_period_mean('step_period'):.6f} s, speed "
             f"{res.last_period_mean('step_speed'):.6f} m/s")
