@@ -15,7 +15,7 @@ __all__ = ["EXTRAS", "require"]
 
 # extra -> what it installs (the names of pyproject.toml's [project.optional-dependencies]).
 EXTRAS = {
-    "plot": "matplotlib, pillow, imageio-ffmpeg",
+    "plot": "matplotlib, pillow, imageio-ffmpeg, markdown-it-py",
     "sweeps": "xarray, zarr, filelock",
     "dask": "dask.distributed (and the sweeps extra)",
     "derive": "sympy",

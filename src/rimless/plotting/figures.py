@@ -5,6 +5,7 @@ backend nor the open figures of a notebook or script that imports it."""
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -165,6 +166,7 @@ def plot_plane(panels, path=None, c_table: float | None = None):
     colors = [period_color(1), period_color(2), period_color(4), period_color(3), "#555555",
               "#bbbbbb", "#f2c6c6"]
     fig, axes = subplots(1, len(panels), figsize=(5.6 * len(panels), 4.4), squeeze=False)
+    legend: dict[str, Any] = {}  # one legend for all panels, below them: none covers data
     for ax, p in zip(axes[0], panels, strict=True):
         df = p["classes"]
         slopes, cs = np.unique(df.slope), np.unique(df.c)
@@ -190,10 +192,19 @@ def plot_plane(panels, path=None, c_table: float | None = None):
         ax.set_ylabel(label("c"))
         ax.set_title(f"$r_d$ = {p['rd']:g} m, $k$ = {p['k']:g} N/m", fontsize=9)
         present = sorted({int(v) for v in grid[np.isfinite(grid)]})
-        handles, labels = ax.get_legend_handles_labels()
-        handles += [Patch(color=colors[i], alpha=0.55) for i in present]
-        labels += [names[i] for i in present]
-        ax.legend(handles, labels, fontsize=6.5, frameon=False, loc="upper right")
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            legend.setdefault(lab, h)
+        for i in present:
+            legend.setdefault(names[i], Patch(color=colors[i], alpha=0.55))
+    if c_table is not None:
+        from matplotlib.lines import Line2D
+
+        legend[f"Table I's c = {c_table:g} N s/m"] = Line2D([], [], color="k", ls="--",
+                                                           lw=0.8)
+    curves_first = sorted(legend, key=lambda k: k in names)
+    fig.legend([legend[k] for k in curves_first], curves_first, loc="upper center",
+               bbox_to_anchor=(0.5, 0.02), ncol=min(5, len(legend)), fontsize=8,
+               frameon=False)
     if path is not None:
         save(fig, path)
     return fig

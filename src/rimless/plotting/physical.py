@@ -243,7 +243,8 @@ def fig_physical_fig5(data: dict, cfg):
     n = len(data)
     nc = 2 if n > 1 else 1
     nr = math.ceil(n / nc)
-    fig, ax = subplots(nr, nc, figsize=(6.6 * nc, 3.4 * nr + 0.8), squeeze=False)
+    # labels at 7-8 pt at the 200 dpi of the report (they were 4.5-6 pt): wider panels
+    fig, ax = subplots(nr, nc, figsize=(8.0 * nc, 3.8 * nr + 0.9), squeeze=False)
     cats = list(REGIME_COLORS) + ["fell", "stopped"]
     cmap = ListedColormap([REGIME_COLORS[c] for c in REGIME_COLORS] + [FELL_COLOR, FAILED_COLOR])
     pairs = [(rd, k) for rd in cfg.rds for k in cfg.ks]
@@ -260,7 +261,7 @@ def fig_physical_fig5(data: dict, cfg):
                 img[r, c] = cats.index(reg)
                 mark = _class_mark(sub.loc[row.Index, "class"])
                 if mark:
-                    a.text(slopes[c], r, mark, ha="center", va="center", fontsize=4.5,
+                    a.text(slopes[c], r, mark, ha="center", va="center", fontsize=7,
                            color="w")
                 if row.slips:
                     a.plot(slopes[c], r, "x", ms=3.5, color="k", mew=0.7)
@@ -269,7 +270,8 @@ def fig_physical_fig5(data: dict, cfg):
                  interpolation="nearest", origin="lower",
                  extent=(slopes[0] - step / 2, slopes[-1] + step / 2, -0.5, len(pairs) - 0.5))
         a.set_yticks(range(len(pairs)), [f"$r_d$ {rd:g}, k {k:g}" for rd, k in pairs],
-                     fontsize=6)
+                     fontsize=8)
+        a.tick_params(axis="x", labelsize=8)
         a.set_title(lab, fontsize=10)
         a.set_xlabel("slope $\\phi$ [rad]")
     for a in list(ax.flat)[n:]:

@@ -15,7 +15,9 @@ import base64
 import html
 import json
 import math
+import re
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -707,6 +709,13 @@ CAPTIONS = {
 }
 
 
+def _figure_links(figures: str) -> str:
+    """The claim's figures as links to their PNG files (``report.html`` points them at the
+    embedded figure)."""
+    stems = [f.strip() for f in str(figures).split(",") if f.strip()]
+    return ", ".join(f"[{f}]({f}.png)" if re.fullmatch(r"[\w.-]+", f) else f for f in stems)
+
+
 def _verdict_cell(c: Claim) -> str:
     return c.verdict + (f" (not decisive: {c.note})" if c.note else "")
 
@@ -752,8 +761,9 @@ def _blocks(o, cfg, claims, orbits, cont, brc, uni, sens, df6, dfl,
     shares = _figure_shares(frames) if frames else {}
     B.append(("table", ["section", "paper", "model", "criterion", "verdict", "figure",
                         "physically infeasible gaits of the figure"],
-              [[c.section, c.claim, c.model, c.criterion, _verdict_cell(c), c.figure,
-                _claim_share(c, shares) if shares else "-"] for c in claims]))
+              [[c.section, c.claim, c.model, c.criterion, _verdict_cell(c),
+                _figure_links(c.figure), _claim_share(c, shares) if shares else "-"]
+               for c in claims]))
     if frames:
         B += feasibility_blocks(frames)
     B.append(("h2", "Figures"))
@@ -900,38 +910,110 @@ margin:1em 0;font-size:0.86em}td,th{border:1px solid #bbb;padding:4px 7px;vertic
 th{background:#eef}td.reproduced{background:#d9f2d9}td.partly{background:#fff2c6}
 td.not{background:#f7d4d4}figure{margin:1.5em 0}img{max-width:100%;border:1px solid #ddd}
 figcaption{font-size:0.9em;color:#444}h1{font-size:1.5em}h2{border-bottom:1px solid #ccc}
-.banner{background:#fff2c6;border:1px solid #d9b650;padding:0.6em 1em;font-weight:bold}"""
+.banner{background:#fff2c6;border:1px solid #d9b650;padding:0.6em 1em;font-weight:bold}
+nav.toc{background:#f6f6fa;border:1px solid #ddd;padding:0.4em 1.2em;margin:1em 0}
+nav.toc ol{margin:0.3em 0;padding-left:1.4em}code{background:#f3f3f3;padding:0 3px}"""
+
+
+def _slug(text: str, taken: set[str]) -> str:
+    """A heading's anchor: lower-case words joined by "-", unique within the page."""
+    base = re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-") or "section"
+    slug, i = base, 2
+    while slug in taken:
+        slug, i = f"{base}-{i}", i + 1
+    taken.add(slug)
+    return slug
+
+
+def render_html(markdown: str, out_dir, title: str = "rimless: paper reproduction") -> str:
+    """``report.md``'s text as a self-contained page, rendered by markdown-it-py (CommonMark
+    with tables): every heading an anchor, a table of contents of the h2 and h3 headings
+    after the h1, each image embedded (base64 PNG from ``out_dir``) as a figure with its
+    caption and the anchor ``fig-<stem>``, and each link to such a figure pointed at it."""
+    from rimless._optional import require
+
+    md = require("markdown_it", "plot").MarkdownIt("commonmark", {"html": False}).enable("table")
+    tokens = md.parse(markdown)
+    taken: set[str] = set()
+    toc: list[tuple[int, str, str]] = []
+    figures = {}
+    for i, t in enumerate(tokens):
+        if t.type == "heading_open":
+            text = tokens[i + 1].content
+            slug = _slug(text, taken)
+            t.attrSet("id", slug)
+            if t.tag in ("h2", "h3"):
+                toc.append((int(t.tag[1]), slug, text))
+        for c in t.children or ():
+            if c.type == "image":
+                src = str(c.attrGet("src") or "")
+                f = Path(out_dir) / src
+                if "/" not in src and f.is_file():
+                    figures[src] = f
+    for t in tokens:  # links to an embedded figure: to its anchor
+        for c in t.children or ():
+            href = str(c.attrGet("href") or "") if c.type == "link_open" else ""
+            if href in figures:
+                c.attrSet("href", f"#fig-{Path(href).stem}")
+
+    def image(renderer, tokens_, idx, options, env):
+        tok = tokens_[idx]
+        src, cap = str(tok.attrGet("src") or ""), html.escape(tok.content)
+        if src not in figures:
+            return f"<img alt='{cap}' src='{html.escape(src)}'>"
+        data = base64.b64encode(figures[src].read_bytes()).decode()
+        return (f"<figure id='fig-{html.escape(Path(src).stem)}'><img alt='{cap}' "
+                f"src='data:image/png;base64,{data}'><figcaption>{cap}</figcaption></figure>")
+
+    md.add_render_rule("image", image)
+    body = md.renderer.render(tokens, md.options, {})
+    # the caption line under each image repeats its caption: the figure shows it already
+    body = re.sub(r"(</figure>)\s*</p>\s*<p><em>[^<]*</em></p>", r"\1</p>", body)
+    # the banner (``> **...**`` in report.md): a highlighted paragraph
+    body = re.sub(r"<blockquote>\s*<p><strong>(.*?)</strong></p>\s*</blockquote>",
+                  r"<p class='banner'>\1</p>", body, flags=re.S)
+    verdict = {"reproduced": "reproduced", "partly": "partly", "not reproduced": "not"}
+    body = re.sub(r"<td>(reproduced|partly|not reproduced)(?=[ <])",
+                  lambda m: f"<td class='{verdict[m[1]]}'>{m[1]}", body)
+    items, level = [], 2
+    for lv, slug, text in toc:
+        if lv > level:
+            items.append("<ol>")
+        elif lv < level:
+            items.append("</ol>")
+        level = lv
+        items.append(f"<li><a href='#{slug}'>{html.escape(text)}</a></li>")
+    items += ["</ol>"] * (level - 2)
+    nav = ("<nav class='toc'><strong>Contents</strong><ol>" + "".join(items) + "</ol></nav>"
+           if toc else "")
+    body = re.sub(r"(</h1>)", lambda m: m[1] + nav, body, count=1) if "</h1>" in body \
+        else nav + body
+    return ("<!DOCTYPE html><html><head><meta charset='utf-8'>"
+            f"<title>{html.escape(title)}</title><style>{_CSS}</style></head><body>\n"
+            + body + "</body></html>\n")
+
+
+def _blocks_html_demo() -> str:
+    """A small report in the shape of the real one (the blocks ``_md`` renders), for the
+    rendering tests: a banner, emphasis and code, a claims table with verdicts and figure
+    links, two figures with captions and a section in markdown."""
+    blocks: list[Block] = [
+        ("h1", "rimless: a demo report"),
+        ("banner", "Quick run (--quick): the verdicts below come from a coarse grid."),
+        ("p", "rimless 0.1.0; command `rimless paper --quick`; the **model** gives."),
+        ("h2", "Claims of the paper, side by side with the model"),
+        ("table", ["section", "paper", "verdict", "figure"],
+         [["III-A", "a period-1 gait", "reproduced", _figure_links("fig3_gait")],
+          ["III-C", "chaos", "partly (not decisive: margin 1 within 1)",
+           _figure_links("fig6_bif, fig3_gait")]]),
+        ("h2", "Figures"), ("img", "fig3_gait.png", "Fig. 3: the gait."),
+        ("img", "fig6_bif.png", "Fig. 6: the diagram.")]
+    blocks += markdown_blocks("### Beyond the paper\n\nA section with `code` and *emphasis*.")
+    return _md(blocks)
 
 
 def _html(blocks, out_dir):
-    parts = ["<!DOCTYPE html><html><head><meta charset='utf-8'>",
-             "<title>rimless: paper reproduction</title>", f"<style>{_CSS}</style></head><body>"]
-    for b in blocks:
-        if b[0] in ("h1", "h2", "h3"):
-            parts.append(f"<{b[0]}>{html.escape(b[1])}</{b[0]}>")
-        elif b[0] == "p":
-            parts.append(f"<p>{html.escape(b[1])}</p>")
-        elif b[0] == "banner":
-            parts.append(f"<p class='banner'>{html.escape(b[1])}</p>")
-        elif b[0] == "table":
-            parts.append("<table><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in b[1])
-                         + "</tr>")
-            for row in b[2]:
-                cells = []
-                for c in row:
-                    v = str(c).split(" (not decisive", 1)[0]
-                    cls = {"reproduced": "reproduced", "partly": "partly",
-                           "not reproduced": "not"}.get(v, "")
-                    cells.append(f"<td class='{cls}'>{html.escape(str(c))}</td>")
-                parts.append("<tr>" + "".join(cells) + "</tr>")
-            parts.append("</table>")
-        elif b[0] == "img":
-            data = base64.b64encode((out_dir / b[1]).read_bytes()).decode()
-            parts.append(f"<figure><img alt='{html.escape(b[2])}' "
-                         f"src='data:image/png;base64,{data}'><figcaption>{html.escape(b[2])}"
-                         "</figcaption></figure>")
-    parts.append("</body></html>")
-    return "\n".join(parts)
+    return render_html(_md(blocks), out_dir)
 
 
 def write_report(o, cfg, gaits, orbits, sweep, df6, df6_low, dfl, cont, brc, uni, sens):
