@@ -75,6 +75,37 @@ GENERIC: dict[str, npt.DTypeLike] = {
     "multiplier_re": np.float64, "multiplier_im": np.float64, "multiplier_abs": np.float64}
 _CONFIRM = ("confirmed", "multiplier_re", "multiplier_im", "multiplier_abs")
 _SCHEMA_ATTR = "variables"  # the store attribute that lists its Schema
+# Means over the gait's period: a point that failed (status not ok) has no gait, so they are
+# NaN there (its extremes over its last steps and its last steps themselves are data it
+# has, and stay).
+GAIT_ONLY = ("step_period_mean", "step_speed_mean")
+# The store's own bookkeeping beside the results (documented in each one's attributes and
+# in the dataset's ``bookkeeping``): a done flag and a checksum per point.
+BOOKKEEPING = ("done", "checksum")
+# The store attribute with the checksum of every other attribute and of every array's
+# metadata (dtype, shape, chunks, fill value, compressor, attributes): an edited spec,
+# status list, fill value, chunking or dtype is damage, named before any chunk is read.
+_META_ATTR = "metadata_checksums"
+_LONG_NAMES = {
+    "status": "how the run ended (flag_meanings: the status names by code)",
+    "reason": "why the run ended, in a sentence",
+    "done": "1 where the point is computed and its data match its checksum (bookkeeping)",
+    "period": "period of the gait in steps (0: none <= p_max, or a failed run)",
+    "gait_class": "gait class: periodic, aperiodic, not_converged, too_short or failed",
+    "contraction": "fitted contraction factor per step of the tail (NaN: none contracts)",
+    "confirmed": "the period confirmed by shooting (1), not confirmed (0), not run (-1)",
+    "multiplier_re": "real part of the slowest Floquet multiplier of the confirmed orbit",
+    "multiplier_im": "imaginary part of the slowest Floquet multiplier",
+    "multiplier_abs": "modulus of the slowest Floquet multiplier",
+    "t_final": "time the run ended",
+    "n_steps": "completed steps",
+    "step_period_mean": "mean step period over the gait's last period (NaN: a failed run)",
+    "step_speed_mean": "mean walking speed over the gait's last period (NaN: a failed run)",
+    "wall_time": "wall-clock time of the point's run",
+    "step_period": "step period",
+    "step_speed": "mean speed of the step (step length / step period)",
+    "checksum": "blake2b checksum of the point's data (0: not done; bookkeeping)",
+}
 
 
 def _units(model: Any) -> dict[str, str]:
@@ -86,6 +117,29 @@ def _units(model: Any) -> dict[str, str]:
     units = batch_units(model)
     units.update({k: a["units"] for k, a in feasibility_attrs(model).items()})
     return units
+
+
+def _long_names(model: Any) -> dict[str, str]:
+    """A ``long_name`` for every variable a store of ``model`` can hold.
+
+    The generic ones (``_LONG_NAMES``), the section's post-impact coordinates, and the
+    model's summaries and last-step fields from its records' descriptions.
+    """
+    out = dict(_LONG_NAMES)
+    rec = {r.name: r.description or r.name.replace("_", " ") for r in model.records}
+    for name in model.section_names:
+        out[f"{name}_plus"] = f"post-impact {name} (the section coordinate)"
+    for col, name, how, over in model.batch_summaries:
+        where = "the last steps" if over == "last" else "the whole run"
+        out[col] = (f"{'smallest' if how == 'min' else 'largest'} over {where} of: "
+                    f"{rec.get(name, name)}")
+    for entry in model.batch_last:
+        if isinstance(entry, str):
+            out[entry] = rec.get(entry, entry)
+        else:
+            out[entry[0]] = f"{entry[1]} - {entry[2]} ({rec.get(entry[1], entry[1])}, " \
+                            f"minus {rec.get(entry[2], entry[2])})"
+    return out
 
 
 def _fill(dtype: Any, name: str) -> Any:
@@ -295,6 +349,7 @@ def block_arrays(res, schema: Schema, codes: list[str]) -> dict[str, np.ndarray]
            "reason": df.reason.to_numpy().astype(f"<U{REASON_WIDTH}"),
            "period": df.period.to_numpy(dtype=float, na_value=0.0).astype(np.int16)}
     n = len(df)
+    failed = out["status"] != codes.index("ok")
     for k, t in schema.dtypes.items():
         if k in out or k in ("done", "checksum"):
             continue
@@ -306,6 +361,8 @@ def block_arrays(res, schema: Schema, codes: list[str]) -> dict[str, np.ndarray]
             out[k] = df[k].to_numpy(dtype=float, na_value=-1).astype(t)
         else:
             out[k] = np.asarray(df[k]).astype(t)
+        if k in GAIT_ONLY:  # a failed point has no gait to average over
+            out[k] = np.where(failed, np.nan, out[k])
     return out
 
 
@@ -350,10 +407,41 @@ def _template(spec: SweepSpec, schema: Schema):
     ds["checksum"].attrs["description"] = (
         "blake2b (8 bytes) of the point's flat grid index and of its bytes of "
         + ", ".join(schema.hashed) + "; 0: not done")
+    # CF attributes per variable: units (the model's declaration; "1" for a flag, a count
+    # or a number without one) and long_name; the text variables carry no units
+    units, names = _units(spec.model), _long_names(spec.model)
+    for key, var in ds.data_vars.items():
+        vn = str(key)
+        var.attrs.setdefault("long_name", names.get(vn, vn.replace("_", " ")))
+        if var.dtype.kind != "U" and "flag_meanings" not in var.attrs:  # CF: flags none
+            var.attrs.setdefault("units", units.get(vn, "1"))
+    for gname in GAIT_ONLY:
+        if gname in ds:
+            ds[gname].attrs["comment"] = "NaN where the point failed (status not ok)"
+    for d in spec.dims:  # a grid dimension: a parameter, or a basin map's coordinate
+        ds[d].attrs["long_name"] = (f"initial {d}" if d not in spec.param_dims
+                                    else f"the parameter {d}")
+        unit = _param_unit(spec.model, d)
+        if unit:
+            ds[d].attrs["units"] = unit
+    ds["last"].attrs["long_name"] = "the last n_last steps of each point, oldest first"
+    ds.attrs["bookkeeping"] = (
+        "done and checksum are the sweep's own bookkeeping, not results: done is 1 where "
+        "the point is computed and its data match its checksum (load_sweep sets it); "
+        "checksum covers the point's data. metadata_checksums covers every other "
+        "attribute and every array's metadata.")
     enc = {}
     for name, var in ds.data_vars.items():
         enc[name] = {"chunks": spec.chunks + ((spec.n_last,) if "last" in var.dims else ())}
     return ds, enc
+
+
+def _param_unit(model: Any, name: str) -> str:
+    """The unit of the dimension ``name`` where the model declares one.
+
+    An initial-state coordinate of a basin map (``ModelSpec.state_units``); "" otherwise.
+    """
+    return dict(model.state_units).get(name, "")
 
 
 def _point_checksums(index: np.ndarray, arrays: Mapping[str, np.ndarray],
@@ -377,6 +465,102 @@ def _point_checksums(index: np.ndarray, arrays: Mapping[str, np.ndarray],
     return out
 
 
+def _read_json(f: Path) -> Any:
+    with open(f, encoding="utf-8") as fh:
+        return json.load(fh)
+
+
+def _metadata(path: Path) -> dict[str, Any]:
+    """The store's metadata as its files hold them (Zarr format 2).
+
+    ``attr:<key>`` for each root attribute (but ``metadata_checksums``), ``array:<name>``
+    for each array (its ``.zarray``: dtype, shape, chunks, fill value, compressor; and its
+    ``.zattrs``).
+    """
+    out: dict[str, Any] = {}
+    root = _read_json(path / ".zattrs") if (path / ".zattrs").is_file() else {}
+    for k, v in root.items():
+        if k != _META_ATTR:
+            out[f"attr:{k}"] = v
+    for d in sorted(p for p in path.iterdir() if (p / ".zarray").is_file()):
+        attrs = _read_json(d / ".zattrs") if (d / ".zattrs").is_file() else {}
+        out[f"array:{d.name}"] = {".zarray": _read_json(d / ".zarray"), ".zattrs": attrs}
+    return out
+
+
+def _digest(v: Any) -> str:
+    text = json.dumps(v, sort_keys=True, separators=(",", ":"), allow_nan=True)
+    return hashlib.blake2b(text.encode(), digest_size=8).hexdigest()
+
+
+def _seal(path: Path) -> None:
+    """Record the checksum of every metadata item (``_metadata``) in the store's attributes.
+
+    Then consolidate its metadata (``.zmetadata``: ``xarray.open_zarr`` opens it without a
+    warning).
+    """
+    import zarr
+
+    sums = {k: _digest(v) for k, v in _metadata(path).items()}
+    group = zarr.open_group(str(path), mode="r+", zarr_format=2)
+    group.attrs[_META_ATTR] = json.dumps(sums, sort_keys=True)
+    zarr.consolidate_metadata(str(path), zarr_format=2)
+
+
+def _check_metadata(path: Path) -> None:
+    """Refuse a store whose metadata differ from what the sweep recorded (``_seal``).
+
+    Every root attribute and every array's dtype, shape, chunks, fill value and attributes
+    against its checksum, and the consolidated copy (``.zmetadata``) against the files; a
+    store made before the checksums (no ``.zmetadata``, no ``metadata_checksums``) is read
+    as before. Reads no chunk: a changed dtype or chunking is named, not decoded.
+    """
+    def damaged(what: str) -> ParameterError:
+        return ParameterError(f"store {str(path)!r} is damaged: {what} differ from what the "
+                              "sweep wrote; nothing was changed, choose another --store (or "
+                              "run the sweep again into a new one)")
+
+    try:
+        root = _read_json(path / ".zattrs") if (path / ".zattrs").is_file() else {}
+        meta = _metadata(path)
+        consolidated = (_read_json(path / ".zmetadata")
+                        if (path / ".zmetadata").is_file() else None)
+    except (OSError, ValueError):
+        raise ParameterError(f"store {str(path)!r}: not a readable sweep store (its "
+                             "metadata cannot be read); nothing was changed") from None
+    if not isinstance(root, dict):
+        raise damaged("its attributes")
+    if _META_ATTR not in root:
+        if consolidated is not None and "spec" in root:
+            raise damaged(f"its attributes (no {_META_ATTR})")
+        return  # a store of an earlier rimless: no checksums to hold it to
+    try:
+        sums = json.loads(root[_META_ATTR])
+        assert isinstance(sums, dict)
+    except (TypeError, ValueError, AssertionError):
+        raise damaged(f"its attributes ({_META_ATTR} unreadable)") from None
+    gone = sorted(k[6:] for k in sums if k.startswith("array:") and k not in meta)
+    if gone:
+        raise ParameterError(f"store {str(path)!r} is incomplete (no {', '.join(gone)}): "
+                             "damaged; nothing was changed, choose another --store")
+    bad = sorted(k for k in set(sums) | set(meta)
+                 if k not in sums or k not in meta or _digest(meta[k]) != sums[k])
+    if bad:
+        def name(k: str) -> str:
+            kind, n = k.split(":", 1)
+            return (f"the attribute {n!r}" if kind == "attr" else
+                    f"the metadata of {n!r} (dtype, chunks, fill value or attributes)")
+        raise damaged("its metadata (" + ", ".join(name(k) for k in bad[:4])
+                      + (f" and {len(bad) - 4} more" if len(bad) > 4 else "") + ")")
+    if consolidated is not None:
+        cm = consolidated.get("metadata", {}) if isinstance(consolidated, dict) else {}
+        files = {".zattrs": root, **{f"{k[6:]}/{f}": v[f] for k, v in meta.items()
+                                      if k.startswith("array:") for f in v if v[f]}}
+        if any(cm.get(k) != v for k, v in files.items()):
+            raise damaged("its consolidated metadata (.zmetadata, what xarray.open_zarr "
+                          "reads)")
+
+
 def _open(path):
     import xarray as xr
 
@@ -389,6 +573,8 @@ def _open_checked(path: Path):
     """The store as a lazy dataset, after checking it is a complete rimless sweep store."""
     if not path.exists():
         raise ParameterError(f"store: expected an existing sweep store, received {str(path)!r}")
+    if path.is_dir():
+        _check_metadata(path)
     try:
         ds = _open(path)
     except Exception as exc:  # noqa: BLE001 - any unreadable folder
@@ -596,6 +782,7 @@ def _create_store(path: Path, spec: SweepSpec, schema: Schema) -> None:
             warnings.filterwarnings("ignore", message=".*[Cc]onsolidated metadata.*")
             tmpl.to_zarr(partial / "store", mode="w-", encoding=enc, consolidated=False,
                          zarr_format=2)
+        _seal(partial / "store")
         try:
             os.rename(partial / "store", path)
         except OSError:
@@ -802,9 +989,17 @@ def run_sweep(grid: Mapping[str, list], *, fixed: Mapping[str, Any] | None = Non
                 todo = [b for b in spec.blocks() if not done[b].all()]
                 _compute(spec, schema, path, todo, backend, scheduler, dask_workers, workers,
                          progress, hook, first)
-            ds = load_sweep(path)
-            if tmp is not None:
-                ds = ds.load()
+            # reading the store back verifies every point's checksum: after the bar's 100 %,
+            # seconds on a large store, on a bar of its own
+            from rimless.hybrid.progress import bar, ticking
+
+            check = bar(total=1, desc="sweep: verifying the store", disable=not progress,
+                        leave=False, bar_format="{desc} {elapsed}")
+            with ticking(check):
+                ds = load_sweep(path)
+                if tmp is not None:
+                    ds = ds.load()
+            check.close()
     finally:
         if tmp is not None:
             shutil.rmtree(tmp, ignore_errors=True)
@@ -820,7 +1015,7 @@ def _compute(spec, schema, path, todo, backend, scheduler, dask_workers, workers
     """
     bar = None
     if progress:
-        from tqdm.auto import tqdm
+        from rimless.hybrid.progress import bar as tqdm
 
         n_points = int(np.prod(spec.shape))
         bar = tqdm(total=n_points, initial=n_points - sum(
