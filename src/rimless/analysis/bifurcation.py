@@ -149,7 +149,7 @@ def bifurcation_diagram(param: str, values: Iterable[float], *, base: Any = None
     else:
         bar = None
         if progress:
-            from tqdm.auto import tqdm
+            from rimless.hybrid.progress import bar as tqdm
             bar = tqdm(total=len(points) * (2 if direction == "both" else 1), unit="value",
                        desc=f"carrying {param}")
         parts = []

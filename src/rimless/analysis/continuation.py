@@ -545,7 +545,7 @@ def continue_orbit(stepmap: SectionMap, param: str, start: float, stop: float, *
     e[-1] = math.copysign(1.0, stop - start)
     t = prob.tangent(G, e)
     if progress is True:
-        from tqdm.auto import tqdm
+        from rimless.hybrid.progress import bar as tqdm
 
         with tqdm(unit="point", desc=f"continuing in {param}") as bar:
             return _follow(prob, branch, v, t, G, ds, ds_min, ds_max, max_points, tol, start,

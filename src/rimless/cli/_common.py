@@ -281,7 +281,7 @@ class Progress:
 
     def update(self, n: int = 1) -> None:
         if self.bar is None:
-            from tqdm.auto import tqdm
+            from rimless.hybrid.progress import bar as tqdm
 
             self.bar = tqdm(desc=self.desc, unit=self.unit)
         self.bar.update(n)

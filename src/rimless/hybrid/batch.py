@@ -235,7 +235,7 @@ def simulate_batch(points: Sequence[Any] | Mapping[str, Iterable[Any]], t_end: f
 
     bar = None
     if progress and n > chunk_size:
-        from tqdm.auto import tqdm
+        from rimless.hybrid.progress import bar as tqdm
         bar = tqdm(total=n, unit="sim", desc="simulating")
     try:
         scal, last = _run_points(eng, PP, pack_solver(solver, period, float(t_end), None), Y0,

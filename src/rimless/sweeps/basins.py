@@ -44,6 +44,8 @@ import numpy.typing as npt
 from rimless.analysis.stepmap import model_durations
 from rimless.hybrid.options import PeriodOptions, SolverOptions
 from rimless.hybrid.params import ParameterError
+from rimless.hybrid.progress import bar as tqdm
+from rimless.hybrid.progress import ticking
 from rimless.hybrid.spec import ModelSpec, resolve
 from rimless.hybrid.status import Status
 from rimless.sweeps.engine import run_sweep
@@ -490,9 +492,26 @@ def basins(params: Any, grid: Mapping[str, Any], *, model: Any = None,
         period=period, store=store, backend=backend, scheduler=scheduler,
         dask_workers=dask_workers, chunk_points=chunk_points, workers=workers,
         progress=progress, initial=bg)
-    st, kind, per = _classes(sw)
-    tails = _tails(sw, spec)
-    labels, atts = identify_attractors(st, kind, per, tails, match_tol=match_tol)
+    # after the sweep's bar: reading the tails, matching them into attractors and
+    # confirming each periodic one by shooting (seconds each), on a bar of their own
+    post = tqdm(total=2, desc="basins: attractors", unit="step", disable=not progress,
+                leave=False)
+    with ticking(post):
+        st, kind, per = _classes(sw)
+        tails = _tails(sw, spec)
+        post.update(1)
+        labels, atts = identify_attractors(st, kind, per, tails, match_tol=match_tol)
+        post.update(1)
+        post.total = 2 + sum(confirm and a.kind == "periodic" for a in atts)
+        post.refresh()
+        shot = []
+        for a in atts:
+            if confirm and a.kind == "periodic":
+                shot.append(_confirm(params, spec, a, match_tol))
+                post.update(1)
+            else:
+                shot.append((math.nan, -1, math.nan))
+    post.close()
     dims = list(bg.dims)
     shape = tuple(len(v) for v in bg.dims.values())
     N = labels.size
@@ -502,8 +521,6 @@ def basins(params: Any, grid: Mapping[str, Any], *, model: Any = None,
     for i, a in enumerate(atts):
         if a.kind == "periodic":
             cyc[i, :a.period] = a.cycle
-    shot = [(_confirm(params, spec, a, match_tol) if confirm and a.kind == "periodic"
-             else (math.nan, -1, math.nan)) for a in atts]
     frac = np.array([a.count / N for a in atts])
     ds = xr.Dataset(
         {"label": (dims, labels.reshape(shape)),

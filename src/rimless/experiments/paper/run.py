@@ -28,6 +28,8 @@ from rimless.analysis.bifurcation import long_format
 from rimless.analysis.confirmed import simulate, simulate_batch
 from rimless.experiments.paper.common import Outputs, batch_classes, gait_label, grid, save_fig
 from rimless.hybrid.options import PeriodOptions, SolverOptions
+from rimless.hybrid.progress import bar as tqdm
+from rimless.hybrid.progress import ticking
 from rimless.models.compliant.kernels import radius
 from rimless.models.compliant.params import Params
 from rimless.plotting.paper import fig5, fig6, fig_branches, fig_feasibility, fig_gait, fig_lyapunov
@@ -99,8 +101,6 @@ class RunOptions:
 
 def _stage(name: str, progress: bool):
     """A progress bar per stage (tqdm), closed by the caller."""
-    from tqdm.auto import tqdm
-
     return tqdm(total=1, desc=name, disable=not progress, leave=True,
                 bar_format="{desc:<34}{bar:20} {elapsed}")
 
@@ -159,11 +159,14 @@ def lyapunov_scan(cfg: PaperConfig, progress: bool, run: RunOptions = RunOptions
            for s in cfg.lyap_slopes()]
     res = _restart_sweep(cfg, pts, progress, run)
     half, tr = cfg.lyap_steps // 2, cfg.lyap_transient
+    sections = res.fields_of(("th1_plus", "th1dot_plus", "th2dot_plus"))[:, -1]  # the last
+    # a bar inside the stage: each slope's two exponents take seconds (the stage minutes)
+    rows = tqdm(zip(pts, res.summary.itertuples(), sections), total=len(pts), unit="slope",
+                desc="Lyapunov exponents", disable=not progress, leave=False)
     lam: list[float] = []
     unc: list[float] = []
     lstat: list[str] = []
-    sections = res.fields_of(("th1_plus", "th1dot_plus", "th2dot_plus"))[:, -1]  # the last
-    for p, row, sec in zip(pts, res.summary.itertuples(), sections):
+    for p, row, sec in rows:
         if row.status != "ok" or not np.all(np.isfinite(sec)):
             lam.append(math.nan)
             unc.append(math.nan)
@@ -181,11 +184,12 @@ def lyapunov_scan(cfg: PaperConfig, progress: bool, run: RunOptions = RunOptions
         lam.append(0.5 * (a + b))
         unc.append(0.5 * abs(a - b))
         lstat.append("ok")
+    rows.close()
     return res.with_columns({"lyapunov": lam, "lyapunov_unc": unc, "lyapunov_status": lstat})
 
 
 # ---- beyond the paper ------------------------------------------------------------------------
-def continuation_slope(cfg: PaperConfig, df6):
+def continuation_slope(cfg: PaperConfig, df6, progress: bool = False):
     """Branches over the Fig. 6 range from the period-1 gait nearest the middle."""
     base = Params(rd=cfg.fig6_rd, k=cfg.fig6_k)
     per1 = df6.summary[df6.summary["class"] == "period-1"]
@@ -193,8 +197,9 @@ def continuation_slope(cfg: PaperConfig, df6):
     start = float(per1.slope.iloc[int(np.argmin(np.abs(per1.slope - mid)))]) if len(per1) \
         else 0.18
     m = StepMap(base.replace(slope=start))
-    up = continue_orbit(m, "slope", start, cfg.slope_max, max_points=150)
-    down = continue_orbit(m, "slope", start, cfg.slope_min, max_points=150)
+    up = continue_orbit(m, "slope", start, cfg.slope_max, max_points=150, progress=progress)
+    down = continue_orbit(m, "slope", start, cfg.slope_min, max_points=150,
+                          progress=progress)
     return start, up, down
 
 
@@ -293,7 +298,8 @@ def run_paper(out_dir: str | Path = "paper", quick: bool = False, progress: bool
     def stage(name, fn):
         bar = _stage(name, progress)
         t0 = time.perf_counter()
-        value = fn()
+        with ticking(bar):  # its clock moves while the stage runs
+            value = fn()
         o.timings[name] = time.perf_counter() - t0
         bar.update(1)
         bar.close()
@@ -341,7 +347,7 @@ def run_paper(out_dir: str | Path = "paper", quick: bool = False, progress: bool
     save_fig(fig_lyapunov(dfl, cfg), o, "fig10_lyapunov")
 
     start, up, down = stage("continuation over the Fig. 6 range",
-                            lambda: continuation_slope(cfg, df6))
+                            lambda: continuation_slope(cfg, df6, progress))
     branches_frame([down, up], "slope").to_csv(o.path("fig7_continuation_slope.csv"),
                                                index=False)
     save_fig(fig_branches([down, up], f"continuation in slope from {start:g} "
@@ -349,7 +355,7 @@ def run_paper(out_dir: str | Path = "paper", quick: bool = False, progress: bool
                            "slope"), o, "fig7_continuation_slope")
     brc = stage("continuation in c at slope 0.13",
                 lambda: continue_orbit(StepMap(Params(slope=0.13)), "c",
-                                       cfg.c_table, 1.0))
+                                       cfg.c_table, 1.0, progress=progress))
     branches_frame([brc], "c").to_csv(o.path("fig8_continuation_c.csv"), index=False)
     save_fig(fig_branches([brc], "continuation in the damping c at slope 0.13 (Table I)", "c"),
               o, "fig8_continuation_c")
