@@ -71,18 +71,20 @@ def _edit_attrs(path, **changes):
     za = json.loads((path / ".zattrs").read_text())
     za.update(changes)
     (path / ".zattrs").write_text(json.dumps(za))
-    zm = json.loads((path / ".zmetadata").read_text())
-    zm["metadata"][".zattrs"] = za
-    (path / ".zmetadata").write_text(json.dumps(zm))
+    if (path / ".zmetadata").exists():
+        zm = json.loads((path / ".zmetadata").read_text())
+        zm["metadata"][".zattrs"] = za
+        (path / ".zmetadata").write_text(json.dumps(zm))
 
 
 def _edit_array(path, var, **changes):
     za = json.loads((path / var / ".zarray").read_text())
     za.update(changes)
     (path / var / ".zarray").write_text(json.dumps(za))
-    zm = json.loads((path / ".zmetadata").read_text())
-    zm["metadata"][f"{var}/.zarray"] = za
-    (path / ".zmetadata").write_text(json.dumps(zm))
+    if (path / ".zmetadata").exists():
+        zm = json.loads((path / ".zmetadata").read_text())
+        zm["metadata"][f"{var}/.zarray"] = za
+        (path / ".zmetadata").write_text(json.dumps(zm))
 
 
 def _spec_edited(p):
