@@ -38,6 +38,8 @@ def test_markdown_is_rendered_not_shown(page):
     assert "<td class='reproduced'>reproduced</td>" in body
     assert "<td class='partly'>partly (not decisive" in body
     assert "<p class='banner'>Quick run (--quick)" in body
+    # only a verdict cell takes a verdict's colour, not a criterion that begins with one
+    assert "<td>reproduced when the run is period-1</td>" in body
 
 
 def test_table_of_contents_and_figure_links(page):

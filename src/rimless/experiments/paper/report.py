@@ -973,7 +973,7 @@ def render_html(markdown: str, out_dir, title: str = "rimless: paper reproductio
     body = re.sub(r"<blockquote>\s*<p><strong>(.*?)</strong></p>\s*</blockquote>",
                   r"<p class='banner'>\1</p>", body, flags=re.S)
     verdict = {"reproduced": "reproduced", "partly": "partly", "not reproduced": "not"}
-    body = re.sub(r"<td>(reproduced|partly|not reproduced)(?=[ <])",
+    body = re.sub(r"<td>(reproduced|partly|not reproduced)(?=</td>| \(not decisive)",
                   lambda m: f"<td class='{verdict[m[1]]}'>{m[1]}", body)
     items, level = [], 2
     for lv, slug, text in toc:
@@ -1002,10 +1002,11 @@ def _blocks_html_demo() -> str:
         ("banner", "Quick run (--quick): the verdicts below come from a coarse grid."),
         ("p", "rimless 0.1.0; command `rimless paper --quick`; the **model** gives."),
         ("h2", "Claims of the paper, side by side with the model"),
-        ("table", ["section", "paper", "verdict", "figure"],
-         [["III-A", "a period-1 gait", "reproduced", _figure_links("fig3_gait")],
-          ["III-C", "chaos", "partly (not decisive: margin 1 within 1)",
-           _figure_links("fig6_bif, fig3_gait")]]),
+        ("table", ["section", "paper", "criterion", "verdict", "figure"],
+         [["III-A", "a period-1 gait", "reproduced when the run is period-1", "reproduced",
+           _figure_links("fig3_gait")],
+          ["III-C", "chaos", "partly when some k has one",
+           "partly (not decisive: margin 1 within 1)", _figure_links("fig6_bif, fig3_gait")]]),
         ("h2", "Figures"), ("img", "fig3_gait.png", "Fig. 3: the gait."),
         ("img", "fig6_bif.png", "Fig. 6: the diagram.")]
     blocks += markdown_blocks("### Beyond the paper\n\nA section with `code` and *emphasis*.")
