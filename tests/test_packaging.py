@@ -80,7 +80,8 @@ def test_wheel_ships_py_typed_license_and_revision(tmp_path):
 
 # ---- optional extras ----------------------------------------------------------------------
 # The module each extra brings, as the code imports it.
-OPTIONAL = {"matplotlib": "plot", "PIL": "plot", "imageio_ffmpeg": "plot", "xarray": "sweeps",
+OPTIONAL = {"matplotlib": "plot", "PIL": "plot", "imageio_ffmpeg": "plot", "markdown_it": "plot",
+            "xarray": "sweeps",
             "zarr": "sweeps", "filelock": "sweeps", "distributed": "dask", "sympy": "derive"}
 
 
