@@ -81,7 +81,8 @@ def test_wheel_ships_py_typed_license_and_revision(tmp_path):
 # ---- optional extras ----------------------------------------------------------------------
 # The module each extra brings, as the code imports it.
 OPTIONAL = {"matplotlib": "plot", "PIL": "plot", "imageio_ffmpeg": "plot", "xarray": "sweeps",
-            "zarr": "sweeps", "filelock": "sweeps", "distributed": "dask", "sympy": "derive"}
+            "zarr": "sweeps", "filelock": "sweeps", "distributed": "dask", "sympy": "derive",
+            "dash": "explore", "plotly": "explore"}
 
 
 @pytest.mark.parametrize("module,extra", sorted(OPTIONAL.items()))
@@ -101,7 +102,7 @@ def test_require_returns_the_module_and_rejects_an_unknown_extra():
     from rimless._optional import require
 
     assert require("json", "plot") is sys.modules["json"]
-    with pytest.raises(ValueError, match="expected one of plot, sweeps, dask, derive"):
+    with pytest.raises(ValueError, match="expected one of plot, sweeps, dask, derive, explore"):
         require("json", "plots")
 
 

@@ -19,6 +19,7 @@ EXTRAS = {
     "sweeps": "xarray, zarr, filelock",
     "dask": "dask.distributed (and the sweeps extra)",
     "derive": "sympy",
+    "explore": "dash, plotly",
 }
 
 

@@ -1,5 +1,5 @@
 """Command line: ``rimless simulate``, ``orbit``, ``continue``, ``bifurcation``, ``sweep``,
-``plot-sweep``, ``paper`` and ``animate``, one module per command group on shared option
+``plot-sweep``, ``paper``, ``animate`` and ``explore``, one module per command group on shared option
 types (``_common``) and the model options generated from each model's params
 (``_models``).
 
@@ -25,6 +25,7 @@ from rimless.cli._common import (
 from rimless.cli.analysis import bifurcation, continue2, continue_, design, lyapunov, orbit
 from rimless.cli.animate import animate
 from rimless.cli.basins import basins
+from rimless.cli.explore import explore
 from rimless.cli.paper import paper
 from rimless.cli.simulate import simulate
 from rimless.cli.sweep import plot_sweep, sweep
@@ -56,6 +57,7 @@ for _command in (simulate, orbit, continue_, bifurcation, sweep, plot_sweep, pap
                  continue2, lyapunov, design):
     cli.add_command(_command)
 cli.add_command(basins)
+cli.add_command(explore)
 
 
 def main(argv: list[str] | None = None) -> int:

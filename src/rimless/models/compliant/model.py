@@ -23,6 +23,7 @@ from rimless.hybrid.spec import (
 )
 from rimless.hybrid.status import ModelStatus
 from rimless.models.compliant import _generated as gen
+from rimless.models.compliant.drawing import geometry
 from rimless.models.compliant.params import Params
 
 __all__ = ["CHECKS", "FEASIBILITY", "FELL_BACK", "IMPACT_PULLS", "LIFT_OFF", "PAINLEVE", "SCUFFING",
@@ -254,6 +255,7 @@ SPEC = ModelSpec(
         "tct", "tc0", "tpen", "ttd", "t0", "etd"),
     initial_state=initial_state,
     state_from_section=state_from_section,
+    geometry=geometry,  # the drawing (drawing.py): what a user interface animates
     batch_summaries=(("normal_force_min", "normal_force_min", "min", "last"),
                      ("friction_ratio_max", "friction_ratio_max", "max", "last"),
                      ("constraint_gap_max", "constraint_gap_max", "max", "all"),

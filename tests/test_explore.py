@@ -1,0 +1,293 @@
+"""The explorer (``rimless explore``): its controls from the declared parameters, the URL
+state, the server's start and stop, and the page driven in a real browser (headless
+Chromium through playwright, skipped with the reason where either is missing)."""
+
+import importlib.util
+import math
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rimless import models
+
+ROOT = Path(__file__).resolve().parents[1]
+SRC = ROOT / "src"
+HOPPER = "test_external_model:SPEC"
+
+
+def _env():
+    return dict(os.environ, PYTHONPATH=os.pathsep.join([str(SRC), str(ROOT / "tests")]),
+                NUMBA_NUM_THREADS="1")
+
+
+# ---- controls and URL state (no server) ------------------------------------------------
+def test_bounds_are_the_params_class_own():
+    """Each numeric control's bounds are values the params class accepts, and a step
+    beyond each finite one is refused (the class's own validation, not a copied table):
+    slope in (-pi/2, pi/2), legs in [3, 1000], rd between r2 and r1."""
+    from rimless.explore.controls import controls_for
+
+    spec = models.get("compliant")
+    cls = spec.params_type
+    cs = {c.name: c for c in controls_for(spec)}
+    for c in cs.values():
+        if c.kind not in ("float", "int"):
+            continue
+        for bound, sign in ((c.lo, -1), (c.hi, 1)):
+            if math.isinf(bound):
+                continue
+            cls(**{c.name: int(bound) if c.kind == "int" else bound})
+            beyond = bound + sign * (1 if c.kind == "int" else 1e-9 * max(1.0, abs(bound)))
+            with pytest.raises(ValueError):
+                cls(**{c.name: int(beyond) if c.kind == "int" else beyond})
+        assert c.lo <= c.view_lo <= c.default <= c.view_hi <= c.hi
+    assert cs["slope"].lo == pytest.approx(-math.pi / 2) and cs["slope"].hi == \
+        pytest.approx(math.pi / 2)
+    assert (cs["legs"].lo, cs["legs"].hi) == (3, 1000)
+    assert cs["rd"].lo == pytest.approx(cls().r2) and cs["rd"].hi == pytest.approx(cls().r1)
+    assert cs["contact"].kind == "choice" and cs["contact"].choices == (
+        "bilateral", "unilateral", "flight")
+    assert cs["kink_events"].kind == "flag" and cs["mu"].kind == "entry"
+
+
+def test_a_control_cannot_leave_its_bounds():
+    from rimless.explore.controls import clamp, controls_for
+
+    cs = {c.name: c for c in controls_for(models.get("compliant"))}
+    v, note = clamp(cs["slope"], 3.0)
+    assert v == cs["slope"].hi and "outside" in note
+    assert clamp(cs["legs"], 1)[0] == 3 and clamp(cs["legs"], 7.4) == (7, "")
+    assert clamp(cs["c"], "abc")[0] == 5.0 and clamp(cs["c"], float("nan"))[0] == 5.0
+    assert clamp(cs["contact"], "glue")[0] == "bilateral"
+
+
+def test_the_url_holds_the_state_and_reopens_it():
+    from rimless.explore.controls import (
+        controls_for,
+        default_settings,
+        query_from_state,
+        state_from_query,
+    )
+
+    spec = models.get("compliant")
+    cs = controls_for(spec)
+    values, settings, notes = state_from_query(spec, cs, "?slope=0.13&c=2.5&t_end=12&"
+                                                         "contact=flight&kink_events=0")
+    assert notes == [] and values["slope"] == 0.13 and values["c"] == 2.5
+    assert values["contact"] == "flight" and values["kink_events"] is False
+    q = query_from_state(cs, values, settings, default_settings(spec, cs))
+    again, settings2, _ = state_from_query(spec, cs, q)
+    assert again == values and settings2 == settings
+    _, _, notes = state_from_query(spec, cs, "?slope=9&bogus=1")
+    assert any("outside" in n for n in notes) and any("bogus" in n for n in notes)
+
+
+def test_an_outside_model_gets_its_controls():
+    """The kicked hopper of test_external_model (defined outside the package): a control
+    per field, with the bounds its class accepts (e in (0, 1))."""
+    sys.path.insert(0, str(ROOT / "tests"))
+    try:
+        spec = models.get(HOPPER)
+    finally:
+        sys.path.remove(str(ROOT / "tests"))
+    from rimless.explore.controls import controls_for
+
+    cs = {c.name: c for c in controls_for(spec)}
+    assert list(cs) == ["e", "kick", "stride", "g"]
+    assert 0 < cs["e"].lo < 1e-6 and 1 - 1e-6 < cs["e"].hi < 1
+
+
+def test_the_compliant_drawing_puts_the_stance_foot_on_the_ground():
+    """The compliant wheel's declared drawing at the start and along a run: the stance
+    foot's circle touches the ground line (its lowest point on the slope: the contact
+    constraint, to the integrator's tolerance) and every leg is l long."""
+    from rimless.analysis import simulate
+    from rimless.models.compliant.drawing import ARC_POINTS
+
+    spec = models.get("compliant")
+    p = spec.params_type(slope=0.18)
+    res = simulate(p, 1.0, dense=0.05)
+    c, s = math.cos(p.slope), math.sin(p.slope)
+    for y in res.trajectory.y:
+        g = spec.geometry(p, y, 0.0)
+        foot = g["foot 0"]
+        z = foot[:, 0] * s + foot[:, 1] * c  # the slope frame's normal coordinate
+        # the arc's points lie on the circle, pi / (n - 1) apart: none is below its
+        # bottom (on the ground: the constraint, to round-off), and the lowest is within
+        # the sampling sag r1 (1 - cos(pi / (2 (n - 1)))) = 4.3e-4 m above it
+        sag = p.r1 * (1 - math.cos(math.pi / (2 * (ARC_POINTS - 1))))
+        assert -1e-9 <= z.min() <= sag + 1e-9
+        for j in range(p.legs):
+            assert np.hypot(*(g[f"leg {j}"][1] - g[f"leg {j}"][0])) == pytest.approx(p.l)
+
+
+# ---- the server --------------------------------------------------------------------------
+def _start(*args, cwd=None):
+    proc = subprocess.Popen([sys.executable, "-m", "rimless", "explore", "--port", "0",
+                             "--no-browser", *args], env=_env(), cwd=cwd or ROOT,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    line = proc.stdout.readline()
+    m = re.search(r"http://127\.0\.0\.1:(\d+)/", line)
+    if not m:
+        proc.kill()
+        _, err = proc.communicate()
+        raise AssertionError(line + err)
+    return proc, m.group(0)
+
+
+def _stop(proc):
+    proc.send_signal(signal.SIGTERM)
+    try:
+        _, err = proc.communicate(timeout=20)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.communicate()
+        raise
+    return proc.returncode, err
+
+
+@pytest.mark.skipif(importlib.util.find_spec("dash") is None,
+                    reason="dash is not installed (the 'explore' extra)")
+def test_the_server_serves_within_seconds_and_stops_on_sigterm():
+    """``rimless explore --port 0 --no-browser`` answers its page within seconds (wall
+    time to a first HTTP 200 measured and bounded loosely: the start is imports and the
+    layout, no engine), listens on 127.0.0.1 only, and exits 0 on SIGTERM."""
+    t0 = time.perf_counter()
+    proc, url = _start()
+    try:
+        with urllib.request.urlopen(url, timeout=30) as r:
+            assert r.status == 200 and b"rimless explore" in r.read()
+        with urllib.request.urlopen(url + "_dash-layout", timeout=30) as r:
+            layout = r.read().decode()
+        served = time.perf_counter() - t0
+        assert '"name":"slope"' in layout and '"name":"contact"' in layout
+        assert served < 60, served  # a loaded CI machine; about 2 s here
+    finally:
+        rc, err = _stop(proc)
+    assert rc == 0, err
+    assert "stopped" in err and "Traceback" not in err
+
+
+@pytest.mark.skipif(importlib.util.find_spec("dash") is None,
+                    reason="dash is not installed (the 'explore' extra)")
+def test_an_outside_model_is_served_with_its_controls():
+    proc, url = _start("--model", HOPPER, cwd=ROOT / "tests")
+    try:
+        with urllib.request.urlopen(url + "_dash-layout", timeout=30) as r:
+            layout = r.read().decode()
+        for name in ("e", "kick", "stride", "g"):
+            assert f'"name":"{name}"' in layout
+    finally:
+        rc, err = _stop(proc)
+    assert rc == 0, err
+
+
+# ---- the page in a browser ---------------------------------------------------------------
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(CHROMIUM is None, reason="no Chromium installed (Debian's chromium "
+                                             "package); .ci/run installs it")
+@pytest.mark.skipif(importlib.util.find_spec("playwright") is None
+                    or importlib.util.find_spec("dash") is None,
+                    reason="playwright or dash is not installed (the 'test' and 'explore' "
+                           "extras)")
+def test_the_page_in_a_browser(tmp_path):
+    """Drive the page: c set to 2.5, the slope moved from 0.18 to 0.13 with its slider
+    (keys), the class reads period-2 (Fig. 4 at c = 2.5 in the README); a small diagram
+    runs in the background and a click on it sets the slope; the URL reopens the same
+    parameters; export writes its files; every panel shows a plot (screenshots); no
+    request leaves 127.0.0.1. Times from a control change to the updated panels are
+    printed (wall time, reported only, never asserted: it depends on the machine)."""
+    from playwright.sync_api import sync_playwright
+
+    shots = Path(os.environ.get("RIMLESS_EXPLORE_SHOTS", tmp_path))
+    shots.mkdir(parents=True, exist_ok=True)
+    proc, url = _start("--out", str(tmp_path))
+    outside = []
+    timings = {}
+    try:
+        with sync_playwright() as pw:
+            browser = pw.chromium.launch(executable_path=CHROMIUM,
+                                         args=["--no-sandbox", "--disable-gpu"])
+            page = browser.new_page(viewport={"width": 1400, "height": 1300})
+            page.on("request", lambda r: None if r.url.startswith(url) or
+                    r.url.startswith("data:") else outside.append(r.url))
+            # a short run and a small diagram (8 values) keep the test cheap
+            page.goto(url + "?t_end=25&dfrom=0.12&dto=0.19&dnum=8")
+            klass = page.locator("#klass")
+            page.wait_for_function("(document.querySelector('#klass') || {}).innerText "
+                                   "== 'period-1'", timeout=120_000)
+
+            def changed(action, what):
+                before = page.inner_text("#updated")
+                t0 = time.perf_counter()
+                action()
+                page.wait_for_function(
+                    "b => document.querySelector('#updated').innerText != b", arg=before,
+                    timeout=60_000)
+                timings[what] = time.perf_counter() - t0
+
+            c_box = page.locator("#control-c input[type=number]")
+
+            def set_c():
+                c_box.fill("2.5")
+                c_box.press("Enter")
+
+            changed(set_c, "c to 2.5")
+            slider = page.locator("#control-slope [role=slider]")
+            for _ in range(5):  # 0.18 -> 0.13 in steps of 0.01
+                changed(lambda: slider.press("ArrowLeft"), "slope one step")
+            page.wait_for_function("document.querySelector('#klass').innerText == "
+                                   "'period-2'", timeout=60_000)
+            assert klass.inner_text() == "period-2"
+            assert page.locator("#control-slope input[type=number]").input_value() == "0.13"
+            query = page.evaluate("location.search")
+            assert "slope=0.13" in query and "c=2.5" in query
+            # the diagram, in the background: the page still answers while it runs
+            page.click("#diagram-run")
+            page.wait_for_function("document.querySelector('#diagram-status').innerText"
+                                   ".startsWith('done')", timeout=120_000)
+            strip = page.locator("#diagram .scatterlayer .trace").last.locator("path.point")
+            assert strip.count() == 8
+            changed(lambda: strip.nth(6).click(force=True), "diagram click")
+            slope = float(page.locator("#control-slope input[type=number]").input_value())
+            assert slope == pytest.approx(0.12 + 6 * 0.01, abs=1e-9)
+            assert f"slope={slope!r}" in page.evaluate("location.search")
+            for name in ("gait", "walker", "series", "returnmap", "multipliers", "diagram"):
+                page.locator(f"#panel-{name}").screenshot(path=str(shots / f"{name}.png"))
+            # the link reopens the same parameters
+            link = page.url
+            other = browser.new_page()
+            other.goto(link)
+            other.wait_for_function("document.querySelector('#klass').innerText != ''",
+                                    timeout=60_000)
+            assert other.locator("#control-c input[type=number]").input_value() == "2.5"
+            assert float(other.locator("#control-slope input[type=number]")
+                         .input_value()) == slope
+            # export
+            page.click("#export")
+            page.wait_for_function("document.querySelector('#export-msg').innerText"
+                                   ".startsWith('wrote')", timeout=60_000)
+            assert "rimless simulate --slope" in page.inner_text("#export-msg")
+            browser.close()
+    finally:
+        rc, err = _stop(proc)
+    assert rc == 0, err
+    assert outside == []
+    written = sorted(p.suffix for p in tmp_path.glob("rimless-explore-*"))
+    assert written == [".html", ".json"]
+    for name in ("gait", "walker", "series", "returnmap", "multipliers", "diagram"):
+        assert (shots / f"{name}.png").stat().st_size > 5000
+    print("control change to updated panels [s]:", {k: round(v, 3) for k, v in
+                                                     timings.items()})
