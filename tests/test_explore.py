@@ -260,9 +260,9 @@ def test_the_page_in_a_browser(tmp_path):
                                    ".startsWith('done')", timeout=120_000)
             strip = page.locator("#diagram .scatterlayer .trace").last.locator("path.point")
             assert strip.count() == 8
-            changed(lambda: strip.nth(6).click(force=True), "diagram click")
+            changed(lambda: strip.nth(2).click(force=True), "diagram click")
             slope = float(page.locator("#control-slope input[type=number]").input_value())
-            assert slope == pytest.approx(0.12 + 6 * 0.01, abs=1e-9)
+            assert slope == pytest.approx(0.12 + 2 * 0.01, abs=1e-9)
             assert f"slope={slope!r}" in page.evaluate("location.search")
             for name in ("gait", "walker", "series", "returnmap", "multipliers", "diagram"):
                 page.locator(f"#panel-{name}").screenshot(path=str(shots / f"{name}.png"))

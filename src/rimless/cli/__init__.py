@@ -1,6 +1,6 @@
 """Command line: ``rimless simulate``, ``orbit``, ``continue``, ``bifurcation``, ``sweep``,
-``plot-sweep``, ``paper``, ``animate`` and ``explore``, one module per command group on shared option
-types (``_common``) and the model options generated from each model's params
+``plot-sweep``, ``paper``, ``animate`` and ``explore``, one module per command group on
+shared option types (``_common``) and the model options generated from each model's params
 (``_models``).
 
 Everything the user typed is checked while the command line is parsed (output paths

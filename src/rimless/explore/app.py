@@ -60,6 +60,7 @@ def _control_row(c: Control) -> Any:
     title = f"{c.help}" + (f"; accepted: [{_fmt(c.lo)}, {_fmt(c.hi)}]"
                            if c.kind in ("float", "int") else "")
     label = html.Label(c.label, title=title, style={"fontWeight": "bold", "fontSize": "12px"})
+    body: Any
     if c.kind in ("float", "int"):
         body = html.Div([
             html.Div(dcc.Slider(id={"role": "slider", "name": c.name}, min=c.view_lo,
@@ -105,9 +106,14 @@ def build_app(spec: Any, controls: tuple[Control, ...], model_arg: str | None = 
     by_role = {r: [c for c in controls if _role(c) == r] for r in ROLES}
     by_role["num"] = numeric
     cache, jobs = Cache(), Jobs()
+
+    def decode(stored: dict[str, Any]) -> dict[str, Any]:
+        """The parameters from the page's store (an entry's text read as its value)."""
+        return {c.name: clamp(c, stored.get(c.name, c.default))[0] if c.kind == "entry"
+                else stored.get(c.name, c.default) for c in controls}
     app = Dash(__name__, serve_locally=True, title=f"rimless explore: {spec.name}",
                update_title=None, compress=False)
-    app.rimless_jobs = jobs  # (the server cancels them when it stops)
+    app.server.config["rimless_jobs"] = jobs  # (the server cancels them when it stops)
     numbers = [c for c in controls if c.kind in ("float", "int")]
     others = [c for c in controls if c.kind not in ("float", "int")]
     settings_box = html.Div([
@@ -210,9 +216,9 @@ def build_app(spec: Any, controls: tuple[Control, ...], model_arg: str | None = 
                     if c.name == trig.get("name"):
                         raw[c.name] = v
             if trig == "set-dparam":  # a new diagram parameter: over its slider's range
-                c = next((c for c in numeric if c.name == set_vals["dparam"]), None)
-                if c is not None:
-                    set_vals["dfrom"], set_vals["dto"] = c.view_lo, c.view_hi
+                d = next((c for c in numeric if c.name == set_vals["dparam"]), None)
+                if d is not None:
+                    set_vals["dfrom"], set_vals["dto"] = d.view_lo, d.view_hi
             settings, notes = settings_from(spec, controls, set_vals)
             if trig == "diagram" and click and click.get("points"):
                 raw[settings.dparam] = click["points"][0].get("x")
@@ -227,7 +233,10 @@ def build_app(spec: Any, controls: tuple[Control, ...], model_arg: str | None = 
         outs += [list(getattr(settings, k)) if k == "states" else getattr(settings, k)
                  for k in set_ids]
         query = query_from_state(controls, values, settings, defaults)
-        state = {"values": values, "settings": dataclasses.asdict(settings), "query": query}
+        # (JSON has no inf: a non-finite number travels as its text)
+        stored = {k: repr(v) if isinstance(v, float) and not math.isfinite(v) else v
+                  for k, v in values.items()}
+        state = {"values": stored, "settings": dataclasses.asdict(settings), "query": query}
         return (*outs, query, state, "; ".join(notes))
 
     @app.callback(
@@ -242,9 +251,10 @@ def build_app(spec: Any, controls: tuple[Control, ...], model_arg: str | None = 
         if not state:
             return (no_update,) * 12
         tick = time.perf_counter()
+        figs: tuple[Any, ...]
         s = Settings(**{**state["settings"], "states": tuple(state["settings"]["states"])})
         try:
-            res = cache.get(spec, state["values"], s.t_end, s.transient)
+            res = cache.get(spec, decode(state["values"]), s.t_end, s.transient)
             frames = walker_frames(res)
             figs = (walker_figure(res, frames, spec.time_unit),
                     series_figure(res, spec, s.states, s.transient),
@@ -298,8 +308,10 @@ def build_app(spec: Any, controls: tuple[Control, ...], model_arg: str | None = 
         n = int(s["dnum"])
         a, b = float(s["dfrom"]), float(s["dto"])
         c = next(c for c in controls if c.name == s["dparam"])
-        grid = sorted({clamp(c, a + (b - a) * i / (n - 1))[0] for i in range(n)})
-        job = DiagramJob(spec, state["values"], s["dparam"], grid, s["coord"], s["t_end"],
+        # evenly spaced, rounded to 12 digits (a click puts the value in the URL as it is)
+        grid = sorted({clamp(c, float(f"{a + (b - a) * i / (n - 1):.12g}"))[0]
+                       for i in range(n)})
+        job = DiagramJob(spec, decode(state["values"]), s["dparam"], grid, s["coord"], s["t_end"],
                          s["transient"])
         return jobs.start(job).id
 
@@ -318,7 +330,7 @@ def build_app(spec: Any, controls: tuple[Control, ...], model_arg: str | None = 
         c = next((c for c in controls if c.name == param), None)
         value = float(state["values"].get(param, math.nan))
         fig = diagram_figure(snap, param, snap["coord"] if snap else s["coord"], value,
-                             c.unit if c else "")
+                             c.unit if c else "", (float(s["dfrom"]), float(s["dto"])))
         if snap is None:
             return fig, "0", "1", "", True
         text = {"running": f"running: {snap['done']} of {snap['total']} values",
@@ -335,7 +347,8 @@ def build_app(spec: Any, controls: tuple[Control, ...], model_arg: str | None = 
             return "nothing to export yet"
         try:
             job = jobs.get(job_id)
-            paths, commands = export(spec, state, cache, job, out_dir, model_arg)
+            paths, commands = export(spec, {**state, "values": decode(state["values"])},
+                                     cache, job, out_dir, model_arg, controls)
         except Exception as exc:  # noqa: BLE001 - shown in the page
             return f"export failed: {type(exc).__name__}: {' '.join(str(exc).split())}"
         for line in commands:
@@ -482,5 +495,5 @@ def serve(spec: Any, controls: tuple[Control, ...], port: int = 8050,
     finally:
         signal.signal(signal.SIGTERM, previous)
         server.server_close()
-        app.rimless_jobs.cancel_all()
+        app.server.config["rimless_jobs"].cancel_all()
         print("rimless explore: stopped", file=sys.stderr, flush=True)

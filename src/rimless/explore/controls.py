@@ -4,11 +4,12 @@ URL query.
 Every field of the params becomes one ``Control``: its kind from the annotation (a number
 with a slider, an integer, a choice of a ``Literal``, a flag, or a free entry for a number
 whose default is not a finite number, such as ``None`` or ``inf``), its help and unit from
-the field's docstring entry or metadata (as the command line reads them: the caller
-passes its reader, ``describe``, since this package sits beside ``rimless.cli``), and its bounds from the params class itself: the validation in its
-``__post_init__`` is the one statement of what a value may be, so the bounds are found by
-asking it (``probe_bounds``: the largest interval around the default that the class
-accepts, the other fields at their defaults), not copied from its docstring.
+the field's docstring entry or metadata (as the command line reads them: the caller passes
+its reader, ``describe``, since this package sits beside ``rimless.cli``), and its bounds
+from the params class itself: the validation in its ``__post_init__`` is the one statement
+of what a value may be, so the bounds are found by asking it (``probe_bounds``: the largest
+interval around the default that the class accepts, the other fields at their defaults),
+not copied from its docstring.
 """
 
 from __future__ import annotations
@@ -17,11 +18,10 @@ import dataclasses
 import math
 import types
 import typing
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Literal
 from urllib.parse import parse_qsl, urlencode
-
-from collections.abc import Callable
 
 from rimless.hybrid.params import ParameterError
 
@@ -324,8 +324,8 @@ def settings_from(spec: Any, controls: tuple[Control, ...], s: dict[str, Any]
     if isinstance(states, str):
         states = tuple(x for x in states.split(",") if x)
     states = tuple(x for x in states if x in names) or d.states
-    coord = s.get("coord") if s.get("coord") in spec.section_names else d.coord
-    dparam = s.get("dparam") if s.get("dparam") in numeric else d.dparam
+    coord = str(s["coord"]) if s.get("coord") in spec.section_names else d.coord
+    dparam = str(s["dparam"]) if s.get("dparam") in numeric else d.dparam
     c = next((c for c in controls if c.name == dparam), None)
     lo, hi = (c.lo, c.hi) if c is not None else (-math.inf, math.inf)
     dfrom = num("dfrom", float, lambda v: lo <= v <= hi, f"a value in [{lo:.6g}, {hi:.6g}]")

@@ -200,14 +200,15 @@ def multipliers_figure(res: Any) -> dict[str, Any]:
 
 
 def diagram_figure(snapshot: dict[str, Any] | None, param: str, coord: str, value: float,
-                   unit: str = "") -> dict[str, Any]:
+                   unit: str = "", span: tuple[float, float] | None = None) -> dict[str, Any]:
     """The brute-force diagram so far: the last post-impact values of ``coord`` per value,
     a strip of the classes along the bottom (each value's square; a click on either sets
-    the parameter), and a vertical line at the current ``value``."""
+    the parameter), and a vertical line at the current ``value``; ``span``: the range
+    shown before any value is done."""
     label = f"{param} [{unit}]" if unit else param
     shapes = [{"type": "line", "xref": "x", "yref": "paper", "x0": value, "x1": value,
                "y0": 0, "y1": 1, "line": {"color": "#d62728", "width": 2}}]
-    layout = {"title": {"text": f"brute-force diagram in {param}", "font": FONT},
+    layout: dict[str, Any] = {"title": {"text": f"brute-force diagram in {param}", "font": FONT},
               "margin": MARGIN, "font": FONT, "showlegend": False, "shapes": shapes,
               "hovermode": "closest", "clickmode": "event",
               "xaxis": {"title": {"text": label}},
@@ -218,6 +219,8 @@ def diagram_figure(snapshot: dict[str, Any] | None, param: str, coord: str, valu
                                   f"{snapshot['state']}: no value done yet",
                                   "showarrow": False, "xref": "paper", "yref": "paper",
                                   "x": 0.5, "y": 0.5}]
+        if span is not None and all(map(math.isfinite, span)) and span[0] != span[1]:
+            layout["xaxis"]["range"] = sorted(span)
         return {"data": [], "layout": layout}
     xs, ys, strip_x, strip_c, strip_t = [], [], [], [], []
     for v, klass, last in snapshot["points"]:
