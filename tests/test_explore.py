@@ -291,3 +291,30 @@ def test_the_page_in_a_browser(tmp_path):
         assert (shots / f"{name}.png").stat().st_size > 5000
     print("control change to updated panels [s]:", {k: round(v, 3) for k, v in
                                                      timings.items()})
+
+
+def test_a_refused_or_failed_run_is_shown_with_its_status_and_reason():
+    """Parameters the model refuses (rd outside (r2, r1)) and a run that falls (a wheel
+    on a level ground stops: fell_back) are results with a status and a reason; every
+    panel's figure says so instead of staying blank."""
+    from rimless.explore.compute import analyse
+    from rimless.explore.figures import (
+        multipliers_figure,
+        return_map_figure,
+        series_figure,
+        walker_figure,
+        walker_frames,
+    )
+
+    spec = models.get("compliant")
+    bad = analyse(spec, {"rd": 0.2}, 5.0, 2.0)
+    assert bad.status == "bad_input" and "rd" in bad.reason
+    fell = analyse(spec, {"slope": 0.0}, 5.0, 2.0)
+    assert fell.status == "fell_back" and fell.klass == "fell_back" and fell.reason
+    assert fell.multipliers == [] and "fell_back" in fell.orbit_note
+    for res in (bad, fell):
+        figs = [walker_figure(res, walker_frames(res), "s"), series_figure(res, spec, ("th1",)),
+                return_map_figure(res, spec, "th1dot"), multipliers_figure(res)]
+        for f in figs:
+            assert f["data"] or f["layout"].get("annotations"), f
+    assert bad.reason in walker_figure(bad, None, "s")["layout"]["annotations"][0]["text"]

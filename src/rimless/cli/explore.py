@@ -8,8 +8,9 @@ from typing import Any
 
 import click
 
-from rimless.cli._models import DEFAULT_MODEL, _ModelChoice, _registry, field_help, model_spec
+from rimless.cli._models import DEFAULT_MODEL, field_help, model_spec
 from rimless.hybrid.params import ParameterError
+from rimless.models import ALIASES
 
 
 def _describe(cls: type, f: Any) -> tuple[str, str]:
@@ -21,9 +22,9 @@ def _describe(cls: type, f: Any) -> tuple[str, str]:
 
 
 @click.command()
-@click.option("--model", "model", type=_ModelChoice(list(_registry())), default=DEFAULT_MODEL,
-              show_default=True, help="the model: a registered name or "
-                                      "package.module:ATTRIBUTE naming a ModelSpec")
+@click.option("--model", "model", default=DEFAULT_MODEL, show_default=True,
+              help="the model: a registered name (compliant, rigid, simplest, compass) or "
+                   "package.module:ATTRIBUTE naming a ModelSpec")
 @click.option("--port", type=click.IntRange(0, 65535), default=8050, show_default=True,
               help="the local port (0: a free one, printed)")
 @click.option("--no-browser", is_flag=True, help="do not open the page in a browser")
@@ -46,6 +47,11 @@ def explore(model: str, port: int, no_browser: bool, out_dir: str) -> None:
     from rimless.explore import controls_for
     from rimless.explore.app import serve
 
-    spec = model_spec(model)
-    serve(spec, controls_for(spec, _describe), port=port, open_browser=not no_browser,
-          model_arg=model, out_dir=out_dir)
+    model = ALIASES.get(model, model)
+    spec = model_spec(model)  # (a ParameterError naming the models there are)
+    try:
+        serve(spec, controls_for(spec, _describe), port=port, open_browser=not no_browser,
+              model_arg=model, out_dir=out_dir)
+    except OSError as exc:  # the port taken, or not ours to bind
+        raise ParameterError(f"port: expected a free local port, received {port} "
+                             f"({exc.strerror or exc})") from None
