@@ -3,6 +3,7 @@ state, the server's start and stop, and the page driven in a real browser (headl
 Chromium through playwright, skipped with the reason where either is missing)."""
 
 import importlib.util
+import json
 import math
 import os
 import re
@@ -193,6 +194,17 @@ def test_an_outside_model_is_served_with_its_controls():
 
 # ---- the page in a browser ---------------------------------------------------------------
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+MEASURE = """() => {
+    window.rimlessMarks = [];
+    const start = () => { window.rimlessT0 = performance.now(); };
+    document.addEventListener('keydown', start, true);
+    document.addEventListener('mousedown', start, true);
+    new MutationObserver(() => {
+        const t0 = window.rimlessT0;
+        requestAnimationFrame(() => window.rimlessMarks.push(performance.now() - t0));
+    }).observe(document.querySelector('#updated'),
+               {childList: true, subtree: true, characterData: true});
+}"""
 
 
 @pytest.mark.slow
@@ -229,14 +241,22 @@ def test_the_page_in_a_browser(tmp_path):
             page.wait_for_function("(document.querySelector('#klass') || {}).innerText "
                                    "== 'period-1'", timeout=120_000)
 
+            # in the page: the time of the control's event (the key or click that changes
+            # it), and of the first frame drawn after the panels' stamp changed
+            page.evaluate(MEASURE)
+
             def changed(action, what):
                 before = page.inner_text("#updated")
-                t0 = time.perf_counter()
+                n = page.evaluate("window.rimlessMarks.length")
                 action()
                 page.wait_for_function(
                     "b => document.querySelector('#updated').innerText != b", arg=before,
                     timeout=60_000)
-                timings[what] = time.perf_counter() - t0
+                page.wait_for_function("n => window.rimlessMarks.length > n", arg=n)
+                took = page.evaluate("window.rimlessMarks[window.rimlessMarks.length - 1]")
+                server = re.search(r"in (\d+) ms", page.inner_text("#updated"))
+                timings.setdefault(what, []).append(
+                    (round(took / 1e3, 3), int(server.group(1)) / 1e3 if server else None))
 
             c_box = page.locator("#control-c input[type=number]")
 
@@ -289,8 +309,11 @@ def test_the_page_in_a_browser(tmp_path):
     assert written == [".html", ".json"]
     for name in ("gait", "walker", "series", "returnmap", "multipliers", "diagram"):
         assert (shots / f"{name}.png").stat().st_size > 5000
-    print("control change to updated panels [s]:", {k: round(v, 3) for k, v in
-                                                     timings.items()})
+    # (page, server) seconds per change: the page's from the control's event (key or
+    # mouse) to the panels drawn (the next animation frame after their stamp changed), the
+    # server's its analysis and figures
+    (shots / "timings.json").write_text(json.dumps(timings, indent=1))
+    print("control change to updated panels [s] (page, server):", timings)
 
 
 def test_a_refused_or_failed_run_is_shown_with_its_status_and_reason():

@@ -45,7 +45,10 @@ ROLES = ("slider", "num", "choice", "flag", "entry")
 BOX = {"border": "1px solid #ddd", "borderRadius": "4px", "padding": "4px",
        "background": "white"}
 GRAPH = {"height": "300px"}
-WALKER_TICK_MS = 50  # the animation's frame interval: 20 frames per second (compute.FPS)
+# The animation's frame interval: 20 frames per second (compute.FPS), played by a timer of
+# the page's own (a Dash interval would send every frame through Dash's renderer: with it
+# a control's change took about twice as long to reach the panels).
+WALKER_TICK_MS = 50
 
 
 def _fmt(v: float) -> str:
@@ -149,7 +152,6 @@ def build_app(spec: Any, controls: tuple[Control, ...], model_arg: str | None = 
     app.layout = html.Div([
         dcc.Location(id="url", refresh=False),
         dcc.Store(id="state"), dcc.Store(id="frames"), dcc.Store(id="job"),
-        dcc.Interval(id="tick", interval=WALKER_TICK_MS),
         dcc.Interval(id="poll", interval=300, disabled=True),
         html.Div(id="clock", style={"display": "none"}),
         html.H3(f"rimless explore: the {spec.name} model", style={"margin": "4px"}),
@@ -187,13 +189,20 @@ def build_app(spec: Any, controls: tuple[Control, ...], model_arg: str | None = 
             style={"display": "flex", "gap": "6px"})],
         style={"fontFamily": "sans-serif", "background": "#f6f6f6"})
 
+    PANELS = [Output("frames", "data"), Output("walker", "figure"),
+              Output("series", "figure"), Output("returnmap", "figure"),
+              Output("multipliers", "figure"), Output("klass", "children"),
+              Output("period", "children"), Output("run-status", "children"),
+              Output("gait-text", "children"), Output("mults-text", "children"),
+              Output("feasibility", "children"), Output("updated", "children")]
     role_inputs = [Input({"role": r, "name": ALL}, "value") for r in ROLES]
     role_outputs = [Output({"role": r, "name": ALL}, "value") for r in ROLES]
     set_ids = ("t_end", "transient", "states", "coord", "dparam", "dfrom", "dto", "dnum")
 
     @app.callback(
         [*role_outputs, *[Output(f"set-{k}", "value") for k in set_ids],
-         Output("url", "search"), Output("state", "data"), Output("notes", "children")],
+         Output("url", "search"), Output("state", "data"), Output("notes", "children"),
+         *PANELS],
         [*role_inputs, *[Input(f"set-{k}", "value") for k in set_ids],
          Input("url", "search"), Input("diagram", "clickData")])
     def on_control(*args: Any) -> Any:
@@ -227,29 +236,26 @@ def build_app(spec: Any, controls: tuple[Control, ...], model_arg: str | None = 
                 values[c.name], note = clamp(c, raw.get(c.name, c.default))
                 if note:
                     notes.append(note)
-        outs = []
+        # only the controls whose value changes are written back (each one written is
+        # drawn again in the page)
+        outs: list[Any] = []
         for r in ROLES:
-            outs.append([_shown(c, values[c.name], r) for c in by_role[r]])
-        outs += [list(getattr(settings, k)) if k == "states" else getattr(settings, k)
-                 for k in set_ids]
+            outs.append([no_update if _same(shown, old) else shown
+                         for shown, old in zip((_shown(c, values[c.name], r)
+                                                for c in by_role[r]), role_vals[r] or [])])
+        for k in set_ids:
+            v = list(getattr(settings, k)) if k == "states" else getattr(settings, k)
+            outs.append(no_update if _same(v, set_vals[k]) else v)
         query = query_from_state(controls, values, settings, defaults)
         # (JSON has no inf: a non-finite number travels as its text)
         stored = {k: repr(v) if isinstance(v, float) and not math.isfinite(v) else v
                   for k, v in values.items()}
         state = {"values": stored, "settings": dataclasses.asdict(settings), "query": query}
-        return (*outs, query, state, "; ".join(notes))
+        # the panels in the same answer: one round trip from a control to the page
+        return (*outs, query, state, "; ".join(notes), *panels(state))
 
-    @app.callback(
-        [Output("frames", "data"), Output("walker", "figure"), Output("series", "figure"),
-         Output("returnmap", "figure"), Output("multipliers", "figure"),
-         Output("klass", "children"), Output("period", "children"),
-         Output("run-status", "children"), Output("gait-text", "children"),
-         Output("mults-text", "children"), Output("feasibility", "children"),
-         Output("updated", "children")],
-        Input("state", "data"))
-    def on_state(state: Any) -> Any:
-        if not state:
-            return (no_update,) * 12
+    def panels(state: Any) -> tuple:
+        """Every panel's content for the page's state (one analysis, cached)."""
         tick = time.perf_counter()
         figs: tuple[Any, ...]
         s = Settings(**{**state["settings"], "states": tuple(state["settings"]["states"])})
@@ -277,20 +283,25 @@ def build_app(spec: Any, controls: tuple[Control, ...], model_arg: str | None = 
 
     app.clientside_callback(
         """
-        function(n, frames) {
-            const nu = window.dash_clientside.no_update;
-            if (!frames || !frames.n || !window.Plotly) { return nu; }
-            const el = document.querySelector('#walker .js-plotly-plot');
-            if (!el || !el.data || el.data.length < 3) { return nu; }
-            const f = frames.frames[(n || 0) % frames.n], h = frames.half;
-            window.Plotly.update(el, {x: [f.gx, f.lx, f.px], y: [f.gy, f.ly, f.py]},
-                {'xaxis.range': [f.cx - 1.6 * h, f.cx + 1.6 * h],
-                 'yaxis.range': [f.cy - h, f.cy + h],
-                 'annotations[0].text': 't = ' + f.t.toFixed(2)}, [0, 1, 2]);
-            return nu;
+        function(frames) {
+            if (window.rimlessWalker) { clearInterval(window.rimlessWalker); }
+            if (!frames || !frames.n) { return ''; }
+            let i = 0;
+            window.rimlessWalker = setInterval(function() {
+                const el = document.querySelector('#walker .js-plotly-plot');
+                if (document.hidden || !window.Plotly || !el || !el.data
+                    || el.data.length < 3) { return; }
+                const f = frames.frames[i % frames.n], h = frames.half;
+                i += 1;
+                window.Plotly.update(el, {x: [f.gx, f.lx, f.px], y: [f.gy, f.ly, f.py]},
+                    {'xaxis.range': [f.cx - 1.6 * h, f.cx + 1.6 * h],
+                     'yaxis.range': [f.cy - h, f.cy + h],
+                     'annotations[0].text': 't = ' + f.t.toFixed(2)}, [0, 1, 2]);
+            }, TICK);
+            return '';
         }
-        """,
-        Output("clock", "children"), Input("tick", "n_intervals"), State("frames", "data"))
+        """.replace("TICK", str(WALKER_TICK_MS)),
+        Output("clock", "children"), Input("frames", "data"))
 
     @app.callback(Output("job", "data"),
                   [Input("diagram-run", "n_clicks"), Input("diagram-cancel", "n_clicks")],
@@ -369,6 +380,14 @@ def _shown(c: Control, v: Any, role: str) -> Any:
     if role == "entry":
         return "None" if v is None else str(v)
     return v
+
+
+def _same(a: Any, b: Any) -> bool:
+    """Whether a control already shows ``a`` (holding ``b``)."""
+    if isinstance(a, (int, float)) and isinstance(b, (int, float)) \
+            and not isinstance(a, bool) and not isinstance(b, bool):
+        return float(a) == float(b)
+    return bool(a == b) and type(a) is type(b)
 
 
 def _stamp(state: Any, tick: float) -> str:

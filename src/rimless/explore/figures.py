@@ -21,12 +21,25 @@ CLASS_COLOURS = {"period-1": "#1f77b4", "period-2": "#ff7f0e", "period-3": "#2ca
                  "period-4": "#d62728", "aperiodic": "#9467bd", "not_converged": "#8c564b",
                  "too_short": "#bcbd22"}
 OTHER_PERIOD, FAILED = "#e377c2", "#7f7f7f"
+# At most this many samples per time series (SVG, not WebGL: a browser without a GPU draws
+# it at once; 3000 samples of a 30 s run are 10 ms apart, 20 per step of the wheel).
+SERIES_POINTS = 3000
 
 
-def _list(a: Any) -> list:
-    """Numbers as JSON (NaN and inf as null, which Plotly leaves out)."""
-    return [None if v is None or not math.isfinite(v) else float(v)
-            for v in np.asarray(a, dtype=float).ravel()]
+SIGNIFICANT = 6  # digits sent to the page: far below a pixel, and a third of the JSON
+
+
+def _list(a: Any, significant: int = SIGNIFICANT) -> list:
+    """Numbers as JSON, rounded to ``significant`` digits of the largest (NaN and inf as
+    null, which Plotly leaves out)."""
+    v = np.asarray(a, dtype=float).ravel()
+    finite = np.isfinite(v)
+    if not finite.any():
+        return [None] * v.size
+    top = float(np.max(np.abs(v[finite])))
+    decimals = significant - (int(math.floor(math.log10(top))) + 1 if top > 0 else 0)
+    r = np.round(np.where(finite, v, 0.0), decimals)
+    return [float(x) if ok else None for x, ok in zip(r.tolist(), finite.tolist())]
 
 
 def colour(klass: str) -> str:
@@ -119,12 +132,12 @@ def series_figure(res: Any, spec: Any, states: tuple[str, ...], transient: float
     data, layout = [], {"title": {"text": _title(res, "time series"), "font": FONT},
                         "margin": MARGIN, "showlegend": False, "font": FONT,
                         "xaxis": {"title": {"text": f"t [{spec.time_unit}]"}}}
-    stride = max(1, len(res.t) // 6000)
+    stride = max(1, len(res.t) // SERIES_POINTS)
     t = _list(res.t[::stride])
     for i, name in enumerate(chosen):
         ax = "" if i == 0 else str(i + 1)
         unit = spec.state_units.get(name, "")
-        data.append({"type": "scattergl", "x": t, "y": _list(res.y[::stride, names.index(name)]),
+        data.append({"type": "scatter", "x": t, "y": _list(res.y[::stride, names.index(name)]),
                      "mode": "lines", "name": name, "xaxis": "x", "yaxis": f"y{ax}",
                      "line": {"width": 1}})
         top = 1.0 - i * (h + gap)
@@ -231,7 +244,7 @@ def diagram_figure(snapshot: dict[str, Any] | None, param: str, coord: str, valu
         strip_x.append(v)
         strip_c.append(colour(klass))
         strip_t.append(f"{param} = {v:.6g}: {klass}")
-    data = [{"type": "scattergl", "x": xs, "y": ys, "mode": "markers", "name": "last steps",
+    data = [{"type": "scatter", "x": xs, "y": ys, "mode": "markers", "name": "last steps",
              "marker": {"size": 4, "color": "#222"}},
             {"type": "scatter", "x": strip_x, "y": [0.0] * len(strip_x), "yaxis": "y2",
              "mode": "markers", "name": "class", "text": strip_t, "hoverinfo": "text",
