@@ -286,12 +286,16 @@ def test_the_page_in_a_browser(tmp_path):
             assert f"slope={slope!r}" in page.evaluate("location.search")
             for name in ("gait", "walker", "series", "returnmap", "multipliers", "diagram"):
                 page.locator(f"#panel-{name}").screenshot(path=str(shots / f"{name}.png"))
+            # the walker moves: two pictures 0.3 s apart differ
+            first = page.locator("#walker").screenshot()
+            time.sleep(0.3)
+            assert page.locator("#walker").screenshot() != first
             # the link reopens the same parameters
             link = page.url
             other = browser.new_page()
             other.goto(link)
-            other.wait_for_function("document.querySelector('#klass').innerText != ''",
-                                    timeout=60_000)
+            other.wait_for_function("((document.querySelector('#klass') || {}).innerText "
+                                    "|| '') != ''", timeout=60_000)
             assert other.locator("#control-c input[type=number]").input_value() == "2.5"
             assert float(other.locator("#control-slope input[type=number]")
                          .input_value()) == slope
@@ -341,3 +345,27 @@ def test_a_refused_or_failed_run_is_shown_with_its_status_and_reason():
         for f in figs:
             assert f["data"] or f["layout"].get("annotations"), f
     assert bad.reason in walker_figure(bad, None, "s")["layout"]["annotations"][0]["text"]
+
+
+def test_the_diagram_runs_in_the_background_and_is_cancelled():
+    """A diagram job runs in its own thread, reports its progress and stops after the
+    chunk under way when cancelled; a new job cancels the one under way."""
+    from rimless.explore.compute import DiagramJob, Jobs
+
+    spec = models.get("rigid")
+    grid = list(np.linspace(0.05, 0.3, 400))
+    jobs = Jobs()
+    job = jobs.start(DiagramJob(spec, {}, "slope", grid, "thdot", 5.0, 2.0, chunk=2))
+    deadline = time.process_time() + 60
+    while job.done == 0 and job.thread.is_alive() and time.process_time() < deadline:
+        time.sleep(0.01)
+    other = jobs.start(DiagramJob(spec, {}, "slope", grid[:2], "thdot", 5.0, 2.0))
+    job.thread.join(60)
+    snap = job.snapshot()
+    assert snap["state"] == "cancelled" and 0 < snap["done"] < len(grid)
+    assert "cancelled after" in snap["reason"]
+    other.thread.join(60)
+    done = other.snapshot()
+    assert done["state"] == "done" and done["done"] == 2
+    assert [v for v, _, _ in done["points"]] == grid[:2]
+    assert all(k and len(last) == 16 for _, k, last in done["points"])

@@ -129,7 +129,8 @@ def series_figure(res: Any, spec: Any, states: tuple[str, ...], transient: float
     n = len(chosen)
     gap = 0.06
     h = (1.0 - gap * (n - 1)) / n
-    data, layout = [], {"title": {"text": _title(res, "time series"), "font": FONT},
+    data: list[dict[str, Any]] = []
+    layout: dict[str, Any] = {"title": {"text": _title(res, "time series"), "font": FONT},
                         "margin": MARGIN, "showlegend": False, "font": FONT,
                         "xaxis": {"title": {"text": f"t [{spec.time_unit}]"}}}
     stride = max(1, len(res.t) // SERIES_POINTS)
@@ -143,6 +144,7 @@ def series_figure(res: Any, spec: Any, states: tuple[str, ...], transient: float
         top = 1.0 - i * (h + gap)
         layout[f"yaxis{ax}"] = {"domain": [max(top - h, 0.0), top],
                                 "title": {"text": f"{name} [{unit}]" if unit else name}}
+    layout["xaxis"]["anchor"] = f"y{n if n > 1 else ''}"  # the time axis under the last
     layout["shapes"] = [{"type": "rect", "xref": "x", "yref": "paper", "x0": 0,
                          "x1": min(transient, res.t_final), "y0": 0,
                          "y1": 1, "fillcolor": "#ddd", "opacity": 0.4, "line": {"width": 0}}]
