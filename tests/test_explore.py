@@ -369,3 +369,25 @@ def test_the_diagram_runs_in_the_background_and_is_cancelled():
     assert done["state"] == "done" and done["done"] == 2
     assert [v for v, _, _ in done["points"]] == grid[:2]
     assert all(k and len(last) == 16 for _, k, last in done["points"])
+
+
+def test_the_printed_command_gives_the_pages_result(capsys):
+    """The export's ``rimless simulate`` command line, run, classifies the gait as the
+    page does (c = 2.5, slope 0.13: period 2; the README's Fig. 4 at c = 2.5)."""
+    import json as _json
+    import shlex
+
+    from rimless.cli import main
+    from rimless.explore.app import cli_commands
+    from rimless.explore.compute import analyse
+    from rimless.explore.controls import controls_for, state_from_query
+
+    spec = models.get("compliant")
+    cs = controls_for(spec)
+    values, settings, _ = state_from_query(spec, cs, "?slope=0.13&c=2.5&t_end=25")
+    page = analyse(spec, values, settings.t_end, settings.transient)
+    simulate_cmd = cli_commands(spec, cs, values, settings, "compliant")[0]
+    assert simulate_cmd == "rimless simulate --slope 0.13 --c 2.5 --t-end 25.0"
+    assert main([*shlex.split(simulate_cmd)[1:], "--json"]) == 0
+    out = _json.loads(capsys.readouterr().out)
+    assert out["period"] == page.period == 2 and out["status"] == page.status == "ok"

@@ -400,11 +400,13 @@ def _option(name: str) -> str:
 
 
 def cli_commands(spec: Any, controls: tuple[Control, ...], values: dict[str, Any],
-                 settings: Settings, model_arg: str | None, job: Any = None) -> list[str]:
+                 settings: Settings, model_arg: str | None, job: Any = None,
+                 t_final: float | None = None) -> list[str]:
     """The command lines that compute what the page shows: ``rimless simulate`` (the gait,
     its class and feasibility), ``rimless orbit`` (the orbit and multipliers, where there
     is a period), ``rimless animate`` where the model has a drawing, and ``rimless
-    bifurcation`` of the diagram, with every parameter that is not its default."""
+    bifurcation`` of the diagram, with every parameter that is not its default;
+    ``t_final``: where the run ended (the animation shows its last ModelSpec.animation)."""
     import shlex
 
     args = [] if model_arg in (None, "compliant") else ["--model", model_arg]
@@ -425,9 +427,14 @@ def cli_commands(spec: Any, controls: tuple[Control, ...], values: dict[str, Any
     q = shlex.join
     out = [q(["rimless", "simulate", *args, *run])]
     if spec.geometry is not None:
-        out.append(q(["rimless", "animate", *args, "--out", "walk.gif"]))
+        # the page plays the run's last ModelSpec.animation
+        start = [] if t_final is None else \
+            ["--start", f"{max(0.0, t_final - float(spec.animation)):.6g}"]
+        out.append(q(["rimless", "animate", *args, *start, "--out", "walk.gif"]))
     if job is not None:
-        out.append(q(["rimless", "bifurcation", *args, "--param", job.param, "--values",
+        i = args.index(_option(job.param)) if _option(job.param) in args else None
+        dargs = args if i is None else args[:i] + args[i + 2:]  # --param sets it
+        out.append(q(["rimless", "bifurcation", *dargs, "--param", job.param, "--values",
                       ",".join(repr(v) for v in job.grid), *run, "--plot",
                       "diagram.png"]))
     return out
@@ -447,7 +454,7 @@ def export(spec: Any, state: dict[str, Any], cache: Cache, job: Any, out_dir: st
     s = Settings(**{**state["settings"], "states": tuple(state["settings"]["states"])})
     res = cache.get(spec, state["values"], s.t_end, s.transient)
     snap = job.snapshot() if job is not None else None
-    commands = cli_commands(spec, controls, state["values"], s, model_arg, job)
+    commands = cli_commands(spec, controls, state["values"], s, model_arg, job, res.t_final)
     stamp = time.strftime("%Y%m%d-%H%M%S")
     out = Path(out_dir)
     base = out / f"rimless-explore-{spec.name}-{stamp}"
@@ -475,13 +482,21 @@ def export(spec: Any, state: dict[str, Any], cache: Cache, job: Any, out_dir: st
                "values": [{"value": v, "class": k,
                            "last": [x if math.isfinite(x) else None for x in last]}
                           for v, k, last in snap["points"]]}}
-    json_path.write_text(json.dumps(record, indent=1, default=_json_default), encoding="utf-8")
+    json_path.write_text(json.dumps(_clean(record), indent=1, allow_nan=False),
+                         encoding="utf-8")
     return [html_path, json_path], commands
 
 
-def _json_default(v: Any) -> Any:
-    if isinstance(v, float):
-        return None if not math.isfinite(v) else v
+def _clean(v: Any) -> Any:
+    """Strict JSON: a non-finite number as its text ("inf"), anything else unknown as text."""
+    if isinstance(v, dict):
+        return {str(k): _clean(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_clean(x) for x in v]
+    if isinstance(v, float) and not math.isfinite(v):
+        return repr(v)
+    if v is None or isinstance(v, (bool, int, float, str)):
+        return v
     return str(v)
 
 
