@@ -216,8 +216,9 @@ MEASURE = """() => {
                            "extras)")
 def test_the_page_in_a_browser(tmp_path):
     """Drive the page: c set to 2.5, the slope moved from 0.18 to 0.13 with its slider
-    (keys), the class reads period-2 (Fig. 4 at c = 2.5 in the README); a small diagram
-    runs in the background and a click on it sets the slope; the URL reopens the same
+    (keys), the class reads period-2 (Fig. 4 at c = 2.5 in the README); a long diagram
+    runs in the background while the page answers a control, and is cancelled; a small
+    one runs to its end and a click on it sets the slope; the URL reopens the same
     parameters; export writes its files; every panel shows a plot (screenshots); no
     request leaves 127.0.0.1. Times from a control change to the updated panels are
     printed (wall time, reported only, never asserted: it depends on the machine)."""
@@ -274,7 +275,29 @@ def test_the_page_in_a_browser(tmp_path):
             assert page.locator("#control-slope input[type=number]").input_value() == "0.13"
             query = page.evaluate("location.search")
             assert "slope=0.13" in query and "c=2.5" in query
-            # the diagram, in the background: the page still answers while it runs
+            # a long diagram runs in the background: the page still answers a control
+            # while it runs, and it is cancelled
+            def set_box(selector, text):
+                box = page.locator(selector)
+                box.fill(text)
+                box.press("Enter")
+
+            set_box("#set-dnum", "200")  # (the diagram's settings: no panel changes)
+            page.wait_for_function("location.search.includes('dnum=200')")
+            page.click("#diagram-run")
+            status = "document.querySelector('#diagram-status').innerText"
+            page.wait_for_function(f"{status}.startsWith('running')", timeout=60_000)
+            changed(lambda: set_box("#control-c input[type=number]", "2.6"),
+                    "c during the diagram")
+            assert page.inner_text("#diagram-status").startswith("running")
+            page.click("#diagram-cancel")
+            page.wait_for_function(f"{status}.startsWith('cancelled')", timeout=60_000)
+            assert int(page.get_attribute("#diagram-progress", "value")) < 200
+            changed(lambda: set_box("#control-c input[type=number]", "2.5"), "c back")
+            set_box("#set-dnum", "8")
+            page.wait_for_function("location.search.includes('dnum=8')")
+            assert klass.inner_text() == "period-2"
+            # the small diagram, to its end
             page.click("#diagram-run")
             page.wait_for_function("document.querySelector('#diagram-status').innerText"
                                    ".startsWith('done')", timeout=120_000)

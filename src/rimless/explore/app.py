@@ -204,7 +204,8 @@ def build_app(spec: Any, controls: tuple[Control, ...], model_arg: str | None = 
          Output("url", "search"), Output("state", "data"), Output("notes", "children"),
          *PANELS],
         [*role_inputs, *[Input(f"set-{k}", "value") for k in set_ids],
-         Input("url", "search"), Input("diagram", "clickData")])
+         Input("url", "search"), Input("diagram", "clickData")],
+        State("state", "data"))
     def on_control(*args: Any) -> Any:
         n = len(ROLES)
         role_vals = dict(zip(ROLES, args[:n]))
@@ -251,8 +252,12 @@ def build_app(spec: Any, controls: tuple[Control, ...], model_arg: str | None = 
         stored = {k: repr(v) if isinstance(v, float) and not math.isfinite(v) else v
                   for k, v in values.items()}
         state = {"values": stored, "settings": dataclasses.asdict(settings), "query": query}
-        # the panels in the same answer: one round trip from a control to the page
-        return (*outs, query, state, "; ".join(notes), *panels(state))
+        # the panels in the same answer: one round trip from a control to the page; not
+        # sent again where only the diagram's settings changed
+        previous = args[n + len(set_ids) + 2]
+        same = previous is not None and _shown_key(previous) == _shown_key(state)
+        return (*outs, query, state, "; ".join(notes),
+                *((no_update,) * len(PANELS) if same else panels(state)))
 
     def panels(state: Any) -> tuple:
         """Every panel's content for the page's state (one analysis, cached)."""
@@ -380,6 +385,13 @@ def _shown(c: Control, v: Any, role: str) -> Any:
     if role == "entry":
         return "None" if v is None else str(v)
     return v
+
+
+def _shown_key(state: dict[str, Any]) -> tuple:
+    """What the panels (all but the diagram) show of the page's state."""
+    s = state["settings"]
+    return (repr(sorted(state["values"].items())), s["t_end"], s["transient"],
+            tuple(s["states"]), s["coord"])
 
 
 def _same(a: Any, b: Any) -> bool:
