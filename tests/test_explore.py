@@ -327,6 +327,19 @@ def test_the_page_in_a_browser(tmp_path):
             page.wait_for_function("document.querySelector('#export-msg').innerText"
                                    ".startsWith('wrote')", timeout=60_000)
             assert "rimless simulate --slope" in page.inner_text("#export-msg")
+            # bad input: a slope beyond pi/2 is refused (the value stays, with a note); on
+            # level ground the wheel stops: the status and reason in the panels
+            set_box("#control-slope input[type=number]", "9")
+            page.wait_for_function("document.querySelector('#notes').innerText"
+                                   ".includes('kept')", timeout=60_000)
+            assert "slope: expected a number in [-1.5708, 1.5708]" in page.inner_text("#notes")
+            assert float(page.locator("#control-slope input[type=number]")
+                         .input_value()) == slope
+            changed(lambda: set_box("#control-slope input[type=number]", "0"), "slope 0")
+            assert page.inner_text("#klass") == "fell_back"
+            assert "fell_back (" in page.inner_text("#run-status")
+            for name in ("gait", "walker"):
+                page.locator(f"#panel-{name}").screenshot(path=str(shots / f"{name}-bad.png"))
             browser.close()
     finally:
         rc, err = _stop(proc)

@@ -217,9 +217,16 @@ def build_app(spec: Any, controls: tuple[Control, ...], model_arg: str | None = 
             values, settings, notes = state_from_query(spec, controls, search or "")
         else:
             raw: dict[str, Any] = {}
+            previous = (args[-1] or {}).get("values", {})
             for r in ("num", "choice", "flag", "entry"):
                 for c, v in zip(by_role[r], role_vals[r] or []):
                     raw[c.name] = bool(v) if r == "flag" else v
+                    if r == "num" and v is None:
+                        # the browser refuses an entry beyond the input's min and max (or
+                        # not a number): the value stays
+                        raw[c.name] = previous.get(c.name, c.default)
+                        notes.append(f"{c.name}: expected a number in [{_fmt(c.lo)}, "
+                                     f"{_fmt(c.hi)}]; kept {raw[c.name]}")
             if isinstance(trig, dict) and trig.get("role") == "slider":
                 # a number's entry is its value, unless its slider moved
                 for c, v in zip(by_role["slider"], role_vals["slider"] or []):
@@ -229,7 +236,8 @@ def build_app(spec: Any, controls: tuple[Control, ...], model_arg: str | None = 
                 d = next((c for c in numeric if c.name == set_vals["dparam"]), None)
                 if d is not None:
                     set_vals["dfrom"], set_vals["dto"] = d.view_lo, d.view_hi
-            settings, notes = settings_from(spec, controls, set_vals)
+            settings, more = settings_from(spec, controls, set_vals)
+            notes += more
             if trig == "diagram" and click and click.get("points"):
                 raw[settings.dparam] = click["points"][0].get("x")
             values = {}
@@ -254,8 +262,8 @@ def build_app(spec: Any, controls: tuple[Control, ...], model_arg: str | None = 
         state = {"values": stored, "settings": dataclasses.asdict(settings), "query": query}
         # the panels in the same answer: one round trip from a control to the page; not
         # sent again where only the diagram's settings changed
-        previous = args[n + len(set_ids) + 2]
-        same = previous is not None and _shown_key(previous) == _shown_key(state)
+        before = args[-1]
+        same = before is not None and _shown_key(before) == _shown_key(state)
         return (*outs, query, state, "; ".join(notes),
                 *((no_update,) * len(PANELS) if same else panels(state)))
 
