@@ -28,7 +28,7 @@ from rimless.hybrid.params import ParamsBase
 from rimless.hybrid.status import ModelStatus, Outcome, Status
 
 __all__ = ["CheckSpec", "EventKind", "EventSpec", "FeasibilitySpec", "ModelSpec", "RecordSpec",
-           "resolve"]
+           "TerrainSpec", "resolve"]
 
 # A batch_last entry: a record name, or (column name, record a, record b) for a - b.
 LastField = str | tuple[str, str, str]
@@ -221,6 +221,41 @@ class FeasibilitySpec:
                     else value <= threshold + slack)
 
 
+@dataclass(frozen=True)
+class TerrainSpec:
+    """How a model walks on segment terrain (``rimless.analysis.terrain``).
+
+    On segment terrain the ground between two consecutive footholds is a straight segment
+    of its own slope. A model's state is written relative to its ground (angles from the
+    slope normal, gravity tilted by the slope), so where the segment changes the state is
+    re-expressed relative to the new one: ``retilt``. A step on the segment of slope
+    ``new`` is then an ordinary step of the model with its slope parameter set to ``new``,
+    from the re-tilted state (docs/model.md, "Segment terrain").
+
+    Parameters
+    ----------
+    slope : str
+        The name of the params field that is the slope [rad] (``slope``, ``gamma``).
+    retilt : callable
+        ``retilt(params, sections, old, new) -> states``: for m post-impact section points
+        (m x dim, each relative to the segment of slope ``old[i]`` [rad], on which its heel
+        strike happened) the full states (m x N_STATE) of the same configuration and
+        velocities relative to the segment of slope ``new[i]``, the start of the step on
+        it. With ``old == new`` it must equal ``state_from_section`` bit for bit (the
+        terrain of zero roughness is the model's slope).
+    description : str
+        What ``retilt`` keeps and what it changes, in a sentence (point feet: angles about
+        the vertical are kept, exactly).
+    """
+
+    slope: str
+    retilt: Callable[[Any, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        _identifier("TerrainSpec slope", self.slope)
+
+
 def _identifier(what: str, name: Any) -> None:
     if not isinstance(name, str) or not name.isidentifier() or name != name.lower():
         raise ValueError(f"{what}: expected a lower-case identifier, received {name!r:.60}")
@@ -319,6 +354,10 @@ class ModelSpec:
         a point, ``"ground"`` the ground), ``walked`` the distance along the slope walked
         before this step (where a model whose state holds no position puts its stance foot);
         None: ``rimless animate`` refuses it.
+    terrain : TerrainSpec, optional
+        How its state meets a change of the ground's slope between footholds (segment
+        terrain: ``rimless.analysis.terrain``, the MFPT and the gait sensitivity norm);
+        None: the terrain analyses refuse the model.
 
     Notes
     -----
@@ -358,6 +397,7 @@ class ModelSpec:
     animation: float = 4.0
     start_section: Callable[[Any], np.ndarray] | None = None
     geometry: Callable[[Any, np.ndarray, float], dict[str, np.ndarray]] | None = None
+    terrain: TerrainSpec | None = None
 
     def __post_init__(self) -> None:
         # a plain record name is RecordSpec(name); a status given by name, ModelStatus(name)

@@ -11,12 +11,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from rimless.hybrid.spec import CheckSpec, EventKind, EventSpec, ModelSpec, RecordSpec
+from rimless.hybrid.spec import (
+    CheckSpec,
+    EventKind,
+    EventSpec,
+    ModelSpec,
+    RecordSpec,
+    TerrainSpec,
+)
 from rimless.hybrid.status import ModelStatus
 from rimless.models.compass.params import CompassParams
 
 __all__ = ["FELL_BACK", "FELL_FORWARD", "SPEC", "THETA_START", "PHIDOT_RATIO", "CompassParams",
-           "initial_state", "state_from_section"]
+           "initial_state", "retilt", "state_from_section"]
 
 # The default start, from the period-1 gait at the default parameters (find_orbit:
 # theta* = 0.27103 rad, thetadot* = -1.09238 rad/s, phidot* = -0.71501 rad/s): its stance
@@ -31,6 +38,21 @@ def state_from_section(p: CompassParams, s: np.ndarray) -> np.ndarray:
     s = (theta [rad], thetadot [rad/s], phidot [rad/s])."""
     th, thd, phd = float(s[0]), float(s[1]), float(s[2])
     return np.array([th, 2.0 * th, thd, phd])
+
+
+def retilt(p: CompassParams, s: np.ndarray, old: np.ndarray, new: np.ndarray) -> np.ndarray:
+    """Post-heel-strike states relative to the segment of slope ``new``
+    (``TerrainSpec.retilt``) of the section points s, each relative to the slope ``old``.
+
+    The legs' angles about the vertical (theta - gamma for the stance leg, and phi between
+    the legs) and every rate are kept (point feet: changing the ground ahead changes
+    nothing now), so theta = theta+ + new - old, phi = 2 theta+ (the strike happened on
+    the old segment) and the rates of ``state_from_section``.
+    """
+    s = np.asarray(s, dtype=float).reshape(-1, 3)
+    th, thd = s[:, 0], s[:, 1]
+    d = np.asarray(new, dtype=float) - np.asarray(old, dtype=float)
+    return np.column_stack((th + d, 2.0 * th, thd, s[:, 2]))
 
 
 def initial_state(p: CompassParams, initial_rate: float) -> np.ndarray:
@@ -88,4 +110,6 @@ SPEC = ModelSpec(
     batch_summaries=(("energy_drift_max", "energy_drift", "max", "all"),),
     batch_last=("impact_loss",),
     sources=(),  # the kernels file is hashed always; it reads no other file
+    terrain=TerrainSpec("gamma", retilt, "the legs' angles about the vertical and the rates "
+                        "are kept (point feet: exact)"),
 )

@@ -20,13 +20,14 @@ from rimless.hybrid.spec import (
     FeasibilitySpec,
     ModelSpec,
     RecordSpec,
+    TerrainSpec,
 )
 from rimless.hybrid.status import ModelStatus
 from rimless.models.compliant import _generated as gen
 from rimless.models.compliant.params import Params
 
 __all__ = ["CHECKS", "FEASIBILITY", "FELL_BACK", "IMPACT_PULLS", "LIFT_OFF", "PAINLEVE", "SCUFFING",
-           "SINGULAR", "SPEC", "initial_state", "state_from_section"]
+           "SINGULAR", "SPEC", "initial_state", "retilt", "state_from_section"]
 
 _HALF_PI = 0.5 * math.pi
 
@@ -60,6 +61,24 @@ def state_from_section(p: Params, s: np.ndarray) -> np.ndarray:
     xd = -(J[0, 2] * w1 + J[0, 3] * w2)
     zd = -(J[1, 2] * w1 + J[1, 3] * w2)
     return np.array([0.0, z, th1, th2, xd, zd, w1, w2])
+
+
+def retilt(p: Params, s: np.ndarray, old: np.ndarray, new: np.ndarray) -> np.ndarray:
+    """Post-impact states relative to the segment of slope ``new`` (``TerrainSpec.retilt``)
+    of the section points s = (th1+, th1dot+, th2dot+), each relative to the slope ``old``.
+
+    The foot rolls, so its contact cannot stay where it was when the ground ahead tilts
+    (docs/model.md, "Segment terrain"): the wheel's and the foot's angles about the
+    vertical and their rates are kept (th1 = th1+ + old - new, th2 with it, the foot at
+    rd), and the new stance foot re-seats on the new segment: the hub's height and
+    velocity follow from contact and rolling on it (``state_from_section``), a shift of
+    the hub by O(rd |new - old|).
+    """
+    s = np.asarray(s, dtype=float).reshape(-1, 3)
+    d = np.asarray(old, dtype=float) - np.asarray(new, dtype=float)
+    d = np.broadcast_to(d, (len(s),))
+    return np.array([state_from_section(p, np.array([x[0] + di, x[1], x[2]]))
+                     for x, di in zip(s, d, strict=True)]).reshape(len(s), 8)
 
 
 def tangent_limit(p: Params) -> str | None:
@@ -273,4 +292,6 @@ SPEC = ModelSpec(
                 "slip_distance"),
     sources=("_generated.py", "trailing.py", "layout.py"),
     tangent_limit=tangent_limit,
+    terrain=TerrainSpec("slope", retilt, "the angles about the vertical and the rates are "
+                        "kept; the rolling foot re-seats on the new segment (docs/model.md)"),
 )

@@ -9,17 +9,32 @@ from __future__ import annotations
 
 import numpy as np
 
-from rimless.hybrid.spec import EventKind, EventSpec, ModelSpec
+from rimless.hybrid.spec import EventKind, EventSpec, ModelSpec, TerrainSpec
 from rimless.hybrid.status import ModelStatus
 from rimless.models.rigid.params import RigidParams
 
 __all__ = ["FELL_BACK", "SPEC", "RigidParams", "geometry", "state_from_section",
-           "initial_state"]
+           "initial_state", "retilt"]
 
 
 def state_from_section(p: RigidParams, s: np.ndarray) -> np.ndarray:
     """Post-impact state from the section (thdot+): the stance leg at th = -alpha/2, xc = 0."""
     return np.array([0.0, -p.alpha / 2, float(s[0])])
+
+
+def retilt(p: RigidParams, s: np.ndarray, old: np.ndarray, new: np.ndarray) -> np.ndarray:
+    """Post-impact states relative to the segment of slope ``new`` (``TerrainSpec.retilt``).
+
+    The stance leg's angle about the vertical, th + slope, is kept (a point foot is a
+    pivot: changing the ground ahead changes nothing now), so th = -alpha/2 + old - new;
+    thdot is a rate, the same in both frames. The step on the new segment then runs from
+    th + new = old - alpha/2 to the heel strike at new + alpha/2 (about the vertical).
+    """
+    s = np.asarray(s, dtype=float).reshape(-1, 1)
+    y = np.zeros((len(s), 3))
+    y[:, 1] = -p.alpha / 2 + (np.asarray(old, dtype=float) - np.asarray(new, dtype=float))
+    y[:, 2] = s[:, 0]
+    return y
 
 
 def initial_state(p: RigidParams, initial_rate: float) -> np.ndarray:
@@ -69,4 +84,6 @@ SPEC = ModelSpec(
     state_from_section=state_from_section,
     sources=("kernels.py",),
     geometry=geometry,
+    terrain=TerrainSpec("slope", retilt, "the stance leg's angle about the vertical and "
+                        "the rate are kept (a pivoting point foot: exact)"),
 )

@@ -11,12 +11,19 @@ import math
 
 import numpy as np
 
-from rimless.hybrid.spec import CheckSpec, EventKind, EventSpec, ModelSpec, RecordSpec
+from rimless.hybrid.spec import (
+    CheckSpec,
+    EventKind,
+    EventSpec,
+    ModelSpec,
+    RecordSpec,
+    TerrainSpec,
+)
 from rimless.hybrid.status import ModelStatus
 from rimless.models.simplest.params import SimplestParams
 
 __all__ = ["FELL_BACK", "FELL_FORWARD", "SPEC", "THETA_START", "SimplestParams", "gait_start",
-           "geometry", "initial_state", "state_from_section"]
+           "geometry", "initial_state", "retilt", "state_from_section"]
 
 # The stance angle of the default start [rad]: Garcia et al.'s step size on shallow slopes
 # (theta* = 0.2003 at gamma = 0.009), inside the basin of the long-period gait there.
@@ -28,6 +35,22 @@ def state_from_section(p: SimplestParams, s: np.ndarray) -> np.ndarray:
     of the section point s = (theta [rad], thetadot [1/sqrt(l/g)])."""
     th, thd = float(s[0]), float(s[1])
     return np.array([th, 2.0 * th, thd, (1.0 - math.cos(2.0 * th)) * thd])
+
+
+def retilt(p: SimplestParams, s: np.ndarray, old: np.ndarray, new: np.ndarray) -> np.ndarray:
+    """Post-heel-strike states relative to the segment of slope ``new``
+    (``TerrainSpec.retilt``) of the section points s, each relative to the slope ``old``.
+
+    The legs' angles about the vertical (theta - gamma for the stance leg, and phi between
+    the legs) and every rate are kept (point feet: changing the ground ahead changes
+    nothing now), so theta = theta+ + new - old, phi = 2 theta+ (the strike happened on
+    the old segment) and the rates of ``state_from_section`` (math.cos as there, so that
+    old == new gives its states bit for bit).
+    """
+    s = np.asarray(s, dtype=float).reshape(-1, 2)
+    th, thd = s[:, 0], s[:, 1]
+    d = np.asarray(new, dtype=float) - np.asarray(old, dtype=float)
+    return np.column_stack((th + d, 2.0 * th, thd, np.array([1.0 - math.cos(2.0 * x) for x in th]) * thd))
 
 
 def initial_state(p: SimplestParams, initial_rate: float) -> np.ndarray:
@@ -119,4 +142,6 @@ SPEC = ModelSpec(
     # a step is ~3.9 time units (3.3-4.1 in the chaotic band): runs of ~75 steps, 25 transient
     time_unit="sqrt(l/g)", length_unit="l", t_end=300.0, transient=100.0, max_extension=300.0,
     animation=20.0, start_section=gait_start, geometry=geometry,
+    terrain=TerrainSpec("gamma", retilt, "the legs' angles about the vertical and the rates "
+                        "are kept (point feet: exact)"),
 )

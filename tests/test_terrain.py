@@ -1,0 +1,134 @@
+"""Segment terrain, the MFPT two ways and the gait sensitivity norm (issue 28).
+
+The rigid wheel's walk on segment terrain is checked against its closed-form step map,
+written here independently of the model's kernels: on the segment of slope g' after a
+heel strike on the slope g, the stance leg turns about the vertical from g - alpha/2 to
+g' + alpha/2 (energy: w-^2 = w+^2 + 2 (g/l) (cos(g - alpha/2) - cos(g' + alpha/2)), the
+hub passing over the top psi = 0 only when w+^2 > 2 (g/l) (1 - cos(g - alpha/2))), then
+the impact w+ = cos(alpha) w- (point mass at the hub, rg = 0).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from rimless import RigidParams, SimplestParams, StepMap
+from rimless.analysis.terrain import (
+    TERRAIN_SOLVER,
+    SegmentTerrain,
+    flat_gait,
+    mfpt_markov,
+    mfpt_montecarlo,
+    walk,
+)
+from rimless.hybrid.params import ParameterError
+from rimless.models.compass.params import CompassParams
+
+G, L, LEGS = 9.81, 0.25, 8
+ALPHA = 2 * math.pi / LEGS
+
+
+def _closed_form_walk(terrain: SegmentTerrain, n: int, cap: int):
+    """(steps, failed, w per step, margin per step) of n rigid wheels (defaults) on the
+    terrain, from the flat-slope fixed point w* = sqrt(eta^2 K / (1 - eta^2))."""
+    w2, eta = G / L, math.cos(ALPHA)
+    K = 4 * w2 * math.sin(terrain.slope) * math.sin(ALPHA / 2)
+    w = np.full(n, math.sqrt(eta ** 2 * K / (1 - eta ** 2)))
+    old = np.full(n, terrain.slope)
+    steps = np.full(n, cap)
+    failed = np.zeros(n, bool)
+    ws = np.full((n, cap), np.nan)
+    margin = np.full((n, cap), np.inf)
+    for i in range(n):
+        for k in range(1, cap + 1):
+            new = float(terrain.slopes(k, np.array([i]))[0])
+            p0, p1 = old[i] - ALPHA / 2, new + ALPHA / 2
+            need = 2 * w2 * (1 - math.cos(p0)) if p0 < 0 else 0.0
+            margin[i, k - 1] = (w[i] ** 2 - need) / w[i] ** 2
+            if w[i] ** 2 <= need:
+                steps[i], failed[i] = k, True
+                break
+            w[i] = eta * math.sqrt(w[i] ** 2 + 2 * w2 * (math.cos(p0) - math.cos(p1)))
+            ws[i, k - 1] = w[i]
+            old[i] = new
+    return steps, failed, ws, margin
+
+
+def test_rigid_walk_matches_the_closed_form_step_map():
+    terrain = SegmentTerrain(0.10, 0.03, seed=7)
+    n, cap = 60, 50
+    steps, failed, ws, margin = _closed_form_walk(terrain, n, cap)
+    assert 0 < failed.sum() < n  # both failures and survivors to the cap
+    w = walk(RigidParams(slope=0.10), terrain, n, cap, record=True)
+    # a walker within 1e-5 of the failure boundary could go either way at rtol 1e-6
+    near = np.any(np.abs(margin) < 1e-5, axis=1)
+    assert near.sum() <= 1
+    np.testing.assert_array_equal(w.steps[~near], steps[~near])
+    np.testing.assert_array_equal(w.failed[~near], failed[~near])
+    assert all(s == "fell_back" for s, f in zip(w.status, w.failed) if f)
+    # the sections: the integrator's error (rtol = atol = 1e-6, accumulated over 50 steps
+    # but contracted by eta^2 = 0.5 per step) stays below 1e-5 relative
+    ok = np.isfinite(ws) & ~near[:, None]
+    np.testing.assert_allclose(w.sections[..., 0][ok], ws[ok], rtol=1e-5)
+    # Monte Carlo's estimate is the closed form's: steps walked over failures (censored)
+    r = mfpt_montecarlo(RigidParams(slope=0.10), 0.03, n_walkers=n, max_steps=cap, seed=7)
+    if not near.any():
+        assert r.mfpt == pytest.approx(steps.sum() / failed.sum(), rel=1e-12)
+        assert r.details["n_failed"] == failed.sum()
+
+
+def test_terrain_is_reproducible_and_per_walker():
+    t = SegmentTerrain(0.1, 0.02, seed=3)
+    a = t.slopes(300, np.arange(5))
+    b = t.slopes(300, np.arange(50))[:5]
+    np.testing.assert_array_equal(a, b)  # a walker's terrain does not depend on n
+    assert not np.array_equal(a, SegmentTerrain(0.1, 0.02, seed=4).slopes(300, np.arange(5)))
+    np.testing.assert_array_equal(SegmentTerrain(0.1, 0.0).slopes(7, np.arange(3)),
+                                  np.full(3, 0.1))
+    with pytest.raises(ParameterError, match="slope_sd"):
+        SegmentTerrain(0.1, -0.01)
+
+
+@pytest.mark.parametrize("params", [RigidParams(slope=0.1), SimplestParams(),
+                                    CompassParams()], ids=["rigid", "simplest", "compass"])
+def test_flat_terrain_is_the_step_map_bit_for_bit(params):
+    """sd = 0: every segment has the model's slope, and the walk is its step map."""
+    spec_slope = {"rigid": "slope"}.get(type(params).MODEL, "gamma")
+    slope = getattr(params, spec_slope)
+    s0 = flat_gait(params) * (1 + 1e-3)  # off the orbit, so that the steps differ
+    w = walk(params, SegmentTerrain(slope, 0.0), 2, 6, start=s0, record=True)
+    sm = StepMap(params, solver=TERRAIN_SOLVER)
+    s = s0
+    for k in range(6):
+        r = sm.iterate(s, 1)
+        assert r.ok
+        s = r.states[-1]
+        assert np.array_equal(w.sections[0, k], s), (k, w.sections[0, k], s)
+        assert w.indicators["step_period"][1, k] == r.step_period[-1]
+    assert not w.failed.any()
+
+
+def test_markov_chain_agrees_with_monte_carlo_rigid():
+    """Both methods at slope 0.10, sd 0.03 (MFPT ~ 37: the closed form's Monte Carlo over
+    5000 walkers gives 36.9 +- 0.5): they agree within their combined uncertainty."""
+    p = RigidParams(slope=0.10)
+    mc = mfpt_montecarlo(p, 0.03, n_walkers=300, max_steps=2000, seed=1)
+    mk = mfpt_markov(p, 0.03, mesh=81, samples=21, levels=2)
+    assert mk.details["mesh"] == [81, 21]
+    assert 0.9 < mk.details["lambda_2"] < 1
+    qsd = mk.details["_qsd"]
+    assert qsd.shape == (81, 21) and qsd.sum() == pytest.approx(1.0)
+    err = math.hypot(mc.stderr, mk.stderr)
+    assert abs(mc.mfpt - mk.mfpt) < 3 * err, (mc.describe(), mk.describe())
+
+
+def test_mfpt_refuses_bad_input():
+    with pytest.raises(ParameterError, match="slope_sd"):
+        mfpt_montecarlo(RigidParams(), -1.0)
+    with pytest.raises(ParameterError, match="Markov"):
+        mfpt_markov(RigidParams(), 0.0)
+    with pytest.raises(ParameterError, match="n_walkers"):
+        mfpt_montecarlo(RigidParams(slope=0.1), 0.01, n_walkers=0)
