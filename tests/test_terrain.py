@@ -132,3 +132,75 @@ def test_mfpt_refuses_bad_input():
         mfpt_markov(RigidParams(), 0.0)
     with pytest.raises(ParameterError, match="n_walkers"):
         mfpt_montecarlo(RigidParams(slope=0.1), 0.01, n_walkers=0)
+
+
+@pytest.mark.parametrize("params,sd", [(RigidParams(slope=0.10), 1e-3),
+                                       (CompassParams(), 1e-3)], ids=["rigid", "compass"])
+def test_gsn_is_the_linear_response_variance(params, sd):
+    """Walkers on terrain of small sd: the mean square deviation of each indicator from
+    its flat-slope value is sd^2 norm^2 within 3 standard errors of the mean over the
+    independent walkers (the response's nonlinear part is O(sd) relative: 1e-3 here,
+    far below the ~3 % sampling error)."""
+    from rimless.analysis.terrain import INDICATORS, gsn
+
+    g = gsn(params)
+    assert g.spectral_radius < 1
+    assert g.gsn == pytest.approx(math.hypot(*g.norms.values()))
+    w = walk(params, SegmentTerrain(g.slope, sd, seed=5), 40, 150, record=True)
+    assert not w.failed.any()
+    for k in INDICATORS:
+        x = w.indicators[k][:, 30:] - g.nominal[k]  # past the start's transient
+        ms = np.mean(x ** 2, axis=1)                # one estimate per walker
+        se = ms.std(ddof=1) / math.sqrt(len(ms))
+        assert abs(ms.mean() - g.variance(sd)[k]) < 3 * se, (k, ms.mean(), se,
+                                                             g.variance(sd)[k])
+    # the rigid wheel's step map contracts by eta^2 = cos(alpha)^2 = 0.5 (exact Jacobian)
+    if isinstance(params, RigidParams):
+        assert g.A[0, 0] == pytest.approx(0.5, rel=1e-8)
+
+
+COMPLIANT_POINT_FOOT = dict(ankle="locked", r1=1e-6, r2=1e-8, rd=5e-7, foot_mass=0.0,
+                            wheel_inertia=0.0)
+
+
+def test_compliant_wheel_flat_terrain_is_its_step_map_bit_for_bit():
+    from rimless import Params
+
+    p = Params(slope=0.18)
+    s0 = flat_gait(p) * (1 + 1e-3)
+    w = walk(p, SegmentTerrain(0.18, 0.0), 1, 5, start=s0, record=True)
+    sm = StepMap(p, solver=TERRAIN_SOLVER)
+    s = s0
+    for k in range(5):
+        r = sm.iterate(s, 1)
+        s = r.states[-1]
+        assert np.array_equal(w.sections[0, k], s)
+
+
+def test_compliant_wheel_in_its_rigid_limit_walks_as_the_rigid_wheel():
+    """Locked ankle, feet of 5e-7 m, no foot mass or wheel inertia (test_limits' point-foot
+    limit): on the same terrains every walker fails at the same step as the rigid wheel,
+    so the MFPTs agree to the last step (the sections differ by O(rd / l) = 2e-6)."""
+    from rimless import Params
+
+    t = SegmentTerrain(0.10, 0.03, seed=7)
+    wc = walk(Params(slope=0.10, **COMPLIANT_POINT_FOOT), t, 40, 50)
+    wr = walk(RigidParams(slope=0.10), t, 40, 50)
+    assert 0 < wr.failed.sum()
+    np.testing.assert_array_equal(wc.steps, wr.steps)
+    assert all(s == "fell_back" for s, f in zip(wc.status, wc.failed) if f)
+
+
+def test_compliant_wheel_mfpt_grows_without_bound_as_sd_goes_to_zero():
+    """Table I at slope 0.18 (a stable period-1 gait): the MFPT rises as sd falls and at
+    sd = 0.01 no walker of 30 fails within the cap of 150 steps (MFPT infinite, reported
+    with its lower bound)."""
+    from rimless import Params
+
+    p = Params(slope=0.18)
+    hi = mfpt_montecarlo(p, 0.1, n_walkers=30, max_steps=150, seed=2)
+    lo = mfpt_montecarlo(p, 0.01, n_walkers=30, max_steps=150, seed=2)
+    assert math.isfinite(hi.mfpt) and hi.details["n_failed"] > 10
+    assert not math.isfinite(lo.mfpt) and lo.details["n_failed"] == 0
+    assert lo.details["lower_bound"] == pytest.approx(30 * 150 / 3)
+    assert lo.to_dict()["reached_cap"] and lo.to_dict()["mfpt"] is None

@@ -24,6 +24,7 @@ from rimless.analysis import (
     phase_analysis,
 )
 from rimless.analysis.confirmed import simulate, simulate_batch
+from rimless.analysis.terrain import GSN, MFPT, SegmentTerrain, gsn, mfpt
 from rimless.hybrid.batch import grid_points
 from rimless.hybrid.contract import ModelContractError, check_model
 from rimless.hybrid.options import PeriodOptions, SolverOptions
@@ -56,4 +57,5 @@ __all__ = ["Params", "RigidParams", "SimplestParams", "ParameterError", "simulat
            "lyapunov_exponent", "continue_orbit", "Branch", "bifurcation_diagram",
            "phase_analysis", "basins", "basin_fractions", "continue_bifurcation", "Curve",
            "lyapunov_spectrum", "LyapunovSpectrum", "design_gait", "Design", "run_sweep",
-           "load_sweep", "sweep_status", "__version__"]
+           "load_sweep", "sweep_status", "SegmentTerrain", "MFPT", "GSN", "mfpt", "gsn",
+           "__version__"]

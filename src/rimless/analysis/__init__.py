@@ -24,6 +24,7 @@ from rimless.analysis.stepmap import (
     SectionMap,
     StepMap,
 )
+from rimless.analysis.terrain import GSN, MFPT, SegmentTerrain, gsn, mfpt, walk
 
 __all__ = ["StepMap", "SectionMap", "CompliantStepMap", "RigidStepMap", "MapResult",
            "MapFailure", "Orbit", "find_orbit", "floquet", "confirm_gait", "confirm_gaits",
@@ -32,5 +33,5 @@ __all__ = ["StepMap", "SectionMap", "CompliantStepMap", "RigidStepMap", "MapResu
            "long_format", "phase_analysis",
            "continue_bifurcation", "Curve", "lyapunov_spectrum", "lyapunov_scan",
            "LyapunovSpectrum", "design_gait", "Design", "SHOOTING", "Shooting", "simulate",
-           "simulate_batch"]
+           "simulate_batch", "SegmentTerrain", "MFPT", "GSN", "mfpt", "gsn", "walk"]
 

@@ -38,6 +38,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import sys
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -49,7 +50,7 @@ from rimless.hybrid.options import PeriodOptions, SolverOptions
 from rimless.hybrid.params import ParameterError, finite_real
 from rimless.hybrid.spec import ModelSpec, TerrainSpec, resolve
 
-__all__ = ["SegmentTerrain", "TerrainStepper", "TerrainWalk", "MFPT", "walk",
+__all__ = ["SegmentTerrain", "TerrainStepper", "TerrainWalk", "MFPT", "GSN", "gsn", "walk",
            "mfpt", "mfpt_montecarlo", "mfpt_markov", "flat_gait", "MFPT_METHODS",
            "INDICATORS", "TERRAIN_SOLVER"]
 
@@ -76,9 +77,11 @@ def _terrain_spec(spec: ModelSpec) -> TerrainSpec:
 
 @functools.lru_cache(maxsize=4)
 def _normal_block(seed: int, block: int, rows: int) -> np.ndarray:
-    """Standard normal draws (rows x _BLOCK) of terrain block ``block``: row i is the same
-    for every ``rows`` > i (numpy fills the array in C order), so a walker's terrain does
-    not depend on how many walk beside it."""
+    """Standard normal draws (rows x _BLOCK) of terrain block ``block``.
+
+    Row i is the same for every ``rows`` > i (numpy fills the array in C order), so a
+    walker's terrain does not depend on how many walk beside it.
+    """
     out = np.random.default_rng([int(seed), int(block)]).standard_normal((rows, _BLOCK))
     out.setflags(write=False)
     return out
@@ -174,9 +177,11 @@ class TerrainStepper:
         self._slot = self._slope_slot()
 
     def _slope_slot(self) -> int | None:
-        """The runtime vector's slot that is the slope and the only one it changes (so that
-        a row's vector is the base vector with that slot set), or None (each row's vector
-        from its own params)."""
+        """The runtime vector's slot that is the slope and the only one it changes, or None.
+
+        With a slot, a row's vector is the base vector with that slot set; without, each
+        row's vector comes from its own params.
+        """
         name = self.terrain.slope
         if name not in self.spec.parameters:
             return None
@@ -209,8 +214,11 @@ class TerrainStepper:
         return np.ascontiguousarray(y, dtype=float).reshape(m, len(self.spec.state_names))
 
     def step(self, sections: np.ndarray, old: np.ndarray, new: np.ndarray) -> StepBatch:
-        """One step of every row: from the section point ``sections[i]`` (relative to the
-        slope ``old[i]``) on the segment of slope ``new[i]``."""
+        """One step of every row.
+
+        From the section point ``sections[i]`` (relative to the slope ``old[i]``) on the
+        segment of slope ``new[i]``.
+        """
         import numba
 
         from rimless.hybrid import compiled
@@ -249,8 +257,10 @@ class TerrainStepper:
 
 
 def flat_gait(params: Any, model: Any = None) -> np.ndarray:
-    """The section point of the period-1 gait on the flat slope (Newton from the model's
-    brute-force run), the walks' default start; ParameterError when there is none."""
+    """The section point of the period-1 gait on the flat slope, the walks' default start.
+
+    Newton from the model's brute-force run; ParameterError when there is none.
+    """
     from rimless.analysis.orbits import find_orbit
     from rimless.analysis.stepmap import StepMap
 
@@ -303,8 +313,10 @@ def walk(params: Any, terrain: SegmentTerrain, n_walkers: int, max_steps: int, *
          model: Any = None, start: np.ndarray | None = None,
          solver: SolverOptions | None = None, workers: int | None = None,
          record: bool = False, progress: bool = False) -> TerrainWalk:
-    """Walk ``n_walkers`` walkers, walker i on terrain row i, from ``start`` (the flat-slope
-    gait by default, relative to gamma_0 = ``terrain.slope``) for at most ``max_steps``.
+    """Walk ``n_walkers`` walkers on segment terrain, for at most ``max_steps`` each.
+
+    Walker i on terrain row i, from ``start`` (the flat-slope gait by default, relative to
+    gamma_0 = ``terrain.slope``).
 
     The model's slope parameter is the terrain's per step (``params``' own slope is not
     used). ``record``: keep every step's section and indicators (memory n x steps).
@@ -465,8 +477,11 @@ def _count(status: Sequence[str], failed: np.ndarray) -> dict[str, int]:
 
 def _interp_weights(x: np.ndarray, grid: np.ndarray) -> tuple[np.ndarray, np.ndarray,
                                                                np.ndarray]:
-    """Linear interpolation on a uniform 1-D grid: (lower index, weight of the upper node,
-    whether x was outside and put on the face), x clipped into the grid."""
+    """Linear interpolation on a uniform 1-D grid.
+
+    (lower index, weight of the upper node, whether x was outside and put on the face),
+    x clipped into the grid.
+    """
     lo, hi = grid[0], grid[-1]
     out = (x < lo) | (x > hi)
     xc = np.clip(x, lo, hi)
@@ -478,9 +493,11 @@ def _interp_weights(x: np.ndarray, grid: np.ndarray) -> tuple[np.ndarray, np.nda
 
 def _chain(stepper: TerrainStepper, grids: list[np.ndarray], samples: np.ndarray,
            slope: float, sd: float, halvings: int) -> tuple[Any, np.ndarray, float, int]:
-    """The transition matrix among the walking mesh nodes (sparse; row i sums to 1 - the
-    failure probability of node i), the failure probability per node, the share of the
-    probability put on a face of the box, and the number of one-step simulations.
+    """The Markov chain of the terrain walk on a mesh.
+
+    Returns the transition matrix among the walking mesh nodes (sparse; row i sums to 1 -
+    the failure probability of node i), the failure probability per node, the share of
+    the probability put on a face of the box, and the number of one-step simulations.
 
     The nodes: the section's ``grids`` times the slope samples (gamma_n takes the values
     of the samples, so the next point's gamma is a node: no interpolation in it). The
@@ -563,8 +580,10 @@ def _chain(stepper: TerrainStepper, grids: list[np.ndarray], samples: np.ndarray
 
 
 def _eigen(T: Any) -> tuple[float, np.ndarray]:
-    """The largest eigenvalue of the sub-stochastic T and its left eigenvector (>= 0,
-    summing to 1): lambda_2 and the quasi-stationary distribution."""
+    """lambda_2 and the quasi-stationary distribution of the sub-stochastic T.
+
+    Its largest eigenvalue and left eigenvector (>= 0, summing to 1).
+    """
     from scipy.sparse.linalg import eigs
 
     M = T.shape[0]
@@ -581,8 +600,11 @@ def _eigen(T: Any) -> tuple[float, np.ndarray]:
 def _section_box(params: Any, spec: ModelSpec, sd: float, start: np.ndarray | None,
                  solver: SolverOptions | None, workers: int | None, seed: int
                  ) -> tuple[np.ndarray, np.ndarray]:
-    """The box of the section the walk visits: a pilot Monte Carlo run (64 walkers, 200
-    steps, seed + 1), its range widened by a quarter on each side."""
+    """The box of the section the walk visits.
+
+    A pilot Monte Carlo run (64 walkers, 200 steps, seed + 1), its range widened by a
+    quarter on each side.
+    """
     tspec = _terrain_spec(spec)
     w = walk(params, SegmentTerrain(float(getattr(params, tspec.slope)), sd, seed + 1), 64,
              200, model=spec, start=start, solver=solver, workers=workers, record=True)
@@ -595,7 +617,7 @@ def _section_box(params: Any, spec: ModelSpec, sd: float, start: np.ndarray | No
 
 
 def mfpt_markov(params: Any, slope_sd: float, *, model: Any = None,
-                mesh: int | Sequence[int] = 161, samples: int = 41, halvings: int = 10,
+                mesh: int | Sequence[int] = 81, samples: int = 81, halvings: int = 10,
                 levels: int = 3, span: float = 5.0, box: tuple[Any, Any] | None = None,
                 start: np.ndarray | None = None, solver: SolverOptions | None = None,
                 workers: int | None = None, seed: int = 0, progress: bool = False) -> MFPT:
@@ -616,9 +638,10 @@ def mfpt_markov(params: Any, slope_sd: float, *, model: Any = None,
     halvings : int
         Bisections of each walk/fail boundary between two samples (``_chain``).
     levels : int
-        The section mesh at ``levels`` resolutions, halving its spacing up to the finest
-        (``mesh``), the slopes fixed: the convergence table. The finest gives the result,
-        its ``stderr`` the change from the level before (the discretisation's size).
+        The mesh and the slopes at ``levels`` resolutions, halving their spacings up to
+        the finest (``mesh``, ``samples``): the convergence table. The finest gives the
+        result, its ``stderr`` the change from the level before (the discretisation's
+        size).
     span : float
         The slopes' range in sd.
     box : (lo, hi), optional
@@ -655,33 +678,36 @@ def mfpt_markov(params: Any, slope_sd: float, *, model: Any = None,
         lo, hi = _section_box(params, spec, sd, start, solver, workers, seed)
     else:
         lo, hi = (np.asarray(b, dtype=float).reshape(dim) for b in box)
-    quant = np.linspace(slope - span * sd, slope + span * sd, q)
     table = []
+    mfpts: list[float] = []
     res = None
     for level in range(lv):
         f = 2 ** (lv - 1 - level)
         ns = [max(3, (int(k) - 1) // f + 1) for k in nsec]
+        nq = max(3, (q - 1) // f + 1)
+        quant = np.linspace(slope - span * sd, slope + span * sd, nq)
         grids = [np.linspace(lo[j], hi[j], ns[j]) for j in range(dim)]
         t0 = time.perf_counter()
         T, p_fail, clipped, nsim = _chain(stepper, grids, quant, slope, sd, halvings)
         lam, qsd = _eigen(T)
         dt = time.perf_counter() - t0
         m = 1.0 / (1.0 - lam) if lam < 1 else math.inf
-        table.append({"mesh": ns + [q], "nodes": int(np.prod(ns) * q), "lambda_2": lam,
+        table.append({"mesh": ns + [nq], "nodes": int(np.prod(ns) * nq), "lambda_2": lam,
                       "mfpt": m, "seconds": dt, "clipped": clipped, "simulations": nsim})
-        res = (grids, p_fail, clipped, nsim, lam, qsd, ns + [q])
+        mfpts.append(m)
+        res = (grids, quant, p_fail, clipped, nsim, lam, qsd, ns + [nq])
         if progress:
-            print(f"markov level {level + 1}/{lv}: mesh {ns + [q]}, lambda_2 {lam:.8f}, "
-                  f"MFPT {m:.5g} ({dt:.1f} s)", flush=True)
+            print(f"markov level {level + 1}/{lv}: mesh {ns + [nq]}, lambda_2 {lam:.8f}, "
+                  f"MFPT {m:.5g} ({dt:.1f} s)", file=sys.stderr, flush=True)
     assert res is not None
-    grids, p_fail, clipped, nsim, lam, qsd, shape = res
-    m = table[-1]["mfpt"]
-    se = abs(m - table[-2]["mfpt"]) if lv > 1 else math.nan
+    grids, quant, p_fail, clipped, nsim, lam, qsd, shape = res
+    m = mfpts[-1]
+    se = abs(m - mfpts[-2]) if lv > 1 else math.nan
     grids = grids + [quant]
     nodes = np.stack(np.meshgrid(*grids, indexing="ij"), -1).reshape(-1, len(grids))
     mean = qsd @ nodes
     names = list(spec.section_names) + ["gamma"]
-    details = {"lambda_2": lam, "mesh": shape, "samples": q, "halvings": halvings,
+    details = {"lambda_2": lam, "mesh": shape, "samples": shape[-1], "halvings": halvings,
                "simulations": nsim, "clipped": clipped, "convergence": table,
                "qsd_mean": dict(zip(names, map(float, mean), strict=True)),
                "failure_per_step_qsd": float(qsd @ p_fail),
@@ -693,10 +719,133 @@ def mfpt_markov(params: Any, slope_sd: float, *, model: Any = None,
 
 
 def mfpt(params: Any, slope_sd: float, method: str = "montecarlo", **kw: Any) -> MFPT:
-    """The MFPT by ``method`` ("montecarlo": ``mfpt_montecarlo``, "markov":
-    ``mfpt_markov``), the keywords passed on."""
+    """The MFPT by ``method``, the keywords passed on.
+
+    "montecarlo": ``mfpt_montecarlo``, "markov": ``mfpt_markov``.
+    """
     if method not in MFPT_METHODS:
         raise ParameterError(f"method: expected one of {'|'.join(MFPT_METHODS)}, received "
                              f"{method!r}")
     f = mfpt_montecarlo if method == "montecarlo" else mfpt_markov
     return f(params, slope_sd, **kw)
+
+
+@dataclass(frozen=True)
+class GSN:
+    """The gait sensitivity norm of a model's flat-slope gait to segment terrain.
+
+    Attributes
+    ----------
+    gsn : float
+        sqrt(sum_i norms_i^2), the indicators in their own units (Hobbelen and Wisse's
+        definition; the step period [time unit] and length [length unit] per rad).
+    gsn_relative : float
+        The same of the norms relative to the nominal indicators [1/rad].
+    norms : dict
+        Per indicator, its H2 norm: the standard deviation of the indicator per unit
+        standard deviation of the slopes, in the linear response [indicator unit / rad].
+    nominal : dict
+        The indicators on the flat slope's gait.
+    fixed_point : ndarray
+        The flat-slope gait's section point.
+    spectral_radius : float
+        Of the linearised walk's state matrix (< 1: the gait is stable).
+    A, B, C, D : ndarray
+        The linearised walk x_{n+1} = A x_n + B e_{n+1}, y_n = C x_n + D e_{n+1} with
+        x_n = (s_n - s*, gamma_n - slope), e_{n+1} = gamma_{n+1} - slope.
+    jacobian : str
+        How each block was computed.
+    """
+
+    gsn: float
+    gsn_relative: float
+    norms: dict[str, float]
+    nominal: dict[str, float]
+    fixed_point: np.ndarray
+    spectral_radius: float
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    model: str = ""
+    slope: float = math.nan
+    jacobian: str = ""
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready."""
+        return {"gsn": self.gsn, "gsn_relative": self.gsn_relative, "norms": self.norms,
+                "nominal": self.nominal, "model": self.model, "slope": self.slope,
+                "fixed_point": list(map(float, self.fixed_point)),
+                "spectral_radius": self.spectral_radius, "indicators": list(INDICATORS),
+                "jacobian": self.jacobian}
+
+    def variance(self, sd: float) -> dict[str, float]:
+        """The indicators' variances in the linear response, sd^2 norms^2.
+
+        Under slopes of standard deviation ``sd`` [rad].
+        """
+        return {k: (sd * v) ** 2 for k, v in self.norms.items()}
+
+
+def gsn(params: Any, *, model: Any = None, start: np.ndarray | None = None,
+        h: float = 1e-4) -> GSN:
+    """The gait sensitivity norm of the flat-slope period-1 gait to segment terrain.
+
+    The walk linearised at the gait s* (slope gamma = slope on every segment): with
+    F(s, g, g') the section after the step from s (relative to g) on the segment g' and
+    Y(s, g, g') its indicators (``INDICATORS``),
+
+        x_{n+1} = A x_n + B e_{n+1},   y_n = C x_n + D e_{n+1},
+        A = [[F_s, F_g], [0, 0]],  B = [F_g'; 1],  C = [Y_s, Y_g],  D = Y_g',
+
+    x_n = (s_n - s*, gamma_n - slope). For white e of unit variance the stationary
+    covariance of x solves P = A P A^T + B B^T (discrete Lyapunov), and the indicators'
+    is C P C^T + D D^T: its diagonal are the squared H2 norms (``GSN.norms``), their sum
+    the squared GSN. F_s is the exact step-map Jacobian (the tangent engine: at g = g'
+    the re-tilt is ``state_from_section``, so F_s is ``StepMap.jacobian``); the slope
+    columns and the indicators' rows are fourth-order central differences of the terrain
+    step (``h`` relative, at the analysis tolerance 1e-10; error ~1e-6 relative), since
+    the slope is a parameter of the flow, which the tangent engine does not
+    differentiate.
+    """
+    from scipy.linalg import solve_discrete_lyapunov
+
+    from rimless.analysis.stepmap import ANALYSIS_SOLVER, StepMap, fd_columns, fd_points
+
+    spec = resolve(model if model is not None else params)
+    params = spec.params_type() if params is None else params
+    stepper = TerrainStepper(params, spec, ANALYSIS_SOLVER, None)
+    dim, g0 = stepper.dim, stepper.slope
+    s0 = flat_gait(params, spec) if start is None else np.asarray(start, dtype=float)
+    sm = StepMap(params, spec, jacobian_method="variational")
+    Fs = sm.jacobian(s0)
+    # the stencil in z = (s, g, g'), every point one row of one batch
+    z0 = np.concatenate((s0, [g0, g0]))
+    pts = np.vstack((z0[None, :], fd_points(z0, h, 4)))
+    r = stepper.step(pts[:, :dim], pts[:, dim], pts[:, dim + 1])
+    if not r.ok.all():
+        raise ParameterError("gsn: a step of the difference stencil failed (the gait is on "
+                             "the edge of failing)")
+    out = np.column_stack((r.section, r.step_period, r.step_length))
+    J = fd_columns(out[1:], z0, h, 4)  # (dim + 2 outputs) x (dim + 2 inputs)
+    A = np.zeros((dim + 1, dim + 1))
+    A[:dim, :dim] = Fs
+    A[:dim, dim] = J[:dim, dim]
+    B = np.zeros((dim + 1, 1))
+    B[:dim, 0] = J[:dim, dim + 1]
+    B[dim, 0] = 1.0
+    C = J[dim:, :dim + 1]
+    D = J[dim:, dim + 1:dim + 2]
+    rho = float(np.max(np.abs(np.linalg.eigvals(A))))
+    if not rho < 1:
+        raise ParameterError(f"gsn: the flat-slope gait is not stable (spectral radius "
+                             f"{rho:.4g}): no stationary response")
+    P = solve_discrete_lyapunov(A, B @ B.T)
+    cov = C @ P @ C.T + D @ D.T
+    norms = {k: float(math.sqrt(max(cov[i, i], 0.0))) for i, k in enumerate(INDICATORS)}
+    nominal = {"step_period": float(out[0, dim]), "step_length": float(out[0, dim + 1])}
+    rel = math.sqrt(sum((norms[k] / nominal[k]) ** 2 for k in INDICATORS if nominal[k]))
+    return GSN(float(math.sqrt(sum(v ** 2 for v in norms.values()))), rel, norms, nominal,
+               s0, rho, A, B, C, D, spec.name, g0,
+               "F_s exact (tangent engine); slope columns and indicators by fourth-order "
+               "central differences")

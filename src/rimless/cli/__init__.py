@@ -28,6 +28,7 @@ from rimless.cli.basins import basins
 from rimless.cli.paper import paper
 from rimless.cli.simulate import simulate
 from rimless.cli.sweep import plot_sweep, sweep
+from rimless.cli.terrain import gsn, mfpt
 from rimless.hybrid.params import ParameterError
 
 __all__ = ["main", "cli", "EXIT_OK", "EXIT_FAILED", "EXIT_BAD_INPUT", "EXIT_INTERRUPTED",
@@ -56,6 +57,8 @@ for _command in (simulate, orbit, continue_, bifurcation, sweep, plot_sweep, pap
                  continue2, lyapunov, design):
     cli.add_command(_command)
 cli.add_command(basins)
+cli.add_command(mfpt)
+cli.add_command(gsn)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -50,7 +50,8 @@ def retilt(p: SimplestParams, s: np.ndarray, old: np.ndarray, new: np.ndarray) -
     s = np.asarray(s, dtype=float).reshape(-1, 2)
     th, thd = s[:, 0], s[:, 1]
     d = np.asarray(new, dtype=float) - np.asarray(old, dtype=float)
-    return np.column_stack((th + d, 2.0 * th, thd, np.array([1.0 - math.cos(2.0 * x) for x in th]) * thd))
+    phd = np.array([1.0 - math.cos(2.0 * x) for x in th]) * thd
+    return np.column_stack((th + d, 2.0 * th, thd, phd))
 
 
 def initial_state(p: SimplestParams, initial_rate: float) -> np.ndarray:
