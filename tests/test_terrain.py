@@ -204,3 +204,26 @@ def test_compliant_wheel_mfpt_grows_without_bound_as_sd_goes_to_zero():
     assert not math.isfinite(lo.mfpt) and lo.details["n_failed"] == 0
     assert lo.details["lower_bound"] == pytest.approx(30 * 150 / 3)
     assert lo.to_dict()["reached_cap"] and lo.to_dict()["mfpt"] is None
+
+
+def test_mfpt_store_resumes_and_detects_damage(tmp_path):
+    from rimless.sweeps.mfpt import MfptStoreWarning, load_mfpt_map, run_mfpt_map
+
+    store = tmp_path / "map"
+    kw = dict(n_walkers=20, max_steps=100, seed=3)
+    grid = {"slope": [0.10, 0.12]}
+    df = run_mfpt_map(grid, RigidParams(), 0.03, store, **kw)
+    assert list(df.slope) == [0.10, 0.12] and df.mfpt.notna().all()
+    # a point's result is the one computed alone (its terrain depends on the seed only)
+    alone = mfpt_montecarlo(RigidParams(slope=0.12), 0.03, **kw)
+    assert df.mfpt[1] == alone.mfpt
+    files = sorted((store / "points").glob("*.json"))
+    files[0].unlink()
+    files[1].write_text(files[1].read_text().replace('"mfpt": ', '"mfpt": 1'))
+    with pytest.warns(MfptStoreWarning, match="damaged"):
+        assert len(load_mfpt_map(store)) == 0
+    with pytest.warns(MfptStoreWarning):
+        again = run_mfpt_map(grid, RigidParams(), 0.03, store, **kw)
+    np.testing.assert_array_equal(again.mfpt, df.mfpt)
+    with pytest.raises(ParameterError, match="another MFPT map"):
+        run_mfpt_map(grid, RigidParams(), 0.02, store, **kw)
