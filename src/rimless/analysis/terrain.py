@@ -50,8 +50,8 @@ from rimless.hybrid.options import PeriodOptions, SolverOptions
 from rimless.hybrid.params import ParameterError, finite_real
 from rimless.hybrid.spec import ModelSpec, TerrainSpec, resolve
 
-__all__ = ["SegmentTerrain", "TerrainStepper", "TerrainWalk", "MFPT", "GSN", "gsn", "walk",
-           "mfpt", "mfpt_montecarlo", "mfpt_markov", "flat_gait", "MFPT_METHODS",
+__all__ = ["NoGait", "SegmentTerrain", "TerrainStepper", "TerrainWalk", "MFPT", "GSN", "gsn",
+           "walk", "mfpt", "mfpt_montecarlo", "mfpt_markov", "flat_gait", "MFPT_METHODS",
            "INDICATORS", "TERRAIN_SOLVER"]
 
 MFPT_METHODS = ("montecarlo", "markov")
@@ -66,6 +66,10 @@ TERRAIN_SOLVER = SolverOptions()
 _CHUNK = 4096
 # One block of a terrain's slopes: steps per (seed, block) draw (SegmentTerrain.slopes).
 _BLOCK = 256
+
+
+class NoGait(ParameterError):
+    """No flat-slope period-1 gait to start the walkers from (a MFPT map records it)."""
 
 
 def _terrain_spec(spec: ModelSpec) -> TerrainSpec:
@@ -259,7 +263,7 @@ class TerrainStepper:
 def flat_gait(params: Any, model: Any = None) -> np.ndarray:
     """The section point of the period-1 gait on the flat slope, the walks' default start.
 
-    Newton from the model's brute-force run; ParameterError when there is none.
+    Newton from the model's brute-force run; ``NoGait`` when there is no stable one.
     """
     from rimless.analysis.orbits import find_orbit
     from rimless.analysis.stepmap import StepMap
@@ -267,12 +271,12 @@ def flat_gait(params: Any, model: Any = None) -> np.ndarray:
     sm = StepMap(params, model)
     try:
         s, _ = sm.guess()
-        orbit = find_orbit(sm, s, 1, multipliers=False)
+        orbit = find_orbit(sm, s, 1)
     except Exception as exc:  # noqa: BLE001 - any failure means: no gait to start from
-        raise ParameterError(f"start: no period-1 gait at these parameters to start the "
+        raise NoGait(f"start: no period-1 gait at these parameters to start the "
                              f"walkers from ({exc}); pass start=") from None
-    if orbit.status != "converged":
-        raise ParameterError(f"start: no period-1 gait at these parameters to start the "
+    if orbit.status != "converged" or not orbit.stable:
+        raise NoGait(f"start: no period-1 gait at these parameters to start the "
                              f"walkers from ({orbit.reason}); pass start=")
     return np.asarray(orbit.fixed_point, dtype=float)
 

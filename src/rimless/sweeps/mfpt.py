@@ -23,7 +23,7 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
-from rimless.analysis.terrain import MFPT_METHODS, mfpt
+from rimless.analysis.terrain import MFPT_METHODS, NoGait, mfpt
 from rimless.hybrid.batch import grid_points
 from rimless.hybrid.params import ParameterError
 from rimless.hybrid.spec import resolve
@@ -114,7 +114,11 @@ def run_mfpt_map(grid: Mapping[str, Iterable[Any]], base: Any, slope_sd: float,
         for i, p in enumerate(points):
             path = root / "points" / f"{i:06d}.json"
             if not (path.exists() and _read_point(path) is not None):
-                r = mfpt(p, slope_sd, method, model=spec, **kw).to_dict()
+                try:
+                    r = mfpt(p, slope_sd, method, model=spec, **kw).to_dict()
+                except NoGait as exc:  # a point without a gait is a result of the map
+                    r = {"mfpt": None, "stderr": None, "method": method,
+                         "reached_cap": False, "no_gait": str(exc)}
                 pd_ = p.to_dict()
                 _write_atomic(path, _canonical({"index": i, "params": pd_, "result": r,
                                                 "checksum": _checksum(i, pd_, r)}))
@@ -130,8 +134,9 @@ def load_mfpt_map(store: str | Path):
     """The store's points as a DataFrame, one row per point done.
 
     The parameters, then ``mfpt``, ``stderr``, ``method``, ``n_failed`` (Monte Carlo),
-    ``lambda_2`` (Markov chain), ``reached_cap`` and the ``failures`` per status (a JSON
-    text); points not done (or damaged) are missing.
+    ``lambda_2`` (Markov chain), ``reached_cap``, the ``failures`` per status (a JSON
+    text) and ``no_gait`` (why a point had no flat-slope gait to start from, else "");
+    points not done (or damaged) are missing.
     """
     import pandas as pd
 
@@ -148,6 +153,7 @@ def load_mfpt_map(store: str | Path):
         row = dict(d["params"])
         row.update(index=d["index"], mfpt=r["mfpt"], stderr=r["stderr"], method=r["method"],
                    reached_cap=r["reached_cap"], n_failed=r.get("n_failed"),
-                   lambda_2=r.get("lambda_2"), failures=json.dumps(r.get("failures", {})))
+                   lambda_2=r.get("lambda_2"), failures=json.dumps(r.get("failures", {})),
+                   no_gait=r.get("no_gait", ""))
         rows.append(row)
     return pd.DataFrame(rows)

@@ -7,8 +7,9 @@ three r_d and four k), Fig. 6 (bifurcation diagram and t1 - t2 at r_d = 0.045, k
 at Table I's c = 5 and beside it at c = 2.5, the largest Lyapunov exponent across the
 chaotic window at c = 2.5, continuation branches over the Fig. 6 range and in c at slope
 0.13, the physical feasibility of the gaits, a sensitivity table over the open modelling
-choices, and the claims report (Markdown and self-contained HTML). Every figure is written
-as PNG and PDF with its data as CSV beside it. All values come from the model with the
+choices, the rough-terrain section (MFPT and gait sensitivity on segment terrain,
+``terrain.py``), and the claims report (Markdown and self-contained HTML). Every figure is
+written as PNG and PDF with its data as CSV beside it. All values come from the model with the
 defaults of ``docs/model.md``; nothing is tuned to match the paper.
 """
 
@@ -282,6 +283,7 @@ def run_paper(out_dir: str | Path = "paper", quick: bool = False, progress: bool
     from rimless.experiments.paper.physical import run_physical
     from rimless.experiments.paper.plane import plane_section
     from rimless.experiments.paper.report import write_report
+    from rimless.experiments.paper.terrain import terrain_section
 
     cfg = PaperConfig(quick=quick)
     run = RunOptions(period=period, solver=solver)
@@ -378,6 +380,8 @@ def run_paper(out_dir: str | Path = "paper", quick: bool = False, progress: bool
                               lambda: _section(o, lambda: plane_section(o.out, quick)))
     sections["basins"] = stage("basins of attraction at slope 0.13, c 2",
                                lambda: _section(o, lambda: basins_section(o.out, quick)))
+    sections["terrain"] = stage("rough terrain: MFPT and GSN",
+                                lambda: _section(o, lambda: terrain_section(o.out, quick)))
 
     o.numbers["config"] = {k: v for k, v in asdict(cfg).items()}
     o.numbers["config"].update(slope_step=cfg.slope_step, lyap_step=cfg.lyap_step,
