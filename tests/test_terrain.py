@@ -227,3 +227,28 @@ def test_mfpt_store_resumes_and_detects_damage(tmp_path):
     np.testing.assert_array_equal(again.mfpt, df.mfpt)
     with pytest.raises(ParameterError, match="another MFPT map"):
         run_mfpt_map(grid, RigidParams(), 0.02, store, **kw)
+
+
+def test_cli_mfpt_and_gsn(capsys):
+    import json
+
+    from rimless.cli import main
+
+    assert main(["mfpt", "--model", "rigid", "--slope", "0.10", "--slope-sd", "0.05",
+                 "--walkers", "40", "--max-steps", "300", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["method"] == "montecarlo" and out["unit"] == "steps"
+    assert out["mfpt"] > 1 and out["stderr"] > 0 and out["n_walkers"] == 40
+    assert main(["mfpt", "--model", "rigid", "--slope", "0.10", "--slope-sd", "0.05",
+                 "--method", "markov", "--mesh", "11", "--samples", "11", "--levels", "2",
+                 "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["method"] == "markov" and out["mesh"] == [11, 11]
+    assert len(out["convergence"]) == 2 and "_qsd" not in out
+    assert main(["gsn", "--model", "rigid", "--slope", "0.10", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["spectral_radius"] == pytest.approx(0.5, rel=1e-6)  # eta^2
+    assert main(["mfpt", "--model", "rigid", "--slope-sd", "-1"]) == 2
+    assert main(["mfpt", "--model", "simplest", "--gamma", "0.009", "--slope-sd", "0.001",
+                 "--walkers", "4", "--max-steps", "5"]) == 0
+    assert "MFPT" in capsys.readouterr().out
