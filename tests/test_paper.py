@@ -590,3 +590,9 @@ def test_markdown_sections_become_report_blocks():
                       ("img", "plane.png", "the caption"), ("h3", "Below"), ("p", "tail")]
     md = _md(blocks)
     assert "### Below" in md and "| 3 | 4 |" in md and "![the caption](plane.png)" in md
+
+
+def test_report_has_the_rough_terrain_section(paper_dir):
+    text = (paper_dir / "report.md").read_text()
+    assert "### Rough terrain" in text and "terrain_mfpt_kc.png" in text
+    assert (paper_dir / "terrain_mfpt_sd.csv").exists()

@@ -252,3 +252,23 @@ def test_cli_mfpt_and_gsn(capsys):
     assert main(["mfpt", "--model", "simplest", "--gamma", "0.009", "--slope-sd", "0.001",
                  "--walkers", "4", "--max-steps", "5"]) == 0
     assert "MFPT" in capsys.readouterr().out
+
+
+def test_the_reports_rough_terrain_section(tmp_path):
+    """The quick section: its files, table and computed answer with its criterion."""
+    import pandas as pd
+
+    from rimless.experiments.paper.terrain import STEM_MAP, STEM_SD, terrain_section
+
+    md, files = terrain_section(tmp_path, quick=True)
+    for f in files:
+        assert (tmp_path / f).stat().st_size > 0
+    assert (tmp_path / f"{STEM_MAP}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    df = pd.read_csv(tmp_path / f"{STEM_SD}.csv")
+    assert set(df.wheel) == {"rigid", "compliant"} and (df.mfpt > 0).all()
+    kc = pd.read_csv(tmp_path / f"{STEM_MAP}.csv")
+    assert len(kc) == 4 and {"k", "c", "mfpt", "stderr", "no_gait"} <= set(kc.columns)
+    assert md.startswith("### Rough terrain")
+    assert "Criterion: compliant feet make the wheel walk longer" in md
+    assert "Markov chain check" in md and "Gait sensitivity norm" in md
+    assert any(f"walk **{w}**" in md for w in ("longer", "shorter", "undecided"))

@@ -274,10 +274,13 @@ def flat_gait(params: Any, model: Any = None) -> np.ndarray:
         orbit = find_orbit(sm, s, 1)
     except Exception as exc:  # noqa: BLE001 - any failure means: no gait to start from
         raise NoGait(f"start: no period-1 gait at these parameters to start the "
-                             f"walkers from ({exc}); pass start=") from None
-    if orbit.status != "converged" or not orbit.stable:
+                     f"walkers from ({exc}); pass start=") from None
+    if not orbit.converged:
         raise NoGait(f"start: no period-1 gait at these parameters to start the "
-                             f"walkers from ({orbit.reason}); pass start=")
+                     f"walkers from ({orbit.reason}); pass start=")
+    if not orbit.stable:
+        raise NoGait(f"start: the period-1 gait at these parameters is unstable (spectral "
+                     f"radius {orbit.spectral_radius:.4g}); pass start=")
     return np.asarray(orbit.fixed_point, dtype=float)
 
 

@@ -38,7 +38,8 @@ def fig_terrain(df, markov, kc, ks, cs, slope: float, map_sd: float):
         i, j = cs.index(row.c), ks.index(row.k)
         txt = ("no gait" if row.no_gait else "cap" if row.reached_cap
                else f"{row.mfpt:.0f}\n+-{row.stderr:.0f}")
-        ax[1].text(j, i, txt, ha="center", va="center", fontsize=7, color="w")
+        ax[1].text(j, i, txt, ha="center", va="center", fontsize=7,
+                   color="k" if np.isnan(grid[i, j]) else "w")
     ax[1].set_xlabel("k [N/m]")
     ax[1].set_ylabel("c [N s/m]")
     ax[1].set_title(f"compliant wheel MFPT at sd {map_sd:g} rad")

@@ -122,6 +122,9 @@ def terrain_section(out_dir: str | Path, quick: bool = False) -> tuple[str, list
     a0, b0 = res[("compliant", sd0)], res[("rigid", sd0)]
     walk = kc[kc.mfpt.notna()]
     best = walk.loc[walk.mfpt.astype(float).idxmax()] if len(walk) else None
+    n_scuff = sum(res[("compliant", sd)].details["failures"].get("scuffing", 0)
+                  for sd in st["sds"])
+    n_fail = sum(res[("compliant", sd)].details["n_failed"] for sd in st["sds"])
     longer = [f"{sd:g}" for sd, w in verdicts.items() if w == "longer"]
     shorter = [f"{sd:g}" for sd, w in verdicts.items() if w == "shorter"]
     answer = (f"At slope {SLOPE:g} rad on segment terrain of sd {sd0:g} rad the compliant "
@@ -133,7 +136,11 @@ def terrain_section(out_dir: str | Path, quick: bool = False) -> tuple[str, list
               f"{', '.join(longer) or 'none'} and shorter at {', '.join(shorter) or 'none'}"
               + (f", and in the (k, c) map the longest MFPT is {best.mfpt:.4g} +- "
                  f"{best.stderr:.2g} at k = {best.k:g} N/m, c = {best.c:g} N s/m"
-                 if best is not None else "") + ".")
+                 if best is not None else "") + ". "
+              + f"{n_scuff} of the compliant wheel's {n_fail} failures over these sd are "
+              "its trailing foot scuffing, judged against the new segment's line extended "
+              "behind the stance contact (docs/model.md, \"Segment terrain\"): where they "
+              "dominate, its MFPT depends on that modelling choice.")
     lines = [
         "### Rough terrain: mean first-passage time and gait sensitivity",
         "",
