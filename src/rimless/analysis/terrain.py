@@ -119,10 +119,12 @@ class SegmentTerrain:
                 or self.seed < 0:
             raise ParameterError(f"seed: expected an integer >= 0, received {self.seed!r}")
 
-    def slopes(self, step: int, walkers: np.ndarray) -> np.ndarray:
+    def slopes(self, step: int, walkers: np.ndarray, rows: int | None = None) -> np.ndarray:
         """gamma_step [rad] of the segment before foothold ``step`` (>= 1) for each walker.
 
-        gamma = slope + sd z: with sd = 0 exactly ``slope``.
+        gamma = slope + sd z: with sd = 0 exactly ``slope``. ``rows``: the number of
+        walkers of the whole walk (> every index; the block drawn once for all of them),
+        by default the largest index + 1.
         """
         walkers = np.asarray(walkers, dtype=np.int64)
         if step < 1:
@@ -130,7 +132,8 @@ class SegmentTerrain:
         if walkers.size == 0:
             return np.empty(0)
         b, j = divmod(step - 1, _BLOCK)
-        z = _normal_block(int(self.seed), b, int(walkers.max()) + 1)[walkers, j]
+        n = int(walkers.max()) + 1 if rows is None else max(int(rows), int(walkers.max()) + 1)
+        z = _normal_block(int(self.seed), b, n)[walkers, j]
         return self.slope + self.sd * z
 
 
@@ -351,7 +354,7 @@ def walk(params: Any, terrain: SegmentTerrain, n_walkers: int, max_steps: int, *
         for k in range(1, cap + 1):
             if alive.size == 0:
                 break
-            new = terrain.slopes(k, alive)
+            new = terrain.slopes(k, alive, n)
             r = stepper.step(s[alive], old[alive], new)
             if record:
                 assert secs is not None and ind is not None
