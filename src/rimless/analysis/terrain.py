@@ -425,6 +425,8 @@ class MFPT:
         if not math.isfinite(self.mfpt):
             return (f"MFPT > {self.details.get('lower_bound', float('nan')):.4g} steps "
                     f"({self.method}: no failure within the cap)")
+        if not math.isfinite(self.stderr):
+            return f"MFPT {self.mfpt:.4g} steps ({self.method}; one level: no error estimate)"
         return f"MFPT {self.mfpt:.4g} +- {self.stderr:.2g} steps ({self.method})"
 
 
