@@ -134,13 +134,16 @@ def test_mfpt_refuses_bad_input():
         mfpt_montecarlo(RigidParams(slope=0.1), 0.01, n_walkers=0)
 
 
-@pytest.mark.parametrize("params,sd", [(RigidParams(slope=0.10), 1e-3),
-                                       (CompassParams(), 1e-3)], ids=["rigid", "compass"])
+@pytest.mark.parametrize("params,sd", [(RigidParams(slope=0.10), 1e-3), (CompassParams(), 1e-3),
+                                       (SimplestParams(), 5e-5)],
+                         ids=["rigid", "compass", "simplest"])
 def test_gsn_is_the_linear_response_variance(params, sd):
     """Walkers on terrain of small sd: the mean square deviation of each indicator from
     its flat-slope value is sd^2 norm^2 within 3 standard errors of the mean over the
-    independent walkers (the response's nonlinear part is O(sd) relative: 1e-3 here,
-    far below the ~3 % sampling error)."""
+    independent walkers (the response's nonlinear part is O(sd x the indicator's
+    curvature) relative, far below the ~3 % sampling error at these sd; the simplest
+    walker, 100 times as sensitive as the compass gait per rad, needs the smaller sd:
+    at 2e-4 its period's variance is already 12 % above the linear one)."""
     from rimless.analysis.terrain import INDICATORS, gsn
 
     g = gsn(params)
