@@ -38,7 +38,14 @@ from rimless.hybrid.result import (
     StepRecords,
     Trajectory,
 )
-from rimless.hybrid.spec import EventKind, EventSpec, FeasibilitySpec, ModelSpec, RecordSpec
+from rimless.hybrid.spec import (
+    EventKind,
+    EventSpec,
+    FeasibilitySpec,
+    ModelSpec,
+    RecordSpec,
+    TerrainSpec,
+)
 from rimless.hybrid.status import ModelStatus, Status
 from rimless.models import available as available_models
 from rimless.models import get as get_model
@@ -58,4 +65,4 @@ __all__ = ["Params", "RigidParams", "SimplestParams", "ParameterError", "simulat
            "phase_analysis", "basins", "basin_fractions", "continue_bifurcation", "Curve",
            "lyapunov_spectrum", "LyapunovSpectrum", "design_gait", "Design", "run_sweep",
            "load_sweep", "sweep_status", "SegmentTerrain", "MFPT", "GSN", "mfpt", "gsn",
-           "__version__"]
+           "TerrainSpec", "__version__"]
