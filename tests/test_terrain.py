@@ -85,6 +85,9 @@ def test_terrain_is_reproducible_and_per_walker():
     a = t.slopes(300, np.arange(5))
     b = t.slopes(300, np.arange(50))[:5]
     np.testing.assert_array_equal(a, b)  # a walker's terrain does not depend on n
+    c = t.slopes(300, np.array([0, 1024, 2048, 1030]))  # across the draws' groups
+    assert len(set(c.tolist())) == 4
+    assert c[3] == t.slopes(300, np.arange(2000))[1030]
     assert not np.array_equal(a, SegmentTerrain(0.1, 0.02, seed=4).slopes(300, np.arange(5)))
     np.testing.assert_array_equal(SegmentTerrain(0.1, 0.0).slopes(7, np.arange(3)),
                                   np.full(3, 0.1))
@@ -215,10 +218,10 @@ def test_mfpt_store_resumes_and_detects_damage(tmp_path):
     store = tmp_path / "map"
     kw = dict(n_walkers=20, max_steps=100, seed=3)
     grid = {"slope": [0.10, 0.12]}
-    df = run_mfpt_map(grid, RigidParams(), 0.03, store, **kw)
+    df = run_mfpt_map(grid, RigidParams(), 0.05, store, **kw)
     assert list(df.slope) == [0.10, 0.12] and df.mfpt.notna().all()
     # a point's result is the one computed alone (its terrain depends on the seed only)
-    alone = mfpt_montecarlo(RigidParams(slope=0.12), 0.03, **kw)
+    alone = mfpt_montecarlo(RigidParams(slope=0.12), 0.05, **kw)
     assert df.mfpt[1] == alone.mfpt
     files = sorted((store / "points").glob("*.json"))
     files[0].unlink()
@@ -226,10 +229,10 @@ def test_mfpt_store_resumes_and_detects_damage(tmp_path):
     with pytest.warns(MfptStoreWarning, match="damaged"):
         assert len(load_mfpt_map(store)) == 0
     with pytest.warns(MfptStoreWarning):
-        again = run_mfpt_map(grid, RigidParams(), 0.03, store, **kw)
+        again = run_mfpt_map(grid, RigidParams(), 0.05, store, **kw)
     np.testing.assert_array_equal(again.mfpt, df.mfpt)
     with pytest.raises(ParameterError, match="another MFPT map"):
-        run_mfpt_map(grid, RigidParams(), 0.02, store, **kw)
+        run_mfpt_map(grid, RigidParams(), 0.04, store, **kw)
 
 
 def test_cli_mfpt_and_gsn(capsys):

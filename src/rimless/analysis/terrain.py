@@ -64,8 +64,8 @@ INDICATORS = ("step_period", "step_length")
 TERRAIN_SOLVER = SolverOptions()
 # Rows per parallel launch of one step (bounds the batch's scratch memory).
 _CHUNK = 4096
-# One block of a terrain's slopes: steps per (seed, block) draw (SegmentTerrain.slopes).
-_BLOCK = 256
+# Walkers per (seed, step, group) draw of a terrain's slopes (SegmentTerrain.slopes).
+_GROUP = 1024
 
 
 class NoGait(ParameterError):
@@ -79,14 +79,16 @@ def _terrain_spec(spec: ModelSpec) -> TerrainSpec:
     return spec.terrain
 
 
-@functools.lru_cache(maxsize=4)
-def _normal_block(seed: int, block: int, rows: int) -> np.ndarray:
-    """Standard normal draws (rows x _BLOCK) of terrain block ``block``.
+@functools.lru_cache(maxsize=256)
+def _normal_group(seed: int, step: int, group: int) -> np.ndarray:
+    """Standard normal draws of terrain step ``step`` for the walkers of ``group``.
 
-    Row i is the same for every ``rows`` > i (numpy fills the array in C order), so a
-    walker's terrain does not depend on how many walk beside it.
+    ``_GROUP`` of them, walker i's at i % _GROUP of group i // _GROUP, from
+    ``default_rng([seed, step, group])``: a walker's terrain depends on the seed and its
+    index only (not on how many walk, nor how they are split among tasks), and memory
+    stays bounded for any number of walkers.
     """
-    out = np.random.default_rng([int(seed), int(block)]).standard_normal((rows, _BLOCK))
+    out = np.random.default_rng([int(seed), int(step), int(group)]).standard_normal(_GROUP)
     out.setflags(write=False)
     return out
 
@@ -102,8 +104,8 @@ class SegmentTerrain:
     sd : float
         The standard deviation of the segments' slopes [rad], >= 0 (0: the model's slope).
     seed : int
-        The terrain's seed: walker i's slopes are the i-th row of each block of
-        ``numpy.random.default_rng([seed, block])`` normals, reproducible.
+        The terrain's seed: walker i's slope at step n is entry i % 1024 of the normals
+        of ``numpy.random.default_rng([seed, n, i // 1024])``, reproducible.
     """
 
     slope: float
@@ -119,21 +121,19 @@ class SegmentTerrain:
                 or self.seed < 0:
             raise ParameterError(f"seed: expected an integer >= 0, received {self.seed!r}")
 
-    def slopes(self, step: int, walkers: np.ndarray, rows: int | None = None) -> np.ndarray:
+    def slopes(self, step: int, walkers: np.ndarray) -> np.ndarray:
         """gamma_step [rad] of the segment before foothold ``step`` (>= 1) for each walker.
 
-        gamma = slope + sd z: with sd = 0 exactly ``slope``. ``rows``: the number of
-        walkers of the whole walk (> every index; the block drawn once for all of them),
-        by default the largest index + 1.
+        gamma = slope + sd z: with sd = 0 exactly ``slope``.
         """
-        walkers = np.asarray(walkers, dtype=np.int64)
+        walkers = np.asarray(walkers, dtype=np.int64).reshape(-1)
         if step < 1:
             return np.full(walkers.shape, float(self.slope))
-        if walkers.size == 0:
-            return np.empty(0)
-        b, j = divmod(step - 1, _BLOCK)
-        n = int(walkers.max()) + 1 if rows is None else max(int(rows), int(walkers.max()) + 1)
-        z = _normal_block(int(self.seed), b, n)[walkers, j]
+        z = np.empty(walkers.shape)
+        groups = walkers // _GROUP
+        for g in np.unique(groups):
+            sel = groups == g
+            z[sel] = _normal_group(int(self.seed), int(step), int(g))[walkers[sel] % _GROUP]
         return self.slope + self.sd * z
 
 
@@ -354,7 +354,7 @@ def walk(params: Any, terrain: SegmentTerrain, n_walkers: int, max_steps: int, *
         for k in range(1, cap + 1):
             if alive.size == 0:
                 break
-            new = terrain.slopes(k, alive, n)
+            new = terrain.slopes(k, alive)
             r = stepper.step(s[alive], old[alive], new)
             if record:
                 assert secs is not None and ind is not None
