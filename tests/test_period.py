@@ -14,6 +14,7 @@ from rimless import GaitClass, ParameterError, Params, PeriodOptions, classify_g
 from rimless.analysis import CompliantStepMap, confirm_gait, find_orbit
 from rimless.analysis.confirmed import simulate_batch
 from rimless.cli import main
+from rimless.hybrid.period import judge_chaos
 
 OPTS = PeriodOptions(transient=0.0)        # synthetic sequences have no transient
 CENTRE = np.array([0.2, 5.0, -3.0])        # a plausible section point (th1, th1d, th2d)
@@ -140,17 +141,59 @@ def test_converging_period_four_with_uneven_phases(rho):
 
 
 @pytest.mark.parametrize("seq", [quasi(300), logistic(300)], ids=["quasi-periodic", "chaotic"])
-def test_settled_without_period_is_aperiodic(seq):
+def test_settled_without_period_is_only_a_candidate(seq):
+    """The classifier alone never says aperiodic (issue 24): a settled tail without a
+    period is not converged, flagged settled, until a chaos test judges it."""
     g = classify(seq)
-    assert g.kind == "aperiodic" and g.period is None and g.contraction is None
+    assert g.kind == "not_converged" and g.settled and g.candidate is None
+    assert g.period is None and g.contraction is None
+
+
+def test_judge_chaos_needs_an_exponent_above_zero_beyond_its_uncertainty():
+    g = classify(logistic(300))
+    chaotic = judge_chaos(g, 0.3, 0.09)                  # 3.3 standard errors above 0
+    assert chaotic.kind == "aperiodic" and chaotic.lyapunov == 0.3
+    assert "aperiodic (largest Lyapunov exponent 0.3" in chaotic.describe()
+    for lam, se in ((0.3, 0.11), (0.0, 0.01), (-0.04, 0.008)):  # within 3 se, 0, negative
+        h = judge_chaos(g, lam, se)
+        assert h.kind == "not_converged" and h.lyapunov == lam
+        assert "not above 0 beyond its uncertainty" in h.describe()
+    failed = judge_chaos(g, math.nan, math.nan, "fell_back")
+    assert failed.kind == "not_converged" and "fell_back" in failed.reason
+    periodic = classify(cycle(2, 100))
+    assert judge_chaos(periodic, 1.0, 0.0) is periodic   # only settled tails are judged
+
+
+def test_the_chaos_tests_estimator_measures_known_exponents():
+    """LYAPUNOV's estimator and settings on the logistic map at r = 4 (an exact exponent,
+    log 2 per step: Ott, Chaos in Dynamical Systems, 2002, Sec. 2.3) and at r = 3.2 (a
+    stable period-2 cycle, exponent log|r^2 (1 - 2x1)(1 - 2x2)| / 2 = log 0.16 / 2 < 0)."""
+    from rimless.analysis import LYAPUNOV
+
+    class Logistic:  # what lyapunov_spectrum asks of a map
+        dim, coords = 1, ("x",)
+
+        def __init__(self, r):
+            self.r = r
+
+        def linearize(self, s, p=1, h=0.0, order=2):
+            x = float(np.asarray(s)[0])
+            return np.array([self.r * x * (1 - x)]), np.array([[self.r * (1 - 2 * x)]])
+
+    from rimless.analysis.lyapunov import lyapunov_spectrum
+    for r, exact in ((4.0, math.log(2.0)), (3.2, 0.5 * math.log(0.16))):
+        sp = lyapunov_spectrum(Logistic(r), np.array([0.3]), LYAPUNOV.steps, LYAPUNOV.transient)
+        assert abs(sp.largest - exact) < 4 * float(sp.stderr[0]) + 1e-9, (r, sp)
+        g = judge_chaos(classify(logistic(300)), sp.largest, float(sp.stderr[0]))
+        assert g.kind == ("aperiodic" if exact > 0 else "not_converged")
 
 
 def test_chaotic_tails_are_not_called_contracting():
     """The significance test: over many windows of a chaotic sequence, almost none is
     taken for a contracting tail (which would send it to an extension)."""
     s = logistic(3000)
-    kinds = [classify(s[:n]).kind for n in range(100, 3000, 10)]
-    assert kinds.count("aperiodic") >= 0.95 * len(kinds)
+    gs = [classify(s[:n]) for n in range(100, 3000, 10)]
+    assert sum(g.settled for g in gs) >= 0.95 * len(gs)
 
 
 def test_too_short_counts_steps_after_the_transient():
@@ -164,7 +207,7 @@ def test_too_short_counts_steps_after_the_transient():
 def test_noise_above_tolerance_is_not_periodic():
     rng = np.random.default_rng(1)
     s = cycle(2, 100) + 1e-4 * rng.standard_normal((100, 3))
-    assert classify(s).kind == "aperiodic"
+    assert classify(s).settled
     s = cycle(2, 100) + 1e-8 * rng.standard_normal((100, 3))
     assert classify(s).period == 2
 
@@ -416,3 +459,44 @@ def test_reference_engine_extends_like_the_fast_one():
     assert ref.gait.kind == fast.gait.kind == "not_converged"
     assert ref.gait.contraction == pytest.approx(fast.gait.contraction, rel=1e-6)
     assert ref.steps.n == fast.steps.n
+
+
+# ---- "aperiodic" is a claim (issue 24) -----------------------------------------------------
+# A slowly converging period-2 gait (issue 24) and a period-4 gait behind a chaotic
+# transient: at rd 0.045, k 800, c 2.5, slope 0.0826 the period-4 differences stay above
+# 1e-3 until t = 32.4 s and above the classifier's 1e-6 until 38.7 s (a 200 s run of this
+# tree); both were reported aperiodic from their 30 s tails before.
+SLOW_P2 = Params(slope=0.167, rd=0.046, k=835.0, c=1.95)
+LATE_P4 = Params(rd=0.045, k=800.0, c=2.5, slope=0.0826)
+
+
+def test_slow_gaits_are_never_called_aperiodic():
+    from rimless.hybrid.simulate import simulate as engine_simulate
+
+    pts = [SLOW_P2, LATE_P4]
+    df = simulate_batch(pts, 30.0).summary
+    for i, p in enumerate(pts):
+        r = rimless.simulate(p, 30.0)
+        assert r.gait.kind in ("periodic", "not_converged"), r.gait.reason
+        assert r.t_final == 60.0                      # extended before any verdict
+        assert df.gait_class[i] == r.gait.kind and df.t_final[i] == r.t_final
+        bare = engine_simulate(p, 30.0)               # the engine with no chaos test
+        assert bare.gait.kind in ("periodic", "not_converged")
+    slow = rimless.simulate(SLOW_P2, 30.0).gait
+    assert slow.kind == "not_converged" and slow.settled
+    assert slow.lyapunov is not None and slow.lyapunov_stderr is not None
+    assert slow.lyapunov <= 3.0 * slow.lyapunov_stderr
+    late = rimless.simulate(LATE_P4, 30.0).gait
+    assert late.kind == "periodic" and late.period == 4 and late.confirmed
+
+
+def test_a_chaotic_tail_is_aperiodic_everywhere():
+    """The chaotic window (Fig. 10's exponent about 0.3 per step at slope 0.075): the
+    same verdict in simulate, the batch and the diagram, with the exponent that made it."""
+    p = SLOW.replace(slope=0.075)
+    r = rimless.simulate(p, 30.0)
+    assert r.gait.kind == "aperiodic" and r.gait.lyapunov > 3.0 * r.gait.lyapunov_stderr
+    df = simulate_batch([p], 30.0).summary
+    assert df.gait_class[0] == "aperiodic"
+    from rimless.hybrid.simulate import simulate as engine_simulate
+    assert engine_simulate(p, 30.0).gait.kind == "not_converged"   # no test, no claim

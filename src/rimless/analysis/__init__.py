@@ -1,7 +1,14 @@
 """Gait analysis on the post-impact section: step maps, periodic orbits, continuation."""
 
 from rimless.analysis.bifurcation import bifurcation_diagram, classify, long_format, phase_analysis
-from rimless.analysis.confirmed import SHOOTING, Shooting, simulate, simulate_batch
+from rimless.analysis.confirmed import (
+    LYAPUNOV,
+    SHOOTING,
+    Lyapunov,
+    Shooting,
+    simulate,
+    simulate_batch,
+)
 from rimless.analysis.continuation import Bifurcation, Branch, BranchPoint, continue_orbit
 from rimless.analysis.continuation2 import Curve, continue_bifurcation
 from rimless.analysis.design import Design, design_gait
@@ -32,5 +39,5 @@ __all__ = ["StepMap", "SectionMap", "CompliantStepMap", "RigidStepMap", "MapResu
            "long_format", "phase_analysis",
            "continue_bifurcation", "Curve", "lyapunov_spectrum", "lyapunov_scan",
            "LyapunovSpectrum", "design_gait", "Design", "SHOOTING", "Shooting", "simulate",
-           "simulate_batch"]
+           "simulate_batch", "LYAPUNOV", "Lyapunov"]
 

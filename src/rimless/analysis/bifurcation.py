@@ -3,8 +3,9 @@
 Each parameter value is simulated on the fast batch function; after the transient the
 last ``n_last`` post-impact states, step periods and phase times are kept and the value is
 classified (``rimless.hybrid.period.classify_gait``, on the trailing window): ``period-p``,
-``aperiodic`` (settled, no period <= p_max: quasi-periodic or chaotic), ``not_converged``
-(the tail still contracts at the extension bound), ``too_short``, or the failure status
+``aperiodic`` (settled, no period <= p_max after the extension, and a largest Lyapunov
+exponent above 0 beyond its uncertainty: chaotic), ``not_converged`` (the tail still
+contracts at the extension bound, or settled without that exponent), ``too_short``, or the failure status
 (``fell_back``, ``scuffing``, ...). With ``PeriodOptions(confirm=True)`` the periods are
 confirmed by shooting (columns ``confirmed`` and ``multiplier_*``).
 

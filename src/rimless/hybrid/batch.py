@@ -22,7 +22,14 @@ import numpy as np
 
 from rimless.hybrid import compiled
 from rimless.hybrid._layout import BatchScalar as _SC
-from rimless.hybrid.confirm import Confirmation, check_confirmation, not_confirmed_here
+from rimless.hybrid.confirm import (
+    ChaosTest,
+    Confirmation,
+    check_chaos,
+    check_confirmation,
+    judge_tails,
+    not_confirmed_here,
+)
 from rimless.hybrid.fast import END_EXTENDED, END_T_END, pack_solver, reason_for
 from rimless.hybrid.feasibility import frame_columns as feasibility_columns
 from rimless.hybrid.options import PeriodOptions, SolverOptions
@@ -129,7 +136,8 @@ def simulate_batch(points: Sequence[Any] | Mapping[str, Iterable[Any]], t_end: f
                    solver: SolverOptions | None = None, period: PeriodOptions | None = None,
                    n_last: int = 8, initial_rate: float | None = None, y0: np.ndarray | None = None,
                    workers: int | None = None, chunk_size: int = 64, progress: bool = False,
-                   confirm: Confirmation | None = None) -> BatchResult:
+                   confirm: Confirmation | None = None,
+                   chaos: ChaosTest | None = None) -> BatchResult:
     """Simulate every point, in parallel threads.
 
     Parameters
@@ -161,6 +169,8 @@ def simulate_batch(points: Sequence[Any] | Mapping[str, Iterable[Any]], t_end: f
 
     confirm : Confirmation, optional
         What confirms the gaits when ``period.confirm`` is set (see Notes).
+    chaos : ChaosTest, optional
+        What alone makes a settled tail ``aperiodic`` (see Notes).
 
     Returns
     -------
@@ -188,8 +198,12 @@ def simulate_batch(points: Sequence[Any] | Mapping[str, Iterable[Any]], t_end: f
 
     Notes
     -----
-    Points whose tail is ``not_converged`` at ``t_end`` are run again, alone, to ``t_end +
-    period.max_extension`` (from t = 0, so that their records are those of one run).
+    Points whose tail is ``not_converged`` at ``t_end`` (still contracting, or settled with
+    no period) are run again, alone, to ``t_end + period.max_extension`` (from t = 0, so
+    that their records are those of one run). A tail still settled there is ``aperiodic``
+    only when ``chaos`` (``rimless.simulate_batch`` passes ``rimless.analysis.LYAPUNOV``)
+    finds its largest Lyapunov exponent above 0 beyond its uncertainty, as ``simulate``
+    decides; otherwise, or without ``chaos``, it stays ``not_converged``.
     With ``period.confirm`` (off by default here) every periodic or not-converged point is
     confirmed by ``confirm`` (a ``Confirmation``; ``rimless.simulate_batch`` passes the
     shooting, ``rimless.analysis.SHOOTING``: ``confirm_gaits`` in ``workers`` threads; here
@@ -215,6 +229,7 @@ def simulate_batch(points: Sequence[Any] | Mapping[str, Iterable[Any]], t_end: f
     solver = SolverOptions() if solver is None else solver
     period = PeriodOptions() if period is None else period
     confirm = check_confirmation(confirm)
+    chaos = check_chaos(chaos)
     if period.confirm and confirm is None:
         raise not_confirmed_here("rimless.hybrid.batch.simulate_batch")
     eng = compiled.engine(spec)
@@ -259,6 +274,8 @@ def simulate_batch(points: Sequence[Any] | Mapping[str, Iterable[Any]], t_end: f
             scal[ext], last[ext] = sc2, la2
             statuses = [spec.status_of(s) for s in scal[:, _SC_STATUS]]
             gaits = _classify_rows(spec, statuses, last, period, t_col)
+        gaits = judge_tails(chaos, spec, points, gaits, last[:, -1, :len(spec.section)],
+                            _threads(workers))
         if period.confirm:
             assert confirm is not None  # refused above
             gaits = confirm.gaits(spec, points, gaits, last[:, :, :len(spec.section)],

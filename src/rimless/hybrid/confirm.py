@@ -5,6 +5,10 @@ analysis layer's (``rimless.analysis.SHOOTING``, which ``rimless.simulate`` and
 ``rimless.simulate_batch`` pass). ``simulate(..., confirm=)`` and ``simulate_batch(...,
 confirm=)`` take any object with the two methods of ``Confirmation``: this layer imports
 nothing above it and keeps no registry of confirmations.
+
+The same holds for the chaos test that alone makes a settled tail ``aperiodic``
+(``ChaosTest``; ``rimless.analysis.LYAPUNOV``, the largest Lyapunov exponent of the model's
+step map, which ``rimless.simulate`` and ``rimless.simulate_batch`` pass as ``chaos=``).
 """
 
 from __future__ import annotations
@@ -20,7 +24,7 @@ if TYPE_CHECKING:
     from rimless.hybrid.period import GaitClass
     from rimless.hybrid.spec import ModelSpec
 
-__all__ = ["Confirmation", "check_confirmation"]
+__all__ = ["ChaosTest", "Confirmation", "check_chaos", "check_confirmation", "judge_tails"]
 
 
 @runtime_checkable
@@ -42,6 +46,54 @@ class Confirmation(Protocol):
         """The confirmed gait of each of ``points`` (``tails[i]``: its last section
         states, points x steps x section, NaN-padded at the front; None: a failed run)."""
         ...
+
+
+@runtime_checkable
+class ChaosTest(Protocol):
+    """A chaos test: the largest Lyapunov exponent of a model's step map from a section."""
+
+    def exponent(self, spec: ModelSpec, params: Any, section: np.ndarray
+                 ) -> tuple[float, float, str]:
+        """(exponent, standard error [per step], why not): NaN, NaN and the reason where the
+        test cannot run (the walker falls during it), else the reason is ""."""
+        ...
+
+
+def check_chaos(chaos: Any) -> ChaosTest | None:
+    """``chaos`` when it is None or a ``ChaosTest``, else ParameterError."""
+    if chaos is None or isinstance(chaos, ChaosTest):
+        return chaos
+    raise ParameterError(f"chaos: expected a chaos test (an object with the method exponent, "
+                         f"e.g. rimless.analysis.LYAPUNOV) or None, received "
+                         f"{type(chaos).__name__}")
+
+
+def judge_tails(chaos: ChaosTest | None, spec: ModelSpec, points: Sequence[Any],
+                gaits: Sequence[GaitClass | None], last_sections: np.ndarray,
+                workers: int | None = None) -> list[GaitClass | None]:
+    """Every settled gait judged by ``chaos`` from its last section (``judge_chaos``), in
+    ``workers`` threads (a compiled step map releases the GIL); without a test they stay
+    ``not_converged``. ``last_sections[i]``: the last post-impact section of point i."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from rimless.hybrid.period import judge_chaos
+
+    out = list(gaits)
+    todo = [i for i, g in enumerate(out) if g is not None and g.settled]
+    if chaos is None or not todo:
+        return out
+
+    def one(i: int) -> GaitClass:
+        g = out[i]
+        assert g is not None  # chosen above
+        lam, se, why = chaos.exponent(spec, points[i], last_sections[i])
+        return judge_chaos(g, lam, se, why)
+
+    n = max(1, min(len(todo), workers or 1))
+    with ThreadPoolExecutor(max_workers=n) as ex:
+        for i, g in zip(todo, ex.map(one, todo)):
+            out[i] = g
+    return out
 
 
 def check_confirmation(confirm: Any) -> Confirmation | None:

@@ -15,7 +15,7 @@ import numpy as np
 from rimless.hybrid.options import PeriodOptions
 from rimless.hybrid.params import ParameterError
 
-__all__ = ["GaitClass", "classify_gait", "detect_period", "KINDS"]
+__all__ = ["GaitClass", "classify_gait", "detect_period", "judge_chaos", "KINDS", "Z_CHAOS"]
 
 KINDS = ("periodic", "aperiodic", "not_converged", "too_short")
 
@@ -46,19 +46,31 @@ FLOOR_FACTOR = 1e-3
 # |mu| at or above this is reported as "converging slowly" (1 % of a deviation left after
 # some 40 periods or more).
 SLOW_MULTIPLIER = 0.9
+# A settled tail is aperiodic (chaotic) only when its largest Lyapunov exponent is above 0
+# by more than Z_CHAOS standard errors (the caller's chaos test: rimless.analysis.LYAPUNOV,
+# batch means over 10 blocks, so the ratio is t-distributed with 9 degrees of freedom: a
+# tail with a true exponent <= 0 passes with probability below 0.8 %). A quasi-periodic
+# tail (exponent 0) or a tail still converging slowly (exponent log|mu| / p < 0) fails it
+# and stays not_converged: "cannot tell", never a claim of chaos.
+Z_CHAOS = 3.0
 
 
 @dataclass(frozen=True)
 class GaitClass:
     """The class of a gait, from the trailing window of its post-impact sections.
 
-    ``kind``: ``periodic`` (period ``period``), ``aperiodic`` (settled, no period <= p_max),
+    ``kind``: ``periodic`` (period ``period``), ``aperiodic`` (settled, no period <= p_max,
+    and chaotic by the chaos test passed in: ``judge_chaos``),
     ``not_converged`` (the tail still contracts), ``too_short`` (fewer than the window's
     steps after the transient). ``contraction``: the fitted contraction factor per step of
     the tail's differences |s_{k+p} - s_k| (None when no difference contracts).
     ``candidate``: the period the tail converges towards (not_converged) or has (periodic).
     ``confirmed``: the shooting confirmation (None when not run); ``multiplier``: the
     slowest (largest-modulus) Floquet multiplier of P^period of the orbit shooting found.
+    ``settled``: the tail has no period <= p_max and does not contract (the candidate for
+    ``aperiodic``, which only a chaos test passed to ``simulate``/``simulate_batch`` grants:
+    ``judge_chaos``); ``lyapunov``, ``lyapunov_stderr``: that test's largest Lyapunov
+    exponent and its standard error [per step] (None when not run).
     """
 
     kind: str
@@ -68,6 +80,9 @@ class GaitClass:
     confirmed: bool | None = None
     multiplier: complex | None = None
     candidate: int | None = None
+    settled: bool = False
+    lyapunov: float | None = None
+    lyapunov_stderr: float | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -93,6 +108,11 @@ class GaitClass:
             txt = f"{mu.real:.4g}" if abs(mu.imag) < 1e-12 else f"{mu.real:.4g}{mu.imag:+.4g}j"
             notes.append(f"slowest multiplier {txt}"
                          + (", converging slowly" if abs(mu) >= SLOW_MULTIPLIER else ""))
+        if self.lyapunov is not None:
+            se = self.lyapunov_stderr if self.lyapunov_stderr is not None else math.nan
+            notes.append(f"largest Lyapunov exponent {self.lyapunov:.3g} +- {se:.2g} per step"
+                         + ("" if self.kind == "aperiodic" else
+                            ", not above 0 beyond its uncertainty"))
         if self.kind == "periodic":
             head = f"period {self.period}"
         elif self.kind == "not_converged":
@@ -103,6 +123,9 @@ class GaitClass:
                 c += f" after {t_final:.4g} s"
             if self.candidate:
                 c += f", towards period {self.candidate}"
+            if self.settled:
+                c = "settled, no period" + (f" after {t_final:.4g} s" if t_final is not None
+                                            else "")
             notes.insert(0, c.strip(", "))
         else:
             head = self.kind.replace("_", " ")
@@ -175,8 +198,11 @@ def classify_gait(t: np.ndarray, sections: np.ndarray,
        ``candidate`` the smallest contracting p with beta_p <= beta*/2 (differences that
        tend to 0 all decay at the slowest mode's rate; those that settle on a nonzero
        limit flatten out).
-    5. Nothing passes, nothing contracts: ``aperiodic`` (settled, bounded, no period <=
-       p_max: quasi-periodic or chaotic).
+    5. Nothing passes, nothing contracts: ``not_converged`` with ``settled`` True (bounded,
+       no period <= p_max: quasi-periodic, chaotic, or converging more slowly than the fit
+       can tell). Only a chaos test makes it ``aperiodic`` (``judge_chaos``: after an
+       extension, a largest Lyapunov exponent above 0 beyond its uncertainty); the
+       classifier alone never says so.
 
     Parameters
     ----------
@@ -230,8 +256,48 @@ def classify_gait(t: np.ndarray, sections: np.ndarray,
         else:
             why = f"the tail still contracts by {rho:.4g} per step {where}"
         return GaitClass("not_converged", None, rho, why, candidate=cand)
-    return GaitClass("aperiodic", None, None,
-                     f"settled, no period <= {opts.p_max} within tolerance {opts.tol:g} {where}")
+    return GaitClass("not_converged", None, None,
+                     f"settled, no period <= {opts.p_max} within tolerance {opts.tol:g} {where}"
+                     "; aperiodic only with a largest Lyapunov exponent above 0 beyond its "
+                     "uncertainty", settled=True)
+
+
+def judge_chaos(gait: GaitClass, exponent: float, stderr: float, why: str = "") -> GaitClass:
+    """The class of a settled tail from its largest Lyapunov exponent.
+
+    ``aperiodic`` when exponent - Z_CHAOS stderr > 0 (chaotic), else ``not_converged`` (a
+    quasi-periodic tail, one still converging, or a chaos test that failed: ``why``). Any
+    other gait is returned unchanged.
+
+    Parameters
+    ----------
+    gait : GaitClass
+        The classifier's class; only a ``settled`` one is judged.
+    exponent, stderr : float
+        The largest Lyapunov exponent of the step map from the tail's last section and its
+        standard error [per step]; NaN when the test could not run.
+    why : str
+        Why the test could not run (e.g. the walker fell during it).
+
+    Returns
+    -------
+    GaitClass
+    """
+    if not gait.settled:
+        return gait
+    lam, se = float(exponent), float(stderr)
+    if not (math.isfinite(lam) and math.isfinite(se)):
+        return gait.with_(kind="not_converged", reason=(
+            f"{gait.reason}; no Lyapunov exponent" + (f" ({why})" if why else "")))
+    got = dict(lyapunov=lam, lyapunov_stderr=se)
+    if lam - Z_CHAOS * se > 0:
+        return gait.with_(kind="aperiodic", reason=(
+            f"{gait.reason}; chaotic: largest Lyapunov exponent {lam:.4g} per step, above 0 "
+            f"by more than {Z_CHAOS:g} standard errors ({se:.2g})"), **got)
+    return gait.with_(kind="not_converged", reason=(
+        f"{gait.reason}; not chaotic beyond its uncertainty: largest Lyapunov exponent "
+        f"{lam:.4g} +- {se:.2g} per step (needs > {Z_CHAOS:g} standard errors above 0)"),
+        **got)
 
 
 def detect_period(t: np.ndarray, sections: np.ndarray,

@@ -12,7 +12,14 @@ from typing import Any
 import numpy as np
 
 from rimless.hybrid import reasons
-from rimless.hybrid.confirm import Confirmation, check_confirmation, not_confirmed_here
+from rimless.hybrid.confirm import (
+    ChaosTest,
+    Confirmation,
+    check_chaos,
+    check_confirmation,
+    judge_tails,
+    not_confirmed_here,
+)
 from rimless.hybrid.feasibility import evaluate as feasibility_of
 from rimless.hybrid.options import PeriodOptions, SolverOptions
 from rimless.hybrid.params import ParameterError, finite_real, positive_real
@@ -31,7 +38,8 @@ def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str 
              engine: str = "fast", solver: SolverOptions | None = None,
              period: PeriodOptions | None = None, y0: np.ndarray | None = None,
              initial_rate: float | None = None, dense: float | None = None,
-             confirm: Confirmation | None = None) -> SimResult:
+             confirm: Confirmation | None = None,
+             chaos: ChaosTest | None = None) -> SimResult:
     """Simulate a walker for ``t_end``.
 
     Failures are returned as a status, not raised; bad input raises ``ParameterError``.
@@ -66,6 +74,9 @@ def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str 
         Sample the trajectory every ``dense`` (off by default).
     confirm : Confirmation, optional
         What confirms the gait (see Notes); ``rimless.simulate`` passes the shooting.
+    chaos : ChaosTest, optional
+        What alone makes a settled tail ``aperiodic`` (see Notes); ``rimless.simulate``
+        passes the largest Lyapunov exponent (``rimless.analysis.LYAPUNOV``).
 
     Returns
     -------
@@ -77,8 +88,11 @@ def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str 
     Notes
     -----
     The gait is classified on the trailing window (``classify_gait``); a tail that still
-    contracts at ``t_end`` (``not_converged``) is run once more, from the start, to
-    ``t_end + period.max_extension``. With a ``confirm`` (a ``Confirmation``) and unless
+    contracts at ``t_end``, or has settled with no period (both ``not_converged``), is run
+    once more, from the start, to ``t_end + period.max_extension``. A tail still settled with
+    no period there is ``aperiodic`` only when ``chaos`` finds its largest Lyapunov exponent
+    above 0 beyond its uncertainty (``judge_chaos``), else it stays ``not_converged`` (also
+    without a ``chaos``). With a ``confirm`` (a ``Confirmation``) and unless
     ``period.confirm`` is False, a periodic or not-converged gait is then confirmed by it;
     ``rimless.simulate`` passes the shooting (``rimless.analysis.SHOOTING``:
     ``confirm_gait`` on the model's ``StepMap``), which sets ``gait.confirmed`` and the
@@ -104,6 +118,7 @@ def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str 
             raise ParameterError(f"{name}: expected a rimless {cls.__name__} or None, received "
                                  f"{type(v).__name__}")
     confirm = check_confirmation(confirm)
+    chaos = check_chaos(chaos)
     if period.confirm and confirm is None:
         raise not_confirmed_here("rimless.hybrid.simulate.simulate")
     if dense is not None and (t_end + period.max_extension) / dense > MAX_DENSE_SAMPLES:
@@ -143,6 +158,9 @@ def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str 
         reason = reasons.extended(res.t_final) if res.reason == reasons.walked(t_ext) \
             else res.reason
         res = dataclasses.replace(res, reason=reason, wall_time=wall + res.wall_time)
+    if res.gait is not None and res.gait.settled and res.steps.n:
+        gait = judge_tails(chaos, spec, [params], [res.gait], res.steps.section[-1:])[0]
+        res = dataclasses.replace(res, gait=gait, period_reason=gait.reason)
     if confirm is not None and period.confirm is not False and res.gait is not None:
         gait = confirm.gait(spec, params, res.gait, res.steps.section,
                             tail_tol=max(period.tol, solver.rtol, solver.atol))

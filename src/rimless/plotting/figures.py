@@ -139,8 +139,10 @@ def plot_curves(curves, path=None, ax=None, x: str | None = None):
 
 
 # the class map's classes, in legend order, and their colours (periods as everywhere);
-# "aperiodic" is the classifier's "no period <= p_max within the run", not a chaos test
-_APERIODIC = "aperiodic (no period <= 8 in the run)"
+# "aperiodic": no period <= p_max after the extension and a largest Lyapunov exponent above
+# 0 beyond its uncertainty (rimless.hybrid.period.judge_chaos); a settled tail that fails
+# that test is "not converged"
+_APERIODIC = "aperiodic (chaotic: Lyapunov exponent > 0)"
 
 
 def _plane_class(cls: str) -> str:

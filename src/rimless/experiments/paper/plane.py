@@ -7,7 +7,8 @@ data (CSV) into ``out_dir`` and returns (the section's Markdown, the names of th
 wrote). Two panels: Table I (rd 0.045, k 500) and Fig. 6's rd 0.045, k 800. In each:
 - the class map: every (slope, c) of a coarse grid simulated from the paper's initial
   condition (restart mode, 30 s, the gait classifier on the trailing window: period-p,
-  aperiodic = no period <= 8, not converged, or the failure status); a restart map sees
+  aperiodic = no period <= 8 and a largest Lyapunov exponent above 0 beyond its
+  uncertainty, not converged, or the failure status); a restart map sees
   one attractor per cell, so coexisting gaits (the snaking folds) show only where the
   paper's start lands;
 - the PD curve of the period-1 gait, started at the first period doubling of the branch
@@ -271,8 +272,9 @@ def _markdown(cfg: PlaneConfig, panels, table_pt: dict, lyap, wall: float) -> st
              f"(slope {cfg.slopes[0]:g}..{cfg.slopes[1]:g} step {cfg.slope_step:g}, c "
              f"{cfg.cs[0]:g}..{cfg.cs[1]:g} step {cfg.c_step:g}) per panel, each from the "
              "paper's initial condition (30 s, classified on the trailing window; one "
-             "attractor per cell; aperiodic = no period <= 8 within the run, not a chaos "
-             "test). Curves: two-parameter continuation of the period-1 gait's period "
+             "attractor per cell; aperiodic = no period <= 8 after the extension and a "
+             "largest Lyapunov exponent above 0 beyond its uncertainty, as everywhere in "
+             "the report; a settled tail without one is not converged). Curves: two-parameter continuation of the period-1 gait's period "
              f"doubling (PD, started at slope {cfg.paper_slope:g} on the branch continued "
              f"in c from c = {cfg.c_table:g} down) and of its folds. The PD curve's stable "
              f"side is measured at slope {cfg.paper_slope:g} only: the period-1 orbit shot "
