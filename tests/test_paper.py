@@ -11,7 +11,7 @@ import pytest
 
 from rimless.cli import main
 
-STEMS = ["fig3_gait_slope018", "fig4_gait_slope013", "fig4_gait_slope013_c25",
+STEMS = ["fig3_gait_slope018", "fig4_gait_slope013", "fig4_gait_slope013_lowc",
          "fig5_slope_sweep", "fig6_bifurcation", "fig10_lyapunov", "fig7_continuation_slope",
          "fig8_continuation_c", "fig9_feasibility"]
 
@@ -62,8 +62,9 @@ def test_data_columns_and_values(paper_dir, stem, columns):
         assert (df.lyapunov_unc[df.lyapunov_status == "ok"] >= 0).all()
     else:
         assert np.isfinite(num.to_numpy()).all()
-    if stem == "fig6_bifurcation":
-        assert sorted(df.c.unique()) == [2.5, 5.0]
+    if stem == "fig6_bifurcation":  # Table I's c and c_low, derived from the doubling
+        c_low = json.loads((paper_dir / "run.json").read_text())["config"]["c_low"]
+        assert sorted(df.c.unique()) == [c_low, 5.0]
     if stem == "fig5_slope_sweep":
         assert sorted(df.rd.unique()) == [0.025, 0.035, 0.045]
         assert sorted(df.k.unique()) == [300, 500, 800, 1200]
@@ -264,6 +265,12 @@ def test_not_converged_never_counts_as_multi_periodic():
     nc = class_counts(["period-1"] * 5 + ["not_converged"] * 5)
     route = claim_route(nc, nc, 5.0, 2.5, [0.3], [0.01], [0.07], "none")
     assert route.verdict == "not reproduced"
+    # a positive exponent on the scan is no chaotic gait of the diagram: the class decides
+    p2 = class_counts(["period-1"] * 5 + ["period-2"] * 2 + ["not_converged"] * 3)
+    assert claim_route(p2, p2, 5.0, 2.5, [0.3], [0.01], [0.07], "none").verdict == "partly"
+    ch = class_counts(["period-1"] * 5 + ["period-2"] * 2 + ["aperiodic"] * 3)
+    assert claim_route(ch, ch, 5.0, 2.5, [0.3], [0.01], [0.07], "none").verdict == \
+        "reproduced"
 
 
 def test_verdict_within_uncertainty_says_so():
@@ -320,17 +327,18 @@ CLAIM_CASES = [  # (claim function, data giving one verdict, the same data chang
                          counts_low=_counts(), step=0.001),
      dict(jumps={300.0: _jumps(0.29), 500.0: _jumps(0.27)}, counts_low=_counts(),
           step=0.001)),
-    ("claim_rd045", dict(jumps={300.0: _jumps(0.24), 500.0: _jumps(0.26)}, n_have_035=1,
+    ("claim_rd045", dict(jumps={300.0: _jumps(0.26), 500.0: _jumps(0.27)}, top_035=0.1,
                          counts_low=_counts(**{"period>1": 30}), counts_low025=_counts(),
                          step=0.001),
-     dict(jumps={300.0: _jumps(0.24), 500.0: []}, n_have_035=1,
+     dict(jumps={300.0: _jumps(0.26), 500.0: _jumps(0.27)}, top_035=0.5,
           counts_low=_counts(**{"not_converged": 30}), counts_low025=_counts(), step=0.001)),
     ("claim_route", dict(counts_table=_counts(**{"period-1": 5}),
-                         counts_low=_counts(**{"period-1": 5, "period>1": 3}), c_table=5.0,
-                         c_low=2.5, lyap=[0.4], lyap_unc=[0.01], lyap_slopes=[0.07], bifs=""),
+                         counts_low=_counts(**{"period-1": 5, "period>1": 3, "aperiodic": 2}),
+                         c_table=5.0, c_low=2.5, lyap=[0.4], lyap_unc=[0.01],
+                         lyap_slopes=[0.07], bifs=""),
      dict(counts_table=_counts(**{"period-1": 5}),
-          counts_low=_counts(**{"period-1": 5, "period>1": 3}), c_table=5.0, c_low=2.5,
-          lyap=[-0.2], lyap_unc=[0.01], lyap_slopes=[0.07], bifs="")),
+          counts_low=_counts(**{"period-1": 5, "period>1": 3, "not_converged": 2}),
+          c_table=5.0, c_low=2.5, lyap=[0.4], lyap_unc=[0.01], lyap_slopes=[0.07], bifs="")),
     ("claim_t1t2", dict(dt_table=[0.001, 0.002], T_table=[0.2, 0.2], boundary_share=0.0,
                         dt_low=[], T_low=[], c_table=5.0, c_low=2.5),
      dict(dt_table=[0.03, 0.03], T_table=[0.2, 0.2], boundary_share=0.0, dt_low=[],
@@ -367,10 +375,16 @@ def test_report_prints_a_criterion_beside_every_verdict(paper_dir):
         assert len(c["criterion"]) > 20 and c["criterion"][:40] in md
     fig4, = [c["model"] for c in claims if c["claim"].startswith("At slope 0.13 rad")]
     fig6, = [c["model"] for c in claims if c["claim"].startswith("At r_d = 0.045 m, k = 800")]
-    for text in (fig4, fig6):  # what the model gives at Table I's c and at c = 2.5
-        assert "c = 5" in text and "c = 2.5" in text
+    c_low = json.loads((paper_dir / "run.json").read_text())["config"]["c_low"]
+    for text in (fig4, fig6):  # what the model gives at Table I's c and at c_low
+        assert "c = 5" in text and f"c = {c_low:g}" in text
     assert "period doubling at c = 2.69" in fig4
-    assert "Lyapunov" in fig6
+    assert "Lyapunov" in fig6 and "confirmed chaotic" in fig6
+    # c_low follows from that doubling by the stated rule, not from a value picked by hand
+    from rimless.experiments.paper.run import C_LOW_FRACTION
+    assert c_low == round(C_LOW_FRACTION * 2.696901, 4)   # the doubling the report quotes
+    for c in claims:  # every criterion says where its numbers come from
+        assert len(c["sources"]) > 10 and c["sources"][:30] in md
 
 
 # ---- figure rules checkable from data ----------------------------------------------------------
@@ -590,3 +604,21 @@ def test_markdown_sections_become_report_blocks():
                       ("img", "plane.png", "the caption"), ("h3", "Below"), ("p", "tail")]
     md = _md(blocks)
     assert "### Below" in md and "| 3 | 4 |" in md and "![the caption](plane.png)" in md
+
+
+def test_rd035_and_rd045_count_jumps_alike():
+    """One rule for "the curves have high-slope jumps" at both r_d (issue 24): at least
+    half of the k, above the paper's 0.25 rad."""
+    from rimless.experiments.paper.report import claim_rd035, claim_rd045
+
+    one = {300.0: _jumps(0.26), 500.0: [], 800.0: [], 1200.0: []}
+    two = {300.0: _jumps(0.26), 500.0: _jumps(0.27), 800.0: [], 1200.0: []}
+    assert claim_rd035(one, _counts(), 0.001).verdict == "not reproduced"
+    assert claim_rd035(two, _counts(), 0.001).verdict == "partly"
+    quiet = dict(counts_low=_counts(), counts_low025=_counts(), step=0.001)
+    assert claim_rd045(one, 0.0, **quiet).verdict == "not reproduced"
+    assert claim_rd045(two, 0.0, **quiet).verdict == "partly"
+    # a jump at 0.2425 (k 300 of the full run) is no high-slope jump for either
+    below = {k: _jumps(0.2425) for k in (300.0, 500.0, 800.0, 1200.0)}
+    assert claim_rd035(below, _counts(), 0.001).verdict == "not reproduced"
+    assert claim_rd045(below, 0.0, **quiet).verdict == "not reproduced"

@@ -5,9 +5,9 @@ last ``n_last`` post-impact states, step periods and phase times are kept and th
 classified (``rimless.hybrid.period.classify_gait``, on the trailing window): ``period-p``,
 ``aperiodic`` (settled, no period <= p_max after the extension, and a largest Lyapunov
 exponent above 0 beyond its uncertainty: chaotic), ``not_converged`` (the tail still
-contracts at the extension bound, or settled without that exponent), ``too_short``, or the failure status
-(``fell_back``, ``scuffing``, ...). With ``PeriodOptions(confirm=True)`` the periods are
-confirmed by shooting (columns ``confirmed`` and ``multiplier_*``).
+contracts at the extension bound, or settled without that exponent), ``too_short``, or the
+failure status (``fell_back``, ``scuffing``, ...). With ``PeriodOptions(confirm=True)`` the
+periods are confirmed by shooting (columns ``confirmed`` and ``multiplier_*``).
 
 ``mode="restart"`` (the paper's, default) starts every value from the model's start (the
 paper's initial condition; a point of the gait at each value where the model declares

@@ -78,7 +78,10 @@ class Lyapunov:
 
     def exponent(self, spec: ModelSpec, params: Any, section: np.ndarray
                  ) -> tuple[float, float, str]:
-        """(largest exponent, its standard error, "") or (NaN, NaN, why)."""
+        """(largest exponent, its standard error, "") or (NaN, NaN, why).
+
+        ``why`` is "<status>: <reason>" where the walker fails on the way.
+        """
         import numba
 
         from rimless.analysis.lyapunov import lyapunov_spectrum
@@ -91,7 +94,7 @@ class Lyapunov:
         try:
             sp = lyapunov_spectrum(StepMap(params, spec), sec, self.steps, self.transient)
         except MapFailure as exc:
-            return float("nan"), float("nan"), f"the Lyapunov run from the tail: {exc.reason}"
+            return float("nan"), float("nan"), str(exc)  # "<status>: <reason>"
         return sp.largest, float(sp.stderr[0]), ""
 
     def __repr__(self) -> str:

@@ -178,7 +178,9 @@ def simulate_batch(points: Sequence[Any] | Mapping[str, Iterable[Any]], t_end: f
         Its ``summary``, a ``pandas.DataFrame`` with one row per point, in order: the
         parameters, then ``status``, ``reason``, ``period`` (nullable integer),
         ``gait_class`` (the ``GaitClass.kind``, or ``failed`` when status is not ok),
-        ``contraction`` (the tail's contraction factor per step, NaN when none), ``t_final``
+        ``contraction`` (the tail's contraction factor per step, NaN when none),
+        ``lyapunov`` and ``lyapunov_stderr`` (the chaos test of a settled tail: its largest
+        Lyapunov exponent and standard error per step, NaN where none ran), ``t_final``
         [s], ``n_steps``, ``step_period_mean`` [s] and ``step_speed_mean`` [m/s] over the
         last max(period, 1) steps, the model's summaries over the last ``n_last`` steps
         (``ModelSpec.batch_summaries``; the default model: ``normal_force_min`` [N],
@@ -302,6 +304,10 @@ def simulate_batch(points: Sequence[Any] | Mapping[str, Iterable[Any]], t_end: f
     rows["gait_class"] = ["failed" if g is None else g.kind for g in gaits]
     rows["contraction"] = np.array([np.nan if g is None or g.contraction is None
                                     else g.contraction for g in gaits])
+    # the chaos test of a settled tail (NaN where none ran): aperiodic rests on it
+    for col, attr in (("lyapunov", "lyapunov"), ("lyapunov_stderr", "lyapunov_stderr")):
+        rows[col] = np.array([np.nan if g is None or getattr(g, attr) is None
+                              else getattr(g, attr) for g in gaits])
     if period.confirm:
         rows["confirmed"] = pd.array([None if g is None else g.confirmed for g in gaits],
                                      dtype="boolean")
@@ -342,7 +348,8 @@ def batch_units(model: Any = None) -> dict[str, str]:
     spec = resolve(model)
     t, speed = spec.time_unit, f"{spec.length_unit}/{spec.time_unit}"
     units = {"t_final": t, "wall_time": "s", "step_period_mean": t, "step_period": t,
-             "step_speed_mean": speed, "step_speed": speed}
+             "step_speed_mean": speed, "step_speed": speed, "lyapunov": "1/step",
+             "lyapunov_stderr": "1/step"}
     rec = spec.record_units
     for name in spec.section_names:  # the section's <name>_plus: its state's unit
         if name in spec.state_units:

@@ -157,8 +157,10 @@ def _plane_class(cls: str) -> str:
 
 def plot_plane(panels, path=None, c_table: float | None = None):
     """The (slope, c) plane, one axis per panel (dicts with ``rd``, ``k``, ``classes``
-    (slope, c, class), ``pd`` and ``folds``: continuation2 curves): the class map as
-    cells, the curves over it, Table I's c dashed."""
+    (slope, c, class), ``pd`` and ``folds``: continuation2 curves, optionally
+    ``start_pd``: dicts with ``slope``, ``c``, ``on_curve``, the period doublings of the
+    branches the paper's start lands on): the class map as cells, the curves over it,
+    those doublings as diamonds (filled where off the PD curve), Table I's c dashed."""
     matplotlib_module()
     from matplotlib.patches import Patch
 
@@ -186,6 +188,13 @@ def plot_plane(panels, path=None, c_table: float | None = None):
             plot_curves(curves, ax=ax, x="slope")
         if c_table is not None:
             ax.axhline(c_table, color="k", ls="--", lw=0.8)
+        for off, face, what in ((True, "k", "PD of the start's branch, off the PD curve"),
+                                (False, "none", "PD of the start's branch, on the PD curve")):
+            pts = [(d["slope"], d["c"]) for d in p.get("start_pd", ())
+                   if d["on_curve"] is (not off) and np.isfinite(d["c"])]
+            if pts:
+                x, y = zip(*pts)
+                ax.plot(x, y, "D", ms=5, mfc=face, mec="k", ls="", label=what)
         ax.set_xlim(edges(slopes)[0], edges(slopes)[-1])
         ax.set_ylim(edges(cs)[0], edges(cs)[-1])
         ax.set_xlabel(label("slope"))

@@ -181,14 +181,17 @@ def fig_lyapunov(res, cfg):
                            gridspec_kw={"height_ratios": [3, 2.4, 0.8]})
     plot_bifurcation(res, "slope", n_last=cfg.n_last, fields=("th1dot_plus",), axes=[ax[0]],
                      strip=ax[2])
+    from rimless.hybrid.period import Z_CHAOS
+
     dfl = res.summary
     ok = dfl[dfl.lyapunov_status == "ok"]
-    chaos = ok.lyapunov > ok.lyapunov_unc
-    ax[1].errorbar(ok.slope[~chaos], ok.lyapunov[~chaos], yerr=ok.lyapunov_unc[~chaos],
+    bar = Z_CHAOS * ok.lyapunov_unc  # the gait classes' chaos rule (judge_chaos)
+    chaos = ok.lyapunov - bar > 0
+    ax[1].errorbar(ok.slope[~chaos], ok.lyapunov[~chaos], yerr=bar[~chaos],
                    fmt="o", ms=3.5, color="0.45", mfc="none", capsize=2, label="not chaotic")
-    ax[1].errorbar(ok.slope[chaos], ok.lyapunov[chaos], yerr=ok.lyapunov_unc[chaos],
+    ax[1].errorbar(ok.slope[chaos], ok.lyapunov[chaos], yerr=bar[chaos],
                    fmt="o", ms=3.5, color="k", capsize=2,
-                   label="chaotic: exponent > 0 beyond its uncertainty")
+                   label=f"chaotic: exponent > {Z_CHAOS:g} standard errors above 0")
     ax[1].axhline(0.0, color="k", lw=0.7)
     ax[1].set_ylabel("largest Lyapunov exponent\n[per step]")
     ax[1].legend(fontsize=7, frameon=False)
@@ -206,8 +209,8 @@ def fig_lyapunov(res, cfg):
     ax[0].set_title(f"(a) bifurcation diagram, c = {cfg.c_low:g} N s/m, $r_d$ = {cfg.fig6_rd} m, "
                     f"k = {cfg.fig6_k:g} N/m (slope step {cfg.lyap_step:g})", fontsize=9)
     ax[1].set_title(f"(b) largest Lyapunov exponent of the step map ({cfg.lyap_steps} steps "
-                    f"after {cfg.lyap_transient}; bars: half the difference of the two halves)",
-                    fontsize=9)
+                    f"after {cfg.lyap_transient}; bars: {Z_CHAOS:g} batch-means standard "
+                    "errors)", fontsize=9)
     fig.tight_layout()
     return fig
 

@@ -14,7 +14,8 @@ Then every point's tail is matched to an attractor (``identify_attractors``):
   states: two tails are one attractor when some cyclic shift of one cycle lies within
   ``match_tol`` (1 + |s|) of the other in every coordinate and phase;
 - an aperiodic tail (settled, no period <= p_max, chaotic by the Lyapunov test) by
-  recurrence: its points fall among another tail's points as densely as that tail's own points do (``_same_cloud``);
+  recurrence: its points fall among another tail's points as densely as that tail's own
+  points do (``_same_cloud``);
 - every failure status (fell back, scuffing, ...) is its own class, and tails the
   classifier could not settle (``not_converged``, ``too_short``) are classes of their own,
   never guessed into an attractor.

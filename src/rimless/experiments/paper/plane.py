@@ -16,6 +16,10 @@ wrote). Two panels: Table I (rd 0.045, k 500) and Fig. 6's rd 0.045, k 800. In e
   over the grid's slopes. Its orientation is measured, not assumed: the period-1 orbit is
   shot by Newton at c_pd +- ``side_dc`` on the curve's slope-0.13 crossing, and the side
   where it is stable (if exactly one) is printed and used to compare the class map;
+- at each of ``report_slopes``, the first period doubling of the period-1 gait the paper's
+  start lands on at Table I's c, continued in c: where it is off the PD curve the start
+  lies on a second period-1 branch with its own period doubling (at slope 0.10, Table I:
+  c 2.740 against the curve's); diamonds in the figure;
 - where ``fold_search`` gives a slope range at Table I's c (set by hand per panel, not
   derived; the Markdown says so), the fold curves of the period-1 gait from the folds
   the slope branch meets there, continued in (slope, c).
@@ -38,7 +42,7 @@ from typing import Any
 
 import numpy as np
 
-from rimless.analysis import StepMap, continue_orbit, find_orbit
+from rimless.analysis import MapFailure, StepMap, continue_orbit, find_orbit
 from rimless.analysis.bifurcation import classify
 from rimless.analysis.confirmed import simulate_batch
 from rimless.analysis.continuation2 import continue_bifurcation
@@ -159,6 +163,50 @@ def _fmt_cs(cs: list[float]) -> str:
     return " and ".join(f"{c:.6g}" for c in cs) + " N s/m" if cs else "not on the curve"
 
 
+# Two period-1 doublings at one slope are the same point of the PD curve when their c
+# agree to this [N s/m]: both are located to ~1e-6 (the continuation's bisection and Newton
+# on the curve's equations), the branches' PDs at the report slopes differ by > 1e-2.
+SAME_PD = 1e-4
+
+
+def _start_pd(cfg: PlaneConfig, rd: float, k: float, slope: float, on_curve: list[float]
+              ) -> dict:
+    """The first period doubling of the period-1 gait the paper's start lands on at Table
+    I's c (its brute-force run; continued in c from ``c_table`` down, ``until`` the first
+    period doubling), and whether it is a point of the PD curve (``on_curve``: the curve's
+    c values at ``slope``). Where it is not, the start's gait lies on another period-1
+    branch (the snaking folds make several coexist), with a period doubling of its own."""
+    m = StepMap(Params(slope=slope, rd=rd, k=k, c=cfg.c_table))
+    try:
+        br = continue_orbit(m, "c", cfg.c_table, cfg.cs[0], switch=False,
+                            until="period-doubling", max_points=80)
+    except MapFailure as exc:
+        return {"slope": slope, "c": math.nan, "on_curve": None, "why": exc.reason}
+    pds = [b.value for b in br.bifurcations if b.type == "period-doubling"]
+    if not pds:
+        return {"slope": slope, "c": math.nan, "on_curve": None,
+                "why": f"no period doubling down to c = {cfg.cs[0]:g} ({br.reason})"}
+    c = float(pds[0])
+    return {"slope": slope, "c": c, "why": "",
+            "on_curve": any(abs(c - x) <= SAME_PD for x in on_curve)}
+
+
+def _start_text(p: dict) -> str:
+    parts = []
+    for d in p["start_pd"]:
+        if not math.isfinite(d["c"]):
+            parts.append(f"slope {d['slope']:g}: none ({d['why']})")
+            continue
+        where = ("on the PD curve" if d["on_curve"] else
+                 "a second period-1 branch, off the PD curve (whose c there is "
+                 f"{_fmt_cs(p['at'].get(float(d['slope']), []))}), with its own period "
+                 "doubling")
+        parts.append(f"slope {d['slope']:g}: c = {d['c']:.6g} N s/m ({where})")
+    return ("  The period-1 gait the paper's start lands on at c = "
+            "Table I's, continued in c down to its first period doubling (diamonds in the "
+            "figure; filled: off the PD curve): " + "; ".join(parts) + ".")
+
+
 def _period1(params: Params, guess: np.ndarray):
     """The period-1 orbit near ``guess`` (Newton on the step map, its multipliers)."""
     return find_orbit(StepMap(params), guess, 1)
@@ -206,8 +254,9 @@ def plane_section(out_dir: str | Path, quick: bool = False,
         folds = _fold_curves(cfg, rd, k, fsearch)
         at = {float(s): _c_on(pd, float(s))
               for s in sorted({*map(float, map_slopes), *cfg.report_slopes})}
+        starts = [_start_pd(cfg, rd, k, float(s), at[float(s)]) for s in cfg.report_slopes]
         panels.append({"rd": rd, "k": k, "classes": classes, "pd": pd, "folds": folds,
-                       "fold_search": fsearch, "at": at,
+                       "fold_search": fsearch, "at": at, "start_pd": starts,
                        "orientation": _orientation(cfg, rd, k, pd)})
     import pandas as pd_
 
@@ -274,7 +323,8 @@ def _markdown(cfg: PlaneConfig, panels, table_pt: dict, lyap, wall: float) -> st
              "paper's initial condition (30 s, classified on the trailing window; one "
              "attractor per cell; aperiodic = no period <= 8 after the extension and a "
              "largest Lyapunov exponent above 0 beyond its uncertainty, as everywhere in "
-             "the report; a settled tail without one is not converged). Curves: two-parameter continuation of the period-1 gait's period "
+             "the report; a settled tail without one is not converged). Curves: "
+             "two-parameter continuation of the period-1 gait's period "
              f"doubling (PD, started at slope {cfg.paper_slope:g} on the branch continued "
              f"in c from c = {cfg.c_table:g} down) and of its folds. The PD curve's stable "
              f"side is measured at slope {cfg.paper_slope:g} only: the period-1 orbit shot "
@@ -325,6 +375,7 @@ def _markdown(cfg: PlaneConfig, panels, table_pt: dict, lyap, wall: float) -> st
                              f"{v[:, 1].min():.3g}..{v[:, 1].max():.3g} ({f.reason})."
                              + _codim2_text(f))
         lines.append(fold_txt)
+        lines.append(_start_text(p))
         if o["side"] is not None:
             agree, n_cells, skipped = _map_agreement(p["classes"], p["at"], o["side"])
             lines.append(f"  Class map against the curve: of {n_cells} cells at slopes the "

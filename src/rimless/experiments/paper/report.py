@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from rimless.experiments.paper.common import gait_label
+from rimless.hybrid.period import Z_CHAOS
 
 __all__ = ["write_report", "Claim", "Check", "class_counts", "feasibility_share",
            "markdown_blocks", "speed_jumps"]
@@ -37,6 +38,9 @@ class Claim:
     verdict: str  # one of VERDICTS
     figure: str
     note: str = ""  # set when the verdict hangs on a margin smaller than its uncertainty
+    # where every number of the criterion comes from: the paper's text, or a rule or
+    # convention fixed before the model's result it judges (never a value read off it)
+    sources: str = ""
 
 
 def _g(v: float, unit: str = "") -> str:
@@ -216,7 +220,9 @@ def claim_period1(cls: str, summary: str, multipliers) -> Claim:
         "reproduced when the brute-force run is period-1 and the Newton orbit from its last "
         "state has every |multiplier| < 1; partly when only one holds",
         _verdict(cls == "period-1" and stable.passes, cls == "period-1" or stable.passes),
-        "fig3_gait_slope018", _notes(stable))
+        "fig3_gait_slope018", _notes(stable),
+        "slope 0.18 and period-1: the paper (III-A, Fig. 3); |multiplier| < 1: the "
+        "definition of a stable orbit")
 
 
 def claim_mapping(n_off: int, n_steps: int) -> Claim:
@@ -226,7 +232,8 @@ def claim_mapping(n_off: int, n_steps: int) -> Claim:
         "the radius is the function of the ankle angle by construction (Eq. 4); "
         f"{n_off} of {n_steps} steps leave its linear piece (the clamped radius)",
         "reproduced when no step leaves the linear piece 0 < theta <= pi, else partly",
-        "reproduced" if n_off == 0 else "partly", "fig3_gait_slope018")
+        "reproduced" if n_off == 0 else "partly", "fig3_gait_slope018",
+        sources="0 < theta <= pi: the paper's Eq. 4")
 
 
 def claim_radius(r_lo: float, r_hi: float, rd: float, nf_min: float, r_unc: float,
@@ -244,11 +251,14 @@ def claim_radius(r_lo: float, r_hi: float, rd: float, nf_min: float, r_unc: floa
         "reproduced when all hold, partly when r oscillates (the claim's core) but not all "
         "hold",
         _verdict(osc.passes and below.passes and push.passes, osc.passes),
-        "fig3_gait_slope018", _notes(osc, below, push))
+        "fig3_gait_slope018", _notes(osc, below, push),
+        "r_d = 45 mm: Table I; the three parts: the paper's sentence (III-A); 0: no number "
+        "is chosen")
 
 
 def claim_period2(cls_table: str, cls_low: str, c_table: float, c_low: float,
-                  pd_values, mu_table, summary: str, summary_low: str = "") -> Claim:
+                  pd_values, mu_table, summary: str, summary_low: str = "",
+                  c_low_how: str = "") -> Claim:
     mu = np.asarray(mu_table)
     flip = float(np.min(np.abs(mu + 1))) if mu.size else math.nan
     pds = sorted(float(v) for v in pd_values)
@@ -269,7 +279,11 @@ def claim_period2(cls_table: str, cls_low: str, c_table: float, c_low: float,
         f"is period-2 only at c = {c_low:g}, below a period doubling the continuation finds "
         "between the two (the model has the gait at a lower damping); else not reproduced",
         _verdict(at_table, at_low), "fig4_gait_slope013",
-        _notes(*([pd_chk] if pd_chk and not at_table else [])))
+        _notes(*([pd_chk] if pd_chk and not at_table else [])),
+        f"slope 0.13 and period-2: the paper (III-A, Fig. 4); c = {c_table:g}: Table I; "
+        f"c = {c_low:g}: " + (c_low_how or "the run's c_low")
+        + " (a rule fixed before any result at that damping; it replaces c = 2.5, which was "
+        "picked after seeing the model)")
 
 
 def _share_check(what: str, hi: dict, lo: dict) -> Check:
@@ -294,7 +308,9 @@ def claim_energy(lo: dict, hi: dict, split: float = 0.18) -> Claim:
         "when one does",
         _verdict(share.passes and share.decisive and multi,
                  (share.passes and share.decisive) or multi),
-        "fig5_slope_sweep", _notes(share))
+        "fig5_slope_sweep", _notes(share),
+        f"the split at {split:g} rad: the paper's period-1 slope (III-A, Fig. 3), above "
+        "its period-2 slope 0.13; r_d 0.045, k 500: Table I")
 
 
 def claim_rd025(spreads, slopes, counts: dict, tol: float = 1e-6) -> Claim:
@@ -315,7 +331,9 @@ def claim_rd025(spreads, slopes, counts: dict, tol: float = 1e-6) -> Claim:
         "where every k walks period-1, the spread (max - min) / mean of the step period "
         "between k is below 5 % at every slope (reproduced) or at the median slope (partly)",
         _verdict(c_max.passes, c_med.passes), "fig5_slope_sweep",
-        _notes(c_max if c_med.passes else c_med))
+        _notes(c_max if c_med.passes else c_med),
+        "5 %: a convention of this report for the paper's 'almost identical' (III-B), the "
+        "same grading as the phase claims' 5 %; the paper gives no number")
 
 
 def _first_jumps(jumps: dict, lim: float, step: float):
@@ -330,7 +348,28 @@ def _first_jumps(jumps: dict, lim: float, step: float):
     return high, checks
 
 
-def claim_rd035(jumps: dict, counts_low: dict, step: float, lim: float = 0.25) -> Claim:
+# The paper's "high slopes (greater than 0.25 [rad])" (III-B, r_d 0.035); its r_d 0.045
+# sentence speaks of "the discontinuities at high slopes" again, so the same limit serves
+# both (the 0.2 used for r_d 0.045 before was no number of the paper).
+HIGH_SLOPE = 0.25
+# "Low slopes" (III-B, r_d 0.045; III-A "smaller" slopes) have no number in the paper: the
+# lower third of the report's slope range 0.05-0.35, whose upper third is the paper's
+# high slopes above 0.25.
+LOW_SLOPE = 0.15
+
+
+def _some_k(have: list, jumps: dict) -> bool:
+    """The rule for "the curves have jumps", the same for every r_d: at least half of the
+    k have one (a single k of four is one curve, not the figure's)."""
+    return len(have) >= max(1, math.ceil(len(jumps) / 2))
+
+
+def _top(high: dict) -> float:
+    """The largest relative jump among ``high`` (0 when none)."""
+    return max((j["rel"] for js in high.values() for j in js), default=0.0)
+
+
+def claim_rd035(jumps: dict, counts_low: dict, step: float, lim: float = HIGH_SLOPE) -> Claim:
     high, checks = _first_jumps(jumps, lim, step)
     have = [k for k in sorted(high) if high[k]]
     first = {k: high[k][0]["slope"] for k in have}
@@ -343,77 +382,106 @@ def claim_rd035(jumps: dict, counts_low: dict, step: float, lim: float = 0.25) -
         "higher speeds, earlier for smaller k (Fig. 5c, d).",
         "upward speed jumps between adjacent walking slopes: "
         + "; ".join(f"k {k:g}: {_jump_txt(js)}" for k, js in jumps.items())
-        + f". Low slopes (< 0.15): {_fmt_classes(counts_low)}",
+        + f" ({len(have)} of {len(jumps)} k above {lim:g} rad). Low slopes (< {LOW_SLOPE:g}): "
+        + _fmt_classes(counts_low),
         f"a jump: an upward change of the mean speed between adjacent walking slopes of the "
         f"grid larger than 5x the median of the {2 * JUMP_WINDOW} neighbouring changes "
         "(consecutive ones are one jump); reproduced when every k has one "
-        f"above {lim:g} rad and the first comes no later for smaller k, partly when some k "
-        "has one",
-        _verdict(len(have) == len(jumps) and ordered, bool(have)), "fig5_slope_sweep",
-        _notes(*checks, *order))
+        f"above {lim:g} rad and the first comes no later for smaller k, partly when at "
+        "least half of the k have one (the same rule as for r_d 0.045)",
+        _verdict(len(have) == len(jumps) and ordered, _some_k(have, jumps)),
+        "fig5_slope_sweep", _notes(*checks, *order),
+        f"{lim:g} rad and 'earlier for smaller k': the paper (III-B); 5x the median of "
+        f"{2 * JUMP_WINDOW} neighbours: this report's definition of a jump, fixed for every "
+        "curve; half of the k: one rule for both r_d")
 
 
-def claim_rd045(jumps: dict, n_have_035: int, counts_low: dict, counts_low025: dict,
-                step: float, lim: float = 0.2) -> Claim:
+def claim_rd045(jumps: dict, top_035: float, counts_low: dict, counts_low025: dict,
+                step: float, lim: float = HIGH_SLOPE) -> Claim:
     high, checks = _first_jumps(jumps, lim, step)
     have = [k for k in sorted(high) if high[k]]
     a = _multi(counts_low) + counts_low["aperiodic"]
     b = _multi(counts_low025) + counts_low025["aperiodic"]
     richer = Check("settled non-period-1 gaits at low slopes, r_d 0.045 minus 0.025", a - b,
                    0.0, math.sqrt(a + b))  # Poisson error of the two counts
-    more_jumps = len(have) >= max(1, len(jumps) // 2) and len(have) > n_have_035
+    top = _top(high)
+    # "more pronounced, with higher speeds": the curves have jumps (the r_d 0.035 rule)
+    # and the largest is larger than r_d 0.035's
+    more_jumps = _some_k(have, jumps) and top > top_035
     return Claim(
         "III-B", "r_d = 0.045 m: the high-slope discontinuities are more pronounced, with "
         "higher speeds; at low slopes nonlinear phenomena and bifurcations are stronger "
         "(Fig. 5e, f).",
         f"upward speed jumps between adjacent walking slopes at slopes > {lim:g}: "
         + "; ".join(f"k {k:g}: {_jump_txt(high[k])}" for k in jumps)
-        + f" ({len(have)} k here, {n_have_035} at r_d 0.035). All jumps: "
+        + f" ({len(have)} of {len(jumps)} k here; largest {top * 100:+.1f} % against "
+        f"{top_035 * 100:+.1f} % at r_d 0.035). All jumps: "
         + "; ".join(f"k {k:g}: {_jump_txt(js)}" for k, js in jumps.items())
-        + f". Low slopes (< 0.15): {_fmt_classes(counts_low)}; r_d 0.025 there: "
+        + f". Low slopes (< {LOW_SLOPE:g}): {_fmt_classes(counts_low)}; r_d 0.025 there: "
         f"{_fmt_classes(counts_low025)}",
-        f"two parts: at least half of the k, and more than at r_d 0.035, have a jump above "
-        f"{lim:g} rad (adjacent slopes, as for r_d 0.035); and more settled gaits other than "
-        "period-1 (period > 1 or aperiodic; not converged never counts) at slopes < 0.15 "
-        "than r_d 0.025 has, by more than the counts' Poisson error; reproduced when both "
-        "hold, partly when one does",
+        f"two parts: at least half of the k have a jump above {lim:g} rad (the rule of "
+        "r_d 0.035) and the largest is larger than at r_d 0.035; and more settled gaits "
+        "other than period-1 (period > 1 or chaotic; not converged never counts) at slopes "
+        f"< {LOW_SLOPE:g} than r_d 0.025 has, by more than the counts' Poisson error; "
+        "reproduced when both hold, partly when one does",
         _verdict(more_jumps and richer.passes and richer.decisive,
                  more_jumps or (richer.passes and richer.decisive)),
-        "fig5_slope_sweep", _notes(*checks, richer))
+        "fig5_slope_sweep", _notes(*checks, richer),
+        f"{lim:g} rad: the paper's high slopes (III-B, r_d 0.035; the 0.045 sentence refers "
+        f"to the same discontinuities); {LOW_SLOPE:g} rad: the lower third of the slope "
+        "range (no number in the paper); half of the k: one rule for both r_d; "
+        "r_d 0.025 as the reference: the paper's contrast (III-B)")
+
+
+def _chaos_txt(settled: tuple[int, int] | None) -> str:
+    if settled is None:
+        return ""
+    n_chaos, n_settled = settled
+    return (f"; of the {n_settled} tails that settle with no period <= 8 after the "
+            f"extension, {n_chaos} are confirmed chaotic (aperiodic: largest Lyapunov "
+            f"exponent above 0 by more than {Z_CHAOS:g} standard errors), "
+            f"{n_settled - n_chaos} not (not converged)")
 
 
 def claim_route(counts_table: dict, counts_low: dict, c_table: float, c_low: float,
-                lyap, lyap_unc, lyap_slopes, bifs: str) -> Claim:
+                lyap, lyap_unc, lyap_slopes, bifs: str,
+                settled_table: tuple[int, int] | None = None,
+                settled_low: tuple[int, int] | None = None) -> Claim:
     lam = np.asarray(lyap, dtype=float)
     unc = np.asarray(lyap_unc, dtype=float)
     ok = np.isfinite(lam)
-    chaotic = [float(s) for s, l, u in zip(lyap_slopes, lam, unc) if np.isfinite(l) and l > u]
+    # the gait classes' chaos rule (rimless.hybrid.period.judge_chaos), on the scan too
+    chaotic = [float(s) for s, l, u in zip(lyap_slopes, lam, unc)
+               if np.isfinite(l) and l - Z_CHAOS * u > 0]
     i = int(np.nanargmax(lam)) if ok.any() else None
-    top = (Check("largest Lyapunov exponent", float(lam[i]), 0.0, float(unc[i]))
-           if i is not None else None)
 
-    def route(d, chaos):
-        return d["period-1"] > 0 and _multi(d) > 0 and chaos
+    def route(d):  # "aperiodic" is a chaos verdict in every diagram (judge_chaos)
+        return d["period-1"] > 0 and _multi(d) > 0 and d["aperiodic"] > 0
 
-    full_table = route(counts_table, counts_table["aperiodic"] > 0)
-    full_low = route(counts_low, bool(chaotic))
+    full_table = route(counts_table)
+    full_low = route(counts_low)  # class counts are exact: no margin to be within
     return Claim(
         "III-C", "At r_d = 0.045 m, k = 800 N/m the diagram against slope shows single-cycle, "
         "multi-cycle, bifurcation and chaotic gaits (Fig. 6a).",
-        f"c = {c_table:g} (Table I): {_fmt_classes(counts_table)}. c = {c_low:g}: "
-        f"{_fmt_classes(counts_low)}; largest Lyapunov exponent > 0 beyond its uncertainty "
-        f"at {len(chaotic)} of {int(ok.sum())} slopes of the window"
+        f"c = {c_table:g} (Table I): {_fmt_classes(counts_table)}{_chaos_txt(settled_table)}. "
+        f"c = {c_low:g}: {_fmt_classes(counts_low)}{_chaos_txt(settled_low)}. Lyapunov scan "
+        f"across the window: exponent above 0 by more than {Z_CHAOS:g} standard errors "
+        f"at {len(chaotic)} of {int(ok.sum())} slopes"
         + (f" ({', '.join(f'{s:g}' for s in chaotic)})" if chaotic else "")
         + (f", at most {lam[i]:.3f} per step" if i is not None else "")
         + f". Continuation at c = {c_table:g}: {bifs}",
         f"reproduced when the Table I diagram (c = {c_table:g}) holds period-1 gaits, gaits "
-        "of period > 1 and aperiodic gaits (not converged never counts); partly when that "
-        f"holds only at c = {c_low:g}, where chaos means a positive largest Lyapunov "
-        "exponent (beyond its uncertainty), or when the Table I diagram has some of them",
+        "of period > 1 and chaotic gaits (aperiodic: no period <= 8 after the extension "
+        f"and a largest Lyapunov exponent above 0 by more than {Z_CHAOS:g} standard errors; "
+        f"not converged never counts); partly when that holds only at c = {c_low:g}, or "
+        "when the Table I diagram has some of the non-period-1 kinds",
         _verdict(full_table, full_low or _multi(counts_table) > 0
                  or counts_table["aperiodic"] > 0),
-        "fig6_bifurcation", _notes(*([top] if top is not None and full_low is False
-                                     and not full_table else [])))
+        "fig6_bifurcation", "",
+        f"r_d 0.045, k 800 and the four kinds: the paper (III-C); c = {c_table:g}: Table I; "
+        f"c = {c_low:g}: the run's c_low (derived from the period doubling at slope 0.13, "
+        f"not picked); {Z_CHAOS:g} standard errors: the gait classes' chaos test, fixed "
+        "for every diagram")
 
 
 def _phase_stats(dt, T):
@@ -448,7 +516,10 @@ def claim_t1t2(dt_table, T_table, boundary_share: float, dt_low, T_low, c_table:
                  "peaks when th1 crosses 0.", model,
                  f"at Table I's c = {c_table:g}, the median over period-1 slopes of "
                  "|t1 - t2| / step period is below 5 % (reproduced) or 15 % (partly)",
-                 verdict, "fig6_bifurcation", note)
+                 verdict, "fig6_bifurcation", note,
+                 "period-1 and t1 - t2: the paper (III-C, Fig. 6b); 5 % / 15 %: this "
+                 "report's grading of 'almost 0' (no number in the paper), the same for both "
+                 "phase claims and fixed before either result")
 
 
 def claim_pe_peak(dpe_table, T_table, dpe_low, T_low, c_table: float, c_low: float,
@@ -468,7 +539,8 @@ def claim_pe_peak(dpe_table, T_table, dpe_low, T_low, c_table: float, c_low: flo
         "the foot rolls and gravity is tilted, so t1 is a proxy for the barrier",
         f"at Table I's c = {c_table:g}, the median over period-1 slopes of |t_pe - t1| / step "
         "period is below 5 % (reproduced) or 15 % (partly)",
-        verdict, "fig6_bifurcation", note)
+        verdict, "fig6_bifurcation", note,
+        "th1 = 0: the paper (III-C); 5 % / 15 %: the grading of the t1 - t2 claim")
 
 
 # ---- from the run to the claims --------------------------------------------------------------
@@ -499,9 +571,21 @@ def _phase_cols(res, n: int):
             float(np.nanmean(at("t2_boundary"))) if len(per1) else math.nan)
 
 
-def build_claims(cfg, gaits, orbits, sweep, df6, df6_low, dfl, cont, brc, tol: float = 1e-6):
+def settled_counts(summary) -> tuple[int, int] | None:
+    """(chaotic, settled) of a diagram: the tails that settled with no period (those the
+    chaos test ran on: a finite ``lyapunov``) and of them the ones it calls aperiodic."""
+    if "lyapunov" not in summary:
+        return None
+    tested = np.isfinite(summary["lyapunov"].to_numpy(dtype=float))
+    chaotic = (summary["class"] == "aperiodic").to_numpy()
+    return int((tested & chaotic).sum()), int(tested.sum())
+
+
+def build_claims(cfg, gaits, orbits, sweep, df6, df6_low, dfl, cont, brc, tol: float = 1e-6,
+                 c_low_how: str = ""):
     """The claims from the run's data (``sweep``, ``df6``, ``df6_low``, ``dfl``: the
-    ``BatchResult`` s of ``run_paper``); ``tol``: the classifier's tolerance."""
+    ``BatchResult`` s of ``run_paper``); ``tol``: the classifier's tolerance; ``c_low_how``:
+    how the run derived ``cfg.c_low``."""
     ct, cl = cfg.c_table, cfg.c_low
     s18, s13 = cfg.gait_slopes
     g18, g13, g13l = gaits[(s18, ct)], gaits[(s13, ct)], gaits[(s13, cl)]
@@ -519,8 +603,9 @@ def build_claims(cfg, gaits, orbits, sweep, df6, df6_low, dfl, cont, brc, tol: f
     pds = [b.value for bb in brc.all_branches() for b in bb.bifurcations
            if b.type == "period-doubling" and bb.period == 1]
     claims.append(claim_period2(gait_label(g13), gait_label(g13l), ct, cl, pds,
-                                orbits[(s13, ct)].multipliers, _summary(g13), _summary(g13l)))
-    claims[-1].figure = "fig4_gait_slope013, fig4_gait_slope013_c25"
+                                orbits[(s13, ct)].multipliers, _summary(g13), _summary(g13l),
+                                c_low_how=c_low_how))
+    claims[-1].figure = "fig4_gait_slope013, fig4_gait_slope013_lowc"
     sw = sweep.summary
     t1 = sw[(sw.rd == 0.045) & (sw.k == 500.0)]
     claims.append(claim_energy(class_counts(t1[t1.slope < 0.18]["class"]),
@@ -534,11 +619,11 @@ def build_claims(cfg, gaits, orbits, sweep, df6, df6_low, dfl, cont, brc, tol: f
                                     cfg.n_last) for k in cfg.ks}
 
     def low(rd):
-        return class_counts(sw[(sw.rd == rd) & (sw.slope < 0.15)]["class"])
+        return class_counts(sw[(sw.rd == rd) & (sw.slope < LOW_SLOPE)]["class"])
     c035 = claim_rd035(jumps[0.035], low(0.035), cfg.slope_step)
-    n035 = sum(1 for js in jumps[0.035].values() if any(j["jump"] and j["slope"] > 0.25
-                                                        for j in js))
-    claims += [c035, claim_rd045(jumps[0.045], n035, low(0.045), low(0.025), cfg.slope_step)]
+    top035 = _top(_first_jumps(jumps[0.035], HIGH_SLOPE, cfg.slope_step)[0])
+    claims += [c035, claim_rd045(jumps[0.045], top035, low(0.045), low(0.025),
+                                 cfg.slope_step)]
     start, up, down = cont
     bifs = ", ".join(f"{b.type} at {b.value:.4f}" for br in (down, up) for bb in br.all_branches()
                      for b in bb.bifurcations) or "none"
@@ -546,7 +631,8 @@ def build_claims(cfg, gaits, orbits, sweep, df6, df6_low, dfl, cont, brc, tol: f
     ok = lyap.lyapunov_status == "ok"
     claims.append(claim_route(class_counts(df6.summary["class"]),
                               class_counts(df6_low.summary["class"]), ct, cl,
-                              lyap.lyapunov[ok], lyap.lyapunov_unc[ok], lyap.slope[ok], bifs))
+                              lyap.lyapunov[ok], lyap.lyapunov_unc[ok], lyap.slope[ok], bifs,
+                              settled_counts(df6.summary), settled_counts(df6_low.summary)))
     claims[-1].figure = "fig6_bifurcation, fig10_lyapunov"
     n = cfg.n_last
     dt, T, dpe, bnd = _phase_cols(df6, n)
@@ -630,7 +716,7 @@ def figure_frames(cfg, gaits, sweep, df6, df6_low, dfl) -> list[tuple[str, str, 
     s18, s13 = cfg.gait_slopes
     return [("fig3_gait_slope018", f"Fig. 3 (slope {s18:g})", one(gaits[(s18, ct)])),
             ("fig4_gait_slope013", f"Fig. 4 (slope {s13:g})", one(gaits[(s13, ct)])),
-            ("fig4_gait_slope013_c25", f"Fig. 4 at c = {cl:g}", one(gaits[(s13, cl)])),
+            ("fig4_gait_slope013_lowc", f"Fig. 4 at c = {cl:g}", one(gaits[(s13, cl)])),
             ("fig5_slope_sweep", "Fig. 5 (three r_d, four k)", sweep),
             ("fig6_bifurcation", f"Fig. 6 at c = {ct:g} (and Fig. 9)", df6),
             ("fig6_bifurcation", f"Fig. 6 at c = {cl:g}", df6_low),
@@ -691,20 +777,24 @@ def feasibility_blocks(frames, checks=None) -> list[Block]:
 
 
 # ---- rendering -------------------------------------------------------------------------------
-CAPTIONS = {
-    "fig3_gait_slope018": "Fig. 3: the gait at slope 0.18 (Table I).",
-    "fig4_gait_slope013": "Fig. 4: the gait at slope 0.13 (Table I; the paper: period-2).",
-    "fig4_gait_slope013_c25": "Fig. 4 at c = 2.5 N s/m: the gait at slope 0.13 below the "
-                              "period doubling.",
-    "fig5_slope_sweep": "Fig. 5: step period and speed against slope, three r_d, four k.",
-    "fig6_bifurcation": "Fig. 6: bifurcation diagram and t1 - t2 at r_d 0.045, k 800, at "
-                        "c = 5 (Table I) and c = 2.5.",
-    "fig10_lyapunov": "Beyond the paper: the largest Lyapunov exponent across the chaotic "
-                      "window at c = 2.5.",
-    "fig7_continuation_slope": "Beyond the paper: continuation over the Fig. 6 range.",
-    "fig8_continuation_c": "Beyond the paper: continuation in c at slope 0.13.",
-    "fig9_feasibility": "Beyond the paper: normal force, friction demand, unilateral contact.",
-}
+def captions(cfg) -> dict[str, str]:
+    """The figures of the report and their captions (``cfg.c_low``: the run's)."""
+    cl = cfg.c_low
+    return {
+        "fig3_gait_slope018": "Fig. 3: the gait at slope 0.18 (Table I).",
+        "fig4_gait_slope013": "Fig. 4: the gait at slope 0.13 (Table I; the paper: period-2).",
+        "fig4_gait_slope013_lowc": f"Fig. 4 at c = {cl:g} N s/m: the gait at slope 0.13 "
+                                   "below the period doubling.",
+        "fig5_slope_sweep": "Fig. 5: step period and speed against slope, three r_d, four k.",
+        "fig6_bifurcation": "Fig. 6: bifurcation diagram and t1 - t2 at r_d 0.045, k 800, at "
+                            f"c = 5 (Table I) and c = {cl:g}.",
+        "fig10_lyapunov": "Beyond the paper: the largest Lyapunov exponent across the chaotic "
+                          f"window at c = {cl:g}.",
+        "fig7_continuation_slope": "Beyond the paper: continuation over the Fig. 6 range.",
+        "fig8_continuation_c": "Beyond the paper: continuation in c at slope 0.13.",
+        "fig9_feasibility": "Beyond the paper: normal force, friction demand, unilateral "
+                            "contact.",
+    }
 
 
 def _verdict_cell(c: Claim) -> str:
@@ -727,7 +817,7 @@ Block = tuple[str, str] | tuple[str, str, str] | tuple[str, list[str], list[list
 
 
 def _blocks(o, cfg, claims, orbits, cont, brc, uni, sens, df6, dfl,
-            frames=None) -> list[Block]:
+            frames=None, df6_low=None) -> list[Block]:
     start, up, down = cont
     prov = o.numbers.get("provenance", {})
     B: list[Block] = [
@@ -754,10 +844,16 @@ def _blocks(o, cfg, claims, orbits, cont, brc, uni, sens, df6, dfl,
                         "physically infeasible gaits of the figure"],
               [[c.section, c.claim, c.model, c.criterion, _verdict_cell(c), c.figure,
                 _claim_share(c, shares) if shares else "-"] for c in claims]))
+    B.append(("p", "Where the numbers of each criterion come from: the paper's text, or a "
+                   "rule or convention of this report fixed before the result it judges; no "
+                   "threshold or parameter value of a criterion is read off the model's "
+                   "output."))
+    B.append(("table", ["section", "the paper says", "the criterion's numbers come from"],
+              [[c.section, c.claim, c.sources or "-"] for c in claims]))
     if frames:
         B += feasibility_blocks(frames)
     B.append(("h2", "Figures"))
-    for stem, cap in CAPTIONS.items():
+    for stem, cap in captions(cfg).items():
         B.append(("img", f"{stem}.png", cap))
     B.append(("h2", "Periodic orbits and bifurcations"))
     rows = []
@@ -776,15 +872,20 @@ def _blocks(o, cfg, claims, orbits, cont, brc, uni, sens, df6, dfl,
               bif_rows or [["-", "none found", "-", "-"]]))
     B.append(("h2", f"Largest Lyapunov exponent (c = {cfg.c_low:g})"))
     ok = dfl[dfl.lyapunov_status == "ok"]
-    chaos = ok.lyapunov > ok.lyapunov_unc
+    chaos = ok.lyapunov - Z_CHAOS * ok.lyapunov_unc > 0
     ap = ok["class"] == "aperiodic"
-    B.append(("p", f"{int(chaos.sum())} of {len(ok)} slopes of the window have an exponent "
-                   f"above its uncertainty (chaotic); {int((ap & ~chaos).sum())} slopes the "
-                   "brute-force run calls aperiodic have none (their longer Lyapunov run, at "
-                   "the analysis tolerances, settles or is quasi-periodic), and "
-                   f"{int((~ap & chaos).sum())} slopes with a period have one. Slope step "
-                   f"{cfg.lyap_step:g} rad, {cfg.lyap_steps} steps after "
-                   f"{cfg.lyap_transient}."))
+    n_chaos, n_settled = (settled_counts(df6_low) if df6_low is not None else None) or (0, 0)
+    B.append(("p", f"Fig. 6 at c = {cfg.c_low:g}: of the {n_settled} tails that settle with no "
+                   f"period <= 8 after the extension, {n_chaos} are confirmed chaotic (the "
+                   "class aperiodic: the largest Lyapunov exponent of the step map from the "
+                   f"tail, above 0 by more than {Z_CHAOS:g} batch-means standard errors), "
+                   f"{n_settled - n_chaos} are not (not converged). The scan below (the "
+                   f"same estimator and rule, {cfg.lyap_steps} steps after "
+                   f"{cfg.lyap_transient}, slope step {cfg.lyap_step:g} rad): "
+                   f"{int(chaos.sum())} of {len(ok)} slopes chaotic; "
+                   f"{int((ap & ~chaos).sum())} slopes classed aperiodic are not chaotic on "
+                   f"the scan's own run, {int((~ap & chaos).sum())} slopes not classed "
+                   "aperiodic are (the scan runs from the end of its own brute-force run)."))
     B.append(("table", ["slope", "class", "exponent [per step]", "uncertainty"],
               [[f"{r.slope:g}", r.cls,
                 f"{r.lyapunov:.4f}" if np.isfinite(r.lyapunov) else r.lyapunov_status,
@@ -939,11 +1040,12 @@ def write_report(o, cfg, gaits, orbits, sweep, df6, df6_low, dfl, cont, brc, uni
     sweeps ``sweep``, ``df6``, ``df6_low``, ``dfl`` and the pair ``uni`` as ``BatchResult``
     s, the rest as ``run_paper`` computes them."""
     tol = o.numbers.get("config", {}).get("period", {}).get("tol", 1e-6)
-    claims = build_claims(cfg, gaits, orbits, sweep, df6, df6_low, dfl, cont, brc, tol=tol)
+    claims = build_claims(cfg, gaits, orbits, sweep, df6, df6_low, dfl, cont, brc, tol=tol,
+                          c_low_how=o.numbers.get("c_low", {}).get("how", ""))
     frames = figure_frames(cfg, gaits, sweep.summary, df6.summary, df6_low.summary,
                            dfl.summary)
     blocks = _blocks(o, cfg, claims, orbits, cont, brc, tuple(u.summary for u in uni), sens,
-                     df6.summary, dfl.summary, frames)
+                     df6.summary, dfl.summary, frames, df6_low.summary)
     o.path("report.md").write_text(_md(blocks))
     o.path("report.html").write_text(_html(blocks, o.out))
     numbers = {}

@@ -1,12 +1,13 @@
 """Reproduce every figure of the paper from the model, plus the analyses beyond it.
 
 ``run_paper(out_dir, quick=False)`` regenerates from scratch (nothing is cached between
-runs): Figs. 3 and 4 (the gaits at slopes 0.18 and 0.13), Fig. 4 again at c = 2.5 (where
-the model has the paper's period-2 gait), Fig. 5 (step period and speed against slope for
-three r_d and four k), Fig. 6 (bifurcation diagram and t1 - t2 at r_d = 0.045, k = 800)
-at Table I's c = 5 and beside it at c = 2.5, the largest Lyapunov exponent across the
-chaotic window at c = 2.5, continuation branches over the Fig. 6 range and in c at slope
-0.13, the physical feasibility of the gaits, a sensitivity table over the open modelling
+runs): Figs. 3 and 4 (the gaits at slopes 0.18 and 0.13), Fig. 4 again at the damping
+``c_low`` below the period doubling the continuation in c at slope 0.13 finds (derived by
+the rule of ``derive_c_low``, never set by hand), Fig. 5 (step period and speed against
+slope for three r_d and four k), Fig. 6 (bifurcation diagram and t1 - t2 at r_d = 0.045,
+k = 800) at Table I's c = 5 and beside it at ``c_low``, the largest Lyapunov exponent
+across the chaotic window at ``c_low``, continuation branches over the Fig. 6 range and in
+c at slope 0.13, the physical feasibility of the gaits, a sensitivity table over the open modelling
 choices, and the claims report (Markdown and self-contained HTML). Every figure is written
 as PNG and PDF with its data as CSV beside it. All values come from the model with the
 defaults of ``docs/model.md``; nothing is tuned to match the paper.
@@ -17,15 +18,15 @@ from __future__ import annotations
 import json
 import math
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from rimless.analysis import MapFailure, StepMap, continue_orbit, find_orbit, lyapunov_exponent
+from rimless.analysis import StepMap, continue_orbit, find_orbit
 from rimless.analysis.bifurcation import long_format
-from rimless.analysis.confirmed import simulate, simulate_batch
+from rimless.analysis.confirmed import Lyapunov, simulate, simulate_batch
 from rimless.experiments.paper.common import Outputs, batch_classes, gait_label, grid, save_fig
 from rimless.hybrid.options import PeriodOptions, SolverOptions
 from rimless.models.compliant.kernels import radius
@@ -33,7 +34,31 @@ from rimless.models.compliant.params import Params
 from rimless.plotting.paper import fig5, fig6, fig_branches, fig_feasibility, fig_gait, fig_lyapunov
 from rimless.provenance import provenance
 
-__all__ = ["PaperConfig", "RunOptions", "Outputs", "gait_label", "run_paper"]
+__all__ = ["PaperConfig", "RunOptions", "Outputs", "gait_label", "run_paper", "derive_c_low",
+           "C_LOW_FRACTION"]
+
+# The second damping of Figs. 4 and 6, by a rule fixed before its results were computed:
+# C_LOW_FRACTION times the first period doubling of the period-1 gait at slope 0.13
+# continued in c from Table I's c = 5 (the paper states no damping but Table I's; the
+# model has the paper's period-2 gait only below that doubling). 10 % below it: a round
+# margin, so that the flip multiplier is past -1 by a clear step and the period-2 orbit
+# born there (amplitude ~ sqrt(c_pd - c)) is well above the classifier's tolerance.
+# It replaces c = 2.5, which was picked after seeing the model.
+C_LOW_FRACTION = 0.9
+
+
+def derive_c_low(brc, c_table: float) -> tuple[float | None, str]:
+    """(c_low, how) from the continuation in c at slope 0.13 (``brc``, from Table I's c):
+    ``C_LOW_FRACTION`` times its first (largest-c) period doubling of the period-1 branch
+    below ``c_table``; (None, why) where it finds none."""
+    pds = sorted((b.value for bb in brc.all_branches() for b in bb.bifurcations
+                  if b.type == "period-doubling" and bb.period == 1 and b.value < c_table),
+                 reverse=True)
+    if not pds:
+        return None, "the continuation in c at slope 0.13 finds no period doubling"
+    c = round(C_LOW_FRACTION * float(pds[0]), 4)
+    return c, (f"{C_LOW_FRACTION:g} x the period doubling of the period-1 gait at slope 0.13 "
+               f"continued in c from Table I (c_pd = {pds[0]:.6f} N s/m), rounded to 1e-4")
 
 
 @dataclass(frozen=True)
@@ -41,11 +66,12 @@ class PaperConfig:
     """Settings of the reproduction. ``quick``: slope step 0.01 instead of 0.001 and a
     coarser, shorter Lyapunov scan (for tests; its verdicts come from a coarse grid).
 
-    ``c_low`` [N s/m]: the damping of the second Fig. 4 / Fig. 6 (below the period
-    doubling the continuation finds at slope 0.13). ``lyap_window`` [rad]: the slopes of
-    the Lyapunov panel (the chaotic window at c_low), every ``lyap_step``; each exponent
-    from ``lyap_steps`` steps after ``lyap_transient`` steps, in two halves whose
-    difference is its uncertainty."""
+    ``c_low`` [N s/m]: the damping of the second Fig. 4 / Fig. 6; None (the default):
+    derived in the run (``derive_c_low``: ``C_LOW_FRACTION`` times the period doubling
+    the continuation in c finds at slope 0.13). ``lyap_window`` [rad]: the slopes of the
+    Lyapunov panel, every ``lyap_step``; each exponent from ``lyap_steps`` steps after
+    ``lyap_transient`` steps with its batch-means standard error (the chaos test of the
+    gait classes, ``rimless.analysis.Lyapunov``, with these steps)."""
 
     quick: bool = False
     slope_min: float = 0.05
@@ -59,7 +85,7 @@ class PaperConfig:
     n_last: int = 16
     gait_slopes: tuple[float, float] = (0.18, 0.13)
     c_table: float = 5.0
-    c_low: float = 2.5
+    c_low: float | None = None
     lyap_window: tuple[float, float] = (0.06, 0.10)
 
     @property
@@ -150,15 +176,18 @@ def lyapunov_scan(cfg: PaperConfig, progress: bool, run: RunOptions = RunOptions
     """The largest Lyapunov exponent of the step map [per step] at each slope of the window
     (Fig. 6 r_d, k at ``c_low``), started on the state the brute-force run settled on.
 
-    Each exponent is the mean of two estimates over consecutive halves of ``lyap_steps``
-    steps; half their difference is its uncertainty (the finite-sample error of the
-    average along the orbit). A walker that falls during the scan gets the failure status
-    and no exponent."""
+    The estimator of the gait classes' chaos test (``rimless.analysis.Lyapunov``: QR on
+    the exact Jacobians, ``lyap_steps`` steps after ``lyap_transient``); ``lyapunov_unc``
+    is its batch-means standard error, and chaotic means above 0 by more than
+    ``Z_CHAOS`` of them, as for the classes. A walker that falls during the scan gets the
+    failure status and no exponent."""
 
     pts = [Params(rd=cfg.fig6_rd, k=cfg.fig6_k, c=cfg.c_low, slope=float(s))
            for s in cfg.lyap_slopes()]
     res = _restart_sweep(cfg, pts, progress, run)
-    half, tr = cfg.lyap_steps // 2, cfg.lyap_transient
+    from rimless.models.compliant.model import SPEC
+
+    test = Lyapunov(cfg.lyap_steps, cfg.lyap_transient)
     lam: list[float] = []
     unc: list[float] = []
     lstat: list[str] = []
@@ -169,18 +198,10 @@ def lyapunov_scan(cfg: PaperConfig, progress: bool, run: RunOptions = RunOptions
             unc.append(math.nan)
             lstat.append(row.status)
             continue
-        m = StepMap(p)
-        try:
-            a = lyapunov_exponent(m, sec, n=half, transient=tr)
-            b = lyapunov_exponent(m, sec, n=half, transient=tr + half)
-        except MapFailure as exc:
-            lam.append(math.nan)
-            unc.append(math.nan)
-            lstat.append(exc.status.value)
-            continue
-        lam.append(0.5 * (a + b))
-        unc.append(0.5 * abs(a - b))
-        lstat.append("ok")
+        a, se, why = test.exponent(SPEC, p, sec)
+        lam.append(a)
+        unc.append(se)
+        lstat.append(why.split(":", 1)[0] if why else "ok")  # the failure status
     return res.with_columns({"lyapunov": lam, "lyapunov_unc": unc, "lyapunov_status": lstat})
 
 
@@ -299,12 +320,24 @@ def run_paper(out_dir: str | Path = "paper", quick: bool = False, progress: bool
         bar.close()
         return value
 
+    # first: the continuation in c at slope 0.13, whose period doubling sets c_low
+    brc = stage(f"continuation in c at slope {cfg.gait_slopes[1]:g}",
+                lambda: continue_orbit(StepMap(Params(slope=cfg.gait_slopes[1])), "c",
+                                       cfg.c_table, 1.0))
+    c_low_how = "set by the caller"
+    if cfg.c_low is None:
+        c_low, c_low_how = derive_c_low(brc, cfg.c_table)
+        if c_low is None:  # no doubling: the model has no period-2 gait there to show
+            c_low, c_low_how = cfg.c_table / 2, f"{c_low_how}: half Table I's c"
+        cfg = replace(cfg, c_low=c_low)
+    assert cfg.c_low is not None  # set above
+    o.numbers["c_low"] = {"value": cfg.c_low, "how": c_low_how}
     gaits = {}
     for slope, no, c in ((cfg.gait_slopes[0], "3", None), (cfg.gait_slopes[1], "4", None),
                          (cfg.gait_slopes[1], "4", cfg.c_low)):
         res, df = stage(f"Fig. {no}: gait at slope {slope}" + (f", c {c:g}" if c else ""),
                         lambda s=slope, c=c: gait_data(s, cfg, run, c))
-        stem = gait_stem(no, slope, c)
+        stem = gait_stem(no, slope, low=c is not None)
         df.to_csv(o.path(f"{stem}.csv"), index=False)
         save_fig(fig_gait(res, df, slope, no, gait_label(res), cfg.c_table), o, stem)
         gaits[(slope, c or cfg.c_table)] = res
@@ -347,9 +380,6 @@ def run_paper(out_dir: str | Path = "paper", quick: bool = False, progress: bool
     save_fig(fig_branches([down, up], f"continuation in slope from {start:g} "
                            f"($r_d$ = {cfg.fig6_rd} m, k = {cfg.fig6_k:g} N/m, c = 5)",
                            "slope"), o, "fig7_continuation_slope")
-    brc = stage("continuation in c at slope 0.13",
-                lambda: continue_orbit(StepMap(Params(slope=0.13)), "c",
-                                       cfg.c_table, 1.0))
     branches_frame([brc], "c").to_csv(o.path("fig8_continuation_c.csv"), index=False)
     save_fig(fig_branches([brc], "continuation in the damping c at slope 0.13 (Table I)", "c"),
               o, "fig8_continuation_c")
@@ -380,7 +410,8 @@ def run_paper(out_dir: str | Path = "paper", quick: bool = False, progress: bool
                                lambda: _section(o, lambda: basins_section(o.out, quick)))
 
     o.numbers["config"] = {k: v for k, v in asdict(cfg).items()}
-    o.numbers["config"].update(slope_step=cfg.slope_step, lyap_step=cfg.lyap_step,
+    o.numbers["config"].update(c_low_how=c_low_how, slope_step=cfg.slope_step,
+                               lyap_step=cfg.lyap_step,
                                lyap_steps=cfg.lyap_steps, lyap_transient=cfg.lyap_transient,
                                period=asdict(period or PeriodOptions()),
                                solver=asdict(solver or SolverOptions()))
@@ -393,7 +424,8 @@ def run_paper(out_dir: str | Path = "paper", quick: bool = False, progress: bool
     return o
 
 
-def gait_stem(no: str, slope: float, c: float | None = None) -> str:
-    """File stem of a gait figure: ``fig4_gait_slope013`` (Table I), ``..._c25`` at c."""
+def gait_stem(no: str, slope: float, low: bool = False) -> str:
+    """File stem of a gait figure: ``fig4_gait_slope013`` (Table I), ``..._lowc`` at the
+    derived ``c_low`` (named by its role: its value follows from the model)."""
     stem = f"fig{no}_gait_slope{str(slope).replace('.', '')}"
-    return stem + (f"_c{f'{c:g}'.replace('.', '')}" if c is not None else "")
+    return stem + ("_lowc" if low else "")
