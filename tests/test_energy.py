@@ -248,3 +248,29 @@ def test_constraint_violation_evolves_as_the_stabilisation_says(engine, stabilis
     np.testing.assert_allclose(got[:, 0], g, rtol=0, atol=1e-10)
     np.testing.assert_allclose(got[:, 1], vt, rtol=0, atol=1e-10)
     np.testing.assert_allclose(got[:, 2], vn, rtol=0, atol=1e-10)
+
+
+def test_energy_budget_is_the_trapezoid_error():
+    """The records' budget, E(y-) - E(start) = -(damping + touchdown + friction + kink
+    losses), closes to the error of their trapezoidal loss integrals, O(max_step^2) and
+    not set by rtol: the figures docs/model.md quotes (Energy budget per mode), the worst
+    step of the first 0.7 s at Table I, slope 0.18 relative to its losses: 8.2e-5 at the
+    paper's settings (max_step 1 ms), 3.3e-6 at 2e-4 s and 2.1e-7 at 5e-5 s with rtol =
+    atol = 1e-10 (measured on this tree; the bounds leave a factor 1.5, and the ratio
+    between 2e-4 s and 5e-5 s is the trapezoid's 16 within a factor 1.5)."""
+    def worst(solver):
+        st = rimless.simulate(Params(slope=0.18), 0.7, solver=solver).steps
+        loss = (st["damping_loss"] + st["touchdown_loss"] + st["friction_work"]
+                + st["kink_loss"])
+        res = st["stance_energy_change"] + loss
+        return float(np.max(np.abs(res) / loss))
+
+    paper = worst(SolverOptions())
+    coarse = worst(SolverOptions(rtol=1e-10, atol=1e-10, max_step=2e-4))
+    fine = worst(SolverOptions(rtol=1e-10, atol=1e-10, max_step=5e-5))
+    assert 8.2e-5 / 1.5 < paper < 8.2e-5 * 1.5
+    assert 3.3e-6 / 1.5 < coarse < 3.3e-6 * 1.5
+    assert 2.1e-7 / 1.5 < fine < 2.1e-7 * 1.5
+    assert 16 / 1.5 < coarse / fine < 16 * 1.5
+    # the tolerance alone does not close it: rtol 1e-10 at the paper's 1 ms step
+    assert worst(SolverOptions(rtol=1e-10, atol=1e-10)) > 1e-5

@@ -98,9 +98,11 @@ def test_cli_lyapunov_spectrum(capsys):
 @pytest.mark.slow
 def test_simplest_walker_chaos_agrees_with_the_two_trajectory_estimate():
     """Garcia's walker at gamma 0.0185 (past its period-doubling cascade): the two
-    estimates of the largest exponent (+0.198 per step over 2000 steps, 0.208 in the
-    brief's longer estimate: the sampling error is ~0.004) agree on the same trajectory
-    to the linearisations' difference, as in the compliant case above (1e-4)."""
+    estimates of the largest exponent agree on the same trajectory to the linearisations'
+    difference, as in the compliant case above (1e-4). The figure the docs quote (README,
+    docs/model.md) is this run's: 0.2015 +- 0.0062 per step (batch-means standard error)
+    over 2000 steps after 100 from (0.24, -0.235), measured on this tree; a chaotic
+    trajectory's rounding moves it within its standard error, hence the 3-sigma check."""
     from rimless import SolverOptions
     from rimless.models.simplest.params import SimplestParams
 
@@ -111,4 +113,5 @@ def test_simplest_walker_chaos_agrees_with_the_two_trajectory_estimate():
     sp = lyapunov_spectrum(m, s0, n=2000, transient=100)
     two = lyapunov_exponent(m, s0, n=2000, transient=100)
     assert 0.15 < sp.largest < 0.25 and sp.exponents[1] < -1
+    assert abs(sp.largest - 0.2015) < 3 * sp.stderr[0]   # the documented figure
     assert abs(sp.largest - two) < 1e-4
