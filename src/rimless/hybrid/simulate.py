@@ -159,8 +159,9 @@ def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str 
             else res.reason
         res = dataclasses.replace(res, reason=reason, wall_time=wall + res.wall_time)
     if res.gait is not None and res.gait.settled and res.steps.n:
-        gait = judge_tails(chaos, spec, [params], [res.gait], res.steps.section[-1:])[0]
-        res = dataclasses.replace(res, gait=gait, period_reason=gait.reason)
+        judged = judge_tails(chaos, spec, [params], [res.gait], res.steps.section[-1:])[0]
+        assert judged is not None  # a gait in, a gait out
+        res = dataclasses.replace(res, gait=judged, period_reason=judged.reason)
     if confirm is not None and period.confirm is not False and res.gait is not None:
         gait = confirm.gait(spec, params, res.gait, res.steps.section,
                             tail_tol=max(period.tol, solver.rtol, solver.atol))

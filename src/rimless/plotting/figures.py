@@ -189,9 +189,10 @@ def plot_plane(panels, path=None, c_table: float | None = None):
         if c_table is not None:
             ax.axhline(c_table, color="k", ls="--", lw=0.8)
         for off, face, what in ((True, "k", "PD of the start's branch, off the PD curve"),
-                                (False, "none", "PD of the start's branch, on the PD curve")):
+                                (False, "none",
+                                 "PD of the start's branch (on the curve, or not compared)")):
             pts = [(d["slope"], d["c"]) for d in p.get("start_pd", ())
-                   if d["on_curve"] is (not off) and np.isfinite(d["c"])]
+                   if (d["on_curve"] is False) is off and np.isfinite(d["c"])]
             if pts:
                 x, y = zip(*pts)
                 ax.plot(x, y, "D", ms=5, mfc=face, mec="k", ls="", label=what)

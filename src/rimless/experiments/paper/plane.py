@@ -187,6 +187,9 @@ def _start_pd(cfg: PlaneConfig, rd: float, k: float, slope: float, on_curve: lis
         return {"slope": slope, "c": math.nan, "on_curve": None,
                 "why": f"no period doubling down to c = {cfg.cs[0]:g} ({br.reason})"}
     c = float(pds[0])
+    if not on_curve:  # the computed curve does not reach this slope: nothing to compare
+        return {"slope": slope, "c": c, "on_curve": None,
+                "why": "the computed PD curve does not reach this slope"}
     return {"slope": slope, "c": c, "why": "",
             "on_curve": any(abs(c - x) <= SAME_PD for x in on_curve)}
 
@@ -198,13 +201,14 @@ def _start_text(p: dict) -> str:
             parts.append(f"slope {d['slope']:g}: none ({d['why']})")
             continue
         where = ("on the PD curve" if d["on_curve"] else
+                 f"not compared: {d['why']}" if d["on_curve"] is None else
                  "a second period-1 branch, off the PD curve (whose c there is "
                  f"{_fmt_cs(p['at'].get(float(d['slope']), []))}), with its own period "
                  "doubling")
         parts.append(f"slope {d['slope']:g}: c = {d['c']:.6g} N s/m ({where})")
-    return ("  The period-1 gait the paper's start lands on at c = "
-            "Table I's, continued in c down to its first period doubling (diamonds in the "
-            "figure; filled: off the PD curve): " + "; ".join(parts) + ".")
+    return ("  The period-1 gait the paper's start lands on at Table I's c, continued in c "
+            "down to its first period doubling (diamonds in the figure; filled: off the PD "
+            "curve): " + "; ".join(parts) + ".")
 
 
 def _period1(params: Params, guess: np.ndarray):

@@ -414,8 +414,9 @@ def claim_rd045(jumps: dict, top_035: float, counts_low: dict, counts_low025: di
         "(Fig. 5e, f).",
         f"upward speed jumps between adjacent walking slopes at slopes > {lim:g}: "
         + "; ".join(f"k {k:g}: {_jump_txt(high[k])}" for k in jumps)
-        + f" ({len(have)} of {len(jumps)} k here; largest {top * 100:+.1f} % against "
-        f"{top_035 * 100:+.1f} % at r_d 0.035). All jumps: "
+        + f" ({len(have)} of {len(jumps)} k here; the largest "
+        + (f"{top * 100:+.1f} %" if top else "none") + " against "
+        + (f"{top_035 * 100:+.1f} %" if top_035 else "none") + " at r_d 0.035). All jumps: "
         + "; ".join(f"k {k:g}: {_jump_txt(js)}" for k, js in jumps.items())
         + f". Low slopes (< {LOW_SLOPE:g}): {_fmt_classes(counts_low)}; r_d 0.025 there: "
         f"{_fmt_classes(counts_low025)}",

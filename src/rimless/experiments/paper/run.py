@@ -168,6 +168,7 @@ def sweep_data(cfg: PaperConfig, progress: bool, run: RunOptions = RunOptions())
 
 def diagram_low_c(cfg: PaperConfig, progress: bool, run: RunOptions = RunOptions()):
     """The Fig. 6 diagram (r_d, k of Fig. 6) at the damping ``c_low``."""
+    assert cfg.c_low is not None, "run_paper derives c_low first"
     return _restart_sweep(cfg, [Params(rd=cfg.fig6_rd, k=cfg.fig6_k, c=cfg.c_low,
                                        slope=float(s)) for s in cfg.slopes()], progress, run)
 
@@ -182,26 +183,29 @@ def lyapunov_scan(cfg: PaperConfig, progress: bool, run: RunOptions = RunOptions
     ``Z_CHAOS`` of them, as for the classes. A walker that falls during the scan gets the
     failure status and no exponent."""
 
+    assert cfg.c_low is not None, "run_paper derives c_low first"
     pts = [Params(rd=cfg.fig6_rd, k=cfg.fig6_k, c=cfg.c_low, slope=float(s))
            for s in cfg.lyap_slopes()]
     res = _restart_sweep(cfg, pts, progress, run)
+    from concurrent.futures import ThreadPoolExecutor
+
+    import numba
+
     from rimless.models.compliant.model import SPEC
 
     test = Lyapunov(cfg.lyap_steps, cfg.lyap_transient)
-    lam: list[float] = []
-    unc: list[float] = []
-    lstat: list[str] = []
     sections = res.fields_of(("th1_plus", "th1dot_plus", "th2dot_plus"))[:, -1]  # the last
-    for p, row, sec in zip(pts, res.summary.itertuples(), sections):
-        if row.status != "ok" or not np.all(np.isfinite(sec)):
-            lam.append(math.nan)
-            unc.append(math.nan)
-            lstat.append(row.status)
-            continue
-        a, se, why = test.exponent(SPEC, p, sec)
-        lam.append(a)
-        unc.append(se)
-        lstat.append(why.split(":", 1)[0] if why else "ok")  # the failure status
+
+    def one(i: int) -> tuple[float, float, str]:
+        row = res.summary.iloc[i]
+        if row.status != "ok" or not np.all(np.isfinite(sections[i])):
+            return math.nan, math.nan, str(row.status)
+        a, se, why = test.exponent(SPEC, pts[i], sections[i])  # one thread per slope
+        return a, se, why.split(":", 1)[0] if why else "ok"  # the failure status
+
+    with ThreadPoolExecutor(max_workers=max(1, numba.get_num_threads())) as ex:
+        out = list(ex.map(one, range(len(pts))))
+    lam, unc, lstat = ([o[j] for o in out] for j in range(3))
     return res.with_columns({"lyapunov": lam, "lyapunov_unc": unc, "lyapunov_status": lstat})
 
 
