@@ -547,7 +547,7 @@ def test_run_options_reach_every_simulation():
     run = paper.RunOptions(period=PeriodOptions(transient=0.0),
                            solver=SolverOptions(max_steps=5))
     cfg = paper.PaperConfig(quick=True, slope_min=0.18, slope_max=0.19, rds=(0.045,),
-                            ks=(800.0,), lyap_window=(0.18, 0.18))
+                            ks=(800.0,), lyap_window=(0.18, 0.18), c_low=2.5)  # not derived
     res, df = paper.gait_data(0.18, cfg, run)
     assert res.steps.n == 5 and df.t.min() < 1.0  # transient 0 s: data from the start
     assert (paper.sweep_data(cfg, False, run).summary.n_steps == 5).all()

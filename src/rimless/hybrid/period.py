@@ -53,6 +53,8 @@ SLOW_MULTIPLIER = 0.9
 # tail (exponent 0) or a tail still converging slowly (exponent log|mu| / p < 0) fails it
 # and stays not_converged: "cannot tell", never a claim of chaos.
 Z_CHAOS = 3.0
+# what a settled tail's reason says until a chaos test judges it (judge_chaos replaces it)
+_UNJUDGED = "; aperiodic only with a largest Lyapunov exponent above 0 beyond its uncertainty"
 
 
 @dataclass(frozen=True)
@@ -258,8 +260,7 @@ def classify_gait(t: np.ndarray, sections: np.ndarray,
         return GaitClass("not_converged", None, rho, why, candidate=cand)
     return GaitClass("not_converged", None, None,
                      f"settled, no period <= {opts.p_max} within tolerance {opts.tol:g} {where}"
-                     "; aperiodic only with a largest Lyapunov exponent above 0 beyond its "
-                     "uncertainty", settled=True)
+                     + _UNJUDGED, settled=True)
 
 
 def judge_chaos(gait: GaitClass, exponent: float, stderr: float, why: str = "") -> GaitClass:
@@ -285,6 +286,7 @@ def judge_chaos(gait: GaitClass, exponent: float, stderr: float, why: str = "") 
     """
     if not gait.settled:
         return gait
+    gait = gait.with_(reason=gait.reason.removesuffix(_UNJUDGED))
     lam, se = float(exponent), float(stderr)
     if not (math.isfinite(lam) and math.isfinite(se)):
         return gait.with_(kind="not_converged", reason=(
