@@ -622,3 +622,29 @@ def test_rd035_and_rd045_count_jumps_alike():
     below = {k: _jumps(0.2425) for k in (300.0, 500.0, 800.0, 1200.0)}
     assert claim_rd035(below, _counts(), 0.001).verdict == "not reproduced"
     assert claim_rd045(below, 0.0, **quiet).verdict == "not reproduced"
+
+
+def test_plane_shows_the_second_branch_at_slope_010():
+    """Table I at slope 0.10: the paper's start walks on a period-1 branch whose period
+    doubling (c 2.74008, the continuation in c from c = 5) is not the PD curve's crossing
+    there (2.39243, the full run's curve); the figure draws it as a filled diamond."""
+    from rimless.experiments.paper.plane import PlaneConfig, _start_pd
+    from rimless.plotting.figures import plot_plane
+
+    cfg = PlaneConfig(quick=True)
+    d = _start_pd(cfg, 0.045, 500.0, 0.10, [2.39243])
+    assert d["c"] == pytest.approx(2.74008, abs=1e-4) and d["on_curve"] is False
+    assert _start_pd(cfg, 0.045, 500.0, 0.10, [d["c"]])["on_curve"] is True
+    classes = pd.DataFrame({"slope": [0.1, 0.1], "c": [2.0, 5.0],
+                            "class": ["period-2", "period-1"]})
+
+    class NoCurve:
+        points: list = []
+
+    fig = plot_plane([{"rd": 0.045, "k": 500.0, "classes": classes, "pd": NoCurve(),
+                       "folds": [], "start_pd": [d]}], c_table=5.0)
+    marks = [ln for ln in fig.axes[0].get_lines() if ln.get_marker() == "D"]
+    assert len(marks) == 1 and marks[0].get_xdata()[0] == 0.10
+    assert marks[0].get_markerfacecolor() not in ("none", "None")
+    labels = fig.axes[0].get_legend_handles_labels()[1]
+    assert "PD of the start's branch, off the PD curve" in labels
