@@ -22,7 +22,14 @@ import numpy as np
 
 from rimless.hybrid import compiled
 from rimless.hybrid._layout import BatchScalar as _SC
-from rimless.hybrid.confirm import Confirmation, check_confirmation, not_confirmed_here
+from rimless.hybrid.confirm import (
+    ChaosTest,
+    Confirmation,
+    check_chaos,
+    check_confirmation,
+    judge_tails,
+    not_confirmed_here,
+)
 from rimless.hybrid.fast import END_EXTENDED, END_T_END, pack_solver, reason_for
 from rimless.hybrid.feasibility import frame_columns as feasibility_columns
 from rimless.hybrid.options import PeriodOptions, SolverOptions
@@ -129,7 +136,8 @@ def simulate_batch(points: Sequence[Any] | Mapping[str, Iterable[Any]], t_end: f
                    solver: SolverOptions | None = None, period: PeriodOptions | None = None,
                    n_last: int = 8, initial_rate: float | None = None, y0: np.ndarray | None = None,
                    workers: int | None = None, chunk_size: int = 64, progress: bool = False,
-                   confirm: Confirmation | None = None) -> BatchResult:
+                   confirm: Confirmation | None = None,
+                   chaos: ChaosTest | None = None) -> BatchResult:
     """Simulate every point, in parallel threads.
 
     Parameters
@@ -161,6 +169,8 @@ def simulate_batch(points: Sequence[Any] | Mapping[str, Iterable[Any]], t_end: f
 
     confirm : Confirmation, optional
         What confirms the gaits when ``period.confirm`` is set (see Notes).
+    chaos : ChaosTest, optional
+        What alone makes a settled tail ``aperiodic`` (see Notes).
 
     Returns
     -------
@@ -168,7 +178,9 @@ def simulate_batch(points: Sequence[Any] | Mapping[str, Iterable[Any]], t_end: f
         Its ``summary``, a ``pandas.DataFrame`` with one row per point, in order: the
         parameters, then ``status``, ``reason``, ``period`` (nullable integer),
         ``gait_class`` (the ``GaitClass.kind``, or ``failed`` when status is not ok),
-        ``contraction`` (the tail's contraction factor per step, NaN when none), ``t_final``
+        ``contraction`` (the tail's contraction factor per step, NaN when none),
+        ``lyapunov`` and ``lyapunov_stderr`` (the chaos test of a settled tail: its largest
+        Lyapunov exponent and standard error per step, NaN where none ran), ``t_final``
         [s], ``n_steps``, ``step_period_mean`` [s] and ``step_speed_mean`` [m/s] over the
         last max(period, 1) steps, the model's summaries over the last ``n_last`` steps
         (``ModelSpec.batch_summaries``; the default model: ``normal_force_min`` [N],
@@ -188,8 +200,12 @@ def simulate_batch(points: Sequence[Any] | Mapping[str, Iterable[Any]], t_end: f
 
     Notes
     -----
-    Points whose tail is ``not_converged`` at ``t_end`` are run again, alone, to ``t_end +
-    period.max_extension`` (from t = 0, so that their records are those of one run).
+    Points whose tail is ``not_converged`` at ``t_end`` (still contracting, or settled with
+    no period) are run again, alone, to ``t_end + period.max_extension`` (from t = 0, so
+    that their records are those of one run). A tail still settled there is ``aperiodic``
+    only when ``chaos`` (``rimless.simulate_batch`` passes ``rimless.analysis.LYAPUNOV``)
+    finds its largest Lyapunov exponent above 0 beyond its uncertainty, as ``simulate``
+    decides; otherwise, or without ``chaos``, it stays ``not_converged``.
     With ``period.confirm`` (off by default here) every periodic or not-converged point is
     confirmed by ``confirm`` (a ``Confirmation``; ``rimless.simulate_batch`` passes the
     shooting, ``rimless.analysis.SHOOTING``: ``confirm_gaits`` in ``workers`` threads; here
@@ -215,6 +231,7 @@ def simulate_batch(points: Sequence[Any] | Mapping[str, Iterable[Any]], t_end: f
     solver = SolverOptions() if solver is None else solver
     period = PeriodOptions() if period is None else period
     confirm = check_confirmation(confirm)
+    chaos = check_chaos(chaos)
     if period.confirm and confirm is None:
         raise not_confirmed_here("rimless.hybrid.batch.simulate_batch")
     eng = compiled.engine(spec)
@@ -259,6 +276,8 @@ def simulate_batch(points: Sequence[Any] | Mapping[str, Iterable[Any]], t_end: f
             scal[ext], last[ext] = sc2, la2
             statuses = [spec.status_of(s) for s in scal[:, _SC_STATUS]]
             gaits = _classify_rows(spec, statuses, last, period, t_col)
+        gaits = judge_tails(chaos, spec, points, gaits, last[:, -1, :len(spec.section)],
+                            _threads(workers))
         if period.confirm:
             assert confirm is not None  # refused above
             gaits = confirm.gaits(spec, points, gaits, last[:, :, :len(spec.section)],
@@ -285,6 +304,10 @@ def simulate_batch(points: Sequence[Any] | Mapping[str, Iterable[Any]], t_end: f
     rows["gait_class"] = ["failed" if g is None else g.kind for g in gaits]
     rows["contraction"] = np.array([np.nan if g is None or g.contraction is None
                                     else g.contraction for g in gaits])
+    # the chaos test of a settled tail (NaN where none ran): aperiodic rests on it
+    for col, attr in (("lyapunov", "lyapunov"), ("lyapunov_stderr", "lyapunov_stderr")):
+        rows[col] = np.array([np.nan if g is None or getattr(g, attr) is None
+                              else getattr(g, attr) for g in gaits])
     if period.confirm:
         rows["confirmed"] = pd.array([None if g is None else g.confirmed for g in gaits],
                                      dtype="boolean")
@@ -325,7 +348,8 @@ def batch_units(model: Any = None) -> dict[str, str]:
     spec = resolve(model)
     t, speed = spec.time_unit, f"{spec.length_unit}/{spec.time_unit}"
     units = {"t_final": t, "wall_time": "s", "step_period_mean": t, "step_period": t,
-             "step_speed_mean": speed, "step_speed": speed}
+             "step_speed_mean": speed, "step_speed": speed, "lyapunov": "1/step",
+             "lyapunov_stderr": "1/step"}
     rec = spec.record_units
     for name in spec.section_names:  # the section's <name>_plus: its state's unit
         if name in spec.state_units:
