@@ -46,7 +46,7 @@ def test_modes_and_fail_statuses():
     assert (K.MODE_STANCE, K.MODE_FLIGHT, K.MODE_SLIDE, K.MODE_DOUBLE) == (0, 1, 2, 3)
     expected = {"fell_back": M.FELL_BACK, "scuff": M.SCUFFING, "lift_off": M.LIFT_OFF,
                 "impact_pulls": M.IMPACT_PULLS, "singular": M.SINGULAR,
-                "painleve": M.PAINLEVE}
+                "painleve": M.PAINLEVE, "in_ground": M.SCUFFING}
     # the engines' status codes of the FAIL events (the table they are built with) decode
     # to the model's own declared statuses, the very objects a result carries
     codes, kinds = SPEC.event_table("status"), SPEC.event_table("kind")

@@ -63,7 +63,7 @@ COMPLIANT = models.get("compliant")
     (lambda s: {"events": (s.events[1], s.events[0]) + s.events[2:]},
      "EV_FELL_BACK is 1, but the event 'fell_back' is at position 0"),
     # an event dropped: the generated constants count one more
-    (lambda s: {"events": s.events[:-1]}, "N_EVENTS is 19, expected 18"),
+    (lambda s: {"events": s.events[:-1]}, "N_EVENTS is 20, expected 19"),
     # a record dropped
     (lambda s: {"records": s.records[:-1]}, "N_REC is 28, expected 27"),
     # a FAIL event whose status is not declared

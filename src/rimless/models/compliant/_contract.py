@@ -27,7 +27,8 @@ EV_PAINLEVE = 15  # FAIL
 EV_SETTLE = 16  # RESTART
 EV_TRAILING_RELEASE = 17  # RESTART
 EV_TRAILING_TOUCHDOWN = 18  # RESTART
-N_EVENTS = 19
+EV_IN_GROUND = 19  # FAIL
+N_EVENTS = 20
 
 # the state (ModelSpec.state_names)
 Y_X = 0
@@ -168,6 +169,7 @@ __all__ = [
     "EV_SETTLE",
     "EV_TRAILING_RELEASE",
     "EV_TRAILING_TOUCHDOWN",
+    "EV_IN_GROUND",
     "N_EVENTS",
     "Y_X",
     "Y_Z",

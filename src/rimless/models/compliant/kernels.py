@@ -350,9 +350,8 @@ def scuff_value(y, P, tc):
     with trailing = "snap" the trailing foot starts every step inside the ground
     (trailing_penetration) and scuffs only once it has come out and goes back in; with
     trailing = "contact" it is left out (it is a contact: EV_TRAILING_RELEASE,
-    EV_TRAILING_TOUCHDOWN; docs/model.md, "The trailing foot")."""
-    l, rd = P[5], P[P_RD]
-    ca, sa = P[P_CA], P[P_SA]
+    EV_TRAILING_TOUCHDOWN; docs/model.md, "The trailing foot"). A leg j that starts a step
+    inside the ground is EV_IN_GROUND's (``step_begin``)."""
     c1, s1 = trig(y, tc)[:2]
     cd = c1 * P[P_CTD] + s1 * P[P_STD]
     sd = s1 * P[P_CTD] - c1 * P[P_STD]
@@ -362,10 +361,20 @@ def scuff_value(y, P, tc):
                              math.sin(y[2] - P[P_THD]), P)
     if P[P_TRAILING] != 0.0:  # the trailing foot is a contact (EV_TRAIL_*), never a scuff
         g = np.inf
+    return min(g, _legs_height(y[1], c1, s1, cd, sd, P))
+
+
+@kernel(inline=True)
+def _legs_height(z, c1, s1, cd, sd, P):
+    """min of foot_height over the legs th1 - j alpha, j = 2 .. N-2 (``scuff_value``), from
+    cos/sin of th1 (c1, s1) and of th1 - th_d (cd, sd); inf for N < 4 (no such leg)."""
+    l, rd = P[5], P[P_RD]
+    ca, sa = P[P_CA], P[P_SA]
+    g = np.inf
     # leg th1 - j alpha: l cos(.) + rd sin(. - th_d) = cj u + sj v, with cj, sj = cos, sin
     # (j alpha) and u, v the terms of th1 itself (u = l c1 + rd sd, v = l s1 - rd cd): two
     # products a leg, not four
-    u, v, z0 = l * c1 + rd * sd, l * s1 - rd * cd, y[1] - rd
+    u, v, z0 = l * c1 + rd * sd, l * s1 - rd * cd, z - rd
     legs = int(P[P_LEGS])
     if legs >= 4 and u > 0.0 and u * sa >= abs(v) * ca:
         # (u, v) = R (cos psi, sin psi) with |psi| <= alpha: cj u + sj v = R cos(j alpha -
@@ -382,6 +391,18 @@ def scuff_value(y, P, tc):
         cj, sj = cj * ca - sj * sa, sj * ca + cj * sa
         g = min(g, z0 - (cj * u + sj * v))
     return g
+
+
+@kernel
+def others_height(y, P, tc):
+    """min of foot_height over the legs th1 - j alpha, j = 2 .. N-2 (the scuff's legs but
+    the trailing one) at y [m]: where it is negative at a step's start, a designed foot is
+    already inside the ground, where the scuff's crossing from above cannot find it
+    (``step_begin`` arms EV_IN_GROUND)."""
+    c1, s1 = trig(y, tc)[:2]
+    cd = c1 * P[P_CTD] + s1 * P[P_STD]
+    sd = s1 * P[P_CTD] - c1 * P[P_STD]
+    return _legs_height(y[1], c1, s1, cd, sd, P)
 
 
 @kernel(inline=True)
@@ -432,6 +453,8 @@ def event(mode, i, y, aux, p, work):
         return W[_tr.T_LAM]
     if i == EV_TRAILING_TOUCHDOWN:
         return _tr.air_height(y, p, W)
+    if i == EV_IN_GROUND:  # armed by step_begin (``pending``), else never
+        return -abs(y[2] - cs[C_PULL_TH1]) if cs[C_PULL] == i else 1.0
     if i >= EV_IMPACT_PULLS:
         return contact_event(mode, i, y, aux, p, Mo, J, cs, F, qa, qb, lam)
     at = 0.0 if i == EV_KINK_0 else math.pi
@@ -476,6 +499,8 @@ def event_enabled(mode, i, p):
     at accepted points all along the step (14% of a run) and pick t2 by rounding."""
     if i == EV_LIFT_OFF:
         return p[P_UNILATERAL] != 0.0
+    if i == EV_IN_GROUND:
+        return True
     if i == EV_ANKLE_RATE:
         return p[P_LOCKED] == 0.0
     if i == EV_TRAILING_RELEASE:
@@ -775,7 +800,8 @@ def contact_mode(y, P, work):
 
 @kernel
 def pending(event, y, work):
-    """A pending event: ``event`` (the FAILs EV_IMPACT_PULLS, EV_PAINLEVE, the RESTART EV_SETTLE)
+    """A pending event: ``event`` (the FAILs EV_IMPACT_PULLS, EV_PAINLEVE, EV_IN_GROUND, the
+    RESTART EV_SETTLE)
     fires at the next solve's start (its value is -|th1 - th1 there|, 0 at the start, < 0
     once it moves), so that a map (restart, reset) can end the run with that event's status
     and reason, and a step that starts in stance where the ground cannot hold the foot can
@@ -1113,6 +1139,13 @@ def step_begin(mode, t, y, p, work, acc):
     if p[P_FLIGHT] != 0.0 and mode == MODE_STANCE and work[W_CONTACT][C_PULL] == 0.0 \
             and contact_mode(y, p, work) != MODE_STANCE:
         pending(np.int64(EV_SETTLE), y, work)
+    # a designed foot (legs th1 - j alpha, j = 2 .. N-2) inside the ground already: the
+    # scuff finds only a crossing from above, and within the step the feet move
+    # continuously, so this check and the scuff see every accepted point; it ends the run
+    # (scuffing) at the step's start, unless a failure is pending already
+    cp = work[W_CONTACT][C_PULL]
+    if (cp == 0.0 or cp == EV_SETTLE) and others_height(y, p, work[W_TRIG]) < 0.0:
+        pending(np.int64(EV_IN_GROUND), y, work)
     # the trailing foot: the snap's defect (its designed shape's depth), its contact
     acc[A_TPEN] = max(0.0, -_foot_height(y[1], y[2] + p[P_ALPHA], p[5], p[P_RD], p[P_THD]))
     acc[A_TCT] = acc[A_TTD] = acc[A_ETD] = 0.0

@@ -184,6 +184,13 @@ SPEC = ModelSpec(
         EventSpec("settle", _RESTART, -1),
         EventSpec("trailing_release", _RESTART, -1),
         EventSpec("trailing_touchdown", _RESTART, -1),
+        # a designed foot already inside the ground at a step's start, which the scuff's
+        # crossing from above cannot see (kernels.step_begin arms it; docs/model.md,
+        # "Scuffing")
+        EventSpec("in_ground", _FAIL, -1, status="scuffing",
+                  reason="a designed foot other than the stance, next and trailing ones was "
+                         "inside the ground at the step's start (an old trailing foot that "
+                         "the snap left in the ground)"),
     ),
     statuses=(FELL_BACK, SCUFFING, LIFT_OFF, IMPACT_PULLS, SINGULAR, PAINLEVE),
     feasibility=FEASIBILITY,
