@@ -47,6 +47,9 @@ _TRUE, _FALSE = np.bool_(True), np.bool_(False)
 
 # ---- modes (SPEC.modes) ------------------------------------------------------------------
 MODE_STANCE, MODE_FLIGHT, MODE_SLIDE, MODE_DOUBLE = 0, 1, 2, 3
+# the trailing foot on the ground with the stance foot in the air or sliding (contact =
+# "flight" with trailing = "contact"): the base mode + MODE_DOUBLE (``base_mode``)
+MODE_DOUBLE_FLIGHT, MODE_DOUBLE_SLIDE = 4, 5
 # The free (flight) and sliding dynamics end with status ``singular`` where the reduced
 # angle block of M loses all but this fraction of its diagonal's product (det / (S00 S11),
 # 1 for orthogonal columns): the ankle's accelerations then grow as 1/det and the run would
@@ -66,6 +69,10 @@ from rimless.models.compliant._contract import *  # noqa: E402
 # ---- the contact state of a run (work[W_CONTACT]): a pending failure (its event, 0 for
 # none, and th1 where it arose) and the sliding direction s = sign(v_slip) of the slide mode
 C_PULL, C_PULL_TH1, C_SIGN = 0, 1, 2
+# ... and, set from the mode by every map that starts (restart, reset, step_begin), whether
+# the trailing foot is on the ground (1.0) while the map decides the stance foot's mode: the
+# sticking and sliding forces then include its force, and ``enter`` returns the mode with it
+C_TRAIL = 3
 # ---- the work arrays (make_work's tuple, in this order; numba folds these global indices
 # as it folds literals, so work[W_CONTACT] costs what work[9] did): the stance terms M, h,
 # J, Jdq; the impulse KKT system K and its solution x; a second mass matrix Mo; the radius
@@ -121,6 +128,19 @@ _potential_gradient_trig = kernel(_gen.potential_gradient_trig)
 radius_inertia = kernel(_gen.radius_inertia)
 _spring_potential = kernel(spring_potential)
 _foot_height = kernel(foot_height, inline=True)
+
+
+@kernel(inline=True)
+def base_mode(mode):
+    """The stance foot's mode of a mode: double -> stance, double_flight -> flight,
+    double_slide -> slide (the trailing foot's contact left out)."""
+    return mode - MODE_DOUBLE if mode >= MODE_DOUBLE else mode
+
+
+@kernel(inline=True)
+def with_trailing(mode, on):
+    """The mode with the trailing foot on the ground (``on``) or not, from a base mode."""
+    return mode + MODE_DOUBLE if on else mode
 
 
 @kernel
@@ -304,15 +324,18 @@ def double_flow(y, P, M, h, J, Jdq, W, F, row, lam):
 @kernel(inline=True)
 def flow(mode, y, p, work, F, row, aux):
     """Flow F[row] = [qd, qdd] of the mode: stance (``stance``), flight (``flight_flow``)
-    slide (``slide_flow``) or double support (``double_flow``); aux = the (stance foot's)
-    ground force (0 in flight)."""
+    slide (``slide_flow``) or double support (``double_flow``), flight and slide with the
+    trailing foot's force where it is on the ground (double_flight, double_slide); aux =
+    the (stance foot's) ground force (0 in flight)."""
     M, h, J, Jdq, cs, qa, qb, W, tc = (work[W_M], work[W_H], work[W_J], work[W_JDQ],
                                        work[W_CONTACT], work[W_V4A], work[W_V4B], work[W_TRAILING],
                                        work[W_TRIG])  # first: see jit.kernel
-    if mode == MODE_FLIGHT:
-        ok = flight_flow(y, p, M, h, J, Jdq, qa, F, row, aux) > 0.0
-    elif mode == MODE_SLIDE:
-        cond, mob = slide_flow(y, p, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, row, aux)
+    if mode == MODE_FLIGHT or mode == MODE_DOUBLE_FLIGHT:
+        ok = flight_flow(y, p, M, h, J, Jdq, qa, F, row, aux, W,
+                         mode == MODE_DOUBLE_FLIGHT) > 0.0
+    elif mode == MODE_SLIDE or mode == MODE_DOUBLE_SLIDE:
+        cond, mob = slide_flow(y, p, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, row, aux, W,
+                               mode == MODE_DOUBLE_SLIDE)
         ok = cond > 0.0 and mob != 0.0
     elif mode == MODE_DOUBLE:
         ok = double_flow(y, p, M, h, J, Jdq, W, F, row, aux)
@@ -456,13 +479,13 @@ def event(mode, i, y, aux, p, work):
     if i == EV_IN_GROUND:  # armed by step_begin (``pending``), else never
         return -abs(y[2] - cs[C_PULL_TH1]) if cs[C_PULL] == i else 1.0
     if i >= EV_IMPACT_PULLS:
-        return contact_event(mode, i, y, aux, p, Mo, J, cs, F, qa, qb, lam)
+        return contact_event(mode, i, y, aux, p, Mo, J, cs, F, qa, qb, lam, W)
     at = 0.0 if i == EV_KINK_0 else math.pi
     return y[2] - y[3] - _HALF_PI - at
 
 
 @kernel
-def contact_event(mode, i, y, aux, p, M, J, cs, F, qa, qb, lam):
+def contact_event(mode, i, y, aux, p, M, J, cs, F, qa, qb, lam, W):
     """The contact modes' event values (``event``), off the default's hot path."""
     if cs[C_PULL] != 0.0:  # a pending failure (``pending``): it fires, nothing else does
         return -abs(y[2] - cs[C_PULL_TH1]) if cs[C_PULL] == i else 1.0
@@ -478,12 +501,14 @@ def contact_event(mode, i, y, aux, p, M, J, cs, F, qa, qb, lam):
     # EV_SINGULAR, EV_PAINLEVE: the conditioning of M, the slide's normal mobility, less
     # their tolerance
     h, Jdq = qb, lam  # scratch: only the returned measures are read
-    if mode == MODE_SLIDE:
-        cond, mob = slide_flow(y, p, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, _ROW0, lam)
+    trail = mode >= MODE_DOUBLE
+    if base_mode(mode) == MODE_SLIDE:
+        cond, mob = slide_flow(y, p, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, _ROW0, lam, W,
+                               trail)
         if i == EV_PAINLEVE:
             return mob - SINGULAR_TOL
     else:
-        cond = flight_flow(y, p, M, h, J, Jdq, qa, F, _ROW0, lam)
+        cond = flight_flow(y, p, M, h, J, Jdq, qa, F, _ROW0, lam, W, trail)
     return cond - SINGULAR_TOL
 
 
@@ -504,29 +529,29 @@ def event_enabled(mode, i, p):
     if i == EV_ANKLE_RATE:
         return p[P_LOCKED] == 0.0
     if i == EV_TRAILING_RELEASE:
-        return mode == MODE_DOUBLE
+        return mode >= MODE_DOUBLE
     if i == EV_TRAILING_TOUCHDOWN:
-        return mode == MODE_STANCE and p[P_TRAILING] != 0.0
+        return mode < MODE_DOUBLE and p[P_TRAILING] != 0.0
+    b = base_mode(mode)  # the stance foot's contact (the double modes' too)
     if i == EV_KINK_0 or i == EV_KINK_PI:
-        return p[P_KINKS] != 0.0 and p[P_LOCKED] == 0.0 and mode != MODE_FLIGHT \
-            and mode != MODE_SLIDE
+        return p[P_KINKS] != 0.0 and p[P_LOCKED] == 0.0 and b == MODE_STANCE
     if i < EV_LIFT_OFF_FLIGHT:
         return True
     if p[P_FLIGHT] == 0.0:
         return False
     if i == EV_LIFT_OFF_FLIGHT:
-        return mode == MODE_STANCE or mode == MODE_SLIDE
+        return b == MODE_STANCE or b == MODE_SLIDE
     if i == EV_IMPACT_PULLS:
         return True
     if i == EV_TOUCHDOWN:
-        return mode == MODE_FLIGHT
+        return b == MODE_FLIGHT
     if i == EV_SLIP:
-        return mode == MODE_STANCE and p[P_MU] < np.inf
+        return b == MODE_STANCE and p[P_MU] < np.inf
     if i == EV_STICK or i == EV_PAINLEVE:
-        return mode == MODE_SLIDE
+        return b == MODE_SLIDE
     if i == EV_SETTLE:
         return True
-    return mode == MODE_FLIGHT or mode == MODE_SLIDE  # EV_SINGULAR
+    return b == MODE_FLIGHT or b == MODE_SLIDE  # EV_SINGULAR
 
 
 @kernel
@@ -709,14 +734,26 @@ def applied(y, P, h, r, b):
     return -h[0], -h[1], -h[2] + u, -h[3] - u
 
 
+@kernel(inline=True)
+def trailing_force(y, P, W, h):
+    """The trailing foot on the ground: its generalized force Q = lam_t (0, 1, G_th1, 0)
+    (trailing.py) into h as h - Q (NaN where its contact shape is not found)."""
+    _tr.trailing_state(y, P, W)
+    h[1] -= W[_tr.T_LAM]
+    h[2] -= W[_tr.T_LAM] * W[_tr.T_GTH1]
+
+
 # flight_flow and slide_flow are called, not inlined: ``flow`` is inlined into the engine's
 # stage loop, and their bodies there would enlarge the default (stance) path.
 @kernel
-def flight_flow(y, P, M, h, J, Jdq, qa, F, row, lam):
-    """Flight: M(q) qdd = S u - h(q, qd), no ground force (lam = 0). Returns the
+def flight_flow(y, P, M, h, J, Jdq, qa, F, row, lam, W, trail):
+    """Flight: M(q) qdd = S u - h(q, qd), no ground force on the stance foot (lam = 0);
+    with ``trail`` the trailing foot's force Q (``trailing_force``). Returns the
     conditioning det(Sc)/(Sc00 Sc11) of ``free_accel`` (0 and a NaN row: singular)."""
     r, b = _radius(y[2] - y[3] - _HALF_PI, P[P_R1], P[P_R2])
     stance_terms(y, r, b, P, M, h, J, Jdq)
+    if trail:
+        trailing_force(y, P, W, h)
     f0, f1, f2, f3 = applied(y, P, h, r, b)
     cond = free_accel(M, f0, f1, f2, f3, qa)
     for i in range(4):
@@ -727,17 +764,20 @@ def flight_flow(y, P, M, h, J, Jdq, qa, F, row, lam):
 
 
 @kernel
-def slide_flow(y, P, s, M, h, J, Jdq, qa, qb, F, row, lam):
+def slide_flow(y, P, s, M, h, J, Jdq, qa, qb, F, row, lam, W, trail):
     """Sliding contact: only the normal constraint, J_n qdd = -Jdot_n qd, and the Coulomb
     force lam_t = -mu s lam_n (s = sign v_slip, v_slip = J_t qd):
     M qdd - (J_n - mu s J_t)^T lam_n = S u - h. With qa = M^-1 (S u - h) and
     qb = M^-1 w, w = (J_n - mu s J_t)^T: lam_n = -(Jdot_n qd + J_n qa) / (J_n qb) and
     qdd = qa + lam_n qb. Returns min(conditioning of M, J_n qb / J_n M^-1 J_n^T): the
     second is the sliding contact's normal "mobility"; at <= 0 the normal force is not
-    determined by the motion (Painleve), which this model does not cover.
+    determined by the motion (Painleve), which this model does not cover. With ``trail``
+    the trailing foot's force Q is on the wheel too (``trailing_force``).
     Returns (conditioning of M, mobility)."""
     r, b = _radius(y[2] - y[3] - _HALF_PI, P[P_R1], P[P_R2])
     stance_terms(y, r, b, P, M, h, J, Jdq)
+    if trail:
+        trailing_force(y, P, W, h)
     f0, f1, f2, f3 = applied(y, P, h, r, b)
     cond = free_accel(M, f0, f1, f2, f3, qa)
     ms = P[P_MU] * s
@@ -781,15 +821,32 @@ def project_contact(y, P, J, tangential):
         y[4] = -(J[0, 2] * y[6] + J[0, 3] * y[7])
 
 
+# double_flow where a mode switch needs its force (sticking_force): called, one copy
+_double_cold = kernel(double_flow.py_func)
+
+
+@kernel
+def sticking_force(y, P, work):
+    """The sticking stance foot's force at y into work[W_FORCE] (its accelerations into
+    work[W_ROW][0]): ``stance``, or ``double_flow`` where the trailing foot is on the ground
+    (work[W_CONTACT][C_TRAIL])."""
+    M, h, J, Jdq, cs, F, lam, tc, W = (work[W_M], work[W_H], work[W_J], work[W_JDQ],
+                                       work[W_CONTACT], work[W_ROW], work[W_FORCE],
+                                       work[W_TRIG], work[W_TRAILING])
+    if cs[C_TRAIL] != 0.0:
+        _double_cold(y, P, M, h, J, Jdq, W, F, _ROW0, lam)
+    else:
+        _stance_cold(y, P, M, h, J, Jdq, F, _ROW0, lam, tc)
+
+
 @kernel
 def contact_mode(y, P, work):
     """The mode a state on the ground with no contact velocity starts in: stance when the
     sticking force pushes and lies in the friction cone (|lam_t| <= mu lam_n), else slide
     in the direction s = -sign(lam_t) the sticking force could not hold, else flight
     (lam_n < 0 sticking, or sliding). Sets the slide direction (work[W_CONTACT][C_SIGN])."""
-    M, h, J, Jdq, cs, F, lam, tc = (work[W_M], work[W_H], work[W_J], work[W_JDQ], work[W_CONTACT],
-                                    work[W_ROW], work[W_FORCE], work[W_TRIG])
-    _stance_cold(y, P, M, h, J, Jdq, F, _ROW0, lam, tc)
+    cs, lam = work[W_CONTACT], work[W_FORCE]
+    sticking_force(y, P, work)
     if not lam[1] >= 0.0:
         return MODE_FLIGHT
     if abs(lam[0]) <= P[P_MU] * lam[1]:
@@ -816,7 +873,8 @@ def enter(mode, t, y, P, work, acc, from_rest):
     """Enter ``mode`` from the ground at time t: flight notes the lift-off time and starts
     on the ground exactly (``project_contact``); a slide from rest (``from_rest``: no slip
     velocity up to drift) starts with none, put on the side of its direction s by ulps so
-    that the ``stick`` event starts at 0+."""
+    that the ``stick`` event starts at 0+. Returns the mode entered: the base ``mode``, or
+    its double variant where the trailing foot is on the ground (C_TRAIL)."""
     J, cs = work[W_J], work[W_CONTACT]
     if mode == MODE_FLIGHT:
         acc[A_TLIFT] = t
@@ -828,7 +886,7 @@ def enter(mode, t, y, P, work, acc, from_rest):
                 if cs[C_SIGN] * slip_velocity(y, P, J) >= 0.0:
                     break
                 y[4] = np.nextafter(y[4], cs[C_SIGN] * np.inf)
-    return mode
+    return with_trailing(mode, cs[C_TRAIL] != 0.0)
 
 
 @kernel
@@ -928,7 +986,7 @@ def touchdown(t, y, P, work, acc):
     ln, s = impact_with_friction(M, J, K, x, qin, P[P_MU], qa, qb)
     if not ln >= 0.0:
         pending(np.int64(EV_IMPACT_PULLS if ln < 0.0 else EV_PAINLEVE), y, work)
-        return MODE_FLIGHT
+        return with_trailing(np.int64(MODE_FLIGHT), cs[C_TRAIL] != 0.0)
     e_in = kinetic(M, y[4:])
     for i in range(4):
         y[4 + i] = qa[i]
@@ -954,13 +1012,14 @@ def sliding_or_flight(y, P, work, from_rest):
     slide from rest (``from_rest``) must accelerate the slip in its own direction
     (s dv_slip/dt > 0), else the other direction is tried; a slide with neither, or whose
     normal mobility is not positive (Painleve), ends the run (``pending``)."""
-    M, h, J, Jdq, cs, F, qa, qb, lam = (work[W_M], work[W_H], work[W_J], work[W_JDQ],
-                                        work[W_CONTACT], work[W_ROW], work[W_V4A], work[W_V4B],
-                                        work[W_FORCE])
-    mob = slide_flow(y, P, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, _ROW0, lam)[1]
+    M, h, J, Jdq, cs, F, qa, qb, lam, W = (work[W_M], work[W_H], work[W_J], work[W_JDQ],
+                                           work[W_CONTACT], work[W_ROW], work[W_V4A],
+                                           work[W_V4B], work[W_FORCE], work[W_TRAILING])
+    trail = cs[C_TRAIL] != 0.0
+    mob = slide_flow(y, P, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, _ROW0, lam, W, trail)[1]
     if from_rest and cs[C_SIGN] * slip_acceleration(y, J, Jdq, F) < 0.0:
         cs[C_SIGN] = -cs[C_SIGN]
-        mob = slide_flow(y, P, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, _ROW0, lam)[1]
+        mob = slide_flow(y, P, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, _ROW0, lam, W, trail)[1]
         if cs[C_SIGN] * slip_acceleration(y, J, Jdq, F) < 0.0:
             mob = 0.0
     if not mob > SINGULAR_TOL:
@@ -975,10 +1034,9 @@ def start_slide(t, y, P, work, acc):
     s = -sign(lam_t) it cannot hold (or fly). Never back to stance here: at the located
     point the cone's margin is 0 up to rounding, and a stance restart could fire again at
     once."""
-    M, h, J, Jdq, cs, F, lam, tc = (work[W_M], work[W_H], work[W_J], work[W_JDQ], work[W_CONTACT],
-                                    work[W_ROW], work[W_FORCE], work[W_TRIG])
+    J, cs, lam = work[W_J], work[W_CONTACT], work[W_FORCE]
     project_contact(y, P, J, _TRUE)
-    _stance_cold(y, P, M, h, J, Jdq, F, _ROW0, lam, tc)
+    sticking_force(y, P, work)
     cs[C_SIGN] = -1.0 if lam[0] > 0.0 else 1.0
     return enter(sliding_or_flight(y, P, work, _FALSE), t, y, P, work, acc, _TRUE)
 
@@ -999,11 +1057,13 @@ def restart(mode, i, t, y, p, work, acc):
     massless foot: no impact): its contact time into acc."""
     M, J, K, x, Mo, wm, W = (work[W_M], work[W_J], work[W_KKT], work[W_KKT_X], work[W_MO],
                              work[W_WM], work[W_TRAILING])
+    work[W_CONTACT][C_TRAIL] = 1.0 if mode >= MODE_DOUBLE else 0.0
     if i == EV_TRAILING_RELEASE:
+        # its force fell to 0 continuously: the stance foot's mode goes on without it
         _tr.release(y, p, W)
         acc[A_TCT] += t - acc[A_TC0]
         acc[A_TC0] = np.nan
-        return MODE_STANCE
+        return base_mode(mode)
     if i == EV_TRAILING_TOUCHDOWN:
         acc[A_TC0] = t
         if t > acc[A_T0]:  # (not the contact of a step started released: see step_begin)
@@ -1011,7 +1071,7 @@ def restart(mode, i, t, y, p, work, acc):
         # its spring, relaxing in the air, outside the wheel's energy, joins it again
         acc[A_ETD] += _spring_potential(_tr.contact_angle(y[1], y[2], p), p[P_R1], p[P_R2],
                                         p[P_RD], p[P_K])
-        return MODE_DOUBLE
+        return trailing_touchdown(mode, t, y, p, work, acc)
     if i == EV_LIFT_OFF_FLIGHT:
         return lift_off(t, y, p, work, acc)
     if i == EV_TOUCHDOWN:
@@ -1029,6 +1089,24 @@ def restart(mode, i, t, y, p, work, acc):
 
 
 @kernel
+def trailing_touchdown(mode, t, y, P, work, acc):
+    """The mode after the trailing foot touched down (no impact: it is massless). Without
+    flight contact, double support. With it, its force joins the wheel's, so the stance
+    foot's mode is decided again with it: sticking, sliding or in the air, each with the
+    trailing foot on the ground (its force is positive there and may lift the stance foot
+    or push it out of the cone)."""
+    if P[P_FLIGHT] == 0.0:
+        return MODE_DOUBLE
+    work[W_CONTACT][C_TRAIL] = 1.0
+    b = base_mode(mode)
+    if b == MODE_STANCE:
+        return enter(contact_mode(y, P, work), t, y, P, work, acc, _TRUE)
+    if b == MODE_SLIDE:
+        return enter(sliding_or_flight(y, P, work, _FALSE), t, y, P, work, acc, _FALSE)
+    return MODE_DOUBLE_FLIGHT
+
+
+@kernel
 def reset(mode, i, t, ym, p, work, acc, yp):
     """Heel strike (``impact``); its loss into acc. With flight contact: a heel strike in
     flight closes the flight time; an impulse outside the friction cone is the sliding
@@ -1036,14 +1114,23 @@ def reset(mode, i, t, ym, p, work, acc, yp):
     (impact_pulls); the next step starts in the mode the ground allows (``contact_mode``).
     With trailing = "contact" the next step begins in double support when the ground
     pushes on the new trailing foot (the old stance foot, on the ground in its shape at
-    the impact), else with it released."""
-    M, J, K, x, W = work[W_M], work[W_J], work[W_KKT], work[W_KKT_X], work[W_TRAILING]
+    the impact), else with it released; with flight contact the stance foot's mode is then
+    decided with the trailing foot's force, and after a heel strike in flight the old
+    stance foot is released in the air in its shape (``trailing.release_at``)."""
+    M, J, K, x, W, cs = (work[W_M], work[W_J], work[W_KKT], work[W_KKT_X], work[W_TRAILING],
+                         work[W_CONTACT])
     acc[A_LOSS] = impact(ym, p, M, J, K, x, yp)
+    cs[C_TRAIL] = 0.0
     if p[P_TRAILING] != 0.0:
-        _tr.trailing_state(yp, p, W)
-        if not W[_tr.T_LAM] <= 0.0:  # (a contact shape not found: the flow says non_finite)
-            return MODE_DOUBLE
-        return MODE_STANCE
+        if base_mode(mode) == MODE_FLIGHT:
+            # a heel strike in flight: the old stance foot is in the air, in its shape
+            _tr.release_at(yp, p, W, ym[2] - ym[3] - _HALF_PI)
+        else:
+            _tr.trailing_state(yp, p, W)
+            # (a contact shape not found: the flow says non_finite)
+            cs[C_TRAIL] = 0.0 if W[_tr.T_LAM] <= 0.0 else 1.0
+        if p[P_FLIGHT] == 0.0:
+            return MODE_DOUBLE if cs[C_TRAIL] != 0.0 else MODE_STANCE
     if p[P_FLIGHT] == 0.0:
         return MODE_STANCE
     return heel_strike_contact(mode, t, ym, p, work, acc, yp)
@@ -1055,7 +1142,7 @@ def heel_strike_contact(mode, t, ym, P, work, acc, yp):
     solution (x = [qd+; Lam]) in work; a lock row (locked ankle) is refused by Params."""
     M, J, K, x, cs, qa, qb = (work[W_M], work[W_J], work[W_KKT], work[W_KKT_X], work[W_CONTACT],
                               work[W_V4A], work[W_V4B])
-    if mode == MODE_FLIGHT:
+    if base_mode(mode) == MODE_FLIGHT:
         acc[A_FLIGHT] += t - acc[A_TLIFT]
         acc[A_HSF] = 1.0
     rest = True
@@ -1088,7 +1175,7 @@ def heel_strike_contact(mode, t, ym, P, work, acc, yp):
     mode_next = enter(mode_next, t, yp, P, work, acc, rest)
     # a sliding heel strike leaves a slip velocity that the section (th1, th1d, th2d)
     # does not hold: the record says so
-    acc[A_VPLUS] = slip_velocity(yp, P, J) if mode_next == MODE_SLIDE else 0.0
+    acc[A_VPLUS] = slip_velocity(yp, P, J) if base_mode(mode_next) == MODE_SLIDE else 0.0
     return mode_next
 
 
@@ -1106,7 +1193,7 @@ def stance_energy(y, P, M):
 def wheel_energy(mode, y, P, M, W):
     """``stance_energy``, plus in double support the trailing foot's spring V_s(th_t) [J]."""
     e = stance_energy(y, P, M)
-    if mode == MODE_DOUBLE:
+    if mode >= MODE_DOUBLE:
         th = _tr.contact_angle(y[1], y[2], P)
         e += _spring_potential(th, P[P_R1], P[P_R2], P[P_RD], P[P_K])
     return e
@@ -1117,6 +1204,10 @@ def step_begin(mode, t, y, p, work, acc):
     """The step's extremes, its start energy E0 and scale E_ref = T + (m + mf) g l, and the
     step start as the first candidate of t2 and t_pe_peak."""
     Mo = work[W_MO]
+    # the step's heel strike came in flight (read before the step's records are reset):
+    # the reset released the trailing foot in the air already
+    struck_in_flight = acc[A_HSF] == 1.0
+    work[W_CONTACT][C_TRAIL] = 1.0 if mode >= MODE_DOUBLE else 0.0
     acc[A_RMIN] = acc[A_THMIN] = acc[A_NMIN] = np.inf
     acc[A_RMAX] = acc[A_THMAX] = acc[A_FRIC] = -np.inf
     acc[A_GAP] = acc[A_VEL] = acc[A_VELR] = 0.0
@@ -1136,8 +1227,8 @@ def step_begin(mode, t, y, p, work, acc):
     acc[A_TPREV] = t
     acc[A_PDAMP] = acc[A_PSLIP] = acc[A_PFRIC] = 0.0
     # a stance start (the paper's, a step map's section state) that the ground cannot hold
-    if p[P_FLIGHT] != 0.0 and mode == MODE_STANCE and work[W_CONTACT][C_PULL] == 0.0 \
-            and contact_mode(y, p, work) != MODE_STANCE:
+    if p[P_FLIGHT] != 0.0 and base_mode(mode) == MODE_STANCE \
+            and work[W_CONTACT][C_PULL] == 0.0 and contact_mode(y, p, work) != MODE_STANCE:
         pending(np.int64(EV_SETTLE), y, work)
     # a designed foot (legs th1 - j alpha, j = 2 .. N-2) inside the ground already: the
     # scuff finds only a crossing from above, and within the step the feet move
@@ -1149,9 +1240,9 @@ def step_begin(mode, t, y, p, work, acc):
     # the trailing foot: the snap's defect (its designed shape's depth), its contact
     acc[A_TPEN] = max(0.0, -_foot_height(y[1], y[2] + p[P_ALPHA], p[5], p[P_RD], p[P_THD]))
     acc[A_TCT] = acc[A_TTD] = acc[A_ETD] = 0.0
-    acc[A_TC0] = t if mode == MODE_DOUBLE else np.nan
+    acc[A_TC0] = t if mode >= MODE_DOUBLE else np.nan
     acc[A_T0] = t
-    if mode == MODE_STANCE and p[P_TRAILING] != 0.0:
+    if mode < MODE_DOUBLE and p[P_TRAILING] != 0.0 and not struck_in_flight:
         # released at the step's start, in its contact shape (a run's first step, or the
         # ground pulled at the heel strike): where the ground pushes, the foot touches down
         # at once (its air height falls through 0 at the start) and the step is the one a
@@ -1201,7 +1292,7 @@ def note_point(mode, t, y, aux, p, work, acc, projected):
     and its constraint residuals."""
     J, tc = work[W_J], work[W_TRIG]  # first: see rimless.hybrid.jit.kernel
     r, b = note_shape(y, p, acc)
-    if mode != MODE_FLIGHT and mode != MODE_SLIDE:  # sticking
+    if mode == MODE_STANCE or mode == MODE_DOUBLE:  # sticking
         acc[A_NMIN] = min(acc[A_NMIN], aux[1])
         fr = abs(aux[0] / aux[1])
         if fr > acc[A_FRIC]:
@@ -1219,7 +1310,7 @@ def note_contact(mode, t, y, aux, b, p, J, acc):
     thd = y[6] - y[7]
     pd = 0.0 if p[P_LOCKED] != 0.0 else p[P_C] * abs(b) * thd * thd
     ps, pf = 0.0, 0.0
-    if mode == MODE_SLIDE:
+    if mode == MODE_SLIDE or mode == MODE_DOUBLE_SLIDE:
         ps = abs(slip_velocity(y, p, J))
         pf = p[P_MU] * max(aux[1], 0.0) * ps  # lam_n < 0 only by rounding at a lift-off
         acc[A_NMIN] = min(acc[A_NMIN], aux[1])

@@ -153,7 +153,7 @@ SPEC = ModelSpec(
     state_units={"x": "m", "z": "m", "th1": "rad", "th2": "rad", "xdot": "m/s", "zdot": "m/s",
                  "th1dot": "rad/s", "th2dot": "rad/s"},
     section_names=("th1", "th1dot", "th2dot"),
-    modes=("stance", "flight", "slide", "double"),
+    modes=("stance", "flight", "slide", "double", "double_flight", "double_slide"),
     events=(
         EventSpec("heel_strike", _STEP, -1, start_check=True),
         EventSpec("fell_back", _FAIL, -1, status="fell_back",

@@ -102,7 +102,9 @@ class Params(ParamsBase):
       contact sets, until its normal force falls to 0 (double support, mode ``double``);
       in the air it relaxes to its designed shape with time constant c/k, and touching the
       ground again is double support again (``trailing.py``; docs/model.md, "The trailing foot").
-      Needs ``ankle = "compliant"``; not combined with ``contact = "flight"`` yet.
+      Needs ``ankle = "compliant"``. With ``contact = "flight"`` the stance foot may fly or
+      slide while the trailing foot is on the ground (modes ``double_flight``,
+      ``double_slide``).
     """
 
     slope: float = 0.18
@@ -195,9 +197,6 @@ class Params(ParamsBase):
         expect(self.trailing == "snap" or self.ankle == "compliant", "trailing",
                 'trailing="snap" with ankle="locked" (a rigid foot has no double support)',
                 self.trailing)
-        expect(self.trailing == "snap" or self.contact != "flight", "trailing",
-               'trailing="snap" with contact="flight" (double support is not combined with '
-               "flight and sliding yet)", self.trailing)
 
     # ---- derived quantities -------------------------------------------------------------
     @property

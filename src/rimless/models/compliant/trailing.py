@@ -137,6 +137,15 @@ def air_height(y, P, W):
 
 
 @kernel
+def release_at(y, P, W, th):
+    """Anchor the released foot at state y in the shape th where it is in the air already
+    (the old stance foot after a heel strike in flight): its height is its lowest point's
+    own (no contact residual)."""
+    W[W_TH1], W[W_W1] = y[2], y[6]
+    W[W_THREL], W[W_GRES] = th, 0.0
+
+
+@kernel
 def release(y, P, W):
     """Anchor the released foot at state y: its shape the contact's, its clock th1. A foot
     that cannot reach the ground in any shape (a start with the hub lifted) is in the air
