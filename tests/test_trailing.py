@@ -149,7 +149,8 @@ def _phases(res, k):
 
 
 def test_modes_options_and_layout():
-    assert SPEC.modes == ("stance", "flight", "slide", "double")
+    assert SPEC.modes == ("stance", "flight", "slide", "double", "double_flight",
+                          "double_slide")
     assert (K.MODE_STANCE, K.MODE_FLIGHT, K.MODE_SLIDE, K.MODE_DOUBLE) == (0, 1, 2, 3)
     assert Params().trailing == "snap"
     assert Params(trailing="contact").vector()[K.P_TRAILING] == 1.0
