@@ -251,19 +251,21 @@ def test_animation_marks_a_flight_shorter_than_a_frame():
 
 
 # ---- with the physical contact ---------------------------------------------------------------
-def _check_section(tmp_path, out, mus):
+def _check_section(tmp_path, out, pcfg):
+    labels = [lab for lab, _ in pcfg.variants()]
+    n_verdicts = 5 * len(pcfg.mus) + 4 * pcfg.trailing_contact
     assert out["available"]
     for stem in ph.FIGURES:
         assert (tmp_path / f"{stem}.png").stat().st_size > 30_000
         assert (tmp_path / f"{stem}.pdf").read_bytes()[:5] == b"%PDF-"
     tab = pd.read_csv(tmp_path / "physical_table.csv")
     assert set(ph.TABLE_COLUMNS) <= set(tab.columns)
-    assert set(tab.contact) == {ph.BILATERAL} | {ph.variant_label(m) for m in mus}
+    assert set(tab.contact) == {ph.BILATERAL} | set(labels)
     assert (tab[tab.contact == ph.BILATERAL].flight_fraction.dropna() == 0).all()
     gait = pd.read_csv(tmp_path / "physical_gait_slope018.csv")
-    assert len(gait) == 1 + len(mus)
+    assert list(gait.contact) == [ph.BILATERAL] + labels
     answers = {v["answer"] for v in out["verdicts"]}
-    assert answers <= {"yes", "no"} and len(out["verdicts"]) == 5 * len(mus)
+    assert answers <= {"yes", "no"} and len(out["verdicts"]) == n_verdicts
     md = (tmp_path / "physical.md").read_text()
     assert all(v["criterion"] in md and v["evidence"] in md for v in out["verdicts"])
     assert [f"{s}.png" for s in ph.FIGURES] == [b[1] for b in out["blocks"] if b[0] == "img"]
@@ -278,9 +280,13 @@ def test_small_section_writes_its_files_and_verdicts(tmp_path):
     from rimless.experiments.paper.run import Outputs, PaperConfig, RunOptions
 
     cfg = PaperConfig(quick=True, slope_min=0.1, slope_max=0.2, rds=(0.045,), ks=(500.0,))
-    out = ph.run_physical(Outputs(tmp_path), cfg, RunOptions(),
-                          pcfg=ph.PhysicalConfig(quick=True, mus=(1.0,)))
-    _check_section(tmp_path, out, (1.0,))
+    pcfg = ph.PhysicalConfig(quick=True, mus=(1.0,))
+    out = ph.run_physical(Outputs(tmp_path), cfg, RunOptions(), pcfg=pcfg)
+    _check_section(tmp_path, out, pcfg)
+    # the trailing foot in contact with flight (issue 24 item 3) walks Fig. 3's gait
+    gait = pd.read_csv(tmp_path / "physical_gait_slope018.csv").set_index("contact")
+    assert gait.loc[ph.TRAILING_LABEL, "status"] == "ok"
+    assert gait.loc[ph.TRAILING_LABEL, "flight_fraction"] > 0
 
 
 @pytest.mark.slow
@@ -290,7 +296,7 @@ def test_quick_section_writes_its_files_and_verdicts(tmp_path):
     from rimless.experiments.paper.run import Outputs, PaperConfig, RunOptions
 
     out = ph.run_physical(Outputs(tmp_path), PaperConfig(quick=True), RunOptions())
-    _check_section(tmp_path, out, ph.PhysicalConfig().mus)
+    _check_section(tmp_path, out, ph.PhysicalConfig(quick=True))
 
 
 @needs_flight

@@ -53,6 +53,16 @@ class PhysicalConfig:
     mus: tuple[float, ...] = (0.6, 1.0, math.inf)
     unchanged: tuple[float, float] = (0.09, 0.15)
     section_tol: float = 1e-10
+    trailing_contact: bool = True
+
+    def variants(self) -> tuple[tuple[str, dict[str, Any]], ...]:
+        """The physical contacts run beside the bilateral model: (label, Params fields) per
+        ``mus``, then (``trailing_contact``) flight without slip with the trailing foot as a
+        contact (``trailing = "contact"``, double support in flight: ``TRAILING_LABEL``)."""
+        out = tuple((variant_label(mu), variant_kw(mu)) for mu in self.mus)
+        if self.trailing_contact:
+            out += ((TRAILING_LABEL, {"contact": "flight", "trailing": "contact"}),)
+        return out
 
     @property
     def fig5_step(self) -> float:
@@ -61,6 +71,10 @@ class PhysicalConfig:
     @property
     def fig6_step(self) -> float:
         return 0.05 if self.quick else 0.005
+
+
+# the variant with the trailing foot in contact (the others snap it, as the paper does)
+TRAILING_LABEL = "flight, no slip, trailing contact"
 
 
 def variant_label(mu: float) -> str:
@@ -326,9 +340,9 @@ def sweeps(cfg, pcfg: PhysicalConfig, run, sweep=None, progress: bool = False):
         if bil is None:
             bil = _batch(pts, {}, cfg, run, progress)
         out[fig] = {BILATERAL: summarize_batch(bil, cfg.n_last)}
-        for mu in pcfg.mus:
-            res = _batch(pts, variant_kw(mu), cfg, run, progress)
-            out[fig][variant_label(mu)] = summarize_batch(res, cfg.n_last)
+        for label, kw in pcfg.variants():
+            res = _batch(pts, kw, cfg, run, progress)
+            out[fig][label] = summarize_batch(res, cfg.n_last)
     return out
 
 
@@ -404,8 +418,8 @@ def run_physical(o, cfg, run, gaits: dict | None = None, sweep=None, progress: b
     if bil_res is None or bil_res.trajectory is None:
         bil_res = _gait_run(slope, {}, cfg, run)
     res = {BILATERAL: bil_res}
-    for mu in pcfg.mus:
-        res[variant_label(mu)] = _gait_run(slope, variant_kw(mu), cfg, run)
+    for label, kw in pcfg.variants():
+        res[label] = _gait_run(slope, kw, cfg, run)
     rows = [gait_summary(r, lab) for lab, r in res.items()]
     gtab = pd.DataFrame(rows)
     gtab.to_csv(o.path("physical_gait_slope018.csv"), index=False)
@@ -424,10 +438,13 @@ def run_physical(o, cfg, run, gaits: dict | None = None, sweep=None, progress: b
     verdicts: list[Verdict] = []
     for row in rows[1:]:
         c = row["contact"]
-        verdicts += [verdict_survives(bil_row, row), verdict_flight(row),
-                     verdict_unchanged(table1[BILATERAL], table1[c], *pcfg.unchanged,
-                                       cfg.n_last, pcfg.section_tol, c),
-                     verdict_bounding(data["fig6"][c].summary, c, pcfg.fig6_step),
+        verdicts += [verdict_survives(bil_row, row), verdict_flight(row)]
+        if c != TRAILING_LABEL:
+            # (the trailing contact changes the gait where the ground pushes too, docs/
+            # model.md: the question "flight changes nothing there" is not its own)
+            verdicts.append(verdict_unchanged(table1[BILATERAL], table1[c], *pcfg.unchanged,
+                                              cfg.n_last, pcfg.section_tol, c))
+        verdicts += [verdict_bounding(data["fig6"][c].summary, c, pcfg.fig6_step),
                      verdict_slips(data["fig6"][c].summary, c, pcfg.fig6_step)]
     blocks = section_blocks(cfg, pcfg, gtab, verdicts, counts(data))
     result = {"available": True, "blocks": blocks, "verdicts": [v.__dict__ for v in verdicts],
@@ -463,7 +480,11 @@ def section_blocks(cfg, pcfg, gtab, verdicts, count_rows) -> list:
               "on a ground that only pushes (`--contact flight`): the foot lifts off where "
               "the normal force would turn negative, touches down plastically, and slides "
               f"where the friction demand exceeds mu (mu = {mus}), beside the paper's bilateral "
-              "model, from the paper's start, for "
+              "model"
+              + (" (and, without slip, with the trailing foot as a contact instead of the "
+                 "paper's snap: `--trailing contact`, double support in flight too, "
+                 f"'{TRAILING_LABEL}')" if pcfg.trailing_contact else "")
+              + ", from the paper's start, for "
               f"{cfg.t_end:g} s, the last {cfg.n_last} steps kept. Grids: the Fig. 5 sweep "
               f"every {pcfg.fig5_step:g} rad and the Fig. 6 line every {pcfg.fig6_step:g} "
               f"rad over [{cfg.slope_min:g}, {cfg.slope_max:g}] (the paper's sweeps: every "
