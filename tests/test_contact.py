@@ -344,14 +344,28 @@ def test_engines_agree_with_friction(mu):
 
 
 def test_painleve_is_a_status():
-    """mu = 1.5 at 0.18: where the sticking force leaves the cone, forward sliding has a
-    negative normal mobility J_n M^-1 (J_n - mu J_t)^T (the Painleve paradox): the run
-    ends with that status and its reason, on both engines at the same time."""
-    p = Params(slope=0.18, contact="flight", mu=1.5)
-    a = rimless.simulate(p, t_end=1.0)
-    b = rimless.simulate(p, t_end=1.0, engine="scipy")
+    """Painleve's inconsistent case (a slide with a non-positive normal mobility
+    J_n M^-1 (J_n - mu s J_t)^T where the free motion presses the foot into the ground) ends
+    the run with that status and its reason, on both engines at the same time: r_d 0.035,
+    k 500, slope 0.35, mu 0.6 (the one such run of the report's physical-wheel grids,
+    benchmarks/painleve_count.py)."""
+    p = Params(rd=0.035, k=500.0, slope=0.35, contact="flight", mu=0.6)
+    a = rimless.simulate(p, t_end=30.0)
+    b = rimless.simulate(p, t_end=a.t_final + 0.01, engine="scipy")
     assert a.status is b.status is M.PAINLEVE
     assert "Painleve" in a.reason and a.reason == b.reason
+
+
+def test_painleve_with_lift_off_flies():
+    """mu = 1.5 at 0.18: where the sticking force leaves the cone (t = 0.2165 s), forward
+    sliding has a negative normal mobility, but the free motion lifts the foot off: the
+    wheel flies there (before the resolution the run ended painleve at that time), no slide
+    happens, and both engines agree (``_engines_agree``)."""
+    p = Params(slope=0.18, contact="flight", mu=1.5)
+    a, b = _engines_agree(p, 0.45, 2)
+    k = int(np.searchsorted(a.steps.t, 0.2165))
+    assert a.steps.t_start[k] < 0.2165 < a.steps.t[k]
+    assert a.steps["flight_time"][k] > 0.01 and a.steps["slip_distance"][k] == 0.0
 
 
 def test_batch_summaries_of_the_contact():

@@ -125,9 +125,9 @@ def test_the_combination_walks():
     last = slice(-24, None)
     assert np.all(st["trailing_contact_time"][last] > 1e-3)
     assert np.all(st["flight_time"][last] > 1e-3) and np.all(st["touchdowns"][last] == 1)
-    # the trailing foot's push speeds the gait up against flight with the snap (4.70 rad/s,
-    # docs/model.md: 5.33 here)
-    assert st.th1dot_plus[-1] > 5.0
+    # the trailing foot's push speeds the gait up against flight with the snap (measured:
+    # 5.1219 rad/s with the snap, 5.3318 here; docs/model.md)
+    assert st.th1dot_plus[-1] > 5.2
 
 
 def test_cli_walks(capsys):

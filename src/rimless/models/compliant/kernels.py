@@ -15,7 +15,8 @@ contact modes (flight, slide, touchdown; ``contact = "flight"``, finite ``mu``) 
 functions ``flight_flow``, ``slide_flow``, ``lift_off``, ``touchdown``, ``start_slide``,
 ``end_slide`` and ``contact_mode``; their equations are in ``docs/model.md``.
 Mode 3 (double) is the trailing foot in contact (``trailing.py``; only with
-``Params.trailing = "contact"``, which the flight contact does not combine with yet).
+``Params.trailing = "contact"``), and with the flight contact modes 4 (double_flight) and
+5 (double_slide): flight and slide with the trailing foot's force.
 Runtime parameters ``p``: layout ``P_*`` (``Params.vector``; declared in ``model.py``).
 """
 
@@ -1011,7 +1012,8 @@ def sliding_or_flight(y, P, work, from_rest):
     """Slide in the direction work[W_CONTACT][C_SIGN] when its normal force pushes, else flight. A
     slide from rest (``from_rest``) must accelerate the slip in its own direction
     (s dv_slip/dt > 0), else the other direction is tried; a slide with neither, or whose
-    normal mobility is not positive (Painleve), ends the run (``pending``)."""
+    normal mobility is not positive (Painleve), is flight where the free motion lifts the
+    foot off, else ends the run (``pending``)."""
     M, h, J, Jdq, cs, F, qa, qb, lam, W = (work[W_M], work[W_H], work[W_J], work[W_JDQ],
                                            work[W_CONTACT], work[W_ROW], work[W_V4A],
                                            work[W_V4B], work[W_FORCE], work[W_TRAILING])
@@ -1023,6 +1025,16 @@ def sliding_or_flight(y, P, work, from_rest):
         if cs[C_SIGN] * slip_acceleration(y, J, Jdq, F) < 0.0:
             mob = 0.0
     if not mob > SINGULAR_TOL:
+        # Painleve: no slide is determined. Where the free motion lifts the foot off (its
+        # normal acceleration J_n qdd_free + Jdot_n qd >= 0), flight is consistent (and a
+        # slide, if any, is the other of two solutions): the compliant contact lifts off
+        # there, its slide lasting O(1/kp) (benchmarks/painleve_penalty.py). Otherwise
+        # neither flight nor a slide nor the stick is consistent: the run ends painleve.
+        flight_flow(y, P, M, h, J, Jdq, qa, F, _ROW0, lam, W, trail)
+        a_n = J[1, 0] * F[0, 4] + J[1, 1] * F[0, 5] + J[1, 2] * F[0, 6] + J[1, 3] * F[0, 7] \
+            + Jdq[1]
+        if a_n >= 0.0:
+            return MODE_FLIGHT
         pending(np.int64(EV_PAINLEVE), y, work)
         return MODE_SLIDE
     return MODE_SLIDE if lam[1] >= 0.0 else MODE_FLIGHT

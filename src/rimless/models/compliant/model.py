@@ -140,7 +140,7 @@ IMPACT_PULLS = ModelStatus("impact_pulls", "a touchdown or heel strike whose nor
 SINGULAR = ModelStatus("singular", "the flight's or the slide's equations of motion became "
                                    "near singular")
 PAINLEVE = ModelStatus("painleve", "a sliding contact whose normal force the motion does not "
-                                   "determine (Painleve)")
+                                   "determine and that cannot lift off (Painleve)")
 
 _FAIL, _STEP, _MARK, _RESTART = EventKind.FAIL, EventKind.STEP, EventKind.MARKER, \
     EventKind.RESTART
@@ -180,7 +180,9 @@ SPEC = ModelSpec(
         EventSpec("painleve", _FAIL, -1, status="painleve",
                   reason="a sliding contact's normal force is not determined by the motion "
                          "(the Painleve paradox: J_n M^-1 (J_n - mu s J_t)^T <= 0, friction "
-                         "mu too large for this configuration)"),
+                         "mu too large for this configuration, and the free motion presses "
+                         "the foot into the ground: only an impulsive tangential force, not "
+                         "in this model, resolves it)"),
         EventSpec("settle", _RESTART, -1),
         EventSpec("trailing_release", _RESTART, -1),
         EventSpec("trailing_touchdown", _RESTART, -1),
