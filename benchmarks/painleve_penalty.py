@@ -73,7 +73,7 @@ def main(quick: bool) -> None:
           f"there: {rs.status.value}, th1dot at the window's end {ref:.6f} rad/s")
     weight = (p.m + p.mf) * p.g
     kps = [1e5, 2e5, 4e5] if quick else [1e5, 2e5, 4e5, 8e5]
-    print(f"\n  kp [N/m]  max|v_t| [m/s]  max f_n [N]  f_n/weight  max pen. [m]  "
+    print("\n  kp [N/m]  max|v_t| [m/s]  max f_n [N]  f_n/weight  max pen. [m]  "
           "sliding [ms]  flight [ms]  th1dot(end)  kp*(th1dot - event)  wall [s]")
     ends = []
     for kp in kps:

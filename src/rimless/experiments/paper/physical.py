@@ -490,7 +490,11 @@ def section_blocks(cfg, pcfg, gtab, verdicts, count_rows) -> list:
               f"rad over [{cfg.slope_min:g}, {cfg.slope_max:g}] (the paper's sweeps: every "
               "0.001 rad), to keep the section's run time modest. Flight fraction = time in "
               "flight / step period over the last steps; bounding = a heel strike in "
-              "flight; slip = a step with slip distance > 0. Table: physical_table.csv "
+              "flight; slip = a step with slip distance > 0. Where Painleve's paradox "
+              "leaves a slide undetermined the foot lifts off if its free motion lifts it "
+              "(the penalty-contact check converges to that); a run that ends `painleve` "
+              "is the inconsistent case, which needs a tangential impact this model does "
+              "not have (counted under the failure statuses). Table: physical_table.csv "
               "(one row per sweep, contact and point)."),
         ("p", f"{n_yes} of {len(verdicts)} questions answered yes; each answer follows from "
               "the criterion beside it."),
