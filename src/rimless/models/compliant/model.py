@@ -160,7 +160,7 @@ IMPACT_PULLS = ModelStatus("impact_pulls", "a touchdown or heel strike whose nor
 SINGULAR = ModelStatus("singular", "the flight's or the slide's equations of motion became "
                                    "near singular")
 PAINLEVE = ModelStatus("painleve", "a sliding contact whose normal force the motion does not "
-                                   "determine (Painleve)")
+                                   "determine and that cannot lift off (Painleve)")
 
 _FAIL, _STEP, _MARK, _RESTART = EventKind.FAIL, EventKind.STEP, EventKind.MARKER, \
     EventKind.RESTART
@@ -173,7 +173,7 @@ SPEC = ModelSpec(
     state_units={"x": "m", "z": "m", "th1": "rad", "th2": "rad", "xdot": "m/s", "zdot": "m/s",
                  "th1dot": "rad/s", "th2dot": "rad/s"},
     section_names=("th1", "th1dot", "th2dot"),
-    modes=("stance", "flight", "slide", "double"),
+    modes=("stance", "flight", "slide", "double", "double_flight", "double_slide"),
     events=(
         EventSpec("heel_strike", _STEP, -1, start_check=True),
         EventSpec("fell_back", _FAIL, -1, status="fell_back",
@@ -200,10 +200,19 @@ SPEC = ModelSpec(
         EventSpec("painleve", _FAIL, -1, status="painleve",
                   reason="a sliding contact's normal force is not determined by the motion "
                          "(the Painleve paradox: J_n M^-1 (J_n - mu s J_t)^T <= 0, friction "
-                         "mu too large for this configuration)"),
+                         "mu too large for this configuration, and the free motion presses "
+                         "the foot into the ground: only an impulsive tangential force, not "
+                         "in this model, resolves it)"),
         EventSpec("settle", _RESTART, -1),
         EventSpec("trailing_release", _RESTART, -1),
         EventSpec("trailing_touchdown", _RESTART, -1),
+        # a designed foot already inside the ground at a step's start, which the scuff's
+        # crossing from above cannot see (kernels.step_begin arms it; docs/model.md,
+        # "Scuffing")
+        EventSpec("in_ground", _FAIL, -1, status="scuffing",
+                  reason="a designed foot other than the stance, next and trailing ones was "
+                         "inside the ground at the step's start (an old trailing foot that "
+                         "the snap left in the ground)"),
     ),
     statuses=(FELL_BACK, SCUFFING, LIFT_OFF, IMPACT_PULLS, SINGULAR, PAINLEVE),
     feasibility=FEASIBILITY,
