@@ -381,15 +381,14 @@ def test_double_support_records_are_consistent(slope, k, c, rd, legs):
         assert np.all(st_["trailing_penetration"] >= 0.0)
 
 
-# Where the paper's model drifts off its contact at these tolerances, the run with the
-# trailing foot in contact was meant to end as the snap's does. A draw of the test above
-# (Hypothesis 6.100, a new seed) found two sets where it does not, on the code before this
-# session too (5b5a658): the contact run ends constraint_error (the contact velocity) at
-# 1.0 s where the snap's does at 0.425 s, and at 0.611 s where the snap falls back at
-# 0.501 s. These are the kink/constraint_error cases of issue 24 (item 1); strict, so that
-# the fix of that item makes them pass and this mark is removed.
-@pytest.mark.xfail(strict=True, reason="issue 24 item 1: constraint_error where the snap "
-                   "model ends otherwise")
+# Where the paper's model seemed to drift off its contact at these tolerances, a draw of the
+# test above (Hypothesis 6.100, a new seed) found two sets where the run with the trailing
+# foot in contact ended constraint_error (the contact velocity) at 1.0 s where the snap's
+# did at 0.425 s, and at 0.611 s where the snap fell back at 0.501 s (issue 24, item 1, on
+# 5b5a658 and 3896145). The failure was the located kink's state: the integrator's stages
+# beyond the kink followed the new piece's flow (M and J jump there), which spoilt the dense
+# output's velocity at the located crossing; each solve now integrates one piece of Eq. 4
+# continued past its ends (kernels.piece_radius). Neither run is a tolerance failure now.
 @pytest.mark.parametrize("kw", [
     dict(slope=0.3, k=750.0, c=0.0625, rd=0.04499816894531257, legs=8),
     dict(slope=0.25, k=516.0, c=0.375, rd=0.044921875, legs=8)])
@@ -397,9 +396,9 @@ def test_the_trailing_foot_adds_no_tolerance_failure_of_its_own(kw):
     p = Params(trailing="contact", **kw)
     res = rimless.simulate(p, 1.0)
     snap = rimless.simulate(dataclasses.replace(p, trailing="snap"), 1.0)
-    assert res.status is rimless.Status.CONSTRAINT_ERROR
-    assert snap.status is rimless.Status.CONSTRAINT_ERROR
-    assert abs(snap.t_final - res.t_final) < 0.05
+    assert res.status is not rimless.Status.CONSTRAINT_ERROR, res.reason
+    assert snap.status is not rimless.Status.CONSTRAINT_ERROR, snap.reason
+    assert np.any(res.steps["kinks"] > 0) and np.any(snap.steps["kinks"] > 0)
 
 
 def test_the_step_map_finds_the_double_support_gait():

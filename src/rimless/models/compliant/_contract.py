@@ -27,7 +27,9 @@ EV_PAINLEVE = 15  # FAIL
 EV_SETTLE = 16  # RESTART
 EV_TRAILING_RELEASE = 17  # RESTART
 EV_TRAILING_TOUCHDOWN = 18  # RESTART
-N_EVENTS = 19
+EV_KINK_RELEASE_LO = 19  # RESTART
+EV_KINK_RELEASE_HI = 20  # RESTART
+N_EVENTS = 21
 
 # the state (ModelSpec.state_names)
 Y_X = 0
@@ -68,7 +70,8 @@ R_SLIP_VELOCITY_PLUS = 24  # [m/s]
 R_TRAILING_CONTACT_TIME = 25  # [s]
 R_TRAILING_PENETRATION = 26  # [m]
 R_TRAILING_TOUCHDOWNS = 27  # [1]
-N_REC = 28
+R_KINK_HOLD_TIME = 28  # [s]
+N_REC = 29
 
 # parameters (ModelSpec.parameters)
 P_M = 0
@@ -146,7 +149,9 @@ A_TPEN = 35
 A_TTD = 36
 A_T0 = 37
 A_ETD = 38
-N_ACC = 39
+A_KST = 39
+A_KS0 = 40
+N_ACC = 41
 
 __all__ = [
     "EV_HEEL_STRIKE",
@@ -168,6 +173,8 @@ __all__ = [
     "EV_SETTLE",
     "EV_TRAILING_RELEASE",
     "EV_TRAILING_TOUCHDOWN",
+    "EV_KINK_RELEASE_LO",
+    "EV_KINK_RELEASE_HI",
     "N_EVENTS",
     "Y_X",
     "Y_Z",
@@ -205,6 +212,7 @@ __all__ = [
     "R_TRAILING_CONTACT_TIME",
     "R_TRAILING_PENETRATION",
     "R_TRAILING_TOUCHDOWNS",
+    "R_KINK_HOLD_TIME",
     "N_REC",
     "P_M",
     "P_MF",
@@ -279,5 +287,7 @@ __all__ = [
     "A_TTD",
     "A_T0",
     "A_ETD",
+    "A_KST",
+    "A_KS0",
     "N_ACC",
 ]

@@ -10,7 +10,8 @@ runtime inputs, so nothing recompiles when a parameter changes.
 State y = [x, z, th1, th2, xdot, zdot, th1dot, th2dot] in the slope frame (x downhill, z up)
 (``SPEC.state_names``; the code below writes the rates xd, zd, th1d, th2d for short).
 Modes (fixed indices, ``SPEC.modes``): 0 stance (single support, sticking), 1 flight,
-2 slide (single support, sliding), 3 double (double support with the trailing foot). The
+2 slide (single support, sliding), 3 double (double support with the trailing foot), 4 kink
+(stance with the ankle held at a kink of the radius law: ``kink_flow``, ``kink_torque``). The
 contact modes (flight, slide, touchdown; ``contact = "flight"``, finite ``mu``) are the
 functions ``flight_flow``, ``slide_flow``, ``lift_off``, ``touchdown``, ``start_slide``,
 ``end_slide`` and ``contact_mode``; their equations are in ``docs/model.md``.
@@ -47,6 +48,8 @@ _TRUE, _FALSE = np.bool_(True), np.bool_(False)
 
 # ---- modes (SPEC.modes) ------------------------------------------------------------------
 MODE_STANCE, MODE_FLIGHT, MODE_SLIDE, MODE_DOUBLE = 0, 1, 2, 3
+# stance with the ankle held at a kink of Eq. 4 (``kink_flow``; docs/model.md, "Kinks")
+MODE_KINK = 4
 # The free (flight) and sliding dynamics end with status ``singular`` where the reduced
 # angle block of M loses all but this fraction of its diagonal's product (det / (S00 S11),
 # 1 for orthogonal columns): the ankle's accelerations then grow as 1/det and the run would
@@ -64,8 +67,10 @@ from rimless.models.compliant._contract import *  # noqa: E402
 # which says what each holds) and generated into _contract
 
 # ---- the contact state of a run (work[W_CONTACT]): a pending failure (its event, 0 for
-# none, and th1 where it arose) and the sliding direction s = sign(v_slip) of the slide mode
+# none, and th1 where it arose), the sliding direction s = sign(v_slip) of the slide mode
 C_PULL, C_PULL_TH1, C_SIGN = 0, 1, 2
+# and the piece of Eq. 4 a solve integrates (``piece_radius``; 0: the piece of th)
+C_PIECE = 3
 # ---- the work arrays (make_work's tuple, in this order; numba folds these global indices
 # as it folds literals, so work[W_CONTACT] costs what work[9] did): the stance terms M, h,
 # J, Jdq; the impulse KKT system K and its solution x; a second mass matrix Mo; the radius
@@ -201,7 +206,33 @@ def gauss_solve(K, x, n):
 
 
 @kernel(inline=True)
-def stance(y, P, M, h, J, Jdq, F, row, lam, tc):
+def piece_of(y):
+    """The piece of Eq. 4 the ankle angle of y is on: 1 (th <= 0, r1), 2 (linear), 3
+    (th > pi, r2), as ``C_PIECE`` holds it."""
+    th = y[2] - y[3] - _HALF_PI
+    return 1.0 if th <= 0.0 else (3.0 if th > math.pi else 2.0)
+
+
+@kernel(inline=True)
+def piece_radius(th, pc, P):
+    """(r, dr/dth) of Eq. 4 on the piece pc that the solve integrates (work[W_CONTACT]
+    [C_PIECE], set at every solve's start from its state: ``piece_of``), continued past the
+    piece's ends: r1, r1 + b th or r2; pc = 0: the piece of th (``radius``). Within a solve
+    the flow is then smooth across a kink: the integrator's stages beyond it, and the
+    dense output that locates it, follow the old piece's flow, not a jump of M and J that
+    would spoil the located state's velocity (by about h times the jump of qdd: the
+    contact velocity checks failed there); the kink map moves it onto the new piece."""
+    if pc == 0.0:
+        return _radius(th, P[P_R1], P[P_R2])
+    if pc == 1.0:
+        return P[P_R1], 0.0
+    if pc == 3.0:
+        return P[P_R2], 0.0
+    return P[P_R1] + P[P_B] * th, P[P_B]
+
+
+@kernel(inline=True)
+def stance(y, P, pc, M, h, J, Jdq, F, row, lam, tc):
     """Stance accelerations qdd and ground force lam = (tangential, normal).
 
     The KKT system [M, -A^T; A, 0][qdd; lam] = [S u - h; -Adot qd] (A = J, plus the row
@@ -214,9 +245,10 @@ def stance(y, P, M, h, J, Jdq, F, row, lam, tc):
     A locked ankle adds a1 - a2 = -c3; summing the angle rows removes its reaction.
     The accelerations go to F[row, 4:8] (a row index, not a row view: creating views on
     the hot path costs more than the solve). Returns False for a singular system. The
-    angles' cos/sin are left in the trig cache tc (``trig_fill``)."""
+    angles' cos/sin are left in the trig cache tc (``trig_fill``). The radius law on the
+    piece pc (``piece_radius``)."""
     th = y[2] - y[3] - _HALF_PI
-    r, b = _radius(th, P[P_R1], P[P_R2])
+    r, b = piece_radius(th, pc, P)
     _stance_terms_trig(trig_fill(y, tc), y, r, b, P, M, h, J, Jdq)
     return stance_solve(y, P, th, r, b, M, h, J, Jdq, F, row, lam)
 
@@ -289,11 +321,11 @@ def stance_solve(y, P, th, r, b, M, h, J, Jdq, F, row, lam):
 
 
 @kernel(inline=True)
-def double_flow(y, P, M, h, J, Jdq, W, F, row, lam):
+def double_flow(y, P, pc, M, h, J, Jdq, W, F, row, lam):
     """Double support: the stance with the trailing foot's generalized force
     Q = lam_t (0, 1, G_th1, 0) (trailing.py) on the wheel; lam = the stance foot's force."""
     th = y[2] - y[3] - _HALF_PI
-    r, b = _radius(th, P[P_R1], P[P_R2])
+    r, b = piece_radius(th, pc, P)
     stance_terms(y, r, b, P, M, h, J, Jdq)
     found = _tr.trailing_state(y, P, W)
     h[1] -= W[_tr.T_LAM]
@@ -304,20 +336,23 @@ def double_flow(y, P, M, h, J, Jdq, W, F, row, lam):
 @kernel(inline=True)
 def flow(mode, y, p, work, F, row, aux):
     """Flow F[row] = [qd, qdd] of the mode: stance (``stance``), flight (``flight_flow``)
-    slide (``slide_flow``) or double support (``double_flow``); aux = the (stance foot's)
-    ground force (0 in flight)."""
+    slide (``slide_flow``), double support (``double_flow``) or the ankle held at a kink
+    (``kink_flow``); aux = the (stance foot's) ground force (0 in flight)."""
     M, h, J, Jdq, cs, qa, qb, W, tc = (work[W_M], work[W_H], work[W_J], work[W_JDQ],
                                        work[W_CONTACT], work[W_V4A], work[W_V4B], work[W_TRAILING],
                                        work[W_TRIG])  # first: see jit.kernel
+    pc = cs[C_PIECE]
     if mode == MODE_FLIGHT:
-        ok = flight_flow(y, p, M, h, J, Jdq, qa, F, row, aux) > 0.0
+        ok = flight_flow(y, p, pc, M, h, J, Jdq, qa, F, row, aux) > 0.0
     elif mode == MODE_SLIDE:
-        cond, mob = slide_flow(y, p, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, row, aux)
+        cond, mob = slide_flow(y, p, pc, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, row, aux)
         ok = cond > 0.0 and mob != 0.0
     elif mode == MODE_DOUBLE:
-        ok = double_flow(y, p, M, h, J, Jdq, W, F, row, aux)
+        ok = double_flow(y, p, pc, M, h, J, Jdq, W, F, row, aux)
+    elif mode == MODE_KINK:
+        ok = kink_flow(y, p, M, h, J, Jdq, work[W_KKT], work[W_KKT_X], F, row, aux)
     else:
-        ok = stance(y, p, M, h, J, Jdq, F, row, aux, tc)
+        ok = stance(y, p, pc, M, h, J, Jdq, F, row, aux, tc)
     for i in range(4):
         F[row, i] = y[4 + i]
     return ok
@@ -432,6 +467,9 @@ def event(mode, i, y, aux, p, work):
         return W[_tr.T_LAM]
     if i == EV_TRAILING_TOUCHDOWN:
         return _tr.air_height(y, p, W)
+    if i == EV_KINK_RELEASE_LO or i == EV_KINK_RELEASE_HI:
+        return kink_release_value(i, y, p, work[W_M], work[W_H], J, work[W_JDQ], work[W_KKT],
+                                  work[W_KKT_X])
     if i >= EV_IMPACT_PULLS:
         return contact_event(mode, i, y, aux, p, Mo, J, cs, F, qa, qb, lam)
     at = 0.0 if i == EV_KINK_0 else math.pi
@@ -456,18 +494,20 @@ def contact_event(mode, i, y, aux, p, M, J, cs, F, qa, qb, lam):
     # their tolerance
     h, Jdq = qb, lam  # scratch: only the returned measures are read
     if mode == MODE_SLIDE:
-        cond, mob = slide_flow(y, p, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, _ROW0, lam)
+        cond, mob = slide_flow(y, p, cs[C_PIECE], cs[C_SIGN], M, h, J, Jdq, qa, qb, F, _ROW0,
+                               lam)
         if i == EV_PAINLEVE:
             return mob - SINGULAR_TOL
     else:
-        cond = flight_flow(y, p, M, h, J, Jdq, qa, F, _ROW0, lam)
+        cond = flight_flow(y, p, cs[C_PIECE], M, h, J, Jdq, qa, F, _ROW0, lam)
     return cond - SINGULAR_TOL
 
 
 @kernel(inline=True)
 def event_enabled(mode, i, p):
     """Lift-off only with unilateral contact; the kinks only with kink events and a free
-    ankle, on the ground without slip; the contact modes' events where they apply (flight
+    ankle, in every mode but the ankle held at a kink (mode kink), whose releases only
+    there; the contact modes' events where they apply (flight
     contact: lift-off from stance or slide, touchdown and conditioning in flight, the cone
     in stance with a finite mu, the slip's end and conditioning in slide); the trailing
     foot's release in double support, its touchdown in the air (single support with
@@ -477,26 +517,27 @@ def event_enabled(mode, i, p):
     if i == EV_LIFT_OFF:
         return p[P_UNILATERAL] != 0.0
     if i == EV_ANKLE_RATE:
-        return p[P_LOCKED] == 0.0
+        return p[P_LOCKED] == 0.0 and mode != MODE_KINK
     if i == EV_TRAILING_RELEASE:
         return mode == MODE_DOUBLE
     if i == EV_TRAILING_TOUCHDOWN:
-        return mode == MODE_STANCE and p[P_TRAILING] != 0.0
+        return (mode == MODE_STANCE or mode == MODE_KINK) and p[P_TRAILING] != 0.0
     if i == EV_KINK_0 or i == EV_KINK_PI:
-        return p[P_KINKS] != 0.0 and p[P_LOCKED] == 0.0 and mode != MODE_FLIGHT \
-            and mode != MODE_SLIDE
+        return p[P_KINKS] != 0.0 and p[P_LOCKED] == 0.0 and mode != MODE_KINK
+    if i == EV_KINK_RELEASE_LO or i == EV_KINK_RELEASE_HI:
+        return mode == MODE_KINK
     if i < EV_LIFT_OFF_FLIGHT:
         return True
     if p[P_FLIGHT] == 0.0:
         return False
     if i == EV_LIFT_OFF_FLIGHT:
-        return mode == MODE_STANCE or mode == MODE_SLIDE
+        return mode == MODE_STANCE or mode == MODE_SLIDE or mode == MODE_KINK
     if i == EV_IMPACT_PULLS:
         return True
     if i == EV_TOUCHDOWN:
         return mode == MODE_FLIGHT
     if i == EV_SLIP:
-        return mode == MODE_STANCE and p[P_MU] < np.inf
+        return (mode == MODE_STANCE or mode == MODE_KINK) and p[P_MU] < np.inf
     if i == EV_STICK or i == EV_PAINLEVE:
         return mode == MODE_SLIDE
     if i == EV_SETTLE:
@@ -590,17 +631,46 @@ def impact(ym, P, M, J, K, x, yp):
 
 
 @kernel
-def kink_map(y, at, P, M, J, K, x, wm, Mo):
+def kink_system(M, J, K, x, qd, w, nc, ms, lock):
+    """Fill the impulse KKT system of a kink map with nc contact rows: 2 sticking (``J``,
+    as ``impulse_system``), 1 sliding (the row J_n, its impulse along the Coulomb direction
+    (J_n - ms J_t)^T, ms = mu s) or 0 (flight), and the row S^T qd+ = 0 when ``lock``;
+    x = [M qd + w; 0]. Returns the size n of the system."""
+    if nc == 2:
+        return impulse_system(M, J, K, x, qd, w, lock)
+    n = 4 + nc + (1 if lock else 0)
+    for i in range(n):
+        for j in range(n):
+            K[i, j] = 0.0
+    for i in range(4):
+        for j in range(4):
+            K[i, j] = M[i, j]
+        x[i] = M[i, 0] * qd[0] + M[i, 1] * qd[1] + M[i, 2] * qd[2] + M[i, 3] * qd[3] + w[i]
+        if nc == 1:
+            K[i, 4] = -(J[1, i] - ms * J[0, i])
+            K[4, i] = J[1, i]
+    for i in range(4, n):
+        x[i] = 0.0
+    if lock:
+        L = 4 + nc
+        K[2, L], K[3, L], K[L, 2], K[L, 3] = -1.0, 1.0, 1.0, -1.0
+    return n
+
+
+@kernel
+def kink_map(y, at, P, M, J, K, x, wm, Mo, nc, ms):
     """The velocity jump where the ankle angle crosses the kink ``at`` (0 or pi) of Eq. 4,
     in place on y (moved to the old side first): with the radius as a fifth coordinate, the
-    impulse KKT [M(b_n), -J_n^T (, -S); J_n (; S^T), 0][qd+; Lam] =
-    [M(b_n) qd- + (b_o - b_n) thd- (w + b_n mu S); 0], the row S^T qd+ = 0 only when thdot
-    would reverse (docs/model.md, "Kinks"); then onto the new side. Returns the kinetic loss
-    T(b_o, qd-) - T(b_n, qd+) [J]."""
+    impulse KKT [M(b_n), -A^T (, -S); A (; S^T), 0][qd+; Lam] =
+    [M(b_n) qd- + (b_o - b_n) thd- (w + b_n mu S); 0], A the nc contact rows of the mode
+    (``kink_system``: 2 on the ground sticking, J_n with the Coulomb impulse sliding, none
+    in flight), the row S^T qd+ = 0 only when thdot would reverse (docs/model.md,
+    "Kinks"); then onto the new side. Returns (the kinetic loss T(b_o, qd-) - T(b_n, qd+)
+    [J], whether the ankle stopped); the impulses stay in x[4:]."""
     thd = y[6] - y[7]
     above = thd > 0.0
     if thd == 0.0:
-        return 0.0
+        return 0.0, False
     r_k = P[P_R1] if at == 0.0 else P[P_R2]
     b_n = P[P_B] if (at == 0.0) == above else 0.0
     b_o = P[P_B] - b_n
@@ -614,19 +684,131 @@ def kink_map(y, at, P, M, J, K, x, wm, Mo):
     corr = (sc * wm[0], sc * wm[1], sc * (wm[2] + b_n * wm[4]),
             sc * (wm[3] - b_n * wm[4]))
     qd = (y[4], y[5], y[6], y[7])
+    stopped = False
     for lock in (False, True):
-        n = impulse_system(M, J, K, x, qd, corr, lock)
-        ok = gauss_solve(K, x, n)
+        n = kink_system(M, J, K, x, qd, corr, nc, ms, lock)
+        ok = gauss_solve(K, x, np.int64(n))
         if not ok:
             for i in range(4):
                 x[i] = np.nan
             break
+        stopped = lock
         if (x[2] - x[3]) * thd >= 0.0:
             break
     for i in range(4):
         y[4 + i] = x[i]
     move_to_side(y, at, above)
-    return e_in - kinetic(M, y[4:])
+    return e_in - kinetic(M, y[4:]), stopped
+
+
+@kernel
+def kink_solve(y, P, at, b, M, h, J, Jdq, K, x):
+    """The motion with the ankle held at the kink ``at`` (0 or pi), written with the terms
+    of the piece of slope b (0 or Eq. 4's b) at the kink's radius r_k: the stance KKT with
+    the lock row, [M, -J^T, -S; J, 0, 0; S^T, 0, 0][qdd; lam; sig] = [S u - h; -Jdq; 0]
+    (u = k (r_k - rd) + c b thdot; with Baumgarte stabilisation its contact terms), into
+    x = [qdd; lam_t, lam_n; sig]: sig [N m] is the torque the kink exerts on the ankle
+    (on th = th1 - th2 - pi/2, through S). With the radius as a fifth coordinate the held
+    motion does not depend on b (S^T qd = 0, so rdot = b thdot = 0 on either piece), but
+    its torque does: sig_b = sig_0 + b nu, nu the radius's reaction (docs/model.md,
+    "Kinks"). Returns False for a singular system."""
+    r_k = P[P_R1] if at == 0.0 else P[P_R2]
+    stance_terms(y, r_k, b, P, M, h, J, Jdq)
+    thd = y[6] - y[7]
+    u = P[P_K] * (r_k - P[P_RD]) + P[P_C] * b * thd
+    n = impulse_system(M, J, K, x, (0.0, 0.0, 0.0, 0.0), (-h[0], -h[1], -h[2] + u, -h[3] - u),
+                       _TRUE)
+    c0, c1, c3 = Jdq[0], Jdq[1], 0.0
+    if P[P_BAUMGARTE] != 0.0:
+        beta = P[P_BETA]
+        v0 = J[0, 0] * y[4] + J[0, 1] * y[5] + J[0, 2] * y[6] + J[0, 3] * y[7]
+        v1 = J[1, 0] * y[4] + J[1, 1] * y[5] + J[1, 2] * y[6] + J[1, 3] * y[7]
+        gap = y[1] - P[5] * math.cos(y[2]) - r_k * math.cos(y[3]) - r_k
+        c0 += beta * v0
+        c1 += 2.0 * beta * v1 + beta * beta * gap
+        c3 = 2.0 * beta * thd + beta * beta * (y[2] - y[3] - _HALF_PI - at)
+    x[4], x[5], x[6] = -c0, -c1, -c3
+    return gauss_solve(K, x, np.int64(n))
+
+
+@kernel(inline=True)
+def kink_at(y):
+    """The kink the held ankle is at: 0 or pi (th is within ulps of one of them)."""
+    return 0.0 if y[2] - y[3] - _HALF_PI < _HALF_PI else math.pi
+
+
+@kernel(inline=True)
+def kink_slopes(at, P):
+    """(dr/dth below the kink, above it): (0, b) at 0, (b, 0) at pi (Eq. 4)."""
+    return (0.0, P[P_B]) if at == 0.0 else (P[P_B], 0.0)
+
+
+@kernel
+def kink_flow(y, P, M, h, J, Jdq, K, x, F, row, lam):
+    """Mode kink: the ankle held at its kink (``kink_solve`` with the terms of the piece
+    above it); lam = the ground force. Returns False for a singular system."""
+    at = kink_at(y)
+    ok = kink_solve(y, P, at, kink_slopes(at, P)[1], M, h, J, Jdq, K, x)
+    for i in range(4):
+        F[row, 4 + i] = x[i]
+    lam[0] = x[4]
+    lam[1] = x[5]
+    return ok
+
+
+@kernel
+def kink_torque(y, P, above, M, h, J, Jdq, K, x):
+    """The held ankle's kink torque sig in the terms of the piece below (``above`` False)
+    or above the kink (``kink_solve``) [N m]. The piece below is open (the ankle, let go,
+    would move into it: its free th acceleration < 0) exactly where sig_below > 0, the
+    piece above where sig_above < 0: with the contact eliminated, thdd_free = -D sig with
+    D = S^T (M^-1 - M^-1 J^T (J M^-1 J^T)^-1 J M^-1) S > 0 on each piece."""
+    at = kink_at(y)
+    bl, bh = kink_slopes(at, P)
+    if not kink_solve(y, P, at, bh if above else bl, M, h, J, Jdq, K, x):
+        return np.nan
+    return x[6]
+
+
+@kernel
+def kink_release_value(i, y, P, M, h, J, Jdq, K, x):
+    """The releases of a held ankle (mode kink): -sig_below (EV_KINK_RELEASE_LO) and
+    sig_above (EV_KINK_RELEASE_HI), both > 0 while the kink holds the ankle (``kink_torque``)
+    and falling through 0 where the piece below or above opens."""
+    if i == EV_KINK_RELEASE_LO:
+        return -kink_torque(y, P, _FALSE, M, h, J, Jdq, K, x)
+    return kink_torque(y, P, _TRUE, M, h, J, Jdq, K, x)
+
+
+@kernel
+def kink_side(y, P, M, h, J, Jdq, K, x, new_above):
+    """Where a stopped ankle goes (the complementarity of docs/model.md, "Kinks"): 0 held
+    (both pieces closed: sig_below <= 0 <= sig_above), -1 below, +1 above (the open one),
+    and into the piece it was crossing into (``new_above``) where both are open."""
+    lo_open = kink_torque(y, P, _FALSE, M, h, J, Jdq, K, x) > 0.0
+    hi_open = kink_torque(y, P, _TRUE, M, h, J, Jdq, K, x) < 0.0
+    if lo_open and hi_open:
+        return 1 if new_above else -1
+    if hi_open:
+        return 1
+    if lo_open:
+        return -1
+    return 0
+
+
+@kernel
+def kink_release(t, y, P, work, acc, side):
+    """Let a held ankle go (mode kink -> stance): onto the side ``side`` (-1 below, +1
+    above; 0: the open piece's, ``kink_side``, the piece above where neither is open, as
+    where a lift-off, a slip or the trailing foot's touchdown ends the hold), by ulps;
+    nothing jumps (S^T qd = 0 is admissible on both pieces). Its hold time into acc."""
+    at = kink_at(y)
+    if side == 0:
+        side = kink_side(y, P, work[W_M], work[W_H], work[W_J], work[W_JDQ], work[W_KKT],
+                         work[W_KKT_X], _TRUE)
+    move_to_side(y, at, side >= 0)
+    acc[A_KST] += t - acc[A_KS0]
+    acc[A_KS0] = np.nan
 
 
 # ---- contact modes: flight, slide, touchdown (contact = "flight"; docs/model.md) ----------
@@ -687,10 +869,11 @@ def applied(y, P, h, r, b):
 # flight_flow and slide_flow are called, not inlined: ``flow`` is inlined into the engine's
 # stage loop, and their bodies there would enlarge the default (stance) path.
 @kernel
-def flight_flow(y, P, M, h, J, Jdq, qa, F, row, lam):
-    """Flight: M(q) qdd = S u - h(q, qd), no ground force (lam = 0). Returns the
-    conditioning det(Sc)/(Sc00 Sc11) of ``free_accel`` (0 and a NaN row: singular)."""
-    r, b = _radius(y[2] - y[3] - _HALF_PI, P[P_R1], P[P_R2])
+def flight_flow(y, P, pc, M, h, J, Jdq, qa, F, row, lam):
+    """Flight: M(q) qdd = S u - h(q, qd), no ground force (lam = 0), on the piece pc of
+    Eq. 4 (``piece_radius``). Returns the conditioning det(Sc)/(Sc00 Sc11) of
+    ``free_accel`` (0 and a NaN row: singular)."""
+    r, b = piece_radius(y[2] - y[3] - _HALF_PI, pc, P)
     stance_terms(y, r, b, P, M, h, J, Jdq)
     f0, f1, f2, f3 = applied(y, P, h, r, b)
     cond = free_accel(M, f0, f1, f2, f3, qa)
@@ -702,7 +885,7 @@ def flight_flow(y, P, M, h, J, Jdq, qa, F, row, lam):
 
 
 @kernel
-def slide_flow(y, P, s, M, h, J, Jdq, qa, qb, F, row, lam):
+def slide_flow(y, P, pc, s, M, h, J, Jdq, qa, qb, F, row, lam):
     """Sliding contact: only the normal constraint, J_n qdd = -Jdot_n qd, and the Coulomb
     force lam_t = -mu s lam_n (s = sign v_slip, v_slip = J_t qd):
     M qdd - (J_n - mu s J_t)^T lam_n = S u - h. With qa = M^-1 (S u - h) and
@@ -710,8 +893,8 @@ def slide_flow(y, P, s, M, h, J, Jdq, qa, qb, F, row, lam):
     qdd = qa + lam_n qb. Returns min(conditioning of M, J_n qb / J_n M^-1 J_n^T): the
     second is the sliding contact's normal "mobility"; at <= 0 the normal force is not
     determined by the motion (Painleve), which this model does not cover.
-    Returns (conditioning of M, mobility)."""
-    r, b = _radius(y[2] - y[3] - _HALF_PI, P[P_R1], P[P_R2])
+    Returns (conditioning of M, mobility). On the piece pc of Eq. 4 (``piece_radius``)."""
+    r, b = piece_radius(y[2] - y[3] - _HALF_PI, pc, P)
     stance_terms(y, r, b, P, M, h, J, Jdq)
     f0, f1, f2, f3 = applied(y, P, h, r, b)
     cond = free_accel(M, f0, f1, f2, f3, qa)
@@ -764,7 +947,7 @@ def contact_mode(y, P, work):
     (lam_n < 0 sticking, or sliding). Sets the slide direction (work[W_CONTACT][C_SIGN])."""
     M, h, J, Jdq, cs, F, lam, tc = (work[W_M], work[W_H], work[W_J], work[W_JDQ], work[W_CONTACT],
                                     work[W_ROW], work[W_FORCE], work[W_TRIG])
-    _stance_cold(y, P, M, h, J, Jdq, F, _ROW0, lam, tc)
+    _stance_cold(y, P, 0.0, M, h, J, Jdq, F, _ROW0, lam, tc)
     if not lam[1] >= 0.0:
         return MODE_FLIGHT
     if abs(lam[0]) <= P[P_MU] * lam[1]:
@@ -931,10 +1114,10 @@ def sliding_or_flight(y, P, work, from_rest):
     M, h, J, Jdq, cs, F, qa, qb, lam = (work[W_M], work[W_H], work[W_J], work[W_JDQ],
                                         work[W_CONTACT], work[W_ROW], work[W_V4A], work[W_V4B],
                                         work[W_FORCE])
-    mob = slide_flow(y, P, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, _ROW0, lam)[1]
+    mob = slide_flow(y, P, 0.0, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, _ROW0, lam)[1]
     if from_rest and cs[C_SIGN] * slip_acceleration(y, J, Jdq, F) < 0.0:
         cs[C_SIGN] = -cs[C_SIGN]
-        mob = slide_flow(y, P, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, _ROW0, lam)[1]
+        mob = slide_flow(y, P, 0.0, cs[C_SIGN], M, h, J, Jdq, qa, qb, F, _ROW0, lam)[1]
         if cs[C_SIGN] * slip_acceleration(y, J, Jdq, F) < 0.0:
             mob = 0.0
     if not mob > SINGULAR_TOL:
@@ -952,7 +1135,7 @@ def start_slide(t, y, P, work, acc):
     M, h, J, Jdq, cs, F, lam, tc = (work[W_M], work[W_H], work[W_J], work[W_JDQ], work[W_CONTACT],
                                     work[W_ROW], work[W_FORCE], work[W_TRIG])
     project_contact(y, P, J, _TRUE)
-    _stance_cold(y, P, M, h, J, Jdq, F, _ROW0, lam, tc)
+    _stance_cold(y, P, 0.0, M, h, J, Jdq, F, _ROW0, lam, tc)
     cs[C_SIGN] = -1.0 if lam[0] > 0.0 else 1.0
     return enter(sliding_or_flight(y, P, work, _FALSE), t, y, P, work, acc, _TRUE)
 
@@ -967,12 +1150,27 @@ def end_slide(t, y, P, work, acc):
 
 @kernel
 def restart(mode, i, t, y, p, work, acc):
-    """A kink: the kink map, its loss and count into acc; the contact modes' switches
+    """A RESTART event's map (``restart_map``); the next solve integrates the piece of
+    Eq. 4 its state is on (``piece_radius``)."""
+    mode_next = restart_map(mode, i, t, y, p, work, acc)
+    work[W_CONTACT][C_PIECE] = piece_of(y)
+    return mode_next
+
+
+@kernel
+def restart_map(mode, i, t, y, p, work, acc):
+    """A kink (``kink_crossing``) or the release of a held ankle (``kink_release``): the kink map, its loss and count into acc; the contact modes' switches
     (``lift_off``, ``touchdown``, ``start_slide``, ``end_slide``); the trailing foot's
     release (anchored for its relaxation in the air, trailing.release) and touchdown (a
     massless foot: no impact): its contact time into acc."""
     M, J, K, x, Mo, wm, W = (work[W_M], work[W_J], work[W_KKT], work[W_KKT_X], work[W_MO],
                              work[W_WM], work[W_TRAILING])
+    if i == EV_KINK_RELEASE_LO or i == EV_KINK_RELEASE_HI:
+        kink_release(t, y, p, work, acc, np.int64(-1 if i == EV_KINK_RELEASE_LO else 1))
+        return MODE_STANCE
+    if mode == MODE_KINK and i != EV_SETTLE:
+        # a lift-off, a slip or the trailing foot's touchdown ends the hold first
+        kink_release(t, y, p, work, acc, np.int64(0))
     if i == EV_TRAILING_RELEASE:
         _tr.release(y, p, W)
         acc[A_TCT] += t - acc[A_TC0]
@@ -997,9 +1195,50 @@ def restart(mode, i, t, y, p, work, acc):
     if i == EV_SETTLE:
         work[W_CONTACT][C_PULL] = 0.0
         return enter(contact_mode(y, p, work), t, y, p, work, acc, _TRUE)
-    acc[A_KLOSS] += kink_map(y, 0.0 if i == EV_KINK_0 else math.pi, p, M, J, K, x, wm, Mo)
+    return kink_crossing(mode, i, t, y, p, work, acc)
+
+
+@kernel
+def kink_crossing(mode, i, t, y, p, work, acc):
+    """The ankle crossed a kink (EV_KINK_0, EV_KINK_PI): the kink map with the mode's contact
+    rows (``kink_map``), its loss and count into acc. A stopped ankle on the ground
+    (stance) is held where both pieces are closed (mode kink: ``kink_side``), else goes
+    into the open one. In flight and slide a stopped ankle goes on into the new piece (its
+    flow decides); a slide's kink impulse that would pull leaves the ground (the flight
+    map instead), one that would reverse the slip ends it sticking (the sticking map, then
+    the mode the ground allows, ``contact_mode``)."""
+    M, J, K, x, Mo, wm, cs = (work[W_M], work[W_J], work[W_KKT], work[W_KKT_X], work[W_MO],
+                              work[W_WM], work[W_CONTACT])
+    at = 0.0 if i == EV_KINK_0 else math.pi
+    new_above = y[6] - y[7] > 0.0
+    nc = 0 if mode == MODE_FLIGHT else (1 if mode == MODE_SLIDE else 2)
+    ms = p[P_MU] * cs[C_SIGN] if mode == MODE_SLIDE else 0.0
+    y0 = (y[4], y[5], y[6], y[7], y[2], y[3])
+    loss, stopped = kink_map(y, at, p, M, J, K, x, wm, Mo, np.int64(nc), ms)
+    mode_next = mode
+    if mode == MODE_SLIDE:
+        pull = not x[4] >= 0.0
+        reverse = cs[C_SIGN] * slip_velocity(y, p, J) < 0.0
+        if pull or reverse:
+            for j in range(4):
+                y[4 + j] = y0[j]
+            y[2], y[3] = y0[4], y0[5]
+            loss, stopped = kink_map(y, at, p, M, J, K, x, wm, Mo, np.int64(0 if pull else 2),
+                                     0.0)
+            if pull:
+                acc[A_TLIFT] = t
+                mode_next = MODE_FLIGHT
+            else:
+                mode_next = enter(contact_mode(y, p, work), t, y, p, work, acc, _TRUE)
+    acc[A_KLOSS] += loss
     acc[A_NKINK] += 1.0
-    return mode
+    if stopped and mode == MODE_STANCE:
+        side = kink_side(y, p, M, work[W_H], J, work[W_JDQ], K, x, new_above)
+        if side == 0:
+            acc[A_KS0] = t
+            return MODE_KINK
+        move_to_side(y, at, side > 0)
+    return mode_next
 
 
 @kernel
@@ -1118,6 +1357,9 @@ def step_begin(mode, t, y, p, work, acc):
     acc[A_TCT] = acc[A_TTD] = acc[A_ETD] = 0.0
     acc[A_TC0] = t if mode == MODE_DOUBLE else np.nan
     acc[A_T0] = t
+    acc[A_KST] = 0.0
+    acc[A_KS0] = np.nan
+    work[W_CONTACT][C_PIECE] = piece_of(y)
     if mode == MODE_STANCE and p[P_TRAILING] != 0.0:
         # released at the step's start, in its contact shape (a run's first step, or the
         # ground pulled at the heel strike): where the ground pushes, the foot touches down
@@ -1162,6 +1404,29 @@ def note_constraint(y, r, b, P, J, tc, acc, projected):
         acc[A_VELR] = max(acc[A_VELR], rel)
 
 
+@kernel
+def note_free_constraint(mode, y, r, b, P, J, tc, acc, projected):
+    """The constraint residuals where the stance foot is not held sticking: sliding, the
+    gap |gap| and the normal contact velocity |J_n qd| (the one row that holds), in flight
+    the depth -gap of the foot below the ground where it is below (the touchdown event
+    stops the flight at 0; a foot found inside the ground is a failure). Folded as
+    ``note_constraint`` folds them."""
+    tr = trig(y, tc)
+    gap = y[1] - P[5] * tr[0] - r * tr[2] - r
+    if mode == MODE_FLIGHT:
+        acc[A_GAP] = max(acc[A_GAP], -gap)
+        return
+    acc[A_GAP] = max(acc[A_GAP], abs(gap))
+    _contact_jacobian_trig(tr, r, b, P, J)
+    v = abs(J[1, 0] * y[4] + J[1, 1] * y[5] + J[1, 2] * y[6] + J[1, 3] * y[7])
+    rel = v / (P[5] * abs(y[6]) + velocity_scale(P, tc))
+    if projected:
+        acc[A_VELR] = max(acc[A_VELR], 0.1 * rel)
+    else:
+        acc[A_VEL] = max(acc[A_VEL], v)
+        acc[A_VELR] = max(acc[A_VELR], rel)
+
+
 @kernel(inline=True)
 def note_point(mode, t, y, aux, p, work, acc, projected):
     """An accepted point: its shape, its ground force (min normal, max |tangential/normal|)
@@ -1174,6 +1439,8 @@ def note_point(mode, t, y, aux, p, work, acc, projected):
         if fr > acc[A_FRIC]:
             acc[A_FRIC] = fr
         note_constraint(y, r, b, p, J, tc, acc, projected)
+    else:
+        note_free_constraint(mode, y, r, b, p, J, tc, acc, projected)
     note_contact(mode, t, y, aux, b, p, J, acc)
 
 
@@ -1264,6 +1531,8 @@ def step_end(mode, t, ym, yp, p, work, acc, rec, row):
     if acc[A_TC0] == acc[A_TC0]:  # the heel strike came in double support
         tc += t - acc[A_TC0]
     rec[row, R_TRAILING_CONTACT_TIME] = tc
+    # (the heel strike came with the ankle held at a kink: its hold so far)
+    rec[row, R_KINK_HOLD_TIME] = acc[A_KST] + (t - acc[A_KS0] if mode == MODE_KINK else 0.0)
     rec[row, R_TRAILING_PENETRATION] = acc[A_TPEN]
     rec[row, R_TRAILING_TOUCHDOWNS] = acc[A_TTD]
     rec[row, R_FLIGHT_TIME] = acc[A_FLIGHT]

@@ -153,7 +153,7 @@ SPEC = ModelSpec(
     state_units={"x": "m", "z": "m", "th1": "rad", "th2": "rad", "xdot": "m/s", "zdot": "m/s",
                  "th1dot": "rad/s", "th2dot": "rad/s"},
     section_names=("th1", "th1dot", "th2dot"),
-    modes=("stance", "flight", "slide", "double"),
+    modes=("stance", "flight", "slide", "double", "kink"),
     events=(
         EventSpec("heel_strike", _STEP, -1, start_check=True),
         EventSpec("fell_back", _FAIL, -1, status="fell_back",
@@ -184,6 +184,9 @@ SPEC = ModelSpec(
         EventSpec("settle", _RESTART, -1),
         EventSpec("trailing_release", _RESTART, -1),
         EventSpec("trailing_touchdown", _RESTART, -1),
+        # the ankle held at a kink (mode kink) is let go into the piece below / above it
+        EventSpec("kink_release_lo", _RESTART, -1),
+        EventSpec("kink_release_hi", _RESTART, -1),
     ),
     statuses=(FELL_BACK, SCUFFING, LIFT_OFF, IMPACT_PULLS, SINGULAR, PAINLEVE),
     feasibility=FEASIBILITY,
@@ -223,6 +226,8 @@ SPEC = ModelSpec(
         RecordSpec("trailing_penetration", "m", "depth of the designed trailing foot below "
                                                 "the ground at the step start"),
         RecordSpec("trailing_touchdowns", "1", "touchdowns of the released trailing foot"),
+        RecordSpec("kink_hold_time", "s", "time the ankle was held at a kink of the radius "
+                                          "law (mode kink)"),
     ),
     checks=CHECKS,
     # the runtime vector (Params.vector): the generated terms' parameters, then the radius
@@ -251,7 +256,10 @@ SPEC = ModelSpec(
         # in the air), the designed trailing foot's depth below the ground at the step
         # start, its touchdowns, the step's start time, the spring energy its touchdowns
         # brought into the wheel [J]
-        "tct", "tc0", "tpen", "ttd", "t0", "etd"),
+        "tct", "tc0", "tpen", "ttd", "t0", "etd",
+        # the ankle held at a kink: its hold time so far, when the current hold began (NaN:
+        # not held)
+        "kst", "ks0"),
     initial_state=initial_state,
     state_from_section=state_from_section,
     batch_summaries=(("normal_force_min", "normal_force_min", "min", "last"),
