@@ -149,8 +149,9 @@ def _phases(res, k):
 
 
 def test_modes_options_and_layout():
-    assert SPEC.modes == ("stance", "flight", "slide", "double")
-    assert (K.MODE_STANCE, K.MODE_FLIGHT, K.MODE_SLIDE, K.MODE_DOUBLE) == (0, 1, 2, 3)
+    assert SPEC.modes == ("stance", "flight", "slide", "double", "kink")
+    assert (K.MODE_STANCE, K.MODE_FLIGHT, K.MODE_SLIDE, K.MODE_DOUBLE, K.MODE_KINK) == \
+        (0, 1, 2, 3, 4)
     assert Params().trailing == "snap"
     assert Params(trailing="contact").vector()[K.P_TRAILING] == 1.0
     with pytest.raises(rimless.ParameterError, match="trailing"):
