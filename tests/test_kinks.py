@@ -7,6 +7,7 @@ at pi; kinks crossed in flight; kinks crossed while sliding)."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -110,25 +111,55 @@ def test_both_engines_agree_across_holds():
 
 
 def test_kinks_in_flight_keep_the_energy_budget():
-    """c = 0, mu = inf, flight contact with kinks crossed in the air: the budget closes
-    (before kinks were mapped in flight, M jumped under an unchanged velocity there and
-    energy appeared unrecorded). Tolerance as for the hold at the paper's rtol (1e-5 E_ref)."""
+    """c = 0, mu = inf, flight contact with a kink (pi) crossed in the air in the second step:
+    the run walks and the budget closes. Before kinks were mapped in flight (M jumped under
+    an unchanged velocity there) this run ended impact_pulls at that step's touchdown.
+    Tolerance as for the hold at the paper's rtol (1e-5 E_ref; measured 1e-8 E_ref)."""
     p = Params(**FLIGHT)
     eref = (p.m + p.m / 8) * p.g * p.l
     res = rimless.simulate(p, 0.5, period=NO_CONFIRM)
+    assert res.status is rimless.Status.OK, res.reason
     s = res.steps
-    assert s["kinks"].sum() > 0 and s["flight_time"].sum() > 0
     assert np.abs(_budget(res)).max() < 1e-5 * eref
+    assert s["kinks"].sum() > 0 and s["flight_time"].sum() > 0
 
 
 def test_kinks_while_sliding_keep_the_foot_on_the_ground():
-    """mu = 0.3: kinks crossed while the foot slides; the stance foot's height, measured
-    from the dense output with Eq. 4 directly, never below the ground by more than the
-    engine's gap tolerance (1e-5 l) in a run that ends ok or with a declared failure
-    other than a tolerance failure."""
+    """mu = 0.3: kinks crossed while the foot slides (and in flight). The stance foot's
+    height, measured from the dense output with Eq. 4 directly, never below the ground by
+    more than the engine's gap tolerance (1e-5 l); the run is not a tolerance failure; the
+    budget closes to energy_tol's 1e-4 E_ref (c = 5: the damper's and friction's trapezoidal
+    integrals leave 2.5e-5 E_ref, measured). Before kinks were mapped in slide the normal
+    row's jump left the foot moving into the ground: 5.9e-3 E_ref appeared unrecorded in
+    the first step and the run ended constraint_error."""
     p = Params(**SLIDE)
+    eref = (p.m + p.m / 8) * p.g * p.l
     res = rimless.simulate(p, 0.5, period=NO_CONFIRM, dense=2e-4)
     s = res.steps
-    assert s["kinks"].sum() > 0 and s["slip_distance"].sum() > 0
     assert res.status is not rimless.Status.CONSTRAINT_ERROR, res.reason
+    assert np.abs(_budget(res)).max() < 1e-4 * eref
     assert _gap(p, res.trajectory.y).min() > -1e-5 * p.l
+    assert s["kinks"].sum() > 0 and s["slip_distance"].sum() > 0
+
+
+def test_the_exact_jacobian_agrees_across_a_hold():
+    """The step map through a kink crossing that stops the ankle, its hold and its release:
+    the variational Jacobian (the tangent engine: the flow's differences inside the modes,
+    the saltation matrices at the kink map and the release) against fourth-order
+    differences of the map integrated to 1e-13, averaged over five steps as on the kink
+    orbit of tests/test_tangent.py (whose noise figures apply: 1e-7 of the largest entry is
+    that test's bound for the matrix)."""
+    from rimless.analysis import StepMap
+    from rimless.analysis.stepmap import ANALYSIS_SOLVER
+    p = Params(**HELD)
+    run = rimless.simulate(p, 2.0, period=NO_CONFIRM)
+    s = run.steps["section"][-1]
+    m = StepMap(p, "compliant")
+    rec = m.iterate(s).records
+    assert 0.0 < rec["kink_hold_time"][0] < rec["step_period"][0]
+    _, D = m.variational(s)
+    tighter = dataclasses.replace(ANALYSIS_SOLVER, rtol=1e-13, atol=1e-13)
+    fd = StepMap(p, "compliant", tighter, "differences")
+    Dfd = np.mean([fd.jacobian(s, 1, h=x, order=4)
+                   for x in (0.8e-3, 0.9e-3, 1e-3, 1.1e-3, 1.2e-3)], axis=0)
+    assert np.max(np.abs(D - Dfd)) < 1e-7 * np.max(np.abs(D))
