@@ -11,12 +11,10 @@ import dataclasses
 import math
 
 import numpy as np
-import pytest
 
 import rimless
 from rimless import Params
 from rimless.hybrid.options import PeriodOptions, SolverOptions
-from rimless.models.compliant import _generated as gen
 from rimless.models.compliant.layout import radius
 
 NO_CONFIRM = PeriodOptions(confirm=False)

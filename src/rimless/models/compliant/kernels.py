@@ -1159,12 +1159,12 @@ def restart(mode, i, t, y, p, work, acc):
 
 @kernel
 def restart_map(mode, i, t, y, p, work, acc):
-    """A kink (``kink_crossing``) or the release of a held ankle (``kink_release``): the kink map, its loss and count into acc; the contact modes' switches
+    """A kink (``kink_crossing``) or the release of a held ankle (``kink_release``); the
+    contact modes' switches
     (``lift_off``, ``touchdown``, ``start_slide``, ``end_slide``); the trailing foot's
     release (anchored for its relaxation in the air, trailing.release) and touchdown (a
     massless foot: no impact): its contact time into acc."""
-    M, J, K, x, Mo, wm, W = (work[W_M], work[W_J], work[W_KKT], work[W_KKT_X], work[W_MO],
-                             work[W_WM], work[W_TRAILING])
+    W = work[W_TRAILING]
     if i == EV_KINK_RELEASE_LO or i == EV_KINK_RELEASE_HI:
         kink_release(t, y, p, work, acc, np.int64(-1 if i == EV_KINK_RELEASE_LO else 1))
         return MODE_STANCE
