@@ -42,8 +42,9 @@ def _budget_residual(steps, k):
 
 # ---- the contract ------------------------------------------------------------------------
 def test_modes_and_fail_statuses():
-    assert SPEC.modes == ("stance", "flight", "slide", "double")
-    assert (K.MODE_STANCE, K.MODE_FLIGHT, K.MODE_SLIDE, K.MODE_DOUBLE) == (0, 1, 2, 3)
+    assert SPEC.modes == ("stance", "flight", "slide", "double", "kink")
+    assert (K.MODE_STANCE, K.MODE_FLIGHT, K.MODE_SLIDE, K.MODE_DOUBLE, K.MODE_KINK) == \
+        (0, 1, 2, 3, 4)
     expected = {"fell_back": M.FELL_BACK, "scuff": M.SCUFFING, "lift_off": M.LIFT_OFF,
                 "impact_pulls": M.IMPACT_PULLS, "singular": M.SINGULAR,
                 "painleve": M.PAINLEVE}
