@@ -63,9 +63,9 @@ COMPLIANT = models.get("compliant")
     (lambda s: {"events": (s.events[1], s.events[0]) + s.events[2:]},
      "EV_FELL_BACK is 1, but the event 'fell_back' is at position 0"),
     # an event dropped: the generated constants count one more
-    (lambda s: {"events": s.events[:-1]}, "N_EVENTS is 19, expected 18"),
+    (lambda s: {"events": s.events[:-1]}, "N_EVENTS is 21, expected 20"),
     # a record dropped
-    (lambda s: {"records": s.records[:-1]}, "N_REC is 28, expected 27"),
+    (lambda s: {"records": s.records[:-1]}, "N_REC is 29, expected 28"),
     # a FAIL event whose status is not declared
     (lambda s: {"statuses": s.statuses[1:]},
      "the FAIL event 'fell_back' ends with status 'fell_back', which is not in "

@@ -214,6 +214,16 @@ def piece_of(y):
 
 
 @kernel(inline=True)
+def solve_piece(y, P):
+    """The piece a solve from y integrates (``C_PIECE``): y's own (``piece_of``) where the
+    kinks are located and mapped; 0 (the piece of th at every evaluation, so that the flow
+    jumps across a kink, as ode45 would) with ``kink_events = False`` or a locked ankle."""
+    if P[P_KINKS] == 0.0 or P[P_LOCKED] != 0.0:
+        return 0.0
+    return piece_of(y)
+
+
+@kernel(inline=True)
 def piece_radius(th, pc, P):
     """(r, dr/dth) of Eq. 4 on the piece pc that the solve integrates (work[W_CONTACT]
     [C_PIECE], set at every solve's start from its state: ``piece_of``), continued past the
@@ -1153,7 +1163,7 @@ def restart(mode, i, t, y, p, work, acc):
     """A RESTART event's map (``restart_map``); the next solve integrates the piece of
     Eq. 4 its state is on (``piece_radius``)."""
     mode_next = restart_map(mode, i, t, y, p, work, acc)
-    work[W_CONTACT][C_PIECE] = piece_of(y)
+    work[W_CONTACT][C_PIECE] = solve_piece(y, p)
     return mode_next
 
 
@@ -1359,7 +1369,7 @@ def step_begin(mode, t, y, p, work, acc):
     acc[A_T0] = t
     acc[A_KST] = 0.0
     acc[A_KS0] = np.nan
-    work[W_CONTACT][C_PIECE] = piece_of(y)
+    work[W_CONTACT][C_PIECE] = solve_piece(y, p)
     if mode == MODE_STANCE and p[P_TRAILING] != 0.0:
         # released at the step's start, in its contact shape (a run's first step, or the
         # ground pulled at the heel strike): where the ground pushes, the foot touches down
