@@ -1233,7 +1233,7 @@ def sliding_or_flight(y, P, work, from_rest):
         # slide, if any, is the other of two solutions): the compliant contact lifts off
         # there, its slide lasting O(1/kp) (benchmarks/painleve_penalty.py). Otherwise
         # neither flight nor a slide nor the stick is consistent: the run ends painleve.
-        flight_flow(y, P, M, h, J, Jdq, qa, F, _ROW0, lam, W, trail)
+        flight_flow(y, P, 0.0, M, h, J, Jdq, qa, F, _ROW0, lam, W, trail)
         a_n = J[1, 0] * F[0, 4] + J[1, 1] * F[0, 5] + J[1, 2] * F[0, 6] + J[1, 3] * F[0, 7] \
             + Jdq[1]
         if a_n >= 0.0:
