@@ -341,7 +341,7 @@ def test_cli_bifurcation_json(capsys, tmp_path):
     (["orbit", "--k", "-5"], "k: expected k >= 0"),
     (["orbit", "--period", "0"], "period: expected an integer >= 1"),
     (["continue", "--param", "c", "--from", "5", "--to", "4", "--max-points", "0"],
-     "max_points: expected an integer >= 2"),
+     "max_points: expected an integer in [2, "),
     (["bifurcation", "--param", "c", "--from", "2", "--to", "2", "--num", "3"],
      "expected two different values"),
 ])

@@ -83,7 +83,7 @@ def test_scan_and_falls():
     df = lyapunov_scan("slope", [0.13, 0.02], n=50, transient=5, workers=2)
     assert list(df.status) == ["ok", "fell_back"] and "rolls back" in df.reason[1]
     assert df.lambda1[0] < 0 and math.isnan(df.lambda1[1])
-    with pytest.raises(rimless.ParameterError, match="n: expected an integer >= 2"):
+    with pytest.raises(rimless.ParameterError, match="n: expected an integer in \\[2, "):
         lyapunov_spectrum(_henon(), np.zeros(2), n=1)
 
 

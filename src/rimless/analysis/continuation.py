@@ -52,8 +52,16 @@ from typing import Any
 import numpy as np
 
 from rimless.analysis.orbits import FD_STEP, find_orbit, floquet, multiplier_columns
-from rimless.analysis.stepmap import MapFailure, SectionMap, fd_columns, fd_points
-from rimless.hybrid.params import ParameterError
+from rimless.analysis.stepmap import (
+    MapFailure,
+    SectionMap,
+    check_analysis,
+    check_arclength,
+    check_map,
+    fd_columns,
+    fd_points,
+)
+from rimless.hybrid.params import ParameterError, bounded_int, flag, real_in, section_point
 
 __all__ = ["BranchPoint", "Bifurcation", "Branch", "continue_orbit", "bifurcation_tests",
            "signature", "illinois", "BIFURCATION_TYPES"]
@@ -512,6 +520,15 @@ def continue_orbit(stepmap: SectionMap, param: str, start: float, stop: float, *
         The points in order, the bifurcations, the switched branches (``children``), and
         why it stopped (``status``, ``reason``).
     """
+    check_map(stepmap)
+    check_analysis(tol=tol, h=h, max_points=max_points, period=period, progress=progress)
+    check_arclength(ds, ds_min, ds_max)
+    start = real_in("start", start)
+    stop = real_in("stop", stop)
+    flag("switch", switch)
+    bounded_int("depth", depth, 0, 16)
+    if guess is not None:
+        guess = section_point("guess", guess, stepmap.dim, stepmap.coords)
     if not isinstance(param, str) or param not in type(stepmap.params).field_names():
         raise ParameterError(f"param: expected one of "
                              f"{', '.join(type(stepmap.params).field_names())}, received {param!r}")

@@ -74,8 +74,16 @@ from rimless.analysis.continuation import (
     signature,
 )
 from rimless.analysis.orbits import FD_STEP, floquet, multiplier_columns
-from rimless.analysis.stepmap import MapFailure, SectionMap, fd_columns, fd_points
-from rimless.hybrid.params import ParameterError
+from rimless.analysis.stepmap import (
+    MapFailure,
+    SectionMap,
+    check_analysis,
+    check_arclength,
+    check_map,
+    fd_columns,
+    fd_points,
+)
+from rimless.hybrid.params import ParameterError, real_in, short_repr
 
 __all__ = ["CurvePoint", "Codim2", "Curve", "continue_bifurcation", "CURVE_KINDS",
            "CODIM2_TYPES"]
@@ -501,6 +509,20 @@ def continue_bifurcation(stepmap: SectionMap, kind: str, param: str, param2: str
         nonsmooth), each located on the curve with its bracket (module docstring), in order
         of param2.
     """
+    check_map(stepmap)
+    check_analysis(tol=tol, h=h, max_points=max_points, period=period, progress=progress)
+    check_arclength(ds, ds_min, ds_max)
+    for opt, pair in (("bounds2", bounds2), ("search", search), ("bounds", bounds)):
+        if pair is None and opt != "bounds2":
+            continue
+        if not isinstance(pair, (tuple, list, np.ndarray)) or len(pair) != 2:
+            raise ParameterError(f"{opt}: expected two numbers (from, to), received "
+                                 f"{short_repr(pair)}")
+        for x in pair:
+            real_in(opt, x)
+    if start is not None and not isinstance(start, Bifurcation):
+        raise ParameterError(f"start: expected a Bifurcation of continue_orbit or None, "
+                             f"received {short_repr(start)}")
     names = type(stepmap.params).field_names()
     for opt, nm in (("param", param), ("param2", param2)):
         if nm not in names:

@@ -25,8 +25,8 @@ import numpy as np
 
 from rimless.analysis.continuation import continue_orbit, illinois
 from rimless.analysis.orbits import Orbit, find_orbit
-from rimless.analysis.stepmap import MapFailure, SectionMap
-from rimless.hybrid.params import ParameterError
+from rimless.analysis.stepmap import MapFailure, SectionMap, check_analysis, check_map
+from rimless.hybrid.params import ParameterError, real_in, short_repr
 
 __all__ = ["QUANTITIES", "DesignSolution", "Design", "design_gait", "gait_measure",
            "parse_target"]
@@ -134,11 +134,16 @@ def design_gait(stepmap: SectionMap, quantity: str, target: float, vary: str,
     Design
         The solutions, stable first, and the status.
     """
+    check_map(stepmap)
+    check_analysis(tol=tol, max_points=max_points, period=period)
+    if not isinstance(vary, str) or vary not in type(stepmap.params).field_names():
+        raise ParameterError(f"vary: expected one of "
+                             f"{', '.join(type(stepmap.params).field_names())}, received "
+                             f"{short_repr(vary)}")
     if quantity not in QUANTITIES:
         raise ParameterError(f"quantity: expected one of {', '.join(QUANTITIES)}, received "
                              f"{quantity!r}")
-    if not isinstance(target, (int, float)) or not math.isfinite(target) or target <= 0:
-        raise ParameterError(f"target: expected a finite {quantity} > 0, received {target!r}")
+    real_in("target", target, 0, lo_open=True, unit=f" (a {quantity})")
     out = Design(quantity, float(target), vary, period)
     br = continue_orbit(stepmap, vary, start, stop, period=period, guess=guess,
                         max_points=max_points, switch=False)

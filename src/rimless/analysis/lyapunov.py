@@ -24,8 +24,16 @@ from typing import Any
 
 import numpy as np
 
-from rimless.analysis.stepmap import FD_STEP, MapFailure, SectionMap, StepMap
-from rimless.hybrid.params import ParameterError
+from rimless.analysis.orbits import MAX_LYAPUNOV_STEPS
+from rimless.analysis.stepmap import (
+    FD_STEP,
+    MapFailure,
+    SectionMap,
+    StepMap,
+    check_analysis,
+    check_map,
+)
+from rimless.hybrid.params import ParameterError, bounded_int, real_in, section_point, short_repr
 
 __all__ = ["LyapunovSpectrum", "lyapunov_spectrum", "lyapunov_scan", "BATCHES"]
 
@@ -83,11 +91,6 @@ class LyapunovSpectrum:
         return j + float(csum[j - 1]) / abs(float(self.exponents[j]))
 
 
-def _check_int(name: str, v: Any, low: int) -> None:
-    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < low:
-        raise ParameterError(f"{name}: expected an integer >= {low}, received {v!r}")
-
-
 def lyapunov_spectrum(stepmap: SectionMap, s0: np.ndarray, n: int = 1000,
                       transient: int = 100, h: float = FD_STEP) -> LyapunovSpectrum:
     """The Lyapunov spectrum over n steps after ``transient`` steps from s0 (module docstring).
@@ -114,12 +117,11 @@ def lyapunov_spectrum(stepmap: SectionMap, s0: np.ndarray, n: int = 1000,
     MapFailure
         When the walker falls on the way.
     """
-    _check_int("n", n, 2)
-    _check_int("transient", transient, 0)
-    s = np.asarray(s0, dtype=float).copy()
-    if s.shape != (stepmap.dim,) or not np.all(np.isfinite(s)):
-        raise ParameterError(f"s0: expected {stepmap.dim} finite section coordinates "
-                             f"{stepmap.coords}, received {s0!r:.80}")
+    check_map(stepmap)
+    bounded_int("n", n, 2, MAX_LYAPUNOV_STEPS)
+    bounded_int("transient", transient, 0, MAX_LYAPUNOV_STEPS)
+    check_analysis(h=h)
+    s = section_point("s0", s0, stepmap.dim, stepmap.coords)
     # the frame Q is carried through the transient too: it aligns with the Oseledets
     # directions there, and the averaged steps carry no start-up bias
     Q = np.eye(stepmap.dim)
@@ -160,10 +162,20 @@ def lyapunov_scan(param: str, values, *, base: Any = None, model: Any = None, n:
     spec = models.get(model if model is not None else
                       (base if base is not None else models.DEFAULT))
     base = spec.params_type() if base is None else base
-    if param not in type(base).field_names():
+    if not isinstance(param, str) or param not in type(base).field_names():
         raise ParameterError(f"param: expected one of {', '.join(type(base).field_names())}, "
-                             f"received {param!r}")
-    values = [float(v) for v in values]
+                             f"received {short_repr(param)}")
+    bounded_int("n", n, 2, MAX_LYAPUNOV_STEPS)
+    bounded_int("transient", transient, 0, MAX_LYAPUNOV_STEPS)
+    if workers is not None:
+        bounded_int("workers", workers, 1, 4096)
+    try:
+        values = list(values)
+    except TypeError:
+        raise ParameterError(f"values: expected a sequence of numbers, received "
+                             f"{short_repr(values)}") from None
+    bounded_int("len(values)", len(values), 1, 10 ** 6)
+    values = [real_in(param, v) for v in values]
     points = [base.replace(**{param: v}) for v in values]
     dim = len(spec.section)
 

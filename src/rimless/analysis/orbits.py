@@ -7,9 +7,21 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from rimless.analysis.stepmap import FD_STEP, MapFailure, SectionMap, StepMap, fd_columns, fd_points
+from rimless.analysis.stepmap import (
+    FD_STEP,
+    MapFailure,
+    SectionMap,
+    StepMap,
+    check_analysis,
+    check_map,
+    fd_columns,
+    fd_points,
+)
 from rimless.hybrid.options import PeriodOptions, SolverOptions
-from rimless.hybrid.params import ParameterError
+from rimless.hybrid.params import ParameterError, bounded_int, flag, real_in, section_point
+
+# Steps of a Lyapunov average (and of its transient), the CLI's bound (--n, --transient).
+MAX_LYAPUNOV_STEPS = 10 ** 7
 
 __all__ = ["Orbit", "find_orbit", "floquet", "map_jacobian", "lyapunov_exponent",
            "multiplier_columns",
@@ -121,6 +133,11 @@ def floquet(stepmap: SectionMap, s: np.ndarray, period: int = 1, h: float = FD_S
     monodromy : ndarray
         DP^p (d x d).
     """
+    check_map(stepmap)
+    check_analysis(h=h, period=period)
+    s = section_point("s", s, stepmap.dim, stepmap.coords)
+    if order not in (2, 4) or isinstance(order, bool):
+        raise ParameterError(f"order: expected 2 or 4, received {order!r}")
     D = stepmap.jacobian(s, period, h, order)
     mu = np.linalg.eigvals(D)
     return mu[np.argsort(-np.abs(mu), kind="stable")], D
@@ -159,23 +176,11 @@ def find_orbit(stepmap: SectionMap, guess: np.ndarray, period: int = 1, *, tol: 
         Converged or not (``status``, ``reason``): a step of the map that fails is a status
         (``map_failed``), not an exception.
     """
-    if isinstance(period, bool) or not isinstance(period, int) or period < 1:
-        raise ParameterError(f"period: expected an integer >= 1, received {period!r}")
-    if isinstance(max_iter, bool) or not isinstance(max_iter, int) or max_iter < 1:
-        raise ParameterError(f"max_iter: expected an integer >= 1, received {max_iter!r}")
-    if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not math.isfinite(tol) \
-            or tol <= 0:
-        raise ParameterError(f"tol: expected a finite number > 0, received {tol!r}")
-    try:
-        s = np.asarray(guess, dtype=float).copy()
-    except (TypeError, ValueError, OverflowError):
-        raise ParameterError(f"guess: expected {stepmap.dim} numbers, received "
-                             f"{guess!r:.80}") from None
-    if s.shape != (stepmap.dim,):
-        raise ParameterError(f"guess: expected {stepmap.dim} section coordinates "
-                             f"{stepmap.coords}, received shape {s.shape}")
-    if not np.all(np.isfinite(s)):
-        raise ParameterError(f"guess: expected finite section coordinates, received {s}")
+    check_map(stepmap)
+    check_analysis(tol=tol, h=h, period=period)
+    bounded_int("max_iter", max_iter, 1, 10_000)
+    flag("multipliers", multipliers)
+    s = section_point("guess", guess, stepmap.dim, stepmap.coords)
     residuals: list[float] = []
     try:
         for _ in range(max_iter):
@@ -446,8 +451,13 @@ def lyapunov_exponent(stepmap: SectionMap, s0: np.ndarray, n: int = 1000, transi
     MapFailure
         When the walker falls on the way.
     """
+    check_map(stepmap)
+    n = bounded_int("n", n, 1, MAX_LYAPUNOV_STEPS)
+    transient = bounded_int("transient", transient, 0, MAX_LYAPUNOV_STEPS)
+    real_in("d0", d0, 0, 1e-2, lo_open=True)
+    bounded_int("seed", seed, 0, 2 ** 63 - 1)
     rng = np.random.default_rng(seed)
-    s = np.asarray(s0, dtype=float).copy()
+    s = section_point("s0", s0, stepmap.dim, stepmap.coords)
     v = rng.standard_normal(s.size)
     v /= np.linalg.norm(v)
     total = 0.0

@@ -26,8 +26,15 @@ from typing import Any
 
 import numpy as np
 
-from rimless.hybrid.options import PeriodOptions, SolverOptions
-from rimless.hybrid.params import ParameterError
+from rimless.hybrid.options import MAX_PERIOD, PeriodOptions, SolverOptions
+from rimless.hybrid.params import (
+    ParameterError,
+    bounded_int,
+    progress_arg,
+    real_in,
+    section_point,
+    short_repr,
+)
 from rimless.hybrid.status import Outcome, Status
 
 __all__ = ["SectionMap", "StepMap", "MapResult", "MapFailure", "CompliantStepMap",
@@ -139,6 +146,66 @@ def fd_columns(values: np.ndarray, x: np.ndarray, h: float = FD_STEP,
         else:
             cols.append((8 * (f[0] - f[1]) - (f[2] - f[3])) / (12 * hi))
     return np.column_stack(cols)
+
+
+def check_map(stepmap: Any, name: str = "stepmap") -> SectionMap:
+    """``stepmap`` if it is a SectionMap (a model's ``StepMap``).
+
+    ParameterError otherwise (a params object passed where the map is expected, say).
+    """
+    if not isinstance(stepmap, SectionMap):
+        hint = (" (make one with StepMap(params))" if hasattr(stepmap, "vector") else "")
+        raise ParameterError(f"{name}: expected a StepMap or another SectionMap{hint}, "
+                             f"received {short_repr(stepmap)}")
+    return stepmap
+
+
+def check_steps(n: Any, name: str = "n") -> int:
+    """A number of map steps: an integer in [1, MAX_PERIOD].
+
+    The CLI's bound: each map evaluation is one compiled run, which Ctrl-C cannot stop
+    before it returns (10^4 compliant steps take about 1.2 s).
+    """
+    return bounded_int(name, n, 1, MAX_PERIOD)
+
+
+# Most points of a continuation (each is a Newton correction of a few map evaluations):
+# beyond 10^6 a branch or curve is a study of its own, and the records only cost memory.
+MAX_POINTS = 1_000_000
+
+
+def check_analysis(*, tol: Any = None, h: Any = None, max_points: Any = None,
+                   min_points: int = 2, period: Any = None, progress: Any = False) -> None:
+    """The options every analysis entry shares, checked before any work.
+
+    A tolerance and a difference step in (0, 1), points in [min_points, MAX_POINTS], a
+    period in [1, MAX_PERIOD], ``progress`` True/False/None or a callable (None skips a
+    check).
+    """
+    if tol is not None:
+        real_in("tol", tol, 0, 1, lo_open=True, hi_open=True)
+    if h is not None:
+        real_in("h", h, 0, 1, lo_open=True, hi_open=True)
+    if max_points is not None:
+        bounded_int("max_points", max_points, min_points, MAX_POINTS)
+    if period is not None:
+        bounded_int("period", period, 1, MAX_PERIOD)
+    progress_arg(progress)
+
+
+def check_arclength(ds: Any, ds_min: Any, ds_max: Any) -> None:
+    """Arclength steps (scaled; None: the default), checked before any work.
+
+    Finite, > 0 and <= 1 (the parameter's whole span), with ds_min <= ds_max. A NaN step
+    made ``continue_orbit`` loop for ever.
+    """
+    vals = {}
+    for name, v in (("ds", ds), ("ds_min", ds_min), ("ds_max", ds_max)):
+        if v is not None:
+            vals[name] = real_in(name, v, 0, 1, lo_open=True)
+    if "ds_min" in vals and "ds_max" in vals and vals["ds_min"] > vals["ds_max"]:
+        raise ParameterError(f"ds_min: expected ds_min <= ds_max = {vals['ds_max']:g}, "
+                             f"received {vals['ds_min']:g}")
 
 
 class SectionMap(ABC):
@@ -384,6 +451,7 @@ class StepMap(SectionMap):
         A step budget of n within n max_step_time, the transient at the end so that the run
         is never extended.
         """
+        n = check_steps(n)
         bound = n * self.solver.max_step_time
         return dataclasses.replace(self.solver, max_steps=n), PeriodOptions(transient=bound), \
             bound
@@ -395,6 +463,7 @@ class StepMap(SectionMap):
         from rimless.hybrid.fast import pack_solver, reason_for, records_from
 
         solver, period, bound = self._setup(n)
+        s = section_point("s", s, self.dim, self.coords)
         y0 = np.ascontiguousarray(self.full_state(s))
         eng = engine(self.spec)
         st, end, fe, t_final, m, grec, rec, *_, fail_t, _ = eng.run(

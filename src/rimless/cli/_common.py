@@ -14,7 +14,7 @@ import click
 import numpy as np
 
 from rimless.cli._models import ModelDefault, spec_value
-from rimless.hybrid.options import MAX_PERIOD
+from rimless.hybrid.options import MAX_N_LAST, MAX_PERIOD
 from rimless.hybrid.params import ParameterError
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
@@ -22,9 +22,6 @@ EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 # Post-impact values kept per parameter value: two periods of the longest period looked
 # for (p_max = 8), on every command that keeps them.
 N_LAST = 16
-# n_last values are kept per point in some 8 columns of 8 B each: more than 10^4 steps is
-# far beyond any period (p_max 8) and only costs memory (0.6 MB per point).
-MAX_N_LAST = 10_000
 PLOT_SUFFIXES = (".png", ".pdf", ".svg")
 PAPER_MARKER = "run.json"  # written last by ``rimless paper`` into its output folder
 

@@ -13,6 +13,7 @@ import click
 import numpy as np
 
 from rimless.cli._common import (
+    AnalysisFailed,
     OutputPath,
     analysis_from,
     analysis_options,
@@ -113,6 +114,7 @@ def basins(**kw: Any) -> None:
     from rimless.experiments.paper.basins import SETTLE
     from rimless.sweeps.basins import MATCH_TOL, basin_fractions, settle
     from rimless.sweeps.basins import basins as basin_map
+    from rimless.sweeps.engine import BackendError
     from rimless.sweeps.grid import parse_values
 
     spec, params = params_from(kw)
@@ -123,6 +125,10 @@ def basins(**kw: Any) -> None:
     if kw["chunk_points"] < 1:
         raise ParameterError(f"chunk_points: expected an integer >= 1, received "
                              f"{kw['chunk_points']!r}")
+    if kw["match_tol"] is not None:  # before any work (it was checked after computing)
+        from rimless.sweeps.basins import check_match_tol
+
+        check_match_tol(kw["match_tol"])
     settle_t = kw["settle"]
     if settle_t is not None and (not math.isfinite(settle_t) or settle_t < 0):
         raise ParameterError(f"--settle: expected a finite number of seconds >= 0, received "
@@ -159,6 +165,8 @@ def basins(**kw: Any) -> None:
         click.echo("interrupted; run the same command again to resume"
                    + ("" if kw["store"] else " (with --store to keep the results)"), err=True)
         raise SystemExit(getattr(exc, "exit_code", 130)) from None
+    except BackendError as exc:
+        raise AnalysisFailed(str(exc)) from None
     seconds = time.perf_counter() - t0
     if vary is None:
         _report_map(spec, params, ds, seconds, kw)

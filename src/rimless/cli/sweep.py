@@ -16,6 +16,7 @@ from rimless.cli._common import (
     MAX_N_LAST,
     N_LAST,
     PLOT_SUFFIXES,
+    AnalysisFailed,
     OutputPath,
     analysis_from,
     analysis_options,
@@ -25,34 +26,14 @@ from rimless.cli._common import (
 from rimless.cli._models import grid_options, model_command, take_model
 from rimless.hybrid.params import ParameterError
 
-SCHEDULER_SCHEMES = ("tcp", "tls", "ws", "wss")
-SCHEDULER_TIMEOUT = 5.0  # [s] to reach the scheduler before anything is computed
-
 
 def _check_scheduler(ctx, param, value: str | None) -> str | None:
-    """A Dask scheduler address (tcp://HOST:PORT) that accepts a connection within
-    SCHEDULER_TIMEOUT."""
+    """A Dask scheduler address that answers a Dask handshake (``check_scheduler``)."""
     if value is None:
         return None
-    import socket
-    from urllib.parse import urlsplit
+    from rimless.sweeps.scheduler import check_scheduler
 
-    u = urlsplit(value if "://" in value else f"tcp://{value}")
-    try:
-        port = u.port
-    except ValueError:
-        port = None
-    if u.scheme not in SCHEDULER_SCHEMES or not u.hostname or port is None:
-        raise ParameterError(f"scheduler: expected an address like tcp://HOST:PORT "
-                             f"(schemes {', '.join(SCHEDULER_SCHEMES)}), received {value!r}")
-    try:
-        socket.create_connection((u.hostname, port), timeout=SCHEDULER_TIMEOUT).close()
-    except OSError as exc:
-        why = exc.strerror or type(exc).__name__
-        raise ParameterError(f"scheduler {value!r}: no Dask scheduler reachable at "
-                             f"{u.hostname}:{port} within {SCHEDULER_TIMEOUT:g} s "
-                             f"({why})") from None
-    return value
+    return check_scheduler(value)
 
 
 def _check_dask_workers(ctx, param, value: int | None) -> int | None:
@@ -109,6 +90,7 @@ def sweep(**kw: Any) -> None:
     validated and held before the first simulation: split larger studies).
     """
     from rimless.sweeps import load_grid_file, parse_grid, run_sweep, sweep_status
+    from rimless.sweeps.engine import BackendError
 
     if kw["status_store"]:
         st = sweep_status(kw["status_store"])
@@ -159,6 +141,8 @@ def sweep(**kw: Any) -> None:
         click.echo("interrupted; run the same command again to resume"
                    + ("" if kw["store"] else " (with --store to keep the results)"), err=True)
         raise SystemExit(getattr(exc, "exit_code", 130)) from None
+    except BackendError as exc:
+        raise AnalysisFailed(str(exc)) from None
     codes = json.loads(ds.attrs["status_codes"])
     st = ds["status"].values.ravel()
     per = ds["period"].values.ravel()

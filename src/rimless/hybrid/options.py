@@ -6,12 +6,15 @@ from dataclasses import dataclass
 
 from rimless.hybrid.params import ParameterError, bounded_int, finite_real, positive_real
 
-__all__ = ["SolverOptions", "PeriodOptions", "MAX_PERIOD"]
+__all__ = ["SolverOptions", "PeriodOptions", "MAX_PERIOD", "MAX_N_LAST"]
 
 # The largest period looked for or shot: an orbit of period p costs p steps per map
 # evaluation (some 10 evaluations per Newton iteration); 10^4 steps is already over half an
 # hour of walking per evaluation.
 MAX_PERIOD = 10_000
+# Post-impact values kept per point (sweeps, basins, batches): some 8 columns of 8 B each,
+# so 10^4 steps (far beyond any period) is already 0.6 MB per point.
+MAX_N_LAST = 10_000
 
 
 # Largest step budgets: the records of 10^9 steps would need ~260 GB, and 10^9 integration

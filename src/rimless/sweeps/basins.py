@@ -43,7 +43,7 @@ import numpy.typing as npt
 
 from rimless.analysis.stepmap import model_durations
 from rimless.hybrid.options import PeriodOptions, SolverOptions
-from rimless.hybrid.params import ParameterError
+from rimless.hybrid.params import ParameterError, flag, real_in
 from rimless.hybrid.spec import ModelSpec, resolve
 from rimless.hybrid.status import Status
 from rimless.sweeps.engine import run_sweep
@@ -106,10 +106,15 @@ class BasinGrid:
                         dtype=float).reshape(n, len(model.state_names))
 
 
+def check_match_tol(match_tol: Any) -> float:
+    """The attractor-matching tolerance: a finite number in (0, 1) (relative)."""
+    return real_in("match_tol", match_tol, 0, 1, lo_open=True, hi_open=True)
+
+
 def _values(name: str, v: Any) -> tuple[float, ...]:
     try:
         a = np.asarray(v, dtype=float).ravel()
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise ParameterError(f"grid {name}: expected numbers, received {v!r:.80}") from None
     if not np.all(np.isfinite(a)):
         raise ParameterError(f"grid {name}: expected finite values, received {v!r:.80}")
@@ -483,6 +488,8 @@ def basins(params: Any, grid: Mapping[str, Any], *, model: Any = None,
     import xarray as xr
 
     spec = _spec_of(params, model)
+    check_match_tol(match_tol)
+    flag("confirm", confirm)
     bg = basin_grid(grid, spec)
     t_end, solver, period, n_last = _settings(spec, t_end, solver, period, n_last)
     sw = run_sweep(
@@ -652,7 +659,8 @@ def basin_fractions(params: Any, param: str, values: Sequence[float], grid: Mapp
     import xarray as xr
 
     spec = _spec_of(params, model)
-    if param not in spec.params_type.field_names():
+    check_match_tol(match_tol)
+    if not isinstance(param, str) or param not in spec.params_type.field_names():
         raise ParameterError(f"param: expected a parameter among "
                              f"{', '.join(spec.params_type.field_names())}, received {param!r}")
     vals = list(_values(param, values))

@@ -47,12 +47,16 @@ import numpy.typing as npt
 from rimless.analysis.confirmed import simulate_batch
 from rimless.hybrid.batch import batch_units
 from rimless.hybrid.feasibility import column_attrs as feasibility_attrs
-from rimless.hybrid.options import PeriodOptions, SolverOptions
-from rimless.hybrid.params import ParameterError
+from rimless.hybrid.options import MAX_N_LAST, PeriodOptions, SolverOptions
+from rimless.hybrid.params import ParameterError, bounded_int, flag, real_in, short_repr
 from rimless.sweeps.grid import grid_params
+from rimless.sweeps.scheduler import check_scheduler
 
 __all__ = ["run_sweep", "load_sweep", "sweep_status", "SweepSpec", "Schema", "status_codes",
-           "StoreDamageWarning", "Terminated"]
+           "StoreDamageWarning", "Terminated", "BackendError"]
+
+# Points per block (one task, one Zarr chunk): a block's batch is held in memory whole.
+MAX_CHUNK_POINTS = 1_000_000
 
 
 
@@ -184,13 +188,14 @@ class SweepSpec:
         if not dims and initial is None:
             raise ParameterError("grid: expected at least one dimension with several values, "
                                  "received none")
-        if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > 0):
-            raise ParameterError(f"t_end: expected a finite number > 0 [s], received {t_end!r}")
-        if not isinstance(n_last, int) or n_last < 1:
-            raise ParameterError(f"n_last: expected an integer >= 1, received {n_last!r}")
-        if not isinstance(chunk_points, int) or chunk_points < 1:
-            raise ParameterError(f"chunk_points: expected an integer >= 1, received "
-                                 f"{chunk_points!r}")
+        t_end = real_in("t_end", t_end, 0, lo_open=True, unit=" [the model's time unit]")
+        n_last = bounded_int("n_last", n_last, 1, MAX_N_LAST)
+        chunk_points = bounded_int("chunk_points", chunk_points, 1, MAX_CHUNK_POINTS)
+        for name, v in (("solver", solver), ("period", period)):
+            want = SolverOptions if name == "solver" else PeriodOptions
+            if not isinstance(v, want):
+                raise ParameterError(f"{name}: expected a {want.__name__}, received "
+                                     f"{short_repr(v)}")
         # ``initial``: initial-state dimensions after the parameter ones (a basin map,
         # ``rimless.sweeps.basins.BasinGrid``): ``dims`` {name: values}, ``key()`` (its
         # JSON for the store's spec) and ``states(model, params, coords) -> y0 rows``.
@@ -770,12 +775,25 @@ def run_sweep(grid: Mapping[str, list], *, fixed: Mapping[str, Any] | None = Non
         ``ds.attrs["blocks_computed"]``.
     """
     if backend not in ("local", "dask"):
-        raise ParameterError(f"backend: expected local|dask, received {backend!r}")
+        raise ParameterError(f"backend: expected local|dask, received {short_repr(backend)}")
     for name, v in (("workers", workers), ("dask_workers", dask_workers)):
-        if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < 1):
-            raise ParameterError(f"{name}: expected an integer >= 1, received {v!r}")
+        if v is not None:
+            # 4 processes (or threads) per core at most: beyond that only memory grows
+            bounded_int(name, v, 1, 4 * (os.cpu_count() or 1) if name == "dask_workers"
+                        else 4096)
+    flag("progress", progress)
+    if scheduler is not None and dask_workers is not None:
+        raise ParameterError("scheduler and dask_workers: expected one of them, received "
+                             "both")
+    if (scheduler is not None or dask_workers is not None) and backend != "dask":
+        raise ParameterError(f"backend: expected 'dask' with scheduler or dask_workers, "
+                             f"received {backend!r}")
+    if store is not None and not isinstance(store, (str, os.PathLike)):
+        raise ParameterError(f"store: expected a path or None, received {short_repr(store)}")
     spec = SweepSpec(grid, fixed or {}, t_end, n_last, solver or SolverOptions(),
                      period or PeriodOptions(), chunk_points, base, model, initial)
+    if scheduler is not None:  # the handshake, before any work
+        check_scheduler(scheduler)
     hook = _test_signal()
     tmp = None
     if store is None:
@@ -853,33 +871,141 @@ def _compute(spec, schema, path, todo, backend, scheduler, dask_workers, workers
             bar.close()
 
 
+class BackendError(RuntimeError):
+    """The Dask backend could not start or lost its cluster (one line: why)."""
+
+
+# A local cluster's start is retried this often: a worker process killed (or failing)
+# while the cluster starts would otherwise abort the sweep ("Nanny failed to start").
+CLUSTER_TRIES = 3
+
+
+@contextmanager
+def _quiet_dask() -> Iterator[None]:
+    """Dask's loggers at ERROR meanwhile, silent once an interrupt is on its way.
+
+    Their shutdown after Ctrl-C or SIGTERM otherwise prints tens to hundreds of lines of
+    tracebacks; restored afterwards.
+    """
+    import logging
+
+    names = ("distributed", "tornado", "asyncio")
+    before = {n: logging.getLogger(n).level for n in names}
+    try:
+        for n in names:
+            logging.getLogger(n).setLevel(logging.ERROR)
+        yield
+    except BaseException:
+        for n in names:
+            logging.getLogger(n).setLevel(logging.CRITICAL + 1)
+        raise
+    finally:
+        for n, lv in before.items():
+            logging.getLogger(n).setLevel(lv)
+
+
+@contextmanager
+def _children_ignore_sigint() -> Iterator[None]:
+    """Processes started meanwhile ignore SIGINT (an ignored signal survives exec).
+
+    Ctrl-C goes to the whole foreground process group, and each worker and nanny printed
+    its own traceback. The main process alone handles it, and closes the cluster.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _local_cluster(n_workers: int, scratch: str):
+    from distributed import LocalCluster
+
+    why = ""
+    for _ in range(CLUSTER_TRIES):
+        try:
+            with _children_ignore_sigint():
+                return LocalCluster(n_workers=n_workers, threads_per_worker=1,
+                                    processes=True, local_directory=scratch,
+                                    dashboard_address="127.0.0.1:0")  # None still binds :8787
+        except (KeyboardInterrupt, MemoryError):
+            raise
+        except Exception as exc:  # noqa: BLE001 - a start that failed: tried again
+            why = f"{type(exc).__name__}: {' '.join(str(exc).split())}"
+    raise BackendError(f"the local Dask cluster of {n_workers} workers did not start in "
+                       f"{CLUSTER_TRIES} tries (last: {why})")
+
+
 def _run_dask(spec, todo, finished, scheduler, dask_workers):
     try:
-        from distributed import Client, LocalCluster, as_completed
+        from distributed import Client, as_completed
     except ImportError:  # pragma: no cover - optional extra
         raise ParameterError("backend dask: expected the optional dependency "
                              "'distributed' (pip install rimless[dask])") from None
-    cluster = None
-    if scheduler is None:
-        cluster = LocalCluster(n_workers=dask_workers or 2, threads_per_worker=1,
-                               processes=True,
-                               dashboard_address="127.0.0.1:0")  # None still binds :8787
-        client = Client(cluster)
-    else:
-        client = Client(scheduler)
+    from rimless.sweeps.scheduler import SCHEDULER_TIMEOUT
+
+    # the workers' scratch space (spilled data, their files) in a folder of our own,
+    # removed afterwards: Dask leaves ``dask-scratch-space`` in $TMPDIR otherwise
+    scratch = tempfile.mkdtemp(prefix="rimless-dask-")
+    cluster = client = None
     try:
-        futs = {}
-        for b in todo:
-            f = client.submit(compute_block, spec.block_points(b), spec.t_end, spec.n_last,
-                              spec.solver, spec.period, 1, spec.model, spec.block_y0(b),
-                              pure=False)
-            futs[f] = b
-        for f in as_completed(futs):
-            finished(futs[f], f.result())
+        with _quiet_dask():
+            if scheduler is None:
+                cluster = _local_cluster(dask_workers or 2, scratch)
+                client = Client(cluster, timeout=f"{SCHEDULER_TIMEOUT}s")
+            else:
+                try:
+                    client = Client(scheduler, timeout=f"{SCHEDULER_TIMEOUT}s")
+                except (OSError, TimeoutError) as exc:
+                    raise BackendError(f"scheduler {scheduler!r}: "
+                                       f"{' '.join(str(exc).split())}") from None
+            futs = {}
+            for b in todo:
+                f = client.submit(compute_block, spec.block_points(b), spec.t_end,
+                                  spec.n_last, spec.solver, spec.period, 1, spec.model,
+                                  spec.block_y0(b), pure=False)
+                futs[f] = b
+            for f in as_completed(futs):
+                finished(futs[f], f.result())
+            _close_dask(client, cluster)
+            client = cluster = None
     finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        try:
+            _close_dask(client, cluster, quiet=True)
+        finally:
+            shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _close_dask(client, cluster, quiet: bool = False) -> None:
+    """Close the client and the local cluster.
+
+    ``quiet`` (after an error or an interrupt): Dask's loggers silenced and its errors on
+    the way out ignored.
+    """
+    import logging
+
+    if client is None and cluster is None:
+        return
+    names = ("distributed", "tornado", "asyncio")
+    before = {n: logging.getLogger(n).level for n in names}
+    if quiet:
+        for n in names:
+            logging.getLogger(n).setLevel(logging.CRITICAL + 1)
+    try:
+        for thing in (client, cluster):
+            if thing is None:
+                continue
+            try:
+                thing.close()
+            except Exception:  # noqa: BLE001 - closing after a failure: nothing to add
+                if not quiet:
+                    raise
+    finally:
+        for n, lv in before.items():
+            logging.getLogger(n).setLevel(lv)
 
 
 def load_sweep(path: str | Path):

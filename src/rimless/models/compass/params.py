@@ -50,6 +50,7 @@ class CompassParams(ParamsBase):
         expect(-math.pi / 2 < gam < math.pi / 2, "gamma", "a finite slope in (-pi/2, pi/2) "
                "[rad]", self.gamma)
         positive_real("g", self.g, " [m/s^2]")
+        self.check_derived()
 
     @property
     def leg_length(self) -> float:

@@ -16,6 +16,7 @@ from rimless.hybrid.params import (
     ParamsBase,
     expect,
     finite_real,
+    real_in,
     short_repr,
 )
 
@@ -173,10 +174,8 @@ class Params(ParamsBase):
             expect(v in allowed, name, "one of " + "|".join(allowed), v)
         expect(isinstance(self.kink_events, bool), "kink_events", "True or False",
                 self.kink_events)
-        mu_ok = isinstance(self.mu, (int, float)) and not isinstance(self.mu, bool) \
-            and not math.isnan(self.mu) and self.mu > 0
-        expect(mu_ok, "mu", "a friction coefficient > 0 (inf: no slip) [-]",
-               short_repr(self.mu))
+        real_in("mu", self.mu, 0, lo_open=True, finite=False,
+                unit=" (a friction coefficient; inf: no slip) [-]")
         expect(math.isinf(self.mu) or self.contact == "flight", "mu",
                'mu = inf unless contact = "flight" (sliding needs the flight contact)',
                self.mu)
@@ -198,6 +197,9 @@ class Params(ParamsBase):
         expect(self.trailing == "snap" or self.contact != "flight", "trailing",
                'trailing="snap" with contact="flight" (double support is not combined with '
                "flight and sliding yet)", self.trailing)
+        from rimless.models.compliant import kernels as k
+
+        self.check_derived(allow_inf=(k.P_MU,))
 
     # ---- derived quantities -------------------------------------------------------------
     @property

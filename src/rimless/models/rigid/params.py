@@ -43,6 +43,7 @@ class RigidParams(ParamsBase):
         expect(self.rg >= 0, "rg", "rg >= 0 [m]", self.rg)
         expect(-math.pi / 2 < self.slope < math.pi / 2, "slope",
                "a slope inside (-pi/2, pi/2) [rad]", self.slope)
+        self.check_derived()
 
     @property
     def alpha(self) -> float:
