@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import rimless
-from rimless import Params, ParameterError, StepMap, continue_orbit, find_orbit
+from rimless import ParameterError, Params, StepMap, continue_orbit, find_orbit
 from rimless.models.rigid.params import RigidParams
 
 

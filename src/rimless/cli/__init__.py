@@ -62,6 +62,15 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point. Exit codes: 0 done, 1 the analysis failed or an unexpected error, 2 bad
     input, 130 interrupted; every error is one line on stderr, never a traceback (set
     RIMLESS_TRACEBACK=1 to see one for an unexpected error)."""
+    from rimless._outputs import release
+
+    try:
+        return _main(argv)
+    finally:
+        release()
+
+
+def _main(argv: list[str] | None) -> int:
     try:
         cli.main(args=argv, prog_name="rimless", standalone_mode=False)
     except (ParameterError, click.UsageError) as exc:
@@ -76,6 +85,13 @@ def main(argv: list[str] | None = None) -> int:
     except click.ClickException as exc:
         click.echo(f"error: {one_line(exc.format_message())}", err=True)
         return exc.exit_code
+    except OSError as exc:  # the machine's refusal (a full disk, a name too long, ...)
+        if os.environ.get("RIMLESS_TRACEBACK"):
+            raise
+        where = " ".join(repr(str(f)) for f in (exc.filename, exc.filename2) if f)
+        why = exc.strerror or one_line(exc) or type(exc).__name__
+        click.echo(f"error: {where + ': ' if where else ''}{why}", err=True)
+        return EXIT_FAILED
     except MemoryError:
         click.echo("error: out of memory: a size beyond this machine that no check refused "
                    "(please report it)", err=True)

@@ -73,6 +73,12 @@ class OutputPath(click.ParamType):
         self.kind, self.suffixes = kind, suffixes
 
     def convert(self, value: Any, param, ctx) -> str:
+        try:
+            return self._convert(value, param, ctx)
+        except OSError as exc:  # a name too long, a loop of links, a folder not readable
+            self.fail(f"{str(value)[:80]!r}: {exc.strerror or type(exc).__name__}", param, ctx)
+
+    def _convert(self, value: Any, param, ctx) -> str:
         path = Path(os.fspath(value))
         force = bool(ctx and ctx.params.get("force"))
         if str(value) == "":
@@ -84,6 +90,30 @@ class OutputPath(click.ParamType):
         why = _check_writable_folder(path.absolute().parent)
         if why:
             self.fail(f"{str(value)!r}: {why}", param, ctx)
+        try:
+            os.stat(path, follow_symlinks=False)
+        except FileNotFoundError:
+            pass
+        except OSError as exc:  # a name too long, a loop of links, ...
+            self.fail(f"{str(value)[:80]!r}: {exc.strerror or type(exc).__name__}", param, ctx)
+        if self.kind == "file":
+            # the name must also leave room for the temporary file written beside it
+            try:
+                name_max = os.pathconf(path.absolute().parent, "PC_NAME_MAX")
+            except (OSError, ValueError):
+                name_max = 255
+            if len(os.fsencode(path.name)) > name_max:
+                self.fail(f"{str(value)[:80]!r}...: expected a file name of at most "
+                          f"{name_max} bytes, received {len(os.fsencode(path.name))}",
+                          param, ctx)
+            from rimless._outputs import claim
+
+
+            claim(path, replace=force)  # written atomically, refused if it appears meanwhile
+        elif self.kind == "store":
+            from rimless.sweeps.engine import _check_store_name
+
+            _check_store_name(path)
         if path.exists() or path.is_symlink():
             if self.kind == "file":
                 if path.is_dir():
@@ -253,7 +283,17 @@ def write_csv(path: str | None, rows: list[dict[str, Any]]) -> None:
         return
     import pandas as pd
 
-    pd.DataFrame(rows).to_csv(path, index=False)
+    write_frame(path, pd.DataFrame(rows))
+
+
+def write_frame(path: str | None, frame: Any) -> None:
+    """A DataFrame as a CSV table, written atomically (``rimless._outputs``)."""
+    if not path:
+        return
+    from rimless._outputs import atomic_output
+
+    with atomic_output(path) as tmp:
+        frame.to_csv(tmp, index=False)
 
 
 def complex_list(mu) -> list[list[float]]:
@@ -306,3 +346,36 @@ def n_last_option(f: Callable) -> Callable:
 
 def one_line(text: Any) -> str:
     return " ".join(str(text).split())
+
+
+def given(name: str) -> bool:
+    """Whether the option with key ``name`` was typed (command line or environment), not
+    left at its default."""
+    from click.core import ParameterSource
+
+    ctx = click.get_current_context(silent=True)
+    if ctx is None or name not in ctx.params:
+        return False
+    return ctx.get_parameter_source(name) in (ParameterSource.COMMANDLINE,
+                                              ParameterSource.ENVIRONMENT)
+
+
+def refuse_varied_and_fixed(option: str, name: str) -> None:
+    """ParameterError when the parameter ``name`` varied by ``option`` was also given a
+    value of its own (``--param slope --slope 0.2``: the value was ignored silently)."""
+    if isinstance(name, str) and given(name):
+        raise ParameterError(f"{option} {name} and --{name.replace('_', '-')}: expected one "
+                             f"of them (the varied parameter takes the values of its range), "
+                             f"received both")
+
+
+def refuse_backend_conflicts(kw: dict[str, Any]) -> None:
+    """--scheduler, --dask-workers and --workers: at most one backend's options."""
+    if kw.get("scheduler") and kw.get("dask_workers"):
+        raise ParameterError("--scheduler and --dask-workers: expected one of them, received "
+                             "both")
+    if kw.get("workers") is not None and (kw.get("scheduler") or kw.get("dask_workers")):
+        other = "--scheduler" if kw.get("scheduler") else "--dask-workers"
+        raise ParameterError(f"--workers and {other}: expected one of them (--workers sets the "
+                             "local backend's threads; a Dask worker runs one thread), "
+                             "received both")

@@ -23,11 +23,13 @@ from rimless.cli._common import (
     jsonable,
     n_last_option,
     plot_option,
+    refuse_varied_and_fixed,
     section_dict,
     section_keys,
     start_from,
     start_option,
     write_csv,
+    write_frame,
 )
 from rimless.cli._models import model_command, params_from
 from rimless.hybrid.params import ParameterError
@@ -174,6 +176,7 @@ def continue_(**kw: Any) -> None:
     keys = section_keys(spec.section_names)
     j = min(1, len(keys) - 1)  # the coordinate shown, as in the paper's branches: th1dot+
     param = kw["param"]
+    refuse_varied_and_fixed("--param", param)
     _check_range(params, param, kw["start"], kw["stop"])
     m = StepMap(params, spec, jacobian_method=kw["jacobian_method"])
     guess = _guess_from(m, param, kw["start"], kw["period"], start_from(kw, spec))
@@ -292,6 +295,7 @@ def bifurcation(**kw: Any) -> None:
     keys = section_keys(spec.section_names)
     param = kw["param"]
     _check_param(params, param)
+    refuse_varied_and_fixed("--param", param)
     values = _diagram_values(params, param, kw["spec"], kw["start"], kw["stop"], kw["num"])
     _check_range(params, param, min(values), max(values))
     t_end, solver, period = analysis_from(kw, spec)
@@ -299,7 +303,7 @@ def bifurcation(**kw: Any) -> None:
                               n_last=kw["n_last"], mode=kw["mode"], direction=kw["direction"],
                               solver=solver, period=period, progress=not kw["as_json"])
     if kw["csv_path"]:
-        res.to_pandas().to_csv(kw["csv_path"], index=False)
+        write_frame(kw["csv_path"], res.to_pandas())
     shown = keys[min(1, len(keys) - 1)]  # the paper's diagrams: th1dot+, a rate
     listed = list(keys) + [k for k in ("step_period", "t1_minus_t2") if k in res.fields]
     steps = res.fields_of(listed)  # values x n_last x listed
@@ -366,6 +370,8 @@ def continue2(**kw: Any) -> None:
     spec, params = params_from(kw)
     keys = section_keys(spec.section_names)
     param, param2 = kw["param"], kw["param2"]
+    refuse_varied_and_fixed("--param", param)
+    refuse_varied_and_fixed("--param2", param2)
     _check_range(params, param, kw["start"], kw["stop"])
     _check_range(params, param2, kw["lo2"], kw["hi2"])
     bar = None if kw["as_json"] else Progress(f"continuing the {kw['kind']} in "
@@ -389,7 +395,7 @@ def continue2(**kw: Any) -> None:
                **section_dict(keys, c.state), "state": c.state.tolist()}
               for c in cv.codim2]
     if kw["csv_path"] and cv.points:
-        cv.to_pandas(codim2=True).to_csv(kw["csv_path"], index=False)
+        write_frame(kw["csv_path"], cv.to_pandas(codim2=True))
     out = {"kind": cv.kind, "param": param, "param2": param2, "period": cv.period,
            "status": cv.status, "reason": cv.reason, "points": points, "codim2": codim2,
            "params": params.to_dict()}
@@ -492,6 +498,7 @@ def design(**kw: Any) -> None:
     quantity, target = parse_target(kw["target"])
     vary = kw["vary"]
     _check_param(params, vary)
+    refuse_varied_and_fixed("--vary", vary)
     v0 = float(getattr(params, vary))
     start = 0.5 * v0 if kw["start"] is None else kw["start"]
     stop = 1.5 * v0 if kw["stop"] is None else kw["stop"]

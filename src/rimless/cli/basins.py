@@ -22,6 +22,8 @@ from rimless.cli._common import (
     json_option,
     jsonable,
     plot_option,
+    refuse_backend_conflicts,
+    refuse_varied_and_fixed,
     section_keys,
     write_csv,
 )
@@ -120,8 +122,7 @@ def basins(**kw: Any) -> None:
     spec, params = params_from(kw)
     grid = _grid(spec, kw["axes"], kw["fixed"])
     t_end, solver, period = analysis_from(kw, spec)
-    if kw["scheduler"] and kw["dask_workers"]:
-        raise ParameterError("--scheduler and --dask-workers: expected one of them, received both")
+    refuse_backend_conflicts(kw)
     if kw["chunk_points"] < 1:
         raise ParameterError(f"chunk_points: expected an integer >= 1, received "
                              f"{kw['chunk_points']!r}")
@@ -148,6 +149,7 @@ def basins(**kw: Any) -> None:
     vary = None
     if kw["vary"]:
         (name, text), = _pairs((kw["vary"],), "--vary")
+        refuse_varied_and_fixed("--vary", name)
         values = parse_values(name, text, type(params))
         for v in values:
             params.replace(**{name: v})  # every value valid before any work

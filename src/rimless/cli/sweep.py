@@ -22,6 +22,8 @@ from rimless.cli._common import (
     analysis_options,
     check_n_last,
     force_option,
+    given,
+    refuse_backend_conflicts,
 )
 from rimless.cli._models import grid_options, model_command, take_model
 from rimless.hybrid.params import ParameterError
@@ -93,6 +95,12 @@ def sweep(**kw: Any) -> None:
     from rimless.sweeps.engine import BackendError
 
     if kw["status_store"]:
+        others = sorted(k for k in kw if k not in ("status_store", "as_json") and given(k))
+        if others:
+            names = ", ".join("--" + k.replace("_", "-").replace("grid-file", "grid")
+                              for k in others)
+            raise ParameterError(f"--status: expected alone (with --json at most), received "
+                                 f"--status with {names}")
         st = sweep_status(kw["status_store"])
         if kw["as_json"]:
             click.echo(json.dumps(st))
@@ -101,6 +109,7 @@ def sweep(**kw: Any) -> None:
                        f"({100 * st['done'] / max(st['total'], 1):.1f} %); status: "
                        + (", ".join(f"{k} {v}" for k, v in st["status"].items()) or "-"))
         return
+    refuse_backend_conflicts(kw)
     model = take_model(kw)
     names = model.params_type.field_names()
     specs = {n: kw[n] for n in names if kw[n] is not None}
@@ -127,8 +136,6 @@ def sweep(**kw: Any) -> None:
     check_n_last(None, None, settings.get("n_last"))
     dims, fixed = parse_grid(specs, model.params_type)
     t_end, solver, period = analysis_from(dict(settings), model)
-    if kw["scheduler"] and kw["dask_workers"]:
-        raise ParameterError("--scheduler and --dask-workers: expected one of them, received both")
     backend = "dask" if (kw["scheduler"] or kw["dask_workers"]) else "local"
     t0 = time.perf_counter()
     try:

@@ -101,15 +101,19 @@ def animate(params: Any = None, out: str | Path = "walk.gif", seconds: float | N
         fig, draw, _ = geometry_scene(spec, params, tr, res.steps, idx, dpi=dpi)
     anim = animation.FuncAnimation(fig, draw, frames=len(idx), blit=False)
     out.parent.mkdir(parents=True, exist_ok=True)
-    if suffix == ".gif":
-        anim.save(out, writer=animation.PillowWriter(fps=fps))
-    else:
-        import imageio_ffmpeg
+    from rimless._outputs import atomic_output
 
-        # only for this save: the user's rcParams stay as they were
-        with matplotlib.rc_context({"animation.ffmpeg_path": imageio_ffmpeg.get_ffmpeg_exe()}):
-            anim.save(out, writer=animation.FFMpegWriter(fps=fps, codec="libx264",
-                                                         extra_args=["-pix_fmt", "yuv420p"]))
+    with atomic_output(out) as tmp:
+        if suffix == ".gif":
+            anim.save(tmp, writer=animation.PillowWriter(fps=fps))
+        else:
+            import imageio_ffmpeg
+
+            # only for this save: the user's rcParams stay as they were
+            with matplotlib.rc_context({"animation.ffmpeg_path":
+                                        imageio_ffmpeg.get_ffmpeg_exe()}):
+                anim.save(tmp, writer=animation.FFMpegWriter(
+                    fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p"]))
     return out
 
 

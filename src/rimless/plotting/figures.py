@@ -50,9 +50,13 @@ def subplots(nrows: int = 1, ncols: int = 1, *, figsize=None, dpi=None, **kw):
 
 
 def save(fig, path: str | Path, dpi: int = 200) -> None:
+    """Write ``fig`` to ``path`` atomically (``rimless._outputs``; its folder is made)."""
+    from rimless._outputs import atomic_output
+
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=dpi, bbox_inches="tight")
+    with atomic_output(path) as tmp:
+        fig.savefig(tmp, dpi=dpi, bbox_inches="tight", format=path.suffix.lstrip(".").lower())
 
 
 def _label_clusters(points, ax, dx: float = 0.09, dy: float = 0.06):

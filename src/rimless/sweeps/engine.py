@@ -562,6 +562,27 @@ def _verify_store(path: Path, ds) -> tuple[np.ndarray, list[int], set[str], str]
     return done, damaged, unreadable, text
 
 
+# what the store's name gets beside it: ".S.creating-XXXXXXXX" (the longest)
+_PARTIAL_EXTRA = len(".") + len(".creating-") + 8
+
+
+def _check_store_name(path: Path) -> None:
+    """ParameterError unless the store's name leaves room for its lock and build folder.
+
+    A name that fits but whose ``.S.creating-*`` does not failed after the first block was
+    computed.
+    """
+    try:
+        name_max = os.pathconf(path.absolute().parent, "PC_NAME_MAX")
+    except (OSError, ValueError):
+        name_max = 255
+    n = len(os.fsencode(path.name))
+    if n + _PARTIAL_EXTRA > name_max:
+        raise ParameterError(f"store {str(path)[:80]!r}...: expected a name of at most "
+                             f"{name_max - _PARTIAL_EXTRA} bytes (its lock and the folder it "
+                             f"is built in are named after it), received {n}")
+
+
 def _remove_partials(path: Path) -> None:
     """Remove what killed sweeps left of stores being created.
 
@@ -607,7 +628,13 @@ def _create_store(path: Path, spec: SweepSpec, schema: Schema) -> None:
             raise ParameterError(f"store {str(path)!r} appeared while it was being created; "
                                  "nothing was overwritten") from None
     finally:
-        shutil.rmtree(partial, ignore_errors=True)
+        # a write still landing from zarr's own threads after a failure (a full disk)
+        # can recreate files under the folder just removed: removed again until gone
+        for _ in range(20):
+            shutil.rmtree(partial, ignore_errors=True)
+            if not os.path.lexists(partial):
+                break
+            time.sleep(0.05)
 
 
 def _prepare_store(path: Path, spec: SweepSpec) -> tuple[np.ndarray, Schema]:
@@ -785,6 +812,9 @@ def run_sweep(grid: Mapping[str, list], *, fixed: Mapping[str, Any] | None = Non
     if scheduler is not None and dask_workers is not None:
         raise ParameterError("scheduler and dask_workers: expected one of them, received "
                              "both")
+    if workers is not None and backend == "dask":
+        raise ParameterError("workers and backend 'dask': expected one of them (workers sets "
+                             "the local backend's threads), received both")
     if (scheduler is not None or dask_workers is not None) and backend != "dask":
         raise ParameterError(f"backend: expected 'dask' with scheduler or dask_workers, "
                              f"received {backend!r}")
@@ -792,6 +822,8 @@ def run_sweep(grid: Mapping[str, list], *, fixed: Mapping[str, Any] | None = Non
         raise ParameterError(f"store: expected a path or None, received {short_repr(store)}")
     spec = SweepSpec(grid, fixed or {}, t_end, n_last, solver or SolverOptions(),
                      period or PeriodOptions(), chunk_points, base, model, initial)
+    if store is not None:
+        _check_store_name(Path(store))
     if scheduler is not None:  # the handshake, before any work
         check_scheduler(scheduler)
     hook = _test_signal()
