@@ -74,6 +74,12 @@ __all__ = ["BranchPoint", "Bifurcation", "Branch", "continue_orbit", "bifurcatio
 BIFURCATION_TYPES = ("fold", "period-doubling", "neimark-sacker")
 # trial points of the location: the corrector's tolerance and the bracket it stops at
 _LOCATE_TOL = 1e-11
+# A branch point is an orbit when its residual |P^p(s) - s| is within this many tol of
+# 1 + |s_i| in every coordinate: the integration floor find_orbit allows (100 tol). The
+# corrector accepts up to 100 tol (1 + max|u|), a few times more; a bifurcation is only
+# reported between points that pass this check (issue 25: a "fold" between two points with
+# residuals of 270 tol, the multiplier jumping from 1.09 to 5.06).
+ORBIT_FACTOR = 100.0
 _LOCATE_XTOL = 1e-10
 
 
@@ -331,6 +337,17 @@ def _genuine(kind: str, mu: np.ndarray) -> bool:
 
 class _NoConvergence(Exception):
     pass
+
+
+def _orbit_residual(prob: Any, v: np.ndarray) -> float:
+    """|P^p(s) - s| / (1 + |s|) at the branch point v, the largest over the coordinates.
+
+    inf where the map fails there.
+    """
+    try:
+        return float(np.max(np.abs(prob.F(v))))
+    except (MapFailure, ParameterError):
+        return math.inf
 
 
 def _correct(prob: Any, u_pred: np.ndarray, t: np.ndarray, tol: float,
@@ -635,6 +652,20 @@ def _follow(prob, branch, u, t, G, ds, ds_min, ds_max, max_points, tol, start, s
                     f"step size below {ds_min:g} at {branch.param} = {prob.value(u):.6g}")
                 break
             continue
+        flagged = (pt_new.signature != branch.points[-1].signature
+                   or any(psi[w] * psi_new[w] < 0 for w in range(len(BIFURCATION_TYPES))))
+        if flagged:
+            bad = [(prob.value(x), r) for x in (u, u_new)
+                   if (r := _orbit_residual(prob, x)) > ORBIT_FACTOR * tol]
+            if bad:
+                branch.status = "stopped"
+                branch.reason = (
+                    "no bifurcation reported: the points bracketing a change of the test "
+                    "functions or of the step's events are not orbits ("
+                    + ", ".join(f"|P^p(s) - s| = {r:.2g} (1 + |s|) at {branch.param} = {v:.6g}"
+                                for v, r in bad)
+                    + f", tol {tol:g})")
+                break
         sigma = t @ (u_new - u)
         located = []
         # the smooth pieces of the step (0, sigma): one, or two either side of a kink
