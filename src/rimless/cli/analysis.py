@@ -371,7 +371,7 @@ def continue2(**kw: Any) -> None:
     keys = section_keys(spec.section_names)
     param, param2 = kw["param"], kw["param2"]
     refuse_varied_and_fixed("--param", param)
-    refuse_varied_and_fixed("--param2", param2)
+    # --param2's own option is meaningful: the start is found at that value of it
     _check_range(params, param, kw["start"], kw["stop"])
     _check_range(params, param2, kw["lo2"], kw["hi2"])
     bar = None if kw["as_json"] else Progress(f"continuing the {kw['kind']} in "
@@ -498,7 +498,9 @@ def design(**kw: Any) -> None:
     quantity, target = parse_target(kw["target"])
     vary = kw["vary"]
     _check_param(params, vary)
-    refuse_varied_and_fixed("--vary", vary)
+    if kw["start"] is not None and kw["stop"] is not None:
+        # without --from/--to the range is 0.5-1.5 times --vary's own value
+        refuse_varied_and_fixed("--vary", vary)
     v0 = float(getattr(params, vary))
     start = 0.5 * v0 if kw["start"] is None else kw["start"]
     stop = 1.5 * v0 if kw["stop"] is None else kw["stop"]

@@ -954,14 +954,19 @@ def _children_ignore_sigint() -> Iterator[None]:
 
 
 def _local_cluster(n_workers: int, scratch: str):
+    import logging
+
     from distributed import LocalCluster
 
     why = ""
     for _ in range(CLUSTER_TRIES):
         try:
             with _children_ignore_sigint():
+                # the workers' warnings on an interrupt (tasks cancelled) are not ours
+                # to show; their errors still are
                 return LocalCluster(n_workers=n_workers, threads_per_worker=1,
                                     processes=True, local_directory=scratch,
+                                    silence_logs=logging.ERROR,
                                     dashboard_address="127.0.0.1:0")  # None still binds :8787
         except (KeyboardInterrupt, MemoryError):
             raise
@@ -981,10 +986,12 @@ def _run_dask(spec, todo, finished, scheduler, dask_workers):
 
     # the workers' scratch space (spilled data, their files) in a folder of our own,
     # removed afterwards: Dask leaves ``dask-scratch-space`` in $TMPDIR otherwise
+    import dask
+
     scratch = tempfile.mkdtemp(prefix="rimless-dask-")
     cluster = client = None
     try:
-        with _quiet_dask():
+        with _quiet_dask(), dask.config.set({"temporary-directory": scratch}):
             if scheduler is None:
                 cluster = _local_cluster(dask_workers or 2, scratch)
                 client = Client(cluster, timeout=f"{SCHEDULER_TIMEOUT}s")
