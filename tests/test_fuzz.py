@@ -121,8 +121,8 @@ def draw_cases(n: int) -> list[dict]:
 
 # ---- the pool of workers -----------------------------------------------------------------
 class _Worker:
-    def __init__(self, env):
-        self.proc = subprocess.Popen([sys.executable, str(WORKER)], stdin=subprocess.PIPE,
+    def __init__(self, env, script=WORKER):
+        self.proc = subprocess.Popen([sys.executable, str(script)], stdin=subprocess.PIPE,
                                      stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
                                      text=True, env=env)
         self._read(60.0)  # "ready" (loading the kernel from its cache)
@@ -160,8 +160,10 @@ class _Worker:
         self.proc.stdout.close()
 
 
-def run_pool(case_list, timeout: float, workers: int = 2, env=None, progress=False):
-    """Run every case; returns [(case, verdict dict)] in the order of the cases."""
+def run_pool(case_list, timeout: float, workers: int = 2, env=None, progress=False,
+             script=WORKER):
+    """Run every case; returns [(case, verdict dict)] in the order of the cases
+    (``script``: the worker, ``fuzz_worker.py`` or another speaking its protocol)."""
     env = dict(os.environ if env is None else env)
     todo: queue.Queue = queue.Queue()
     for i, c in enumerate(case_list):
@@ -169,7 +171,7 @@ def run_pool(case_list, timeout: float, workers: int = 2, env=None, progress=Fal
     results: list = [None] * len(case_list)
 
     def serve():
-        w = _Worker(env)
+        w = _Worker(env, script)
         while True:
             try:
                 i, c = todo.get_nowait()
@@ -180,7 +182,7 @@ def run_pool(case_list, timeout: float, workers: int = 2, env=None, progress=Fal
             if line is None or line == "crash":
                 verdict = {"verdict": "hang" if line is None else "crash"}
                 w.kill()
-                w = _Worker(env)
+                w = _Worker(env, script)
             else:
                 verdict = json.loads(line)
             verdict["seconds"] = time.monotonic() - t0

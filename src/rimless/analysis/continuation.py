@@ -563,10 +563,15 @@ def continue_orbit(stepmap: SectionMap, param: str, start: float, stop: float, *
     ds_max = 1 / 25 if ds_max is None else ds_max
     ds_min = 1e-7 if ds_min is None else ds_min
     m0 = stepmap.with_param(param, start)
-    if guess is None:
-        guess, _ = m0.guess(period)
-    orb = find_orbit(m0, guess, period, tol=1e-11, multipliers=False)
     branch = Branch(param, period, tuple(stepmap.coords))
+    if guess is None:
+        try:
+            guess, _ = m0.guess(period)
+        except MapFailure as exc:  # the brute-force run for a guess falls
+            branch.status = "no_start"
+            branch.reason = f"no guess at {param} = {start}: {exc.reason}"
+            return branch
+    orb = find_orbit(m0, guess, period, tol=1e-11, multipliers=False)
     if not orb.converged:
         branch.status = "no_start"
         branch.reason = f"no period-{period} orbit at {param} = {start}: {orb.reason}"
@@ -574,7 +579,15 @@ def continue_orbit(stepmap: SectionMap, param: str, start: float, stop: float, *
     scale = np.concatenate((1.0 + np.abs(orb.fixed_point), [span]))
     prob = _Problem(stepmap, param, period, h, scale)
     v = np.concatenate((orb.fixed_point, [start])) / scale
-    G = prob.G(v)
+    try:
+        G = prob.G(v)
+    except (MapFailure, ParameterError) as exc:
+        # the orbit holds but a neighbour of its difference stencil fails (falls), or
+        # leaves the admissible parameters: no tangent to start along
+        branch.status = "no_start"
+        branch.reason = (f"no tangent at the period-{period} orbit at {param} = {start}: "
+                         f"{getattr(exc, 'reason', exc)}")
+        return branch
     e = np.zeros(v.size)
     e[-1] = math.copysign(1.0, stop - start)
     t = prob.tangent(G, e)

@@ -530,7 +530,7 @@ def continue_bifurcation(stepmap: SectionMap, kind: str, param: str, param2: str
     if param == param2:
         raise ParameterError(f"param2: expected a parameter other than {param!r}, received "
                              f"{param2!r}")
-    if kind not in CURVE_KINDS:
+    if not isinstance(kind, str) or kind not in CURVE_KINDS:
         raise ParameterError(f"kind: expected one of {', '.join(CURVE_KINDS)}, received "
                              f"{kind!r}")
     if isinstance(max_points, bool) or not isinstance(max_points, int) or max_points < 2:

@@ -140,7 +140,7 @@ def design_gait(stepmap: SectionMap, quantity: str, target: float, vary: str,
         raise ParameterError(f"vary: expected one of "
                              f"{', '.join(type(stepmap.params).field_names())}, received "
                              f"{short_repr(vary)}")
-    if quantity not in QUANTITIES:
+    if not isinstance(quantity, str) or quantity not in QUANTITIES:
         raise ParameterError(f"quantity: expected one of {', '.join(QUANTITIES)}, received "
                              f"{quantity!r}")
     real_in("target", target, 0, lo_open=True, unit=f" (a {quantity})")

@@ -174,21 +174,24 @@ def check_steps(n: Any, name: str = "n") -> int:
 MAX_POINTS = 1_000_000
 
 
-def check_analysis(*, tol: Any = None, h: Any = None, max_points: Any = None,
-                   min_points: int = 2, period: Any = None, progress: Any = False) -> None:
+_SKIP: Any = object()  # check_analysis: an option the entry does not have
+
+
+def check_analysis(*, tol: Any = _SKIP, h: Any = _SKIP, max_points: Any = _SKIP,
+                   min_points: int = 2, period: Any = _SKIP, progress: Any = False) -> None:
     """The options every analysis entry shares, checked before any work.
 
     A tolerance and a difference step in (0, 1), points in [min_points, MAX_POINTS], a
-    period in [1, MAX_PERIOD], ``progress`` True/False/None or a callable (None skips a
-    check).
+    period in [1, MAX_PERIOD], ``progress`` True/False/None or a callable (an option not
+    passed is not checked).
     """
-    if tol is not None:
+    if tol is not _SKIP:
         real_in("tol", tol, 0, 1, lo_open=True, hi_open=True)
-    if h is not None:
+    if h is not _SKIP:
         real_in("h", h, 0, 1, lo_open=True, hi_open=True)
-    if max_points is not None:
+    if max_points is not _SKIP:
         bounded_int("max_points", max_points, min_points, MAX_POINTS)
-    if period is not None:
+    if period is not _SKIP:
         bounded_int("period", period, 1, MAX_PERIOD)
     progress_arg(progress)
 

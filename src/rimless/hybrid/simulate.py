@@ -92,12 +92,16 @@ def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str 
     if not isinstance(params, spec.params_type):
         raise ParameterError(f"params: expected a {spec.params_type.__name__} (the model "
                              f"{spec.name!r}), received {type(params).__name__}")
-    positive_real("t_end", t_end, " [s]")
+    t_end = positive_real("t_end", t_end, " [s]")
     if dense is not None:
-        positive_real("dense", dense, " [s]")
+        dense = positive_real("dense", dense, " [s]")
     if not isinstance(engine, str) or engine not in ENGINES:
         raise ParameterError(f"engine: expected one of {'|'.join(ENGINES)}, received {engine!r}")
     solver = SolverOptions() if solver is None else solver
+    for name, v, want in (("solver", solver, SolverOptions), ("period", period, PeriodOptions)):
+        if v is not None and not isinstance(v, want):
+            raise ParameterError(f"{name}: expected a {want.__name__} or None, received "
+                                 f"{type(v).__name__}")
     period = PeriodOptions() if period is None else period
     for name, v, cls in (("solver", solver, SolverOptions), ("period", period, PeriodOptions)):
         if not isinstance(v, cls):

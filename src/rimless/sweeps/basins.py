@@ -419,6 +419,10 @@ def _spec_of(params: Any, model: Any) -> ModelSpec:
 
 
 def _settings(spec, t_end, solver, period, n_last):
+    for name, v, want in (("solver", solver, SolverOptions), ("period", period, PeriodOptions)):
+        if v is not None and not isinstance(v, want):
+            raise ParameterError(f"{name}: expected a {want.__name__} or None, received "
+                                 f"{type(v).__name__}")
     t_end, period = model_durations(spec, t_end, period)
     n_last = period.steps_needed if n_last is None else n_last
     if isinstance(n_last, bool) or not isinstance(n_last, int) or n_last < period.p_max:

@@ -185,6 +185,18 @@ class SweepSpec:
                  n_last: int, solver: SolverOptions, period: PeriodOptions,
                  chunk_points: int = 256, base: Any = None, model: Any = None,
                  initial: Any = None):
+        if not isinstance(dims, Mapping) or not isinstance(fixed, Mapping):
+            raise ParameterError(f"grid and fixed: expected mappings {{name: values}} and "
+                                 f"{{name: value}}, received {short_repr(dims)} and "
+                                 f"{short_repr(fixed)}")
+        for name, vals in dims.items():
+            if isinstance(vals, (str, bytes)) or not hasattr(vals, "__len__") or not len(vals):
+                raise ParameterError(f"grid {name}: expected a non-empty sequence of values, "
+                                     f"received {short_repr(vals)}")
+        if initial is not None and not all(hasattr(initial, a)
+                                           for a in ("dims", "key", "states")):
+            raise ParameterError(f"initial: expected a BasinGrid (rimless.sweeps.basins) or "
+                                 f"None, received {short_repr(initial)}")
         if not dims and initial is None:
             raise ParameterError("grid: expected at least one dimension with several values, "
                                  "received none")
@@ -820,7 +832,8 @@ def run_sweep(grid: Mapping[str, list], *, fixed: Mapping[str, Any] | None = Non
                              f"received {backend!r}")
     if store is not None and not isinstance(store, (str, os.PathLike)):
         raise ParameterError(f"store: expected a path or None, received {short_repr(store)}")
-    spec = SweepSpec(grid, fixed or {}, t_end, n_last, solver or SolverOptions(),
+    spec = SweepSpec(grid, {} if fixed is None else fixed, t_end, n_last,
+                     solver or SolverOptions(),
                      period or PeriodOptions(), chunk_points, base, model, initial)
     if store is not None:
         _check_store_name(Path(store))
@@ -982,11 +995,11 @@ def _run_dask(spec, todo, finished, scheduler, dask_workers):
     except ImportError:  # pragma: no cover - optional extra
         raise ParameterError("backend dask: expected the optional dependency "
                              "'distributed' (pip install rimless[dask])") from None
-    from rimless.sweeps.scheduler import SCHEDULER_TIMEOUT
-
     # the workers' scratch space (spilled data, their files) in a folder of our own,
     # removed afterwards: Dask leaves ``dask-scratch-space`` in $TMPDIR otherwise
     import dask
+
+    from rimless.sweeps.scheduler import SCHEDULER_TIMEOUT
 
     scratch = tempfile.mkdtemp(prefix="rimless-dask-")
     cluster = client = None
