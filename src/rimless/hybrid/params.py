@@ -140,12 +140,15 @@ def section_point(name: str, v: Any, dim: int, coords: Any = ()) -> np.ndarray:
 
 
 def bounded_int(name: str, v: Any, lo: int, hi: int, why: str = "") -> int:
-    """``v`` if it is an int (not bool) in [lo, hi]; ParameterError naming ``name``."""
+    """``v`` as an int if it is an integer (numpy's too, not bool) in [lo, hi].
+
+    ParameterError naming ``name`` otherwise.
+    """
     if (isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer))
             or not lo <= v <= hi):
         raise ParameterError(f"{name}: expected an integer in [{lo}, {hi}]{why}, "
                              f"received {short_repr(v)}")
-    return v
+    return int(v)
 
 
 class ParamsBase:
