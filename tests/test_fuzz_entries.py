@@ -231,11 +231,13 @@ def _hostile(rng, case):
 LEGIT_SHARE = {"simulate_fast": 0.05, "simulate_scipy": 0.01, "sweep": 0.01, "basins": 0.01}
 
 
-def draw_cases(n_per_entry: int, seed: int = 25) -> list[dict]:
+def draw_cases(n_per_entry, seed: int = 25) -> list[dict]:
+    """``n_per_entry`` cases of every entry (an int, or {entry: n})."""
     rng = random.Random(seed)
     out = []
     for entry in ENTRIES:
-        for _ in range(n_per_entry):
+        n = n_per_entry if isinstance(n_per_entry, int) else n_per_entry.get(entry, 0)
+        for _ in range(n):
             case = _legit(rng, entry)
             if rng.random() >= LEGIT_SHARE.get(entry, 0.04):
                 case = _hostile(rng, case)
@@ -288,13 +290,22 @@ def test_fuzz_entries_fast():
     _assert_clean(_run(40))
 
 
+# The slow tier's cases: 3,000 per entry where a case costs microseconds to milliseconds;
+# fewer where an accepted call costs 0.2-0.35 CPU s (a sweep or a basin map makes, checks
+# and reads a Zarr store; the scipy engine steps in Python), to keep the tier affordable.
+# ``python tests/test_fuzz_entries.py --cases 3000`` runs 3,000 of every entry.
+SLOW_CASES = dict.fromkeys(ENTRIES, 3000) | {"simulate_scipy": 1000, "sweep": 500,
+                                            "basins": 500}
+
+
 @pytest.mark.slow
-def test_fuzz_entries_3000():
-    """3,000 cases per entry point (27,000), 2 workers."""
+def test_fuzz_entries_slow():
+    """``SLOW_CASES`` (21,000 in all), 2 workers."""
     t0 = time.process_time()
-    res = _run(3000)
+    res = _run(SLOW_CASES)
     _assert_clean(res)
-    assert time.process_time() - t0 < 60  # the parent's share; the workers' in the doc
+    assert time.process_time() - t0 < 60  # the parent's share (the workers' CPU counted
+    # per case against the hang timeout)
 
 
 if __name__ == "__main__":

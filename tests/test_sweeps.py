@@ -545,7 +545,7 @@ def test_grid_file(tmp_path, capsys):
 @pytest.mark.parametrize("args,msg", [
     (["sweep", "--slope", "0.1:nan:0.05"], "expected finite start, stop and step"),
     (["sweep", "--slope", "0.1:0.2:1e-14"], "expected at most"),
-    (["sweep", "--slope", "0.1,0.2", "--workers", "0"], "workers: expected an integer >= 1"),
+    (["sweep", "--slope", "0.1,0.2", "--workers", "0"], "workers: expected an integer in [1, "),
     (["plot-sweep", ".", "--x", "slope", "--y", "slope"], "two different dimensions"),
     (["plot-sweep", ".", "--x", "slope", "--y", "k", "--out", "m.txt"], "expected a .png"),
 ])
