@@ -42,8 +42,8 @@ MODELS = ("compliant", "rigid", "simplest", "compass")
 _NAN, _INF = float("nan"), float("inf")
 HOSTILE = [_NAN, _INF, -_INF, 0, 0.0, -1, -1.0, 5e-324, 1e-300, 1e300, -1e300, 10 ** 400,
            -(10 ** 400), 2 ** 63, 2 ** 64, 10 ** 19, "1", "", None, True, False, [1.0],
-           [], {"a": 1}, {"$bytes": "0.01"}, 1e9, 10 ** 9, 10 ** 5]
-# (not 10^7: the largest Lyapunov average the CLI and the API allow, a legitimate 20 min)
+           [], {"a": 1}, {"$bytes": "0.01"}, 1e9, 10 ** 9, 10 ** 4]
+# (not 10^5 or 10^7: Lyapunov averages the CLI and the API allow, a legitimate 30 s or 1 h)
 
 # legitimate parameter values per model (varied one or two at a time)
 PHYSICAL = {
@@ -315,9 +315,10 @@ if __name__ == "__main__":
     ap.add_argument("--cases", type=int, default=3000, help="per entry point")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", default=None, help="write every verdict here (JSON lines)")
+    ap.add_argument("--entries", default=",".join(ENTRIES), help="comma-separated")
     a = ap.parse_args()
     t0 = time.monotonic()
-    res = _run(a.cases, workers=a.workers)
+    res = _run({e: a.cases for e in a.entries.split(",")}, workers=a.workers)
     summary = tally(res)
     summary["wall_seconds"] = round(time.monotonic() - t0, 1)
     if a.out:
