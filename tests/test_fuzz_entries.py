@@ -18,7 +18,14 @@ legitimate, cheap call (short runs, few points) on which the oracles bite. That 
 CPU bounded: the figures measured are in the slow test's docstring.
 
 Run as a script for the counts: ``PYTHONPATH=SRC python tests/test_fuzz_entries.py
---cases 3000`` (per entry point; prints the tally as JSON).
+--cases 3000 [--entries orbit,continue]`` (per entry point; prints the tally as JSON).
+
+Measured (2 workers, loaded 2-core machine, 3,000 cases per entry, the pool with 10^5 in
+place of 10^4 + 1): orbit 0 hangs / 0 uncaught / 0 wrong (286 results, 1.2 CPU s in the
+workers), continue 0/0/0 (426, 3.8 s), design 0/0/0 (466, 3.1 s), lyapunov 0/0/0 (336,
+53.7 s: 10^5-step averages), continue2 1 timeout / 0 / 0 (168, 7.6 s; the timeout a
+period-10^4 continuation, within the documented bounds: hence 10^4 + 1 now). The first
+draft of this fuzz found 15 uncaught exceptions in 900 cases (fixed: see the commits).
 """
 
 from __future__ import annotations
@@ -42,8 +49,9 @@ MODELS = ("compliant", "rigid", "simplest", "compass")
 _NAN, _INF = float("nan"), float("inf")
 HOSTILE = [_NAN, _INF, -_INF, 0, 0.0, -1, -1.0, 5e-324, 1e-300, 1e300, -1e300, 10 ** 400,
            -(10 ** 400), 2 ** 63, 2 ** 64, 10 ** 19, "1", "", None, True, False, [1.0],
-           [], {"a": 1}, {"$bytes": "0.01"}, 1e9, 10 ** 9, 10 ** 4]
-# (not 10^5 or 10^7: Lyapunov averages the CLI and the API allow, a legitimate 30 s or 1 h)
+           [], {"a": 1}, {"$bytes": "0.01"}, 1e9, 10 ** 9, 10 ** 4 + 1]
+# (10^4 + 1: just past the period and step bounds; not 10^4, 10^5 or 10^7, a period or a
+# Lyapunov average the CLI and the API allow: legitimate computations of 30 s to 1 h)
 
 # legitimate parameter values per model (varied one or two at a time)
 PHYSICAL = {
