@@ -24,7 +24,10 @@ Measured (2 workers, loaded 2-core machine, 3,000 cases per entry, the pool with
 place of 10^4 + 1): orbit 0 hangs / 0 uncaught / 0 wrong (286 results, 1.2 CPU s in the
 workers), continue 0/0/0 (426, 3.8 s), design 0/0/0 (466, 3.1 s), lyapunov 0/0/0 (336,
 53.7 s: 10^5-step averages), continue2 1 timeout / 0 / 0 (168, 7.6 s; the timeout a
-period-10^4 continuation, within the documented bounds: hence 10^4 + 1 now). The first
+period-10^4 continuation, within the documented bounds: hence 10^4 + 1 now),
+simulate_fast 1 timeout / 0 / 0 (672 results, 537 of them ok and checked by the oracles;
+61 CPU s; the timeout a 10^5-step run of t_end 1e19, two hostile values, legitimate). The
+first
 draft of this fuzz found 15 uncaught exceptions in 900 cases (fixed: see the commits).
 """
 
