@@ -52,8 +52,16 @@ from typing import Any
 import numpy as np
 
 from rimless.analysis.orbits import FD_STEP, find_orbit, floquet, multiplier_columns
-from rimless.analysis.stepmap import MapFailure, SectionMap, fd_columns, fd_points
-from rimless.hybrid.params import ParameterError
+from rimless.analysis.stepmap import (
+    MapFailure,
+    SectionMap,
+    check_analysis,
+    check_arclength,
+    check_map,
+    fd_columns,
+    fd_points,
+)
+from rimless.hybrid.params import ParameterError, bounded_int, flag, real_in, section_point
 
 __all__ = ["BranchPoint", "Bifurcation", "Branch", "continue_orbit", "bifurcation_tests",
            "signature", "illinois", "BIFURCATION_TYPES"]
@@ -66,6 +74,12 @@ __all__ = ["BranchPoint", "Bifurcation", "Branch", "continue_orbit", "bifurcatio
 BIFURCATION_TYPES = ("fold", "period-doubling", "neimark-sacker")
 # trial points of the location: the corrector's tolerance and the bracket it stops at
 _LOCATE_TOL = 1e-11
+# A branch point is an orbit when its residual |P^p(s) - s| is within this many tol of
+# 1 + |s_i| in every coordinate: the integration floor find_orbit allows (100 tol). The
+# corrector accepts up to 100 tol (1 + max|u|), a few times more; a bifurcation is only
+# reported between points that pass this check (issue 25: a "fold" between two points with
+# residuals of 270 tol, the multiplier jumping from 1.09 to 5.06).
+ORBIT_FACTOR = 100.0
 _LOCATE_XTOL = 1e-10
 
 
@@ -325,6 +339,17 @@ class _NoConvergence(Exception):
     pass
 
 
+def _orbit_residual(prob: Any, v: np.ndarray) -> float:
+    """|P^p(s) - s| / (1 + |s|) at the branch point v, the largest over the coordinates.
+
+    inf where the map fails there.
+    """
+    try:
+        return float(np.max(np.abs(prob.F(v))))
+    except (MapFailure, ParameterError):
+        return math.inf
+
+
 def _correct(prob: Any, u_pred: np.ndarray, t: np.ndarray, tol: float,
              max_iter: int = 8, normal: np.ndarray | None = None, offset: float = 0.0,
              anchor: np.ndarray | None = None):
@@ -512,6 +537,15 @@ def continue_orbit(stepmap: SectionMap, param: str, start: float, stop: float, *
         The points in order, the bifurcations, the switched branches (``children``), and
         why it stopped (``status``, ``reason``).
     """
+    check_map(stepmap)
+    check_analysis(tol=tol, h=h, max_points=max_points, period=period, progress=progress)
+    check_arclength(ds, ds_min, ds_max)
+    start = real_in("start", start)
+    stop = real_in("stop", stop)
+    flag("switch", switch)
+    bounded_int("depth", depth, 0, 16)
+    if guess is not None:
+        guess = section_point("guess", guess, stepmap.dim, stepmap.coords)
     if not isinstance(param, str) or param not in type(stepmap.params).field_names():
         raise ParameterError(f"param: expected one of "
                              f"{', '.join(type(stepmap.params).field_names())}, received {param!r}")
@@ -529,10 +563,15 @@ def continue_orbit(stepmap: SectionMap, param: str, start: float, stop: float, *
     ds_max = 1 / 25 if ds_max is None else ds_max
     ds_min = 1e-7 if ds_min is None else ds_min
     m0 = stepmap.with_param(param, start)
-    if guess is None:
-        guess, _ = m0.guess(period)
-    orb = find_orbit(m0, guess, period, tol=1e-11, multipliers=False)
     branch = Branch(param, period, tuple(stepmap.coords))
+    if guess is None:
+        try:
+            guess, _ = m0.guess(period)
+        except MapFailure as exc:  # the brute-force run for a guess falls
+            branch.status = "no_start"
+            branch.reason = f"no guess at {param} = {start}: {exc.reason}"
+            return branch
+    orb = find_orbit(m0, guess, period, tol=1e-11, multipliers=False)
     if not orb.converged:
         branch.status = "no_start"
         branch.reason = f"no period-{period} orbit at {param} = {start}: {orb.reason}"
@@ -540,7 +579,15 @@ def continue_orbit(stepmap: SectionMap, param: str, start: float, stop: float, *
     scale = np.concatenate((1.0 + np.abs(orb.fixed_point), [span]))
     prob = _Problem(stepmap, param, period, h, scale)
     v = np.concatenate((orb.fixed_point, [start])) / scale
-    G = prob.G(v)
+    try:
+        G = prob.G(v)
+    except (MapFailure, ParameterError) as exc:
+        # the orbit holds but a neighbour of its difference stencil fails (falls), or
+        # leaves the admissible parameters: no tangent to start along
+        branch.status = "no_start"
+        branch.reason = (f"no tangent at the period-{period} orbit at {param} = {start}: "
+                         f"{getattr(exc, 'reason', exc)}")
+        return branch
     e = np.zeros(v.size)
     e[-1] = math.copysign(1.0, stop - start)
     t = prob.tangent(G, e)
@@ -618,6 +665,20 @@ def _follow(prob, branch, u, t, G, ds, ds_min, ds_max, max_points, tol, start, s
                     f"step size below {ds_min:g} at {branch.param} = {prob.value(u):.6g}")
                 break
             continue
+        flagged = (pt_new.signature != branch.points[-1].signature
+                   or any(psi[w] * psi_new[w] < 0 for w in range(len(BIFURCATION_TYPES))))
+        if flagged:
+            bad = [(prob.value(x), r) for x in (u, u_new)
+                   if (r := _orbit_residual(prob, x)) > ORBIT_FACTOR * tol]
+            if bad:
+                branch.status = "stopped"
+                branch.reason = (
+                    "no bifurcation reported: the points bracketing a change of the test "
+                    "functions or of the step's events are not orbits ("
+                    + ", ".join(f"|P^p(s) - s| = {r:.2g} (1 + |s|) at {branch.param} = {v:.6g}"
+                                for v, r in bad)
+                    + f", tol {tol:g})")
+                break
         sigma = t @ (u_new - u)
         located = []
         # the smooth pieces of the step (0, sigma): one, or two either side of a kink

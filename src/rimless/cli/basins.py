@@ -13,6 +13,7 @@ import click
 import numpy as np
 
 from rimless.cli._common import (
+    AnalysisFailed,
     OutputPath,
     analysis_from,
     analysis_options,
@@ -21,6 +22,8 @@ from rimless.cli._common import (
     json_option,
     jsonable,
     plot_option,
+    refuse_backend_conflicts,
+    refuse_varied_and_fixed,
     section_keys,
     write_csv,
 )
@@ -113,16 +116,20 @@ def basins(**kw: Any) -> None:
     from rimless.experiments.paper.basins import SETTLE
     from rimless.sweeps.basins import MATCH_TOL, basin_fractions, settle
     from rimless.sweeps.basins import basins as basin_map
+    from rimless.sweeps.engine import BackendError
     from rimless.sweeps.grid import parse_values
 
     spec, params = params_from(kw)
     grid = _grid(spec, kw["axes"], kw["fixed"])
     t_end, solver, period = analysis_from(kw, spec)
-    if kw["scheduler"] and kw["dask_workers"]:
-        raise ParameterError("--scheduler and --dask-workers: expected one of them, received both")
+    refuse_backend_conflicts(kw)
     if kw["chunk_points"] < 1:
         raise ParameterError(f"chunk_points: expected an integer >= 1, received "
                              f"{kw['chunk_points']!r}")
+    if kw["match_tol"] is not None:  # before any work (it was checked after computing)
+        from rimless.sweeps.basins import check_match_tol
+
+        check_match_tol(kw["match_tol"])
     settle_t = kw["settle"]
     if settle_t is not None and (not math.isfinite(settle_t) or settle_t < 0):
         raise ParameterError(f"--settle: expected a finite number of seconds >= 0, received "
@@ -142,6 +149,7 @@ def basins(**kw: Any) -> None:
     vary = None
     if kw["vary"]:
         (name, text), = _pairs((kw["vary"],), "--vary")
+        refuse_varied_and_fixed("--vary", name)
         values = parse_values(name, text, type(params))
         for v in values:
             params.replace(**{name: v})  # every value valid before any work
@@ -159,6 +167,8 @@ def basins(**kw: Any) -> None:
         click.echo("interrupted; run the same command again to resume"
                    + ("" if kw["store"] else " (with --store to keep the results)"), err=True)
         raise SystemExit(getattr(exc, "exit_code", 130)) from None
+    except BackendError as exc:
+        raise AnalysisFailed(str(exc)) from None
     seconds = time.perf_counter() - t0
     if vary is None:
         _report_map(spec, params, ds, seconds, kw)

@@ -16,43 +16,26 @@ from rimless.cli._common import (
     MAX_N_LAST,
     N_LAST,
     PLOT_SUFFIXES,
+    AnalysisFailed,
     OutputPath,
     analysis_from,
     analysis_options,
     check_n_last,
     force_option,
+    given,
+    refuse_backend_conflicts,
 )
 from rimless.cli._models import grid_options, model_command, take_model
 from rimless.hybrid.params import ParameterError
 
-SCHEDULER_SCHEMES = ("tcp", "tls", "ws", "wss")
-SCHEDULER_TIMEOUT = 5.0  # [s] to reach the scheduler before anything is computed
-
 
 def _check_scheduler(ctx, param, value: str | None) -> str | None:
-    """A Dask scheduler address (tcp://HOST:PORT) that accepts a connection within
-    SCHEDULER_TIMEOUT."""
+    """A Dask scheduler address that answers a Dask handshake (``check_scheduler``)."""
     if value is None:
         return None
-    import socket
-    from urllib.parse import urlsplit
+    from rimless.sweeps.scheduler import check_scheduler
 
-    u = urlsplit(value if "://" in value else f"tcp://{value}")
-    try:
-        port = u.port
-    except ValueError:
-        port = None
-    if u.scheme not in SCHEDULER_SCHEMES or not u.hostname or port is None:
-        raise ParameterError(f"scheduler: expected an address like tcp://HOST:PORT "
-                             f"(schemes {', '.join(SCHEDULER_SCHEMES)}), received {value!r}")
-    try:
-        socket.create_connection((u.hostname, port), timeout=SCHEDULER_TIMEOUT).close()
-    except OSError as exc:
-        why = exc.strerror or type(exc).__name__
-        raise ParameterError(f"scheduler {value!r}: no Dask scheduler reachable at "
-                             f"{u.hostname}:{port} within {SCHEDULER_TIMEOUT:g} s "
-                             f"({why})") from None
-    return value
+    return check_scheduler(value)
 
 
 def _check_dask_workers(ctx, param, value: int | None) -> int | None:
@@ -109,8 +92,15 @@ def sweep(**kw: Any) -> None:
     validated and held before the first simulation: split larger studies).
     """
     from rimless.sweeps import load_grid_file, parse_grid, run_sweep, sweep_status
+    from rimless.sweeps.engine import BackendError
 
     if kw["status_store"]:
+        others = sorted(k for k in kw if k not in ("status_store", "as_json") and given(k))
+        if others:
+            names = ", ".join("--" + k.replace("_", "-").replace("grid-file", "grid")
+                              for k in others)
+            raise ParameterError(f"--status: expected alone (with --json at most), received "
+                                 f"--status with {names}")
         st = sweep_status(kw["status_store"])
         if kw["as_json"]:
             click.echo(json.dumps(st))
@@ -119,6 +109,7 @@ def sweep(**kw: Any) -> None:
                        f"({100 * st['done'] / max(st['total'], 1):.1f} %); status: "
                        + (", ".join(f"{k} {v}" for k, v in st["status"].items()) or "-"))
         return
+    refuse_backend_conflicts(kw)
     model = take_model(kw)
     names = model.params_type.field_names()
     specs = {n: kw[n] for n in names if kw[n] is not None}
@@ -145,8 +136,6 @@ def sweep(**kw: Any) -> None:
     check_n_last(None, None, settings.get("n_last"))
     dims, fixed = parse_grid(specs, model.params_type)
     t_end, solver, period = analysis_from(dict(settings), model)
-    if kw["scheduler"] and kw["dask_workers"]:
-        raise ParameterError("--scheduler and --dask-workers: expected one of them, received both")
     backend = "dask" if (kw["scheduler"] or kw["dask_workers"]) else "local"
     t0 = time.perf_counter()
     try:
@@ -159,6 +148,8 @@ def sweep(**kw: Any) -> None:
         click.echo("interrupted; run the same command again to resume"
                    + ("" if kw["store"] else " (with --store to keep the results)"), err=True)
         raise SystemExit(getattr(exc, "exit_code", 130)) from None
+    except BackendError as exc:
+        raise AnalysisFailed(str(exc)) from None
     codes = json.loads(ds.attrs["status_codes"])
     st = ds["status"].values.ravel()
     per = ds["period"].values.ravel()

@@ -44,7 +44,7 @@ import numpy.typing as npt
 
 from rimless.analysis.stepmap import model_durations
 from rimless.hybrid.options import PeriodOptions, SolverOptions
-from rimless.hybrid.params import ParameterError
+from rimless.hybrid.params import ParameterError, flag, real_in
 from rimless.hybrid.progress import bar as tqdm
 from rimless.hybrid.progress import ticking
 from rimless.hybrid.spec import ModelSpec, resolve
@@ -109,10 +109,15 @@ class BasinGrid:
                         dtype=float).reshape(n, len(model.state_names))
 
 
+def check_match_tol(match_tol: Any) -> float:
+    """The attractor-matching tolerance: a finite number in (0, 1) (relative)."""
+    return real_in("match_tol", match_tol, 0, 1, lo_open=True, hi_open=True)
+
+
 def _values(name: str, v: Any) -> tuple[float, ...]:
     try:
         a = np.asarray(v, dtype=float).ravel()
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise ParameterError(f"grid {name}: expected numbers, received {v!r:.80}") from None
     if not np.all(np.isfinite(a)):
         raise ParameterError(f"grid {name}: expected finite values, received {v!r:.80}")
@@ -417,6 +422,10 @@ def _spec_of(params: Any, model: Any) -> ModelSpec:
 
 
 def _settings(spec, t_end, solver, period, n_last):
+    for name, v, want in (("solver", solver, SolverOptions), ("period", period, PeriodOptions)):
+        if v is not None and not isinstance(v, want):
+            raise ParameterError(f"{name}: expected a {want.__name__} or None, received "
+                                 f"{type(v).__name__}")
     t_end, period = model_durations(spec, t_end, period)
     n_last = period.steps_needed if n_last is None else n_last
     if isinstance(n_last, bool) or not isinstance(n_last, int) or n_last < period.p_max:
@@ -486,6 +495,8 @@ def basins(params: Any, grid: Mapping[str, Any], *, model: Any = None,
     import xarray as xr
 
     spec = _spec_of(params, model)
+    check_match_tol(match_tol)
+    flag("confirm", confirm)
     bg = basin_grid(grid, spec)
     t_end, solver, period, n_last = _settings(spec, t_end, solver, period, n_last)
     sw = run_sweep(
@@ -670,7 +681,8 @@ def basin_fractions(params: Any, param: str, values: Sequence[float], grid: Mapp
     import xarray as xr
 
     spec = _spec_of(params, model)
-    if param not in spec.params_type.field_names():
+    check_match_tol(match_tol)
+    if not isinstance(param, str) or param not in spec.params_type.field_names():
         raise ParameterError(f"param: expected a parameter among "
                              f"{', '.join(spec.params_type.field_names())}, received {param!r}")
     vals = list(_values(param, values))
