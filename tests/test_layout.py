@@ -106,7 +106,7 @@ def test_the_engine_loads_no_layer_above_it_at_run_time():
         "sys.modules['rimless'] = pkg\n"
         "import rimless.hybrid as h\n"
         "for m in pkgutil.iter_modules(h.__path__):\n"
-        "    if m.name not in ('_loop', '_tangent'):  # templates, never imported as modules\n"
+        "    if m.name not in ('_loop', '_tangent', '_rk45', '_dop853'):  # templates\n"
         "        importlib.import_module('rimless.hybrid.' + m.name)\n"
         "from rimless.hybrid.batch import simulate_batch\n"
         "from rimless.hybrid.simulate import simulate\n"

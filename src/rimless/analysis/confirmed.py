@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from rimless.analysis.orbits import confirm_gait, confirm_gaits
-from rimless.analysis.stepmap import StepMap
+from rimless.analysis.stepmap import CONFIRM_SOLVER, StepMap
 from rimless.hybrid import batch as _batch
 from rimless.hybrid import simulate as _simulate
 from rimless.hybrid.confirm import Confirmation
@@ -42,7 +42,8 @@ class Shooting:
     def gait(self, spec: ModelSpec, params: Any, gait: GaitClass, sections: np.ndarray, *,
              tail_tol: float) -> GaitClass:
         """Confirm one run's gait (``confirm_gait`` on the model's ``StepMap``)."""
-        return confirm_gait(StepMap(params, spec), gait, sections, tail_tol=tail_tol)
+        return confirm_gait(StepMap(params, spec, CONFIRM_SOLVER), gait, sections,
+                            tail_tol=tail_tol)
 
     def gaits(self, spec: ModelSpec, points: Sequence[Any],
               gaits: Sequence[GaitClass | None], tails: np.ndarray, workers: int | None, *,

@@ -7,12 +7,20 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from rimless.analysis.stepmap import FD_STEP, MapFailure, SectionMap, StepMap, fd_columns, fd_points
+from rimless.analysis.stepmap import (
+    CONFIRM_SOLVER,
+    FD_STEP,
+    MapFailure,
+    SectionMap,
+    StepMap,
+    fd_columns,
+    fd_points,
+)
 from rimless.hybrid.options import PeriodOptions, SolverOptions
 from rimless.hybrid.params import ParameterError
 
 __all__ = ["Orbit", "find_orbit", "floquet", "map_jacobian", "lyapunov_exponent",
-           "multiplier_columns",
+           "lyapunov_blocks", "multiplier_columns",
            "minimal_period", "confirm_gait", "confirm_gaits", "section_miss", "tail_distance",
            "tail_tolerance", "SECTION_FACTOR", "REMAINDER_FACTOR", "TAIL_CAP", "TAIL_TOL",
            "FD_STEP"]
@@ -408,7 +416,9 @@ def confirm_gaits(points, gaits, tails: np.ndarray, workers: int | None = None, 
         if g is None or g.kind not in ("periodic", "not_converged"):
             return g
         tail = tails[i][np.all(np.isfinite(tails[i]), axis=1)]
-        return confirm_gait(StepMap(points[i], model), g, tail, tail_tol=tail_tol)
+        # RK45 at the analysis tolerances: the batch's own engine (stepmap.CONFIRM_SOLVER)
+        return confirm_gait(StepMap(points[i], model, CONFIRM_SOLVER), g, tail,
+                            tail_tol=tail_tol)
 
     n = numba.get_num_threads() if workers is None else int(workers)
     with ThreadPoolExecutor(max_workers=max(1, min(n, len(gaits) or 1))) as ex:
@@ -446,17 +456,38 @@ def lyapunov_exponent(stepmap: SectionMap, s0: np.ndarray, n: int = 1000, transi
     MapFailure
         When the walker falls on the way.
     """
+    return float(lyapunov_blocks(stepmap, s0, n, 1, transient, d0, seed)[0])
+
+
+def lyapunov_blocks(stepmap: SectionMap, s0: np.ndarray, n: int, blocks: int,
+                    transient: int = 100, d0: float = 1e-6, seed: int = 0) -> np.ndarray:
+    """``lyapunov_exponent`` over ``blocks`` consecutive blocks of n steps, in one pass.
+
+    Block b is the exponent ``lyapunov_exponent(stepmap, s0, n, transient + b n, d0, seed)``
+    would return, to the bit (the same trajectory from the same start and seed, the same
+    sums in the same order), for (transient + blocks n) steps instead of
+    sum_b (transient + (b + 1) n).
+
+    Returns
+    -------
+    ndarray
+        The ``blocks`` exponents [per step], in order.
+    """
     rng = np.random.default_rng(seed)
     s = np.asarray(s0, dtype=float).copy()
     v = rng.standard_normal(s.size)
     v /= np.linalg.norm(v)
+    out = np.empty(blocks)
     total = 0.0
-    for k in range(transient + n):
+    for k in range(transient + blocks * n):
         s_next, s_near = stepmap.evaluate(np.array([s, s + d0 * v]))  # one batch
         w = (s_near - s_next) / d0
         g = float(np.linalg.norm(w))
         v = w / g
         if k >= transient:
             total += math.log(g)
+            if (k - transient + 1) % n == 0:  # a block's last step
+                out[(k - transient) // n] = total / n
+                total = 0.0
         s = s_next
-    return total / n
+    return out

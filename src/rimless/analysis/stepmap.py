@@ -31,10 +31,18 @@ from rimless.hybrid.params import ParameterError
 from rimless.hybrid.status import Outcome, Status
 
 __all__ = ["SectionMap", "StepMap", "MapResult", "MapFailure", "CompliantStepMap",
-           "RigidStepMap", "ANALYSIS_SOLVER", "FD_STEP", "JACOBIAN_METHODS", "fd_points",
+           "RigidStepMap", "ANALYSIS_SOLVER", "CONFIRM_SOLVER", "FD_STEP",
+           "JACOBIAN_METHODS", "fd_points",
            "fd_columns", "model_durations"]
 
-ANALYSIS_SOLVER = SolverOptions(rtol=1e-10, atol=1e-10)
+# DOP853 (rimless.hybrid.methods): at these tolerances it takes several times fewer
+# right-hand sides than RK45; max_step the model's (1 ms for the compliant wheel, none for
+# the dimensionless walkers)
+ANALYSIS_SOLVER = SolverOptions(rtol=1e-10, atol=1e-10, method="DOP853")
+# The confirmation inside simulate and simulate_batch (rimless.analysis.confirmed): RK45 at
+# the same tolerances, the engine the run itself compiled, so that a first simulate compiles
+# one method only (a cold start is mostly compilation)
+CONFIRM_SOLVER = SolverOptions(rtol=1e-10, atol=1e-10)
 
 # Finite-difference step, relative to (1 + |s_i|). The map is integrated to ~1e-10, so a
 # central difference has error ~1e-10/h + h^2 |P'''|: h = 1e-4 balances the two (~1e-6),
@@ -265,7 +273,7 @@ class StepMap(SectionMap):
         if jacobian_method not in JACOBIAN_METHODS:
             raise ParameterError(f"jacobian_method: expected one of "
                                  f"{', '.join(JACOBIAN_METHODS)}, received {jacobian_method!r}")
-        self.solver = solver
+        self.solver = solver.for_model(self.spec)  # the model's max_step unless given
         self.jacobian_requested = jacobian_method
         limit = self.spec.tangent_limit
         self.jacobian_note = (limit(self.params) if limit is not None and
@@ -311,7 +319,8 @@ class StepMap(SectionMap):
         solver, period, bound = self._setup(n)
         eng, out = variational_run(self.spec, self.params, self.full_state(s),
                                    self.section_tangent(s),
-                                   pack_solver(solver, period, bound, None))
+                                   pack_solver(solver, period, bound, None),
+                                   method=solver.method)
         st, m, grec = out[0], out[4], out[5]
         if st != 0 or m < n:
             r = self.iterate(s, n)
@@ -396,7 +405,7 @@ class StepMap(SectionMap):
 
         solver, period, bound = self._setup(n)
         y0 = np.ascontiguousarray(self.full_state(s))
-        eng = engine(self.spec)
+        eng = engine(self.spec, self.solver.method)
         st, end, fe, t_final, m, grec, rec, *_, fail_t, _ = eng.run(
             self._p, pack_solver(solver, period, bound, None), y0, 0)
         status = self.spec.status_of(st)
@@ -417,30 +426,43 @@ class StepMap(SectionMap):
                  params: Sequence[Any] | None = None) -> np.ndarray:
         """P^n of every row of ``starts`` as one parallel batch on the compiled engine.
 
-        ``params[i]`` for row i when given (``run_batch``). MapFailure: the status and reason of
-        the first row that failed (run again alone, for its reason).
+        ``params[i]`` for row i when given (``run_batch``). A single row, or any batch on one
+        thread (the worker threads of ``confirm_gaits`` and the Lyapunov scans), runs row by
+        row on ``run`` with no parallel launch (safe on every numba threading layer,
+        workqueue included). MapFailure: the status and reason of the first row that
+        failed (run again alone, for its reason).
         """
         import numba
 
         from rimless.hybrid.compiled import engine
         from rimless.hybrid.fast import pack_solver
 
-        if numba.get_num_threads() == 1:
-            # one thread: row by row, no parallel launch (safe in the worker threads of
-            # confirm_gaits on every numba threading layer, workqueue included)
-            return super().evaluate(starts, n, params)
         starts = np.asarray(starts, dtype=float).reshape(-1, self.dim)
         m = len(starts)
         qs = [self.params] * m if params is None else list(params)
+        solver, period, bound = self._setup(n)
+        S = pack_solver(solver, period, bound, None)
+        eng = engine(self.spec, self.solver.method)
+        if m <= 1 or numba.get_num_threads() == 1:
+            out = np.empty((m, self.dim))
+            cols = eng.G_YP + np.asarray(self.spec.section)
+            for i in range(m):
+                q = qs[i]
+                y0 = np.ascontiguousarray(self.spec.state_from_section(q, starts[i]),
+                                          dtype=float)
+                st, _, _, _, k, grec, *_ = eng.run(self._p if q is self.params else q.vector(),
+                                                   S, y0, 0)
+                if st != 0 or k != n:
+                    r = self.with_params(q).iterate(starts[i], n)
+                    raise MapFailure(r.status, r.reason)
+                out[i] = grec[n - 1, cols]
+            return out
         PP = np.array([self._p if q is self.params else q.vector() for q in qs]).reshape(m, -1)
         Y0 = np.array([self.spec.state_from_section(q, s)
                        for q, s in zip(qs, starts, strict=True)], dtype=float).reshape(m, -1)
-        solver, period, bound = self._setup(n)
-        eng = engine(self.spec)
         scal = np.full((m, eng.NSC), np.nan)
         last = np.full((m, 1, eng.NLF), np.nan)
-        eng.run_batch(PP, pack_solver(solver, period, bound, None), Y0,
-                      np.zeros(m, dtype=np.int64), 1, scal, last)
+        eng.run_batch(PP, S, Y0, np.zeros(m, dtype=np.int64), 1, scal, last)
         bad = np.flatnonzero((scal[:, eng.SC_STATUS] != 0) | (scal[:, eng.SC_N] != n))
         if bad.size:
             i = int(bad[0])

@@ -152,7 +152,9 @@ ANALYSIS_OPTIONS: list[tuple[str, str, Any, Any, str]] = [
      "most time run past --t-end while the tail still contracts [{unit}]"),
     ("--rtol", "rtol", float, 1e-6, "relative tolerance of the integrator"),
     ("--atol", "atol", float, 1e-6, "absolute tolerance of the integrator"),
-    ("--max-step", "max_step", float, 1e-3, "largest integration step [{unit}]"),
+    ("--max-step", "max_step", float, None,
+     "largest integration step [{unit}] (default: the model's, ModelSpec.max_step: 1 ms for "
+     "the compliant wheel, no cap for the other walkers)"),
 ]
 MODEL_DEFAULTS = ("t_end", "transient", "max_extension")
 
@@ -179,7 +181,7 @@ def analysis_options(confirm: bool | None, t_end: bool = True, merge: bool = Fal
                              type=typ, default=None if merge else default,
                              show_default=not merge,
                              help=hlp + (f" ({default:g})" if merge and spec_key is None
-                                         else ""))(f)
+                                         and default is not None else ""))(f)
         return f
     return deco
 

@@ -212,12 +212,12 @@ def simulate_batch(points: Sequence[Any] | Mapping[str, Iterable[Any]], t_end: f
         raise ParameterError(f"n_last: expected an integer >= 1, received {n_last!r}")
     if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > 0):
         raise ParameterError(f"t_end: expected a finite number > 0 [s], received {t_end!r}")
-    solver = SolverOptions() if solver is None else solver
+    solver = (SolverOptions() if solver is None else solver).for_model(spec)
     period = PeriodOptions() if period is None else period
     confirm = check_confirmation(confirm)
     if period.confirm and confirm is None:
         raise not_confirmed_here("rimless.hybrid.batch.simulate_batch")
-    eng = compiled.engine(spec)
+    eng = compiled.engine(spec, solver.method)
     n = len(points)
     n_state = len(spec.state_names)
     vectors = [p.vector() for p in points]

@@ -28,7 +28,7 @@ import types
 from pathlib import Path
 from typing import Any
 
-from rimless.hybrid import _cache, _layout
+from rimless.hybrid import _cache, _layout, methods
 from rimless.hybrid.contract import check_model
 from rimless.hybrid.spec import EventKind, ModelSpec
 from rimless.hybrid.status import Status
@@ -38,7 +38,7 @@ __all__ = ["TEMPLATE", "engine", "engine_sources", "engine_text"]
 _HERE = Path(__file__).resolve().parent
 TEMPLATE = _HERE / "_loop.py"
 _JIT = _HERE / "jit.py"
-_built: dict[int, tuple[ModelSpec, types.ModuleType]] = {}
+_built: dict[tuple[int, str], tuple[ModelSpec, types.ModuleType]] = {}
 
 
 def _table(name: str, values: Any, dtype: str) -> str:
@@ -136,14 +136,17 @@ def crossings(spec: ModelSpec) -> str:
     return "\n".join(lines) + "\n"
 
 
-def generated(spec: ModelSpec) -> str:
-    """The generated parts of the engine module (the header and the crossings), which its
-    cache key covers besides the sources."""
-    return header(spec) + crossings(spec)
+def generated(spec: ModelSpec, method: str = "RK45") -> str:
+    """The generated parts of the engine module (the header, the method's part and the
+    crossings), which its cache key covers besides the sources."""
+    return header(spec) + methods.fragment(method) + crossings(spec)
 
 
-def engine_text(spec: ModelSpec, cache: bool) -> str:
-    return header(spec) + f"CACHE = {cache}\n\n" + TEMPLATE.read_text() + crossings(spec)
+def engine_text(spec: ModelSpec, cache: bool, method: str = "RK45") -> str:
+    """The engine module's text: the header, ``_loop.py``, the method's part
+    (``methods.fragment``: ``_rk45.py`` or ``_dop853.py``), the crossings."""
+    return (header(spec) + f"CACHE = {cache}\n\n" + TEMPLATE.read_text() + "\n\n"
+            + methods.fragment(method) + crossings(spec))
 
 
 def _kernels_file(spec: ModelSpec) -> Path | None:
@@ -186,36 +189,43 @@ def _write(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def engine(spec: ModelSpec) -> types.ModuleType:
-    """The compiled engine module of ``spec`` (``run``, ``run_batch`` and the cached entry
-    points ``flow``, ``event``, ``reset``, ``restart``, ``make_work``,
-    ``first_start_value``): generated, imported, and compiled or loaded lazily on first use."""
-    got = _built.get(id(spec))
+def engine(spec: ModelSpec, method: str = "RK45") -> types.ModuleType:
+    """The compiled engine module of ``spec`` with the Runge-Kutta ``method``
+    (``rimless.hybrid.methods.METHODS``; one module per method, so that a run compiles only
+    its own) (``run``, ``run_batch`` and the cached entry points ``flow``, ``event``,
+    ``reset``, ``restart``, ``make_work``, ``first_start_value``): generated, imported, and
+    compiled or loaded lazily on first use."""
+    memo = (id(spec), method)
+    got = _built.get(memo)
     if got is not None and got[0] is spec:
         return got[1]
     # one build at a time: the build sets numba's process-wide cache folder while the
     # engine's dispatchers are made, and threads (a scan over parameters) may ask at once
+    if method not in methods.METHODS:
+        raise ValueError(f"method: expected one of {', '.join(methods.METHODS)}, received "
+                         f"{method!r}")
     with _BUILD_LOCK:
-        got = _built.get(id(spec))
+        got = _built.get(memo)
         if got is not None and got[0] is spec:
             return got[1]
-        return _build(spec)
+        return _build(spec, method)
 
 
-def _build(spec: ModelSpec) -> types.ModuleType:
+def _build(spec: ModelSpec, method: str) -> types.ModuleType:
     check_model(spec)  # importable, and its kernels fulfil its declaration
     kfile = _kernels_file(spec)
-    name = spec.name
+    name = spec.name if method == "RK45" else f"{spec.name}_{method.lower()}"
+    memo = (id(spec), method)
     if kfile is not None:
-        key = _cache.source_key(engine_sources(spec, kfile), generated(spec))
+        key = _cache.source_key(engine_sources(spec, kfile), generated(spec, method))
         with _cache.numba_cache(key) as d:
             if d is not None:
                 path = d / f"engine_{name}.py"
-                _write(path, engine_text(spec, True))
+                _write(path, engine_text(spec, True, method))
                 _cache.watch_compiles(path, True)
                 module = _import(path, f"rimless._engines.{name}_{key}")
         if d is not None:
-            _built[id(spec)] = (spec, module)
+            _built[memo] = (spec, module)
             return module
     else:
         print(f"rimless: not caching the compiled engine of the model {name!r}: its kernels "
@@ -223,13 +233,13 @@ def _build(spec: ModelSpec) -> types.ModuleType:
               flush=True)
     folder = Path(tempfile.mkdtemp(prefix="rimless-engine-"))
     path = folder / f"engine_{name}.py"
-    path.write_text(engine_text(spec, False))
+    path.write_text(engine_text(spec, False, method))
     _cache.watch_compiles(path, False)
     try:
         module = _import(path, f"rimless._engines.{name}_uncached_{id(spec):x}")
     finally:
         shutil.rmtree(folder, ignore_errors=True)  # compiled from its code objects
-    _built[id(spec)] = (spec, module)
+    _built[memo] = (spec, module)
     return module
 
 

@@ -85,12 +85,13 @@ def records_from(spec: ModelSpec, grec: np.ndarray, rec: np.ndarray) -> StepReco
     return StepRecords(data, spec.state_names, spec.section_names)
 
 
-def run_engine(spec: ModelSpec, params: Any, y0: np.ndarray, S: np.ndarray, mode0: int = 0):
+def run_engine(spec: ModelSpec, params: Any, y0: np.ndarray, S: np.ndarray, mode0: int = 0,
+               method: str = "RK45"):
     """The compiled engine's ``run`` for params of the model: (status, end, fail_event,
     t_final, n, generic records, model records, n_samples, sample_t, sample_y, sample_k,
     fail_t, mode)."""
-    return compiled.engine(spec).run(params.vector(), S, np.ascontiguousarray(y0, dtype=float),
-                            mode0)
+    return compiled.engine(spec, method).run(params.vector(), S,
+                                             np.ascontiguousarray(y0, dtype=float), mode0)
 
 
 def run_fast(spec: ModelSpec, params: Any, y0: np.ndarray, t_end: float,
@@ -98,7 +99,8 @@ def run_fast(spec: ModelSpec, params: Any, y0: np.ndarray, t_end: float,
              mode0: int = 0) -> SimResult:
     """One simulation on the compiled engine; the same result object as the reference."""
     wall0 = time.perf_counter()
-    eng = compiled.engine(spec)
+    solver = solver.for_model(spec)
+    eng = compiled.engine(spec, solver.method)
     p = params.vector()
     S = pack_solver(solver, period, t_end, dense)
     y0 = np.ascontiguousarray(y0, dtype=float)

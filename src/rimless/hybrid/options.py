@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import dataclasses
+import math
 from dataclasses import dataclass
+from typing import Any
 
+from rimless.hybrid.methods import METHODS
 from rimless.hybrid.params import ParameterError, bounded_int, finite_real, positive_real
 
 __all__ = ["SolverOptions", "PeriodOptions", "MAX_PERIOD"]
@@ -22,14 +26,23 @@ MAX_SUBSTEPS = 10 ** 9
 
 @dataclass(frozen=True)
 class SolverOptions:
-    """Integrator settings (the paper's: RK45, rtol = atol = 1e-6, max step 1 ms).
+    """Integrator settings (the paper's: RK45, rtol = atol = 1e-6, the model's max step).
+
+    The model's max step: the paper's 1 ms for the compliant wheel, none for the others.
 
     Parameters
     ----------
+    method : {"RK45", "DOP853"}
+        The Runge-Kutta pair (``rimless.hybrid.methods``): Dormand-Prince 5(4) (the
+        paper's, the default) or Dormand-Prince 8(5,3), the one to use at tight tolerances
+        (the analysis solver's, rtol = atol = 1e-10). Both engines, the same method.
     rtol, atol : float
         scipy's mixed error control (RMS norm over the 8 states) [-].
-    max_step : float
-        The largest integration step [s].
+    max_step : float, optional
+        The largest integration step [the model's time unit]; ``math.inf``: no cap. None
+        (the default): the model's (``ModelSpec.max_step``: the paper's 1 ms for the
+        compliant wheel, whose stiff contact needs it, none for the other walkers), filled
+        in by ``for_model`` wherever a run starts (``simulate``, batches, step maps).
     max_step_time : float
         A step (impact to impact) longer than this ends the run with status ``no_impact``
         [s].
@@ -60,22 +73,37 @@ class SolverOptions:
 
     rtol: float = 1e-6
     atol: float = 1e-6
-    max_step: float = 1e-3
+    max_step: float | None = None
     max_step_time: float = 5.0
     max_steps: int = 100_000
     max_substeps: int = 20_000
     constraint_tol: float = 1e-5
     energy_tol: float = 1e-4
+    method: str = "RK45"
 
     def __post_init__(self) -> None:
+        if not isinstance(self.method, str) or self.method not in METHODS:
+            raise ParameterError(f"method: expected one of {', '.join(METHODS)}, received "
+                                 f"{self.method!r}")
         positive_real("rtol", self.rtol)
         positive_real("atol", self.atol)
-        positive_real("max_step", self.max_step, " [s]")
+        if self.max_step is not None and self.max_step != math.inf:
+            positive_real("max_step", self.max_step, " [s] (or inf: no cap; None: the model's)")
         positive_real("max_step_time", self.max_step_time, " [s]")
         bounded_int("max_steps", self.max_steps, 1, MAX_STEPS)
         bounded_int("max_substeps", self.max_substeps, 1, MAX_SUBSTEPS)
         positive_real("constraint_tol", self.constraint_tol)
         positive_real("energy_tol", self.energy_tol)
+
+    def for_model(self, spec: Any) -> SolverOptions:
+        """These options with ``max_step`` the model's where it is None.
+
+        ``ModelSpec.max_step``; inf where the model declares no cap.
+        """
+        if self.max_step is not None:
+            return self
+        cap = getattr(spec, "max_step", None)
+        return dataclasses.replace(self, max_step=math.inf if cap is None else float(cap))
 
 
 @dataclass(frozen=True)

@@ -6,6 +6,7 @@ Each check says what it expected and what it received, naming the field.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from typing import Any, ClassVar, Self
 
@@ -80,6 +81,29 @@ class ParamsBase:
 
     # Set by @dataclass on every subclass; declared so that type checkers see a dataclass.
     __dataclass_fields__: ClassVar[dict[str, Any]]
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        """Cache a subclass's own ``vector`` on each (frozen) object.
+
+        The step map and the batches ask for it per row (4 us each for the compliant
+        wheel, some 70,000 times in a 100-point continuation). Each call returns a copy, so
+        that a caller that writes into it cannot change the object's.
+        """
+        super().__init_subclass__(**kwargs)
+        compute = cls.__dict__.get("vector")
+        if compute is None or getattr(compute, "_cached", False):
+            return
+
+        @functools.wraps(compute)
+        def vector(self: Any) -> np.ndarray:
+            v = self.__dict__.get("_vector_cache")
+            if v is None:
+                v = compute(self)
+                object.__setattr__(self, "_vector_cache", v)  # frozen: not a field
+            return v.copy()
+
+        vector._cached = True  # type: ignore[attr-defined]
+        cls.vector = vector  # type: ignore[method-assign]
 
     def replace(self, **changes: Any) -> Self:
         """A copy with some fields changed (validated again)."""

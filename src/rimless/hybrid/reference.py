@@ -1,4 +1,5 @@
-"""The reference hybrid simulator on scipy's ``solve_ivp`` (RK45).
+"""The reference hybrid simulator on scipy's ``solve_ivp`` (RK45, or DOP853:
+``SolverOptions.method``).
 
 It drives the same model kernels as the compiled engine (the model contract:
 ``ModelSpec.kernels``): flow until a terminal event (a STEP event that ends a step; a
@@ -21,6 +22,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from rimless.hybrid import reasons
+from rimless.hybrid.methods import STAGES
 from rimless.hybrid.options import PeriodOptions, SolverOptions
 from rimless.hybrid.period import classify_gait
 from rimless.hybrid.result import GENERIC_RECORDS, SimResult, StepRecords, Trajectory
@@ -39,8 +41,10 @@ class _Kernels:
     """One run's binding of a model's kernels: parameters, work arrays, accumulators.
 
     ``flow(t, y)`` is scipy's right-hand side; it counts evaluations against the step's
-    budget: RK45 spends 6 per attempted step (FSAL) and 2 to choose a first step, so a
-    solve of n step attempts costs 6 n + 2 evaluations."""
+    budget: RK45 spends 6 per attempted step (FSAL; DOP853 12, ``methods.STAGES``) and 2 to
+    choose a first step, so a solve of n step attempts costs 6 n + 2 evaluations. (DOP853's
+    dense output, 3 more per step that locates an event or samples, counts too: the
+    reference stalls a little earlier than the compiled engine there.)"""
 
     def __init__(self, spec: ModelSpec, params: Any):
         from rimless.hybrid.compiled import engine
@@ -155,7 +159,8 @@ def _begin_step(k: _Kernels, t: float, y: np.ndarray, solver: SolverOptions) -> 
     """A step's start (the compiled ``begin_step``): the model's accumulators begun
     (``step_begin``), and the step's budget of integration steps (across its restarts)."""
     k.K.step_begin(k.mode, t, y, k.p, k.work, k.acc)
-    k.left = 6 * solver.max_substeps  # step attempts of the whole step, across restarts
+    # step attempts of the whole step, across restarts
+    k.left = STAGES[solver.method] * solver.max_substeps
 
 
 def _start_solve(k: _Kernels, y0: np.ndarray) -> list[_IvpEvent] | None:
@@ -238,7 +243,7 @@ def _integrate_step(k: _Kernels, t0: float, y0: np.ndarray, t_stop: float,
         if ivp_events is None:
             return finish("failure", t0, y0, Status.NON_FINITE, reasons.non_finite_rhs(t0))
         try:
-            sol = solve_ivp(k.flow, (t0, t_stop), y0, method="RK45", rtol=solver.rtol,
+            sol = solve_ivp(k.flow, (t0, t_stop), y0, method=solver.method, rtol=solver.rtol,
                             atol=solver.atol, max_step=solver.max_step, events=ivp_events,
                             dense_output=dense_dt is not None)
         except _Stalled:  # reported at the step's start, as the compiled engine does
@@ -314,6 +319,7 @@ def run_reference(spec: ModelSpec, params: Any, y0: np.ndarray, t_end: float,
     it, the run goes on (at most ``period.max_extension`` s more) to get them.
     """
     wall0 = time.perf_counter()
+    solver = solver.for_model(spec)  # the model's max_step where none is given
     k = _Kernels(spec, params)
     recs: dict[str, list] = {n: [] for n in GENERIC_RECORDS + ("y_minus", "y_plus")}
     model_recs: list[np.ndarray] = []

@@ -103,6 +103,7 @@ def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str 
         if not isinstance(v, cls):
             raise ParameterError(f"{name}: expected a rimless {cls.__name__} or None, received "
                                  f"{type(v).__name__}")
+    solver = solver.for_model(spec)  # the model's max_step where none is given
     confirm = check_confirmation(confirm)
     if period.confirm and confirm is None:
         raise not_confirmed_here("rimless.hybrid.simulate.simulate")

@@ -142,12 +142,13 @@ def tangent_spec(spec: ModelSpec, flow_derivative: str | None = None) -> ModelSp
 
 
 def variational_run(spec: ModelSpec, params: Any, y0: np.ndarray, V: np.ndarray,
-                    S: np.ndarray, flow_derivative: str | None = None, mode0: int = 0):
+                    S: np.ndarray, flow_derivative: str | None = None, mode0: int = 0,
+                    method: str = "RK45"):
     """(the tangent engine, its ``run``'s tuple) from x0 = y0 with Phi0 = V (N x K); the
     y_plus records of the tuple hold [x+, Phi+] (column k at N (1 + k))."""
     from rimless.hybrid.compiled import engine
 
     tspec = tangent_spec(spec, flow_derivative)
-    eng = engine(tspec)
+    eng = engine(tspec, method)  # the base run's method: its trajectory, bit for bit
     z0 = np.concatenate((np.asarray(y0, dtype=float), np.asarray(V, dtype=float).T.ravel()))
     return eng, eng.run(params.vector(), S, np.ascontiguousarray(z0), mode0)

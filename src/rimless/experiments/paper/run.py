@@ -23,9 +23,10 @@ from typing import Any
 
 import numpy as np
 
-from rimless.analysis import MapFailure, StepMap, continue_orbit, find_orbit, lyapunov_exponent
+from rimless.analysis import MapFailure, StepMap, continue_orbit, find_orbit
 from rimless.analysis.bifurcation import long_format
 from rimless.analysis.confirmed import simulate, simulate_batch
+from rimless.analysis.orbits import lyapunov_blocks
 from rimless.experiments.paper.common import Outputs, batch_classes, gait_label, grid, save_fig
 from rimless.hybrid.options import PeriodOptions, SolverOptions
 from rimless.models.compliant.kernels import radius
@@ -151,37 +152,36 @@ def lyapunov_scan(cfg: PaperConfig, progress: bool, run: RunOptions = RunOptions
     (Fig. 6 r_d, k at ``c_low``), started on the state the brute-force run settled on.
 
     Each exponent is the mean of two estimates over consecutive halves of ``lyap_steps``
-    steps; half their difference is its uncertainty (the finite-sample error of the
-    average along the orbit). A walker that falls during the scan gets the failure status
-    and no exponent."""
+    steps (one pass: ``lyapunov_blocks``, lyap_transient + lyap_steps steps a slope); half
+    their difference is its uncertainty (the finite-sample error of the average along the
+    orbit). The slopes run in numba's threads, one slope a thread (its two-row batches row
+    by row). A walker that falls during the scan gets the failure status and no exponent."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    import numba
 
     pts = [Params(rd=cfg.fig6_rd, k=cfg.fig6_k, c=cfg.c_low, slope=float(s))
            for s in cfg.lyap_slopes()]
     res = _restart_sweep(cfg, pts, progress, run)
     half, tr = cfg.lyap_steps // 2, cfg.lyap_transient
-    lam: list[float] = []
-    unc: list[float] = []
-    lstat: list[str] = []
     sections = res.fields_of(("th1_plus", "th1dot_plus", "th2dot_plus"))[:, -1]  # the last
-    for p, row, sec in zip(pts, res.summary.itertuples(), sections):
-        if row.status != "ok" or not np.all(np.isfinite(sec)):
-            lam.append(math.nan)
-            unc.append(math.nan)
-            lstat.append(row.status)
-            continue
-        m = StepMap(p)
+    statuses = list(res.summary["status"])
+
+    def one(i: int) -> tuple[float, float, str]:
+        if statuses[i] != "ok" or not np.all(np.isfinite(sections[i])):
+            return math.nan, math.nan, statuses[i]
+        numba.set_num_threads(1)  # one slope a thread
         try:
-            a = lyapunov_exponent(m, sec, n=half, transient=tr)
-            b = lyapunov_exponent(m, sec, n=half, transient=tr + half)
+            a, b = lyapunov_blocks(StepMap(pts[i]), sections[i], half, 2, transient=tr)
         except MapFailure as exc:
-            lam.append(math.nan)
-            unc.append(math.nan)
-            lstat.append(exc.status.value)
-            continue
-        lam.append(0.5 * (a + b))
-        unc.append(0.5 * abs(a - b))
-        lstat.append("ok")
-    return res.with_columns({"lyapunov": lam, "lyapunov_unc": unc, "lyapunov_status": lstat})
+            return math.nan, math.nan, exc.status.value
+        return 0.5 * (a + b), 0.5 * abs(a - b), "ok"
+
+    with ThreadPoolExecutor(max_workers=max(1, min(numba.get_num_threads(), len(pts)))) as ex:
+        rows = list(ex.map(one, range(len(pts))))
+    return res.with_columns({"lyapunov": [r[0] for r in rows],
+                             "lyapunov_unc": [r[1] for r in rows],
+                             "lyapunov_status": [r[2] for r in rows]})
 
 
 # ---- beyond the paper ------------------------------------------------------------------------

@@ -88,4 +88,6 @@ SPEC = ModelSpec(
     batch_summaries=(("energy_drift_max", "energy_drift", "max", "all"),),
     batch_last=("impact_loss",),
     sources=(),  # the kernels file is hashed always; it reads no other file
+    # seconds, as the compliant wheel: the cap its default results were made with
+    max_step=1e-3,
 )

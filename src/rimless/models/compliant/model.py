@@ -272,5 +272,7 @@ SPEC = ModelSpec(
                 "t2_boundary", "flight_time", "touchdowns", "heel_strike_in_flight",
                 "slip_distance"),
     sources=("_generated.py", "trailing.py", "layout.py"),
+    # the paper's step cap: the contact's stiffness (k up to 1200 N/m, c) is resolved by it
+    max_step=1e-3,
     tangent_limit=tangent_limit,
 )

@@ -68,5 +68,8 @@ SPEC = ModelSpec(
     initial_state=initial_state,
     state_from_section=state_from_section,
     sources=("kernels.py",),
+    # seconds, as the compliant wheel: the 1 ms cap keeps the default RK45 at 1e-6 within
+    # 1e-6 of the closed forms (uncapped, 5e-6); the race and the step map may lift it
+    max_step=1e-3,
     geometry=geometry,
 )
