@@ -181,7 +181,7 @@ def main() -> None:
                 else:
                     _, _, walk, _ = rimless_walker(name, who, tol)
                 err = abs(walk(y0) - t_ref)
-                cpu = _cpu(lambda walk=walk: walk(y0), rep)
+                cpu = _cpu(lambda walk=walk, y0=y0: walk(y0), rep)
                 pts.append((max(err, 1e-16), cpu))
                 print(f"  {who:7s} tol {tol:.0e}: error {err:.2e}, {cpu * 1e3:8.3f} ms a walk")
             curves[name][who] = pts
@@ -191,7 +191,7 @@ def main() -> None:
         rng = np.random.default_rng(0)
         s0 = y0.copy()
         Y0 = np.repeat(s0[None, :], BATCH, axis=0)
-        rate = 2 if name == "simplest" else 2  # the rate's slot (thetadot / thd)
+        rate = 2  # the rate's slot (thetadot, thd)
         Y0[:, rate] *= 1.0 + 0.01 * rng.uniform(-1, 1, BATCH)
         batch = {}
         for who in ("DOP853", "heyoka"):
@@ -199,11 +199,11 @@ def main() -> None:
             tol = max(ok)
             if who == "heyoka":
                 walk = heyoka_walker(name, params, tol)
-                batch[who] = (tol, _cpu(lambda walk=walk: [walk(y) for y in Y0], 1))
+                batch[who] = (tol, _cpu(lambda walk=walk, Y0=Y0: [walk(y) for y in Y0], 1))
             else:
                 _, _, _, run_b = rimless_walker(name, who, tol)
                 run_b(Y0[:2])
-                batch[who] = (tol, _cpu(lambda run_b=run_b: run_b(Y0), 2))
+                batch[who] = (tol, _cpu(lambda run_b=run_b, Y0=Y0: run_b(Y0), 2))
         rows.append((name, at, batch))
     print(f"\nat matched accuracy (error {TARGET:.0e} of strike {STEPS}), CPU time:")
     print("| walker | rimless RK45 | rimless DOP853 | heyoka | DOP853 / heyoka | "

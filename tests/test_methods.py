@@ -83,9 +83,10 @@ TIGHT = SolverOptions(rtol=1e-10, atol=1e-10, method="DOP853", max_step=math.inf
 @pytest.mark.parametrize("spec,rate,t_end", [(SIMPLEST, 0.2, 150.0), (RIGID, 5.0, 6.0)],
                          ids=["simplest", "rigid"])
 def test_dop853_engines_agree(spec, rate, t_end):
-    """Both engines with DOP853 at rtol = atol = 1e-10 (no step cap): the same steps, impact times to 1e-10 and post-impact states to 1e-10 (the same
-    controller and interpolant; what is left is the rounding of scipy's dot products, which
-    the controller amplifies to ~1e-12 over these runs), the same number of steps."""
+    """Both engines with DOP853 at rtol = atol = 1e-10 (no step cap): the same steps,
+    impact times to 1e-10 and post-impact states to 1e-10 (the same controller and
+    interpolant; what is left is the rounding of scipy's dot products, which the controller
+    amplifies to ~1e-12 over these runs), the same number of steps."""
     params = spec.params_type()
     y0 = spec.initial_state(params, rate)
     ref = run_reference(spec, params, y0, t_end, TIGHT, NO_CONFIRM)
