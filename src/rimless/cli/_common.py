@@ -154,7 +154,7 @@ ANALYSIS_OPTIONS: list[tuple[str, str, Any, Any, str]] = [
     ("--atol", "atol", float, 1e-6, "absolute tolerance of the integrator"),
     ("--max-step", "max_step", float, None,
      "largest integration step [{unit}] (default: the model's, ModelSpec.max_step: 1 ms for "
-     "the compliant wheel, no cap for the other walkers)"),
+     "the compliant and rigid wheels and the compass gait, no cap for the simplest walker)"),
 ]
 MODEL_DEFAULTS = ("t_end", "transient", "max_extension")
 
