@@ -191,3 +191,20 @@ def test_params_vector_is_cached_and_copied():
     np.testing.assert_array_equal(p.vector(), COMPLIANT.params_type().vector())
     assert p.vector() is not p.vector()
     assert p == COMPLIANT.params_type() and hash(p) == hash(COMPLIANT.params_type())
+
+
+def test_dop853_engines_agree_on_the_compliant_wheel():
+    """The compliant wheel (Table I, slope 0.18, the paper's 1 ms cap) with DOP853 at 1e-10
+    on both engines: impact times to 1e-9 s and post-impact states to 1e-8 over 3 s (the
+    bounds of the RK45 parity tests, test_reference.py: the same kernels, controller and
+    event location; what is left is scipy's rounding)."""
+    params = COMPLIANT.params_type()
+    y0 = COMPLIANT.initial_state(params, 5.0)
+    solver = SolverOptions(rtol=1e-10, atol=1e-10, method="DOP853")
+    ref = run_reference(COMPLIANT, params, y0, 3.0, solver, NO_CONFIRM)
+    fast = run_fast(COMPLIANT, params, y0, 3.0, solver, NO_CONFIRM, None)
+    assert ref.status is fast.status is Status.OK
+    assert ref.steps.n == fast.steps.n >= 3
+    assert fast.solver.max_step == 1e-3
+    np.testing.assert_allclose(ref.steps.t, fast.steps.t, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(ref.steps.y_plus, fast.steps.y_plus, rtol=0, atol=1e-8)
