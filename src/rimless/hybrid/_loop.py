@@ -7,10 +7,13 @@
 text, and imports that. The model is reached only as ``M.<name>`` (the contract of
 docs/adding-a-model.md); nothing here knows any model.
 
-It is scipy's RK45 step by step: Dormand-Prince 5(4), RMS error norm, the same step-size
-controller and initial-step selection, a fresh initial step at every solve start (after a
-reset or a restart); events detected by a sign change with direction and located with
-Brent's method (xtol = rtol = 4 eps, as solve_ivp) on the same quartic dense-output
+The Runge-Kutta method is the text ``rimless.hybrid.compiled`` appends after this one
+(``methods.fragment``: ``_rk45.py``, scipy's RK45 step by step, or ``_dop853.py``, scipy's
+DOP853): its stages, error norm, step-size controller and dense output (``attempt_step``,
+``dense_coefficients``, ``dense_eval``, the shapes ``N_K``, ``Q_ROWS`` x ``Q_COLS``). This
+text is the rest: scipy's initial-step selection, a fresh initial step at every solve start
+(after a reset or a restart); events detected by a sign change with direction and located
+with Brent's method (xtol = rtol = 4 eps, as solve_ivp) on the method's dense-output
 interpolant; markers noted, the first terminal event of a step ends the solve. A hybrid
 step is a sequence of solves ended by RESTART events, then a STEP event (the reset), a FAIL
 event, or the step's time bound.
