@@ -199,7 +199,12 @@ def test_the_rigid_wheel_is_confirmed_with_its_closed_form_multiplier():
 
 def test_the_simplest_walker_is_confirmed_with_the_same_multipliers():
     """Garcia et al.'s gait at gamma = 0.009 (|mu| 0.5891, test_simplest.py): 200 s to fill
-    the window; -0.1900998410822452+0.5575987767505514j before issue 24 (commit 5b5a658)."""
+    the window. The reference multiplier -0.19009984112259692+0.5575987767049213j is the
+    exact Jacobian's at the fixed point of the map integrated with DOP853 at rtol = atol =
+    1e-13 (find_orbit to 1e-12; computed for issue 27). The confirmation shoots with RK45 at
+    1e-10 and, since issue 27, the simplest walker's own step cap (none): 6e-9 from the
+    reference (with the former 1 ms cap it was 5e-11: -0.1900998410822452+0.5575987767505514j,
+    commit 5b5a658), within 1e-8."""
     g = rimless.simulate(SimplestParams(), 200.0).gait
     assert g.kind == "periodic" and g.period == 1 and g.confirmed is True
-    assert g.multiplier == pytest.approx(-0.1900998410822452 + 0.5575987767505514j, abs=1e-9)
+    assert g.multiplier == pytest.approx(-0.19009984112259692 + 0.5575987767049213j, abs=1e-8)

@@ -104,7 +104,8 @@ def _jacobian_with(m, s, n, how):
 
     solver, period, bound = m._setup(n)
     eng, out = variational_run(m.spec, m.params, m.full_state(s), m.section_tangent(s),
-                               pack_solver(solver, period, bound, None), how)
+                               pack_solver(solver, period, bound, None), how,
+                               method=solver.method)  # the map's own method
     grec, k = out[5], out[4]
     nb = len(m.spec.state_names)
     z = grec[k - 1, eng.G_YP:eng.G_YP + nb * (1 + m.dim)]
