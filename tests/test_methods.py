@@ -151,8 +151,8 @@ def test_max_step_is_the_models():
     assert SolverOptions().for_model(COMPLIANT).max_step == 1e-3
     assert SolverOptions().for_model(SIMPLEST).max_step == math.inf
     assert SolverOptions(max_step=0.01).for_model(SIMPLEST).max_step == 0.01
-    assert StepMap(model="simplest").solver.max_step == math.inf
-    assert StepMap(model="compliant").solver.max_step == 1e-3
+    assert StepMap(model="simplest")._setup(1)[0].max_step == math.inf
+    assert StepMap(model="compliant")._setup(1)[0].max_step == 1e-3
     p = SIMPLEST.params_type()
     res = simulate(p, 20.0, model=SIMPLEST, period=NO_CONFIRM)
     assert res.solver.max_step == math.inf

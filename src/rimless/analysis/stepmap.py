@@ -273,7 +273,8 @@ class StepMap(SectionMap):
         if jacobian_method not in JACOBIAN_METHODS:
             raise ParameterError(f"jacobian_method: expected one of "
                                  f"{', '.join(JACOBIAN_METHODS)}, received {jacobian_method!r}")
-        self.solver = solver.for_model(self.spec)  # the model's max_step unless given
+        self.solver = solver
+        self._run_solver = solver.for_model(self.spec)  # the model's max_step unless given
         self.jacobian_requested = jacobian_method
         limit = self.spec.tangent_limit
         self.jacobian_note = (limit(self.params) if limit is not None and
@@ -394,7 +395,7 @@ class StepMap(SectionMap):
         is never extended.
         """
         bound = n * self.solver.max_step_time
-        return dataclasses.replace(self.solver, max_steps=n), PeriodOptions(transient=bound), \
+        return dataclasses.replace(self._run_solver, max_steps=n), PeriodOptions(transient=bound), \
             bound
 
     def iterate(self, s: np.ndarray, n: int = 1) -> MapResult:
