@@ -109,7 +109,8 @@ def test_extras_in_pyproject_are_those_require_names():
     from rimless._optional import EXTRAS
 
     extras = set(PYPROJECT["project"]["optional-dependencies"])
-    assert set(EXTRAS) | {"all", "test", "dev"} == extras
+    # bench: benchmarks/race.py's (heyoka), never imported by the package
+    assert set(EXTRAS) | {"all", "test", "dev", "bench"} == extras
     assert set(OPTIONAL.values()) == set(EXTRAS)
 
 

@@ -308,9 +308,10 @@ class ModelSpec:
         The most time run past ``t_end`` while the tail still contracts [time_unit].
     max_step : float, optional
         The model's default cap on the integration step (``SolverOptions.max_step`` None
-        takes it) [time_unit]; None: no cap (the step-size control alone), right for a
-        smooth flow on the model's own time scale (the dimensionless walkers). The
-        compliant wheel declares the paper's 1 ms.
+        takes it) [time_unit]: by default the paper's 1 ms (what every model ran with
+        before issue 27); None: no cap (the step-size control alone), right for a smooth
+        flow on the model's own time scale (the dimensionless simplest walker declares
+        it).
     animation : float
         The length of an animation [time_unit].
     start_section : callable, optional
@@ -360,7 +361,7 @@ class ModelSpec:
     t_end: float = 30.0
     transient: float = 20.0
     max_extension: float = 30.0
-    max_step: float | None = None
+    max_step: float | None = 1e-3
     animation: float = 4.0
     start_section: Callable[[Any], np.ndarray] | None = None
     geometry: Callable[[Any, np.ndarray, float], dict[str, np.ndarray]] | None = None

@@ -117,6 +117,9 @@ SPEC = ModelSpec(
     batch_last=("impact_loss",),
     sources=(),  # the kernels file is hashed always; it reads no other file
     # a step is ~3.9 time units (3.3-4.1 in the chaotic band): runs of ~75 steps, 25 transient
+    # no step cap: the flow is smooth on its own time scale (issue 27: the step map was 35x
+    # slower under the 1 ms cap inherited from the compliant wheel)
+    max_step=None,
     time_unit="sqrt(l/g)", length_unit="l", t_end=300.0, transient=100.0, max_extension=300.0,
     animation=20.0, start_section=gait_start, geometry=geometry,
 )
