@@ -112,4 +112,6 @@ SPEC = ModelSpec(
     sources=(),  # the kernels file is hashed always; it reads no other file
     terrain=TerrainSpec("gamma", retilt, "the legs' angles about the vertical and the rates "
                         "are kept (point feet: exact)"),
+    # seconds, as the compliant wheel: the cap its default results were made with
+    max_step=1e-3,
 )
