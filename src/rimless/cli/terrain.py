@@ -21,8 +21,10 @@ from rimless.cli._models import model_command, params_from
               help="standard deviation of the segments' slopes [rad] (the mean is the "
                    "model's slope option)")
 @click.option("--method", type=click.Choice(["montecarlo", "markov"]), default="montecarlo",
-              show_default=True, help="Monte Carlo walkers, or the Markov chain on the "
-                                      "post-impact section")
+              show_default=True, help="montecarlo: walkers on independent terrains "
+                                      "(the mean steps to a fall, its standard error); "
+                                      "markov: the Markov chain on a mesh of the post-impact "
+                                      "section (MFPT = 1 / (1 - lambda_2))")
 @click.option("--walkers", type=click.IntRange(min=1, max=10_000_000), default=2000,
               show_default=True, help="montecarlo: walkers on independent terrains")
 @click.option("--max-steps", type=click.IntRange(min=1, max=100_000_000), default=20_000,
