@@ -14,6 +14,8 @@ import os
 import resource
 import subprocess
 import sys
+import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -164,18 +166,30 @@ def test_no_folder_is_created(tmp_path, no_engine, bounded_memory, capsys):
 def _run(code: str, timeout: float = 60.0, memory: int = 4 << 30):
     """``code`` in a fresh interpreter with an address-space limit (so that a missing size
     check fails at once with MemoryError instead of swapping); returns (rc, stdout, stderr,
-    CPU seconds of the child)."""
+    CPU seconds of the child). The CPU time is the child's own (``os.wait4`` on its pid):
+    RUSAGE_CHILDREN would also count any other child of the test process reaped meanwhile
+    (an earlier test's server or worker), which made the bound fail under a full run."""
     def limit():
         resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
 
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                       timeout=timeout, preexec_fn=limit,
-                       env={**os.environ, "PYTHONPATH": SRC, "OPENBLAS_NUM_THREADS": "1",
-                            "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"})  # BLAS buffers
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    return p.returncode, p.stdout, p.stderr, cpu
+    with tempfile.TemporaryFile("w+") as fo, tempfile.TemporaryFile("w+") as fe:
+        p = subprocess.Popen([sys.executable, "-c", code], stdout=fo, stderr=fe, text=True,
+                             preexec_fn=limit,
+                             env={**os.environ, "PYTHONPATH": SRC, "OPENBLAS_NUM_THREADS": "1",
+                                  "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"})  # BLAS
+        timer = threading.Timer(timeout, p.kill)
+        timer.start()
+        try:
+            _, status, usage = os.wait4(p.pid, 0)
+        finally:
+            timer.cancel()
+        p.returncode = os.waitstatus_to_exitcode(status)  # reaped here, not by Popen
+        if p.returncode == -9:
+            raise subprocess.TimeoutExpired(code, timeout)
+        fo.seek(0)
+        fe.seek(0)
+        out, err = fo.read(), fe.read()
+    return p.returncode, out, err, usage.ru_utime + usage.ru_stime
 
 
 def test_unknown_plot_suffix_exits_2_in_under_3_s(tmp_path):

@@ -13,7 +13,6 @@ import math
 
 import numpy as np
 
-from rimless.models.compliant.layout import radius
 from rimless.models.compliant.params import Params
 
 __all__ = ["geometry"]
@@ -31,6 +30,11 @@ def geometry(p: Params, y: np.ndarray, walked: float) -> dict[str, np.ndarray]:
     t = th2, the others with rr = r_d and t = a - pi/2 - th_d. Turned onto the page by
     the slope angle, downhill to the right.
     """
+    # here, not at the top: layout compiles its kernels through numba at import, and the
+    # model's spec (which names this function) must load without numba (a CLI refusal
+    # stays instant)
+    from rimless.models.compliant.layout import radius
+
     x, z, th1, th2 = (float(v) for v in y[:4])
     r, _ = radius(th1 - th2 - math.pi / 2, p.r1, p.r2)
     xs, zs = [x - 6.6 * p.l, x + 6.6 * p.l, x], [0.0, 0.0, z]
