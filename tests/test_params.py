@@ -83,7 +83,7 @@ def test_bad_params_raise_with_message(kw, msg):
     (lambda: rimless.simulate(Params(), y0=["a"] * 8), "y0: expected 8 numbers"),
     (lambda: rimless.simulate(Params(), engine=["fast"]), "engine: expected one of"),
     (lambda: rimless.simulate(Params(), solver={"rtol": 1}),
-     "solver: expected a rimless SolverOptions"),
+     "solver: expected a SolverOptions"),
     (lambda: PeriodOptions(p_max=2 ** 64), "p_max: expected an integer"),
     (lambda: PeriodOptions(min_steps=10 ** 30), "min_steps: expected an integer"),
     (lambda: SolverOptions(rtol=10 ** 400), "rtol: expected a finite number > 0"),

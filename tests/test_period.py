@@ -170,8 +170,10 @@ def test_the_chaos_tests_estimator_measures_known_exponents():
     stable period-2 cycle, exponent log|r^2 (1 - 2x1)(1 - 2x2)| / 2 = log 0.16 / 2 < 0)."""
     from rimless.analysis import LYAPUNOV
 
-    class Logistic:  # what lyapunov_spectrum asks of a map
-        dim, coords = 1, ("x",)
+    from rimless.analysis.stepmap import SectionMap
+
+    class Logistic(SectionMap):  # a section map: its exact Jacobian is what the test asks
+        dim, coords, params = 1, ("x",), None
 
         def __init__(self, r):
             self.r = r
@@ -179,6 +181,15 @@ def test_the_chaos_tests_estimator_measures_known_exponents():
         def linearize(self, s, p=1, h=0.0, order=2):
             x = float(np.asarray(s)[0])
             return np.array([self.r * x * (1 - x)]), np.array([[self.r * (1 - 2 * x)]])
+
+        def iterate(self, s, n=1):  # not asked of it here
+            raise NotImplementedError
+
+        def with_params(self, params):
+            raise NotImplementedError
+
+        def guess(self, period=None):
+            raise NotImplementedError
 
     from rimless.analysis.lyapunov import lyapunov_spectrum
     for r, exact in ((4.0, math.log(2.0)), (3.2, 0.5 * math.log(0.16))):
