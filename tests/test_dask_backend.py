@@ -6,6 +6,7 @@ would hang before the fix run in subprocesses under a timeout.
 """
 
 import os
+import re
 import signal
 import socket
 import subprocess
@@ -140,15 +141,26 @@ def test_signal_in_a_dask_sweep_is_one_line(tmp_path, sig):
     p = subprocess.Popen(
         [sys.executable, "-m", "rimless", "sweep", "--model", "rigid", "--slope",
          "0.05:0.3:0.0001", "--chunk-points", "16", "--dask-workers", "2"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=_env(tmp_path),
-        start_new_session=True)
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+        # stderr is a pipe: the plain progress lines, here one every 0.2 s (10 s by default)
+        env=dict(_env(tmp_path), RIMLESS_PROGRESS_INTERVAL="0.2"), start_new_session=True)
     err = b""
     deadline = time.monotonic() + 180
+
+    def started(text):  # two blocks of 16 done, and not the whole sweep
+        done = [int(n) for n in re.findall(rb"(\d+)/2501", text)]
+        return any(32 <= n < 2501 for n in done)
+
     os.set_blocking(p.stderr.fileno(), False)
-    while time.monotonic() < deadline and b"32/2501" not in err:  # two blocks done
-        time.sleep(0.2)
-        err += p.stderr.read() or b""
-    assert b"32/2501" in err, err[-500:]
+    try:
+        while time.monotonic() < deadline and not started(err) and p.poll() is None:
+            time.sleep(0.2)
+            err += p.stderr.read() or b""
+        assert started(err), err[-500:]
+    except BaseException:
+        os.killpg(p.pid, signal.SIGKILL)  # never leave the sweep and its workers running
+        p.communicate()
+        raise
     if sig == signal.SIGINT:
         os.killpg(p.pid, sig)
     else:

@@ -117,6 +117,9 @@ def _legit(rng, entry):
                     kw={"t_end": rng.uniform(*T_END[model])})
         if entry == "simulate_scipy":
             case["solver"].setdefault("max_substeps", 3000)
+            # a fuzzed budget of 10^5 steps is a legitimate 30-100 s of the scipy engine
+            # (the timeout would call it a hang); the fast engine fuzzes that budget
+            case["solver"]["max_steps"] = min(case["solver"]["max_steps"], 1000)
             case["kw"]["t_end"] = min(case["kw"]["t_end"], T_END[model][0])
         if rng.random() < 0.3:
             case["kw"]["dense"] = rng.choice([2e-3, 0.05])

@@ -80,9 +80,10 @@ def test_reports_exist_and_list_every_claim(paper_dir):
     from rimless.experiments.paper import physical  # its section's figures, where it ran
     extra = len(physical.FIGURES) if physical.availability() is None else 0
     # the paper's figures, the physical wheel's, the (slope, c) plane and its Lyapunov
-    # panel, the basin map: each embedded once, each one the Markdown shows
+    # panel, the basin map, the rough terrain's MFPT map: each embedded once, each one the
+    # Markdown shows
     n_img = html.count("data:image/png;base64,")
-    assert n_img == len(STEMS) + extra + 3
+    assert n_img == len(STEMS) + extra + 4
     assert n_img == md.count("![")
     for stem in ("plane_slope_c", "plane_lyapunov", "basins_slope013_c2"):
         assert f"]({stem}.png)" in md and (paper_dir / f"{stem}.png").is_file()
@@ -608,7 +609,7 @@ def test_markdown_sections_become_report_blocks():
 
 def test_report_has_the_rough_terrain_section(paper_dir):
     text = (paper_dir / "report.md").read_text()
-    assert "### Rough terrain" in text and "terrain_mfpt_kc.png" in text
+    assert "## Rough terrain" in text and "terrain_mfpt_kc.png" in text
     assert (paper_dir / "terrain_mfpt_sd.csv").exists()
 
 

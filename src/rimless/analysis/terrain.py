@@ -177,7 +177,8 @@ class TerrainStepper:
             raise ParameterError(f"params: expected {self.spec.params_type.__name__} (the "
                                  f"model {self.spec.name!r}), received "
                                  f"{type(self.params).__name__}")
-        self.solver = TERRAIN_SOLVER if solver is None else solver
+        # the model's max_step where the options leave it to the model (as StepMap does)
+        self.solver = (TERRAIN_SOLVER if solver is None else solver).for_model(self.spec)
         self.workers = workers
         self.dim = len(self.spec.section)
         self.slope = float(getattr(self.params, self.terrain.slope))
@@ -235,7 +236,7 @@ class TerrainStepper:
         sections = np.asarray(sections, dtype=float).reshape(-1, self.dim)
         m = len(sections)
         new = np.broadcast_to(np.asarray(new, dtype=float), (m,))
-        eng = compiled.engine(self.spec)
+        eng = compiled.engine(self.spec, self.solver.method)  # the options' method's engine
         Y0 = self.states(sections, old, new)
         PP = self.vectors(new)
         # one heel strike within one max_step_time, the transient past it (never extended)

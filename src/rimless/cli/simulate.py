@@ -158,4 +158,5 @@ def write_trajectory_csv(tr, path: str) -> None:
     df = tr.to_pandas()
     units = df.attrs.get("units", {})
     df.columns = [f"{c} [{units[c]}]" if units.get(c) else c for c in df.columns]
-    df.to_csv(path, index=False)
+    # 17 significant digits: every float64 round-trips (older pandas print 16 by default)
+    df.to_csv(path, index=False, float_format="%.17g")

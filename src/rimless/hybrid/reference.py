@@ -302,7 +302,9 @@ def _close_step(k: _Kernels, out: _StepOutcome, t: float, y: np.ndarray,
     recs["t_start"].append(t)
     recs["step_period"].append(out.t - t)
     recs["step_length"].append(length)
-    recs["step_speed"].append(length / (out.t - t))
+    with np.errstate(divide="ignore", invalid="ignore"):  # a zero-length step (a start
+        # that strikes at once, refused as bad_start after it): inf or NaN, as compiled
+        recs["step_speed"].append(float(np.float64(length) / np.float64(out.t - t)))
     recs["y_minus"].append(y_minus)
     recs["y_plus"].append(y_plus)
     return y_plus
