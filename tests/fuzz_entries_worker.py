@@ -85,7 +85,10 @@ def _rigid_wrong(res, p):
             return f"heel strike w+ != eta w- at step {k}"
         th = float(st.y_minus[k][1])
         heights = p.l * math.cos(th) - p.l * np.cos(th - p.alpha * np.arange(p.legs))
-        if heights.min() < -1e-9 * p.l:
+        # the strike is located in time to Brent's xtol = 4 eps (1 + |t|) (hybrid/_loop.py):
+        # a foot there is exact to l |w-| xtol, which a hostile rate of 1e9 rad/s makes 1e-6 l
+        xtol = 4 * np.finfo(float).eps * (1.0 + abs(float(st.t[k])))
+        if heights.min() < -(1e-9 + abs(w_minus) * xtol) * p.l:
             return f"a foot {heights.min():.3g} m under the ground at step {k}"
     return ""
 

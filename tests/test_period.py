@@ -169,7 +169,6 @@ def test_the_chaos_tests_estimator_measures_known_exponents():
     log 2 per step: Ott, Chaos in Dynamical Systems, 2002, Sec. 2.3) and at r = 3.2 (a
     stable period-2 cycle, exponent log|r^2 (1 - 2x1)(1 - 2x2)| / 2 = log 0.16 / 2 < 0)."""
     from rimless.analysis import LYAPUNOV
-
     from rimless.analysis.stepmap import SectionMap
 
     class Logistic(SectionMap):  # a section map: its exact Jacobian is what the test asks

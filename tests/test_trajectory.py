@@ -77,7 +77,7 @@ def test_simulate_dense_csv_plot(tmp_path, capsys):
     out = capsys.readouterr().out
     ref = simulate(Params(), t_end=1.0, dense=2e-3).trajectory
     assert f"trajectory       {len(ref.t)} samples every 0.002 s" in out
-    df = pd.read_csv(csv)
+    df = pd.read_csv(csv, float_precision="round_trip")  # the file's 17 digits exactly
     assert list(df.columns[:4]) == ["t [s]", "step", "x [m]", "z [m]"]
     assert "th1dot [rad/s]" in df.columns
     # the CSV holds the API's samples exactly (pandas writes the shortest round trip)
