@@ -77,11 +77,15 @@ def test_simulate_dense_csv_plot(tmp_path, capsys):
     out = capsys.readouterr().out
     ref = simulate(Params(), t_end=1.0, dense=2e-3).trajectory
     assert f"trajectory       {len(ref.t)} samples every 0.002 s" in out
-    df = pd.read_csv(csv, float_precision="round_trip")  # the file's 17 digits exactly
+    df = pd.read_csv(csv)
     assert list(df.columns[:4]) == ["t [s]", "step", "x [m]", "z [m]"]
     assert "th1dot [rad/s]" in df.columns
     # the CSV holds the API's samples exactly (pandas writes the shortest round trip)
-    np.testing.assert_array_equal(df["th1dot [rad/s]"].to_numpy(), ref["th1dot"])
+    # the file's 17 digits read exactly by numpy's parser (pandas' default C parser rounds
+    # the last bit in the versions the lowest-versions job installs)
+    exact = np.loadtxt(csv, delimiter=",", skiprows=1)
+    col = list(df.columns).index("th1dot [rad/s]")
+    np.testing.assert_array_equal(exact[:, col], ref["th1dot"])
     assert png.stat().st_size > 10_000
 
 
