@@ -277,4 +277,5 @@ def test_the_reports_rough_terrain_section(tmp_path):
     assert md.startswith("### Rough terrain")
     assert "Criterion: compliant feet make the wheel walk longer" in md
     assert "Markov chain check" in md and "Gait sensitivity norm" in md
-    assert any(f"walk **{w}**" in md for w in ("longer", "shorter", "undecided"))
+    assert (any(f"walk **{w}**" in md for w in ("longer", "shorter"))
+            or "walk longer is **undecided**" in md)

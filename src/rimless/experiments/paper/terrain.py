@@ -129,9 +129,11 @@ def terrain_section(out_dir: str | Path, quick: bool = False) -> tuple[str, list
     shorter = [f"{sd:g}" for sd, w in verdicts.items() if w == "shorter"]
     answer = (f"At slope {SLOPE:g} rad on segment terrain of sd {sd0:g} rad the compliant "
               f"wheel at Table I walks {_cell(a0.mfpt, a0.stderr)} steps before it fails, "
-              f"the rigid wheel {_cell(b0.mfpt, b0.stderr)}: compliant feet make the wheel "
-              f"walk **{word0}**" + (" (undecided: within twice the combined standard "
-                                     "error)" if word0 == "undecided" else "")
+              f"the rigid wheel {_cell(b0.mfpt, b0.stderr)}: "
+              + ("whether compliant feet make the wheel walk longer is **undecided** (the "
+                 "difference is within twice the combined standard error)"
+                 if word0 == "undecided" else
+                 f"compliant feet make the wheel walk **{word0}**")
               + f"; over sd {', '.join(f'{s:g}' for s in st['sds'])} they walk longer at sd "
               f"{', '.join(longer) or 'none'} and shorter at {', '.join(shorter) or 'none'}"
               + (f", and in the (k, c) map the longest MFPT is {best.mfpt:.4g} +- "
