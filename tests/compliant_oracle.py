@@ -18,6 +18,7 @@ from enum import Enum
 
 import numpy as np
 from scipy.linalg.lapack import dgesv as _dgesv
+from scipy.optimize import brentq
 
 from rimless.hybrid.status import Outcome
 from rimless.models.compliant import _generated as gen
@@ -441,3 +442,28 @@ class CompliantWheel:
             "constraint_velocity_max": float(res[:, 1].max()),
             "stance_energy_change": sum(self.energy(y_minus)) - sum(self.energy(y[0])),
         }
+
+
+# ---- the trailing foot's geometry (test_trailing, test_flight_trailing) -----------------
+def trailing_lowest(p, y, th):
+    """Height of the trailing foot's lowest point at ankle angle th, from the geometry:
+    ankle = hub - l (sin, cos)(phi), centre = ankle - rho (sin, cos)(psi), psi = phi - pi/2
+    - th, lowest point = centre - rho."""
+    phi = y[2] + p.alpha
+    rho = radius(th, p.r1, p.r2)[0]
+    psi = phi - 0.5 * math.pi - th
+    return y[1] - p.l * math.cos(phi) - rho * math.cos(psi) - rho
+
+
+def trailing_contact_angle(p, y):
+    """The trailing foot's ankle angle on the ground (a bracketing root finder)."""
+    return brentq(lambda th: trailing_lowest(p, y, th), 1e-9, math.pi - 1e-9, xtol=1e-15,
+                  rtol=1e-15)
+
+
+def trailing_gradient(p, y, th):
+    """(d/dz, d/dth1, d/dth) of the lowest point's height, from trailing_lowest by hand."""
+    phi = y[2] + p.alpha
+    rho, drho = radius(th, p.r1, p.r2)
+    return np.array([1.0, p.l * math.sin(phi) - rho * math.cos(phi - th),
+                     rho * math.cos(phi - th) - drho * (1.0 + math.sin(phi - th))])

@@ -18,8 +18,7 @@ import math
 
 import numpy as np
 import pytest
-from compliant_oracle import CompliantWheel
-from scipy.optimize import brentq
+from compliant_oracle import CompliantWheel, trailing_contact_angle, trailing_gradient
 
 import rimless
 from rimless import Params, SolverOptions, Status
@@ -35,22 +34,6 @@ TIGHT = SolverOptions(rtol=1e-10, atol=1e-10)
 BOTH = Params(slope=0.18, contact="flight", trailing="contact")
 
 
-def _lowest(p, y, th):
-    """Height of the trailing foot's lowest point at ankle angle th (the geometry)."""
-    phi = y[2] + p.alpha
-    rho = radius(th, p.r1, p.r2)[0]
-    psi = phi - 0.5 * math.pi - th
-    return y[1] - p.l * math.cos(phi) - rho * math.cos(psi) - rho
-
-
-def _grad(p, y, th):
-    """(d/dz, d/dth1, d/dth) of _lowest, by hand."""
-    phi = y[2] + p.alpha
-    rho, drho = radius(th, p.r1, p.r2)
-    return np.array([1.0, p.l * math.sin(phi) - rho * math.cos(phi - th),
-                     rho * math.cos(phi - th) - drho * (1.0 + math.sin(phi - th))])
-
-
 def _five_kkt(p, y, stance):
     """Accelerations qdd and multipliers of the five coordinates (q, th_t): M5 = diag(M, 0),
     torques S u on q and u_t on th_t, the trailing contact a constraint, and the stance
@@ -61,8 +44,8 @@ def _five_kkt(p, y, stance):
     th, thd, r, b = w.ankle(y)
     M, h, J, Jdq = np.zeros((4, 4)), np.zeros(4), np.zeros((2, 4)), np.zeros(2)
     gen.stance_terms(y, r, b, p.vector()[:8], M, h, J, Jdq)
-    tt = brentq(lambda a: _lowest(p, y, a), 1e-9, math.pi - 1e-9, xtol=1e-15, rtol=1e-15)
-    a = _grad(p, y, tt)
+    tt = trailing_contact_angle(p, y)
+    a = trailing_gradient(p, y, tt)
     ttd = -(a[0] * y[5] + a[1] * y[6]) / a[2]
     v3 = np.array([y[5], y[6], ttd])
 
@@ -70,7 +53,7 @@ def _five_kkt(p, y, stance):
         ye = y.copy()
         ye[1] += eps * y[5]
         ye[2] += eps * y[6]
-        return _grad(p, ye, tt + eps * ttd)
+        return trailing_gradient(p, ye, tt + eps * ttd)
 
     eps = 1e-6
     adot_v = (grad_at(eps) - grad_at(-eps)) @ v3 / (2 * eps)

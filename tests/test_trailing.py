@@ -12,11 +12,15 @@ import math
 
 import numpy as np
 import pytest
-from compliant_oracle import CompliantWheel
+from compliant_oracle import (
+    CompliantWheel,
+    trailing_contact_angle,
+    trailing_gradient,
+    trailing_lowest,
+)
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import simpson
-from scipy.optimize import brentq
 
 import rimless
 from rimless import Params, SolverOptions
@@ -36,29 +40,6 @@ TIGHT = SolverOptions(rtol=1e-11, atol=1e-11)
 NO_CONFIRM = PeriodOptions(confirm=False)
 
 
-def _lowest(p, y, th):
-    """Height of the trailing foot's lowest point at ankle angle th, from the geometry:
-    ankle = hub - l (sin, cos)(phi), centre = ankle - rho (sin, cos)(psi), psi = phi - pi/2
-    - th, lowest point = centre - rho."""
-    phi = y[2] + p.alpha
-    rho = radius(th, p.r1, p.r2)[0]
-    psi = phi - 0.5 * math.pi - th
-    return y[1] - p.l * math.cos(phi) - rho * math.cos(psi) - rho
-
-
-def _contact_angle(p, y):
-    """The trailing foot's ankle angle on the ground (a bracketing root finder)."""
-    return brentq(lambda th: _lowest(p, y, th), 1e-9, math.pi - 1e-9, xtol=1e-15, rtol=1e-15)
-
-
-def _grad(p, y, th):
-    """(d/dz, d/dth1, d/dth) of the lowest point's height, from _lowest by hand."""
-    phi = y[2] + p.alpha
-    rho, drho = radius(th, p.r1, p.r2)
-    return np.array([1.0, p.l * math.sin(phi) - rho * math.cos(phi - th),
-                     rho * math.cos(phi - th) - drho * (1.0 + math.sin(phi - th))])
-
-
 def _double_kkt(p, y):
     """Accelerations qdd and the multipliers (stance tangential, normal; trailing normal)
     of the five-coordinate system (q, th_t): M5 = diag(M, 0), the ankle torques S u on q
@@ -67,8 +48,8 @@ def _double_kkt(p, y):
     th, thd, r, b = w.ankle(y)
     M, h, J, Jdq = np.zeros((4, 4)), np.zeros(4), np.zeros((2, 4)), np.zeros(2)
     gen.stance_terms(y, r, b, p.vector()[:8], M, h, J, Jdq)
-    tt = _contact_angle(p, y)
-    a = _grad(p, y, tt)
+    tt = trailing_contact_angle(p, y)
+    a = trailing_gradient(p, y, tt)
     v3 = np.array([y[5], y[6], 0.0])
     ttd = -(a[0] * y[5] + a[1] * y[6]) / a[2]
     v3[2] = ttd
@@ -77,7 +58,7 @@ def _double_kkt(p, y):
         ye = y.copy()
         ye[1] += eps * y[5]
         ye[2] += eps * y[6]
-        return _grad(p, ye, tt + eps * ttd)
+        return trailing_gradient(p, ye, tt + eps * ttd)
 
     eps = 1e-6
     adot_v = (grad_at(eps) - grad_at(-eps)) @ v3 / (2 * eps)
@@ -176,7 +157,7 @@ def test_snap_default_unchanged_and_its_defect_recorded():
     assert np.all(st["trailing_contact_time"] == 0.0)
     starts = np.vstack((SPEC.initial_state(p, 5.0), st["y_plus"][:-1]))
     th_d = p.th_d
-    depth = np.array([max(0.0, -_lowest(p, y, th_d)) for y in starts])
+    depth = np.array([max(0.0, -trailing_lowest(p, y, th_d)) for y in starts])
     assert st["trailing_penetration"] == pytest.approx(depth, abs=1e-15)
     assert depth[0] < 1e-15 and 7e-3 < st["trailing_penetration"][-1] < 9e-3
 
@@ -218,10 +199,10 @@ def test_double_support_keeps_both_feet_on_the_ground(run_contact):
         gaps = [w.constraint_residual(y) for y in yd]
         assert max(g for g, _ in gaps) < 1e-9 * p.l
         assert max(v for _, v in gaps) < 1e-8
-        tt = np.array([_contact_angle(p, y) for y in yd])
+        tt = np.array([trailing_contact_angle(p, y) for y in yd])
         # the kernels' shape is the foot's contact shape
         assert np.array([_trailing(p, y)[tr.T_TH] for y in yd]) == pytest.approx(tt, abs=1e-12)
-        h = np.array([_lowest(p, y, a) for y, a in zip(yd, tt)])
+        h = np.array([trailing_lowest(p, y, a) for y, a in zip(yd, tt)])
         assert np.abs(h).max() < 1e-15
         lam = np.array([_trailing(p, y)[tr.T_LAM] for y in yd])
         assert lam[:-1].min() > 0.0
@@ -239,10 +220,10 @@ def test_released_foot_relaxes_above_the_ground(run_contact):
     for k in range(2, 5):
         ts, ys, dbl, t_rel = _phases(res, k)
         y_rel = ys[dbl][-1]
-        th_rel = _contact_angle(p, y_rel)
-        assert _lowest(p, y_rel, p.th_d) < -1e-3  # the designed foot: inside
+        th_rel = trailing_contact_angle(p, y_rel)
+        assert trailing_lowest(p, y_rel, p.th_d) < -1e-3  # the designed foot: inside
         air = ~dbl
-        exact = np.array([_lowest(p, y, p.th_d + (th_rel - p.th_d)
+        exact = np.array([trailing_lowest(p, y, p.th_d + (th_rel - p.th_d)
                                   * math.exp(-(p.k / p.c) * (t - t_rel)))
                           for t, y in zip(ts[air], ys[air])])
         clock = _air_heights(p, y_rel, ys[air])
@@ -267,7 +248,7 @@ def test_energy_conserved_in_double_support_without_damping():
     for k in (1, 3):
         ts, ys, dbl, _ = _phases(res, k)
         assert dbl.sum() > 10
-        E = np.array([sum(w.energy(y)) + spring_potential(_contact_angle(p, y), p.r1, p.r2,
+        E = np.array([sum(w.energy(y)) + spring_potential(trailing_contact_angle(p, y), p.r1, p.r2,
                                                           p.rd, p.k) for y in ys[dbl]])
         swing = np.ptp([w.energy(y)[0] for y in ys])
         assert np.abs(E - E[0]).max() < 1e-8 * swing
@@ -286,7 +267,7 @@ def test_damping_budget_of_double_support():
     w = CompliantWheel(p)
     for k in (2, 3):
         ts, ys, dbl, _ = _phases(res, k)
-        tt = np.array([_contact_angle(p, y) for y in ys[dbl]])
+        tt = np.array([trailing_contact_angle(p, y) for y in ys[dbl]])
         Es = np.array([sum(w.energy(y)) for y in ys])
         Vt = np.array([spring_potential(a, p.r1, p.r2, p.rd, p.k) for a in tt])
         Dt = np.array([p.c * abs(radius(a, p.r1, p.r2)[1]) * _trailing(p, y)[tr.T_THD] ** 2
