@@ -467,3 +467,13 @@ def trailing_gradient(p, y, th):
     rho, drho = radius(th, p.r1, p.r2)
     return np.array([1.0, p.l * math.sin(phi) - rho * math.cos(phi - th),
                      rho * math.cos(phi - th) - drho * (1.0 + math.sin(phi - th))])
+
+
+def touchdown_impulse(J, M, v_minus, v_plus):
+    """The impulse of a touchdown from its velocities: lam with J^T lam = M (v+ - v-) (least
+    squares), the residual |J^T lam - M (v+ - v-)|_inf, and the kinetic energy lost,
+    v-^T M v- / 2 - v+^T M v+ / 2 (a plastic touchdown: lam through the contact alone)."""
+    dp = M @ (v_plus - v_minus)
+    lam, *_ = np.linalg.lstsq(J.T, dp, rcond=None)
+    loss = 0.5 * v_minus @ M @ v_minus - 0.5 * v_plus @ M @ v_plus
+    return lam, float(np.abs(J.T @ lam - dp).max()), float(loss)

@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 import pytest
-from compliant_oracle import CompliantWheel
+from compliant_oracle import CompliantWheel, touchdown_impulse
 from scipy.optimize import brentq
 
 import rimless
@@ -213,11 +213,10 @@ def test_touchdown_is_an_impulse_through_the_contact():
     mode = eng.restart(K.MODE_FLIGHT, K.EV_TOUCHDOWN, 0.35, y1, P, work, acc)
     assert mode in (K.MODE_STANCE, K.MODE_FLIGHT)
     assert np.abs(J @ y1[4:]).max() < 1e-12
-    lam, *_ = np.linalg.lstsq(J.T, M @ (y1[4:] - y[4:]), rcond=None)
-    assert np.abs(J.T @ lam - M @ (y1[4:] - y[4:])).max() < 1e-12
+    lam, residual, loss = touchdown_impulse(J, M, y[4:], y1[4:])
+    assert residual < 1e-12
     assert lam[1] > 0
-    T = lambda v: 0.5 * v @ M @ v  # noqa: E731
-    assert acc[K.A_TDLOSS] == pytest.approx(T(y[4:]) - T(y1[4:]), rel=1e-12)
+    assert acc[K.A_TDLOSS] == pytest.approx(loss, rel=1e-12)
     assert acc[K.A_TDLOSS] > 0 and acc[K.A_NTOUCH] == 1
 
 

@@ -18,7 +18,12 @@ import math
 
 import numpy as np
 import pytest
-from compliant_oracle import CompliantWheel, trailing_contact_angle, trailing_gradient
+from compliant_oracle import (
+    CompliantWheel,
+    touchdown_impulse,
+    trailing_contact_angle,
+    trailing_gradient,
+)
 
 import rimless
 from rimless import Params, SolverOptions, Status
@@ -188,11 +193,10 @@ def test_mode_switches_of_the_trailing_foot(run_both):
     mode = E.restart(K.MODE_DOUBLE_FLIGHT, K.EV_TOUCHDOWN, 0.0, y1, P, E.make_work(), acc)
     assert mode in (K.MODE_DOUBLE, K.MODE_DOUBLE_FLIGHT)
     assert np.abs(J @ y1[4:]).max() < 1e-12
-    lam, *_ = np.linalg.lstsq(J.T, M @ (y1[4:] - y[4:]), rcond=None)
-    assert np.abs(J.T @ lam - M @ (y1[4:] - y[4:])).max() < 1e-12
+    lam, residual, loss = touchdown_impulse(J, M, y[4:], y1[4:])
+    assert residual < 1e-12
     assert lam[1] > 0
-    T = lambda v: 0.5 * v @ M @ v  # noqa: E731
-    assert acc[K.A_TDLOSS] == pytest.approx(T(y[4:]) - T(y1[4:]), rel=1e-12)
+    assert acc[K.A_TDLOSS] == pytest.approx(loss, rel=1e-12)
 
 
 def test_energy_budget_without_damping():
