@@ -6,6 +6,7 @@ import dataclasses
 import functools
 import importlib.util
 import inspect
+import json
 import multiprocessing
 import os
 import pickle
@@ -321,14 +322,18 @@ def test_one_line_before_compiling_and_none_when_warm(tmp_path, capfd):
         return capfd.readouterr().err
 
     err = run("cold", _cache._Notice(root, True, (src,)))
-    assert err == (f"compiling the fast engine, about {_cache._DEFAULT_SECONDS} s, "
-                   "once per machine\n")
-    seconds = float((root / _cache._TIMING).read_text())  # measured, for the next estimate
+    # (a module of no registered model: no figure measured elsewhere, the first guess)
+    assert err == (f"compiling the fast engine kernelish (its entry points for Python "
+                   f"callers), about {_cache._DEFAULT_SECONDS} s (a first guess), once per "
+                   "machine\n")
+    # measured (CPU s), per engine entry, for the next estimate
+    seconds = json.loads((root / _cache._TIMING).read_text())["kernelish.entry points"]
     assert 0 < seconds < 60
     assert run("warm", _cache._Notice(root, True, (src,))) == ""  # loaded from the cache
     src.write_text(src.read_text() + "\n")  # stale now: compiles, with the measured time
     assert run("changed", _cache._Notice(root, True, (src,))) == (
-        f"compiling the fast engine, about {max(1, round(seconds))} s, once per machine\n")
+        f"compiling the fast engine kernelish (its entry points for Python callers), about "
+        f"{max(1, round(seconds))} s (as measured here), once per machine\n")
 
 
 def test_a_warm_cache_prints_nothing(tmp_path):
@@ -348,8 +353,12 @@ def test_a_cold_start_says_it_compiles_once(tmp_path):
     first = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=env)
     assert first.returncode == 0, first.stderr
     lines = first.stderr.splitlines()
-    assert len(lines) == 1 and lines[0].startswith("compiling the fast engine, about ") \
-        and lines[0].endswith(" s, once per machine"), first.stderr
+    # one line, before the one entry this run compiles (the walk's loop), with its estimate
+    assert len(lines) == 1 and lines[0].startswith("compiling the fast engine rigid (run), "
+                                                   "about ") \
+        and lines[0].endswith("), once per machine"), first.stderr
+    measured = json.loads((tmp_path / "cache" / "compile-seconds.json").read_text())
+    assert set(measured) == {"rigid.run"} and 0 < measured["rigid.run"] < 600
     second = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=env)
     assert second.returncode == 0 and second.stderr == "", second.stderr
 

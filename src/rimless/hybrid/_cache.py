@@ -17,6 +17,8 @@ there is no fallback to any other place.
 from __future__ import annotations
 
 import hashlib
+import json
+import math
 import os
 import stat
 import sys
@@ -29,10 +31,19 @@ from pathlib import Path
 
 __all__ = ["cache_dir", "cache_root", "numba_cache", "source_key", "watch_compiles"]
 
-_TIMING = "compile-seconds"  # in the cache root: how long the last cold compilation took
-# Until this machine has measured its own: a cold `rimless simulate` compiled in 48.5 s
-# (32 s of CPU) on a shared 2-core machine.
+_TIMING = "compile-seconds.json"  # in the cache root: each engine entry's last cold compile [s]
+# Until this machine has measured its own (a cold compile of an entry records its seconds in
+# _TIMING): the CPU seconds of each entry's cold compile measured by
+# ``python benchmarks/cold_start.py`` on the 2-core development machine (the compile is
+# single-threaded, so CPU and wall agree on a free core); other entries and models: 50 s.
+_MEASURED = {"compliant.run": 55, "compliant.run_batch": 50,
+             "compliant_tangent_analytic.run_batch": 75, "rigid.run": 6,
+             "simplest.run": 6, "compass.run": 8}
 _DEFAULT_SECONDS = 50
+# A compiled entry point of an engine, as announced: the engine's two loops by name, every
+# other dispatcher (the cached entry points that Python callers and the reference engine
+# use: flow, event, reset, ...) as one.
+_LOOPS = ("run", "run_batch")
 
 
 def source_key(sources: Sequence[Path], text: str = "") -> str:
@@ -121,48 +132,79 @@ def cache_dir(key: str, root: Path | None = None) -> Path | None:
     return key_dir
 
 
-def _estimate(root: Path) -> int:
+def _timings(root: Path) -> dict[str, float]:
     try:
-        return max(1, round(float((root / _TIMING).read_text())))
+        got = json.loads((root / _TIMING).read_text())
     except (OSError, ValueError):
-        return _DEFAULT_SECONDS
+        return {}
+    return {k: float(v) for k, v in got.items()
+            if isinstance(v, (int, float)) and math.isfinite(v)} if isinstance(got, dict) else {}
+
+
+def _estimate(root: Path, entry: str) -> tuple[int, str]:
+    """The estimate of ``entry``'s compile [s] and where it comes from."""
+    got = _timings(root).get(entry)
+    if got is not None:
+        return max(1, round(got)), "as measured here"
+    if entry in _MEASURED:
+        return _MEASURED[entry], "as measured on a 2-core machine"
+    return _DEFAULT_SECONDS, "a first guess"
+
+
+def _record(root: Path, entry: str, seconds: float) -> None:
+    """Keep ``entry``'s compile time for the next estimate (written atomically; only the next
+    estimate is lost when it cannot be)."""
+    try:
+        got = _timings(root)
+        got[entry] = round(seconds, 1)
+        fd, tmp = tempfile.mkstemp(dir=root, suffix=".tmp")
+        with os.fdopen(fd, "w") as f:
+            json.dump(got, f, indent=1, sort_keys=True)
+        os.replace(tmp, root / _TIMING)
+    except OSError:
+        pass
 
 
 class _Notice:
-    """Says once per process, before an engine's first compilation, how long it takes, and
-    records how long it took (the next estimate). A warm cache compiles nothing: no line.
-    ``sources``: the files whose functions' compilation counts (the generated engines)."""
+    """Says, before each engine entry's first compilation in a process, which entry of which
+    model's engine compiles and how long that takes (``_estimate``), and records how long it
+    took (the next estimate). A warm cache compiles nothing: no line. ``sources``: the
+    generated engines' files, each with its label (the engine's name: ``compliant``,
+    ``compliant_dop853``, ``compliant_tangent_analytic``, ...)."""
 
     def __init__(self, root: Path, cached: bool, sources: Sequence[Path] = ()):
         self.root, self.cached = root, cached
-        self.files = {os.path.realpath(p) for p in sources}
-        self.depth, self.shown, self.total, self.t0 = 0, False, 0.0, 0.0
+        self.files = {os.path.realpath(p): Path(p).stem.removeprefix("engine_")
+                      for p in sources}
+        self.depth, self.shown, self.entry, self.t0 = 0, set(), "", 0.0
 
     def start(self, event) -> None:
         if self.depth == 0:
-            code = getattr(event.data["dispatcher"], "py_func", None)
-            if code is None or os.path.realpath(code.__code__.co_filename) not in self.files:
+            f = getattr(event.data["dispatcher"], "py_func", None)
+            label = None if f is None else self.files.get(
+                os.path.realpath(f.__code__.co_filename))
+            if label is None:
                 return
-            if not self.shown:
-                self.shown = True
+            fn = f.__name__ if f.__name__ in _LOOPS else "entry points"
+            self.entry = f"{label}.{fn}"
+            if self.entry not in self.shown:
+                self.shown.add(self.entry)
+                seconds, source = _estimate(self.root, self.entry)
                 tail = ("once per machine" if self.cached else
                         "in every process (the compiled code is not cached, see above)")
-                print(f"compiling the fast engine, about {_estimate(self.root)} s, {tail}",
-                      file=sys.stderr, flush=True)
-            self.t0 = time.perf_counter()
+                what = fn if fn != "entry points" else "its entry points for Python callers"
+                print(f"compiling the fast engine {label} ({what}), about {seconds} s "
+                      f"({source}), {tail}", file=sys.stderr, flush=True)
+            self.t0 = time.process_time()
         self.depth += 1
 
     def end(self, event) -> None:
         if self.depth == 0:
             return
         self.depth -= 1
-        if self.depth == 0:
-            self.total += time.perf_counter() - self.t0
-            if self.cached:
-                try:
-                    (self.root / _TIMING).write_text(f"{self.total:.1f}\n")
-                except OSError:
-                    pass  # only the next estimate is lost
+        if self.depth == 0 and self.cached:
+            # CPU time: the figure the issue's "cold start" bounds, and not inflated by load
+            _record(self.root, self.entry, time.process_time() - self.t0)
 
 
 def _listener(notice: _Notice):
@@ -184,15 +226,16 @@ _notice: _Notice | None = None
 
 
 def watch_compiles(path: Path, cached: bool) -> None:
-    """Announce the compilation of the functions of the generated engine ``path`` (one line
-    per process, before the first; ``cached``: whether the result is kept on disk)."""
+    """Announce the compilation of the entries of the generated engine ``path`` (one line
+    per entry and process, before its first compile; ``cached``: whether the result is
+    kept on disk)."""
     global _notice
     from numba.core import event
 
     if _notice is None:
         _notice = _Notice(cache_root(), cached)
         event.register("numba:compile", _listener(_notice))
-    _notice.files.add(os.path.realpath(path))
+    _notice.files[os.path.realpath(path)] = Path(path).stem.removeprefix("engine_")
     _notice.cached = _notice.cached and cached
 
 
