@@ -1,5 +1,5 @@
 """Command line: ``rimless simulate``, ``orbit``, ``continue``, ``bifurcation``, ``sweep``,
-``plot-sweep``, ``paper``, ``animate`` and ``explore``, one module per command group on
+``plot-sweep``, ``paper``, ``animate``, ``explore`` and ``warmup``, one module per command group on
 shared option types (``_common``) and the model options generated from each model's params
 (``_models``).
 
@@ -30,6 +30,7 @@ from rimless.cli.paper import paper
 from rimless.cli.simulate import simulate
 from rimless.cli.sweep import plot_sweep, sweep
 from rimless.cli.terrain import gsn, mfpt
+from rimless.cli.warmup import warmup
 from rimless.hybrid.params import ParameterError
 
 __all__ = ["main", "cli", "EXIT_OK", "EXIT_FAILED", "EXIT_BAD_INPUT", "EXIT_INTERRUPTED",
@@ -61,6 +62,7 @@ cli.add_command(basins)
 cli.add_command(explore)
 cli.add_command(mfpt)
 cli.add_command(gsn)
+cli.add_command(warmup)
 
 
 def main(argv: list[str] | None = None) -> int:
