@@ -17,8 +17,10 @@ import json
 import os
 import queue
 import select
+import shutil
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 from collections import Counter
@@ -121,10 +123,12 @@ def draw_cases(n: int) -> list[dict]:
 
 # ---- the pool of workers -----------------------------------------------------------------
 class _Worker:
-    def __init__(self, env, script=WORKER):
-        self.proc = subprocess.Popen([sys.executable, str(script)], stdin=subprocess.PIPE,
-                                     stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
-                                     text=True, env=env)
+    def __init__(self, env, script=WORKER, cwd=None):
+        # cwd: a private folder, so that a case whose hostile output path is relative ("1")
+        # writes there and not into the checkout
+        self.proc = subprocess.Popen([sys.executable, str(Path(script).resolve())],
+                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                     stderr=subprocess.DEVNULL, text=True, env=env, cwd=cwd)
         self._read(60.0)  # "ready" (loading the kernel from its cache)
 
     def _cpu(self):
@@ -149,8 +153,13 @@ class _Worker:
                 return None
 
     def ask(self, case, timeout):
-        self.proc.stdin.write(json.dumps(case) + "\n")
-        self.proc.stdin.flush()
+        if self.proc.poll() is not None:
+            return "exited"  # after answering the previous case: that case ended it
+        try:
+            self.proc.stdin.write(json.dumps(case) + "\n")
+            self.proc.stdin.flush()
+        except BrokenPipeError:
+            return "exited"
         return self._read(timeout)
 
     def kill(self):
@@ -170,8 +179,11 @@ def run_pool(case_list, timeout: float, workers: int = 2, env=None, progress=Fal
         todo.put((i, c))
     results: list = [None] * len(case_list)
 
+    cwd = tempfile.mkdtemp(prefix="rimless-fuzz-")
+
     def serve():
-        w = _Worker(env, script)
+        w = _Worker(env, script, cwd)
+        last = -1
         while True:
             try:
                 i, c = todo.get_nowait()
@@ -179,16 +191,26 @@ def run_pool(case_list, timeout: float, workers: int = 2, env=None, progress=Fal
                 break
             t0 = time.monotonic()
             line = w.ask(c, timeout)
+            if line == "exited":  # the previous case ended the worker after its answer
+                prev = results[last]
+                prev[1]["verdict"] = "crash"
+                prev[1]["after_answer"] = True
+                w.kill()
+                w = _Worker(env, script, cwd)
+                line = w.ask(c, timeout)
+            last = i
             if line is None or line == "crash":
                 verdict = {"verdict": "hang" if line is None else "crash"}
                 w.kill()
-                w = _Worker(env, script)
+                w = _Worker(env, script, cwd)
             else:
                 verdict = json.loads(line)
             verdict["seconds"] = time.monotonic() - t0
             results[i] = (c, verdict)
             if progress and i % 100 == 0:
                 print(f"case {i}: {verdict['verdict']}", file=sys.stderr, flush=True)
+        if last >= 0 and w.proc.poll() is not None:  # the last case ended it after answering
+            results[last][1].update(verdict="crash", after_answer=True)
         w.kill()
 
     threads = [threading.Thread(target=serve) for _ in range(workers)]
@@ -196,6 +218,7 @@ def run_pool(case_list, timeout: float, workers: int = 2, env=None, progress=Fal
         t.start()
     for t in threads:
         t.join()
+    shutil.rmtree(cwd, ignore_errors=True)
     return results
 
 
