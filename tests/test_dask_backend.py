@@ -20,8 +20,8 @@ import pytest
 
 import rimless
 from rimless import ParameterError
-from rimless.sweeps import engine
-from rimless.sweeps.scheduler import check_scheduler
+from rimless.hybrid.cluster import CLUSTER_TRIES, BackendError, local_cluster
+from rimless.hybrid.scheduler import check_scheduler
 
 pytest.importorskip("distributed")
 SRC = str(Path(rimless.__file__).resolve().parents[1])
@@ -121,15 +121,15 @@ def test_cluster_start_retried(monkeypatch, tmp_path):
                 raise RuntimeError("Nanny failed to start.")
 
     monkeypatch.setattr(distributed, "LocalCluster", Flaky)
-    assert isinstance(engine._local_cluster(2, str(tmp_path)), Flaky) and len(calls) == 2
+    assert isinstance(local_cluster(2, str(tmp_path)), Flaky) and len(calls) == 2
 
     class Dead:
         def __init__(self, **kw):
             raise RuntimeError("Nanny failed to start.")
 
     monkeypatch.setattr(distributed, "LocalCluster", Dead)
-    with pytest.raises(engine.BackendError, match=f"did not start in {engine.CLUSTER_TRIES}"):
-        engine._local_cluster(2, str(tmp_path))
+    with pytest.raises(BackendError, match=f"did not start in {CLUSTER_TRIES}"):
+        local_cluster(2, str(tmp_path))
 
 
 @pytest.mark.slow

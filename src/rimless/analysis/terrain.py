@@ -51,7 +51,8 @@ from rimless.hybrid.params import ParameterError, finite_real
 from rimless.hybrid.spec import ModelSpec, TerrainSpec, resolve
 
 __all__ = ["NoGait", "SegmentTerrain", "TerrainStepper", "TerrainWalk", "MFPT", "GSN", "gsn",
-           "walk", "mfpt", "mfpt_montecarlo", "mfpt_markov", "flat_gait", "MFPT_METHODS",
+           "walk", "mfpt", "mfpt_montecarlo", "mfpt_markov", "flat_gait", "flat_step_length",
+           "MFPT_METHODS",
            "INDICATORS", "TERRAIN_SOLVER"]
 
 MFPT_METHODS = ("montecarlo", "markov")
@@ -80,37 +81,65 @@ def _terrain_spec(spec: ModelSpec) -> TerrainSpec:
 
 
 @functools.lru_cache(maxsize=256)
-def _normal_group(seed: int, step: int, group: int) -> np.ndarray:
+def _normal_group(seed: int, step: int, group: int, stream: int = 0) -> np.ndarray:
     """Standard normal draws of terrain step ``step`` for the walkers of ``group``.
 
     ``_GROUP`` of them, walker i's at i % _GROUP of group i // _GROUP, from
-    ``default_rng([seed, step, group])``: a walker's terrain depends on the seed and its
-    index only (not on how many walk, nor how they are split among tasks), and memory
-    stays bounded for any number of walkers.
+    ``default_rng([seed, step, group])`` for the slopes (``stream`` 0) and
+    ``default_rng([seed, step, group, 1])`` for the foothold heights (``stream`` 1,
+    independent of the slopes): a walker's terrain depends on the seed and its index
+    only (not on how many walk, nor how they are split among tasks), and memory stays
+    bounded for any number of walkers.
     """
-    out = np.random.default_rng([int(seed), int(step), int(group)]).standard_normal(_GROUP)
+    key = [int(seed), int(step), int(group)] + ([int(stream)] if stream else [])
+    out = np.random.default_rng(key).standard_normal(_GROUP)
     out.setflags(write=False)
     return out
 
 
+def _draws(seed: int, step: int, walkers: np.ndarray, stream: int) -> np.ndarray:
+    z = np.empty(walkers.shape)
+    groups = walkers // _GROUP
+    for g in np.unique(groups):
+        sel = groups == g
+        z[sel] = _normal_group(seed, step, int(g), stream)[walkers[sel] % _GROUP]
+    return z
+
+
 @dataclass(frozen=True)
 class SegmentTerrain:
-    """Segment terrain: slope gamma_n of the ground before foothold n, i.i.d. N(slope, sd^2).
+    """Segment terrain: the slope gamma_n of the ground before foothold n.
+
+    gamma_n = slope + sd z_n + atan((h_{n-1} - h_n) / spacing) (docs/model.md, "Segment
+    terrain" and "Foothold heights"): z_n i.i.d. N(0, 1), and the footholds' heights h_n
+    [length unit] above the nominal slope line (perpendicular to it) i.i.d. N(0,
+    height_sd^2) for n >= 1, h_0 = 0 (the walker starts on the line); the ground between
+    footholds n - 1 and n is the straight segment from one height to the other,
+    ``spacing`` apart along the line.
 
     Parameters
     ----------
     slope : float
         The mean slope [rad] (the walker starts on it: gamma_0 = slope).
     sd : float
-        The standard deviation of the segments' slopes [rad], >= 0 (0: the model's slope).
+        The standard deviation of the segments' own slopes [rad], >= 0 (0 and height_sd
+        0: the model's slope).
     seed : int
-        The terrain's seed: walker i's slope at step n is entry i % 1024 of the normals
-        of ``numpy.random.default_rng([seed, n, i // 1024])``, reproducible.
+        The terrain's seed: walker i's z_n is entry i % 1024 of the normals of
+        ``numpy.random.default_rng([seed, n, i // 1024])``, its h_n / height_sd that of
+        ``default_rng([seed, n, i // 1024, 1])``, reproducible.
+    height_sd : float
+        The standard deviation of the footholds' heights [length unit], >= 0.
+    spacing : float
+        The footholds' distance along the slope line [length unit], > 0 (needed when
+        ``height_sd`` > 0; ``flat_step_length`` is the walker's own).
     """
 
     slope: float
     sd: float
     seed: int = 0
+    height_sd: float = 0.0
+    spacing: float = math.nan
 
     def __post_init__(self) -> None:
         finite_real("slope", self.slope, "a finite slope [rad]")
@@ -120,21 +149,33 @@ class SegmentTerrain:
         if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) \
                 or self.seed < 0:
             raise ParameterError(f"seed: expected an integer >= 0, received {self.seed!r}")
+        _check_sd(self.height_sd, "height_sd")
+        if self.height_sd > 0 and not (isinstance(self.spacing, (int, float))
+                                       and math.isfinite(self.spacing) and self.spacing > 0):
+            raise ParameterError(f"spacing: expected a finite number > 0 [length unit] "
+                                 f"with height_sd > 0, received {self.spacing!r}")
+
+    def heights(self, step: int, walkers: np.ndarray) -> np.ndarray:
+        """h_step [length unit], foothold ``step``'s height above the slope line."""
+        walkers = np.asarray(walkers, dtype=np.int64).reshape(-1)
+        if step < 1 or self.height_sd == 0:
+            return np.zeros(walkers.shape)
+        return self.height_sd * _draws(int(self.seed), int(step), walkers, 1)
 
     def slopes(self, step: int, walkers: np.ndarray) -> np.ndarray:
         """gamma_step [rad] of the segment before foothold ``step`` (>= 1) for each walker.
 
-        gamma = slope + sd z: with sd = 0 exactly ``slope``.
+        gamma = slope + sd z + atan((h_{step-1} - h_step) / spacing): with sd = 0 and
+        height_sd = 0 exactly ``slope`` (with height_sd = 0 the atan term is not added).
         """
         walkers = np.asarray(walkers, dtype=np.int64).reshape(-1)
         if step < 1:
             return np.full(walkers.shape, float(self.slope))
-        z = np.empty(walkers.shape)
-        groups = walkers // _GROUP
-        for g in np.unique(groups):
-            sel = groups == g
-            z[sel] = _normal_group(int(self.seed), int(step), int(g))[walkers[sel] % _GROUP]
-        return self.slope + self.sd * z
+        g = self.slope + self.sd * _draws(int(self.seed), int(step), walkers, 0)
+        if self.height_sd > 0:
+            rise = self.heights(step, walkers) - self.heights(step - 1, walkers)
+            g = g + np.arctan(-rise / self.spacing)
+        return g
 
 
 @dataclass(frozen=True)
@@ -227,10 +268,8 @@ class TerrainStepper:
         From the section point ``sections[i]`` (relative to the slope ``old[i]``) on the
         segment of slope ``new[i]``.
         """
-        import numba
-
         from rimless.hybrid import compiled
-        from rimless.hybrid.batch import _threads
+        from rimless.hybrid.batch import numba_threads
         from rimless.hybrid.fast import pack_solver
 
         sections = np.asarray(sections, dtype=float).reshape(-1, self.dim)
@@ -245,15 +284,11 @@ class TerrainStepper:
                         PeriodOptions(transient=bound), bound, None)
         scal = np.full((m, eng.NSC), np.nan)
         last = np.full((m, 1, eng.NLF), np.nan)
-        prev = numba.get_num_threads()
-        numba.set_num_threads(_threads(self.workers))
-        try:
+        with numba_threads(self.workers):
             for a in range(0, m, _CHUNK):
                 b = min(a + _CHUNK, m)
                 eng.run_batch(PP[a:b], S, Y0[a:b], np.zeros(b - a, dtype=np.int64), 1,
                               scal[a:b], last[a:b])
-        finally:
-            numba.set_num_threads(prev)
         code = scal[:, eng.SC_STATUS].astype(np.int64)
         n = scal[:, eng.SC_N]
         ok = (code == 0) & (n == 1)
@@ -286,6 +321,19 @@ def flat_gait(params: Any, model: Any = None) -> np.ndarray:
         raise NoGait(f"start: the period-1 gait at these parameters is unstable (spectral "
                      f"radius {orbit.spectral_radius:.4g}); pass start=")
     return np.asarray(orbit.fixed_point, dtype=float)
+
+
+def flat_step_length(params: Any, model: Any = None, start: np.ndarray | None = None
+                     ) -> float:
+    """The step length [length unit] of the flat-slope period-1 gait (its hub's travel per
+    step along the slope: the footholds' spacing), from one step of ``start`` (the gait,
+    ``flat_gait``, by default): the foothold-height terrain's default ``spacing``."""
+    stepper = TerrainStepper(params, model)
+    s0 = flat_gait(stepper.params, stepper.spec) if start is None else start
+    r = stepper.step(np.asarray(s0, dtype=float), stepper.slope, stepper.slope)
+    if not r.ok[0]:
+        raise NoGait(f"start: the flat-slope gait's step failed ({r.status[0]})")
+    return float(r.step_length[0])
 
 
 @dataclass(frozen=True)
@@ -323,11 +371,13 @@ class TerrainWalk:
 def walk(params: Any, terrain: SegmentTerrain, n_walkers: int, max_steps: int, *,
          model: Any = None, start: np.ndarray | None = None,
          solver: SolverOptions | None = None, workers: int | None = None,
-         record: bool = False, progress: bool = False) -> TerrainWalk:
+         record: bool = False, progress: bool = False, first: int = 0) -> TerrainWalk:
     """Walk ``n_walkers`` walkers on segment terrain, for at most ``max_steps`` each.
 
-    Walker i on terrain row i, from ``start`` (the flat-slope gait by default, relative to
-    gamma_0 = ``terrain.slope``).
+    Walker i (the i-th row of the results) on the terrain of walker ``first + i``, from
+    ``start`` (the flat-slope gait by default, relative to gamma_0 = ``terrain.slope``):
+    walkers ``first`` .. ``first + n_walkers - 1`` of a larger walk, row for row as that
+    walk's (each row's terrain and steps are its own).
 
     The model's slope parameter is the terrain's per step (``params``' own slope is not
     used). ``record``: keep every step's section and indicators (memory n x steps).
@@ -335,6 +385,8 @@ def walk(params: Any, terrain: SegmentTerrain, n_walkers: int, max_steps: int, *
     stepper = TerrainStepper(params, model, solver, workers)
     n = _positive_int("n_walkers", n_walkers)
     cap = _positive_int("max_steps", max_steps)
+    if isinstance(first, bool) or not isinstance(first, (int, np.integer)) or first < 0:
+        raise ParameterError(f"first: expected an integer >= 0, received {first!r}")
     base = params if params is not None else stepper.params
     if start is None:
         start = flat_gait(base.replace(**{stepper.terrain.slope: terrain.slope}), model)
@@ -355,7 +407,7 @@ def walk(params: Any, terrain: SegmentTerrain, n_walkers: int, max_steps: int, *
         for k in range(1, cap + 1):
             if alive.size == 0:
                 break
-            new = terrain.slopes(k, alive)
+            new = terrain.slopes(k, first + alive)
             r = stepper.step(s[alive], old[alive], new)
             if record:
                 assert secs is not None and ind is not None
@@ -431,44 +483,80 @@ class MFPT:
         return f"MFPT {self.mfpt:.4g} +- {self.stderr:.2g} steps ({self.method})"
 
 
-def _check_sd(sd: Any) -> float:
-    v = finite_real("slope_sd", sd, "a finite number >= 0 [rad]")
+def _check_sd(sd: Any, name: str = "slope_sd") -> float:
+    unit = "[rad]" if name == "slope_sd" else "[length unit]"
+    v = finite_real(name, sd, f"a finite number >= 0 {unit}")
     if v < 0:
-        raise ParameterError(f"slope_sd: expected a number >= 0 [rad], received {sd!r}")
+        raise ParameterError(f"{name}: expected a number >= 0 {unit}, received {sd!r}")
     return v
 
 
 def mfpt_montecarlo(params: Any, slope_sd: float, *, model: Any = None,
                     n_walkers: int = 1000, max_steps: int = 10_000, seed: int = 0,
+                    height_sd: float = 0.0, spacing: float | None = None,
                     start: np.ndarray | None = None, solver: SolverOptions | None = None,
-                    workers: int | None = None, progress: bool = False) -> MFPT:
+                    workers: int | None = None, backend: str = "local",
+                    scheduler: str | None = None, dask_workers: int | None = None,
+                    chunk_walkers: int = _GROUP, progress: bool = False) -> MFPT:
     """The MFPT by Monte Carlo: ``n_walkers`` walkers on independent terrains (seeded).
 
-    The terrain's mean slope is the params' slope. Each walker walks until it fails or
+    The terrain's mean slope is the params' slope, its roughness the slopes' ``slope_sd``
+    and the footholds' ``height_sd`` (``SegmentTerrain``; ``spacing`` by default the
+    flat-slope gait's step length). Each walker walks until it fails or
     reaches ``max_steps``. With F failures among the walkers and W steps walked by all
     (a failing step counts), MFPT = W / F, the maximum-likelihood estimate for a constant
     failure rate per step (the metastable regime: a walker forgets its start within a few
     steps), standard error MFPT / sqrt(F). When every walker failed, the plain mean of the
     first-passage steps and its standard error std / sqrt(n). No failure at all: MFPT inf,
     ``lower_bound`` W / 3 (the 95 % one-sided bound of a rate with no event seen).
+
+    ``backend``: "local" (numba threads, ``workers``) or "dask" (the ``scheduler`` at an
+    address, or a local cluster of ``dask_workers`` processes; ``rimless.hybrid.cluster``):
+    there the walkers are split into groups of ``chunk_walkers``, one task each. A
+    walker's terrain depends on the seed and its index only, and its steps on nothing
+    else, so the result is the local run's bit for bit (``details["_steps"]``: the steps
+    per walker).
     """
+    from rimless.hybrid.cluster import check_backend
+
     spec = resolve(model if model is not None else params)
     params = spec.params_type() if params is None else params
     tspec = _terrain_spec(spec)
     sd = _check_sd(slope_sd)
+    n = _positive_int("n_walkers", n_walkers)
+    cap = _positive_int("max_steps", max_steps)
+    chunk = _positive_int("chunk_walkers", chunk_walkers)
+    check_backend(backend, scheduler, dask_workers, workers)
+    if scheduler is not None:  # the handshake, before any work
+        from rimless.hybrid.scheduler import check_scheduler
+
+        check_scheduler(scheduler)
     slope = float(getattr(params, tspec.slope))
-    terrain = SegmentTerrain(slope, sd, seed)
-    w = walk(params, terrain, n_walkers, max_steps, model=spec, start=start, solver=solver,
-             workers=workers, progress=progress)
-    f = int(w.failed.sum())
-    total = float(w.steps.sum())
-    details: dict[str, Any] = {"n_walkers": int(n_walkers), "max_steps": int(max_steps),
+    hsd = _check_sd(height_sd, "height_sd")
+    if start is None:
+        start = flat_gait(params.replace(**{tspec.slope: slope}), spec)
+    if hsd > 0 and spacing is None:
+        spacing = flat_step_length(params, spec)
+    terrain = SegmentTerrain(slope, sd, seed, hsd, math.nan if spacing is None else spacing)
+    if backend == "local":
+        w = walk(params, terrain, n, cap, model=spec, start=start, solver=solver,
+                 workers=workers, progress=progress)
+        steps, failed, status, wall = w.steps, w.failed, w.status, w.wall_time
+    else:
+        steps, failed, status, wall = _walk_dask(params, terrain, n, cap, spec, start, solver,
+                                                 scheduler, dask_workers, chunk, progress)
+    f = int(failed.sum())
+    total = float(steps.sum())
+    details: dict[str, Any] = {"n_walkers": n, "max_steps": cap,
                                "n_failed": f, "steps_walked": int(total), "seed": int(seed),
-                               "wall_time": w.wall_time,
-                               "failures": _count(w.status, w.failed)}
-    if f == len(w.steps):
-        m = float(np.mean(w.steps))
-        se = float(np.std(w.steps, ddof=1) / math.sqrt(len(w.steps))) if f > 1 else m
+                               "height_sd": hsd, "backend": backend,
+                               "wall_time": wall, "failures": _count(status, failed),
+                               "_steps": steps}
+    if hsd > 0:
+        details["spacing"] = terrain.spacing
+    if f == len(steps):
+        m = float(np.mean(steps))
+        se = float(np.std(steps, ddof=1) / math.sqrt(len(steps))) if f > 1 else m
         details["estimator"] = "mean of the first-passage steps (every walker failed)"
     elif f > 0:
         m, se = total / f, total / f / math.sqrt(f)
@@ -478,6 +566,51 @@ def mfpt_montecarlo(params: Any, slope_sd: float, *, model: Any = None,
         details["estimator"] = "no failure within the cap"
         details["lower_bound"] = total / 3.0
     return MFPT(m, se, "montecarlo", spec.name, slope, sd, details)
+
+
+def _walk_group(params: Any, terrain: SegmentTerrain, first: int, n: int, cap: int,
+                spec: ModelSpec, start: np.ndarray, solver: SolverOptions | None
+                ) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """One Dask task: walkers ``first`` .. ``first + n - 1`` on one thread."""
+    w = walk(params, terrain, n, cap, model=spec, start=start, solver=solver, workers=1,
+             first=first)
+    return w.steps, w.failed, w.status
+
+
+def _walk_dask(params: Any, terrain: SegmentTerrain, n: int, cap: int, spec: ModelSpec,
+               start: np.ndarray, solver: SolverOptions | None, scheduler: str | None,
+               dask_workers: int | None, chunk: int, progress: bool
+               ) -> tuple[np.ndarray, np.ndarray, list[str], float]:
+    """The walk's (steps, failed, status, seconds), its groups of ``chunk`` walkers as
+    tasks on Dask, put back in the walkers' order."""
+    from distributed import as_completed
+
+    from rimless.hybrid.cluster import dask_client
+
+    t0 = time.perf_counter()
+    steps = np.zeros(n, dtype=np.int64)
+    failed = np.zeros(n, dtype=bool)
+    status = [""] * n
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+        bar = tqdm(total=n, unit="walker", desc="walking (dask)")
+    try:
+        with dask_client(scheduler, dask_workers) as client:
+            futs = {client.submit(_walk_group, params, terrain, a, min(chunk, n - a), cap,
+                                  spec, start, solver, pure=False): a
+                    for a in range(0, n, chunk)}
+            for fut in as_completed(futs):
+                a = futs[fut]
+                st, fa, ss = fut.result()
+                steps[a:a + len(st)], failed[a:a + len(st)] = st, fa
+                status[a:a + len(st)] = ss
+                if bar is not None:
+                    bar.update(len(st))
+    finally:
+        if bar is not None:
+            bar.close()
+    return steps, failed, status, time.perf_counter() - t0
 
 
 def _count(status: Sequence[str], failed: np.ndarray) -> dict[str, int]:
@@ -633,11 +766,14 @@ def mfpt_markov(params: Any, slope_sd: float, *, model: Any = None,
                 mesh: int | Sequence[int] = 81, samples: int = 81, halvings: int = 10,
                 levels: int = 3, span: float = 5.0, box: tuple[Any, Any] | None = None,
                 start: np.ndarray | None = None, solver: SolverOptions | None = None,
-                workers: int | None = None, seed: int = 0, progress: bool = False) -> MFPT:
+                workers: int | None = None, seed: int = 0, height_sd: float = 0.0,
+                progress: bool = False) -> MFPT:
     """The MFPT from the Markov chain on the post-impact section and the last slope.
 
     The chain's state is x_n = (s_n, gamma_n): the section is relative to the segment of
-    the last heel strike, so the next step depends on its slope too. Its nodes: a uniform
+    the last heel strike, so the next step depends on its slope too. Segment terrain only
+    (``height_sd`` must be 0: with foothold heights the next slope depends on the last
+    height too). Its nodes: a uniform
     tensor mesh over the section's box times the ``samples`` slopes (``_chain``).
 
     Parameters
@@ -673,6 +809,10 @@ def mfpt_markov(params: Any, slope_sd: float, *, model: Any = None,
     spec = resolve(model if model is not None else params)
     params = spec.params_type() if params is None else params
     sd = _check_sd(slope_sd)
+    if _check_sd(height_sd, "height_sd") > 0:
+        raise ParameterError("height_sd: expected 0 for the Markov chain (its state, the "
+                             "section and the last slope, has no foothold height): use "
+                             "montecarlo")
     if sd == 0:
         raise ParameterError("slope_sd: expected a number > 0 for the Markov chain (on the "
                              "flat slope nothing is random: use montecarlo), received 0")
@@ -768,6 +908,11 @@ class GSN:
         x_n = (s_n - s*, gamma_n - slope), e_{n+1} = gamma_{n+1} - slope.
     jacobian : str
         How each block was computed.
+    disturbance : str
+        "slope" (the segments' slopes, norms per rad) or "height" (the footholds' heights,
+        norms per length unit; x_n then has h_n last).
+    spacing : float
+        The footholds' spacing d [length unit] of the "height" disturbance (else NaN).
     """
 
     gsn: float
@@ -783,25 +928,31 @@ class GSN:
     model: str = ""
     slope: float = math.nan
     jacobian: str = ""
+    disturbance: str = "slope"
+    spacing: float = math.nan
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready."""
-        return {"gsn": self.gsn, "gsn_relative": self.gsn_relative, "norms": self.norms,
-                "nominal": self.nominal, "model": self.model, "slope": self.slope,
-                "fixed_point": list(map(float, self.fixed_point)),
-                "spectral_radius": self.spectral_radius, "indicators": list(INDICATORS),
-                "jacobian": self.jacobian}
+        out = {"gsn": self.gsn, "gsn_relative": self.gsn_relative, "norms": self.norms,
+               "nominal": self.nominal, "model": self.model, "slope": self.slope,
+               "fixed_point": list(map(float, self.fixed_point)),
+               "spectral_radius": self.spectral_radius, "indicators": list(INDICATORS),
+               "jacobian": self.jacobian, "disturbance": self.disturbance}
+        if self.disturbance == "height":
+            out["spacing"] = self.spacing
+        return out
 
     def variance(self, sd: float) -> dict[str, float]:
         """The indicators' variances in the linear response, sd^2 norms^2.
 
-        Under slopes of standard deviation ``sd`` [rad].
+        Under slopes of standard deviation ``sd`` [rad] (``disturbance`` "slope") or
+        foothold heights of standard deviation ``sd`` [length unit] ("height").
         """
         return {k: (sd * v) ** 2 for k, v in self.norms.items()}
 
 
 def gsn(params: Any, *, model: Any = None, start: np.ndarray | None = None,
-        h: float = 1e-4) -> GSN:
+        h: float = 1e-4, disturbance: str = "slope", spacing: float | None = None) -> GSN:
     """The gait sensitivity norm of the flat-slope period-1 gait to segment terrain.
 
     The walk linearised at the gait s* (slope gamma = slope on every segment): with
@@ -820,11 +971,25 @@ def gsn(params: Any, *, model: Any = None, start: np.ndarray | None = None,
     step (``h`` relative, at the analysis tolerance 1e-10; error ~1e-6 relative), since
     the slope is a parameter of the flow, which the tangent engine does not
     differentiate.
+
+    ``disturbance`` "height": the footholds' heights are the disturbance (``SegmentTerrain``
+    with sd = 0; e_{n+1} = h_{n+1}, white, unit variance [length unit]), the slope
+    gamma_{n+1} - slope = atan((h_n - h_{n+1}) / d) ~ (h_n - h_{n+1}) / d with d the
+    ``spacing`` (default ``flat_step_length``); the state takes h_n as a third block:
+
+        x_n = (s_n - s*, gamma_n - slope, h_n),
+        A = [[F_s, F_g, F_g' / d], [0, 0, 1 / d], [0, 0, 0]],  B = [-F_g' / d; -1 / d; 1],
+        C = [Y_s, Y_g, Y_g' / d],  D = -Y_g' / d,
+
+    the norms then per unit height standard deviation [indicator unit / length unit].
     """
     from scipy.linalg import solve_discrete_lyapunov
 
     from rimless.analysis.stepmap import ANALYSIS_SOLVER, StepMap, fd_columns, fd_points
 
+    if disturbance not in ("slope", "height"):
+        raise ParameterError(f"disturbance: expected slope|height, received "
+                             f"{disturbance!r}")
     spec = resolve(model if model is not None else params)
     params = spec.params_type() if params is None else params
     stepper = TerrainStepper(params, spec, ANALYSIS_SOLVER, None)
@@ -849,6 +1014,21 @@ def gsn(params: Any, *, model: Any = None, start: np.ndarray | None = None,
     B[dim, 0] = 1.0
     C = J[dim:, :dim + 1]
     D = J[dim:, dim + 1:dim + 2]
+    d = math.nan
+    if disturbance == "height":
+        d = flat_step_length(params, spec, s0) if spacing is None else float(spacing)
+        if not (math.isfinite(d) and d > 0):
+            raise ParameterError(f"spacing: expected a finite number > 0 [length unit], "
+                                 f"received {spacing!r}")
+        # the slope input e' = (h_n - e) / d: B's column moves to h_n's (/ d) and to e
+        Ah = np.zeros((dim + 2, dim + 2))
+        Ah[:dim + 1, :dim + 1] = A
+        Ah[:dim + 1, dim + 1] = B[:, 0] / d
+        Bh = np.zeros((dim + 2, 1))
+        Bh[:dim + 1, 0] = -B[:, 0] / d
+        Bh[dim + 1, 0] = 1.0
+        C = np.column_stack((C, D[:, 0] / d))
+        A, B, D = Ah, Bh, -D / d
     rho = float(np.max(np.abs(np.linalg.eigvals(A))))
     if not rho < 1:
         raise ParameterError(f"gsn: the flat-slope gait is not stable (spectral radius "
@@ -861,4 +1041,4 @@ def gsn(params: Any, *, model: Any = None, start: np.ndarray | None = None,
     return GSN(float(math.sqrt(sum(v ** 2 for v in norms.values()))), rel, norms, nominal,
                s0, rho, A, B, C, D, spec.name, g0,
                "F_s exact (tangent engine); slope columns and indicators by fourth-order "
-               "central differences")
+               "central differences", disturbance, d)

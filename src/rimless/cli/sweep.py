@@ -33,7 +33,7 @@ def _check_scheduler(ctx, param, value: str | None) -> str | None:
     """A Dask scheduler address that answers a Dask handshake (``check_scheduler``)."""
     if value is None:
         return None
-    from rimless.sweeps.scheduler import check_scheduler
+    from rimless.hybrid.scheduler import check_scheduler
 
     return check_scheduler(value)
 

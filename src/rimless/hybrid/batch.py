@@ -15,7 +15,8 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from typing import Any
 
 import numpy as np
@@ -39,7 +40,8 @@ from rimless.hybrid.result import BatchResult
 from rimless.hybrid.spec import ModelSpec, resolve
 from rimless.hybrid.status import Status
 
-__all__ = ["BatchResult", "batch_units", "grid_points", "last_fields", "simulate_batch"]
+__all__ = ["BatchResult", "batch_units", "grid_points", "last_fields", "numba_threads",
+           "simulate_batch"]
 
 
 def last_fields(model: Any = None) -> tuple[str, ...]:
@@ -97,6 +99,20 @@ def _threads(workers: int | None) -> int:
     return min(n, cores)
 
 
+@contextmanager
+def numba_threads(workers: int | None) -> Iterator[None]:
+    """numba's parallel launches on ``workers`` threads meanwhile (None: all, at most the
+    cores), the previous count restored afterwards."""
+    import numba
+
+    prev = numba.get_num_threads()
+    numba.set_num_threads(_threads(workers))
+    try:
+        yield
+    finally:
+        numba.set_num_threads(prev)
+
+
 # run_batch's scalar outputs (_layout.BatchScalar, the engine's SC_*), then one per
 # spec.batch_summaries entry
 _SC_STATUS, _SC_END, _SC_T_FINAL, _SC_N, _SC_WALL, _SC_FAIL_T, _SC_FAIL_EVENT, _SC_SUM = (
@@ -106,21 +122,15 @@ _SC_STATUS, _SC_END, _SC_T_FINAL, _SC_N, _SC_WALL, _SC_FAIL_T, _SC_FAIL_EVENT, _
 def _run_points(eng, PP, S, Y0, MODE0, n_last: int, n_keep: int, workers, chunk_size: int,
                 bar):
     """run_batch over the rows of PP in chunks: (scalars, last steps)."""
-    import numba
-
     n = PP.shape[0]
     scal = np.full((n, eng.NSC), np.nan)
     last = np.full((n, n_keep, eng.NLF), np.nan)
-    prev = numba.get_num_threads()
-    numba.set_num_threads(_threads(workers))
-    try:
+    with numba_threads(workers):
         for a in range(0, n, chunk_size):
             b = min(a + chunk_size, n)
             eng.run_batch(PP[a:b], S, Y0[a:b], MODE0[a:b], n_last, scal[a:b], last[a:b])
             if bar is not None:
                 bar.update(b - a)
-    finally:
-        numba.set_num_threads(prev)
     return scal, last
 
 

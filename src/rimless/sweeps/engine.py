@@ -46,11 +46,12 @@ import numpy.typing as npt
 
 from rimless.analysis.confirmed import simulate_batch
 from rimless.hybrid.batch import batch_units
+from rimless.hybrid.cluster import BackendError, check_backend, dask_client
 from rimless.hybrid.feasibility import column_attrs as feasibility_attrs
 from rimless.hybrid.options import MAX_N_LAST, PeriodOptions, SolverOptions
 from rimless.hybrid.params import ParameterError, bounded_int, flag, real_in, short_repr
 from rimless.sweeps.grid import grid_params
-from rimless.sweeps.scheduler import check_scheduler
+from rimless.hybrid.scheduler import check_scheduler
 
 __all__ = ["run_sweep", "load_sweep", "sweep_status", "SweepSpec", "Schema", "status_codes",
            "StoreDamageWarning", "Terminated", "BackendError"]
@@ -1000,23 +1001,8 @@ def run_sweep(grid: Mapping[str, list], *, fixed: Mapping[str, Any] | None = Non
         batch frame; the number of blocks computed in this call in
         ``ds.attrs["blocks_computed"]``.
     """
-    if backend not in ("local", "dask"):
-        raise ParameterError(f"backend: expected local|dask, received {short_repr(backend)}")
-    for name, v in (("workers", workers), ("dask_workers", dask_workers)):
-        if v is not None:
-            # 4 processes (or threads) per core at most: beyond that only memory grows
-            bounded_int(name, v, 1, 4 * (os.cpu_count() or 1) if name == "dask_workers"
-                        else 4096)
+    check_backend(backend, scheduler, dask_workers, workers)
     flag("progress", progress)
-    if scheduler is not None and dask_workers is not None:
-        raise ParameterError("scheduler and dask_workers: expected one of them, received "
-                             "both")
-    if workers is not None and backend == "dask":
-        raise ParameterError("workers and backend 'dask': expected one of them (workers sets "
-                             "the local backend's threads), received both")
-    if (scheduler is not None or dask_workers is not None) and backend != "dask":
-        raise ParameterError(f"backend: expected 'dask' with scheduler or dask_workers, "
-                             f"received {backend!r}")
     if store is not None and not isinstance(store, (str, os.PathLike)):
         raise ParameterError(f"store: expected a path or None, received {short_repr(store)}")
     spec = SweepSpec(grid, {} if fixed is None else fixed, t_end, n_last,
@@ -1111,148 +1097,18 @@ def _compute(spec, schema, path, todo, backend, scheduler, dask_workers, workers
             bar.close()
 
 
-class BackendError(RuntimeError):
-    """The Dask backend could not start or lost its cluster (one line: why)."""
-
-
-# A local cluster's start is retried this often: a worker process killed (or failing)
-# while the cluster starts would otherwise abort the sweep ("Nanny failed to start").
-CLUSTER_TRIES = 3
-
-
-@contextmanager
-def _quiet_dask() -> Iterator[None]:
-    """Dask's loggers at ERROR meanwhile, silent once an interrupt is on its way.
-
-    Their shutdown after Ctrl-C or SIGTERM otherwise prints tens to hundreds of lines of
-    tracebacks; restored afterwards.
-    """
-    import logging
-
-    names = ("distributed", "tornado", "asyncio")
-    before = {n: logging.getLogger(n).level for n in names}
-    try:
-        for n in names:
-            logging.getLogger(n).setLevel(logging.ERROR)
-        yield
-    except BaseException:
-        for n in names:
-            logging.getLogger(n).setLevel(logging.CRITICAL + 1)
-        raise
-    finally:
-        for n, lv in before.items():
-            logging.getLogger(n).setLevel(lv)
-
-
-@contextmanager
-def _children_ignore_sigint() -> Iterator[None]:
-    """Processes started meanwhile ignore SIGINT (an ignored signal survives exec).
-
-    Ctrl-C goes to the whole foreground process group, and each worker and nanny printed
-    its own traceback. The main process alone handles it, and closes the cluster.
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
-
-
-def _local_cluster(n_workers: int, scratch: str):
-    import logging
-
-    from distributed import LocalCluster
-
-    why = ""
-    for _ in range(CLUSTER_TRIES):
-        try:
-            with _children_ignore_sigint():
-                # the workers' warnings on an interrupt (tasks cancelled) are not ours
-                # to show; their errors still are
-                return LocalCluster(n_workers=n_workers, threads_per_worker=1,
-                                    processes=True, local_directory=scratch,
-                                    silence_logs=logging.ERROR,
-                                    dashboard_address="127.0.0.1:0")  # None still binds :8787
-        except (KeyboardInterrupt, MemoryError):
-            raise
-        except Exception as exc:  # noqa: BLE001 - a start that failed: tried again
-            why = f"{type(exc).__name__}: {' '.join(str(exc).split())}"
-    raise BackendError(f"the local Dask cluster of {n_workers} workers did not start in "
-                       f"{CLUSTER_TRIES} tries (last: {why})")
-
-
 def _run_dask(spec, todo, finished, scheduler, dask_workers):
-    try:
-        from distributed import Client, as_completed
-    except ImportError:  # pragma: no cover - optional extra
-        raise ParameterError("backend dask: expected the optional dependency "
-                             "'distributed' (pip install rimless[dask])") from None
-    # the workers' scratch space (spilled data, their files) in a folder of our own,
-    # removed afterwards: Dask leaves ``dask-scratch-space`` in $TMPDIR otherwise
-    import dask
+    from distributed import as_completed
 
-    from rimless.sweeps.scheduler import SCHEDULER_TIMEOUT
-
-    scratch = tempfile.mkdtemp(prefix="rimless-dask-")
-    cluster = client = None
-    try:
-        with _quiet_dask(), dask.config.set({"temporary-directory": scratch}):
-            if scheduler is None:
-                cluster = _local_cluster(dask_workers or 2, scratch)
-                client = Client(cluster, timeout=f"{SCHEDULER_TIMEOUT}s")
-            else:
-                try:
-                    client = Client(scheduler, timeout=f"{SCHEDULER_TIMEOUT}s")
-                except (OSError, TimeoutError) as exc:
-                    raise BackendError(f"scheduler {scheduler!r}: "
-                                       f"{' '.join(str(exc).split())}") from None
-            futs = {}
-            for b in todo:
-                f = client.submit(compute_block, spec.block_points(b), spec.t_end,
-                                  spec.n_last, spec.solver, spec.period, 1, spec.model,
-                                  spec.block_y0(b), pure=False)
-                futs[f] = b
-            for f in as_completed(futs):
-                finished(futs[f], f.result())
-            _close_dask(client, cluster)
-            client = cluster = None
-    finally:
-        try:
-            _close_dask(client, cluster, quiet=True)
-        finally:
-            shutil.rmtree(scratch, ignore_errors=True)
-
-
-def _close_dask(client, cluster, quiet: bool = False) -> None:
-    """Close the client and the local cluster.
-
-    ``quiet`` (after an error or an interrupt): Dask's loggers silenced and its errors on
-    the way out ignored.
-    """
-    import logging
-
-    if client is None and cluster is None:
-        return
-    names = ("distributed", "tornado", "asyncio")
-    before = {n: logging.getLogger(n).level for n in names}
-    if quiet:
-        for n in names:
-            logging.getLogger(n).setLevel(logging.CRITICAL + 1)
-    try:
-        for thing in (client, cluster):
-            if thing is None:
-                continue
-            try:
-                thing.close()
-            except Exception:  # noqa: BLE001 - closing after a failure: nothing to add
-                if not quiet:
-                    raise
-    finally:
-        for n, lv in before.items():
-            logging.getLogger(n).setLevel(lv)
+    with dask_client(scheduler, dask_workers) as client:
+        futs = {}
+        for b in todo:
+            f = client.submit(compute_block, spec.block_points(b), spec.t_end,
+                              spec.n_last, spec.solver, spec.period, 1, spec.model,
+                              spec.block_y0(b), pure=False)
+            futs[f] = b
+        for f in as_completed(futs):
+            finished(futs[f], f.result())
 
 
 def load_sweep(path: str | Path):
