@@ -384,10 +384,10 @@ def test_a_lost_checksum_chunk_makes_its_block_not_done(small, tmp_path):
 
 
 def test_a_second_writer_is_refused(small, tmp_path, capsys):
-    from rimless.sweeps.engine import _store_lock
+    from rimless.sweeps.engine import store_lock
 
     store = tmp_path / "s.zarr"
-    with _store_lock(store):
+    with store_lock(store):
         for args in (SMALL_ARGS, SMALL_ARGS):  # creating it, then while it exists
             assert main(["sweep", *args, "--store", str(store)]) == 2
             err = capsys.readouterr().err

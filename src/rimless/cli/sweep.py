@@ -48,20 +48,29 @@ def _check_dask_workers(ctx, param, value: int | None) -> int | None:
     return value
 
 
-def backend_options(f):
-    """The sweep engine's backend options (a sweep, a basin map): --chunk-points,
-    --workers, --scheduler, --dask-workers."""
+def dask_options(f):
+    """The Dask backend's options (a sweep, a basin map, the terrain Monte Carlo):
+    --scheduler, --dask-workers (``refuse_backend_conflicts`` checks them together)."""
     for opt in reversed((
-            click.option("--chunk-points", type=int, default=256, show_default=True,
-                         help="points per task (and per Zarr chunk)"),
-            click.option("--workers", type=int, default=None,
-                         help="threads of the local backend (all)"),
             click.option("--scheduler", default=None, callback=_check_scheduler,
                          help="address tcp://HOST:PORT of an existing Dask scheduler"),
             click.option("--dask-workers", type=int, default=None,
                          callback=_check_dask_workers,
                          help="start a local Dask cluster with this many worker processes "
                               "(at most 4 per core)"))):
+        f = opt(f)
+    return f
+
+
+def backend_options(f):
+    """The sweep engine's backend options (a sweep, a basin map): --chunk-points,
+    --workers, then ``dask_options``."""
+    f = dask_options(f)
+    for opt in reversed((
+            click.option("--chunk-points", type=int, default=256, show_default=True,
+                         help="points per task (and per Zarr chunk)"),
+            click.option("--workers", type=int, default=None,
+                         help="threads of the local backend (all)"))):
         f = opt(f)
     return f
 

@@ -12,14 +12,30 @@ from typing import Any
 
 import click
 
-from rimless.cli._common import json_option, jsonable
+from rimless.cli._common import (
+    AnalysisFailed,
+    json_option,
+    jsonable,
+    refuse_backend_conflicts,
+)
 from rimless.cli._models import model_command, params_from
+from rimless.cli.sweep import dask_options
+from rimless.hybrid.params import ParameterError
+
+_HEIGHT_SD = ("standard deviation of the footholds' heights above the slope line "
+              "[length unit] (the ground between footholds a straight segment; "
+              "docs/model.md, \"Foothold heights\")")
 
 
 @model_command()
-@click.option("--slope-sd", "slope_sd", type=click.FloatRange(min=0), required=True,
+@click.option("--slope-sd", "slope_sd", type=click.FloatRange(min=0), default=None,
               help="standard deviation of the segments' slopes [rad] (the mean is the "
-                   "model's slope option)")
+                   "model's slope option; default 0 with --height-sd, else required)")
+@click.option("--height-sd", "height_sd", type=click.FloatRange(min=0), default=None,
+              help=_HEIGHT_SD + "; montecarlo only")
+@click.option("--spacing", type=click.FloatRange(min=0, min_open=True), default=None,
+              help="with --height-sd: the footholds' spacing along the slope line "
+                   "[length unit] (default: the flat-slope gait's step length)")
 @click.option("--method", type=click.Choice(["montecarlo", "markov"]), default="montecarlo",
               show_default=True, help="montecarlo: walkers on independent terrains "
                                       "(the mean steps to a fall, its standard error); "
@@ -39,6 +55,9 @@ from rimless.cli._models import model_command, params_from
               help="markov: mesh resolutions of the convergence table")
 @click.option("--workers", type=click.IntRange(min=1), default=None,
               help="threads (default: all cores)")
+@dask_options
+@click.option("--chunk-walkers", type=click.IntRange(min=1), default=1024, show_default=True,
+              help="montecarlo on Dask: walkers per task")
 @click.option("--progress/--no-progress", default=False, help="progress on stderr")
 @json_option
 def mfpt(**kw: Any) -> None:
@@ -49,26 +68,49 @@ def mfpt(**kw: Any) -> None:
     until each fails or reaches --max-steps (MFPT = steps walked / failures, standard
     error MFPT / sqrt(failures)); the Markov chain meshes the post-impact section and the
     last slope (MFPT = 1 / (1 - lambda_2), its uncertainty the change from the coarser
-    mesh)."""
+    mesh). --height-sd adds foothold heights (Monte Carlo); --scheduler or --dask-workers
+    run the Monte Carlo's walkers on Dask (the same result as on the local cores)."""
     from rimless.analysis.terrain import mfpt_markov, mfpt_montecarlo
+    from rimless.hybrid.cluster import BackendError
 
+    if kw["slope_sd"] is None and kw["height_sd"] is None:
+        raise ParameterError("--slope-sd: expected a number >= 0 [rad] (or --height-sd), "
+                             "received neither")
+    if kw["spacing"] is not None and kw["height_sd"] is None:
+        raise ParameterError("--spacing: expected with --height-sd, received it alone")
+    refuse_backend_conflicts(kw)
+    dask = bool(kw["scheduler"] or kw["dask_workers"])
+    if kw["method"] == "markov" and (dask or kw["height_sd"]):
+        raise ParameterError(f"--method markov: expected no "
+                             f"{'--scheduler/--dask-workers' if dask else '--height-sd'} "
+                             f"(Monte Carlo only), received it")
+    slope_sd = kw["slope_sd"] or 0.0
     spec, params = params_from(kw)
     if kw["method"] == "markov":
-        r = mfpt_markov(params, kw["slope_sd"], model=spec, mesh=kw["mesh"],
+        r = mfpt_markov(params, slope_sd, model=spec, mesh=kw["mesh"],
                         samples=kw["samples"], levels=kw["levels"], seed=kw["seed"],
                         workers=kw["workers"], progress=kw["progress"])
     else:
-        r = mfpt_montecarlo(params, kw["slope_sd"], model=spec, n_walkers=kw["walkers"],
-                            max_steps=kw["max_steps"], seed=kw["seed"],
-                            workers=kw["workers"], progress=kw["progress"])
+        try:
+            r = mfpt_montecarlo(params, slope_sd, model=spec, n_walkers=kw["walkers"],
+                                max_steps=kw["max_steps"], seed=kw["seed"],
+                                height_sd=kw["height_sd"] or 0.0, spacing=kw["spacing"],
+                                workers=kw["workers"], backend="dask" if dask else "local",
+                                scheduler=kw["scheduler"], dask_workers=kw["dask_workers"],
+                                chunk_walkers=kw["chunk_walkers"], progress=kw["progress"])
+        except BackendError as exc:
+            raise AnalysisFailed(str(exc)) from None
     out = r.to_dict()
     out["params"] = params.to_dict()
     if kw["as_json"]:
         click.echo(json.dumps(jsonable(out)))
         return
-    click.echo(f"model         {r.model}, slope {r.slope:g} rad, slope sd {r.sd:g} rad")
-    click.echo(f"MFPT          {r.describe()}")
     d = r.details
+    heights = (f", foothold height sd {d['height_sd']:g} (spacing {d['spacing']:.6g})"
+               if d.get("height_sd") else "")
+    click.echo(f"model         {r.model}, slope {r.slope:g} rad, slope sd {r.sd:g} rad"
+               + heights)
+    click.echo(f"MFPT          {r.describe()}")
     if r.method == "montecarlo":
         click.echo(f"walkers       {d['n_walkers']} (cap {d['max_steps']} steps, seed "
                    f"{d['seed']}): {d['n_failed']} failed {d['failures']}")
@@ -83,6 +125,12 @@ def mfpt(**kw: Any) -> None:
 
 
 @model_command()
+@click.option("--height-sd", "height_sd", type=click.FloatRange(min=0), default=None,
+              help=_HEIGHT_SD + ": the disturbance is the footholds' heights, and the "
+                   "indicators' linear-response standard deviations at this sd are given")
+@click.option("--spacing", type=click.FloatRange(min=0, min_open=True), default=None,
+              help="with --height-sd: the footholds' spacing along the slope line "
+                   "[length unit] (default: the flat-slope gait's step length)")
 @json_option
 def gsn(**kw: Any) -> None:
     """Gait sensitivity norm of the flat-slope gait to segment terrain.
@@ -90,19 +138,31 @@ def gsn(**kw: Any) -> None:
     The H2 norm of the walk linearised at the period-1 gait, from the slopes' disturbance
     (white, unit variance) to the step period and the step length: per indicator its
     standard deviation per rad of slope standard deviation, and their root sum of
-    squares (also relative to the nominal indicators)."""
+    squares (also relative to the nominal indicators). With --height-sd the disturbance
+    is the footholds' heights (per length unit of height standard deviation)."""
     from rimless.analysis.terrain import gsn as gsn_of
 
+    if kw["spacing"] is not None and kw["height_sd"] is None:
+        raise ParameterError("--spacing: expected with --height-sd, received it alone")
     spec, params = params_from(kw)
-    g = gsn_of(params, model=spec)
+    heights = kw["height_sd"] is not None
+    g = gsn_of(params, model=spec, disturbance="height" if heights else "slope",
+               spacing=kw["spacing"])
     out = g.to_dict()
+    if heights:
+        out["height_sd"] = kw["height_sd"]
+        out["std_at_height_sd"] = {k: v ** 0.5 for k, v in g.variance(kw["height_sd"]).items()}
     out["params"] = params.to_dict()
     if kw["as_json"]:
         click.echo(json.dumps(jsonable(out)))
         return
-    click.echo(f"model         {g.model}, slope {g.slope:g} rad")
-    click.echo(f"GSN           {g.gsn:.6g} (indicators in their units per rad), relative "
-               f"{g.gsn_relative:.6g} per rad")
+    per = "per length unit of foothold height" if heights else "per rad"
+    click.echo(f"model         {g.model}, slope {g.slope:g} rad"
+               + (f", foothold spacing {g.spacing:.6g}" if heights else ""))
+    click.echo(f"GSN           {g.gsn:.6g} (indicators in their units {per}), relative "
+               f"{g.gsn_relative:.6g} {per}")
     for k, v in g.norms.items():
-        click.echo(f"  {k:<12s} {v:.6g} per rad (nominal {g.nominal[k]:.6g})")
+        click.echo(f"  {k:<12s} {v:.6g} {per} (nominal {g.nominal[k]:.6g})"
+                   + (f", std {out['std_at_height_sd'][k]:.4g} at height sd "
+                      f"{kw['height_sd']:g}" if heights else ""))
     click.echo(f"spectral radius {g.spectral_radius:.6f}")

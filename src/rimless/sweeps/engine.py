@@ -54,7 +54,7 @@ from rimless.sweeps.grid import grid_params
 from rimless.hybrid.scheduler import check_scheduler
 
 __all__ = ["run_sweep", "load_sweep", "sweep_status", "SweepSpec", "Schema", "status_codes",
-           "StoreDamageWarning", "Terminated", "BackendError"]
+           "StoreDamageWarning", "Terminated", "BackendError", "store_lock"]
 
 # Points per block (one task, one Zarr chunk): a block's batch is held in memory whole.
 MAX_CHUNK_POINTS = 1_000_000
@@ -872,7 +872,7 @@ def _holder(lock_path: Path) -> str:
 
 
 @contextmanager
-def _store_lock(path: Path) -> Iterator[None]:
+def store_lock(path: Path) -> Iterator[None]:
     """Hold the lock of store ``path`` (the file ``.S.lock`` beside it), or refuse.
 
     One writer at a time. The lock is the kernel's (flock, via filelock): it goes with its
@@ -1023,7 +1023,7 @@ def run_sweep(grid: Mapping[str, list], *, fixed: Mapping[str, Any] | None = Non
         _open_checked(path)  # not a store: refused before a lock file is made beside it
     try:
         with _sigterm_as_interrupt():
-            with _store_lock(path):
+            with store_lock(path):
                 first = None
                 if path.exists():
                     done, schema = _prepare_store(path, spec)

@@ -10,7 +10,12 @@ valid file; a file whose checksum does not match (truncated, altered) is named i
 warning on loading and recomputed on resuming. A store made with other arguments is
 refused (``ParameterError``), never overwritten. Each point's terrain depends only on the
 seed, so a point's result does not depend on the grid or on the order of the points.
-One writer at a time (not enforced: two writers would compute the same points twice).
+The terrain's roughness (``slope_sd``, ``height_sd``) is in ``spec.json``; how the points
+are computed (threads, Dask) is not, as it does not change a result.
+
+One writer at a time: a map holds the sweeps' lock (``rimless.sweeps.engine.store_lock``:
+the file ``.S.lock`` beside the store ``S``, the kernel's flock, with the holder's process
+id) while it writes, and a second writer is refused in one line naming the holder.
 """
 
 from __future__ import annotations
@@ -27,6 +32,7 @@ from rimless.analysis.terrain import MFPT_METHODS, NoGait, mfpt
 from rimless.hybrid.batch import grid_points
 from rimless.hybrid.params import ParameterError
 from rimless.hybrid.spec import resolve
+from rimless.sweeps.engine import store_lock
 
 __all__ = ["run_mfpt_map", "load_mfpt_map", "MfptStoreWarning"]
 
@@ -62,9 +68,14 @@ def _read_point(path: Path) -> dict | None:
     return d
 
 
+# mfpt's keywords that say how, not what, it computes (the result is the same): not part of
+# the map's identity, so a map may be resumed on another backend
+_HOW = ("workers", "backend", "scheduler", "dask_workers", "chunk_walkers")
+
+
 def run_mfpt_map(grid: Mapping[str, Iterable[Any]], base: Any, slope_sd: float,
                  store: str | Path, *, method: str = "montecarlo", model: Any = None,
-                 progress: bool = False, **kw: Any):
+                 height_sd: float = 0.0, progress: bool = False, **kw: Any):
     """The MFPT at every grid point, kept in (and resumed from) the folder ``store``.
 
     Parameters
@@ -76,7 +87,11 @@ def run_mfpt_map(grid: Mapping[str, Iterable[Any]], base: Any, slope_sd: float,
     slope_sd : float
         The terrain's slope standard deviation [rad].
     store : path
-        The store's folder (created; an existing one must hold the same map).
+        The store's folder (created; an existing one must hold the same map). Refused
+        (``ParameterError``, one line) while another process writes it.
+    height_sd : float
+        The footholds' height standard deviation [length unit] (Monte Carlo only;
+        ``rimless.analysis.terrain.SegmentTerrain``).
     method : {"montecarlo", "markov"}
         How each point's MFPT is computed; ``kw`` its settings (``n_walkers``,
         ``max_steps``, ``seed``, ``mesh``, ...), JSON-serialisable.
@@ -94,11 +109,23 @@ def run_mfpt_map(grid: Mapping[str, Iterable[Any]], base: Any, slope_sd: float,
             for k, vals in grid.items()}
     points = grid_points(grid, base, model=spec)
     head = {"model": spec.name, "grid": grid, "base": base.to_dict(),
-            "slope_sd": float(slope_sd), "method": method, "settings": kw}
+            "slope_sd": float(slope_sd), "height_sd": float(height_sd), "method": method,
+            "settings": {k: v for k, v in kw.items() if k not in _HOW}}
+    if height_sd:
+        kw["height_sd"] = height_sd
     root = Path(store)
+    with store_lock(root):
+        _check_or_create(root, head)
+        _compute_points(root, points, slope_sd, method, spec, progress, kw)
+    return load_mfpt_map(root)
+
+
+def _check_or_create(root: Path, head: dict) -> None:
+    """Create the store with its spec, or check an existing one holds the same map."""
     spec_file = root / "spec.json"
     if spec_file.exists():
         old = json.loads(spec_file.read_text())
+        old.setdefault("height_sd", 0.0)  # a map made before foothold heights: none
         if _canonical(old) != _canonical(json.loads(_canonical(head))):
             raise ParameterError(f"store: {root} holds another MFPT map (its spec.json "
                                  f"differs); expected a new folder or the same arguments")
@@ -106,6 +133,11 @@ def run_mfpt_map(grid: Mapping[str, Iterable[Any]], base: Any, slope_sd: float,
         (root / "points").mkdir(parents=True, exist_ok=True)
         _write_atomic(spec_file, _canonical(head))
     (root / "points").mkdir(exist_ok=True)
+
+
+def _compute_points(root: Path, points: list, slope_sd: float, method: str, spec: Any,
+                    progress: bool, kw: dict) -> None:
+    """Every point without a valid file, computed and written as it is done."""
     bar = None
     if progress:
         from tqdm.auto import tqdm
@@ -127,7 +159,6 @@ def run_mfpt_map(grid: Mapping[str, Iterable[Any]], base: Any, slope_sd: float,
     finally:
         if bar is not None:
             bar.close()
-    return load_mfpt_map(root)
 
 
 def load_mfpt_map(store: str | Path):
@@ -136,7 +167,8 @@ def load_mfpt_map(store: str | Path):
     The parameters, then ``mfpt``, ``stderr``, ``method``, ``n_failed`` (Monte Carlo),
     ``lambda_2`` (Markov chain), ``reached_cap``, the ``failures`` per status (a JSON
     text) and ``no_gait`` (why a point had no flat-slope gait to start from, else "");
-    points not done (or damaged) are missing.
+    points not done (or damaged) are missing. ``attrs``: the map's ``model``, terrain
+    (``slope_sd`` [rad], ``height_sd`` [length unit]) and ``method``.
     """
     import pandas as pd
 
@@ -156,4 +188,8 @@ def load_mfpt_map(store: str | Path):
                    lambda_2=r.get("lambda_2"), failures=json.dumps(r.get("failures", {})),
                    no_gait=r.get("no_gait", ""))
         rows.append(row)
-    return pd.DataFrame(rows)
+    df = pd.DataFrame(rows)
+    head = json.loads((root / "spec.json").read_text())
+    head.setdefault("height_sd", 0.0)  # a map made before foothold heights: none
+    df.attrs.update({k: head.get(k) for k in ("model", "slope_sd", "height_sd", "method")})
+    return df
