@@ -31,9 +31,14 @@ G, L, LEGS = 9.81, 0.25, 8
 ALPHA = 2 * math.pi / LEGS
 
 
-def _closed_form_walk(terrain: SegmentTerrain, n: int, cap: int):
+def _closed_form_walk(terrain: SegmentTerrain, n: int, cap: int, slope_of=None):
     """(steps, failed, w per step, margin per step) of n rigid wheels (defaults) on the
-    terrain, from the flat-slope fixed point w* = sqrt(eta^2 K / (1 - eta^2))."""
+    terrain, from the flat-slope fixed point w* = sqrt(eta^2 K / (1 - eta^2)).
+
+    ``slope_of(k, i)``: walker i's gamma_k (default the terrain's own slopes)."""
+    if slope_of is None:
+        def slope_of(k, i):
+            return float(terrain.slopes(k, np.array([i]))[0])
     w2, eta = G / L, math.cos(ALPHA)
     K = 4 * w2 * math.sin(terrain.slope) * math.sin(ALPHA / 2)
     w = np.full(n, math.sqrt(eta ** 2 * K / (1 - eta ** 2)))
@@ -44,7 +49,7 @@ def _closed_form_walk(terrain: SegmentTerrain, n: int, cap: int):
     margin = np.full((n, cap), np.inf)
     for i in range(n):
         for k in range(1, cap + 1):
-            new = float(terrain.slopes(k, np.array([i]))[0])
+            new = slope_of(k, i)
             p0, p1 = old[i] - ALPHA / 2, new + ALPHA / 2
             need = 2 * w2 * (1 - math.cos(p0)) if p0 < 0 else 0.0
             margin[i, k - 1] = (w[i] ** 2 - need) / w[i] ** 2
@@ -279,3 +284,106 @@ def test_the_reports_rough_terrain_section(tmp_path):
     assert "Markov chain check" in md and "Gait sensitivity norm" in md
     assert (any(f"walk **{w}**" in md for w in ("longer", "shorter"))
             or "walk longer is **undecided**" in md)
+
+
+# -- foothold heights (docs/model.md, "Foothold heights") ---------------------------------
+
+CHORD = 2 * L * math.sin(ALPHA / 2)  # the rigid wheel's footholds' spacing on a flat slope
+
+
+def _height(seed: int, k: int, i: int, sd: float) -> float:
+    """Walker i's foothold height h_k as docs/model.md defines it: entry i % 1024 of the
+    normals of default_rng([seed, k, i // 1024, 1]) times sd; h_0 = 0."""
+    if k == 0:
+        return 0.0
+    return sd * np.random.default_rng([seed, k, i // 1024, 1]).standard_normal(1024)[i % 1024]
+
+
+def test_rigid_walk_on_foothold_heights_matches_the_closed_form():
+    """The terrain's slopes from two heights and the spacing, gamma_k = slope +
+    atan((h_{k-1} - h_k) / d), computed here from the definition; the walk on them against
+    the closed-form step map, walker for walker (as the slope terrain's test)."""
+    hsd = 0.005
+    r = mfpt_montecarlo(RigidParams(slope=0.10), 0.0, n_walkers=60, max_steps=50, seed=7,
+                        height_sd=hsd)
+    # the default spacing: the flat gait's step length, the chord between two feet
+    assert r.details["spacing"] == pytest.approx(CHORD, rel=1e-9)
+    terrain = SegmentTerrain(0.10, 0.0, 7, hsd, CHORD)
+
+    def slope_of(k, i):
+        return 0.10 + math.atan((_height(7, k - 1, i, hsd) - _height(7, k, i, hsd)) / CHORD)
+
+    assert terrain.slopes(3, np.array([5]))[0] == pytest.approx(slope_of(3, 5), abs=1e-15)
+    steps, failed, ws, margin = _closed_form_walk(terrain, 60, 50, slope_of)
+    assert 0 < failed.sum() < 60
+    w = walk(RigidParams(slope=0.10), terrain, 60, 50, record=True)
+    near = np.any(np.abs(margin) < 1e-5, axis=1)  # as in the slope terrain's test
+    assert near.sum() <= 1
+    np.testing.assert_array_equal(w.steps[~near], steps[~near])
+    np.testing.assert_array_equal(r.details["_steps"][~near], steps[~near])
+    ok = np.isfinite(ws) & ~near[:, None]
+    np.testing.assert_allclose(w.sections[..., 0][ok], ws[ok], rtol=1e-5)
+
+
+@pytest.mark.parametrize("sd", [0.0, 0.03])
+def test_heights_to_zero_are_the_terrain_without_them_bit_for_bit(sd):
+    """height_sd 1e-200 (the heights drawn, the atan term added, and rounded away) gives
+    the walk without heights bit for bit: the flat slope's (sd 0: the step map, by
+    test_flat_terrain_is_the_step_map_bit_for_bit) and the segment terrain's."""
+    t0 = SegmentTerrain(0.10, sd, seed=4)
+    th = SegmentTerrain(0.10, sd, seed=4, height_sd=1e-200, spacing=CHORD)
+    assert th.heights(2, np.arange(3)).min() != 0  # the heights are there
+    np.testing.assert_array_equal(th.slopes(2, np.arange(30)), t0.slopes(2, np.arange(30)))
+    s0 = flat_gait(RigidParams(slope=0.10)) * (1 + 1e-3)
+    a = walk(RigidParams(slope=0.10), t0, 30, 40, start=s0, record=True)
+    b = walk(RigidParams(slope=0.10), th, 30, 40, start=s0, record=True)
+    np.testing.assert_array_equal(a.sections, b.sections)
+    np.testing.assert_array_equal(a.steps, b.steps)
+    assert (a.failed.any() if sd else not a.failed.any())
+
+
+def test_compliant_wheel_heights_to_zero_are_its_step_map_bit_for_bit():
+    from rimless import Params
+
+    p = Params(slope=0.18)
+    s0 = flat_gait(p) * (1 + 1e-3)
+    w = walk(p, SegmentTerrain(0.18, 0.0, height_sd=1e-200, spacing=0.3), 1, 3, start=s0,
+             record=True)
+    sm = StepMap(p, solver=TERRAIN_SOLVER)
+    s = s0
+    for k in range(3):
+        s = sm.iterate(s, 1).states[-1]
+        assert np.array_equal(w.sections[0, k], s)
+
+
+def test_gsn_to_heights_is_the_linear_response_variance():
+    """Rigid wheel, heights of sd 1e-4 (slopes of sd ~ 7e-4 rad): the indicators' mean
+    square deviation is H^2 norm^2 within 3 standard errors over the walkers (as the
+    slopes' GSN test); the state matrix keeps the step map's eta^2 = 0.5 and adds nilpotent
+    blocks (the spectral radius unchanged)."""
+    from rimless.analysis.terrain import INDICATORS, gsn
+
+    p = RigidParams(slope=0.10)
+    g = gsn(p, disturbance="height")
+    assert g.disturbance == "height" and g.spacing == pytest.approx(CHORD, rel=1e-9)
+    assert g.A.shape == (3, 3) and g.spectral_radius == pytest.approx(0.5, rel=1e-8)
+    hsd = 1e-4
+    w = walk(p, SegmentTerrain(0.10, 0.0, 5, hsd, g.spacing), 40, 150, record=True)
+    assert not w.failed.any()
+    for k in INDICATORS:
+        x = w.indicators[k][:, 30:] - g.nominal[k]
+        ms = np.mean(x ** 2, axis=1)
+        se = ms.std(ddof=1) / math.sqrt(len(ms))
+        assert abs(ms.mean() - g.variance(hsd)[k]) < 3 * se, (k, ms.mean(), se,
+                                                              g.variance(hsd)[k])
+    with pytest.raises(ParameterError, match="disturbance"):
+        gsn(p, disturbance="bumps")
+
+
+def test_heights_refused_where_undefined():
+    with pytest.raises(ParameterError, match="spacing"):
+        SegmentTerrain(0.1, 0.0, height_sd=0.01)
+    with pytest.raises(ParameterError, match="height_sd"):
+        SegmentTerrain(0.1, 0.0, height_sd=-0.01, spacing=0.2)
+    with pytest.raises(ParameterError, match="height_sd.*Markov"):
+        mfpt_markov(RigidParams(slope=0.1), 0.01, height_sd=0.01)

@@ -29,7 +29,7 @@ from rimless.cli.explore import explore
 from rimless.cli.paper import paper
 from rimless.cli.simulate import simulate
 from rimless.cli.sweep import plot_sweep, sweep
-from rimless.cli.terrain import gsn, mfpt
+from rimless.cli.terrain import gsn, mfpt, mfpt_map
 from rimless.hybrid.params import ParameterError
 
 __all__ = ["main", "cli", "EXIT_OK", "EXIT_FAILED", "EXIT_BAD_INPUT", "EXIT_INTERRUPTED",
@@ -60,6 +60,7 @@ for _command in (simulate, orbit, continue_, bifurcation, sweep, plot_sweep, pap
 cli.add_command(basins)
 cli.add_command(explore)
 cli.add_command(mfpt)
+cli.add_command(mfpt_map)
 cli.add_command(gsn)
 
 

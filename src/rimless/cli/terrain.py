@@ -14,11 +14,12 @@ import click
 
 from rimless.cli._common import (
     AnalysisFailed,
+    OutputPath,
     json_option,
     jsonable,
     refuse_backend_conflicts,
 )
-from rimless.cli._models import model_command, params_from
+from rimless.cli._models import grid_options, model_command, params_from, take_model
 from rimless.cli.sweep import dask_options
 from rimless.hybrid.params import ParameterError
 
@@ -27,52 +28,58 @@ _HEIGHT_SD = ("standard deviation of the footholds' heights above the slope line
               "docs/model.md, \"Foothold heights\")")
 
 
-@model_command()
-@click.option("--slope-sd", "slope_sd", type=click.FloatRange(min=0), default=None,
-              help="standard deviation of the segments' slopes [rad] (the mean is the "
-                   "model's slope option; default 0 with --height-sd, else required)")
-@click.option("--height-sd", "height_sd", type=click.FloatRange(min=0), default=None,
-              help=_HEIGHT_SD + "; montecarlo only")
-@click.option("--spacing", type=click.FloatRange(min=0, min_open=True), default=None,
-              help="with --height-sd: the footholds' spacing along the slope line "
-                   "[length unit] (default: the flat-slope gait's step length)")
-@click.option("--method", type=click.Choice(["montecarlo", "markov"]), default="montecarlo",
-              show_default=True, help="montecarlo: walkers on independent terrains "
-                                      "(the mean steps to a fall, its standard error); "
-                                      "markov: the Markov chain on a mesh of the post-impact "
-                                      "section (MFPT = 1 / (1 - lambda_2))")
-@click.option("--walkers", type=click.IntRange(min=1, max=10_000_000), default=2000,
-              show_default=True, help="montecarlo: walkers on independent terrains")
-@click.option("--max-steps", type=click.IntRange(min=1, max=100_000_000), default=20_000,
-              show_default=True, help="montecarlo: the cap on each walker's steps")
-@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
-              help="the terrains' seed")
-@click.option("--mesh", type=click.IntRange(min=3, max=100_000), default=81,
-              show_default=True, help="markov: nodes per section coordinate (finest level)")
-@click.option("--samples", type=click.IntRange(min=3, max=100_000), default=81,
-              show_default=True, help="markov: slopes per node (and gamma's nodes)")
-@click.option("--levels", type=click.IntRange(min=1, max=6), default=3, show_default=True,
-              help="markov: mesh resolutions of the convergence table")
-@click.option("--workers", type=click.IntRange(min=1), default=None,
-              help="threads (default: all cores)")
-@dask_options
-@click.option("--chunk-walkers", type=click.IntRange(min=1), default=1024, show_default=True,
-              help="montecarlo on Dask: walkers per task")
-@click.option("--progress/--no-progress", default=False, help="progress on stderr")
-@json_option
-def mfpt(**kw: Any) -> None:
-    """Mean first-passage time (steps until failure) on segment terrain.
+def _mfpt_options(f):
+    """The terrain's, the method's and the backend's options of ``mfpt`` and
+    ``mfpt-map``."""
+    for opt in reversed((
+            click.option("--slope-sd", "slope_sd", type=click.FloatRange(min=0),
+                         default=None,
+                         help="standard deviation of the segments' slopes [rad] (the mean "
+                              "is the model's slope option; default 0 with --height-sd, "
+                              "else required)"),
+            click.option("--height-sd", "height_sd", type=click.FloatRange(min=0),
+                         default=None, help=_HEIGHT_SD + "; montecarlo only"),
+            click.option("--spacing", type=click.FloatRange(min=0, min_open=True),
+                         default=None,
+                         help="with --height-sd: the footholds' spacing along the slope "
+                              "line [length unit] (default: the flat-slope gait's step "
+                              "length)"),
+            click.option("--method", type=click.Choice(["montecarlo", "markov"]),
+                         default="montecarlo", show_default=True,
+                         help="montecarlo: walkers on independent terrains (the mean steps "
+                              "to a fall, its standard error); markov: the Markov chain "
+                              "on a mesh of the post-impact section (MFPT = 1 / (1 - "
+                              "lambda_2))"),
+            click.option("--walkers", type=click.IntRange(min=1, max=10_000_000),
+                         default=2000, show_default=True,
+                         help="montecarlo: walkers on independent terrains"),
+            click.option("--max-steps", type=click.IntRange(min=1, max=100_000_000),
+                         default=20_000, show_default=True,
+                         help="montecarlo: the cap on each walker's steps"),
+            click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
+                         help="the terrains' seed"),
+            click.option("--mesh", type=click.IntRange(min=3, max=100_000), default=81,
+                         show_default=True,
+                         help="markov: nodes per section coordinate (finest level)"),
+            click.option("--samples", type=click.IntRange(min=3, max=100_000), default=81,
+                         show_default=True, help="markov: slopes per node (and gamma's nodes)"),
+            click.option("--levels", type=click.IntRange(min=1, max=6), default=3,
+                         show_default=True,
+                         help="markov: mesh resolutions of the convergence table"),
+            click.option("--workers", type=click.IntRange(min=1), default=None,
+                         help="threads (default: all cores)"),
+            dask_options,
+            click.option("--chunk-walkers", type=click.IntRange(min=1), default=1024,
+                         show_default=True, help="montecarlo on Dask: walkers per task"),
+            click.option("--progress/--no-progress", default=False,
+                         help="progress on stderr"))):
+        f = opt(f)
+    return f
 
-    The ground between footholds is a straight segment whose slope is drawn i.i.d. from
-    N(slope, slope-sd^2). Monte Carlo walks --walkers walkers from the flat-slope gait
-    until each fails or reaches --max-steps (MFPT = steps walked / failures, standard
-    error MFPT / sqrt(failures)); the Markov chain meshes the post-impact section and the
-    last slope (MFPT = 1 / (1 - lambda_2), its uncertainty the change from the coarser
-    mesh). --height-sd adds foothold heights (Monte Carlo); --scheduler or --dask-workers
-    run the Monte Carlo's walkers on Dask (the same result as on the local cores)."""
-    from rimless.analysis.terrain import mfpt_markov, mfpt_montecarlo
-    from rimless.hybrid.cluster import BackendError
 
+def _method_settings(kw: dict[str, Any]) -> tuple[float, dict[str, Any]]:
+    """Pop the terrain's and the method's options out of ``kw``, checked together: the
+    slopes' sd and the keywords of ``rimless.analysis.terrain.mfpt`` for ``kw["method"]``."""
     if kw["slope_sd"] is None and kw["height_sd"] is None:
         raise ParameterError("--slope-sd: expected a number >= 0 [rad] (or --height-sd), "
                              "received neither")
@@ -84,22 +91,48 @@ def mfpt(**kw: Any) -> None:
         raise ParameterError(f"--method markov: expected no "
                              f"{'--scheduler/--dask-workers' if dask else '--height-sd'} "
                              f"(Monte Carlo only), received it")
-    slope_sd = kw["slope_sd"] or 0.0
+    names = (("mesh", "mesh"), ("samples", "samples"), ("levels", "levels"), ("seed", "seed"),
+             ("workers", "workers")) if kw["method"] == "markov" else (
+        ("walkers", "n_walkers"), ("max_steps", "max_steps"), ("seed", "seed"),
+        ("height_sd", "height_sd"), ("spacing", "spacing"), ("workers", "workers"),
+        ("scheduler", "scheduler"), ("dask_workers", "dask_workers"),
+        ("chunk_walkers", "chunk_walkers"))
+    out = {key: kw[opt] for opt, key in names}
+    for k in [k for k, v in out.items() if v is None]:  # the function's defaults
+        del out[k]
+    if dask:
+        out["backend"] = "dask"
+    if kw["method"] == "montecarlo" and not out.get("height_sd"):
+        out.pop("height_sd", None)
+    for opt in ("mesh", "samples", "levels", "walkers", "max_steps", "seed", "height_sd",
+                "spacing", "workers", "scheduler", "dask_workers", "chunk_walkers"):
+        kw.pop(opt)
+    return kw.pop("slope_sd") or 0.0, out
+
+
+@model_command()
+@_mfpt_options
+@json_option
+def mfpt(**kw: Any) -> None:
+    """Mean first-passage time (steps until failure) on segment terrain.
+
+    The ground between footholds is a straight segment whose slope is drawn i.i.d. from
+    N(slope, slope-sd^2). Monte Carlo walks --walkers walkers from the flat-slope gait
+    until each fails or reaches --max-steps (MFPT = steps walked / failures, standard
+    error MFPT / sqrt(failures)); the Markov chain meshes the post-impact section and the
+    last slope (MFPT = 1 / (1 - lambda_2), its uncertainty the change from the coarser
+    mesh). --height-sd adds foothold heights (Monte Carlo); --scheduler or --dask-workers
+    run the Monte Carlo's walkers on Dask (the same result as on the local cores)."""
+    from rimless.analysis.terrain import mfpt as mfpt_of
+    from rimless.hybrid.cluster import BackendError
+
+    slope_sd, settings = _method_settings(kw)
     spec, params = params_from(kw)
-    if kw["method"] == "markov":
-        r = mfpt_markov(params, slope_sd, model=spec, mesh=kw["mesh"],
-                        samples=kw["samples"], levels=kw["levels"], seed=kw["seed"],
-                        workers=kw["workers"], progress=kw["progress"])
-    else:
-        try:
-            r = mfpt_montecarlo(params, slope_sd, model=spec, n_walkers=kw["walkers"],
-                                max_steps=kw["max_steps"], seed=kw["seed"],
-                                height_sd=kw["height_sd"] or 0.0, spacing=kw["spacing"],
-                                workers=kw["workers"], backend="dask" if dask else "local",
-                                scheduler=kw["scheduler"], dask_workers=kw["dask_workers"],
-                                chunk_walkers=kw["chunk_walkers"], progress=kw["progress"])
-        except BackendError as exc:
-            raise AnalysisFailed(str(exc)) from None
+    try:
+        r = mfpt_of(params, slope_sd, kw["method"], model=spec, progress=kw["progress"],
+                    **settings)
+    except BackendError as exc:
+        raise AnalysisFailed(str(exc)) from None
     out = r.to_dict()
     out["params"] = params.to_dict()
     if kw["as_json"]:
@@ -122,6 +155,52 @@ def mfpt(**kw: Any) -> None:
         for row in d["convergence"]:
             click.echo(f"  mesh {row['mesh']}: lambda_2 {row['lambda_2']:.8f}, MFPT "
                        f"{row['mfpt']:.6g} ({row['seconds']:.1f} s)")
+
+
+@model_command(name="mfpt-map", fields=grid_options)
+@_mfpt_options
+@click.option("--store", type=OutputPath("store"), required=True,
+              help="the map's folder: created, or resumed when it holds the same map "
+                   "(refused while another process writes it)")
+@json_option
+def mfpt_map(**kw: Any) -> None:
+    """The MFPT at every point of a parameter grid, into a resumable store.
+
+    Each parameter is a value, a list v1,v2,... or start:stop:step; every point's MFPT as
+    ``rimless mfpt`` computes it, kept in --store as it is done (a run interrupted and
+    started again computes only the points not done; a second process writing the same
+    store is refused)."""
+    import math
+
+    from rimless.hybrid.cluster import BackendError
+    from rimless.sweeps import parse_grid
+    from rimless.sweeps.mfpt import run_mfpt_map
+
+    slope_sd, settings = _method_settings(kw)
+    model = take_model(kw)
+    specs = {n: kw[n] for n in model.params_type.field_names() if kw[n] is not None}
+    dims, fixed = parse_grid(specs, model.params_type)
+    try:
+        df = run_mfpt_map(dims, model.params_type(**fixed), slope_sd, kw["store"],
+                          method=kw["method"], model=model, progress=kw["progress"],
+                          **settings)
+    except BackendError as exc:
+        raise AnalysisFailed(str(exc)) from None
+    cols = list(dims) + ["mfpt", "stderr", "reached_cap", "no_gait"]
+    rows = df[cols].to_dict(orient="records")
+    if kw["as_json"]:
+        click.echo(json.dumps(jsonable({"store": kw["store"], "points": len(df), **df.attrs,
+                                        "rows": rows})))
+        return
+    click.echo(f"{len(df)} points, {df.attrs['method']}, slope sd {df.attrs['slope_sd']:g} "
+               f"rad, foothold height sd {df.attrs['height_sd']:g}: {kw['store']}")
+    for row in rows:
+        at = ", ".join(f"{d} {row[d]:g}" for d in dims) or "the point"
+        m = row["mfpt"]
+        what = ("no gait" if row["no_gait"] else "reached the cap" if row["reached_cap"]
+                else f"MFPT {m:.4g} +- {row['stderr']:.2g} steps"
+                if m is not None and math.isfinite(m) else "-")
+        click.echo(f"  {at}: {what}")
 
 
 @model_command()
