@@ -325,12 +325,16 @@ def flat_gait(params: Any, model: Any = None) -> np.ndarray:
 
 def flat_step_length(params: Any, model: Any = None, start: np.ndarray | None = None
                      ) -> float:
-    """The step length [length unit] of the flat-slope period-1 gait (its hub's travel per
-    step along the slope: the footholds' spacing), from one step of ``start`` (the gait,
-    ``flat_gait``, by default): the foothold-height terrain's default ``spacing``."""
+    """The step length [length unit] of the flat-slope period-1 gait.
+
+    Its hub's travel per step along the slope (the footholds' spacing), from one step of
+    ``start`` (the gait, ``flat_gait``, by default): the foothold-height terrain's default
+    ``spacing``.
+    """
     stepper = TerrainStepper(params, model)
     s0 = flat_gait(stepper.params, stepper.spec) if start is None else start
-    r = stepper.step(np.asarray(s0, dtype=float), stepper.slope, stepper.slope)
+    g = np.array([stepper.slope])
+    r = stepper.step(np.asarray(s0, dtype=float), g, g)
     if not r.ok[0]:
         raise NoGait(f"start: the flat-slope gait's step failed ({r.status[0]})")
     return float(r.step_length[0])
@@ -581,8 +585,11 @@ def _walk_dask(params: Any, terrain: SegmentTerrain, n: int, cap: int, spec: Mod
                start: np.ndarray, solver: SolverOptions | None, scheduler: str | None,
                dask_workers: int | None, chunk: int, progress: bool
                ) -> tuple[np.ndarray, np.ndarray, list[str], float]:
-    """The walk's (steps, failed, status, seconds), its groups of ``chunk`` walkers as
-    tasks on Dask, put back in the walkers' order."""
+    """The walk's (steps, failed, status, seconds) on Dask.
+
+    Its groups of ``chunk`` walkers are the tasks, their results put back in the walkers'
+    order.
+    """
     from distributed import as_completed
 
     from rimless.hybrid.cluster import dask_client

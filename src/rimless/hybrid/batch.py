@@ -101,8 +101,10 @@ def _threads(workers: int | None) -> int:
 
 @contextmanager
 def numba_threads(workers: int | None) -> Iterator[None]:
-    """numba's parallel launches on ``workers`` threads meanwhile (None: all, at most the
-    cores), the previous count restored afterwards."""
+    """Numba's parallel launches on ``workers`` threads meanwhile.
+
+    None: all, at most the cores; the previous count is restored afterwards.
+    """
     import numba
 
     prev = numba.get_num_threads()

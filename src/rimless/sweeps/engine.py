@@ -50,8 +50,8 @@ from rimless.hybrid.cluster import BackendError, check_backend, dask_client
 from rimless.hybrid.feasibility import column_attrs as feasibility_attrs
 from rimless.hybrid.options import MAX_N_LAST, PeriodOptions, SolverOptions
 from rimless.hybrid.params import ParameterError, bounded_int, flag, real_in, short_repr
-from rimless.sweeps.grid import grid_params
 from rimless.hybrid.scheduler import check_scheduler
+from rimless.sweeps.grid import grid_params
 
 __all__ = ["run_sweep", "load_sweep", "sweep_status", "SweepSpec", "Schema", "status_codes",
            "StoreDamageWarning", "Terminated", "BackendError", "store_lock"]
