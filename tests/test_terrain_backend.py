@@ -147,3 +147,21 @@ def test_mfpt_map_keeps_height_sd(tmp_path):
     # how it is computed is not part of the map: resumed with other threads
     assert run_mfpt_map({"slope": [0.10]}, RigidParams(), 0.0, store, height_sd=0.004,
                         workers=1, **kw).mfpt[0] == alone.mfpt
+
+
+@pytest.mark.slow
+def test_cli_mfpt_on_a_local_cluster_of_processes(tmp_path):
+    """--dask-workers 2: real worker processes (the tasks and their results pickled), the
+    local run's numbers, and no Dask scratch left in $TMPDIR."""
+    args = [sys.executable, "-m", "rimless", "mfpt", "--model", "rigid", "--slope", "0.10",
+            "--slope-sd", "0.03", "--height-sd", "0.002", "--walkers", "40", "--max-steps",
+            "60", "--json"]
+    env = dict(os.environ, PYTHONPATH=SRC, NUMBA_NUM_THREADS="1", TMPDIR=str(tmp_path))
+    runs = [json.loads(subprocess.run(args + extra, env=env, capture_output=True, text=True,
+                                      check=True, timeout=300).stdout)
+            for extra in ([], ["--dask-workers", "2", "--chunk-walkers", "10"])]
+    local, dask = runs
+    assert dask["backend"] == "dask" and 0 < local["n_failed"] < 40
+    assert (dask["mfpt"], dask["stderr"], dask["failures"]) == \
+        (local["mfpt"], local["stderr"], local["failures"])
+    assert list(tmp_path.iterdir()) == []
