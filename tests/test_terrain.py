@@ -284,6 +284,18 @@ def test_the_reports_rough_terrain_section(tmp_path):
     assert "Markov chain check" in md and "Gait sensitivity norm" in md
     assert (any(f"walk **{w}**" in md for w in ("longer", "shorter"))
             or "walk longer is **undecided**" in md)
+    # the answer's numbers: both wheels' MFPT +- stderr at the map's sd, as in the CSV,
+    # in the sentence that follows the criterion, with their difference when both failed
+    from rimless.experiments.paper.terrain import _cell, settings
+
+    sd0 = settings(True)["map_sd"]
+    answer = md.split("Criterion: ", 1)[1].split("\n", 1)[0]
+    for wheel in ("compliant", "rigid"):
+        row = df[(df.wheel == wheel) & (df.slope_sd == sd0)].iloc[0]
+        assert f"the {wheel} wheel{' at Table I walks' if wheel == 'compliant' else ''} " \
+            f"{_cell(row.mfpt, row.stderr)}" in answer, (wheel, answer)
+    if np.isfinite(df[df.slope_sd == sd0].mfpt).all():
+        assert "(difference " in answer
 
 
 # -- foothold heights (docs/model.md, "Foothold heights") ---------------------------------

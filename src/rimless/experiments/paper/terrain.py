@@ -120,6 +120,9 @@ def terrain_section(out_dir: str | Path, quick: bool = False) -> tuple[str, list
     sd0 = st["map_sd"]
     word0 = verdicts.get(sd0, "undecided")
     a0, b0 = res[("compliant", sd0)], res[("rigid", sd0)]
+    _, d0, se0 = _compare(a0, b0)
+    diff0 = (f" (difference {d0:.4g} +- {se0:.2g} steps)" if math.isfinite(d0)
+             and math.isfinite(se0) else "")
     walk = kc[kc.mfpt.notna()]
     best = walk.loc[walk.mfpt.astype(float).idxmax()] if len(walk) else None
     n_scuff = sum(res[("compliant", sd)].details["failures"].get("scuffing", 0)
@@ -129,7 +132,7 @@ def terrain_section(out_dir: str | Path, quick: bool = False) -> tuple[str, list
     shorter = [f"{sd:g}" for sd, w in verdicts.items() if w == "shorter"]
     answer = (f"At slope {SLOPE:g} rad on segment terrain of sd {sd0:g} rad the compliant "
               f"wheel at Table I walks {_cell(a0.mfpt, a0.stderr)} steps before it fails, "
-              f"the rigid wheel {_cell(b0.mfpt, b0.stderr)}: "
+              f"the rigid wheel {_cell(b0.mfpt, b0.stderr)}{diff0}: "
               + ("whether compliant feet make the wheel walk longer is **undecided** (the "
                  "difference is within twice the combined standard error)"
                  if word0 == "undecided" else
