@@ -91,22 +91,22 @@ def _method_settings(kw: dict[str, Any]) -> tuple[float, dict[str, Any]]:
         raise ParameterError(f"--method markov: expected no "
                              f"{'--scheduler/--dask-workers' if dask else '--height-sd'} "
                              f"(Monte Carlo only), received it")
-    names = (("mesh", "mesh"), ("samples", "samples"), ("levels", "levels"), ("seed", "seed"),
-             ("workers", "workers")) if kw["method"] == "markov" else (
-        ("walkers", "n_walkers"), ("max_steps", "max_steps"), ("seed", "seed"),
-        ("height_sd", "height_sd"), ("spacing", "spacing"), ("workers", "workers"),
-        ("scheduler", "scheduler"), ("dask_workers", "dask_workers"),
-        ("chunk_walkers", "chunk_walkers"))
-    out = {key: kw[opt] for opt, key in names}
-    for k in [k for k, v in out.items() if v is None]:  # the function's defaults
-        del out[k]
+    # option -> the keyword of mfpt_markov / mfpt_montecarlo (None: the function's default)
+    common = {"seed": "seed", "workers": "workers"}
+    own = ({"mesh": "mesh", "samples": "samples", "levels": "levels"}
+           if kw["method"] == "markov" else
+           {"walkers": "n_walkers", "max_steps": "max_steps", "height_sd": "height_sd",
+            "spacing": "spacing", "scheduler": "scheduler", "dask_workers": "dask_workers",
+            "chunk_walkers": "chunk_walkers"})
+    options = ("mesh", "samples", "levels", "walkers", "max_steps", "seed", "height_sd",
+               "spacing", "workers", "scheduler", "dask_workers", "chunk_walkers")
+    values = {opt: kw.pop(opt) for opt in options}
+    out = {key: values[opt] for opt, key in {**common, **own}.items()
+           if values[opt] is not None}
+    if not out.get("height_sd"):  # 0 is no heights: the same terrain (and map) as none
+        out.pop("height_sd", None)
     if dask:
         out["backend"] = "dask"
-    if kw["method"] == "montecarlo" and not out.get("height_sd"):
-        out.pop("height_sd", None)
-    for opt in ("mesh", "samples", "levels", "walkers", "max_steps", "seed", "height_sd",
-                "spacing", "workers", "scheduler", "dask_workers", "chunk_walkers"):
-        kw.pop(opt)
     return kw.pop("slope_sd") or 0.0, out
 
 
