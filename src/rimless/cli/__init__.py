@@ -29,7 +29,7 @@ from rimless.cli.explore import explore
 from rimless.cli.paper import paper
 from rimless.cli.simulate import simulate
 from rimless.cli.sweep import plot_sweep, sweep
-from rimless.cli.terrain import gsn, mfpt
+from rimless.cli.terrain import gsn, mfpt, mfpt_map
 from rimless.cli.warmup import warmup
 from rimless.hybrid.params import ParameterError
 
@@ -61,6 +61,7 @@ for _command in (simulate, orbit, continue_, bifurcation, sweep, plot_sweep, pap
 cli.add_command(basins)
 cli.add_command(explore)
 cli.add_command(mfpt)
+cli.add_command(mfpt_map)
 cli.add_command(gsn)
 cli.add_command(warmup)
 
