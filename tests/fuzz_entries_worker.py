@@ -73,15 +73,20 @@ def _orbit_wrong(m, s, period):
     return "" if res <= ORBIT_TOL else f"not an orbit: residual {res:.3g}"
 
 
-def _rigid_wrong(res, p):
+def _rigid_wrong(res, p, solver):
+    """The rigid wheel's closed-form energy and impact relations at the accuracy asked for:
+    RIGID_TOL at rtol, atol <= 1e-6, scaled by the looser of them beyond (a local error
+    grows with the tolerance: an ``ok`` run at atol = 10^4 is as inaccurate as it was told
+    it may be, not wrong); every foot's height, a geometric check, whatever the tolerance."""
+    tol = RIGID_TOL * max(1.0, max(solver.rtol, solver.atol) / 1e-6)
     st = res.steps
     w_plus = [float(res.y0[2])] + [float(st.y_plus[k][2]) for k in range(st.n)]
     for k in range(st.n):
         w_minus = float(st.y_minus[k][2])
         scale = w_plus[k] ** 2 + abs(p.K)
-        if abs(w_minus ** 2 - (w_plus[k] ** 2 + p.K)) > RIGID_TOL * scale:
+        if abs(w_minus ** 2 - (w_plus[k] ** 2 + p.K)) > tol * scale:
             return f"stance energy not conserved at step {k}"
-        if abs(w_plus[k + 1] - p.eta * w_minus) > RIGID_TOL * (abs(w_minus) + 1e-12):
+        if abs(w_plus[k + 1] - p.eta * w_minus) > tol * (abs(w_minus) + 1e-12):
             return f"heel strike w+ != eta w- at step {k}"
         th = float(st.y_minus[k][1])
         heights = p.l * math.cos(th) - p.l * np.cos(th - p.alpha * np.arange(p.legs))
@@ -107,7 +112,7 @@ def _simulate(case):
     if res.status.value != "ok":
         return out
     if spec.name == "rigid":
-        out["wrong"] = _rigid_wrong(res, p)
+        out["wrong"] = _rigid_wrong(res, p, solver)
     elif spec.name == "compliant":
         c = _check(res, p)
         if c["gap"] > GAP_TOL or c["vel"] > VEL_TOL or c["growth"] > ENERGY_TOL:

@@ -94,3 +94,18 @@ def test_sweep_entry_refuses_before_work(tmp_path, kw, msg):
 def test_basins_grid_value_beyond_float():
     with pytest.raises(ParameterError, match="received"):
         rimless.basins(RigidParams(), {"thdot": [10 ** 400, 1.0]})
+
+
+@pytest.mark.parametrize("engine", ["fast", "scipy"])
+def test_an_int_beyond_int64_is_kept_as_the_float_it_was_checked_as(engine):
+    """``constraint_tol=2**64`` is a valid number (> 0, finite as a float); kept as the int,
+    it reached the compiled engine as a Python object (a numba TypingError, found by the
+    3,000-case fuzz of the scipy entry). Every option is kept as its validated value."""
+    s = rimless.SolverOptions(constraint_tol=2 ** 64, max_steps=30)
+    assert type(s.constraint_tol) is float and s.constraint_tol == 2.0 ** 64
+    per = rimless.PeriodOptions(tol=2 ** 64, transient=0.5)
+    assert type(per.tol) is float and type(per.transient) is float
+    spec = rimless.get_model("compass")
+    r = rimless.simulate(spec.params_type(), 0.5, model=spec, engine=engine, solver=s,
+                         period=per)
+    assert r.status.value == "ok", r.reason

@@ -105,6 +105,14 @@ def _solver(rng, steps=2000):
     return {"max_steps": steps, **_options(rng, SOLVER)}
 
 
+def _capped(solver, steps):
+    """``solver`` with its step budget at most ``steps``: a sweep or a basin map runs every
+    point to it, and 10^5 compass steps a point is a legitimate 20 s and more (the timeout
+    called it a hang: measured in the 3,000-case run)."""
+    solver["max_steps"] = min(solver["max_steps"], steps)
+    return solver
+
+
 def _legit(rng, entry):
     """A legitimate, cheap call of ``entry``."""
     model = rng.choice(MODELS)
@@ -117,9 +125,10 @@ def _legit(rng, entry):
                     kw={"t_end": rng.uniform(*T_END[model])})
         if entry == "simulate_scipy":
             case["solver"].setdefault("max_substeps", 3000)
-            # a fuzzed budget of 10^5 steps is a legitimate 30-100 s of the scipy engine
-            # (the timeout would call it a hang); the fast engine fuzzes that budget
-            case["solver"]["max_steps"] = min(case["solver"]["max_steps"], 1000)
+            # a fuzzed budget of 10^5 steps is a legitimate 30-100 s of the scipy engine,
+            # and 10^3 compass steps at rtol 1e-8 55 s (measured: the timeout called them
+            # hangs); the fast engine fuzzes that budget
+            case["solver"]["max_steps"] = min(case["solver"]["max_steps"], 100)
             case["kw"]["t_end"] = min(case["kw"]["t_end"], T_END[model][0])
         if rng.random() < 0.3:
             case["kw"]["dense"] = rng.choice([2e-3, 0.05])
@@ -165,7 +174,7 @@ def _legit(rng, entry):
         case = {"model": model, "params": _params(rng, model, 1), "op": "basins",
                 "grid": {"thdot": sorted(rng.sample([0.5, 0.8, 1.0, 1.3, 1.6, 2.0, 3.0],
                                                     rng.randint(2, 3)))},
-                "solver": _solver(rng, 300),
+                "solver": _capped(_solver(rng, 300), 2000),
                 "kw": {"t_end": rng.uniform(2.0, 5.0), "confirm": rng.random() < 0.5,
                        "n_last": rng.randint(4, 16), "chunk_points": rng.randint(1, 4),
                        "workers": rng.choice([None, 1])}}
@@ -174,7 +183,8 @@ def _legit(rng, entry):
         name = "slope" if model == "rigid" else "gamma"
         vals = [0.1, 0.2] if model == "rigid" else [0.03, 0.05]
         case = {"model": model, "params": {}, "op": "sweep", "grid": {name: vals},
-                "solver": _solver(rng, 300), "period_opts": _options(rng, PERIOD),
+                "solver": _capped(_solver(rng, 300), 2000),
+                "period_opts": _options(rng, PERIOD),
                 "kw": {"t_end": rng.uniform(*T_END[model]), "n_last": rng.randint(1, 8),
                        "chunk_points": rng.randint(1, 3), "workers": rng.choice([None, 1])}}
     return case
@@ -343,3 +353,4 @@ if __name__ == "__main__":
            or wrong(v)]
     summary["bad_examples"] = [{"case": c, "verdict": v} for c, v in bad[:5]]
     print(json.dumps(summary, indent=1, sort_keys=True, default=repr))
+    sys.exit(1 if bad else 0)  # (CI's fuzz step: .ci/fuzz)

@@ -88,15 +88,23 @@ class SolverOptions:
         if not isinstance(self.method, str) or self.method not in METHODS:
             raise ParameterError(f"method: expected one of {', '.join(METHODS)}, received "
                                  f"{self.method!r}")
-        positive_real("rtol", self.rtol)
-        positive_real("atol", self.atol)
+        # kept as the validated float or int: an int beyond int64 (2**64, valid as a
+        # number) would otherwise reach the compiled engine as a Python object
+        checked: dict[str, Any] = {
+            "rtol": positive_real("rtol", self.rtol),
+            "atol": positive_real("atol", self.atol),
+            "max_step_time": positive_real("max_step_time", self.max_step_time, " [s]"),
+            "max_steps": bounded_int("max_steps", self.max_steps, 1, MAX_STEPS),
+            "max_substeps": bounded_int("max_substeps", self.max_substeps, 1, MAX_SUBSTEPS),
+            "constraint_tol": positive_real("constraint_tol", self.constraint_tol),
+            "energy_tol": positive_real("energy_tol", self.energy_tol)}
         if self.max_step is not None and self.max_step != math.inf:
-            positive_real("max_step", self.max_step, " [s] (or inf: no cap; None: the model's)")
-        positive_real("max_step_time", self.max_step_time, " [s]")
-        bounded_int("max_steps", self.max_steps, 1, MAX_STEPS)
-        bounded_int("max_substeps", self.max_substeps, 1, MAX_SUBSTEPS)
-        positive_real("constraint_tol", self.constraint_tol)
-        positive_real("energy_tol", self.energy_tol)
+            checked["max_step"] = positive_real(
+                "max_step", self.max_step, " [s] (or inf: no cap; None: the model's)")
+        elif self.max_step is not None:
+            checked["max_step"] = math.inf
+        for name, value in checked.items():
+            object.__setattr__(self, name, value)
 
     def for_model(self, spec: Any) -> SolverOptions:
         """These options with ``max_step`` the model's where it is None.
@@ -141,23 +149,28 @@ class PeriodOptions:
     confirm: bool | None = None
 
     def __post_init__(self) -> None:
-        if finite_real("transient", self.transient, "a finite number >= 0 [s]") < 0:
+        checked: dict[str, Any] = {
+            "transient": finite_real("transient", self.transient, "a finite number >= 0 [s]")}
+        if checked["transient"] < 0:
             raise ParameterError(f"transient: expected a finite number >= 0 [s], received "
                                  f"{self.transient!r}")
         # bounds far beyond any gait (a period of 10^4 steps is minutes of walking) that keep
         # the window's arithmetic and memory small
-        bounded_int("p_max", self.p_max, 1, MAX_PERIOD)
+        checked["p_max"] = bounded_int("p_max", self.p_max, 1, MAX_PERIOD)
         if self.min_steps is not None:
-            bounded_int("min_steps", self.min_steps, self.p_max + 3, 100 * MAX_PERIOD,
-                        " (> p_max + 2)")
-        positive_real("tol", self.tol)
-        if finite_real("max_extension", self.max_extension,
-                       "a finite number >= 0 [s]") < 0:
+            checked["min_steps"] = bounded_int("min_steps", self.min_steps, self.p_max + 3,
+                                               100 * MAX_PERIOD, " (> p_max + 2)")
+        checked["tol"] = positive_real("tol", self.tol)
+        checked["max_extension"] = finite_real("max_extension", self.max_extension,
+                                               "a finite number >= 0 [s]")
+        if checked["max_extension"] < 0:
             raise ParameterError(f"max_extension: expected a finite number >= 0 [s], "
                                  f"received {self.max_extension!r}")
         if self.confirm is not None and not isinstance(self.confirm, bool):
             raise ParameterError(f"confirm: expected True, False or None, received "
                                  f"{self.confirm!r}")
+        for name, value in checked.items():  # the validated float or int (as SolverOptions)
+            object.__setattr__(self, name, value)
 
     @property
     def steps_needed(self) -> int:
