@@ -176,14 +176,15 @@ class _Notice:
         self.root, self.cached = root, cached
         self.files = {os.path.realpath(p): Path(p).stem.removeprefix("engine_")
                       for p in sources}
-        self.depth, self.shown, self.entry, self.t0 = 0, set(), "", 0.0
+        self.shown: set[str] = set()
+        self.depth, self.entry, self.t0 = 0, "", 0.0
 
     def start(self, event) -> None:
         if self.depth == 0:
             f = getattr(event.data["dispatcher"], "py_func", None)
             label = None if f is None else self.files.get(
                 os.path.realpath(f.__code__.co_filename))
-            if label is None:
+            if f is None or label is None:
                 return
             fn = f.__name__ if f.__name__ in _LOOPS else "entry points"
             self.entry = f"{label}.{fn}"
