@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The quick development loop: the default (not slow) tests, spread over every core by
-# pytest-xdist (from the dev extra). The full, deterministic run is the README's plain
-# `.venv/bin/python -m pytest` (serial, as CI runs it); -n is kept out of addopts for that.
+# pytest-xdist (from the dev extra). The full run is the README's
+# `.venv/bin/python -m pytest -n auto --dist loadgroup` (as CI runs it: each test file on one
+# worker, heaviest first, tests/conftest.py); plain `pytest` runs serially.
 # Extra arguments go to pytest, e.g. bash scripts/test-fast.sh tests/test_energy.py -x
 set -euo pipefail
 cd "$(dirname "$0")/.."
