@@ -194,8 +194,8 @@ def main() -> None:
         shutil.rmtree(tmp, ignore_errors=True)
     b, a = results["before"]["full"], results["after"]["full"]
     common = [s for s in b["stages"] if s in a["stages"]]
-    print(f"\n| stage | before CPU [s] | after CPU [s] | before/after | map steps before | "
-          f"after |")
+    print("\n| stage | before CPU [s] | after CPU [s] | before/after | map steps before | "
+          "after |")
     print("| --- | --- | --- | --- | --- | --- |")
     for s in common:
         sb, sa = b["stages"][s], a["stages"][s]

@@ -45,8 +45,8 @@ import argparse
 import math
 import os
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
@@ -402,26 +402,33 @@ def diffrax_batch(name: str, params, tol: float, solver: str):
         raise ValueError(name)
 
     method = {"Dopri8": dfx.Dopri8, "Tsit5": dfx.Tsit5}[solver]()
-    root = optx.Newton(rtol=1e-14, atol=1e-14)
+    # the root finder on the event time: at 1e-14 Newton stalls short of convergence on some
+    # roots (its max_steps, measured on the simplest walker: 98 of 3,200 segments)
+    root = optx.Newton(rtol=1e-13, atol=1e-13)
     event = dfx.Event(guard, root_finder=root)
     ctrl = dfx.PIDController(rtol=tol, atol=tol)
     term = dfx.ODETerm(f)
 
     def walk(y0):
         def body(i, c):
-            t, y, mode = c
+            t, y, mode, hits = c
             sol = dfx.diffeqsolve(term, method, t, t + 1e3, 1e-3, y, args=mode,
                                   stepsize_controller=ctrl, event=event, max_steps=100000,
-                                  saveat=dfx.SaveAt(t1=True))
+                                  saveat=dfx.SaveAt(t1=True), throw=False)
             y1, mode1 = jump(sol.ys[-1], mode)
-            return sol.ts[-1], y1, mode1
-        t, y, mode = jax.lax.fori_loop(0, n_events, body, (jnp.float64(0.0), y0, 0))
-        return t
+            hit = sol.result == dfx.RESULTS.event_occurred
+            return sol.ts[-1], y1, mode1, hits + hit.astype(jnp.int64)
+        t, y, mode, hits = jax.lax.fori_loop(0, n_events, body,
+                                             (jnp.float64(0.0), y0, 0, jnp.int64(0)))
+        return t, hits
 
     run = jax.jit(jax.vmap(walk))
 
     def batch(Y0):
-        return np.asarray(run(jnp.asarray(Y0)).block_until_ready())
+        t, hits = run(jnp.asarray(Y0))
+        t = np.asarray(t.block_until_ready())
+        assert np.all(np.asarray(hits) == n_events), hits  # every segment ended on its guard
+        return t
 
     return batch
 
@@ -510,33 +517,38 @@ def main() -> None:
         run_b(Y0[:2])
         for threads in (1, cores):
             T = run_b(Y0, threads)
-            cw = [_cpu_wall(lambda: run_b(Y0, threads)) for _ in range(2)]
+            cw = [_cpu_wall(lambda f=run_b, Y=Y0, k=threads: f(Y, k)) for _ in range(2)]
             batch[f"rimless DOP853, {threads} thread{'s' if threads > 1 else ''}"] = (
                 tol_for["DOP853"], min(c for c, _ in cw), min(w for _, w in cw),
                 float(np.max(np.abs(T - T_ref))))
         walk = heyoka_walker(name, params, tol_for["heyoka"])
         T = np.array([walk(y) for y in Y0])
-        c, w = _cpu_wall(lambda: [walk(y) for y in Y0])
+        c, w = _cpu_wall(lambda f=walk, Y=Y0: [f(y) for y in Y])
         batch["heyoka scalar loop"] = (tol_for["heyoka"], c, w,
                                        float(np.max(np.abs(T - T_ref))))
         hb = heyoka_batch(name, params, tol_for["heyoka"])
         T = hb(Y0)
-        cw = [_cpu_wall(lambda: hb(Y0)) for _ in range(2)]
+        cw = [_cpu_wall(lambda f=hb, Y=Y0: f(Y)) for _ in range(2)]
         batch[f"heyoka batch ({heyoka.recommended_simd_size()} lanes)"] = (
             tol_for["heyoka"], min(c for c, _ in cw), min(w for _, w in cw),
             float(np.max(np.abs(T - T_ref))))
         if not args.no_diffrax and name != "compass":
             try:
-                for solver, tol in (("Dopri8", tol_for["DOP853"]),):
+                # its tolerance: the largest of 1e-11..1e-14 whose largest error on the
+                # batch's first 16 walks is below TARGET (its error control is not
+                # rimless's: the same tol is not the same accuracy)
+                for tol in (1e-11, 1e-12, 1e-13, 1e-14):
                     c0 = time.process_time()
-                    db = diffrax_batch(name, params, tol, solver)
-                    T = db(Y0[:8])  # the compile (jit of the vmapped walk)
-                    comp = time.process_time() - c0
-                    T = db(Y0)
-                    c, w = _cpu_wall(lambda: db(Y0))
-                    batch[f"diffrax {solver} (vmap)"] = (tol, c, w,
-                                                        float(np.max(np.abs(T - T_ref))))
-                    print(f"  diffrax {solver}: compile {comp:.1f} s CPU")
+                    db = diffrax_batch(name, params, tol, "Dopri8")
+                    e16 = float(np.max(np.abs(db(Y0[:16]) - T_ref[:16])))
+                    comp = time.process_time() - c0  # the jit of the vmapped walk
+                    print(f"  diffrax Dopri8 tol {tol:.0e}: error {e16:.1e} (16 walks), "
+                          f"compile and run {comp:.1f} s CPU", flush=True)
+                    if e16 < TARGET:
+                        break
+                T = db(Y0)
+                c, w = _cpu_wall(lambda f=db, Y=Y0: f(Y))
+                batch["diffrax Dopri8 (vmap)"] = (tol, c, w, float(np.max(np.abs(T - T_ref))))
             except ImportError as exc:
                 print(f"  diffrax not raced: {exc}")
         for who, (tol, c, w, e) in batch.items():
