@@ -286,6 +286,53 @@ def _guards(hm: HyModel, batch: bool):
     return ev, g0, neg, pos
 
 
+def heyoka_callbacks(name: str, params, tol: float):
+    """The hybrid walk on one scalar integrator, its events handled in their callbacks (the
+    batch integrator's form below, on one lane): y0 (rimless's state) -> the last strike
+    time, in one ``propagate_until`` (the last strike's callback stops it)."""
+    import heyoka as hy
+
+    hm = hy_model(name, params)
+    two_modes = hm.arm is not None
+    ev, g0, neg, pos = _guards(hm, False)
+    k = [0]
+
+    def on_guard(ta, d_sgn):
+        par = ta.pars
+        if two_modes and par[0] == 1.0:
+            par[0] = 0.0  # armed
+            return True
+        st = ta.state
+        st[:] = hm.reset(st)
+        if two_modes:
+            par[0] = 1.0
+        k[0] += 1
+        return k[0] < STEPS
+
+    def on_disarm(ta, d_sgn):
+        ta.pars[0] = 1.0
+        return True
+
+    events = [ev(g0, direction=neg, callback=on_guard)]
+    if hm.disarm is not None:
+        events.append(ev(hm.disarm, direction=pos, callback=on_disarm))
+    ta = hy.taylor_adaptive(list(zip(hm.vars, hm.rhs)), [0.0] * len(hm.vars), tol=tol,
+                            t_events=events, **({"pars": [1.0]} if two_modes else {}))
+
+    def walk(y0):
+        ta.time = 0.0
+        ta.state[:] = hm.to_hy(np.asarray(y0, dtype=float))
+        if two_modes:
+            ta.pars[0] = 1.0
+        k[0] = 0
+        res = ta.propagate_until(1e9)
+        assert int(res[0]) == -1 and k[0] == STEPS, (res[0], k[0])  # the last strike
+        walk.nsteps = int(res[3])  # type: ignore[attr-defined]  # Taylor steps, this walk
+        return ta.time
+    walk.order = ta.order  # type: ignore[attr-defined]
+    return walk
+
+
 def heyoka_batch(name: str, params, tol: float):
     """Y0 (rimless's states, one a row) -> the last strike times, on heyoka's SIMD batch
     integrator (``recommended_simd_size`` lanes): each lane's events handled in its
@@ -398,6 +445,37 @@ def diffrax_batch(name: str, params, tol: float, solver: str):
         def jump(y, mode):
             return jnp.stack([y[0] + chord, y[1] - alpha, eta * y[2]]), mode
         n_events = STEPS
+    elif name == "compass":
+        # Goswami et al.'s form (``_goswami``) in jax, state (tns, ts, tnsd, tsd); the
+        # disarming guard left out (it never fires on these walks: the heyoka loop
+        # asserts each strike's event, and the error check compares every walk)
+        a, b, m, mh, g = (float(v) for v in (params.a, params.b, params.m, params.mH,
+                                             params.g))
+        gam = float(params.gamma)
+        l = a + b
+
+        def f(t, y, mode):
+            c, s = jnp.cos(y[1] - y[0]), jnp.sin(y[1] - y[0])
+            m11, m12, m22 = m * b * b, -m * l * b * c, (mh + m) * l * l + m * a * a
+            r1 = -(m * l * b * s * y[3] ** 2) - m * b * g * jnp.sin(y[0])
+            r2 = m * l * b * s * y[2] ** 2 + (mh * l + m * a + m * l) * g * jnp.sin(y[1])
+            det = m11 * m22 - m12 * m12
+            return jnp.stack([y[2], y[3], (m22 * r1 - m12 * r2) / det,
+                              (m11 * r2 - m12 * r1) / det])
+
+        def guard(t, y, args, **kw):
+            return jnp.where(args == 0, y[1] + gam, y[1] + y[0] + 2.0 * gam)
+
+        def jump(y, mode):
+            c2 = jnp.cos(y[0] - y[1])
+            qm = jnp.array([[-m * a * b, -m * a * b + (mh * l * l + 2 * m * a * l) * c2],
+                            [0.0, -m * a * b]])
+            qp = jnp.array([[m * b * (b - l * c2), m * l * (l - b * c2) + m * a * a
+                             + mh * l * l], [m * b * b, -m * b * l * c2]])
+            qd = jnp.linalg.solve(qp, qm @ y[2:4])
+            yr = jnp.stack([y[1], y[0], qd[0], qd[1]])
+            return jnp.where(mode == 0, y, yr), 1 - mode
+        n_events = 2 * STEPS
     else:
         raise ValueError(name)
 
@@ -423,9 +501,10 @@ def diffrax_batch(name: str, params, tol: float, solver: str):
         return t, hits
 
     run = jax.jit(jax.vmap(walk))
+    to_hy = _goswami(params).to_hy if name == "compass" else (lambda y: y)
 
     def batch(Y0):
-        t, hits = run(jnp.asarray(Y0))
+        t, hits = run(jnp.asarray(np.array([to_hy(y) for y in Y0])))
         t = np.asarray(t.block_until_ready())
         assert np.all(np.asarray(hits) == n_events), hits  # every segment ended on its guard
         return t
@@ -434,15 +513,23 @@ def diffrax_batch(name: str, params, tol: float, solver: str):
 
 
 # ---- the race ------------------------------------------------------------------------------
-def _at_target(curve: list[tuple[float, float]]) -> float:
-    """The CPU time at error TARGET, log-log interpolated on (error, time) points."""
+def _at_target(curve: list[tuple[float, float]]) -> tuple[float, str]:
+    """The CPU time at error TARGET, log-log interpolated on (error, time) points, and
+    "" or "<=" where every point is more accurate (the cheapest one's time: a bound), or
+    (NaN, "") where none reaches it."""
     pts = sorted(curve)
     le = np.log([e for e, _ in pts])
     lt = np.log([c for _, c in pts])
     x = math.log(TARGET)
-    if not le[0] <= x <= le[-1]:
-        return math.nan
-    return float(np.exp(np.interp(x, le, lt)))
+    if x > le[-1]:
+        return float(min(c for _, c in pts)), "<="
+    if x < le[0]:
+        return math.nan, ""
+    return float(np.exp(np.interp(x, le, lt))), ""
+
+
+def _fmt(v: tuple[float, str]) -> str:
+    return f"{v[1]}{v[0] * 1e3:.3f} ms" if math.isfinite(v[0]) else "not reached"
 
 
 def _agree(name, params, spec, y0) -> tuple[float, float]:
@@ -472,7 +559,8 @@ def main() -> None:
     rep = 3 if args.quick else 7
     tols = {"RK45": [1e-8, 1e-9, 1e-10, 1e-11, 1e-12],
             "DOP853": [1e-8, 1e-9, 1e-10, 1e-11, 1e-12, 1e-13],
-            "heyoka": [1e-8, 1e-10, 1e-12, 1e-14]}
+            "heyoka": [1e-4, 1e-6, 1e-8, 1e-10, 1e-12, 1e-14],
+            "heyoka callbacks": [1e-4, 1e-6, 1e-8, 1e-10, 1e-12, 1e-14]}
     cores = os.cpu_count() or 1
     curves: dict[str, dict[str, list]] = {}
     rows = []
@@ -493,12 +581,14 @@ def main() -> None:
             for tol in ts:
                 if who == "heyoka":
                     walk = heyoka_walker(name, params, tol)
+                elif who == "heyoka callbacks":
+                    walk = heyoka_callbacks(name, params, tol)
                 else:
                     _, _, walk, _, _ = rimless_walker(name, who, tol)
                 err = abs(walk(y0) - t_ref)
                 cpu = _cpu(lambda walk=walk, y0=y0: walk(y0), rep)
                 pts.append((max(err, 1e-16), cpu))
-                print(f"  {who:7s} tol {tol:.0e}: error {err:.2e}, {cpu * 1e3:8.3f} ms a walk",
+                print(f"  {who:16s} tol {tol:.0e}: error {err:.2e}, {cpu * 1e3:8.3f} ms a walk",
                       flush=True)
             curves[name][who] = pts
         at = {who: _at_target(pts) for who, pts in curves[name].items()}
@@ -521,6 +611,10 @@ def main() -> None:
             batch[f"rimless DOP853, {threads} thread{'s' if threads > 1 else ''}"] = (
                 tol_for["DOP853"], min(c for c, _ in cw), min(w for _, w in cw),
                 float(np.max(np.abs(T - T_ref))))
+        cb = heyoka_callbacks(name, params, tol_for["heyoka"])
+        cb(y0)
+        print(f"  heyoka at tol {tol_for['heyoka']:.0e}: order {cb.order}, {cb.nsteps} Taylor "
+              f"steps a walk ({2 * STEPS if name != 'rigid' else STEPS} events)")
         walk = heyoka_walker(name, params, tol_for["heyoka"])
         T = np.array([walk(y) for y in Y0])
         c, w = _cpu_wall(lambda f=walk, Y=Y0: [f(y) for y in Y])
@@ -532,7 +626,7 @@ def main() -> None:
         batch[f"heyoka batch ({heyoka.recommended_simd_size()} lanes)"] = (
             tol_for["heyoka"], min(c for c, _ in cw), min(w for _, w in cw),
             float(np.max(np.abs(T - T_ref))))
-        if not args.no_diffrax and name != "compass":
+        if not args.no_diffrax:
             try:
                 # its tolerance: the largest of 1e-11..1e-14 whose largest error on the
                 # batch's first 16 walks is below TARGET (its error control is not
@@ -555,12 +649,15 @@ def main() -> None:
             print(f"  batch {who:28s} tol {tol:.0e}: {c:7.3f} s CPU, {w:7.3f} s wall, "
                   f"largest error {e:.1e}", flush=True)
         rows.append((name, at, batch))
-    print(f"\nat matched accuracy (error {TARGET:.0e} of strike {STEPS}), CPU time a walk:")
-    print("| walker | rimless RK45 | rimless DOP853 | heyoka | DOP853 / heyoka |")
-    print("| --- | --- | --- | --- | --- |")
+    print(f"\nat matched accuracy (error {TARGET:.0e} of strike {STEPS}), CPU time a walk "
+          "(<=: every point of the curve is more accurate, its cheapest):")
+    print("| walker | rimless RK45 | rimless DOP853 | heyoka (loop) | heyoka (callbacks) | "
+          "DOP853 / faster heyoka |")
+    print("| --- | --- | --- | --- | --- | --- |")
     for name, at, _ in rows:
-        print(f"| {name} | {at['RK45'] * 1e3:.3f} ms | {at['DOP853'] * 1e3:.3f} ms | "
-              f"{at['heyoka'] * 1e3:.3f} ms | {at['DOP853'] / at['heyoka']:.2f} |")
+        best = min(at["heyoka"][0], at["heyoka callbacks"][0])
+        print(f"| {name} | {_fmt(at['RK45'])} | {_fmt(at['DOP853'])} | {_fmt(at['heyoka'])} | "
+              f"{_fmt(at['heyoka callbacks'])} | {at['DOP853'][0] / best:.2f} |")
     print(f"\n{BATCH} walks (CPU s / wall s, tol, largest error over the batch):")
     for name, _, batch in rows:
         print(f"{name}: " + "; ".join(f"{who} {c:.3f} / {w:.3f} (tol {tol:.0e}, {e:.0e})"
@@ -572,16 +669,21 @@ def main() -> None:
         import matplotlib.pyplot as plt
 
         fig, axes = plt.subplots(1, len(curves), figsize=(5 * len(curves), 4))
-        for ax, (name, cs) in zip(np.atleast_1d(axes), curves.items()):
+        marks = iter("s^vDPX*")
+        for ax, (name, cs), (_, _, batch) in zip(np.atleast_1d(axes), curves.items(), rows):
             for who, pts in cs.items():
                 e, c = zip(*sorted(pts))
-                ax.loglog(e, np.array(c) * 1e3, "o-", label=who if who == "heyoka"
+                ax.loglog(e, np.array(c) * 1e3, "o-", label=who if who.startswith("heyoka")
                           else f"rimless {who}")
+            for who, (_, c, _, e) in batch.items():  # the batch's CPU time per walk
+                ax.loglog([max(e, 1e-16)], [c / BATCH * 1e3], next(marks, "o"), ms=8,
+                          mfc="none", label=f"batch/{BATCH}: {who}")
+            marks = iter("s^vDPX*")
             ax.axvline(TARGET, color="0.7", lw=0.8)
             ax.set_xlabel(f"error of strike {STEPS} [time unit]")
             ax.set_ylabel("CPU time per walk [ms]")
             ax.set_title(f"{name}: {STEPS} steps")
-            ax.legend()
+            ax.legend(fontsize=6)
         fig.tight_layout()
         fig.savefig(args.figure, dpi=110)
         print(f"wrote {args.figure}")
