@@ -558,9 +558,11 @@ def main() -> None:
     names = args.models.split(",")
     rep = 3 if args.quick else 7
     tols = {"RK45": [1e-8, 1e-9, 1e-10, 1e-11, 1e-12],
-            "DOP853": [1e-8, 1e-9, 1e-10, 1e-11, 1e-12, 1e-13],
-            "heyoka": [1e-4, 1e-6, 1e-8, 1e-10, 1e-12, 1e-14],
-            "heyoka callbacks": [1e-4, 1e-6, 1e-8, 1e-10, 1e-12, 1e-14]}
+            # half decades where the batch's tolerance is picked (the largest below TARGET
+            # on the walk: a coarse grid would hand one of them accuracy it was not asked)
+            "DOP853": [1e-8, 1e-9, 1e-10, 3e-11, 1e-11, 3e-12, 1e-12, 3e-13, 1e-13],
+            "heyoka": [10.0 ** -k for k in range(4, 15)],
+            "heyoka callbacks": [10.0 ** -k for k in range(4, 15)]}
     cores = os.cpu_count() or 1
     curves: dict[str, dict[str, list]] = {}
     rows = []
