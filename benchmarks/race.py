@@ -514,10 +514,13 @@ def diffrax_batch(name: str, params, tol: float, solver: str):
 
 # ---- the race ------------------------------------------------------------------------------
 def _at_target(curve: list[tuple[float, float]]) -> tuple[float, str]:
-    """The CPU time at error TARGET, log-log interpolated on (error, time) points, and
+    """The CPU time at error TARGET, log-log interpolated on the curve's front (the points
+    no other point beats in both error and time: a method's error is not monotone in its
+    tolerance, and a costlier, less accurate point is not on the way to TARGET), and
     "" or "<=" where every point is more accurate (the cheapest one's time: a bound), or
     (NaN, "") where none reaches it."""
-    pts = sorted(curve)
+    pts = sorted(pt for pt in curve
+                 if not any(o[0] <= pt[0] and o[1] < pt[1] for o in curve))
     le = np.log([e for e, _ in pts])
     lt = np.log([c for _, c in pts])
     x = math.log(TARGET)
