@@ -555,6 +555,7 @@ def main() -> None:
     ap.add_argument("--figure", default="benchmarks/race_work_precision.png")
     ap.add_argument("--models", default=",".join(MODELS))
     ap.add_argument("--no-diffrax", action="store_true")
+    ap.add_argument("--json", default=None, help="write the curves and batches here")
     args = ap.parse_args()
     import heyoka
 
@@ -667,6 +668,11 @@ def main() -> None:
     for name, _, batch in rows:
         print(f"{name}: " + "; ".join(f"{who} {c:.3f} / {w:.3f} (tol {tol:.0e}, {e:.0e})"
                                       for who, (tol, c, w, e) in batch.items()))
+    if args.json:
+        import json
+
+        with open(args.json, "w") as fh:
+            json.dump({"curves": curves, "batches": {n: b for n, _, b in rows}}, fh, indent=1)
     if args.figure:
         import matplotlib
 
@@ -677,7 +683,7 @@ def main() -> None:
         marks = iter("s^vDPX*")
         for ax, (name, cs), (_, _, batch) in zip(np.atleast_1d(axes), curves.items(), rows):
             for who, pts in cs.items():
-                e, c = zip(*sorted(pts))
+                e, c = zip(*pts)  # in the sweep's order (tolerance falling)
                 ax.loglog(e, np.array(c) * 1e3, "o-", label=who if who.startswith("heyoka")
                           else f"rimless {who}")
             for who, (_, c, _, e) in batch.items():  # the batch's CPU time per walk
