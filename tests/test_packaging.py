@@ -110,7 +110,7 @@ def test_extras_in_pyproject_are_those_require_names():
     from rimless._optional import EXTRAS
 
     extras = set(PYPROJECT["project"]["optional-dependencies"])
-    # bench: benchmarks/race.py's (heyoka), never imported by the package
+    # bench: benchmarks/race.py's (heyoka, jax, diffrax), never imported by the package
     assert set(EXTRAS) | {"all", "test", "dev", "bench"} == extras
     assert set(OPTIONAL.values()) == set(EXTRAS)
 
