@@ -1,7 +1,10 @@
 """The race: rimless against heyoka (Taylor method, LLVM) and diffrax at matched accuracy.
 
-    NUMBA_NUM_THREADS=1 .venv/bin/python benchmarks/race.py [--quick] [--figure PATH]
-        [--models simplest,rigid,compass] [--no-diffrax]
+    NUMBA_NUM_THREADS=2 .venv/bin/python benchmarks/race.py [--quick] [--figure PATH]
+        [--models simplest,rigid,compass] [--no-diffrax] [--json PATH]
+
+(``NUMBA_NUM_THREADS`` the cores the batch's second row may use: every other figure runs on
+one thread.)
 
 Needs the ``bench`` extra (``pip install -e .[bench]``: heyoka, jax, diffrax; never
 imported by the package).
