@@ -43,13 +43,18 @@ REPO = HERE.parent.parent
 def child(out_dir: str, quick: bool, report: str) -> None:
     """Run ``rimless paper`` in this process with the stage clock and map counters."""
     import functools
+    import threading
 
     from rimless.analysis import stepmap as sm
     from rimless.experiments.paper import run as pr
 
     stages: dict[str, dict] = {}
     current: list[str] = []  # the stage now running (the paper's stages do not nest)
-    depth = [0]
+    # the nesting depth per thread (the Lyapunov scan after the speed work runs its slopes
+    # in threads: a shared depth counted only the calls made while no other thread was
+    # inside one), and a lock on the sums
+    local = threading.local()
+    lock = threading.Lock()
 
     def counts() -> dict:
         return stages[current[-1]] if current else stages.setdefault(
@@ -58,22 +63,23 @@ def child(out_dir: str, quick: bool, report: str) -> None:
     def counted(name: str, fn):
         @functools.wraps(fn)
         def wrapper(self, s, n=1, *a, **k):
-            outer = depth[0] == 0
-            depth[0] += 1
+            depth = getattr(local, "depth", 0)
+            local.depth = depth + 1
             try:
                 return fn(self, s, n, *a, **k)
             finally:
-                depth[0] -= 1
-                if outer:  # a linearize that evaluates inside counts once
+                local.depth = depth
+                if depth == 0:  # a linearize that evaluates inside counts once
                     import numpy as np
 
                     rows = (len(np.atleast_2d(s)) if name in ("evaluate", "jacobians")
                             else 1)
-                    c = counts()
-                    key = "sweep_" if c.get("_in_sweep") else ""
-                    c[key + "map_steps"] = c.get(key + "map_steps", 0) + int(n)
-                    c[key + "trajectory_steps"] = (c.get(key + "trajectory_steps", 0)
-                                                   + rows * int(n))
+                    with lock:
+                        c = counts()
+                        key = "sweep_" if c.get("_in_sweep") else ""
+                        c[key + "map_steps"] = c.get(key + "map_steps", 0) + int(n)
+                        c[key + "trajectory_steps"] = (c.get(key + "trajectory_steps", 0)
+                                                       + rows * int(n))
         return wrapper
 
     for name in ("evaluate", "iterate", "linearize", "jacobian", "jacobians", "variational"):
@@ -151,6 +157,15 @@ def _run(tree: Path, out: Path, quick: bool, log) -> dict:
     return data
 
 
+def _key(stage: str) -> str:
+    """A stage's name with its damping c_low left out: the tree after the speed work
+    derives c_low from the continuation's period doubling (2.4272), the one before fixed
+    it (2.5), so the same stage names two values."""
+    import re
+
+    return re.sub(r"c( =)? [0-9.]+", "c_low", stage)
+
+
 def _steps(st: dict) -> int:
     """A stage's map steps, inside its restart sweeps and after them."""
     return int(st.get("map_steps", 0) + st.get("sweep_map_steps", 0))
@@ -166,6 +181,9 @@ def main() -> None:
     ap.add_argument("--before", default="3896145")
     ap.add_argument("--after", default="HEAD")
     ap.add_argument("--json", default=None, help="write every figure here")
+    ap.add_argument("--trees", default="before,after", help="which of the two to run")
+    ap.add_argument("--no-warm", action="store_true",
+                    help="skip the --quick run that warms the engine cache")
     args = ap.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="paper_cpu_"))
     results: dict[str, dict] = {}
@@ -173,16 +191,20 @@ def main() -> None:
     try:
         with open(tmp / "log.txt", "w") as log:
             for label, commit in (("before", args.before), ("after", args.after)):
+                if label not in args.trees.split(","):
+                    continue
                 sha = _resolve(commit)
                 tree = tmp / label
                 subprocess.run(["git", "-C", str(REPO), "worktree", "add", "--detach",
                                 str(tree), sha], check=True, capture_output=True)
                 trees.append(tree)
                 print(f"{label}: {sha[:10]} in {tree}", flush=True)
-                quick = _run(tree, tmp / f"{label}_quick", True, log)
-                print(f"  rimless paper --quick (warms the engine cache): "
-                      f"{quick['children_cpu_s']:.1f} s CPU, {quick['wall_s']:.0f} s wall",
-                      flush=True)
+                quick = None
+                if not args.no_warm:
+                    quick = _run(tree, tmp / f"{label}_quick", True, log)
+                    print(f"  rimless paper --quick (warms the engine cache): "
+                          f"{quick['children_cpu_s']:.1f} s CPU, {quick['wall_s']:.0f} s "
+                          "wall", flush=True)
                 full = _run(tree, tmp / f"{label}_full", False, log)
                 print(f"  rimless paper: {full['children_cpu_s']:.1f} s CPU, "
                       f"{full['wall_s']:.0f} s wall, load {full['load']:.1f}", flush=True)
@@ -192,7 +214,18 @@ def main() -> None:
             subprocess.run(["git", "-C", str(REPO), "worktree", "remove", "--force",
                             str(tree)], capture_output=True)
         shutil.rmtree(tmp, ignore_errors=True)
+    if args.json:
+        Path(args.json).write_text(json.dumps(results, indent=1))
+    for label, r in results.items():
+        for s, st in r["full"]["stages"].items():
+            print(f"{label}: {s}: {st['cpu_s']:.1f} s CPU, {_steps(st)} map steps "
+                  f"({st.get('sweep_map_steps', 0)} in its restart sweeps, "
+                  f"{st.get('sweep_cpu_s', 0):.1f} s CPU)")
+    if len(results) < 2:
+        return
     b, a = results["before"]["full"], results["after"]["full"]
+    b["stages"] = {_key(s): v for s, v in b["stages"].items()}
+    a["stages"] = {_key(s): v for s, v in a["stages"].items()}
     common = [s for s in b["stages"] if s in a["stages"]]
     print("\n| stage | before CPU [s] | after CPU [s] | before/after | map steps before | "
           "after |")
@@ -222,8 +255,6 @@ def main() -> None:
                       f"steps (rows x steps)")
     if only:
         print("stages only after: " + "; ".join(only))
-    if args.json:
-        Path(args.json).write_text(json.dumps(results, indent=1))
 
 
 if __name__ == "__main__":
