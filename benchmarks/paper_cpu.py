@@ -163,7 +163,7 @@ def _key(stage: str) -> str:
     it (2.5), so the same stage names two values."""
     import re
 
-    return re.sub(r"c( =)? [0-9.]+", "c_low", stage)
+    return re.sub(r"c( =)? [0-9]+\.[0-9]+", "c_low", stage)
 
 
 def _steps(st: dict) -> int:
