@@ -29,6 +29,14 @@ simulate_fast 1 timeout / 0 / 0 (672 results, 537 of them ok and checked by the 
 61 CPU s; the timeout a 10^5-step run of t_end 1e19, two hostile values, legitimate). The
 first
 draft of this fuzz found 15 uncaught exceptions in 900 cases (fixed: see the commits).
+
+The slow tier runs fewer cases of the three entries whose accepted calls cost 0.2-0.5 CPU s
+(``SLOW_CASES``); CI's ``.ci/fuzz`` runs 3,000 of every entry. Measured at 3,000 of those
+three (2 workers, load 3-7 on 2 cores, 16.5 min wall): sweep 0 hangs / 0 uncaught / 0 wrong
+(440 results, 164.5 CPU s in the workers), basins 0/0/0 (296, 138.6 s), simulate_scipy
+0/0/0 (544, 113.8 s). Their first run at 3,000 found 1 uncaught TypingError (an int
+constraint_tol beyond int64), 1 wrong (the rigid oracle's tolerance not scaled to atol
+10^4) and 5 timeouts of legitimate 20-55 s budgets: fixed or bounded, see the commit.
 """
 
 from __future__ import annotations
