@@ -322,17 +322,19 @@ def test_fuzz_entries_fast():
     _assert_clean(_run(40))
 
 
-# The slow tier's cases: 3,000 per entry where a case costs microseconds to milliseconds;
-# fewer where an accepted call costs 0.2-0.35 CPU s (a sweep or a basin map makes, checks
-# and reads a Zarr store; the scipy engine steps in Python), to keep the tier affordable.
-# ``python tests/test_fuzz_entries.py --cases 3000`` runs 3,000 of every entry.
-SLOW_CASES = dict.fromkeys(ENTRIES, 3000) | {"simulate_scipy": 1000, "sweep": 500,
-                                            "basins": 500}
+# The slow tier's cases: 1,000 per entry where a case costs microseconds to milliseconds,
+# fewer where an accepted call costs 0.2-0.5 CPU s (a sweep or a basin map makes, checks and
+# reads a Zarr store; the scipy engine steps in Python): a regression sample that keeps the
+# README's test command within its 10 minutes (this test was its largest CPU cost: 21,000
+# cases, about 400 CPU s). The full size, 3,000 of every entry (27,000), is CI's .ci/fuzz:
+# ``python tests/test_fuzz_entries.py --cases 3000``.
+SLOW_CASES = dict.fromkeys(ENTRIES, 1000) | {"simulate_scipy": 500, "sweep": 300,
+                                            "basins": 300}
 
 
 @pytest.mark.slow
 def test_fuzz_entries_slow():
-    """``SLOW_CASES`` (21,000 in all), 2 workers."""
+    """``SLOW_CASES`` (7,100 in all), 2 workers."""
     t0 = time.process_time()
     res = _run(SLOW_CASES)
     _assert_clean(res)

@@ -34,11 +34,15 @@ __all__ = ["cache_dir", "cache_root", "numba_cache", "source_key", "watch_compil
 _TIMING = "compile-seconds.json"  # in the cache root: each engine entry's last cold compile [s]
 # Until this machine has measured its own (a cold compile of an entry records its seconds in
 # _TIMING): the CPU seconds of each entry's cold compile measured by
-# ``python benchmarks/cold_start.py`` on the 2-core development machine (the compile is
-# single-threaded, so CPU and wall agree on a free core); other entries and models: 50 s.
-_MEASURED = {"compliant.run": 55, "compliant.run_batch": 50,
-             "compliant_tangent_analytic.run_batch": 75, "rigid.run": 6,
-             "simplest.run": 6, "compass.run": 8}
+# ``python benchmarks/cold_start.py --warmup compliant rigid simplest compass`` on the 2-core
+# development machine at e8fa88e + this change, load about 1 (the compile is single-threaded:
+# CPU and wall agreed within 1 %); other entries and models: the first guess below.
+_MEASURED = {"compliant.run": 97, "compliant.run_batch": 61, "compliant_dop853.run": 79,
+             "compliant_dop853.run_batch": 80, "rigid.run": 12, "rigid.run_batch": 4,
+             "rigid_dop853.run": 20, "rigid_dop853.run_batch": 5, "simplest.run": 12,
+             "simplest.run_batch": 4, "simplest_dop853.run": 17,
+             "simplest_dop853.run_batch": 4, "compass.run": 15, "compass.run_batch": 6,
+             "compass_dop853.run": 24, "compass_dop853.run_batch": 5}
 _DEFAULT_SECONDS = 50
 # A compiled entry point of an engine, as announced: the engine's two loops by name, every
 # other dispatcher (the cached entry points that Python callers and the reference engine
