@@ -16,7 +16,10 @@ STEMS = ["fig3_gait_slope018", "fig4_gait_slope013", "fig4_gait_slope013_lowc",
          "fig8_continuation_c", "fig9_feasibility"]
 
 
-@pytest.fixture(scope="module")
+# session-scoped: a module-scoped one was set up twice in one xdist worker (torn down between
+# two parametrized tests: 77 + 71 s), which a session fixture never is; every test using it
+# is in this file, one xdist group (conftest.py), so it is computed once per test run
+@pytest.fixture(scope="session")
 def paper_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("paper")
     assert main(["paper", "--out", str(out), "--quick"]) == 0
