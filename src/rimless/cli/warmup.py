@@ -53,8 +53,9 @@ def warmup(**kw: Any) -> None:
         s = res.steps.section[-1]
         m.evaluate(s[None, :])  # one start: the analysis method's run loop
         m.evaluate(np.stack([s, s]))  # several: its batch loop
-        if m.exact():
-            m.jacobian(s)  # the tangent engine (exact Jacobians)
+        if m.exact(order=4):  # where the analyses ask for the accurate Jacobian (Floquet
+            # multipliers, continuations, Lyapunov exponents): the tangent engine
+            m.jacobian(s, order=4)
         done["step map"] = time.process_time() - t1
     elif analysis:
         click.echo(f"the step map's engines not compiled: the walk {res.status.value} "
