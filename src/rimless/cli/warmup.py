@@ -3,7 +3,8 @@
 The first command that needs an engine compiles it (once per machine: the compiled code is
 cached, keyed on its sources). ``warmup`` pays that once, up front, for the engines the
 commands use: the walk and the batch loop (``simulate``, ``simulate_batch``, sweeps: RK45),
-and the step map's run and batch loops and its exact Jacobians (the analysis solver, DOP853).
+and the step map's run and batch loops and its exact Jacobians, for the analysis solver
+(DOP853) and for the shooting that confirms a simulated gait (RK45).
 Every engine holds all of a model's code, whatever the parameters given.
 """
 
@@ -48,14 +49,19 @@ def warmup(**kw: Any) -> None:
                            period=rimless.PeriodOptions(confirm=False), workers=1)
     done["batch"] = time.process_time() - t1
     if analysis and res.steps.n:
+        from rimless.analysis.stepmap import ANALYSIS_SOLVER, CONFIRM_SOLVER
+
         t1 = time.process_time()
-        m = rimless.StepMap(params, model=spec)
         s = res.steps.section[-1]
-        m.evaluate(s[None, :])  # one start: the analysis method's run loop
-        m.evaluate(np.stack([s, s]))  # several: its batch loop
-        if m.exact(order=4):  # where the analyses ask for the accurate Jacobian (Floquet
-            # multipliers, continuations, Lyapunov exponents): the tangent engine
-            m.jacobian(s, order=4)
+        # the analyses' solver (DOP853), and the shooting's that confirms a simulated or
+        # swept gait (RK45): each its run and batch loops and its tangent engine
+        for solver in (ANALYSIS_SOLVER, CONFIRM_SOLVER):
+            m = rimless.StepMap(params, model=spec, solver=solver)
+            m.evaluate(s[None, :])  # one start: the run loop
+            m.evaluate(np.stack([s, s]))  # several: the batch loop
+            if m.exact(order=4):  # where the accurate Jacobian is asked for (Floquet
+                # multipliers, continuations, Lyapunov exponents): the tangent engine
+                m.jacobian(s, order=4)
         done["step map"] = time.process_time() - t1
     elif analysis:
         click.echo(f"the step map's engines not compiled: the walk {res.status.value} "

@@ -43,8 +43,12 @@ _MEASURED = {"compliant.run": 97, "compliant.run_batch": 61, "compliant_dop853.r
              "simplest.run_batch": 4, "simplest_dop853.run": 17,
              "simplest_dop853.run_batch": 4, "compass.run": 15, "compass.run_batch": 6,
              "compass_dop853.run": 24, "compass_dop853.run_batch": 5,
-             # (rimless warmup --model rigid, load 2-3: the others' tangents not measured yet)
-             "rigid_tangent_analytic_dop853.run": 20}
+             # the tangent engines (exact Jacobians), from a second such run (load 1-2)
+             "compliant_tangent_differences.run": 92,
+             "compliant_tangent_differences_dop853.run": 169,
+             "rigid_tangent_analytic.run": 11, "rigid_tangent_analytic_dop853.run": 21,
+             "simplest_tangent_analytic.run": 15, "simplest_tangent_analytic_dop853.run": 35,
+             "compass_tangent_analytic.run": 14, "compass_tangent_analytic_dop853.run": 26}
 _DEFAULT_SECONDS = 50
 # A compiled entry point of an engine, as announced: the engine's two loops by name, every
 # other dispatcher (the cached entry points that Python callers and the reference engine
