@@ -184,10 +184,15 @@ class _Notice:
 
     def __init__(self, root: Path, cached: bool, sources: Sequence[Path] = ()):
         self.root, self.cached = root, cached
-        self.files = {os.path.realpath(p): Path(p).stem.removeprefix("engine_")
-                      for p in sources}
+        self.files: dict[str, str] = {}
+        for p in sources:
+            self.watch(p)
         self.shown: set[str] = set()
         self.depth, self.entry, self.t0 = 0, "", 0.0
+
+    def watch(self, path: Path) -> None:
+        """Count the compiles of ``path``'s functions, labelled by the engine's name."""
+        self.files[os.path.realpath(path)] = Path(path).stem.removeprefix("engine_")
 
     def start(self, event) -> None:
         if self.depth == 0:
@@ -246,7 +251,7 @@ def watch_compiles(path: Path, cached: bool) -> None:
     if _notice is None:
         _notice = _Notice(cache_root(), cached)
         event.register("numba:compile", _listener(_notice))
-    _notice.files[os.path.realpath(path)] = Path(path).stem.removeprefix("engine_")
+    _notice.watch(path)
     _notice.cached = _notice.cached and cached
 
 
