@@ -22,7 +22,7 @@ import numpy as np
 # The states checked are interpolated (the located impacts, the dense samples): their
 # velocity is the quartic interpolant's, good to ~1e-6 of the speed at rtol 1e-6, so the
 # velocity bound is 10 times the simulator's (which checks the integration steps' points).
-GAP_TOL = 1e-5         # |gap| <= GAP_TOL * l                                  [-]
+GAP_TOL = 1e-5         # |gap| <= GAP_TOL * l (-gap, a run that flew)           [-]
 VEL_TOL = 1e-4         # |J qd| <= VEL_TOL * (l |th1dot| + sqrt(g l))          [-]
 ENERGY_TOL = 1e-4      # stance energy growth <= ENERGY_TOL * E_ref             [-]
 
@@ -40,13 +40,25 @@ def _check(res, params):
     J = np.zeros((2, 4))
     v_ref0 = math.sqrt(p.g * p.l)
 
+    # A run that left the ground (flight, touchdowns) or slid holds only part of the
+    # constraint: the foot may rise (gap > 0, the normal rate free) or slip (the tangential
+    # rate free), never sink. The steps' own flight and slip records say which; the samples
+    # carry no mode, so the freed parts go unchecked over the whole run, the rest still is.
+    def _any(name):
+        v = getattr(res.steps, name, None)
+        return v is not None and bool(np.any(np.asarray(v, dtype=float) > 0))
+
+    flew = _any("flight_time") or _any("touchdowns")
+    slid = _any("slip_distance")
+    rows = [i for i, free in ((0, slid), (1, flew)) if not free]  # J rows: tangential, normal
+
     def constraint(y):
         th = y[2] - y[3] - math.pi / 2
         r, b = radius(th, p.r1, p.r2)
         gap = y[1] - p.l * math.cos(y[2]) - r * math.cos(y[3]) - r
         gen.contact_jacobian(y[:4], r, b, model.pvec, J)
-        vel = float(np.abs(J @ y[4:]).max())
-        return abs(gap) / p.l, vel / (p.l * abs(y[6]) + v_ref0)
+        vel = float(np.abs(J[rows] @ y[4:]).max()) if rows else 0.0
+        return (max(-gap, 0.0) if flew else abs(gap)) / p.l, vel / (p.l * abs(y[6]) + v_ref0)
 
     states = [res.steps.y_minus[k] for k in range(res.steps.n)]
     if res.trajectory is not None:

@@ -322,6 +322,36 @@ def test_fuzz_entries_fast():
     _assert_clean(_run(40))
 
 
+def test_the_compliant_oracle_frees_only_what_the_run_records_as_free():
+    """The oracle of an ``ok`` compliant run: a run that flew and slid (the case CI's
+    3,000-case fuzz flagged: flight contact, mu 0.3, 30 steps) holds a one-sided gap and
+    no velocity constraint, so it passes; the same run with one sample sunk 1e-3 l into the
+    ground fails, and a stick-contact run with one sample lifted 1e-3 l fails too."""
+    sys.path.insert(0, str(HERE))
+    import numpy as np
+    from fuzz_worker import GAP_TOL, _check
+
+    import rimless
+
+    def sampled(p):
+        res = rimless.simulate(p, 2.0, solver=rimless.SolverOptions(max_steps=10),
+                               dense=0.002)
+        assert res.status.value == "ok"
+        return res
+
+    p = rimless.Params(ankle="compliant", contact="flight", mu=0.3)
+    res = sampled(p)
+    assert np.max(res.steps.flight_time) > 0 and np.max(res.steps.slip_distance) > 0
+    assert _check(res, p)["gap"] <= GAP_TOL
+    res.trajectory.y[50, 1] -= 1e-3 * p.l
+    assert _check(res, p)["gap"] > 50 * GAP_TOL
+    p = rimless.Params()
+    res = sampled(p)
+    assert _check(res, p)["gap"] <= GAP_TOL
+    res.trajectory.y[50, 1] += 1e-3 * p.l
+    assert _check(res, p)["gap"] > 50 * GAP_TOL
+
+
 # The slow tier's cases: 1,000 per entry where a case costs microseconds to milliseconds,
 # fewer where an accepted call costs 0.2-0.5 CPU s (a sweep or a basin map makes, checks and
 # reads a Zarr store; the scipy engine steps in Python): a regression sample that keeps the
