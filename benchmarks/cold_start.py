@@ -7,6 +7,11 @@ engine entry's compile (CPU s, from ``compile-seconds.json``, which the engine w
 cache as it compiles). The compiles are single-threaded, so their CPU time does not depend on
 how many cores are free; the wall time does.
 
+The first simulate is measured twice: as a user types it (``engine="auto"``: the scipy
+engine on the interpreted kernels while the fast engine is not compiled, nothing compiles)
+and with ``--engine fast`` (what the first simulate cost before ``auto``: the fast engine's
+run loop compiled).
+
     python benchmarks/cold_start.py                       # the first simulate
     python benchmarks/cold_start.py --warmup compliant rigid simplest compass
     python benchmarks/cold_start.py --json out.json
@@ -39,7 +44,8 @@ def _run(args: list[str], cache: str) -> dict:
     if done.returncode != 0:
         raise SystemExit(f"rimless {' '.join(args)} failed: {done.stderr.strip()}")
     return {"cpu_s": round(cpu, 2), "wall_s": round(wall, 2),
-            "announced": [ln for ln in done.stderr.splitlines() if ln.startswith("compiling")]}
+            "announced": [ln for ln in done.stderr.splitlines()
+                          if ln.startswith(("compiling", "rimless: the fast engine"))]}
 
 
 def measure(args: list[str]) -> dict:
@@ -62,7 +68,7 @@ def main() -> None:
                     help="also `rimless warmup --model M` cold, for each model given")
     ap.add_argument("--json", default=None, help="write the figures here")
     a = ap.parse_args()
-    out = [measure(FIRST)]
+    out = [measure(FIRST), measure(FIRST + ["--engine", "fast"])]
     for m in a.warmup or ():
         out.append(measure(["warmup", "--model", m]))
     for r in out:

@@ -18,7 +18,7 @@ _CODE = """
 import json, sys, numba
 import rimless
 from rimless.models.compliant import kernels, trailing
-rimless.simulate(rimless.Params(), 0.2, period=rimless.PeriodOptions(confirm=False))
+rimless.simulate(rimless.Params(), 0.2, engine="fast", period=rimless.PeriodOptions(confirm=False))
 mods = [kernels, trailing] + [m for n, m in sorted(sys.modules.items())
                               if n.startswith("rimless._engines.compliant")]
 out, by_source = {}, {}

@@ -226,7 +226,7 @@ def test_changed_callee_source_recompiles(tmp_path):
         shutil.copy(tests / name, site / name)
     code = ("import pathlib, rimless, test_tiny_model as m; "
             "from rimless.hybrid.compiled import engine; "
-            "r = rimless.simulate(m.BallParams(e=0.9), 6.0, model=m.SPEC); "
+            "r = rimless.simulate(m.BallParams(e=0.9), 6.0, model=m.SPEC, engine=\"fast\"); "
             "key = pathlib.Path(engine(m.SPEC).__file__).parent.name; "
             "print(key, r.engine, r.steps.n, repr(float(r.steps.apex[-1])))")
     package_root = Path(rimless.__file__).resolve().parents[1]

@@ -329,9 +329,10 @@ def test_the_compliant_oracle_frees_only_what_the_run_records_as_free():
     ground fails, and a stick-contact run with one sample lifted 1e-3 l fails too."""
     sys.path.insert(0, str(HERE))
     import numpy as np
-    from fuzz_worker import GAP_TOL, _check
 
     import rimless
+
+    from fuzz_worker import GAP_TOL, _check
 
     def sampled(p):
         res = rimless.simulate(p, 2.0, solver=rimless.SolverOptions(max_steps=10),

@@ -106,7 +106,7 @@ LYAPUNOV = Lyapunov()
 
 
 def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str | None = None,
-             engine: str = "fast", solver: SolverOptions | None = None,
+             engine: str = "auto", solver: SolverOptions | None = None,
              period: PeriodOptions | None = None, y0: np.ndarray | None = None,
              initial_rate: float | None = None, dense: float | None = None,
              confirm: Confirmation | None = SHOOTING,

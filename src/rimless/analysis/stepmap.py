@@ -569,7 +569,7 @@ class StepMap(SectionMap):
                 raise ParameterError(f"start: expected {self.dim} finite section coordinates "
                                      f"({', '.join(self.coords)}), received {start!r:.80}")
             y0 = self.full_state(s)
-        return simulate(self.params, t_end, model=spec, solver=solver,
+        return simulate(self.params, t_end, model=spec, solver=solver, engine="fast",
                         period=dataclasses.replace(options, confirm=False), y0=y0)
 
     def guess(self, period: int | None = None,

@@ -99,8 +99,11 @@ def _summary(res, spec) -> str:
                    "model's; the compliant wheel: th1dot = 5 rad/s of the double-support "
                    "start]")
 @start_option("the post-impact state the run starts from (not with --initial-rate)")
-@click.option("--engine", type=click.Choice(["fast", "scipy"]), default="fast",
-              show_default=True, help="integrator: fast (compiled) or scipy (reference path)")
+@click.option("--engine", type=click.Choice(["auto", "fast", "scipy"]), default="auto",
+              show_default=True,
+              help="integrator: fast (compiled once per machine, then about 100x scipy's "
+                   "speed), scipy (the reference path, compiles nothing) or auto (fast once "
+                   "compiled here, scipy while its runs cost less CPU than the compile)")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
 @click.option("--dense", type=float, default=None, metavar="DT", cls=ModelDefault,
               help="sample the trajectory every DT [{unit}] (for --csv and --plot)  "

@@ -40,7 +40,7 @@ def warmup(**kw: Any) -> None:
     t0 = time.process_time()
     # the walk: a short simulation compiles the run loop (a tenth of the model's transient:
     # a few steps, for a section to start the step map from)
-    res = rimless.simulate(params, 0.1 * float(spec.transient), model=spec,
+    res = rimless.simulate(params, 0.1 * float(spec.transient), model=spec, engine="fast",
                            period=rimless.PeriodOptions(confirm=False))
     done["simulate"] = time.process_time() - t0
     t1 = time.process_time()

@@ -125,7 +125,7 @@ def analyse(spec: Any, values: dict[str, Any], t_end: float, transient: float) -
     except (ParameterError, TypeError, ValueError) as exc:
         return _failed(values, "bad_input", " ".join(str(exc).split()))
     try:
-        res = simulate(params, t_end, model=spec, dense=SAMPLE,
+        res = simulate(params, t_end, model=spec, dense=SAMPLE, engine="fast",
                        period=PeriodOptions(transient=transient,
                                             max_extension=spec.max_extension))
     except ParameterError as exc:

@@ -29,7 +29,7 @@ from contextlib import contextmanager
 from importlib.metadata import version
 from pathlib import Path
 
-__all__ = ["cache_dir", "cache_root", "numba_cache", "source_key", "watch_compiles"]
+__all__ = ["cache_dir", "cache_root", "estimate", "numba_cache", "source_key", "watch_compiles"]
 
 _TIMING = "compile-seconds.json"  # in the cache root: each engine entry's last cold compile [s]
 # Until this machine has measured its own (a cold compile of an entry records its seconds in
@@ -151,7 +151,7 @@ def _timings(root: Path) -> dict[str, float]:
             if isinstance(v, (int, float)) and math.isfinite(v)} if isinstance(got, dict) else {}
 
 
-def _estimate(root: Path, entry: str) -> tuple[int, str]:
+def estimate(root: Path, entry: str) -> tuple[int, str]:
     """The estimate of ``entry``'s compile [s] and where it comes from."""
     got = _timings(root).get(entry)
     if got is not None:
@@ -177,7 +177,7 @@ def _record(root: Path, entry: str, seconds: float) -> None:
 
 class _Notice:
     """Says, before each engine entry's first compilation in a process, which entry of which
-    model's engine compiles and how long that takes (``_estimate``), and records how long it
+    model's engine compiles and how long that takes (``estimate``), and records how long it
     took (the next estimate). A warm cache compiles nothing: no line. ``sources``: the
     generated engines' files, each with its label (the engine's name: ``compliant``,
     ``compliant_dop853``, ``compliant_tangent_analytic``, ...)."""
@@ -205,7 +205,7 @@ class _Notice:
             self.entry = f"{label}.{fn}"
             if self.entry not in self.shown:
                 self.shown.add(self.entry)
-                seconds, source = _estimate(self.root, self.entry)
+                seconds, source = estimate(self.root, self.entry)
                 tail = ("once per machine" if self.cached else
                         "in every process (the compiled code is not cached, see above)")
                 what = fn if fn != "entry points" else "its entry points for Python callers"

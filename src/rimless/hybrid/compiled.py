@@ -33,7 +33,7 @@ from rimless.hybrid.contract import check_model
 from rimless.hybrid.spec import EventKind, ModelSpec
 from rimless.hybrid.status import Status
 
-__all__ = ["TEMPLATE", "engine", "engine_sources", "engine_text"]
+__all__ = ["TEMPLATE", "engine", "engine_name", "engine_sources", "engine_text", "ready"]
 
 _HERE = Path(__file__).resolve().parent
 TEMPLATE = _HERE / "_loop.py"
@@ -211,10 +211,30 @@ def engine(spec: ModelSpec, method: str = "RK45") -> types.ModuleType:
         return _build(spec, method)
 
 
+def engine_name(spec: ModelSpec, method: str = "RK45") -> str:
+    """The name of ``spec``'s engine with ``method`` (its file ``engine_<name>.py``, its
+    compile notices' label): the model's name, with ``_<method>`` beside RK45."""
+    return spec.name if method == "RK45" else f"{spec.name}_{method.lower()}"
+
+
+def ready(spec: ModelSpec, method: str = "RK45") -> bool:
+    """Whether a run of ``spec``'s engine with ``method`` compiles nothing long: its loop
+    ``run`` compiled in this process, or in numba's cache folder of the engine's key (the
+    loop's index file there; nothing is loaded)."""
+    got = _built.get((id(spec), method))
+    if got is not None and got[0] is spec and got[1].run.signatures:
+        return True
+    kfile = _kernels_file(spec)
+    if kfile is None:
+        return False  # compiled in every process
+    key = _cache.source_key(engine_sources(spec, kfile), generated(spec, method))
+    return any((_cache.cache_root() / key).glob(f"*/engine_{engine_name(spec, method)}.run-*.nbi"))
+
+
 def _build(spec: ModelSpec, method: str) -> types.ModuleType:
     check_model(spec)  # importable, and its kernels fulfil its declaration
     kfile = _kernels_file(spec)
-    name = spec.name if method == "RK45" else f"{spec.name}_{method.lower()}"
+    name = engine_name(spec, method)
     memo = (id(spec), method)
     if kfile is not None:
         key = _cache.source_key(engine_sources(spec, kfile), generated(spec, method))

@@ -9,10 +9,27 @@ the kernels for Python callers.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import threading
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from typing import Any
 
-__all__ = ["kernel"]
+__all__ = ["interpreted", "kernel"]
+
+_plain = threading.local()  # set while a model's kernels are loaded as plain Python
+
+
+@contextmanager
+def interpreted() -> Iterator[None]:
+    """While a kernels module is imported inside: ``kernel`` leaves its functions plain
+    Python (``rimless.hybrid.interpreted``: the reference engine on a machine that has not
+    compiled them)."""
+    before = getattr(_plain, "on", False)
+    _plain.on = True
+    try:
+        yield
+    finally:
+        _plain.on = before
 
 
 def kernel(f: Callable[..., Any] | None = None, *, inline: bool = False):
@@ -25,6 +42,8 @@ def kernel(f: Callable[..., Any] | None = None, *, inline: bool = False):
     entry block, where numba prunes its reference counting. Used later (in a branch, at the
     end), every array of the tuple is incref'd and decref'd atomically on every call: that
     made the first model's runs 1.7x slower (276 against 156 ns per right-hand side)."""
+    if getattr(_plain, "on", False):
+        return (lambda g: g) if f is None else f
     import numba
 
     opts: dict[str, Any] = dict(cache=False, error_model="numpy", nogil=True)

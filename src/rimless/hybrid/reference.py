@@ -46,13 +46,17 @@ class _Kernels:
     dense output, 3 more per step that locates an event or samples, counts too: the
     reference stalls a little earlier than the compiled engine there.)"""
 
-    def __init__(self, spec: ModelSpec, params: Any):
+    def __init__(self, spec: ModelSpec, params: Any, interpreted: bool = False):
+        from rimless.hybrid import interpreted as plain
         from rimless.hybrid.compiled import engine
 
         # the kernels through the model's compiled engine module: its cached entry points of
-        # them (each calls M.<name>), the kernels module's sizes (N_*), and the event table
-        # from the declaration (spec.events)
-        self.K = engine(spec)
+        # them (each calls M.<name>), or, ``interpreted``, the kernels run as plain Python
+        # (rimless.hybrid.interpreted: nothing compiles); the kernels module's sizes (N_*),
+        # and the event table from the declaration (spec.events)
+        module = plain.kernels(spec) if interpreted else None
+        kern: Any = engine(spec) if module is None else plain.Entry(spec, module)
+        self.K = kern
         self.M = M = spec.kernel_module()
         self.spec = spec
         self.p = np.ascontiguousarray(params.vector(), dtype=np.float64)
@@ -313,16 +317,18 @@ def _close_step(k: _Kernels, out: _StepOutcome, t: float, y: np.ndarray,
 def run_reference(spec: ModelSpec, params: Any, y0: np.ndarray, t_end: float,
                   solver: SolverOptions = SolverOptions(),
                   period: PeriodOptions = PeriodOptions(),
-                  dense_dt: float | None = None) -> SimResult:
+                  dense_dt: float | None = None, interpreted: bool = False) -> SimResult:
     """Simulate the model ``spec`` with ``params`` from ``y0`` until ``t_end`` [s] (or a
     failure, or the step budget).
 
     When ``t_end`` is past the transient but fewer than ``period.steps_needed`` steps follow
     it, the run goes on (at most ``period.max_extension`` s more) to get them.
+    ``interpreted``: the kernels run as plain Python (``rimless.hybrid.interpreted``:
+    nothing compiles; ``simulate(engine="auto")`` before the fast engine is compiled).
     """
     wall0 = time.perf_counter()
     solver = solver.for_model(spec)  # the model's max_step where none is given
-    k = _Kernels(spec, params)
+    k = _Kernels(spec, params, interpreted)
     recs: dict[str, list] = {n: [] for n in GENERIC_RECORDS + ("y_minus", "y_plus")}
     model_recs: list[np.ndarray] = []
     traj_t, traj_y, traj_k = [], [], []

@@ -7,6 +7,7 @@ period detection's largest extension, refused up front (``ParameterError``).
 from __future__ import annotations
 
 import dataclasses
+import time
 from typing import Any
 
 import numpy as np
@@ -28,14 +29,14 @@ from rimless.hybrid.spec import ModelSpec, resolve
 
 __all__ = ["ENGINES", "simulate"]
 
-ENGINES = ("fast", "scipy")
+ENGINES = ("auto", "fast", "scipy")
 # Dense samples are held in memory (1 + N_STATE floats each): 10^7 samples of an 8-state
 # model are 0.7 GB. Beyond that, sample more coarsely or simulate in pieces from ``y0``.
 MAX_DENSE_SAMPLES = 10_000_000
 
 
 def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str | None = None,
-             engine: str = "fast", solver: SolverOptions | None = None,
+             engine: str = "auto", solver: SolverOptions | None = None,
              period: PeriodOptions | None = None, y0: np.ndarray | None = None,
              initial_rate: float | None = None, dense: float | None = None,
              confirm: Confirmation | None = None,
@@ -56,9 +57,11 @@ def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str 
     model : ModelSpec or str, optional
         A registered name, an import path ``package.module:ATTRIBUTE``, or the ModelSpec of a
         model defined outside the package.
-    engine : {"fast", "scipy"}
-        ``"fast"`` (compiled, the default) or ``"scipy"`` (the reference path,
-        ``solve_ivp``); both give the same result object and agree to ~1e-12.
+    engine : {"auto", "fast", "scipy"}
+        ``"fast"`` (compiled) or ``"scipy"`` (the reference path, ``solve_ivp``); both give
+        the same result object and agree to ~1e-12. ``"auto"`` (the default): the fast
+        engine once compiled on this machine, the scipy one while its runs cost less than
+        the compile (``rimless.hybrid.auto``); ``SimResult.engine`` says which ran.
     solver : SolverOptions, optional
         The integrator settings (default ``SolverOptions()``).
     period : PeriodOptions, optional
@@ -142,6 +145,13 @@ def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str 
                                  f"{y0!r:.60}") from None
         if y0.shape != (n_state,):
             raise ParameterError(f"y0: expected shape ({n_state},), received {y0.shape}")
+    auto = engine == "auto"
+    if auto:
+        from rimless.hybrid import auto as tiers
+
+        engine = tiers.choose(spec, solver.method, float(t_end) + period.max_extension)
+        auto = engine == "scipy"
+        cpu0 = time.process_time()
     if engine == "fast":
         from rimless.hybrid.fast import (
             run_fast,  # imports numba, loads (or compiles) the engine
@@ -153,8 +163,9 @@ def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str 
         from rimless.hybrid.reference import run_reference
 
         def run(t: float, opts: PeriodOptions) -> SimResult:
-            return run_reference(spec, params, y0, t, solver, opts, dense)
+            return run_reference(spec, params, y0, t, solver, opts, dense, interpreted=auto)
     res = run(float(t_end), period)
+    simulated = res.t_final
     t_ext = float(t_end) + period.max_extension
     if res.gait.kind == "not_converged" and res.t_final < t_ext:
         # the tail still contracts: once more, from t = 0 (one run's records), to the bound
@@ -163,6 +174,9 @@ def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str 
         reason = reasons.extended(res.t_final) if res.reason == reasons.walked(t_ext) \
             else res.reason
         res = dataclasses.replace(res, reason=reason, wall_time=wall + res.wall_time)
+        simulated += res.t_final
+    if auto:  # the runs' cost (the analysis after them is not the engine's)
+        tiers.record(spec, time.process_time() - cpu0, simulated)
     if res.gait.kind != "failed" and res.gait.settled and res.steps.n:
         judged = judge_tails(chaos, spec, [params], [res.gait], res.steps.section[-1:])[0]
         assert judged is not None  # a gait in, a gait out

@@ -77,7 +77,7 @@ def animate(params: Any = None, out: str | Path = "walk.gif", seconds: float | N
     dt = 1.0 / fps
     # sampled finer than the frames (FLIGHT_SAMPLE) so that a short flight or slide between
     # two frames still marks the frame that follows it
-    res = simulate(params, start + seconds + dt, model=spec,
+    res = simulate(params, start + seconds + dt, model=spec, engine="fast",
                    dense=min(dt, FLIGHT_SAMPLE) if compliant else dt,
                    period=PeriodOptions(max_extension=0.0, confirm=False))  # gait class unused
     tr = res.trajectory

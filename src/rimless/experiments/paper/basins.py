@@ -78,7 +78,7 @@ def basins_section(out_dir: str | Path, quick: bool = False, *,
     stable_walk = [a for a in range(fin.sizes["attractor"])
                    if fin["kind"].values[a] == "periodic" and fin["stable"].values[a] == 1]
     periods = sorted({int(fin["attractor_period"].values[a]) for a in stable_walk})
-    paper = simulate(params, 30.0)
+    paper = simulate(params, 30.0, engine="fast")
     shot = json.loads(raw.attrs["shot_solver"])
     landed = (attractor_of(raw, paper.steps.section, paper.period) if paper.period else None)
     n = int(raw["label"].size)

@@ -389,7 +389,8 @@ COUNT_HEADER = ["sweep", "contact", "points", "walk", "same class as bilateral",
 
 
 def _gait_run(slope: float, kw: dict, cfg, run):
-    return simulate(Params(slope=slope, **kw), cfg.t_end, dense=1e-3, **run.kw())
+    return simulate(Params(slope=slope, **kw), cfg.t_end, dense=1e-3, engine="fast",
+                    **run.kw())
 
 
 def run_physical(o, cfg, run, gaits: dict | None = None, sweep=None, progress: bool = False,

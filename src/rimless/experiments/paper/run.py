@@ -140,7 +140,8 @@ def gait_data(slope: float, cfg: PaperConfig, run: RunOptions = RunOptions(),
     import pandas as pd
 
     p = Params(slope=slope) if c is None else Params(slope=slope, c=c)
-    res = simulate(p, cfg.t_end, dense=1e-3, **run.kw())
+    # the engine named (here and below): the figures must not depend on what is compiled
+    res = simulate(p, cfg.t_end, dense=1e-3, engine="fast", **run.kw())
     tr = res.trajectory
     assert tr is not None, "simulate(dense=...) always samples a trajectory"
     keep = tr.t >= (cfg.transient if run.period is None else run.period.transient)
@@ -277,7 +278,7 @@ def sensitivity(cfg: PaperConfig, run: RunOptions = RunOptions()):
     rows = []
     for slope in cfg.gait_slopes:
         for label, kw in SENSITIVITY:
-            r = simulate(Params(slope=slope, **kw), cfg.t_end, **run.kw())
+            r = simulate(Params(slope=slope, **kw), cfg.t_end, engine="fast", **run.kw())
             rows.append({"slope": slope, "variant": label, "status": r.status.value,
                          "class": gait_label(r), "period": r.period, "n_steps": r.steps.n,
                          "th1dot_plus": float(r.steps.th1dot_plus[-1]) if r.steps.n else np.nan,

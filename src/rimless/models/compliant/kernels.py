@@ -294,7 +294,7 @@ def stance(y, P, pc, M, h, J, Jdq, F, row, lam, tc):
 
 # ``stance`` where a mode switch needs its force (contact_mode, start_slide): called, one
 # compiled copy (inlined, each caller would type and lower the whole stance solve again)
-_stance_cold = kernel(stance.py_func)
+_stance_cold = kernel(getattr(stance, "py_func", stance))  # (plain: interpreted)
 
 
 @kernel(inline=True)
@@ -1025,7 +1025,7 @@ def project_contact(y, P, J, tangential):
 
 
 # double_flow where a mode switch needs its force (sticking_force): called, one copy
-_double_cold = kernel(double_flow.py_func)
+_double_cold = kernel(getattr(double_flow, "py_func", double_flow))
 
 
 @kernel
