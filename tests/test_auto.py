@@ -65,6 +65,25 @@ def test_interpreted_kernels_give_the_compiled_steps_bit_for_bit(name):
         np.testing.assert_array_equal(getattr(a.steps, field), getattr(b.steps, field))
 
 
+@pytest.mark.parametrize("kw", [dict(contact="flight", mu=0.3), dict(contact="unilateral"),
+                                dict(ankle="locked", impact_mass="post")])
+def test_interpreted_contact_modes_give_the_compiled_steps_bit_for_bit(kw):
+    """The compliant wheel's other code paths (flight and sliding with touchdowns, a foot
+    that may let go, the locked ankle): the same steps and records on either kernels."""
+    p = rimless.Params(**kw)
+    spec = rimless.get_model("compliant")
+    y0 = spec.initial_state(p, spec.initial_rate)
+    a = run_reference(spec, p, y0, 1.0, interpreted=True)
+    b = run_reference(spec, p, y0, 1.0)
+    assert a.status == b.status and a.steps.n == b.steps.n >= 1  # unilateral: a lift-off
+    if kw.get("contact") == "flight":
+        assert np.max(a.steps.flight_time) > 0 and np.max(a.steps.slip_distance) > 0
+    for field in ("t", "y_minus", "y_plus"):
+        np.testing.assert_array_equal(getattr(a.steps, field), getattr(b.steps, field))
+    for name in spec.record_names:
+        np.testing.assert_array_equal(getattr(a.steps, name), getattr(b.steps, name))
+
+
 def test_loading_the_interpreted_kernels_leaves_the_compiled_ones_in_place():
     import numba
 
