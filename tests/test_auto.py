@@ -148,3 +148,27 @@ def test_auto_takes_the_fast_engine_once_it_is_compiled():
     assert compiled.ready(spec)
     res = rimless.simulate(spec.params_type(), 1.0, model=spec)
     assert res.engine == "fast"
+
+
+def test_code_only_numba_runs_moves_every_later_call_to_the_compiled_kernels(monkeypatch):
+    """A non-arithmetic error (a construct plain Python cannot run) retries the call
+    compiled and sends every later call there too; kernels that fail to import as plain
+    Python leave the model on the fast engine."""
+    plain_calls, compiled_calls = [], []
+
+    def flow(*a):
+        plain_calls.append(1)
+        raise TypeError("a numba-only construct")
+
+    spec = rimless.get_model("rigid")
+    fake = types.SimpleNamespace(**{n: (lambda *a: None) for n in interpreted.ENTRY_POINTS})
+    fake.flow = flow
+    monkeypatch.setattr(compiled, "engine", lambda s, method="RK45": types.SimpleNamespace(
+        flow=lambda *a: compiled_calls.append(1)))
+    e = interpreted.Entry(spec, fake)
+    e.flow(0)
+    e.flow(0)
+    assert plain_calls == [1] and compiled_calls == [1, 1]
+    monkeypatch.setattr(interpreted, "kernels", lambda s: None)
+    monkeypatch.setattr(compiled, "ready", lambda s, m="RK45": False)
+    assert auto.choose(spec, "RK45", 1.0) == "fast"

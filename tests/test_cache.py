@@ -349,7 +349,8 @@ def test_a_cold_start_says_it_compiles_once(tmp_path):
     """The smallest model's engine (the rigid wheel's): the notice is the engine's, the same
     for every model, and this compile is the cheapest one."""
     env = dict(os.environ, RIMLESS_CACHE_DIR=str(tmp_path / "cache"))
-    cmd = [sys.executable, "-m", "rimless", "simulate", "--model", "rigid", "--t-end", "1"]
+    cmd = [sys.executable, "-m", "rimless", "simulate", "--model", "rigid", "--t-end", "1",
+           "--engine", "fast"]  # (auto would run the scipy path: test_auto)
     first = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=env)
     assert first.returncode == 0, first.stderr
     lines = first.stderr.splitlines()

@@ -122,7 +122,7 @@ def _closed_form(p: BallParams, n: int):
 
 def test_the_ball_bounces_as_its_closed_form():
     p = BallParams(e=0.9)  # impacts accumulate at 8.58 s: 11 of them before 6 s
-    r = rimless.simulate(p, 6.0, model=SPEC)
+    r = rimless.simulate(p, 6.0, model=SPEC, engine="fast")
     assert r.status is rimless.Status.OK and r.engine == "fast"
     n = r.steps.n
     assert n == 11

@@ -5,9 +5,11 @@ once per machine; the scipy reference engine compiles nothing and gives the same
 (the parity tests: the same status and steps, the step times to ~1e-9 s), at 0.1-0.2 s of
 CPU per second simulated for the compliant wheel. ``auto`` is the rent-or-buy rule
 (ski rental): the fast engine once it is compiled on this machine (its numba cache holds
-the loop) or compiled in this process; before that, the scipy engine as long as the scipy
-CPU that ``auto`` has spent on the model, this run's estimate included, stays within the
-fast engine's compile estimate; then the fast engine, compiled. No sequence of runs so
+the loop) or compiled in this process, or when the kernels cannot run as plain Python (a
+model made at run time, numba-only code: ``rimless.hybrid.interpreted``); before that, the
+scipy engine as long as the scipy CPU that ``auto`` has spent on the model, this run's
+estimate included, stays within the fast engine's compile estimate; then the fast engine,
+compiled. No sequence of runs so
 costs more than about twice the cheaper of "compile first" and "never compile".
 
 What ``auto`` spent and the measured scipy cost per simulated second are kept per model in
@@ -72,10 +74,10 @@ def choose(spec: ModelSpec, method: str, t_total: float) -> str:
     """``"fast"`` or ``"scipy"`` for a run of ``spec`` with the Runge-Kutta ``method`` over
     at most ``t_total`` (the model's time unit): the rule in the module docstring. Says
     once per process and model, on stderr, when it takes the scipy engine."""
-    from rimless.hybrid import compiled
+    from rimless.hybrid import compiled, interpreted
 
-    if compiled.ready(spec, method):
-        return "fast"
+    if compiled.ready(spec, method) or interpreted.kernels(spec) is None:
+        return "fast"  # compiled; or kernels that only compile (made at run time, numba-only)
     label = compiled.engine_name(spec, method)
     compile_s, _ = _cache.estimate(_cache.cache_root(), f"{label}.run")
     state = _read()

@@ -31,7 +31,7 @@ from rimless.hybrid.spec import ModelSpec
 __all__ = ["Entry", "kernels"]
 
 _lock = threading.Lock()
-_loaded: dict[int, tuple[ModelSpec, types.ModuleType]] = {}
+_loaded: dict[int, tuple[ModelSpec, types.ModuleType | None]] = {}
 # the names the reference engine calls (the compiled engine's entry points of the kernels)
 ENTRY_POINTS = ("flow", "event", "event_enabled", "note_point", "note_marker", "on_root",
                 "reset", "restart", "step_begin", "step_check", "step_end", "step_length",
@@ -54,7 +54,8 @@ def _arrays(args: tuple) -> list[np.ndarray]:
 
 def kernels(spec: ModelSpec) -> types.ModuleType | None:
     """``spec``'s kernels module run as plain Python (memoized), or None when its kernels
-    are not importable from a file (a model made at run time: the compiled path only)."""
+    are not importable from a file (a model made at run time) or fail to import as plain
+    Python (numba-only code at import): the compiled path only."""
     from rimless.hybrid import compiled
 
     got = _loaded.get(id(spec))
@@ -71,9 +72,12 @@ def kernels(spec: ModelSpec) -> types.ModuleType | None:
         saved = {n: sys.modules.pop(n) for n in names}
         parents = {n: getattr(sys.modules.get(n.rpartition(".")[0]), n.rpartition(".")[2],
                               None) for n in names}
+        module: types.ModuleType | None = None
         try:
             with jit.interpreted():
                 module = importlib.import_module(spec.kernels)
+        except Exception:  # noqa: BLE001  (kernels that only numba can run: the compiled path)
+            module = None
         finally:
             for n in names:
                 sys.modules.pop(n, None)
@@ -82,7 +86,7 @@ def kernels(spec: ModelSpec) -> types.ModuleType | None:
                 parent = sys.modules.get(n.rpartition(".")[0])
                 if parent is not None and m is not None:
                     setattr(parent, n.rpartition(".")[2], m)
-        _loaded[id(spec)] = (spec, module)
+        _loaded[id(spec)] = (spec, module)  # None: not loadable as plain Python
         return module
 
 
@@ -96,10 +100,12 @@ def _file(m: Any) -> Path | None:
 
 class Entry:
     """The entry points of ``spec``'s kernels as plain Python (``kernels``), each retried on
-    the compiled engine's entry point where plain Python raises an arithmetic error."""
+    the compiled engine's entry point where plain Python raises: an arithmetic error for
+    that call, any other error (code only numba runs) for every call after it too."""
 
     def __init__(self, spec: ModelSpec, module: types.ModuleType):
         self._spec = spec
+        self._compiled: Any = None
         for name in ENTRY_POINTS:
             setattr(self, name, self._guarded(name, getattr(module, name)))
 
@@ -107,16 +113,23 @@ class Entry:
         keeps = name in _ACCUMULATING
 
         def call(*args: Any) -> Any:
+            if self._compiled is not None:
+                return getattr(self._compiled, name)(*args)
             # an accumulating kernel's arrays as they were, for a retry after a partial update
             before = [(a, a.copy()) for a in _arrays(args)] if keeps else []
             try:
                 return f(*args)
-            except _ARITHMETIC:
+            except Exception as exc:
                 from rimless.hybrid.compiled import engine
 
                 for a, copy in before:
                     a[...] = copy
-                return getattr(engine(self._spec), name)(*args)
+                eng = engine(self._spec)
+                if not isinstance(exc, _ARITHMETIC):
+                    # not numba's error model but code plain Python cannot run (a model's
+                    # numba-only construct): every later call on the compiled kernels too
+                    self._compiled = eng
+                return getattr(eng, name)(*args)
 
         call.__name__ = name
         return call
