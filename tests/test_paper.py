@@ -16,13 +16,23 @@ STEMS = ["fig3_gait_slope018", "fig4_gait_slope013", "fig4_gait_slope013_lowc",
          "fig8_continuation_c", "fig9_feasibility"]
 
 
-# session-scoped: a module-scoped one was set up twice in one xdist worker (torn down between
-# two parametrized tests: 77 + 71 s), which a session fixture never is; every test using it
-# is in this file, one xdist group (conftest.py), so it is computed once per test run
+# Computed once per test run: into the folder every xdist worker shares (the parent of each
+# worker's base temporary folder; the base itself without xdist), under a file lock, and
+# marked done only when complete. A session fixture alone was still set up twice in one
+# README test run (83.3 + 83.8 s, on two workers: xdist sent this file's group in two parts).
 @pytest.fixture(scope="session")
-def paper_dir(tmp_path_factory):
-    out = tmp_path_factory.mktemp("paper")
-    assert main(["paper", "--out", str(out), "--quick"]) == 0
+def paper_dir(tmp_path_factory, worker_id):
+    from filelock import FileLock
+
+    base = tmp_path_factory.getbasetemp()
+    root = base if worker_id == "master" else base.parent
+    out, done = root / "paper-quick", root / "paper-quick.done"
+    with FileLock(str(root / "paper-quick.lock")):
+        if not done.exists():
+            shutil.rmtree(out, ignore_errors=True)
+            out.mkdir()
+            assert main(["paper", "--out", str(out), "--quick"]) == 0
+            done.touch()
     return out
 
 
