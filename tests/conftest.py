@@ -40,12 +40,29 @@ def _group(item) -> str:
     return item.module.__name__
 
 
+def _loadgroup(config) -> bool:
+    """Whether this process is the controller or a worker of ``--dist loadgroup``. The groups
+    are read from the workers' items, and a worker runs with ``dist`` "no" and ``loadgroup``
+    True: testing ``dist`` alone marked the controller's items only, so no group reached the
+    scheduler and every test was its own (a file's module fixtures computed on both workers,
+    the quick paper run twice; seen in a toy suite and in the README command's durations)."""
+    return getattr(config.option, "dist", "no") == "loadgroup" or bool(
+        getattr(config.option, "loadgroup", False))
+
+
+def pytest_configure(config):
+    if getattr(config.option, "dist", "no") == "loadgroup":
+        # the groups in HEAVY_FIRST's order, not xdist's default of the most tests first (a
+        # one-test group of 90 s, test_compile_copies, then ran last, alone)
+        config.option.loadscopereorder = False
+
+
 @pytest.hookimpl(tryfirst=True)  # before xdist reads the xdist_group marks
 def pytest_collection_modifyitems(config, items):
     for item in items:
         if SLOW_FIXTURES & set(getattr(item, "fixturenames", ())):
             item.add_marker(pytest.mark.slow)
-    if getattr(config.option, "dist", "no") == "loadgroup":
+    if _loadgroup(config):
         rank = {g: i for i, g in enumerate(HEAVY_FIRST)}
         for item in items:
             item.add_marker(pytest.mark.xdist_group(_group(item)))
