@@ -12,6 +12,7 @@ fast engine is compiled (``rimless.hybrid.interpreted``): issue 26's cold start.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import resource
@@ -130,7 +131,8 @@ def test_the_rule_rents_scipy_until_it_would_cost_the_compile(monkeypatch, tmp_p
     """On an empty cache: scipy while spent + rate * t stays within the compile estimate,
     then the fast engine; the record adds up what the scipy runs cost."""
     monkeypatch.setenv("RIMLESS_CACHE_DIR", str(tmp_path))
-    spec = rimless.get_model("rigid")
+    # a new spec object: not the one this process may have compiled (compiled.ready's memo)
+    spec = dataclasses.replace(rimless.get_model("rigid"))
     assert not compiled.ready(spec)
     compile_s = auto._cache.estimate(tmp_path, "rigid.run")[0]
     rate = auto._RATE["rigid"]
