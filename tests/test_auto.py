@@ -137,6 +137,8 @@ def test_the_rule_rents_scipy_until_it_would_cost_the_compile(monkeypatch, tmp_p
     compile_s = auto._cache.estimate(tmp_path, "rigid.run")[0]
     rate = auto._RATE["rigid"]
     assert auto.choose(spec, "RK45", 0.5 * compile_s / rate) == "scipy"
+    # a run whose gait the shooting will confirm: the shooting compiles the engine anyway
+    assert auto.choose(spec, "RK45", 0.5 * compile_s / rate, compiles_anyway=True) == "fast"
     assert auto.choose(spec, "RK45", 2.0 * compile_s / rate) == "fast"
     auto.record(spec, 0.75 * compile_s, 100.0)  # 3/4 of the compile spent, over 100 s
     measured = 0.75 * compile_s / 100.0

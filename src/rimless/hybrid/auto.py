@@ -33,12 +33,13 @@ from rimless.hybrid.spec import ModelSpec
 __all__ = ["choose", "record"]
 
 _STATE = "auto-engine.json"
-# The scipy engine's CPU seconds per unit of simulated time, until a model has measured its
-# own (each auto run records its rate): each model's default parameters, confirm=False,
-# 10 time units (the simplest walker 60), on the 2-core development machine at load 3
-# (``rimless.simulate(..., engine="scipy")``, the process's CPU time). Another model: the
+# The scipy engine's CPU seconds per unit of simulated time on the interpreted kernels, until
+# a model has measured its own (each auto run records its rate): each model's default
+# parameters and start, ``run_reference(..., interpreted=True)`` over 5 (compliant) or 10
+# time units, the process's CPU time, on the 2-core development machine at load 2-3 (the
+# compiled kernels' entry points run the compliant wheel at about 0.12). Another model: the
 # first guess.
-_RATE = {"compliant": 0.12, "rigid": 0.054, "simplest": 0.0005, "compass": 0.053}
+_RATE = {"compliant": 0.45, "rigid": 0.095, "simplest": 0.027, "compass": 0.1}
 _DEFAULT_RATE = 0.2
 _told: set[str] = set()
 
@@ -70,13 +71,15 @@ def _write(state: dict[str, float]) -> None:
         pass  # the rule restarts from nothing spent: it only compiles later
 
 
-def choose(spec: ModelSpec, method: str, t_total: float) -> str:
+def choose(spec: ModelSpec, method: str, t_total: float, compiles_anyway: bool = False) -> str:
     """``"fast"`` or ``"scipy"`` for a run of ``spec`` with the Runge-Kutta ``method`` over
-    at most ``t_total`` (the model's time unit): the rule in the module docstring. Says
-    once per process and model, on stderr, when it takes the scipy engine."""
+    at most ``t_total`` (the model's time unit): the rule in the module docstring.
+    ``compiles_anyway``: what follows the run compiles this engine regardless (the shooting
+    that confirms a gait), so the run takes it. Says once per process and model, on stderr,
+    when it takes the scipy engine."""
     from rimless.hybrid import compiled, interpreted
 
-    if compiled.ready(spec, method) or interpreted.kernels(spec) is None:
+    if compiles_anyway or compiled.ready(spec, method) or interpreted.kernels(spec) is None:
         return "fast"  # compiled; or kernels that only compile (made at run time, numba-only)
     label = compiled.engine_name(spec, method)
     compile_s, _ = _cache.estimate(_cache.cache_root(), f"{label}.run")

@@ -149,7 +149,12 @@ def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str 
     if auto:
         from rimless.hybrid import auto as tiers
 
-        engine = tiers.choose(spec, solver.method, float(t_end) + period.max_extension)
+        # a run past the transient is confirmed by shooting (with ``confirm``), whose step map
+        # runs on the fast RK45 engine only: a compile the run may as well use
+        confirmed = (confirm is not None and period.confirm is not False
+                     and solver.method == "RK45" and float(t_end) > period.transient)
+        engine = tiers.choose(spec, solver.method, float(t_end) + period.max_extension,
+                              compiles_anyway=confirmed)
         auto = engine == "scipy"
         cpu0 = time.process_time()
     if engine == "fast":
