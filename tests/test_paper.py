@@ -21,11 +21,14 @@ STEMS = ["fig3_gait_slope018", "fig4_gait_slope013", "fig4_gait_slope013_lowc",
 # marked done only when complete. A session fixture alone was still set up twice in one
 # README test run (83.3 + 83.8 s, on two workers: xdist sent this file's group in two parts).
 @pytest.fixture(scope="session")
-def paper_dir(tmp_path_factory, worker_id):
+def paper_dir(tmp_path_factory):
+    import os
+
     from filelock import FileLock
 
     base = tmp_path_factory.getbasetemp()
-    root = base if worker_id == "master" else base.parent
+    # (the environment, not xdist's worker_id fixture: the lowest-versions job has no xdist)
+    root = base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
     out, done = root / "paper-quick", root / "paper-quick.done"
     with FileLock(str(root / "paper-quick.lock")):
         if not done.exists():
