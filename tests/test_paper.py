@@ -16,26 +16,14 @@ STEMS = ["fig3_gait_slope018", "fig4_gait_slope013", "fig4_gait_slope013_lowc",
          "fig8_continuation_c", "fig9_feasibility"]
 
 
-# Computed once per test run: into the folder every xdist worker shares (the parent of each
-# worker's base temporary folder; the base itself without xdist), under a file lock, and
-# marked done only when complete. A session fixture alone was still set up twice in one
-# README test run (83.3 + 83.8 s, on two workers: xdist sent this file's group in two parts).
+# session-scoped, every test using it in this file, which is one xdist group (conftest.py):
+# computed once per test run (a module-scoped fixture was set up twice in one worker, torn
+# down between two parametrized tests; before conftest's groups reached the xdist workers,
+# this one was computed on both workers, 83 s each)
 @pytest.fixture(scope="session")
 def paper_dir(tmp_path_factory):
-    import os
-
-    from filelock import FileLock
-
-    base = tmp_path_factory.getbasetemp()
-    # (the environment, not xdist's worker_id fixture: the lowest-versions job has no xdist)
-    root = base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
-    out, done = root / "paper-quick", root / "paper-quick.done"
-    with FileLock(str(root / "paper-quick.lock")):
-        if not done.exists():
-            shutil.rmtree(out, ignore_errors=True)
-            out.mkdir()
-            assert main(["paper", "--out", str(out), "--quick"]) == 0
-            done.touch()
+    out = tmp_path_factory.mktemp("paper")
+    assert main(["paper", "--out", str(out), "--quick"]) == 0
     return out
 
 

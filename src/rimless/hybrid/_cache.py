@@ -29,7 +29,8 @@ from contextlib import contextmanager
 from importlib.metadata import version
 from pathlib import Path
 
-__all__ = ["cache_dir", "cache_root", "estimate", "numba_cache", "source_key", "watch_compiles"]
+__all__ = ["cache_dir", "cache_root", "estimate", "numba_cache", "read_figures", "source_key",
+           "watch_compiles", "write_figures"]
 
 _TIMING = "compile-seconds.json"  # in the cache root: each engine entry's last cold compile [s]
 # Until this machine has measured its own (a cold compile of an entry records its seconds in
@@ -142,13 +143,29 @@ def cache_dir(key: str, root: Path | None = None) -> Path | None:
     return key_dir
 
 
-def _timings(root: Path) -> dict[str, float]:
+def read_figures(path: Path) -> dict[str, float]:
+    """The finite numbers of the JSON object in ``path`` by name ({} when it is missing or
+    not such an object): the cache's small records (``compile-seconds.json``, ``auto``'s)."""
     try:
-        got = json.loads((root / _TIMING).read_text())
+        got = json.loads(path.read_text())
     except (OSError, ValueError):
         return {}
     return {k: float(v) for k, v in got.items()
             if isinstance(v, (int, float)) and math.isfinite(v)} if isinstance(got, dict) else {}
+
+
+def write_figures(path: Path, figures: dict[str, float]) -> None:
+    """Write ``figures`` as a JSON object to ``path`` atomically (a unique temporary file,
+    then a rename), its folder created (mode 0700) if missing; OSError when it cannot be."""
+    path.parent.mkdir(parents=True, exist_ok=True, mode=0o700)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
+    with os.fdopen(fd, "w") as f:
+        json.dump(figures, f, indent=1, sort_keys=True)
+    os.replace(tmp, path)
+
+
+def _timings(root: Path) -> dict[str, float]:
+    return read_figures(root / _TIMING)
 
 
 def estimate(root: Path, entry: str) -> tuple[int, str]:
@@ -165,12 +182,7 @@ def _record(root: Path, entry: str, seconds: float) -> None:
     """Keep ``entry``'s compile time for the next estimate (written atomically; only the next
     estimate is lost when it cannot be)."""
     try:
-        got = _timings(root)
-        got[entry] = round(seconds, 1)
-        fd, tmp = tempfile.mkstemp(dir=root, suffix=".tmp")
-        with os.fdopen(fd, "w") as f:
-            json.dump(got, f, indent=1, sort_keys=True)
-        os.replace(tmp, root / _TIMING)
+        write_figures(root / _TIMING, _timings(root) | {entry: round(seconds, 1)})
     except OSError:
         pass
 

@@ -1,15 +1,15 @@
 """``engine="auto"`` (``simulate``'s default): which engine a run takes.
 
 The fast engine's first compilation costs a model 12-97 s of CPU (``_cache._MEASURED``),
-once per machine; the scipy reference engine compiles nothing and gives the same result
-(the parity tests: the same status and steps, the step times to ~1e-9 s), at 0.1-0.2 s of
-CPU per second simulated for the compliant wheel. ``auto`` is the rent-or-buy rule
+once per machine; the scipy reference engine on the kernels run as plain Python
+(``rimless.hybrid.interpreted``) compiles nothing and gives the same result (the parity
+tests: the same status and steps, the step times to ~1e-9 s), at about 0.45 s of CPU per
+second simulated for the compliant wheel (``_RATE``). ``auto`` is the rent-or-buy rule
 (ski rental): the fast engine once it is compiled on this machine (its numba cache holds
 the loop) or compiled in this process, or when the kernels cannot run as plain Python (a
-model made at run time, numba-only code: ``rimless.hybrid.interpreted``); before that, the
-scipy engine as long as the scipy CPU that ``auto`` has spent on the model, this run's
-estimate included, stays within the fast engine's compile estimate; then the fast engine,
-compiled. No sequence of runs so
+model made at run time, numba-only code); before that, the scipy engine as long as the
+scipy CPU that ``auto`` has spent on the model, this run's estimate included, stays within
+the fast engine's compile estimate; then the fast engine, compiled. No sequence of runs so
 costs more than about twice the cheaper of "compile first" and "never compile".
 
 What ``auto`` spent and the measured scipy cost per simulated second are kept per model in
@@ -20,11 +20,7 @@ what this machine has compiled.
 
 from __future__ import annotations
 
-import json
-import math
-import os
 import sys
-import tempfile
 from pathlib import Path
 
 from rimless.hybrid import _cache
@@ -49,24 +45,12 @@ def _path() -> Path:
 
 
 def _read() -> dict[str, float]:
-    try:
-        got = json.loads(_path().read_text())
-    except (OSError, ValueError):
-        return {}
-    if not isinstance(got, dict):
-        return {}
-    return {k: float(v) for k, v in got.items()
-            if isinstance(v, (int, float)) and math.isfinite(v) and v >= 0}
+    return {k: v for k, v in _cache.read_figures(_path()).items() if v >= 0}
 
 
 def _write(state: dict[str, float]) -> None:
-    root = _cache.cache_root()
     try:
-        root.mkdir(parents=True, exist_ok=True, mode=0o700)
-        fd, tmp = tempfile.mkstemp(dir=root, suffix=".tmp")
-        with os.fdopen(fd, "w") as f:
-            json.dump(state, f, indent=1, sort_keys=True)
-        os.replace(tmp, root / _STATE)
+        _cache.write_figures(_path(), state)
     except OSError:
         pass  # the rule restarts from nothing spent: it only compiles later
 

@@ -227,8 +227,13 @@ def ready(spec: ModelSpec, method: str = "RK45") -> bool:
     kfile = _kernels_file(spec)
     if kfile is None:
         return False  # compiled in every process
-    key = _cache.source_key(engine_sources(spec, kfile), generated(spec, method))
-    return any((_cache.cache_root() / key).glob(f"*/engine_{engine_name(spec, method)}.run-*.nbi"))
+    return any((_cache.cache_root() / _key(spec, kfile, method)).glob(
+        f"*/engine_{engine_name(spec, method)}.run-*.nbi"))
+
+
+def _key(spec: ModelSpec, kfile: Path, method: str) -> str:
+    """The cache key of ``spec``'s engine with ``method``: its sources and generated parts."""
+    return _cache.source_key(engine_sources(spec, kfile), generated(spec, method))
 
 
 def _build(spec: ModelSpec, method: str) -> types.ModuleType:
@@ -237,7 +242,7 @@ def _build(spec: ModelSpec, method: str) -> types.ModuleType:
     name = engine_name(spec, method)
     memo = (id(spec), method)
     if kfile is not None:
-        key = _cache.source_key(engine_sources(spec, kfile), generated(spec, method))
+        key = _key(spec, kfile, method)
         with _cache.numba_cache(key) as d:
             if d is not None:
                 path = d / f"engine_{name}.py"

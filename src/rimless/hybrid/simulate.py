@@ -145,8 +145,8 @@ def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str 
                                  f"{y0!r:.60}") from None
         if y0.shape != (n_state,):
             raise ParameterError(f"y0: expected shape ({n_state},), received {y0.shape}")
-    auto = engine == "auto"
-    if auto:
+    interpreted = False  # the scipy path on the kernels as plain Python (auto's first tier)
+    if engine == "auto":
         from rimless.hybrid import auto as tiers
 
         # a run past the transient is confirmed by shooting (with ``confirm``), whose step map
@@ -155,7 +155,7 @@ def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str 
                      and solver.method == "RK45" and float(t_end) > period.transient)
         engine = tiers.choose(spec, solver.method, float(t_end) + period.max_extension,
                               compiles_anyway=confirmed)
-        auto = engine == "scipy"
+        interpreted = engine == "scipy"
         cpu0 = time.process_time()
     if engine == "fast":
         from rimless.hybrid.fast import (
@@ -168,7 +168,8 @@ def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str 
         from rimless.hybrid.reference import run_reference
 
         def run(t: float, opts: PeriodOptions) -> SimResult:
-            return run_reference(spec, params, y0, t, solver, opts, dense, interpreted=auto)
+            return run_reference(spec, params, y0, t, solver, opts, dense,
+                                 interpreted=interpreted)
     res = run(float(t_end), period)
     simulated = res.t_final
     t_ext = float(t_end) + period.max_extension
@@ -180,7 +181,7 @@ def simulate(params: Any = None, t_end: float = 30.0, *, model: ModelSpec | str 
             else res.reason
         res = dataclasses.replace(res, reason=reason, wall_time=wall + res.wall_time)
         simulated += res.t_final
-    if auto:  # the runs' cost (the analysis after them is not the engine's)
+    if interpreted:  # the runs' cost (the analysis after them is not the engine's)
         tiers.record(spec, time.process_time() - cpu0, simulated)
     if res.gait.kind != "failed" and res.gait.settled and res.steps.n:
         judged = judge_tails(chaos, spec, [params], [res.gait], res.steps.section[-1:])[0]
